@@ -1,0 +1,510 @@
+#include "ftc/scenario_yaml.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "paper_example_yaml.h"
+
+namespace ftc {
+
+namespace {
+
+std::string Join(const std::vector<std::string>& errors) {
+  std::string s;
+  for (const auto& e : errors) s += (s.empty() ? "" : "\n") + e;
+  return s;
+}
+
+/// Walks the YAML tree, collecting errors with key paths and lines.
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+
+  std::vector<std::string> errors;
+  std::map<std::string, int> lines;  ///< key path -> line (1-based), for validation messages
+
+  void Error(const std::string& path, const YAML::Node& n, const std::string& what) {
+    std::ostringstream o;
+    o << source_ << ": " << path << ": " << what;
+    if (n.IsDefined() && n.Mark().line >= 0) o << " (line " << n.Mark().line + 1 << ")";
+    errors.push_back(o.str());
+  }
+
+  /// Checks that `n` is a map with only `allowed` keys; records lines of each key.
+  bool Map(const YAML::Node& n, const std::string& path, const std::set<std::string>& allowed) {
+    if (!n.IsMap()) {
+      Error(path, n, "expected a mapping");
+      return false;
+    }
+    for (const auto& kv : n) {
+      const std::string key = kv.first.as<std::string>();
+      const std::string sub = path.empty() ? key : path + "." + key;
+      lines[sub] = kv.first.Mark().line + 1;
+      if (allowed.count(key) == 0) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        Error(sub, kv.first, "unknown key (allowed here: " + list + ")");
+      }
+    }
+    return true;
+  }
+
+  static std::string Sub(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
+
+  bool Number(const YAML::Node& n, const std::string& path, double* out) {
+    if (!n.IsScalar()) {
+      Error(path, n, "expected a number");
+      return false;
+    }
+    double v = 0.0;
+    if (!YAML::convert<double>::decode(n, v)) {
+      Error(path, n, "expected a number, got '" + n.Scalar() + "'");
+      return false;
+    }
+    if (!std::isfinite(v)) {
+      Error(path, n, "must be a finite number, got '" + n.Scalar() + "'");
+      return false;
+    }
+    *out = v;
+    return true;
+  }
+
+  void OptNumber(const YAML::Node& m, const std::string& path, const std::string& key, double* out) {
+    const YAML::Node n = m[key];
+    if (n.IsDefined() && !n.IsNull()) Number(n, Sub(path, key), out);
+  }
+  void OptNumber(const YAML::Node& m, const std::string& path, const std::string& key, std::optional<double>* out) {
+    const YAML::Node n = m[key];
+    if (n.IsDefined() && !n.IsNull()) {
+      double v = 0.0;
+      if (Number(n, Sub(path, key), &v)) *out = v;
+    }
+  }
+  bool String(const YAML::Node& n, const std::string& path, std::string* out) {
+    if (!n.IsScalar()) {
+      Error(path, n, "expected a string");
+      return false;
+    }
+    *out = n.Scalar();
+    return true;
+  }
+  bool Int(const YAML::Node& n, const std::string& path, int* out) {
+    double v = 0.0;
+    if (!Number(n, path, &v)) return false;
+    if (v != std::floor(v) || std::fabs(v) > 1e9) {
+      Error(path, n, "expected a whole number");
+      return false;
+    }
+    *out = static_cast<int>(v);
+    return true;
+  }
+
+  std::string source_;
+};
+
+void ReadSignal(Reader& r, const YAML::Node& n, const std::string& path, Signal* s) {
+  if (!n.IsDefined() || n.IsNull()) return;
+  if (n.IsScalar()) {  // a bare number is a constant signal
+    double v = 0.0;
+    if (r.Number(n, path, &v)) *s = Signal::Constant(v);
+    return;
+  }
+  if (!r.Map(n, path, {"type", "value", "amplitude", "omega", "phase", "offset", "segments"})) return;
+  std::string type;
+  if (!n["type"].IsDefined()) {
+    r.Error(path + ".type", n, "missing (one of: constant, sine, cosine, piecewise)");
+    return;
+  }
+  if (!r.String(n["type"], path + ".type", &type)) return;
+  Signal out;
+  if (type == "constant") {
+    out.kind = Signal::Kind::kConstant;
+    r.OptNumber(n, path, "value", &out.value);
+  } else if (type == "sine" || type == "cosine") {
+    out.kind = type == "sine" ? Signal::Kind::kSine : Signal::Kind::kCosine;
+    r.OptNumber(n, path, "amplitude", &out.amplitude);
+    r.OptNumber(n, path, "omega", &out.omega);
+    r.OptNumber(n, path, "phase", &out.phase);
+    r.OptNumber(n, path, "offset", &out.offset);
+  } else if (type == "piecewise") {
+    out.kind = Signal::Kind::kPiecewise;
+    const YAML::Node seg = n["segments"];
+    if (!seg.IsSequence() || seg.size() == 0) {
+      r.Error(path + ".segments", seg.IsDefined() ? seg : n, "expected a list of {value, until} (last without until)");
+    } else {
+      for (std::size_t m = 0; m < seg.size(); ++m) {
+        const std::string sp = path + ".segments[" + std::to_string(m + 1) + "]";
+        if (!r.Map(seg[m], sp, {"value", "until"})) continue;
+        double v = 0.0;
+        if (!seg[m]["value"].IsDefined()) r.Error(sp + ".value", seg[m], "missing");
+        else r.Number(seg[m]["value"], sp + ".value", &v);
+        out.values.push_back(v);
+        if (m + 1 < seg.size()) {
+          double until = 0.0;
+          if (!seg[m]["until"].IsDefined()) r.Error(sp + ".until", seg[m], "missing (every segment but the last needs one)");
+          else r.Number(seg[m]["until"], sp + ".until", &until);
+          out.breaks.push_back(until);
+        } else if (seg[m]["until"].IsDefined()) {
+          r.Error(sp + ".until", seg[m]["until"], "the last segment holds forever and takes no 'until'");
+        }
+      }
+    }
+  } else {
+    r.Error(path + ".type", n["type"], "unknown signal type '" + type + "' (one of: constant, sine, cosine, piecewise)");
+  }
+  *s = out;
+}
+
+void ReadPqk(Reader& r, const YAML::Node& n, const std::string& path, PqkParams* p, const std::string& prefix) {
+  r.OptNumber(n, path, prefix + "alpha", &p->alpha);
+  r.OptNumber(n, path, prefix + "beta", &p->beta);
+  r.OptNumber(n, path, "p", &p->p);
+  r.OptNumber(n, path, "q", &p->q);
+  r.OptNumber(n, path, "k", &p->k);
+}
+
+void ReadTriple(Reader& r, const YAML::Node& n, const std::string& path, double out[3]) {
+  if (!n.IsDefined() || n.IsNull()) return;
+  if (!n.IsSequence() || n.size() != 3) {
+    r.Error(path, n, "expected a list of three numbers");
+    return;
+  }
+  for (std::size_t i = 0; i < 3; ++i) r.Number(n[i], path + "[" + std::to_string(i + 1) + "]", &out[i]);
+}
+
+Scenario ParseRoot(Reader& r, const YAML::Node& root) {
+  Scenario s = PaperExample();  // defaults for every parameter block
+  if (!r.Map(root, "", {"name", "protocol", "leader", "followers", "graph", "observer", "controller",
+                        "non_autonomous", "simulation"}))
+    return s;
+  if (root["name"].IsDefined()) r.String(root["name"], "name", &s.name);
+  if (root["protocol"].IsDefined()) {
+    std::string p;
+    if (r.String(root["protocol"], "protocol", &p)) {
+      if (p == "autonomous") s.protocol = Protocol::kAutonomous;
+      else if (p == "non-autonomous" || p == "non_autonomous") s.protocol = Protocol::kNonAutonomous;
+      else r.Error("protocol", root["protocol"], "unknown protocol '" + p + "' (autonomous or non-autonomous)");
+    }
+  }
+  if (const YAML::Node l = root["leader"]; l.IsDefined()) {
+    if (r.Map(l, "leader", {"x", "v", "input", "u_max"})) {
+      r.OptNumber(l, "leader", "x", &s.leader.x0);
+      r.OptNumber(l, "leader", "v", &s.leader.v0);
+      ReadSignal(r, l["input"], "leader.input", &s.leader.input);
+      r.OptNumber(l, "leader", "u_max", &s.leader.u_max);
+    }
+  }
+  // Graph and followers have no defaults once given: a file that sets one must set both.
+  const YAML::Node g = root["graph"];
+  const YAML::Node fs = root["followers"];
+  if (g.IsDefined() != fs.IsDefined()) {
+    r.Error(g.IsDefined() ? "followers" : "graph", root, "a scenario that gives 'graph' or 'followers' must give both");
+  }
+  if (fs.IsDefined()) {
+    s.followers.clear();
+    if (!fs.IsSequence() || fs.size() == 0) {
+      r.Error("followers", fs, "expected a non-empty list of followers");
+    } else {
+      for (std::size_t i = 0; i < fs.size(); ++i) {
+        const std::string fp = "followers[" + std::to_string(i + 1) + "]";
+        FollowerSpec f;
+        if (r.Map(fs[i], fp, {"x", "v", "xhat", "vhat", "disturbance", "delta"})) {
+          r.OptNumber(fs[i], fp, "x", &f.x0);
+          r.OptNumber(fs[i], fp, "v", &f.v0);
+          r.OptNumber(fs[i], fp, "xhat", &f.xhat0);
+          r.OptNumber(fs[i], fp, "vhat", &f.vhat0);
+          ReadSignal(r, fs[i]["disturbance"], fp + ".disturbance", &f.disturbance);
+          r.OptNumber(fs[i], fp, "delta", &f.delta);
+        }
+        s.followers.push_back(f);
+      }
+    }
+  }
+  if (g.IsDefined()) {
+    s.graph = Graph{};
+    s.graph.n = static_cast<int>(s.followers.size());
+    s.graph.leader_links.assign(s.followers.size(), 0.0);
+    if (r.Map(g, "graph", {"edges", "leader_links"})) {
+      const YAML::Node e = g["edges"];
+      if (e.IsDefined() && !e.IsNull()) {
+        if (!e.IsSequence()) {
+          r.Error("graph.edges", e, "expected a list of [i, j] or [i, j, weight]");
+        } else {
+          for (std::size_t m = 0; m < e.size(); ++m) {
+            const std::string ep = "graph.edges[" + std::to_string(m + 1) + "]";
+            if (!e[m].IsSequence() || (e[m].size() != 2 && e[m].size() != 3)) {
+              r.Error(ep, e[m], "expected [i, j] or [i, j, weight]");
+              continue;
+            }
+            Edge ed;
+            r.Int(e[m][0], ep + "[1]", &ed.i);
+            r.Int(e[m][1], ep + "[2]", &ed.j);
+            if (e[m].size() == 3) r.Number(e[m][2], ep + "[3]", &ed.weight);
+            s.graph.edges.push_back(ed);
+          }
+        }
+      }
+      const YAML::Node b = g["leader_links"];
+      if (!b.IsDefined() || !b.IsMap()) {
+        r.Error("graph.leader_links", b.IsDefined() ? b : g, "expected a mapping follower -> b_i, e.g. {1: 1.0}");
+      } else {
+        for (const auto& kv : b) {
+          int i = 0;
+          const std::string bp = "graph.leader_links." + kv.first.Scalar();
+          if (!r.Int(kv.first, bp, &i)) continue;
+          if (i < 1 || i > s.graph.n) {
+            r.Error(bp, kv.first, "follower index out of range 1.." + std::to_string(s.graph.n));
+            continue;
+          }
+          r.Number(kv.second, bp, &s.graph.leader_links[i - 1]);
+        }
+      }
+    }
+  }
+  if (const YAML::Node o = root["observer"]; o.IsDefined()) {
+    if (r.Map(o, "observer", {"alpha", "beta", "p", "q", "k", "deadline_velocity", "deadline_position", "zeta_x",
+                              "kappa_x", "kappa_v", "zeta_v"})) {
+      ReadPqk(r, o, "observer", &s.observer.rho, "");
+      r.OptNumber(o, "observer", "deadline_velocity", &s.observer.deadline_velocity);
+      r.OptNumber(o, "observer", "deadline_position", &s.observer.deadline_position);
+      r.OptNumber(o, "observer", "zeta_x", &s.observer.zeta_x);
+      r.OptNumber(o, "observer", "kappa_x", &s.observer.kappa_x);
+      r.OptNumber(o, "observer", "kappa_v", &s.observer.kappa_v);
+      r.OptNumber(o, "observer", "zeta_v", &s.observer.zeta_v);
+    }
+  }
+  if (const YAML::Node c = root["controller"]; c.IsDefined()) {
+    if (r.Map(c, "controller", {"alpha1", "beta1", "alpha2", "beta2", "p", "q", "k", "T1", "T2", "zeta", "start"})) {
+      r.OptNumber(c, "controller", "alpha1", &s.controller.alpha1);
+      r.OptNumber(c, "controller", "beta1", &s.controller.beta1);
+      ReadPqk(r, c, "controller", &s.controller.rho2, "");
+      r.OptNumber(c, "controller", "alpha2", &s.controller.rho2.alpha);
+      r.OptNumber(c, "controller", "beta2", &s.controller.rho2.beta);
+      r.OptNumber(c, "controller", "T1", &s.controller.that_c1);
+      r.OptNumber(c, "controller", "T2", &s.controller.that_c2);
+      r.OptNumber(c, "controller", "zeta", &s.controller.zeta);
+      r.OptNumber(c, "controller", "start", &s.controller.start);
+    }
+  }
+  if (const YAML::Node na = root["non_autonomous"]; na.IsDefined()) {
+    if (r.Map(na, "non_autonomous", {"alpha_hat", "T", "Tc3", "t0"})) {
+      ReadTriple(r, na["alpha_hat"], "non_autonomous.alpha_hat", s.non_autonomous.alpha_hat);
+      ReadTriple(r, na["T"], "non_autonomous.T", s.non_autonomous.horizon);
+      r.OptNumber(na, "non_autonomous", "Tc3", &s.non_autonomous.tc3);
+      r.OptNumber(na, "non_autonomous", "t0", &s.non_autonomous.t0);
+    }
+  }
+  if (const YAML::Node sim = root["simulation"]; sim.IsDefined()) {
+    if (r.Map(sim, "simulation", {"dt", "period", "duration", "tolerance", "tolerances", "sample_period",
+                                  "steady_from", "scheme"})) {
+      SimulationSpec& ss = s.simulation;
+      r.OptNumber(sim, "simulation", "dt", &ss.dt);
+      r.OptNumber(sim, "simulation", "period", &ss.period);
+      r.OptNumber(sim, "simulation", "duration", &ss.duration);
+      r.OptNumber(sim, "simulation", "tolerance", &ss.tolerance);
+      r.OptNumber(sim, "simulation", "sample_period", &ss.sample_period);
+      r.OptNumber(sim, "simulation", "steady_from", &ss.steady_from);
+      if (const YAML::Node t = sim["tolerances"]; t.IsDefined()) {
+        if (r.Map(t, "simulation.tolerances", {"observer_velocity", "observer_position", "tracking"})) {
+          r.OptNumber(t, "simulation.tolerances", "observer_velocity", &ss.tolerance_observer_velocity);
+          r.OptNumber(t, "simulation.tolerances", "observer_position", &ss.tolerance_observer_position);
+          r.OptNumber(t, "simulation.tolerances", "tracking", &ss.tolerance_tracking);
+        }
+      }
+      if (sim["scheme"].IsDefined()) {
+        std::string sch;
+        if (r.String(sim["scheme"], "simulation.scheme", &sch)) {
+          if (sch == "euler") ss.scheme = Scheme::kEuler;
+          else if (sch == "implicit") ss.scheme = Scheme::kImplicit;
+          else r.Error("simulation.scheme", sim["scheme"], "unknown scheme '" + sch + "' (euler or implicit)");
+        }
+      }
+    }
+  }
+  return s;
+}
+
+}  // namespace
+
+ScenarioError::ScenarioError(std::vector<std::string> errors) : std::runtime_error(Join(errors)), errors_(std::move(errors)) {}
+
+Scenario ParseScenario(const std::string& yaml_text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError({source + ": not valid YAML: " + e.what()});
+  }
+  Reader r(source);
+  Scenario s;
+  if (!root.IsDefined() || root.IsNull()) {
+    s = PaperExample();  // an empty file means "all defaults"
+  } else {
+    s = ParseRoot(r, root);
+  }
+  if (!r.errors.empty()) throw ScenarioError(r.errors);
+  std::vector<std::string> errors;
+  for (const auto& e : ValidateScenario(s)) {
+    // Name the line where the validated field was written, when the file wrote it.
+    const auto colon = e.find(':');
+    std::string field = colon == std::string::npos ? "" : e.substr(0, colon);
+    std::string where;
+    for (std::string f = field; !f.empty();) {
+      if (auto it = r.lines.find(f); it != r.lines.end()) {
+        where = " (line " + std::to_string(it->second) + ")";
+        break;
+      }
+      const auto cut = f.find_last_of(".[");
+      if (cut == std::string::npos) break;
+      f = f.substr(0, cut);
+    }
+    errors.push_back(source + ": " + e + where);
+  }
+  if (!errors.empty()) throw ScenarioError(errors);
+  return s;
+}
+
+Scenario LoadScenarioFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ScenarioError({path + ": cannot open the scenario file"});
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ParseScenario(ss.str(), path);
+}
+
+const std::string& DefaultScenarioText() {
+  static const std::string text(kPaperExampleYaml);
+  return text;
+}
+
+Scenario DefaultScenario() { return ParseScenario(DefaultScenarioText(), "embedded paper-example.yaml"); }
+
+namespace {
+void EmitSignal(YAML::Emitter& e, const Signal& s) {
+  e << YAML::BeginMap << YAML::Key << "type" << YAML::Value << KindName(s.kind);
+  switch (s.kind) {
+    case Signal::Kind::kConstant: e << YAML::Key << "value" << YAML::Value << s.value; break;
+    case Signal::Kind::kSine:
+    case Signal::Kind::kCosine:
+      e << YAML::Key << "amplitude" << YAML::Value << s.amplitude << YAML::Key << "omega" << YAML::Value << s.omega
+        << YAML::Key << "phase" << YAML::Value << s.phase << YAML::Key << "offset" << YAML::Value << s.offset;
+      break;
+    case Signal::Kind::kPiecewise:
+      e << YAML::Key << "segments" << YAML::Value << YAML::BeginSeq;
+      for (std::size_t m = 0; m < s.values.size(); ++m) {
+        e << YAML::Flow << YAML::BeginMap << YAML::Key << "value" << YAML::Value << s.values[m];
+        if (m < s.breaks.size()) e << YAML::Key << "until" << YAML::Value << s.breaks[m];
+        e << YAML::EndMap;
+      }
+      e << YAML::EndSeq;
+      break;
+  }
+  e << YAML::EndMap;
+}
+template <typename T>
+void KV(YAML::Emitter& e, const char* k, const T& v) {
+  e << YAML::Key << k << YAML::Value << v;
+}
+void KVOpt(YAML::Emitter& e, const char* k, const std::optional<double>& v) {
+  if (v) e << YAML::Key << k << YAML::Value << *v;
+}
+}  // namespace
+
+std::string ScenarioToYaml(const Scenario& s) {
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  e << YAML::BeginMap;
+  KV(e, "name", s.name);
+  KV(e, "protocol", ProtocolName(s.protocol));
+  e << YAML::Key << "leader" << YAML::Value << YAML::BeginMap;
+  KV(e, "x", s.leader.x0);
+  KV(e, "v", s.leader.v0);
+  e << YAML::Key << "input" << YAML::Value;
+  EmitSignal(e, s.leader.input);
+  KVOpt(e, "u_max", s.leader.u_max);
+  e << YAML::EndMap;
+  e << YAML::Key << "followers" << YAML::Value << YAML::BeginSeq;
+  for (const auto& f : s.followers) {
+    e << YAML::BeginMap;
+    KV(e, "x", f.x0);
+    KV(e, "v", f.v0);
+    KV(e, "xhat", f.xhat0);
+    KV(e, "vhat", f.vhat0);
+    e << YAML::Key << "disturbance" << YAML::Value;
+    EmitSignal(e, f.disturbance);
+    KVOpt(e, "delta", f.delta);
+    e << YAML::EndMap;
+  }
+  e << YAML::EndSeq;
+  e << YAML::Key << "graph" << YAML::Value << YAML::BeginMap << YAML::Key << "edges" << YAML::Value << YAML::BeginSeq;
+  for (const auto& ed : s.graph.edges) e << YAML::Flow << YAML::BeginSeq << ed.i << ed.j << ed.weight << YAML::EndSeq;
+  e << YAML::EndSeq << YAML::Key << "leader_links" << YAML::Value << YAML::BeginMap;
+  for (int i = 0; i < s.graph.n; ++i) {
+    if (s.graph.leader_links[i] != 0.0) e << YAML::Key << (i + 1) << YAML::Value << s.graph.leader_links[i];
+  }
+  e << YAML::EndMap << YAML::EndMap;
+  const ObserverSpec& o = s.observer;
+  e << YAML::Key << "observer" << YAML::Value << YAML::BeginMap;
+  KV(e, "alpha", o.rho.alpha);
+  KV(e, "beta", o.rho.beta);
+  KV(e, "p", o.rho.p);
+  KV(e, "q", o.rho.q);
+  KV(e, "k", o.rho.k);
+  KV(e, "deadline_velocity", o.deadline_velocity);
+  KV(e, "deadline_position", o.deadline_position);
+  KV(e, "zeta_x", o.zeta_x);
+  KVOpt(e, "kappa_x", o.kappa_x);
+  KVOpt(e, "kappa_v", o.kappa_v);
+  KVOpt(e, "zeta_v", o.zeta_v);
+  e << YAML::EndMap;
+  const ControllerSpec& c = s.controller;
+  e << YAML::Key << "controller" << YAML::Value << YAML::BeginMap;
+  KV(e, "alpha1", c.alpha1);
+  KV(e, "beta1", c.beta1);
+  KV(e, "alpha2", c.rho2.alpha);
+  KV(e, "beta2", c.rho2.beta);
+  KV(e, "p", c.rho2.p);
+  KV(e, "q", c.rho2.q);
+  KV(e, "k", c.rho2.k);
+  KV(e, "T1", c.that_c1);
+  KV(e, "T2", c.that_c2);
+  KVOpt(e, "zeta", c.zeta);
+  KV(e, "start", c.start);
+  e << YAML::EndMap;
+  const NonAutonomousSpec& na = s.non_autonomous;
+  e << YAML::Key << "non_autonomous" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "alpha_hat" << YAML::Value << YAML::Flow << YAML::BeginSeq << na.alpha_hat[0] << na.alpha_hat[1]
+    << na.alpha_hat[2] << YAML::EndSeq;
+  e << YAML::Key << "T" << YAML::Value << YAML::Flow << YAML::BeginSeq << na.horizon[0] << na.horizon[1] << na.horizon[2]
+    << YAML::EndSeq;
+  KVOpt(e, "Tc3", na.tc3);
+  KV(e, "t0", na.t0);
+  e << YAML::EndMap;
+  const SimulationSpec& sim = s.simulation;
+  e << YAML::Key << "simulation" << YAML::Value << YAML::BeginMap;
+  KV(e, "dt", sim.dt);
+  KVOpt(e, "period", sim.period);
+  KV(e, "duration", sim.duration);
+  KV(e, "tolerance", sim.tolerance);
+  if (sim.tolerance_observer_velocity || sim.tolerance_observer_position || sim.tolerance_tracking) {
+    e << YAML::Key << "tolerances" << YAML::Value << YAML::BeginMap;
+    KVOpt(e, "observer_velocity", sim.tolerance_observer_velocity);
+    KVOpt(e, "observer_position", sim.tolerance_observer_position);
+    KVOpt(e, "tracking", sim.tolerance_tracking);
+    e << YAML::EndMap;
+  }
+  KV(e, "sample_period", sim.sample_period);
+  KVOpt(e, "steady_from", sim.steady_from);
+  KV(e, "scheme", SchemeName(sim.scheme));
+  e << YAML::EndMap;
+  e << YAML::EndMap;
+  return std::string(e.c_str()) + "\n";
+}
+
+}  // namespace ftc

@@ -1,0 +1,157 @@
+#include "ftc/scenario_yaml.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace ftc {
+namespace {
+
+std::string ErrorsOf(const std::string& yaml) {
+  try {
+    ParseScenario(yaml, "test.yaml");
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+void ExpectSameScenario(const Scenario& a, const Scenario& b) {
+  EXPECT_EQ(a.name, b.name);
+  EXPECT_EQ(a.protocol, b.protocol);
+  ASSERT_EQ(a.graph.n, b.graph.n);
+  ASSERT_EQ(a.graph.edges.size(), b.graph.edges.size());
+  for (std::size_t e = 0; e < a.graph.edges.size(); ++e) {
+    EXPECT_EQ(a.graph.edges[e].i, b.graph.edges[e].i);
+    EXPECT_EQ(a.graph.edges[e].j, b.graph.edges[e].j);
+    EXPECT_EQ(a.graph.edges[e].weight, b.graph.edges[e].weight);
+  }
+  EXPECT_EQ(a.graph.leader_links, b.graph.leader_links);
+  ASSERT_EQ(a.followers.size(), b.followers.size());
+  for (std::size_t i = 0; i < a.followers.size(); ++i) {
+    EXPECT_EQ(a.followers[i].x0, b.followers[i].x0);
+    EXPECT_EQ(a.followers[i].xhat0, b.followers[i].xhat0);
+    EXPECT_EQ(a.followers[i].vhat0, b.followers[i].vhat0);
+    EXPECT_EQ(a.followers[i].disturbance.phase, b.followers[i].disturbance.phase);
+    EXPECT_EQ(a.followers[i].disturbance.omega, b.followers[i].disturbance.omega);
+  }
+  EXPECT_EQ(a.leader.input.kind, b.leader.input.kind);
+  EXPECT_EQ(a.leader.input.amplitude, b.leader.input.amplitude);
+  EXPECT_EQ(a.observer.deadline_velocity, b.observer.deadline_velocity);
+  EXPECT_EQ(a.observer.deadline_position, b.observer.deadline_position);
+  EXPECT_EQ(a.controller.rho2.alpha, b.controller.rho2.alpha);
+  EXPECT_EQ(a.non_autonomous.alpha_hat[2], b.non_autonomous.alpha_hat[2]);
+  EXPECT_EQ(a.simulation.dt, b.simulation.dt);
+  EXPECT_EQ(a.simulation.duration, b.simulation.duration);
+}
+
+TEST(ScenarioYaml, EmbeddedDefaultIsThePaperExample) {
+  const Scenario file = DefaultScenario();
+  Scenario code = PaperExample();
+  ExpectSameScenario(file, code);
+  EXPECT_EQ(file.leader.u_max.value(), 4.0);
+  EXPECT_EQ(file.followers[0].delta.value(), 1.0);
+}
+
+TEST(ScenarioYaml, FileOnDiskEqualsTheEmbeddedOne) {
+  ExpectSameScenario(LoadScenarioFile(std::string(FTC_SCENARIO_DIR) + "/paper-example.yaml"), DefaultScenario());
+}
+
+TEST(ScenarioYaml, RoundTripIsExact) {
+  Scenario s = DefaultScenario();
+  s.followers[2].xhat0 = 0.1 + 0.2;  // not representable in few digits
+  s.leader.input = Signal{};
+  s.leader.input.kind = Signal::Kind::kPiecewise;
+  s.leader.input.values = {1.0, -2.0 / 3.0, 0.5};
+  s.leader.input.breaks = {0.5, 1.25};
+  s.simulation.period = 1e-3;
+  s.simulation.tolerance_tracking = 1e-2;
+  const Scenario back = ParseScenario(ScenarioToYaml(s), "roundtrip");
+  ExpectSameScenario(s, back);
+  EXPECT_EQ(back.followers[2].xhat0, 0.1 + 0.2);
+  EXPECT_EQ(back.leader.input.values, s.leader.input.values);
+  EXPECT_EQ(back.leader.input.breaks, s.leader.input.breaks);
+  EXPECT_EQ(back.simulation.period, s.simulation.period);
+  EXPECT_EQ(back.simulation.tolerance_tracking, s.simulation.tolerance_tracking);
+}
+
+TEST(ScenarioYaml, EmptyFileMeansDefaults) {
+  ExpectSameScenario(ParseScenario("", "empty.yaml"), PaperExample());
+}
+
+TEST(ScenarioYaml, UnknownKeyNamesKeyAndLine) {
+  const std::string e = ErrorsOf("protocol: autonomous\nobserver:\n  alpah: 1.0\n");
+  EXPECT_NE(e.find("test.yaml: observer.alpah: unknown key"), std::string::npos) << e;
+  EXPECT_NE(e.find("(line 3)"), std::string::npos) << e;
+  EXPECT_NE(ErrorsOf("colour: red\n").find("colour: unknown key"), std::string::npos);
+}
+
+TEST(ScenarioYaml, WrongTypeNamesKeyAndLine) {
+  const std::string e = ErrorsOf("simulation:\n  dt: fast\n");
+  EXPECT_NE(e.find("simulation.dt: expected a number, got 'fast' (line 2)"), std::string::npos) << e;
+  EXPECT_NE(ErrorsOf("observer: 3\n").find("observer: expected a mapping"), std::string::npos);
+  EXPECT_NE(ErrorsOf("non_autonomous:\n  alpha_hat: [1, 2]\n").find("non_autonomous.alpha_hat: expected a list of three"),
+            std::string::npos);
+}
+
+TEST(ScenarioYaml, NaNAndInfinityAreRejected) {
+  EXPECT_NE(ErrorsOf("leader:\n  x: .nan\n").find("leader.x: must be a finite number, got '.nan' (line 2)"), std::string::npos);
+  EXPECT_NE(ErrorsOf("simulation:\n  duration: .inf\n").find("simulation.duration: must be a finite number"),
+            std::string::npos);
+}
+
+TEST(ScenarioYaml, OutOfRangeValuesNameFieldAndLine) {
+  const std::string e = ErrorsOf("simulation:\n  dt: -1.0e-5\n");
+  EXPECT_NE(e.find("simulation.dt: must be a finite number > 0 (got -1e-05) (line 2)"), std::string::npos) << e;
+  EXPECT_NE(ErrorsOf("observer:\n  k: 0\n").find("observer.k: must be a finite number > 0"), std::string::npos);
+  EXPECT_NE(ErrorsOf("simulation:\n  dt: 1.0e-5\n  period: 1.5e-5\n").find("whole multiple of simulation.dt"),
+            std::string::npos);
+  EXPECT_NE(ErrorsOf("controller:\n  T1: 0\n").find("controller.T1"), std::string::npos);
+}
+
+TEST(ScenarioYaml, BadGraphsAreRejectedWithTheEdge) {
+  const std::string base = "followers:\n  - {x: 0}\n  - {x: 1}\n  - {x: 2}\n";
+  std::string e = ErrorsOf(base + "graph:\n  edges: [[1, 2], [2, 2]]\n  leader_links: {1: 1}\n");
+  EXPECT_NE(e.find("edge 2 (2-2): self-loop"), std::string::npos) << e;
+  EXPECT_NE(e.find("follower 3 is not reachable from the leader"), std::string::npos) << e;
+  e = ErrorsOf(base + "graph:\n  edges: [[1, 2], [2, 3]]\n  leader_links: {4: 1}\n");
+  EXPECT_NE(e.find("graph.leader_links.4: follower index out of range 1..3"), std::string::npos) << e;
+  e = ErrorsOf(base + "graph:\n  edges: [[1, 2, -2], [2, 3]]\n  leader_links: {1: 1}\n");
+  EXPECT_NE(e.find("weight must be finite and > 0"), std::string::npos) << e;
+  e = ErrorsOf(base + "graph:\n  edges: [[1, 2.5]]\n  leader_links: {1: 1}\n");
+  EXPECT_NE(e.find("graph.edges[1][2]: expected a whole number"), std::string::npos) << e;
+  e = ErrorsOf(base);
+  EXPECT_NE(e.find("must give both"), std::string::npos) << e;
+}
+
+TEST(ScenarioYaml, SignalsAreParsedAndChecked) {
+  const Scenario s = ParseScenario(
+      "leader:\n  input: {type: piecewise, segments: [{value: 1, until: 0.5}, {value: -1}]}\n  u_max: 1\n", "t");
+  EXPECT_EQ(Evaluate(s.leader.input, 0.2), 1.0);
+  EXPECT_EQ(Evaluate(s.leader.input, 0.7), -1.0);
+  EXPECT_NE(ErrorsOf("leader:\n  input: {type: square}\n").find("unknown signal type 'square'"), std::string::npos);
+  EXPECT_NE(ErrorsOf("leader:\n  input: {type: piecewise, segments: [{value: 1}, {value: 2}]}\n").find("needs one"),
+            std::string::npos);
+  EXPECT_NE(
+      ErrorsOf("leader:\n  input: {type: piecewise, segments: [{value: 1, until: 2}, {value: 2, until: 1}, {value: 0}]}\n")
+          .find("must increase"),
+      std::string::npos);
+  const Scenario c = ParseScenario("leader:\n  input: 2.5\n", "t");
+  EXPECT_EQ(Evaluate(c.leader.input, 10.0), 2.5);
+}
+
+TEST(ScenarioYaml, MalformedYamlIsAnError) {
+  EXPECT_NE(ErrorsOf("observer: [1, 2\n").find("not valid YAML"), std::string::npos);
+}
+
+TEST(ScenarioYaml, MissingFileIsAnError) {
+  try {
+    LoadScenarioFile("/nonexistent/file.yaml");
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/file.yaml: cannot open"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace ftc

@@ -1,0 +1,29 @@
+# ftc_core: the paper's math. Eigen only: no DDS, no logging, no parsing.
+add_library(ftc_core
+  src/agent.cc
+  src/controller.cc
+  src/design.cc
+  src/gamma.cc
+  src/graph.cc
+  src/metrics.cc
+  src/observer.cc
+  src/scenario.cc
+  src/signal.cc
+  src/simulator.cc
+  src/time_varying_gain.cc
+)
+target_include_directories(ftc_core PUBLIC include)
+target_link_libraries(ftc_core PUBLIC Eigen3::Eigen)
+ftc_warnings(ftc_core)
+
+ftc_test(ftc_core_test
+  SOURCES
+    tests/gamma_test.cc
+    tests/graph_test.cc
+    tests/laws_test.cc
+    tests/time_varying_gain_test.cc
+    tests/design_test.cc
+    tests/resolvent_test.cc
+    tests/simulator_test.cc
+  LIBS ftc_core
+  LABELS unit)

@@ -1,0 +1,105 @@
+#pragma once
+// A scenario: everything a run needs, as a validated value (parsed from YAML by ftc_config;
+// this header is middleware- and parser-free). Units: s, m, m/s, m/s^2.
+//
+// Defaults are the paper's example (Section 6, with paper-notes items 2-4 and 7 applied).
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ftc/graph.h"
+#include "ftc/power.h"
+#include "ftc/signal.h"
+
+namespace ftc {
+
+enum class Protocol { kAutonomous, kNonAutonomous };
+enum class Scheme { kEuler, kImplicit };
+
+std::string ProtocolName(Protocol p);  ///< "autonomous" / "non-autonomous"
+std::string SchemeName(Scheme s);      ///< "euler" / "implicit"
+
+struct LeaderSpec {
+  double x0 = -1.0;                          ///< m
+  double v0 = 0.0;                           ///< m/s
+  Signal input = Signal::Cosine(4.0, 2.0, 0.0);  ///< u0(t), m/s^2
+  std::optional<double> u_max;               ///< declared |u0| <= u_max; default sup|u0|
+};
+
+struct FollowerSpec {
+  double x0 = 0.0;      ///< m
+  double v0 = 0.0;      ///< m/s
+  double xhat0 = 0.0;   ///< initial estimate of x0, m
+  double vhat0 = 0.0;   ///< initial estimate of v0, m/s
+  Signal disturbance;   ///< Delta_i(t), m/s^2
+  std::optional<double> delta;  ///< declared |Delta_i| <= delta_i; default sup|Delta_i|
+};
+
+struct ObserverSpec {
+  PqkParams rho{1.0, 2.0, 1.5, 3.0, 0.5};  ///< alpha, beta, p, q, k
+  double deadline_velocity = 0.1;          ///< T_c1 of Theorem thm:predefined_time_auto, s
+  double deadline_position = 0.9;          ///< T_c2, s (paper-notes item 2)
+  double zeta_x = 0.0;                     ///< >= 0 (paper-notes item 4)
+  std::optional<double> kappa_x;           ///< override; default N gamma / (lambda_min T_c2)
+  std::optional<double> kappa_v;           ///< override; default N gamma / (lambda_min T_c1)
+  std::optional<double> zeta_v;            ///< override; default u0max / kappa_v
+};
+
+struct ControllerSpec {
+  double alpha1 = 0.25;
+  double beta1 = 4.0;
+  PqkParams rho2{0.25, 4.0, 1.5, 3.0, 0.5};  ///< alpha2, beta2, p', q', k'
+  double that_c1 = 1.0;                     ///< s
+  double that_c2 = 1.0;                     ///< s
+  std::optional<double> zeta;               ///< override for every i; default u0max + delta_i
+  double start = 0.0;                       ///< T'_o: the controller is active from here, s
+};
+
+struct NonAutonomousSpec {
+  double alpha_hat[3] = {220.0, 90.0, 1.8};  ///< alpha_hat_1..3, 1/s
+  double horizon[3] = {0.016, 0.055, 1.5};   ///< T_alpha, T_beta, T_gamma
+  std::optional<double> tc3;                 ///< T_c3; default That_c1 + That_c2
+  double t0 = 0.0;                           ///< observer start t0, s
+};
+
+struct SimulationSpec {
+  double dt = 1e-5;               ///< plant integration step, s
+  std::optional<double> period;   ///< observer/controller period h, s (default dt)
+  double duration = 3.0;          ///< horizon, s
+  double tolerance = 1e-3;        ///< settling tolerance (all three errors)
+  std::optional<double> tolerance_observer_velocity;
+  std::optional<double> tolerance_observer_position;
+  std::optional<double> tolerance_tracking;
+  double sample_period = 1e-3;    ///< trajectory.csv row spacing, s (rounded to periods)
+  std::optional<double> steady_from;  ///< start of the steady-state window; default 5/6 duration
+  Scheme scheme = Scheme::kEuler;
+};
+
+struct Scenario {
+  std::string name = "paper-example";
+  Protocol protocol = Protocol::kAutonomous;
+  Graph graph;
+  LeaderSpec leader;
+  std::vector<FollowerSpec> followers;
+  ObserverSpec observer;
+  ControllerSpec controller;
+  NonAutonomousSpec non_autonomous;
+  SimulationSpec simulation;
+
+  [[nodiscard]] int n() const { return graph.n; }
+  [[nodiscard]] double Period() const { return simulation.period.value_or(simulation.dt); }
+  /// Number of loop periods: round(duration / h).
+  [[nodiscard]] long long Steps() const;
+  /// Plant sub-steps per period: round(h / dt).
+  [[nodiscard]] int SubSteps() const;
+};
+
+/// The paper's example with the graph of paper-notes item 7 (edges 1-3, 1-4, 1-5, 2-5,
+/// b_1 = b_2 = 1) built in code: the reference the YAML file is tested against.
+Scenario PaperExample();
+
+/// Range checks on a parsed scenario; each error names the field ("observer.rho.k: ...").
+std::vector<std::string> ValidateScenario(const Scenario& s);
+
+}  // namespace ftc

@@ -1,0 +1,49 @@
+#include "ftc/agent.h"
+
+namespace ftc {
+
+FollowerConfig MakeFollowerConfig(const Scenario& s, const Design& d, const GraphModel& g, int i) {
+  FollowerConfig c;
+  c.index = i;
+  c.observer = d.observer;
+  c.controller = d.controller[i - 1];
+  c.schedule = d.schedule;
+  c.b = g.b[i - 1];
+  c.neighbours = g.neighbours[i - 1];
+  c.scheme = s.simulation.scheme;
+  c.controller_start = s.controller.start;
+  return c;
+}
+
+FollowerOutput FollowerStep(const FollowerConfig& c, const FollowerInput& in, double t, double h) {
+  const GainSample rho = c.schedule.At(t);
+  const LocalSums sums = ComputeLocalSums(in.neighbours, in.neighbour_count, c.b, in.leader.x, in.leader.v);
+  FollowerOutput out;
+  const double ex = in.plant.x - in.own.xhat;
+  const double ev = in.plant.v - in.own.vhat;
+  const bool active = t >= c.controller_start;
+  if (c.scheme == Scheme::kEuler) {
+    out.next = ObserverStepEuler(c.observer, sums, in.own, rho.rho1, rho.rho2, h);
+    out.u = active ? ControlLaw(c.controller, ex, ev, rho.rho3, rho.rho3_dot) : 0.0;
+  } else {
+    out.next = ObserverStepImplicit(c.observer, sums, in.own, rho.rho1, rho.rho2, h);
+    const double px = in.plant.x + h * in.plant.v - out.next.xhat;
+    const double pv = in.plant.v - out.next.vhat;
+    out.u = active ? ControlImplicit(c.controller, px, pv, ex, ev, rho.rho3, rho.rho3_dot, h) : 0.0;
+  }
+  return out;
+}
+
+PlantState PlantAdvance(PlantState s, double u, const Signal* disturbance, double t, double h, int substeps) {
+  const double dt = h / substeps;
+  for (int m = 0; m < substeps; ++m) {
+    const double tau = t + m * dt;
+    const double delta = disturbance != nullptr ? Evaluate(*disturbance, tau) : 0.0;
+    const double x_next = s.x + dt * s.v;
+    s.v = s.v + dt * (u + delta);
+    s.x = x_next;
+  }
+  return s;
+}
+
+}  // namespace ftc

@@ -1,0 +1,104 @@
+#include "ftc/design.h"
+
+#include <cmath>
+
+#include "ftc/gamma.h"
+
+namespace ftc {
+
+GainSample GainSchedule::At(double t) const {
+  GainSample s;
+  if (!time_varying) return s;
+  s.rho1 = g1.Value(t);
+  s.rho2 = g2.Value(t);
+  s.rho3 = g3.Value(t);
+  s.rho3_dot = g3.Derivative(t);
+  return s;
+}
+
+bool Design::AllConditionsHold() const {
+  for (const auto& c : conditions) {
+    if (!c.holds) return false;
+  }
+  return true;
+}
+
+Design ComputeDesign(const Scenario& s, const GraphModel& g) {
+  Design d;
+  d.n = g.n;
+  d.lambda_min = g.lambda_min;
+  d.gamma_rho = GammaRho(s.observer.rho);
+  d.gamma1 = Gamma1(s.controller.alpha1, s.controller.beta1);
+  d.gamma2 = Gamma2(s.controller.rho2);
+  d.u0max = s.leader.u_max.value_or(SupAbs(s.leader.input));
+  for (const auto& f : s.followers) d.delta.push_back(f.delta.value_or(SupAbs(f.disturbance)));
+
+  const double n = static_cast<double>(g.n);
+  d.kappa_v_min = n * d.gamma_rho / (g.lambda_min * s.observer.deadline_velocity);
+  d.kappa_x_min = n * d.gamma_rho / (g.lambda_min * s.observer.deadline_position);
+  d.gains_from_theorem = !s.observer.kappa_x && !s.observer.kappa_v && !s.observer.zeta_v;
+  d.observer.psi = Psi(s.observer.rho);
+  d.observer.kappa_x = s.observer.kappa_x.value_or(d.kappa_x_min);
+  d.observer.kappa_v = s.observer.kappa_v.value_or(d.kappa_v_min);
+  d.observer.zeta_x = s.observer.zeta_x;
+  d.observer.zeta_v = s.observer.zeta_v.value_or(d.u0max / d.observer.kappa_v);
+
+  const ObserverSpec& o = s.observer;
+  const ControllerSpec& c = s.controller;
+  auto add = [&](std::string name, std::string theorem, double lhs, double rhs, bool holds) {
+    d.conditions.push_back({std::move(name), std::move(theorem), lhs, rhs, holds});
+  };
+  const std::string th_o = "thm:predefined_time_auto";
+  const std::string th_c = "thm:predefined_time_cont_auto";
+  add("observer k p < 1", th_o, o.rho.k * o.rho.p, 1.0, o.rho.k * o.rho.p < 1.0);
+  add("observer k q > 1", th_o, o.rho.k * o.rho.q, 1.0, o.rho.k * o.rho.q > 1.0);
+  add("zeta_x >= 0", th_o, o.zeta_x, 0.0, o.zeta_x >= 0.0);
+  add("kappa_x >= N gamma(rho) / (lambda_min T_c2)", th_o, d.observer.kappa_x, d.kappa_x_min,
+      d.observer.kappa_x >= d.kappa_x_min * (1.0 - 1e-12));
+  add("kappa_v >= N gamma(rho) / (lambda_min T_c1)", th_o, d.observer.kappa_v, d.kappa_v_min,
+      d.observer.kappa_v >= d.kappa_v_min * (1.0 - 1e-12));
+  add("kappa_v zeta_v >= u0max", th_o, d.observer.kappa_v * d.observer.zeta_v, d.u0max,
+      d.observer.kappa_v * d.observer.zeta_v >= d.u0max * (1.0 - 1e-12));
+  add("lambda_min(M) > 0 (M positive definite)", "lemma in section 2.1", g.lambda_min, 0.0, g.lambda_min > 0.0);
+  add("controller k' p' < 1", th_c, c.rho2.k * c.rho2.p, 1.0, c.rho2.k * c.rho2.p < 1.0);
+  add("controller k' q' > 1", th_c, c.rho2.k * c.rho2.q, 1.0, c.rho2.k * c.rho2.q > 1.0);
+  add("leader |u0(t)| <= u0max", "problem statement", SupAbs(s.leader.input), d.u0max,
+      SupAbs(s.leader.input) <= d.u0max * (1.0 + 1e-12));
+  for (int i = 0; i < g.n; ++i) {
+    const double zeta_i = c.zeta.value_or(d.u0max + d.delta[i]);
+    d.controller.push_back(MakeControllerGains(c.alpha1, c.beta1, c.rho2, c.that_c1, c.that_c2, zeta_i));
+    const std::string idx = std::to_string(i + 1);
+    add("zeta_" + idx + " >= u0max + delta_" + idx, th_c, zeta_i, d.u0max + d.delta[i],
+        zeta_i >= (d.u0max + d.delta[i]) * (1.0 - 1e-12));
+    const double sup_d = SupAbs(s.followers[i].disturbance);
+    add("follower " + idx + " |Delta(t)| <= delta_" + idx, "problem statement", sup_d, d.delta[i],
+        sup_d <= d.delta[i] * (1.0 + 1e-12));
+  }
+
+  const double root2 = std::sqrt(2.0);
+  const double t_start = c.start;
+  if (s.protocol == Protocol::kAutonomous) {
+    d.bound_paper = {o.deadline_velocity, o.deadline_velocity + o.deadline_position,
+                     t_start + c.that_c1 + c.that_c2};
+    d.bound = {o.deadline_velocity, o.deadline_velocity + o.deadline_position,
+               t_start + c.that_c2 + root2 * c.that_c1};
+  } else {
+    const NonAutonomousSpec& na = s.non_autonomous;
+    d.schedule.time_varying = true;
+    d.schedule.g1 = {na.alpha_hat[0], na.horizon[0], o.deadline_velocity, na.t0};
+    d.schedule.g2 = {na.alpha_hat[1], na.horizon[1], o.deadline_position, na.t0 + d.schedule.g1.Eta() * o.deadline_velocity};
+    const double tc3 = na.tc3.value_or(c.that_c1 + c.that_c2);
+    d.schedule.g3 = {na.alpha_hat[2], na.horizon[2], tc3, t_start};
+    const double eta1 = d.schedule.g1.Eta();
+    const double eta2 = d.schedule.g2.Eta();
+    const double eta3 = d.schedule.g3.Eta();
+    d.bound_paper = {na.t0 + eta1 * o.deadline_velocity, na.t0 + eta1 * o.deadline_velocity + eta2 * o.deadline_position,
+                     t_start + eta3 * tc3};
+    d.bound = d.bound_paper;
+    d.bound.tracking = t_start + eta3 * (c.that_c2 + root2 * c.that_c1);
+    add("T_c3 > 0", "thm:non_aut_protocol", tc3, 0.0, tc3 > 0.0);
+  }
+  return d;
+}
+
+}  // namespace ftc

@@ -1,0 +1,151 @@
+#include "ftc/graph.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+namespace ftc {
+
+std::vector<std::string> ValidateGraph(const Graph& g) {
+  std::vector<std::string> errors;
+  if (g.n < 1) {
+    errors.push_back("graph: there must be at least one follower (N = " + std::to_string(g.n) + ")");
+    return errors;
+  }
+  if (static_cast<int>(g.leader_links.size()) != g.n) {
+    errors.push_back("graph: leader links have " + std::to_string(g.leader_links.size()) +
+                     " entries, expected N = " + std::to_string(g.n));
+    return errors;
+  }
+  std::set<std::pair<int, int>> seen;
+  std::vector<std::vector<int>> adj(g.n + 1);
+  for (std::size_t e = 0; e < g.edges.size(); ++e) {
+    const Edge& ed = g.edges[e];
+    std::ostringstream where;
+    where << "graph: edge " << e + 1 << " (" << ed.i << "-" << ed.j << ")";
+    if (ed.i < 1 || ed.i > g.n || ed.j < 1 || ed.j > g.n) {
+      errors.push_back(where.str() + ": follower index out of range 1.." + std::to_string(g.n));
+      continue;
+    }
+    if (ed.i == ed.j) {
+      errors.push_back(where.str() + ": self-loop on follower " + std::to_string(ed.i));
+      continue;
+    }
+    if (!std::isfinite(ed.weight) || ed.weight <= 0.0) {
+      std::ostringstream w;
+      w << where.str() << ": weight must be finite and > 0 (got " << ed.weight << ")";
+      errors.push_back(w.str());
+      continue;
+    }
+    const auto key = std::minmax(ed.i, ed.j);
+    if (!seen.insert({key.first, key.second}).second) {
+      errors.push_back(where.str() + ": duplicate edge (the graph is undirected; give each edge once)");
+      continue;
+    }
+    adj[ed.i].push_back(ed.j);
+    adj[ed.j].push_back(ed.i);
+  }
+  std::vector<int> frontier;
+  std::vector<bool> reached(g.n + 1, false);
+  for (int i = 1; i <= g.n; ++i) {
+    const double b = g.leader_links[i - 1];
+    if (!std::isfinite(b) || b < 0.0) {
+      std::ostringstream w;
+      w << "graph: leader link b_" << i << " must be finite and >= 0 (got " << b << ")";
+      errors.push_back(w.str());
+    } else if (b > 0.0) {
+      reached[i] = true;
+      frontier.push_back(i);
+    }
+  }
+  if (frontier.empty()) {
+    errors.push_back("graph: no follower hears the leader (every b_i = 0); M = Q + B is singular");
+    return errors;
+  }
+  while (!frontier.empty()) {
+    const int i = frontier.back();
+    frontier.pop_back();
+    for (int j : adj[i]) {
+      if (!reached[j]) {
+        reached[j] = true;
+        frontier.push_back(j);
+      }
+    }
+  }
+  for (int i = 1; i <= g.n; ++i) {
+    if (!reached[i]) {
+      errors.push_back("graph: follower " + std::to_string(i) +
+                       " is not reachable from the leader (no path of edges to a follower with b_i > 0); "
+                       "M = Q + B would not be positive definite");
+    }
+  }
+  return errors;
+}
+
+double LambdaMin(const Eigen::MatrixXd& symmetric) {
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(symmetric, Eigen::EigenvaluesOnly);
+  return solver.eigenvalues().minCoeff();
+}
+
+GraphModel BuildGraphModel(const Graph& g) {
+  const auto errors = ValidateGraph(g);
+  if (!errors.empty()) throw std::invalid_argument(errors.front());
+  GraphModel model;
+  model.n = g.n;
+  model.adjacency = Eigen::MatrixXd::Zero(g.n, g.n);
+  for (const Edge& e : g.edges) {
+    model.adjacency(e.i - 1, e.j - 1) = e.weight;
+    model.adjacency(e.j - 1, e.i - 1) = e.weight;
+  }
+  const Eigen::VectorXd degree = model.adjacency.rowwise().sum();
+  model.laplacian = Eigen::MatrixXd(degree.asDiagonal()) - model.adjacency;
+  model.b = g.leader_links;
+  Eigen::VectorXd bvec(g.n);
+  for (int i = 0; i < g.n; ++i) bvec(i) = g.leader_links[i];
+  model.m = model.laplacian + Eigen::MatrixXd(bvec.asDiagonal());
+  model.neighbours.assign(g.n, {});
+  for (int i = 0; i < g.n; ++i) {
+    for (int j = 0; j < g.n; ++j) {
+      if (model.adjacency(i, j) > 0.0) model.neighbours[i].push_back({j + 1, model.adjacency(i, j)});
+    }
+  }
+  model.lambda_min = LambdaMin(model.m);
+  return model;
+}
+
+Graph RandomConnectedGraph(int n, int extra_edges, int leader_links, unsigned seed) {
+  std::mt19937 rng(seed);
+  Graph g;
+  g.n = n;
+  g.leader_links.assign(n, 0.0);
+  std::set<std::pair<int, int>> present;
+  for (int i = 2; i <= n; ++i) {
+    std::uniform_int_distribution<int> pick(1, i - 1);
+    const int j = pick(rng);
+    g.edges.push_back({j, i, 1.0});
+    present.insert({j, i});
+  }
+  const long max_edges = static_cast<long>(n) * (n - 1) / 2;
+  std::uniform_int_distribution<int> any(1, n);
+  for (int e = 0; e < extra_edges && static_cast<long>(present.size()) < max_edges;) {
+    int a = any(rng);
+    int b = any(rng);
+    if (a == b) continue;
+    if (a > b) std::swap(a, b);
+    if (!present.insert({a, b}).second) continue;
+    g.edges.push_back({a, b, 1.0});
+    ++e;
+  }
+  const int links = std::max(1, std::min(leader_links, n));
+  std::vector<int> order(n);
+  for (int i = 0; i < n; ++i) order[i] = i;
+  std::shuffle(order.begin(), order.end(), rng);
+  for (int l = 0; l < links; ++l) g.leader_links[order[l]] = 1.0;
+  return g;
+}
+
+}  // namespace ftc

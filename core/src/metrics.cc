@@ -1,0 +1,57 @@
+#include "ftc/metrics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace ftc {
+
+StepErrors ComputeErrors(const StepRecord& r) {
+  StepErrors e;
+  for (int i = 0; i < r.n; ++i) {
+    e.observer_velocity = std::max(e.observer_velocity, std::fabs(r.vhat[i] - r.v0));
+    e.observer_position = std::max(e.observer_position, std::fabs(r.xhat[i] - r.x0));
+    e.position = std::max(e.position, std::fabs(r.x[i] - r.x0));
+    e.velocity = std::max(e.velocity, std::fabs(r.v[i] - r.v0));
+  }
+  e.tracking = std::max(e.position, e.velocity);
+  return e;
+}
+
+std::optional<std::string> FindDivergence(const StepRecord& r) {
+  auto bad = [](double v) { return !std::isfinite(v) || std::fabs(v) > kDivergenceLimit; };
+  auto report = [&](const std::string& agent, const char* what, double v) {
+    std::ostringstream o;
+    o << "diverged at t = " << r.t << " s (period " << r.k << "): " << agent << " " << what << " = " << v;
+    return o.str();
+  };
+  if (bad(r.x0)) return report("leader", "x", r.x0);
+  if (bad(r.v0)) return report("leader", "v", r.v0);
+  if (bad(r.u0)) return report("leader", "u", r.u0);
+  for (int i = 0; i < r.n; ++i) {
+    const std::string agent = "follower " + std::to_string(i + 1);
+    if (bad(r.x[i])) return report(agent, "x", r.x[i]);
+    if (bad(r.v[i])) return report(agent, "v", r.v[i]);
+    if (bad(r.xhat[i])) return report(agent, "xhat", r.xhat[i]);
+    if (bad(r.vhat[i])) return report(agent, "vhat", r.vhat[i]);
+    if (bad(r.u[i])) return report(agent, "u", r.u[i]);
+  }
+  return std::nullopt;
+}
+
+void RunMetrics::Add(const StepRecord& r) {
+  const StepErrors e = ComputeErrors(r);
+  velocity_.Add(r.k, e.observer_velocity);
+  position_.Add(r.k, e.observer_position);
+  tracking_.Add(r.k, e.tracking);
+  if (r.t >= steady_from_) {
+    steady_.position = std::max(steady_.position, e.position);
+    steady_.velocity = std::max(steady_.velocity, e.velocity);
+    steady_.position_estimate = std::max(steady_.position_estimate, e.observer_position);
+    steady_.velocity_estimate = std::max(steady_.velocity_estimate, e.observer_velocity);
+    ++steady_.samples;
+  }
+  ++periods_;
+}
+
+}  // namespace ftc

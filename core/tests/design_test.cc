@@ -1,0 +1,83 @@
+#include "ftc/design.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace ftc {
+namespace {
+
+const Condition* Find(const Design& d, const std::string& name) {
+  for (const auto& c : d.conditions) {
+    if (c.name == name) return &c;
+  }
+  return nullptr;
+}
+
+TEST(Design, TheoremGainsForThePaperExample) {
+  const Scenario s = PaperExample();
+  const Design d = ComputeDesign(s, BuildGraphModel(s.graph));
+  // docs/paper-notes.md item 3: kappa_v >= 859.44, kappa_x >= 95.49 (N = 5, lambda = 0.2907, gamma = 4.99681).
+  // The notes round lambda_min to 0.2907; the exact 0.290725 gives 859.37 and 95.486, so 0.1 / 0.01.
+  EXPECT_NEAR(d.observer.kappa_v, 859.4, 0.1);
+  EXPECT_NEAR(d.observer.kappa_x, 95.49, 0.01);
+  EXPECT_DOUBLE_EQ(d.observer.kappa_v * d.observer.zeta_v, 4.0);
+  EXPECT_EQ(d.observer.zeta_x, 0.0);
+  ASSERT_EQ(d.controller.size(), 5u);
+  for (const auto& c : d.controller) EXPECT_DOUBLE_EQ(c.zeta, 5.0);  // u0max + delta_i = 4 + 1
+  EXPECT_TRUE(d.AllConditionsHold());
+  EXPECT_TRUE(d.gains_from_theorem);
+}
+
+TEST(Design, PrintedGainsViolateTheTheorem) {
+  Scenario s = PaperExample();
+  s.observer.kappa_x = 3.53;
+  s.observer.kappa_v = 31.82;
+  s.observer.zeta_v = 0.0678;
+  const Design d = ComputeDesign(s, BuildGraphModel(s.graph));
+  EXPECT_FALSE(d.gains_from_theorem);
+  EXPECT_FALSE(d.AllConditionsHold());
+  const Condition* kv = Find(d, "kappa_v >= N gamma(rho) / (lambda_min T_c1)");
+  ASSERT_NE(kv, nullptr);
+  EXPECT_FALSE(kv->holds);
+  const Condition* prod = Find(d, "kappa_v zeta_v >= u0max");
+  ASSERT_NE(prod, nullptr);
+  EXPECT_FALSE(prod->holds);
+  EXPECT_NEAR(prod->lhs, 2.157, 5e-4);  // notes item 3
+  EXPECT_FALSE(Find(d, "kappa_x >= N gamma(rho) / (lambda_min T_c2)")->holds);
+}
+
+TEST(Design, ControllerZetaBelowTheDisturbanceIsFlagged) {
+  Scenario s = PaperExample();
+  s.controller.zeta = 4.5;
+  const Design d = ComputeDesign(s, BuildGraphModel(s.graph));
+  const Condition* c = Find(d, "zeta_3 >= u0max + delta_3");
+  ASSERT_NE(c, nullptr);
+  EXPECT_FALSE(c->holds);
+}
+
+TEST(Design, DeclaredBoundBelowTheSignalIsFlagged) {
+  Scenario s = PaperExample();
+  s.leader.u_max = 3.0;  // u0 = 4 cos(2t) reaches 4
+  const Design d = ComputeDesign(s, BuildGraphModel(s.graph));
+  EXPECT_FALSE(Find(d, "leader |u0(t)| <= u0max")->holds);
+}
+
+TEST(Design, Bounds) {
+  Scenario s = PaperExample();
+  Design d = ComputeDesign(s, BuildGraphModel(s.graph));
+  EXPECT_DOUBLE_EQ(d.bound.observer_velocity, 0.1);
+  EXPECT_DOUBLE_EQ(d.bound.observer_position, 1.0);
+  EXPECT_DOUBLE_EQ(d.bound_paper.tracking, 2.0);
+  EXPECT_NEAR(d.bound.tracking, 1.0 + std::sqrt(2.0), 1e-15);  // notes item 5
+  s.protocol = Protocol::kNonAutonomous;
+  d = ComputeDesign(s, BuildGraphModel(s.graph));
+  EXPECT_NEAR(d.bound_paper.tracking, 1.8656, 5e-5);  // eta_3 T_c3, paper
+  EXPECT_NEAR(d.bound.tracking, 2.252, 5e-4);         // eta_3 (That_c2 + sqrt 2 That_c1), notes item 6
+  // T_o = eta_1 T_c1 + eta_2 T_c2 = 0.9907 (paper: T_2 = 0.9891 with slack 0.0016).
+  EXPECT_NEAR(d.bound.observer_position, 0.9907, 5e-5);
+  EXPECT_NEAR(d.schedule.g2.t0, d.schedule.g1.WindowEnd(), 1e-15);  // t0' = t0 + eta_1 T_c1
+}
+
+}  // namespace
+}  // namespace ftc

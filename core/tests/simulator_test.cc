@@ -1,0 +1,153 @@
+#include "ftc/simulator.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+namespace ftc {
+namespace {
+
+class MetricsSink : public StepSink {
+ public:
+  explicit MetricsSink(const Scenario& s)
+      : metrics(s.simulation.tolerance, s.simulation.tolerance, s.simulation.tolerance, s.simulation.duration * 5 / 6) {}
+  void OnStep(const StepRecord& r) override {
+    metrics.Add(r);
+    last_u.assign(r.u, r.u + r.n);
+    last_xhat.assign(r.xhat, r.xhat + r.n);
+  }
+  RunMetrics metrics;
+  std::vector<double> last_u;
+  std::vector<double> last_xhat;
+};
+
+struct SimRun {
+  SimulationResult result;
+  RunMetrics metrics;
+  Design design;
+};
+
+SimRun Simulated(const Scenario& s) {
+  const GraphModel g = BuildGraphModel(s.graph);
+  Design d = ComputeDesign(s, g);
+  MetricsSink sink(s);
+  SimulationResult r = Simulate(s, d, g, sink);
+  return {r, sink.metrics, d};
+}
+
+// The paper's example against Table 1 (slacks 0.08709 / 0.8744 / 0.743 autonomous,
+// 0.0023 / 0.0016 / 0.1154 non-autonomous, i.e. T = bound - slack). The paper does not give
+// its tolerance, its step or its graph (Fig. 2 is missing; 240 graphs match lambda_min), so the
+// settling times are compared within bands wide enough for those unknowns; the bounds are
+// asserted exactly.
+TEST(Simulator, PaperExampleAutonomousAgainstTable1) {
+  Scenario s = PaperExample();
+  s.simulation.tolerance = 1e-3;
+  const SimRun run = Simulated(s);
+  ASSERT_TRUE(run.result.completed) << run.result.stop_reason;
+  const double h = s.Period();
+  const double t1 = *run.metrics.observer_velocity().Time(h);
+  const double t2 = *run.metrics.observer_position().Time(h);
+  const double t3 = *run.metrics.tracking().Time(h);
+  EXPECT_NEAR(t1, 0.1 - 0.08709, 0.01);   // paper T1 = 0.0129 (text: 0.013)
+  EXPECT_NEAR(t2, 1.0 - 0.8744, 0.03);    // paper T2 = 0.1256 (text: 0.143)
+  EXPECT_NEAR(t3, 2.0 - 0.743, 0.1);      // paper T3 = 1.257 (text: 1.228)
+  EXPECT_LE(t1, run.design.bound.observer_velocity);
+  EXPECT_LE(t2, run.design.bound.observer_position);
+  EXPECT_LE(t3, run.design.bound_paper.tracking);
+}
+
+TEST(Simulator, PaperExampleNonAutonomousAgainstTable1) {
+  Scenario s = PaperExample();
+  s.protocol = Protocol::kNonAutonomous;
+  s.simulation.tolerance = 1e-3;
+  const SimRun run = Simulated(s);
+  ASSERT_TRUE(run.result.completed) << run.result.stop_reason;
+  const double h = s.Period();
+  const double t1 = *run.metrics.observer_velocity().Time(h);
+  const double t2 = *run.metrics.observer_position().Time(h);
+  const double t3 = *run.metrics.tracking().Time(h);
+  EXPECT_NEAR(t1, 0.09478, 0.02);  // paper T1 = 0.09478 s
+  // Paper T2 = 0.9891 s: its position error settles right at the end of the rho2 window. Ours
+  // settles ~0.13 s earlier at tolerance 1e-3 (and at 0.94 s at 1e-4): the gap is the unknown
+  // tolerance and graph.
+  EXPECT_NEAR(t2, 0.9891, 0.15);
+  EXPECT_NEAR(t3, 1.952, 0.1);  // paper T3 = 1.952 s
+  EXPECT_LE(t1, run.design.bound.observer_velocity);
+  EXPECT_LE(t2, run.design.bound.observer_position);
+  // notes item 6: the paper's own bound eta_3 T_c3 = 1.8656 s is not met, the corrected 2.252 s is.
+  EXPECT_GT(t3, run.design.bound_paper.tracking);
+  EXPECT_LE(t3, run.design.bound.tracking);
+}
+
+// The fixed-time claim: the bounds hold for widely varied initial conditions. Forward Euler at
+// dt = 1e-5 is stable for errors up to ~1e2 with these gains (notes: it needs a smaller step
+// while errors are large), so magnitudes span 1e-2..1e2.
+TEST(Simulator, AutonomousBoundsHoldForRandomInitialConditions) {
+  std::mt19937 rng(2020);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_real_distribution<double> decade(-2.0, 2.0);
+  for (int trial = 0; trial < 10; ++trial) {
+    Scenario s = PaperExample();
+    s.simulation.duration = 2.6;
+    s.simulation.tolerance = 1e-2;
+    const double scale = std::pow(10.0, decade(rng));
+    for (auto& f : s.followers) {
+      f.x0 = scale * unit(rng);
+      f.v0 = scale * unit(rng);
+      f.xhat0 = scale * unit(rng);
+      f.vhat0 = scale * unit(rng);
+    }
+    const SimRun run = Simulated(s);
+    ASSERT_TRUE(run.result.completed) << "trial " << trial << " scale " << scale << ": " << run.result.stop_reason;
+    const double h = s.Period();
+    const auto t1 = run.metrics.observer_velocity().Time(h);
+    const auto t2 = run.metrics.observer_position().Time(h);
+    const auto t3 = run.metrics.tracking().Time(h);
+    ASSERT_TRUE(t1 && t2 && t3) << "trial " << trial;
+    EXPECT_LE(*t1, run.design.bound.observer_velocity) << "trial " << trial << " scale " << scale;
+    EXPECT_LE(*t2, run.design.bound.observer_position) << "trial " << trial << " scale " << scale;
+    EXPECT_LE(*t3, run.design.bound.tracking) << "trial " << trial << " scale " << scale;
+  }
+}
+
+TEST(Simulator, Deterministic) {
+  Scenario s = PaperExample();
+  s.simulation.duration = 0.05;
+  const GraphModel g = BuildGraphModel(s.graph);
+  const Design d = ComputeDesign(s, g);
+  MetricsSink a(s);
+  MetricsSink b(s);
+  Simulate(s, d, g, a);
+  Simulate(s, d, g, b);
+  EXPECT_EQ(a.last_u, b.last_u);
+  EXPECT_EQ(a.last_xhat, b.last_xhat);
+}
+
+TEST(Simulator, EulerDivergenceIsReportedWithAgentAndTime) {
+  Scenario s = PaperExample();
+  s.simulation.dt = 1e-3;  // forward Euler diverges here (docs/discretization.md)
+  s.simulation.duration = 1.0;
+  const SimRun run = Simulated(s);
+  EXPECT_FALSE(run.result.completed);
+  EXPECT_NE(run.result.stop_reason.find("diverged at t = "), std::string::npos) << run.result.stop_reason;
+  EXPECT_NE(run.result.stop_reason.find("follower "), std::string::npos) << run.result.stop_reason;
+  EXPECT_LT(run.result.periods, s.Steps() + 1);
+}
+
+TEST(Simulator, ShouldStopEndsTheRunEarly) {
+  Scenario s = PaperExample();
+  const GraphModel g = BuildGraphModel(s.graph);
+  const Design d = ComputeDesign(s, g);
+  MetricsSink sink(s);
+  int calls = 0;
+  const SimulationResult r = Simulate(s, d, g, sink, [&] { return ++calls > 3; });
+  EXPECT_FALSE(r.completed);
+  EXPECT_NE(r.stop_reason.find("stopped"), std::string::npos);
+  EXPECT_EQ(r.periods, 3 * 1024 + 1);
+}
+
+}  // namespace
+}  // namespace ftc

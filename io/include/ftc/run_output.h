@@ -1,0 +1,79 @@
+#pragma once
+// What a run writes: trajectory.csv (sampled) and summary.json (metrics, gains, conditions,
+// bounds). Shared by `ftc simulate` and `ftc run` so both write the same files.
+//
+// trajectory.csv: header t,x0,v0,x1..xN,v1..vN,xhat1..xhatN,vhat1..vhatN,u1..uN; one row every
+// `sample_every` periods plus the final period; numbers at 17 significant digits (exact
+// round trip). Rows are flushed as they are written, so a crash keeps what was recorded.
+// summary.json is written first as partial ("run did not finish") and replaced atomically
+// (write + rename) when the run ends.
+
+#include <cstdio>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "ftc/design.h"
+#include "ftc/metrics.h"
+#include "ftc/scenario.h"
+#include "ftc/simulator.h"
+
+namespace ftc {
+
+/// RunMetrics configured from the scenario (tolerances, steady-state window).
+RunMetrics MakeRunMetrics(const Scenario& s);
+
+/// Writes sampled rows of trajectory.csv and feeds the metrics with every period.
+class TrajectoryWriter : public StepSink {
+ public:
+  /// Throws std::runtime_error naming the path when the file cannot be created.
+  TrajectoryWriter(const std::string& path, const Scenario& s);
+  ~TrajectoryWriter() override;
+  TrajectoryWriter(const TrajectoryWriter&) = delete;
+  TrajectoryWriter& operator=(const TrajectoryWriter&) = delete;
+
+  void OnStep(const StepRecord& r) override;
+  [[nodiscard]] const RunMetrics& metrics() const { return metrics_; }
+  [[nodiscard]] long long rows() const { return rows_; }
+  [[nodiscard]] long long last_period() const { return last_k_; }
+  void Close();
+
+ private:
+  std::FILE* file_ = nullptr;
+  std::string path_;
+  int n_ = 0;
+  long long sample_every_ = 1;
+  long long final_k_ = 0;
+  long long rows_ = 0;
+  long long last_k_ = -1;
+  RunMetrics metrics_;
+  std::string line_;
+};
+
+/// Number of periods between trajectory rows: max(1, round(sample_period / h)).
+long long SampleEvery(const Scenario& s);
+
+struct RunStatus {
+  std::string mode;           ///< "simulate", "lockstep", "realtime"
+  bool completed = false;
+  std::string reason;         ///< why it stopped early; empty when completed
+  double wall_seconds = 0.0;
+  long long periods = 0;      ///< periods recorded
+};
+
+/// summary.json content.
+nlohmann::json BuildSummary(const Scenario& s, const Design& d, const RunMetrics& m, const RunStatus& st);
+
+/// Writes JSON to path atomically (path.tmp + rename). Throws std::runtime_error on failure.
+void WriteJsonAtomic(const std::string& path, const nlohmann::json& j);
+
+/// The placeholder written when a run starts.
+nlohmann::json PartialPlaceholder(const std::string& mode);
+
+/// A terminal table like the paper's Table 1 (settling, bound, slack) for the summary.
+std::string FormatSettlingTable(const nlohmann::json& summary);
+
+/// Gains, theorem conditions and bounds as text (`ftc design`).
+std::string FormatDesign(const Scenario& s, const Design& d);
+
+}  // namespace ftc

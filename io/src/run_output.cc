@@ -1,0 +1,271 @@
+#include "ftc/run_output.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace ftc {
+
+RunMetrics MakeRunMetrics(const Scenario& s) {
+  const SimulationSpec& sim = s.simulation;
+  return RunMetrics(sim.tolerance_observer_velocity.value_or(sim.tolerance),
+                    sim.tolerance_observer_position.value_or(sim.tolerance), sim.tolerance_tracking.value_or(sim.tolerance),
+                    sim.steady_from.value_or(sim.duration * 5.0 / 6.0));
+}
+
+long long SampleEvery(const Scenario& s) {
+  return std::max(1LL, std::llround(s.simulation.sample_period / s.Period()));
+}
+
+namespace {
+void AppendNumber(std::string& line, double v) {
+  char buf[32];
+  const int len = std::snprintf(buf, sizeof buf, "%.17g", v);
+  line.push_back(',');
+  line.append(buf, static_cast<std::size_t>(len));
+}
+}  // namespace
+
+TrajectoryWriter::TrajectoryWriter(const std::string& path, const Scenario& s)
+    : path_(path), n_(s.n()), sample_every_(SampleEvery(s)), final_k_(s.Steps()), metrics_(MakeRunMetrics(s)) {
+  file_ = std::fopen(path.c_str(), "w");
+  if (file_ == nullptr) throw std::runtime_error("cannot create " + path);
+  std::string header = "t,x0,v0";
+  const char* groups[5] = {"x", "v", "xhat", "vhat", "u"};
+  for (const char* g : groups) {
+    for (int i = 1; i <= n_; ++i) header += std::string(",") + g + std::to_string(i);
+  }
+  header += "\n";
+  std::fputs(header.c_str(), file_);
+  std::fflush(file_);
+}
+
+TrajectoryWriter::~TrajectoryWriter() { Close(); }
+
+void TrajectoryWriter::Close() {
+  if (file_ != nullptr) {
+    std::fclose(file_);
+    file_ = nullptr;
+  }
+}
+
+void TrajectoryWriter::OnStep(const StepRecord& r) {
+  metrics_.Add(r);
+  last_k_ = r.k;
+  if (r.k % sample_every_ != 0 && r.k != final_k_) return;
+  line_.clear();
+  char buf[32];
+  const int len = std::snprintf(buf, sizeof buf, "%.17g", r.t);
+  line_.append(buf, static_cast<std::size_t>(len));
+  AppendNumber(line_, r.x0);
+  AppendNumber(line_, r.v0);
+  const double* groups[5] = {r.x, r.v, r.xhat, r.vhat, r.u};
+  for (const double* g : groups) {
+    for (int i = 0; i < n_; ++i) AppendNumber(line_, g[i]);
+  }
+  line_.push_back('\n');
+  std::fputs(line_.c_str(), file_);
+  std::fflush(file_);  // a crash keeps every row already written
+  ++rows_;
+}
+
+namespace {
+nlohmann::json OptTime(const std::optional<double>& t) { return t ? nlohmann::json(*t) : nlohmann::json(nullptr); }
+nlohmann::json Bounds(const SettlingBounds& b) {
+  return {{"observer_velocity", b.observer_velocity}, {"observer_position", b.observer_position}, {"tracking", b.tracking}};
+}
+nlohmann::json Gain(const TimeVaryingGain& g) {
+  return {{"alpha_hat", g.alpha_hat}, {"T", g.T}, {"Tc", g.Tc}, {"t0", g.t0}, {"eta", g.Eta()},
+          {"window_end", g.WindowEnd()}, {"min", g.MinValue()}, {"max", g.MaxValue()}};
+}
+}  // namespace
+
+nlohmann::json BuildSummary(const Scenario& s, const Design& d, const RunMetrics& m, const RunStatus& st) {
+  using nlohmann::json;
+  const double h = s.Period();
+  const auto tv = m.observer_velocity().Time(h);
+  const auto tp = m.observer_position().Time(h);
+  const auto tt = m.tracking().Time(h);
+  json j;
+  j["scenario"] = s.name;
+  j["protocol"] = ProtocolName(s.protocol);
+  j["mode"] = st.mode;
+  j["scheme"] = SchemeName(s.simulation.scheme);
+  j["dt"] = s.simulation.dt;
+  j["period"] = h;
+  j["duration"] = s.simulation.duration;
+  j["n_followers"] = s.n();
+  j["tolerance"] = {{"observer_velocity", m.observer_velocity().tolerance()},
+                    {"observer_position", m.observer_position().tolerance()},
+                    {"tracking", m.tracking().tolerance()}};
+  j["settling_time"] = {{"observer_velocity", OptTime(tv)}, {"observer_position", OptTime(tp)}, {"tracking", OptTime(tt)}};
+  j["bound"] = Bounds(d.bound);
+  j["bound"]["kind"] = "corrected: what the construction delivers (docs/paper-notes.md items 5, 6)";
+  j["bound_paper"] = Bounds(d.bound_paper);
+  auto slack = [](const std::optional<double>& t, double b) { return t ? json(b - *t) : json(nullptr); };
+  j["slack"] = {{"observer_velocity", slack(tv, d.bound.observer_velocity)},
+                {"observer_position", slack(tp, d.bound.observer_position)},
+                {"tracking", slack(tt, d.bound.tracking)}};
+  j["slack_paper"] = {{"observer_velocity", slack(tv, d.bound_paper.observer_velocity)},
+                      {"observer_position", slack(tp, d.bound_paper.observer_position)},
+                      {"tracking", slack(tt, d.bound_paper.tracking)}};
+  auto met = [](const std::optional<double>& t, double b) { return t.has_value() && *t <= b; };
+  j["bounds_met"] = {{"observer_velocity", met(tv, d.bound.observer_velocity)},
+                     {"observer_position", met(tp, d.bound.observer_position)},
+                     {"tracking", met(tt, d.bound.tracking)}};
+  j["bounds_met"]["all"] = j["bounds_met"]["observer_velocity"].get<bool>() &&
+                           j["bounds_met"]["observer_position"].get<bool>() && j["bounds_met"]["tracking"].get<bool>();
+  j["bounds_met_paper"] = {{"observer_velocity", met(tv, d.bound_paper.observer_velocity)},
+                           {"observer_position", met(tp, d.bound_paper.observer_position)},
+                           {"tracking", met(tt, d.bound_paper.tracking)}};
+  const SteadyState& ss = m.steady();
+  j["steady_state"] = {{"from", m.steady_from()},           {"position", ss.position},
+                       {"velocity", ss.velocity},           {"position_estimate", ss.position_estimate},
+                       {"velocity_estimate", ss.velocity_estimate}, {"periods", ss.samples}};
+  json gains;
+  gains["lambda_min"] = d.lambda_min;
+  gains["gamma_rho"] = d.gamma_rho;
+  gains["gamma1"] = d.gamma1;
+  gains["gamma2"] = d.gamma2;
+  gains["u0max"] = d.u0max;
+  gains["delta"] = d.delta;
+  gains["kappa_x"] = d.observer.kappa_x;
+  gains["kappa_v"] = d.observer.kappa_v;
+  gains["zeta_x"] = d.observer.zeta_x;
+  gains["zeta_v"] = d.observer.zeta_v;
+  gains["kappa_x_min"] = d.kappa_x_min;
+  gains["kappa_v_min"] = d.kappa_v_min;
+  gains["from_theorem"] = d.gains_from_theorem;
+  json zetas = json::array();
+  for (const auto& c : d.controller) zetas.push_back(c.zeta);
+  gains["zeta_i"] = zetas;
+  if (!d.controller.empty()) {
+    gains["c1"] = d.controller[0].c1;
+    gains["G2"] = d.controller[0].g2;
+  }
+  if (d.schedule.time_varying) {
+    gains["rho1"] = Gain(d.schedule.g1);
+    gains["rho2"] = Gain(d.schedule.g2);
+    gains["rho3"] = Gain(d.schedule.g3);
+  }
+  j["gains"] = gains;
+  json conds = json::array();
+  for (const auto& c : d.conditions) {
+    conds.push_back({{"name", c.name}, {"theorem", c.theorem}, {"lhs", c.lhs}, {"rhs", c.rhs}, {"holds", c.holds}});
+  }
+  j["conditions"] = conds;
+  j["conditions_hold"] = d.AllConditionsHold();
+  j["partial"] = !st.completed;
+  j["partial_reason"] = st.completed ? json(nullptr) : json(st.reason);
+  j["periods_recorded"] = st.periods;
+  j["periods_expected"] = s.Steps() + 1;
+  j["wall_seconds"] = st.wall_seconds;
+  return j;
+}
+
+void WriteJsonAtomic(const std::string& path, const nlohmann::json& j) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+    out << j.dump(2) << "\n";
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename " + tmp + " to " + path);
+}
+
+nlohmann::json PartialPlaceholder(const std::string& mode) {
+  return {{"mode", mode}, {"partial", true},
+          {"partial_reason", "the run did not finish: it is still running, or its process ended abnormally"}};
+}
+
+namespace {
+std::string Num(const nlohmann::json& v, int prec = 4) {
+  if (v.is_null()) return "not settled";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", prec, v.get<double>());
+  return buf;
+}
+}  // namespace
+
+std::string FormatSettlingTable(const nlohmann::json& j) {
+  std::ostringstream o;
+  const bool paper = j.value("scenario", "") == "paper-example";
+  const bool autonomous = j.value("protocol", "") == "autonomous";
+  o << "Protocol: " << j["protocol"].get<std::string>() << "   mode: " << j["mode"].get<std::string>()
+    << "   scheme: " << j["scheme"].get<std::string>() << "   h = " << j["period"].get<double>() << " s\n";
+  o << "                       settling T [s]   bound [s]   slack [s]   paper bound   paper slack";
+  if (paper) o << "   paper Table 1 slack";
+  o << "\n";
+  const char* keys[3] = {"observer_velocity", "observer_position", "tracking"};
+  const char* labels[3] = {"s(v~) observer vel.", "s(x~) observer pos.", "s(e)  tracking     "};
+  const double table1_auto[3] = {0.08709, 0.8744, 0.743};
+  const double table1_non[3] = {0.0023, 0.0016, 0.1154};
+  for (int r = 0; r < 3; ++r) {
+    char line[256];
+    std::snprintf(line, sizeof line, "%s   %14s   %9s   %9s   %11s   %11s", labels[r], Num(j["settling_time"][keys[r]]).c_str(),
+                  Num(j["bound"][keys[r]]).c_str(), Num(j["slack"][keys[r]]).c_str(), Num(j["bound_paper"][keys[r]]).c_str(),
+                  Num(j["slack_paper"][keys[r]]).c_str());
+    o << line;
+    if (paper) {
+      char p[32];
+      std::snprintf(p, sizeof p, "   %19.4f", autonomous ? table1_auto[r] : table1_non[r]);
+      o << p;
+    }
+    o << "   tol " << j["tolerance"][keys[r]].get<double>() << "\n";
+  }
+  o << "bounds met (corrected): " << (j["bounds_met"]["all"].get<bool>() ? "yes" : "NO")
+    << "   theorem conditions hold: " << (j["conditions_hold"].get<bool>() ? "yes" : "NO") << "\n";
+  if (j["partial"].get<bool>()) o << "PARTIAL RUN: " << j["partial_reason"].get<std::string>() << "\n";
+  return o.str();
+}
+
+std::string FormatDesign(const Scenario& s, const Design& d) {
+  std::ostringstream o;
+  o.precision(6);
+  o << "Scenario " << s.name << ": N = " << d.n << " followers, protocol " << ProtocolName(s.protocol) << "\n";
+  o << "lambda_min(M) = " << d.lambda_min << "   gamma(rho) = " << d.gamma_rho << "   gamma1 = " << d.gamma1
+    << "   gamma2 = " << d.gamma2 << "\n";
+  o << "u0max = " << d.u0max << "\n\nObserver gains (" << (d.gains_from_theorem ? "from the theorem" : "given explicitly")
+    << "):\n";
+  o << "  kappa_x = " << d.observer.kappa_x << "   (theorem: >= " << d.kappa_x_min << ")\n";
+  o << "  kappa_v = " << d.observer.kappa_v << "   (theorem: >= " << d.kappa_v_min << ")\n";
+  o << "  zeta_x  = " << d.observer.zeta_x << "\n  zeta_v  = " << d.observer.zeta_v << "   (kappa_v zeta_v = "
+    << d.observer.kappa_v * d.observer.zeta_v << ")\n";
+  o << "Controller gains: c1 = gamma1^2/That_c1^2 = " << d.controller[0].c1 << "   G2 = gamma2/That_c2 = " << d.controller[0].g2
+    << "\n  zeta_i =";
+  for (const auto& c : d.controller) o << " " << c.zeta;
+  o << "\n";
+  if (d.schedule.time_varying) {
+    const TimeVaryingGain* g[3] = {&d.schedule.g1, &d.schedule.g2, &d.schedule.g3};
+    for (int i = 0; i < 3; ++i) {
+      o << "  rho" << i + 1 << ": alpha_hat = " << g[i]->alpha_hat << ", T = " << g[i]->T << ", Tc = " << g[i]->Tc
+        << ", window [" << g[i]->t0 << ", " << g[i]->WindowEnd() << "), eta = " << g[i]->Eta() << ", range ["
+        << g[i]->MinValue() << ", " << g[i]->MaxValue() << "]\n";
+    }
+  }
+  o << "\nTheorem conditions:\n";
+  for (const auto& c : d.conditions) {
+    char line[256];
+    std::snprintf(line, sizeof line, "  [%s] %-48s %12.6g vs %-12.6g (%s)\n", c.holds ? " ok " : "FAIL", c.name.c_str(), c.lhs,
+                  c.rhs, c.theorem.c_str());
+    o << line;
+  }
+  o << "\nSettling-time bounds [s]      paper's statement   what the math delivers\n";
+  char line[256];
+  std::snprintf(line, sizeof line, "  observer velocity            %10.4f          %10.4f\n", d.bound_paper.observer_velocity,
+                d.bound.observer_velocity);
+  o << line;
+  std::snprintf(line, sizeof line, "  observer position (T_o)      %10.4f          %10.4f\n", d.bound_paper.observer_position,
+                d.bound.observer_position);
+  o << line;
+  std::snprintf(line, sizeof line, "  tracking                     %10.4f          %10.4f\n", d.bound_paper.tracking,
+                d.bound.tracking);
+  o << line;
+  if (!d.AllConditionsHold()) o << "\nWARNING: some theorem conditions do not hold; the bounds are not guaranteed.\n";
+  return o.str();
+}
+
+}  // namespace ftc

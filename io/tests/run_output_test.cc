@@ -1,0 +1,106 @@
+#include "ftc/run_output.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace ftc {
+namespace {
+
+std::string TempDir() {
+  const auto dir = std::filesystem::temp_directory_path() / ("ftc_io_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+std::vector<std::string> Lines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  return lines;
+}
+
+TEST(TrajectoryWriter, HeaderSamplingAndExactNumbers) {
+  Scenario s = PaperExample();
+  s.simulation.duration = 0.01;  // 1000 periods of 1e-5, rows every 100 + final
+  const GraphModel g = BuildGraphModel(s.graph);
+  const Design d = ComputeDesign(s, g);
+  const std::string path = TempDir() + "/trajectory.csv";
+  TrajectoryWriter w(path, s);
+  const SimulationResult r = Simulate(s, d, g, w);
+  w.Close();
+  ASSERT_TRUE(r.completed);
+  const auto lines = Lines(path);
+  ASSERT_EQ(lines.size(), 1u + 11u);
+  EXPECT_EQ(lines[0],
+            "t,x0,v0,x1,x2,x3,x4,x5,v1,v2,v3,v4,v5,xhat1,xhat2,xhat3,xhat4,xhat5,vhat1,vhat2,vhat3,vhat4,vhat5,u1,u2,u3,u4,u5");
+  EXPECT_EQ(lines[1].substr(0, 6), "0,-1,0");
+  // Numbers round-trip: parse the xhat3 column of the first row back exactly.
+  std::stringstream row(lines[1]);
+  std::vector<double> values;
+  for (std::string cell; std::getline(row, cell, ',');) values.push_back(std::stod(cell));
+  EXPECT_EQ(values[3 + 10 + 2], 4.57);
+  EXPECT_EQ(w.metrics().periods(), 1001);
+}
+
+TEST(Summary, NamesEveryRequiredField) {
+  const Scenario s = PaperExample();
+  const Design d = ComputeDesign(s, BuildGraphModel(s.graph));
+  RunMetrics m = MakeRunMetrics(s);
+  RunStatus st;
+  st.mode = "simulate";
+  st.completed = false;
+  st.reason = "diverged at t = 1 s";
+  const auto j = BuildSummary(s, d, m, st);
+  for (const char* key : {"protocol", "mode", "dt", "tolerance", "settling_time", "bound", "slack", "bounds_met", "gains",
+                          "conditions", "partial", "partial_reason", "steady_state"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  for (const char* key : {"observer_velocity", "observer_position", "tracking"}) {
+    EXPECT_TRUE(j["settling_time"].contains(key));
+    EXPECT_TRUE(j["bound"].contains(key));
+    EXPECT_TRUE(j["slack"].contains(key));
+  }
+  EXPECT_TRUE(j["partial"].get<bool>());
+  EXPECT_EQ(j["partial_reason"], "diverged at t = 1 s");
+  EXPECT_TRUE(j["settling_time"]["tracking"].is_null());  // nothing recorded: not settled
+  EXPECT_FALSE(j["bounds_met"]["all"].get<bool>());
+  EXPECT_NEAR(j["gains"]["kappa_v"].get<double>(), 859.37, 0.01);
+}
+
+TEST(Summary, AtomicWriteReplacesThePlaceholder) {
+  const std::string path = TempDir() + "/summary.json";
+  WriteJsonAtomic(path, PartialPlaceholder("simulate"));
+  EXPECT_NE(Lines(path)[0].find('{'), std::string::npos);
+  WriteJsonAtomic(path, nlohmann::json{{"partial", false}});
+  std::ifstream in(path);
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_FALSE(j["partial"].get<bool>());
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  EXPECT_THROW(WriteJsonAtomic("/nonexistent/dir/summary.json", j), std::runtime_error);
+}
+
+TEST(SettlingMeter, LastExceedanceDefinesTheTime) {
+  SettlingMeter m(0.1);
+  m.Add(0, 1.0);
+  m.Add(1, 0.05);
+  m.Add(2, 0.2);  // exceeds again
+  m.Add(3, 0.01);
+  m.Add(4, 0.0);
+  EXPECT_DOUBLE_EQ(*m.Time(0.5), 1.5);  // first period after k = 2
+  m.Add(5, 0.3);
+  EXPECT_FALSE(m.Time(0.5).has_value());  // still exceeding at the end
+  SettlingMeter never(0.1);
+  never.Add(0, 0.0);
+  EXPECT_DOUBLE_EQ(*never.Time(1.0), 0.0);
+  SettlingMeter nan(0.1);
+  nan.Add(0, std::nan(""));
+  nan.Add(1, 0.0);
+  EXPECT_DOUBLE_EQ(*nan.Time(1.0), 1.0);  // NaN counts as exceeding
+}
+
+}  // namespace
+}  // namespace ftc

@@ -1,0 +1,15 @@
+# ftc: the command line and orchestrator.
+add_library(ftc_cli src/cli_common.cc src/simulate_command.cc)
+target_include_directories(ftc_cli PUBLIC include)
+target_link_libraries(ftc_cli PUBLIC ftc_core ftc_config ftc_io)
+ftc_warnings(ftc_cli)
+
+add_executable(ftc src/main.cc)
+target_link_libraries(ftc PRIVATE ftc_cli CLI11::CLI11)
+if(FTC_WITH_DDS)
+  target_sources(ftc_cli PRIVATE src/run_command.cc src/process_group.cc src/records.cc)
+  target_link_libraries(ftc_cli PUBLIC ftc_dds)
+  target_compile_definitions(ftc PRIVATE FTC_WITH_DDS)
+  target_link_libraries(ftc PRIVATE CLI11::CLI11)
+endif()
+ftc_warnings(ftc)

@@ -1,0 +1,35 @@
+#pragma once
+// Pieces shared by the `ftc` subcommands: scenario loading with command-line overrides,
+// output directories, and the stop flag set by SIGINT/SIGTERM.
+
+#include <atomic>
+#include <optional>
+#include <string>
+
+#include "ftc/scenario.h"
+
+namespace ftc {
+
+/// Command-line overrides of scenario fields (each re-validated with the scenario).
+struct Overrides {
+  std::optional<std::string> protocol;
+  std::optional<std::string> scheme;
+  std::optional<double> dt;
+  std::optional<double> period;
+  std::optional<double> duration;
+  std::optional<double> tolerance;
+  std::optional<double> steady_from;
+};
+
+/// Loads SCENARIO (or the embedded paper example when empty), applies overrides, validates.
+/// Throws ScenarioError with messages naming the field or flag.
+Scenario LoadWithOverrides(const std::string& path, const Overrides& o);
+
+/// Creates dir (and parents); default name when empty. Throws std::runtime_error.
+std::string PrepareOutputDir(const std::string& dir, const std::string& mode, const Scenario& s);
+
+/// Set by SIGINT / SIGTERM (async-signal-safe: the handler only stores to this flag).
+extern std::atomic<bool> g_stop_requested;
+void InstallStopHandlers();
+
+}  // namespace ftc

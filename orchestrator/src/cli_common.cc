@@ -1,0 +1,75 @@
+#include "ftc/cli_common.h"
+
+#include <csignal>
+#include <ctime>
+#include <filesystem>
+#include <stdexcept>
+
+#include "ftc/scenario_yaml.h"
+
+namespace ftc {
+
+std::atomic<bool> g_stop_requested{false};
+
+namespace {
+extern "C" void OnStopSignal(int /*sig*/) { g_stop_requested.store(true); }
+}  // namespace
+
+void InstallStopHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = OnStopSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+Scenario LoadWithOverrides(const std::string& path, const Overrides& o) {
+  Scenario s = path.empty() ? DefaultScenario() : LoadScenarioFile(path);
+  std::vector<std::string> errors;
+  if (o.protocol) {
+    if (*o.protocol == "autonomous") s.protocol = Protocol::kAutonomous;
+    else if (*o.protocol == "non-autonomous" || *o.protocol == "non_autonomous") s.protocol = Protocol::kNonAutonomous;
+    else errors.push_back("--protocol: unknown protocol '" + *o.protocol + "' (autonomous or non-autonomous)");
+  }
+  if (o.scheme) {
+    if (*o.scheme == "euler") s.simulation.scheme = Scheme::kEuler;
+    else if (*o.scheme == "implicit") s.simulation.scheme = Scheme::kImplicit;
+    else errors.push_back("--scheme: unknown scheme '" + *o.scheme + "' (euler or implicit)");
+  }
+  if (o.dt) s.simulation.dt = *o.dt;
+  if (o.period) s.simulation.period = *o.period;
+  if (o.dt && !o.period && s.simulation.period && *s.simulation.period < *o.dt) s.simulation.period.reset();
+  if (o.duration) s.simulation.duration = *o.duration;
+  if (o.tolerance) {
+    s.simulation.tolerance = *o.tolerance;
+    s.simulation.tolerance_observer_velocity.reset();
+    s.simulation.tolerance_observer_position.reset();
+    s.simulation.tolerance_tracking.reset();
+  }
+  if (o.steady_from) s.simulation.steady_from = *o.steady_from;
+  if (!errors.empty()) throw ScenarioError(errors);
+  auto v = ValidateScenario(s);
+  if (!v.empty()) {
+    for (auto& e : v) e = "after command-line overrides: " + e;
+    throw ScenarioError(v);
+  }
+  return s;
+}
+
+std::string PrepareOutputDir(const std::string& dir, const std::string& mode, const Scenario& s) {
+  std::string out = dir;
+  if (out.empty()) {
+    char stamp[32];
+    const std::time_t now = std::time(nullptr);
+    std::tm tm{};
+    localtime_r(&now, &tm);
+    std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &tm);
+    out = "ftc-runs/" + mode + "-" + s.name + "-" + ProtocolName(s.protocol) + "-" + stamp;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) throw std::runtime_error("--out: cannot create directory " + out + ": " + ec.message());
+  return out;
+}
+
+}  // namespace ftc

@@ -1,0 +1,106 @@
+// ftc: the orchestrator and command line. Subcommands: simulate, design, validate, run.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+
+#include "ftc/cli_common.h"
+#include "ftc/design.h"
+#include "ftc/graph.h"
+#include "ftc/run_output.h"
+#include "ftc/scenario_yaml.h"
+#include "ftc/simulate_command.h"
+#ifdef FTC_WITH_DDS
+#include "ftc/run_command.h"
+#endif
+
+namespace {
+
+void AddOverrides(CLI::App* app, ftc::Overrides& o) {
+  app->add_option("--protocol", o.protocol, "autonomous | non-autonomous");
+  app->add_option("--scheme", o.scheme, "euler | implicit");
+  app->add_option("--dt", o.dt, "plant integration step [s]");
+  app->add_option("--period", o.period, "observer/controller period h [s] (default dt)");
+  app->add_option("--duration", o.duration, "horizon [s]");
+  app->add_option("--tolerance", o.tolerance, "settling tolerance for every error");
+  app->add_option("--steady-from", o.steady_from, "start of the steady-state window [s]");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"ftc: fixed-time leader-follower consensus (Trujillo et al., Nonlinear Dynamics 2020)"};
+  app.require_subcommand(1);
+  std::string scenario;
+  std::string out;
+  bool quiet = false;
+  ftc::Overrides ov;
+
+  auto* sim = app.add_subcommand("simulate", "run the scenario in one process; write trajectory.csv, summary.json");
+  sim->add_option("scenario", scenario, "scenario file (default: the paper's example, embedded)");
+  sim->add_option("--out", out, "output directory");
+  sim->add_flag("--quiet", quiet, "print nothing on success");
+  AddOverrides(sim, ov);
+
+  auto* design = app.add_subcommand("design", "print gains, theorem conditions and bounds");
+  design->add_option("scenario", scenario, "scenario file (default: the paper's example)");
+  AddOverrides(design, ov);
+
+  auto* validate = app.add_subcommand("validate", "check a scenario file and report every error");
+  validate->add_option("scenario", scenario, "scenario file")->required();
+
+  auto* dump = app.add_subcommand("scenario", "print the effective scenario as YAML (defaults filled in)");
+  dump->add_option("scenario", scenario, "scenario file (default: the paper's example)");
+  AddOverrides(dump, ov);
+
+#ifdef FTC_WITH_DDS
+  ftc::RunOptions run_opts;
+  auto* run = app.add_subcommand("run", "run the scenario as separate processes over DDS (lock-step or real time)");
+  run->add_option("scenario", scenario, "scenario file (default: the paper's example)");
+  run->add_option("--out", out, "output directory");
+  AddOverrides(run, ov);
+  ftc::AddRunOptions(run, run_opts);
+#endif
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  try {
+    ftc::InstallStopHandlers();
+    if (validate->parsed()) {
+      const ftc::Scenario s = ftc::LoadScenarioFile(scenario);
+      const ftc::GraphModel g = ftc::BuildGraphModel(s.graph);
+      const ftc::Design d = ftc::ComputeDesign(s, g);
+      std::printf("%s: valid (N = %d, protocol %s, %lld periods of %g s)\n", scenario.c_str(), s.n(),
+                  ftc::ProtocolName(s.protocol).c_str(), s.Steps(), s.Period());
+      if (!d.AllConditionsHold()) {
+        std::printf("note: some theorem conditions do not hold (see `ftc design %s`)\n", scenario.c_str());
+      }
+      return 0;
+    }
+    const ftc::Scenario s = ftc::LoadWithOverrides(scenario, ov);
+    if (design->parsed()) {
+      const ftc::GraphModel g = ftc::BuildGraphModel(s.graph);
+      std::printf("%s", ftc::FormatDesign(s, ftc::ComputeDesign(s, g)).c_str());
+      return 0;
+    }
+    if (dump->parsed()) {
+      std::printf("%s", ftc::ScenarioToYaml(s).c_str());
+      return 0;
+    }
+    if (sim->parsed()) return ftc::RunSimulate(s, out, quiet);
+#ifdef FTC_WITH_DDS
+    if (run->parsed()) return ftc::RunDistributed(s, out, run_opts);
+#endif
+  } catch (const ftc::ScenarioError& e) {
+    std::fprintf(stderr, "ftc: invalid scenario:\n");
+    for (const auto& m : e.errors()) std::fprintf(stderr, "  %s\n", m.c_str());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ftc: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# The whole test suite: installs dependencies, builds with warnings as errors, runs every
+# ctest (unit, DDS integration on loopback), then the unit tests again under ASan + UBSan.
+# Set FTC_SKIP_SANITIZERS=1 to skip the sanitizer pass.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/install-deps.sh
+BUILD_DIR=build-test scripts/build.sh -DFTC_WERROR=ON
+(cd build-test && ctest --output-on-failure --timeout 600 -j1)
+if [ "${FTC_SKIP_SANITIZERS:-0}" != "1" ]; then
+  BUILD_DIR=build-asan BUILD_TYPE=Debug scripts/build.sh -DFTC_WERROR=ON -DFTC_SANITIZE=address,undefined
+  (cd build-asan && UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ASAN_OPTIONS=detect_leaks=1 \
+     ctest --output-on-failure --timeout 900 -L unit -j2)
+fi
