@@ -1,7 +1,7 @@
 # ftc_io: trajectory.csv and summary.json, shared by every driver.
-add_library(ftc_io src/run_output.cc)
+add_library(ftc_io src/run_output.cc src/records.cc)
 target_include_directories(ftc_io PUBLIC include)
 target_link_libraries(ftc_io PUBLIC ftc_core nlohmann_json::nlohmann_json)
 ftc_warnings(ftc_io)
 
-ftc_test(ftc_io_test SOURCES tests/run_output_test.cc LIBS ftc_io LABELS unit)
+ftc_test(ftc_io_test SOURCES tests/run_output_test.cc tests/records_test.cc LIBS ftc_io LABELS unit)

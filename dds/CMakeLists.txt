@@ -1,0 +1,17 @@
+# ftc_dds: the one DDS adapter layer (participant, topics, QoS, translators) and the agent
+# nodes built on it. Nothing outside this library and idl/ includes Fast DDS.
+add_library(ftc_dds
+  src/bus.cc
+  src/translate.cc
+  src/node_common.cc
+  src/follower_node.cc
+  src/leader_node.cc
+  src/plant_node.cc
+  src/realtime_nodes.cc
+)
+target_include_directories(ftc_dds PUBLIC include)
+target_link_libraries(ftc_dds PUBLIC ftc_msgs ftc_core ftc_config ftc_io spdlog::spdlog Threads::Threads CLI11::CLI11)
+ftc_warnings(ftc_dds)
+# Generated headers trip -Wconversion/-Wshadow; they are included as SYSTEM headers.
+
+ftc_test(ftc_dds_test SOURCES tests/translate_test.cc tests/bus_test.cc LIBS ftc_dds LABELS unit)

@@ -1,0 +1,213 @@
+#pragma once
+// The one DDS adapter layer: a participant with the run's transport, and typed writers and
+// readers whose QoS is chosen here, deliberately, for every topic of ftc (docs/dds.md).
+//
+// Threading: Fast DDS calls the reader listeners on its own threads; they move samples into
+// per-reader queues under the bus mutex and notify one condition variable. The process's loop
+// waits on it with Bus::WaitUntil. Nothing else is shared.
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "ftc_msgsPubSubTypes.h"
+
+namespace ftc::bus {
+
+namespace fdds = eprosima::fastdds::dds;
+using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
+
+/// How a participant reaches its peers.
+struct BusOptions {
+  int domain = 0;
+  std::string partition = "ftc";      ///< the run id: two runs never exchange samples
+  /// "loopback": UDPv4 on 127.0.0.1 only, unicast discovery to 127.0.0.1 (default, tests).
+  /// "multicast": Fast DDS's default discovery on the interfaces in `interfaces` (or all).
+  /// "peers": unicast discovery to `initial_peers`, no multicast.
+  /// "server": a Fast DDS Discovery Server client of `discovery_server` (ADDR:PORT).
+  std::string discovery = "loopback";
+  std::vector<std::string> interfaces;     ///< UDP whitelist; empty = every interface
+  std::vector<std::string> initial_peers;  ///< ADDR or ADDR:PORT
+  std::string discovery_server;
+  int max_participants = 32;               ///< participants per host to probe on unicast discovery
+  std::string name = "ftc";
+};
+
+/// QoS classes of ftc's topics (docs/dds.md explains each choice).
+enum class Qos {
+  kLockstep,  ///< reliable, KEEP_LAST 32 (a writer leads by at most one period), 20 ms heartbeat
+  kRealtime,  ///< best effort, KEEP_LAST 1: the newest sample is the only useful one
+  kCommand,   ///< reliable, transient local, KEEP_LAST 4: late joiners still get START/STOP
+  kStatus,    ///< reliable, transient local, keyed KEEP_LAST 1 per agent, instances sized for N
+};
+
+std::int64_t WallClockNs();
+
+class Bus;
+
+/// Type-erased writer side of a topic.
+class WriterBase {
+ public:
+  virtual ~WriterBase() = default;
+  [[nodiscard]] int Matched() const;
+  fdds::DataWriter* raw() const { return writer_; }
+
+ protected:
+  fdds::DataWriter* writer_ = nullptr;
+};
+
+template <typename T>
+class Writer : public WriterBase {
+ public:
+  explicit Writer(fdds::DataWriter* w) { writer_ = w; }
+  /// Returns false (with the return code in *why) when the middleware refused the sample.
+  bool Write(const T& sample, std::string* why = nullptr) {
+    // Fast DDS 2.9's DataWriter::write returns bool: false on a timeout (max_blocking_time) or
+    // a full history.
+    if (writer_->write(const_cast<T*>(&sample))) return true;
+    if (why != nullptr) *why = "the middleware refused the sample (blocked past max_blocking_time or history full)";
+    return false;
+  }
+};
+
+/// Reader side: samples arrive on a Fast DDS thread and wait in `queue` until the loop takes them.
+class ReaderBase : public fdds::DataReaderListener {
+ public:
+  [[nodiscard]] int Matched() const;
+  fdds::DataReader* raw() const { return reader_; }
+  std::uint64_t dropped() const { return dropped_; }
+
+ protected:
+  friend class Bus;
+  fdds::DataReader* reader_ = nullptr;
+  Bus* bus_ = nullptr;
+  std::size_t capacity_ = 64;
+  std::uint64_t dropped_ = 0;  ///< overwritten because the queue was full (guarded by bus mutex)
+  void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus&) override;
+};
+
+template <typename T>
+class Reader : public ReaderBase {
+ public:
+  /// Samples received and not yet taken, oldest first. Access only inside Bus::WaitUntil's
+  /// predicate or with Bus::Lock held.
+  std::deque<T> queue;
+  /// Source timestamps (ns) of the samples in `queue`, same order.
+  std::deque<std::int64_t> source_ns;
+
+  void on_data_available(fdds::DataReader* reader) override;
+};
+
+/// One DomainParticipant with its publisher and subscriber.
+class Bus {
+ public:
+  /// Throws std::runtime_error with the middleware's complaint when the participant cannot be created.
+  explicit Bus(const BusOptions& options);
+  ~Bus();
+  Bus(const Bus&) = delete;
+  Bus& operator=(const Bus&) = delete;
+
+  template <typename T>
+  std::unique_ptr<Writer<T>> MakeWriter(const std::string& topic, Qos qos, int expected_instances = 1);
+  template <typename T>
+  std::unique_ptr<Reader<T>> MakeReader(const std::string& topic, Qos qos, int expected_instances = 1);
+
+  /// Waits until pred() (called with the bus mutex held) is true, or until the deadline.
+  template <typename Pred>
+  bool WaitUntil(std::chrono::steady_clock::time_point deadline, Pred pred) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    return cv_.wait_until(lock, deadline, pred);
+  }
+  std::unique_lock<std::mutex> Lock() { return std::unique_lock<std::mutex>(mutex_); }
+  void Notify() { cv_.notify_all(); }
+  [[nodiscard]] const BusOptions& options() const { return options_; }
+
+ private:
+  template <typename T>
+  friend class Reader;
+  friend class ReaderBase;
+  fdds::Topic* GetTopic(const std::string& name, const std::string& type_name);
+  fdds::DataWriter* CreateWriter(const std::string& topic, const std::string& type, Qos qos, int instances);
+  fdds::DataReader* CreateReader(const std::string& topic, const std::string& type, Qos qos, int instances,
+                                 fdds::DataReaderListener* listener);
+  void RegisterType(fdds::TopicDataType* type);
+
+  BusOptions options_;
+  fdds::DomainParticipant* participant_ = nullptr;
+  fdds::Publisher* publisher_ = nullptr;
+  fdds::Subscriber* subscriber_ = nullptr;
+  std::vector<fdds::Topic*> topics_;
+  std::vector<fdds::DataWriter*> writers_;
+  std::vector<fdds::DataReader*> readers_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+};
+
+/// IDL type -> its generated PubSubType.
+template <typename T>
+struct TypeOf;
+#define FTC_BUS_TYPE(T)                              \
+  template <>                                        \
+  struct TypeOf<ftc_msgs::T> {                       \
+    using PubSub = ftc_msgs::T##PubSubType;          \
+    static const char* Name() { return "ftc_msgs::" #T; } \
+  };
+FTC_BUS_TYPE(Estimate)
+FTC_BUS_TYPE(LeaderState)
+FTC_BUS_TYPE(PlantState)
+FTC_BUS_TYPE(Control)
+FTC_BUS_TYPE(RunControl)
+FTC_BUS_TYPE(AgentStatus)
+FTC_BUS_TYPE(Token)
+#undef FTC_BUS_TYPE
+
+template <typename T>
+std::unique_ptr<Writer<T>> Bus::MakeWriter(const std::string& topic, Qos qos, int expected_instances) {
+  RegisterType(new typename TypeOf<T>::PubSub());
+  return std::make_unique<Writer<T>>(CreateWriter(topic, TypeOf<T>::Name(), qos, expected_instances));
+}
+
+template <typename T>
+std::unique_ptr<Reader<T>> Bus::MakeReader(const std::string& topic, Qos qos, int expected_instances) {
+  RegisterType(new typename TypeOf<T>::PubSub());
+  auto r = std::make_unique<Reader<T>>();
+  r->bus_ = this;
+  r->capacity_ = qos == Qos::kRealtime ? 1 : (qos == Qos::kStatus ? 4096 : 256);
+  r->reader_ = CreateReader(topic, TypeOf<T>::Name(), qos, expected_instances, r.get());
+  return r;
+}
+
+template <typename T>
+void Reader<T>::on_data_available(fdds::DataReader* reader) {
+  T sample;
+  fdds::SampleInfo info;
+  while (reader->take_next_sample(&sample, &info) == ReturnCode::RETCODE_OK) {
+    if (!info.valid_data) continue;
+    {
+      std::lock_guard<std::mutex> lock(bus_->mutex_);
+      if (queue.size() >= capacity_) {
+        queue.pop_front();
+        source_ns.pop_front();
+        ++dropped_;
+      }
+      queue.push_back(sample);
+      source_ns.push_back(info.source_timestamp.to_ns());
+    }
+    bus_->cv_.notify_all();
+  }
+}
+
+}  // namespace ftc::bus

@@ -1,0 +1,120 @@
+#pragma once
+// What every agent process shares: options, the bus, status reports to the orchestrator,
+// START/STOP commands, the stop flag, and bounded waits that name what they wait for.
+//
+// Lifecycle: create entities -> wait until every expected peer is matched (report READY) ->
+// wait for START -> run -> report DONE/FAILED -> wait for STOP (bounded) -> exit.
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ftc/dds/bus.h"
+#include "ftc/dds/translate.h"
+#include "ftc/scenario.h"
+
+namespace CLI {
+class App;
+}
+
+namespace ftc::bus {
+
+struct NodeOptions {
+  std::string run_dir;            ///< holds scenario.yaml; records/ and logs/ are written here
+  std::string mode = "lockstep";  ///< lockstep | realtime
+  BusOptions bus;
+  double discovery_timeout_s = 30.0;
+  double input_timeout_s = 30.0;  ///< lock-step: fail when an input is missing this long
+  double rate_hz = 1000.0;        ///< real time: loop rate
+  double stale_after_s = 0.05;    ///< real time: a sample older than this counts as missing
+  bool realtime_priority = false; ///< real time: ask for SCHED_FIFO and mlockall
+};
+
+/// Adds the options every agent process takes (--run-dir, --domain, --partition, ...).
+void AddNodeOptions(CLI::App& app, NodeOptions& o);
+
+/// Set by SIGINT/SIGTERM; the handler only stores to this flag.
+extern std::atomic<bool> g_node_stop;
+void InstallNodeSignalHandlers();
+
+/// Loads <run_dir>/scenario.yaml (validated). Throws on error.
+Scenario LoadRunScenario(const NodeOptions& o);
+
+/// A readiness condition: `matched()` must reach `expected`.
+struct Expectation {
+  std::string what;
+  std::function<int()> matched;
+  int expected = 1;
+};
+
+class NodeRuntime {
+ public:
+  /// agent: 0 leader, 1..N followers, N+1 plant. name: for logs ("follower-3").
+  NodeRuntime(const NodeOptions& o, int agent, std::string name, int n_agents);
+  ~NodeRuntime();
+
+  Bus& bus() { return *bus_; }
+  const NodeOptions& options() const { return options_; }
+  const std::string& name() const { return name_; }
+
+  void Report(AgentState s, long long step, const std::string& message = "");
+  /// Progress report, rate-limited to ~4 Hz.
+  void Progress(long long step);
+
+  /// Waits until all expectations hold; reports READY. False (FAILED reported) on timeout/stop.
+  bool WaitMatched(const std::vector<Expectation>& e);
+  /// Waits for START; false on STOP/signal. t0_ns receives the announced start time.
+  bool WaitStart(std::int64_t* t0_ns);
+  /// Signal or STOP command.
+  bool StopRequested();
+
+  enum class Wait { kReady, kStopped, kTimedOut };
+  /// Waits until ready() (called under the bus lock) is true; every second without progress it
+  /// reports what it waits for (describe(), under the lock); gives up after input_timeout.
+  Wait WaitInputs(const std::function<bool()>& ready, const std::function<std::string()>& describe, long long step);
+
+  /// Reports the final state and waits (at most `linger_s`) for STOP so peers get the last samples.
+  void Finish(AgentState s, long long step, const std::string& message, double linger_s = 10.0);
+
+  std::string RecordPath() const;
+
+ private:
+  NodeOptions options_;
+  int agent_;
+  std::string name_;
+  std::unique_ptr<Bus> bus_;
+  std::unique_ptr<Writer<ftc_msgs::AgentStatus>> status_;
+  std::unique_ptr<Reader<ftc_msgs::RunControl>> control_;
+  bool stop_command_ = false;
+  std::chrono::steady_clock::time_point last_progress_{};
+  AgentState state_ = AgentState::kStarting;
+  double clock_offset_s_ = 0.0;
+};
+
+/// Takes the sample of period `k` from a lock-step queue (call under the bus lock): drops older
+/// ones, leaves newer ones. Returns false if the period-k sample has not arrived yet.
+template <typename T>
+bool TakePeriod(Reader<T>& r, long long k, T* out) {
+  while (!r.queue.empty() && r.queue.front().step() < k) {
+    r.queue.pop_front();
+    r.source_ns.pop_front();
+  }
+  if (r.queue.empty() || r.queue.front().step() != k) return false;
+  *out = r.queue.front();
+  r.queue.pop_front();
+  r.source_ns.pop_front();
+  return true;
+}
+
+template <typename T>
+bool HasPeriod(Reader<T>& r, long long k) {
+  for (const auto& s : r.queue) {
+    if (s.step() == k) return true;
+  }
+  return false;
+}
+
+}  // namespace ftc::bus

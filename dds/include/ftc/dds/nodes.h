@@ -1,0 +1,79 @@
+#pragma once
+// The three agent nodes. Each owns its NodeRuntime (bus, status) and its topics, and runs the
+// core's per-agent step (ftc/agent.h) in lock-step or in a real-time loop.
+//
+//   leader   (agent 0):   reads plant/0; publishes leader (to followers with b_i > 0) and control/0
+//   follower (agent i):   reads plant/i, est/j for its neighbours j, leader if b_i > 0;
+//                         publishes est/i (to its neighbours) and control/i (to the plant)
+//   plant    (agent N+1): reads control/0..N; publishes plant/0..N
+
+#include <memory>
+#include <vector>
+
+#include "ftc/agent.h"
+#include "ftc/dds/node.h"
+#include "ftc/design.h"
+#include "ftc/records.h"
+#include "ftc/scenario.h"
+
+namespace ftc::bus {
+
+/// Exit codes of the agent processes.
+constexpr int kExitDone = 0;
+constexpr int kExitFailed = 4;
+constexpr int kExitStopped = 3;
+
+class FollowerNode {
+ public:
+  FollowerNode(const NodeOptions& o, const Scenario& s, int index);
+  ~FollowerNode();
+  int Run();
+
+ private:
+  int RunLockstep();
+  int RunRealtime();
+  Scenario scenario_;
+  FollowerConfig config_;
+  std::unique_ptr<NodeRuntime> rt_;
+  std::unique_ptr<Writer<ftc_msgs::Estimate>> est_out_;
+  std::unique_ptr<Writer<ftc_msgs::Control>> control_out_;
+  std::vector<std::unique_ptr<Reader<ftc_msgs::Estimate>>> est_in_;  ///< config_.neighbours order
+  std::unique_ptr<Reader<ftc_msgs::PlantState>> plant_in_;
+  std::unique_ptr<Reader<ftc_msgs::LeaderState>> leader_in_;      ///< only if b_i > 0
+  std::unique_ptr<RecordWriter> record_;
+};
+
+class LeaderNode {
+ public:
+  LeaderNode(const NodeOptions& o, const Scenario& s);
+  ~LeaderNode();
+  int Run();
+
+ private:
+  int RunLockstep();
+  int RunRealtime();
+  Scenario scenario_;
+  int linked_followers_ = 0;
+  std::unique_ptr<NodeRuntime> rt_;
+  std::unique_ptr<Writer<ftc_msgs::LeaderState>> leader_out_;
+  std::unique_ptr<Writer<ftc_msgs::Control>> control_out_;
+  std::unique_ptr<Reader<ftc_msgs::PlantState>> plant_in_;
+  std::unique_ptr<RecordWriter> record_;
+};
+
+class PlantNode {
+ public:
+  PlantNode(const NodeOptions& o, const Scenario& s);
+  ~PlantNode();
+  int Run();
+
+ private:
+  int RunLockstep();
+  int RunRealtime();
+  Scenario scenario_;
+  std::unique_ptr<NodeRuntime> rt_;
+  std::vector<std::unique_ptr<Writer<ftc_msgs::PlantState>>> plant_out_;  ///< index = agent
+  std::vector<std::unique_ptr<Reader<ftc_msgs::Control>>> control_in_;   ///< index = agent
+};
+
+}  // namespace ftc::bus

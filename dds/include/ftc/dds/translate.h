@@ -1,0 +1,45 @@
+#pragma once
+// The one translator between IDL types (ftc_msgs) and core types, in the spirit of Drake's
+// acrobot_lcm: every message a process sends or receives passes through here, and every
+// received sample is checked (agent id, finite numbers) before the core sees it.
+
+#include <optional>
+#include <string>
+
+#include "ftc/agent.h"
+#include "ftc/observer.h"
+#include "ftc_msgs.h"
+
+namespace ftc::bus {
+
+ftc_msgs::Estimate ToMsg(int agent, long long step, const LeaderEstimate& e, long long stamp_ns);
+ftc_msgs::LeaderState ToLeaderMsg(long long step, const PlantState& p, long long stamp_ns);
+ftc_msgs::PlantState ToMsg(int agent, long long step, const PlantState& p, long long stamp_ns);
+ftc_msgs::Control ToControlMsg(int agent, long long step, double u, long long stamp_ns);
+
+LeaderEstimate FromMsg(const ftc_msgs::Estimate& m);
+PlantState FromMsg(const ftc_msgs::LeaderState& m);
+PlantState FromMsg(const ftc_msgs::PlantState& m);
+
+/// Checks a received sample; the message names the topic, the sender and what is wrong.
+std::optional<std::string> Check(const ftc_msgs::Estimate& m, int expected_agent);
+std::optional<std::string> Check(const ftc_msgs::LeaderState& m);
+std::optional<std::string> Check(const ftc_msgs::PlantState& m, int expected_agent);
+std::optional<std::string> Check(const ftc_msgs::Control& m, int expected_agent);
+
+/// Topic names: one topic per publishing agent, so each reader subscribes to exactly its
+/// neighbours (docs/dds.md). Agent 0 is the leader.
+std::string EstimateTopic(int agent);
+std::string PlantTopic(int agent);
+std::string ControlTopic(int agent);
+inline const char* kLeaderTopic = "ftc/leader";
+inline const char* kRunControlTopic = "ftc/run_control";
+inline const char* kStatusTopic = "ftc/status";
+
+/// Agent status codes of AgentStatus::state.
+enum class AgentState : unsigned { kStarting = 0, kReady = 1, kRunning = 2, kDone = 3, kFailed = 4, kStopped = 5 };
+const char* StateName(AgentState s);
+
+enum class Command : unsigned { kStart = 1, kStop = 2 };
+
+}  // namespace ftc::bus

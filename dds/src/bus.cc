@@ -1,0 +1,203 @@
+#include "ftc/dds/bus.h"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/publisher/qos/PublisherQos.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include <stdexcept>
+
+namespace ftc::bus {
+
+namespace rtps = eprosima::fastrtps::rtps;
+using eprosima::fastrtps::Duration_t;
+
+std::int64_t WallClockNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+int WriterBase::Matched() const {
+  fdds::PublicationMatchedStatus st;
+  writer_->get_publication_matched_status(st);
+  return st.current_count;
+}
+
+int ReaderBase::Matched() const {
+  fdds::SubscriptionMatchedStatus st;
+  reader_->get_subscription_matched_status(st);
+  return st.current_count;
+}
+
+void ReaderBase::on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus&) {
+  if (bus_ != nullptr) bus_->Notify();
+}
+
+namespace {
+
+rtps::Locator_t ParseLocator(const std::string& text, std::uint32_t default_port) {
+  rtps::Locator_t loc;
+  loc.kind = LOCATOR_KIND_UDPv4;
+  std::string addr = text;
+  std::uint32_t port = default_port;
+  if (const auto colon = text.rfind(':'); colon != std::string::npos) {
+    addr = text.substr(0, colon);
+    port = static_cast<std::uint32_t>(std::stoul(text.substr(colon + 1)));
+  }
+  if (!rtps::IPLocator::setIPv4(loc, addr)) throw std::runtime_error("not an IPv4 address: '" + text + "'");
+  loc.port = port;
+  return loc;
+}
+
+}  // namespace
+
+Bus::Bus(const BusOptions& o) : options_(o) {
+  fdds::DomainParticipantQos qos = fdds::PARTICIPANT_QOS_DEFAULT;
+  qos.name(o.name);
+  auto& builtin = qos.wire_protocol().builtin;
+  // A dead peer is noticed after the participant lease (default 20 s): 3 s, announced every 0.5 s.
+  builtin.discovery_config.leaseDuration = Duration_t(3, 0);
+  builtin.discovery_config.leaseDuration_announcementperiod = Duration_t(0, 500000000);
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  udp->maxInitialPeersRange = static_cast<std::uint32_t>(o.max_participants);
+  if (o.discovery == "loopback") {
+    // Loopback only: nothing leaves 127.0.0.1, no multicast at all (docs/dds.md).
+    qos.transport().use_builtin_transports = false;
+    udp->interfaceWhiteList = {"127.0.0.1"};
+    qos.transport().user_transports.push_back(udp);
+    builtin.initialPeersList.push_back(ParseLocator("127.0.0.1", 0));
+    builtin.metatrafficUnicastLocatorList.push_back(ParseLocator("127.0.0.1", 0));
+    builtin.metatrafficMulticastLocatorList.clear();
+    qos.wire_protocol().default_unicast_locator_list.push_back(ParseLocator("127.0.0.1", 0));
+  } else if (o.discovery == "multicast") {
+    qos.transport().use_builtin_transports = false;
+    for (const auto& i : o.interfaces) udp->interfaceWhiteList.push_back(i);
+    qos.transport().user_transports.push_back(udp);
+  } else if (o.discovery == "peers") {
+    if (o.initial_peers.empty()) throw std::runtime_error("discovery 'peers' needs at least one initial peer");
+    qos.transport().use_builtin_transports = false;
+    for (const auto& i : o.interfaces) udp->interfaceWhiteList.push_back(i);
+    qos.transport().user_transports.push_back(udp);
+    for (const auto& p : o.initial_peers) builtin.initialPeersList.push_back(ParseLocator(p, 0));
+    const std::string self = o.interfaces.empty() ? "0.0.0.0" : o.interfaces.front();
+    builtin.metatrafficUnicastLocatorList.push_back(ParseLocator(self, 0));
+    builtin.metatrafficMulticastLocatorList.clear();
+  } else if (o.discovery == "server") {
+    if (o.discovery_server.empty()) throw std::runtime_error("discovery 'server' needs the server's ADDR:PORT");
+    qos.transport().use_builtin_transports = false;
+    for (const auto& i : o.interfaces) udp->interfaceWhiteList.push_back(i);
+    qos.transport().user_transports.push_back(udp);
+    builtin.discovery_config.discoveryProtocol = rtps::DiscoveryProtocol_t::CLIENT;
+    rtps::RemoteServerAttributes server;
+    server.ReadguidPrefix("44.53.00.5f.45.50.52.4f.53.49.4d.41");  // fast-discovery-server -i 0
+    server.metatrafficUnicastLocatorList.push_back(ParseLocator(o.discovery_server, 11811));
+    builtin.discovery_config.m_DiscoveryServers.push_back(server);
+  } else {
+    throw std::runtime_error("unknown discovery mode '" + o.discovery + "' (loopback, multicast, peers, server)");
+  }
+  participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(
+      static_cast<fdds::DomainId_t>(o.domain), qos);
+  if (participant_ == nullptr) {
+    throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(o.domain) +
+                             " (discovery '" + o.discovery + "'); see the Fast DDS messages above");
+  }
+  fdds::PublisherQos pq = fdds::PUBLISHER_QOS_DEFAULT;
+  pq.partition().push_back(o.partition.c_str());
+  publisher_ = participant_->create_publisher(pq);
+  fdds::SubscriberQos sq = fdds::SUBSCRIBER_QOS_DEFAULT;
+  sq.partition().push_back(o.partition.c_str());
+  subscriber_ = participant_->create_subscriber(sq);
+  if (publisher_ == nullptr || subscriber_ == nullptr) throw std::runtime_error("cannot create DDS publisher/subscriber");
+}
+
+Bus::~Bus() {
+  if (participant_ == nullptr) return;
+  for (auto* r : readers_) r->set_listener(nullptr);
+  participant_->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+void Bus::RegisterType(fdds::TopicDataType* type) {
+  fdds::TypeSupport ts(type);
+  if (participant_->find_type(ts.get_type_name()).empty()) ts.register_type(participant_);
+}
+
+fdds::Topic* Bus::GetTopic(const std::string& name, const std::string& type_name) {
+  for (auto* t : topics_) {
+    if (t->get_name() == name) return t;
+  }
+  fdds::Topic* t = participant_->create_topic(name, type_name, fdds::TOPIC_QOS_DEFAULT);
+  if (t == nullptr) throw std::runtime_error("cannot create DDS topic " + name);
+  topics_.push_back(t);
+  return t;
+}
+
+namespace {
+template <typename Q>
+void ApplyCommon(Q& q, Qos qos, int instances) {
+  q.data_sharing().off();  // UDP only: no /dev/shm segments left behind by a killed process
+  switch (qos) {
+    case Qos::kLockstep:
+      q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+      q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+      q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 32;
+      q.resource_limits().max_samples = 64;
+      q.resource_limits().max_instances = 1;
+      q.resource_limits().max_samples_per_instance = 64;
+      break;
+    case Qos::kRealtime:
+      q.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+      q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+      q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 1;
+      break;
+    case Qos::kCommand:
+      q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+      q.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+      q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 4;
+      break;
+    case Qos::kStatus:
+      q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+      q.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+      q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 1;
+      // Keyed by agent: the default limit of 10 instances would silently stall N > 9.
+      q.resource_limits().max_instances = instances;
+      q.resource_limits().max_samples_per_instance = 1;
+      q.resource_limits().max_samples = instances;
+      break;
+  }
+}
+}  // namespace
+
+fdds::DataWriter* Bus::CreateWriter(const std::string& topic, const std::string& type, Qos qos, int instances) {
+  fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
+  ApplyCommon(q, qos, instances);
+  // Reliable repair: heartbeat every 20 ms instead of 3 s (under loss, 7 -> 530 steps/s in the notes).
+  q.reliable_writer_qos().times.heartbeatPeriod = Duration_t(0, 20000000);
+  q.reliability().max_blocking_time = Duration_t(1, 0);
+  fdds::DataWriter* w = publisher_->create_datawriter(GetTopic(topic, type), q);
+  if (w == nullptr) throw std::runtime_error("cannot create DDS writer on " + topic);
+  writers_.push_back(w);
+  return w;
+}
+
+fdds::DataReader* Bus::CreateReader(const std::string& topic, const std::string& type, Qos qos, int instances,
+                                    fdds::DataReaderListener* listener) {
+  fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
+  ApplyCommon(q, qos, instances);
+  fdds::DataReader* r = subscriber_->create_datareader(GetTopic(topic, type), q, listener);
+  if (r == nullptr) throw std::runtime_error("cannot create DDS reader on " + topic);
+  readers_.push_back(r);
+  return r;
+}
+
+}  // namespace ftc::bus

@@ -1,0 +1,144 @@
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+
+#include "ftc/dds/nodes.h"
+#include "ftc/graph.h"
+#include "ftc/metrics.h"
+
+namespace ftc::bus {
+
+FollowerNode::FollowerNode(const NodeOptions& o, const Scenario& s, int index) : scenario_(s) {
+  const GraphModel g = BuildGraphModel(s.graph);
+  const Design d = ComputeDesign(s, g);
+  config_ = MakeFollowerConfig(s, d, g, index);
+  const bool rt = o.mode == "realtime";
+  const Qos data = rt ? Qos::kRealtime : Qos::kLockstep;
+  rt_ = std::make_unique<NodeRuntime>(o, index, "follower-" + std::to_string(index), s.n() + 1);
+  est_out_ = rt_->bus().MakeWriter<ftc_msgs::Estimate>(EstimateTopic(index), data);
+  control_out_ = rt_->bus().MakeWriter<ftc_msgs::Control>(ControlTopic(index), data);
+  for (const Neighbour& m : config_.neighbours) est_in_.push_back(rt_->bus().MakeReader<ftc_msgs::Estimate>(EstimateTopic(m.j), data));
+  plant_in_ = rt_->bus().MakeReader<ftc_msgs::PlantState>(PlantTopic(index), data);
+  if (config_.b > 0.0) leader_in_ = rt_->bus().MakeReader<ftc_msgs::LeaderState>(kLeaderTopic, data);
+  std::filesystem::create_directories(o.run_dir + "/records");
+  record_ = std::make_unique<RecordWriter>(rt_->RecordPath(), RecordKind::kFollower, index, kFollowerFields, s.Steps() + 1);
+}
+
+FollowerNode::~FollowerNode() = default;
+
+int FollowerNode::Run() {
+  std::vector<Expectation> e;
+  e.push_back({"estimate readers on " + EstimateTopic(config_.index), [this] { return est_out_->Matched(); },
+               static_cast<int>(config_.neighbours.size())});
+  e.push_back({"the plant reading " + ControlTopic(config_.index), [this] { return control_out_->Matched(); }, 1});
+  for (std::size_t n = 0; n < est_in_.size(); ++n) {
+    Reader<ftc_msgs::Estimate>* r = est_in_[n].get();
+    e.push_back({"neighbour " + std::to_string(config_.neighbours[n].j) + " on " + EstimateTopic(config_.neighbours[n].j),
+                 [r] { return r->Matched(); }, 1});
+  }
+  e.push_back({"the plant on " + PlantTopic(config_.index), [this] { return plant_in_->Matched(); }, 1});
+  if (leader_in_) e.push_back({"the leader on " + std::string(kLeaderTopic), [this] { return leader_in_->Matched(); }, 1});
+  if (!rt_->WaitMatched(e)) return kExitFailed;
+  if (!rt_->WaitStart(nullptr)) {
+    rt_->Report(AgentState::kStopped, -1, "stopped before start");
+    return kExitStopped;
+  }
+  return rt_->options().mode == "realtime" ? RunRealtime() : RunLockstep();
+}
+
+int FollowerNode::RunLockstep() {
+  const double h = scenario_.Period();
+  const long long steps = scenario_.Steps();
+  const int i = config_.index;
+  LeaderEstimate own{scenario_.followers[static_cast<std::size_t>(i - 1)].xhat0,
+                     scenario_.followers[static_cast<std::size_t>(i - 1)].vhat0};
+  std::vector<NeighbourEstimate> nb(config_.neighbours.size());
+  std::vector<ftc_msgs::Estimate> est(config_.neighbours.size());
+  ftc_msgs::PlantState plant;
+  ftc_msgs::LeaderState leader;
+  std::string why;
+  for (long long k = 0; k <= steps; ++k) {
+    if (!est_out_->Write(ToMsg(i, k, own, WallClockNs()), &why)) {
+      rt_->Finish(AgentState::kFailed, k - 1, "publishing the estimate of period " + std::to_string(k) + ": " + why);
+      return kExitFailed;
+    }
+    auto ready = [&] {
+      if (!HasPeriod(*plant_in_, k)) return false;
+      if (leader_in_ && !HasPeriod(*leader_in_, k)) return false;
+      for (auto& r : est_in_) {
+        if (!HasPeriod(*r, k)) return false;
+      }
+      return true;
+    };
+    auto describe = [&] {
+      std::string w;
+      if (!HasPeriod(*plant_in_, k)) w += "the plant";
+      if (leader_in_ && !HasPeriod(*leader_in_, k)) w += std::string(w.empty() ? "" : ", ") + "the leader";
+      for (std::size_t n = 0; n < est_in_.size(); ++n) {
+        if (!HasPeriod(*est_in_[n], k)) w += (w.empty() ? "" : ", ") + std::string("follower ") + std::to_string(config_.neighbours[n].j);
+      }
+      return w;
+    };
+    const auto w = rt_->WaitInputs(ready, describe, k);
+    if (w == NodeRuntime::Wait::kStopped) {
+      rt_->Report(AgentState::kStopped, k - 1, "stopped at period " + std::to_string(k));
+      return kExitStopped;
+    }
+    if (w == NodeRuntime::Wait::kTimedOut) {
+      std::string what;
+      {
+        auto lock = rt_->bus().Lock();
+        what = describe();
+      }
+      rt_->Finish(AgentState::kFailed, k - 1, "no input from " + what + " for period " + std::to_string(k) + " within " +
+                                                 std::to_string(rt_->options().input_timeout_s) + " s");
+      return kExitFailed;
+    }
+    {
+      auto lock = rt_->bus().Lock();
+      TakePeriod(*plant_in_, k, &plant);
+      if (leader_in_) TakePeriod(*leader_in_, k, &leader);
+      for (std::size_t n = 0; n < est_in_.size(); ++n) TakePeriod(*est_in_[n], k, &est[n]);
+    }
+    std::optional<std::string> bad = Check(plant, i);
+    if (!bad && leader_in_) bad = Check(leader);
+    for (std::size_t n = 0; n < est.size() && !bad; ++n) bad = Check(est[n], config_.neighbours[n].j);
+    if (bad) {
+      spdlog::error("follower {}: rejected input: {}", i, *bad);
+      rt_->Finish(AgentState::kFailed, k - 1, "rejected input: " + *bad);
+      return kExitFailed;
+    }
+    for (std::size_t n = 0; n < est.size(); ++n) {
+      const LeaderEstimate e = FromMsg(est[n]);
+      nb[n] = {config_.neighbours[n].weight, e.xhat, e.vhat};
+    }
+    FollowerInput in;
+    in.plant = FromMsg(plant);
+    in.own = own;
+    in.neighbours = nb.data();
+    in.neighbour_count = nb.size();
+    if (leader_in_) in.leader = FromMsg(leader);
+    const double t = static_cast<double>(k) * h;
+    const FollowerOutput out = FollowerStep(config_, in, t, h);
+    const double rec[kFollowerFields] = {in.plant.x, in.plant.v, own.xhat, own.vhat, out.u};
+    record_->Append(k, rec);
+    for (double v : {out.u, out.next.xhat, out.next.vhat}) {
+      if (!std::isfinite(v) || std::fabs(v) > kDivergenceLimit) {
+        const std::string msg = "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) + ")";
+        rt_->Finish(AgentState::kFailed, k, msg);
+        return kExitFailed;
+      }
+    }
+    rt_->Progress(k);
+    if (k == steps) break;
+    if (!control_out_->Write(ToControlMsg(i, k, out.u, WallClockNs()), &why)) {
+      rt_->Finish(AgentState::kFailed, k, "publishing the control of period " + std::to_string(k) + ": " + why);
+      return kExitFailed;
+    }
+    own = out.next;
+  }
+  rt_->Finish(AgentState::kDone, steps, "");
+  return kExitDone;
+}
+
+}  // namespace ftc::bus

@@ -1,0 +1,196 @@
+#include "ftc/dds/node.h"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <thread>
+
+#include "ftc/scenario_yaml.h"
+
+namespace ftc::bus {
+
+std::atomic<bool> g_node_stop{false};
+
+namespace {
+extern "C" void OnNodeSignal(int /*sig*/) { g_node_stop.store(true); }
+}  // namespace
+
+void InstallNodeSignalHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = OnNodeSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+void AddNodeOptions(CLI::App& app, NodeOptions& o) {
+  app.add_option("--run-dir", o.run_dir, "run directory (scenario.yaml, records/)")->required();
+  app.add_option("--mode", o.mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--domain", o.bus.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--partition", o.bus.partition, "DDS partition (the run id)");
+  app.add_option("--discovery", o.bus.discovery, "loopback | multicast | peers | server")
+      ->check(CLI::IsMember({"loopback", "multicast", "peers", "server"}));
+  app.add_option("--interface", o.bus.interfaces, "UDP interface whitelist (repeatable)");
+  app.add_option("--peer", o.bus.initial_peers, "initial peer ADDR[:PORT] (repeatable)");
+  app.add_option("--discovery-server", o.bus.discovery_server, "Discovery Server ADDR[:PORT]");
+  app.add_option("--max-participants", o.bus.max_participants, "participants per host probed by unicast discovery")
+      ->check(CLI::Range(1, 512));
+  app.add_option("--discovery-timeout", o.discovery_timeout_s, "seconds to wait for every peer")->check(CLI::PositiveNumber);
+  app.add_option("--input-timeout", o.input_timeout_s, "lock-step: seconds an input may be missing")->check(CLI::PositiveNumber);
+  app.add_option("--rate", o.rate_hz, "real time: loop rate [Hz]")->check(CLI::Range(1.0, 100000.0));
+  app.add_option("--stale-after", o.stale_after_s, "real time: sample age that counts as missing [s]")->check(CLI::PositiveNumber);
+  app.add_flag("--realtime-priority", o.realtime_priority, "real time: ask for SCHED_FIFO and locked memory");
+}
+
+Scenario LoadRunScenario(const NodeOptions& o) { return LoadScenarioFile(o.run_dir + "/scenario.yaml"); }
+
+NodeRuntime::NodeRuntime(const NodeOptions& o, int agent, std::string name, int n_agents)
+    : options_(o), agent_(agent), name_(std::move(name)) {
+  BusOptions bo = o.bus;
+  bo.name = name_;
+  bus_ = std::make_unique<Bus>(bo);
+  status_ = bus_->MakeWriter<ftc_msgs::AgentStatus>(kStatusTopic, Qos::kStatus, n_agents + 1);
+  control_ = bus_->MakeReader<ftc_msgs::RunControl>(kRunControlTopic, Qos::kCommand);
+  Report(AgentState::kStarting, -1, "discovering peers");
+}
+
+NodeRuntime::~NodeRuntime() = default;
+
+std::string NodeRuntime::RecordPath() const { return options_.run_dir + "/records/" + name_ + ".bin"; }
+
+void NodeRuntime::Report(AgentState s, long long step, const std::string& message) {
+  state_ = s;
+  ftc_msgs::AgentStatus m;
+  m.agent(static_cast<std::uint32_t>(agent_));
+  m.state(static_cast<std::uint32_t>(s));
+  m.step(step);
+  m.pid(static_cast<long long>(::getpid()));
+  m.stamp_ns(WallClockNs());
+  m.clock_offset_s(clock_offset_s_);
+  m.message(message);
+  std::string why;
+  if (!status_->Write(m, &why)) spdlog::warn("{}: status not sent: {}", name_, why);
+  last_progress_ = std::chrono::steady_clock::now();
+}
+
+void NodeRuntime::Progress(long long step) {
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last_progress_ < std::chrono::milliseconds(250)) return;
+  Report(AgentState::kRunning, step);
+}
+
+bool NodeRuntime::StopRequested() {
+  if (g_node_stop.load()) return true;
+  if (stop_command_) return true;
+  auto lock = bus_->Lock();
+  while (!control_->queue.empty()) {
+    if (control_->queue.front().command() == static_cast<unsigned>(Command::kStop)) stop_command_ = true;
+    control_->queue.pop_front();
+    control_->source_ns.pop_front();
+  }
+  return stop_command_;
+}
+
+bool NodeRuntime::WaitMatched(const std::vector<Expectation>& e) {
+  const auto start = std::chrono::steady_clock::now();
+  const auto deadline = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(options_.discovery_timeout_s));
+  auto missing = [&] {
+    std::string m;
+    for (const auto& x : e) {
+      const int got = x.matched();
+      if (got < x.expected) m += (m.empty() ? "" : "; ") + x.what + " (" + std::to_string(got) + "/" + std::to_string(x.expected) + ")";
+    }
+    return m;
+  };
+  auto last_report = start;
+  for (;;) {
+    const std::string m = missing();
+    if (m.empty()) break;
+    const auto now = std::chrono::steady_clock::now();
+    if (g_node_stop.load()) {
+      Report(AgentState::kStopped, -1, "stopped while discovering");
+      return false;
+    }
+    if (now > deadline) {
+      const std::string msg = "discovery timed out after " + std::to_string(options_.discovery_timeout_s) + " s; unmatched: " + m;
+      spdlog::error("{}: {}", name_, msg);
+      Finish(AgentState::kFailed, -1, msg, 2.0);
+      return false;
+    }
+    if (now - last_report > std::chrono::seconds(1)) {
+      Report(AgentState::kStarting, -1, "waiting for " + m);
+      last_report = now;
+    }
+    bus_->WaitUntil(std::min(deadline, now + std::chrono::milliseconds(50)), [] { return false; });
+  }
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  spdlog::info("{}: every peer matched after {:.3f} s", name_, took);
+  Report(AgentState::kReady, -1, "matched in " + std::to_string(took) + " s");
+  return true;
+}
+
+bool NodeRuntime::WaitStart(std::int64_t* t0_ns) {
+  for (;;) {
+    if (g_node_stop.load()) return false;
+    bool started = false;
+    bus_->WaitUntil(std::chrono::steady_clock::now() + std::chrono::milliseconds(100), [&] {
+      while (!control_->queue.empty()) {
+        const auto& c = control_->queue.front();
+        if (c.command() == static_cast<unsigned>(Command::kStart)) {
+          started = true;
+          if (t0_ns != nullptr) *t0_ns = c.t0_ns();
+          // Offset of this host's clock to the announcement (when it was sent) for the run report.
+          clock_offset_s_ = static_cast<double>(control_->source_ns.front() - WallClockNs()) * 1e-9;
+        } else if (c.command() == static_cast<unsigned>(Command::kStop)) {
+          stop_command_ = true;
+        }
+        control_->queue.pop_front();
+        control_->source_ns.pop_front();
+      }
+      return started || stop_command_;
+    });
+    if (stop_command_) return false;
+    if (started) {
+      Report(AgentState::kRunning, -1);
+      return true;
+    }
+  }
+}
+
+NodeRuntime::Wait NodeRuntime::WaitInputs(const std::function<bool()>& ready, const std::function<std::string()>& describe,
+                                          long long step) {
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  auto next_report = start + std::chrono::seconds(1);
+  const auto give_up = start + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(options_.input_timeout_s));
+  for (;;) {
+    const auto now = clock::now();
+    const auto slice = std::min({give_up, next_report, now + std::chrono::milliseconds(100)});
+    if (bus_->WaitUntil(slice, ready)) return Wait::kReady;
+    if (StopRequested()) return Wait::kStopped;
+    const auto after = clock::now();
+    if (after >= give_up) return Wait::kTimedOut;
+    if (after >= next_report) {
+      std::string what;
+      {
+        auto lock = bus_->Lock();
+        what = describe();
+      }
+      Report(AgentState::kRunning, step - 1, "waiting for " + what + " of period " + std::to_string(step));
+      next_report = after + std::chrono::seconds(1);
+    }
+  }
+}
+
+void NodeRuntime::Finish(AgentState s, long long step, const std::string& message, double linger_s) {
+  Report(s, step, message);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(linger_s));
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (StopRequested()) break;
+    bus_->WaitUntil(std::chrono::steady_clock::now() + std::chrono::milliseconds(50), [&] { return !control_->queue.empty(); });
+  }
+}
+
+}  // namespace ftc::bus

@@ -1,0 +1,29 @@
+// ftc-follower: one follower agent: the distributed observer and the tracking controller of
+// its protocol, on its neighbours' estimates, the leader (if linked) and its plant state.
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+
+#include "ftc/dds/nodes.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"ftc-follower: one follower agent process"};
+  ftc::bus::NodeOptions options;
+  int index = 0;
+  ftc::bus::AddNodeOptions(app, options);
+  app.add_option("--agent", index, "follower index i, 1..N")->required()->check(CLI::PositiveNumber);
+  CLI11_PARSE(app, argc, argv);
+  ftc::bus::InstallNodeSignalHandlers();
+  try {
+    const ftc::Scenario scenario = ftc::bus::LoadRunScenario(options);
+    if (index > scenario.n()) {
+      spdlog::error("ftc-follower: --agent {} is out of range: the scenario has N = {} followers", index, scenario.n());
+      return 2;
+    }
+    ftc::bus::FollowerNode node(options, scenario, index);
+    return node.Run();
+  } catch (const std::exception& e) {
+    spdlog::error("ftc-follower {}: {}", index, e.what());
+    return 1;
+  }
+}

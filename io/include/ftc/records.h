@@ -1,0 +1,65 @@
+#pragma once
+// Per-process record files of a distributed run: every period an agent appends what it saw
+// and computed, and flushes, so a crash keeps every period already recorded. The orchestrator
+// merges them into the same StepRecords the in-process simulator produces, and from those
+// writes trajectory.csv and summary.json with the same code as `ftc simulate`.
+//
+// File: a 64-byte header ("FTCREC1", kind, agent, field count, expected periods), then fixed
+// records: int64 period k, then `fields` doubles. A truncated last record is ignored.
+//   leader   (kind 1): x0, v0, u0
+//   follower (kind 2): x_i, v_i, xhat_i, vhat_i, u_i
+
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "ftc/run_output.h"
+#include "ftc/scenario.h"
+
+namespace ftc {
+
+enum class RecordKind : std::int32_t { kLeader = 1, kFollower = 2 };
+
+constexpr int kLeaderFields = 3;
+constexpr int kFollowerFields = 5;
+
+class RecordWriter {
+ public:
+  /// Throws std::runtime_error naming the path.
+  RecordWriter(const std::string& path, RecordKind kind, int agent, int fields, long long expected);
+  ~RecordWriter();
+  RecordWriter(const RecordWriter&) = delete;
+  RecordWriter& operator=(const RecordWriter&) = delete;
+  /// Appends and flushes one record. Returns false on an I/O error.
+  bool Append(long long k, const double* values);
+
+ private:
+  std::FILE* file_ = nullptr;
+  int fields_ = 0;
+  std::vector<unsigned char> buffer_;
+};
+
+struct RecordFile {
+  RecordKind kind = RecordKind::kFollower;
+  int agent = 0;
+  int fields = 0;
+  long long expected = 0;
+  std::vector<long long> k;     ///< period of each record
+  std::vector<double> values;   ///< fields per record
+  std::string error;            ///< why the file could not be read; empty when fine
+};
+
+RecordFile ReadRecordFile(const std::string& path);
+
+struct MergeResult {
+  long long periods = 0;    ///< records merged (periods 0..periods-1)
+  std::string problem;      ///< why fewer than expected were merged; empty when complete
+};
+
+/// Merges the leader's and every follower's records period by period into `sink`, stopping at
+/// the first period some agent lacks, or at the first non-finite value (reported).
+MergeResult MergeRecords(const Scenario& s, const RecordFile& leader, const std::vector<RecordFile>& followers,
+                         StepSink& sink);
+
+}  // namespace ftc

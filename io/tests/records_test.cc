@@ -1,0 +1,112 @@
+#include "ftc/records.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+namespace ftc {
+namespace {
+
+class CollectSink : public StepSink {
+ public:
+  void OnStep(const StepRecord& r) override {
+    ks.push_back(r.k);
+    xhat2.push_back(r.xhat[1]);
+    x0.push_back(r.x0);
+  }
+  std::vector<long long> ks;
+  std::vector<double> xhat2;
+  std::vector<double> x0;
+};
+
+std::string Dir() {
+  const auto d = std::filesystem::temp_directory_path() / ("ftc_records_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(d);
+  return d.string();
+}
+
+Scenario Small() {
+  Scenario s = PaperExample();
+  s.simulation.duration = 4 * s.simulation.dt;  // periods 0..4
+  return s;
+}
+
+void WriteRun(const std::string& dir, int leader_periods, int follower2_periods, bool nan_at_3 = false) {
+  RecordWriter l(dir + "/leader.bin", RecordKind::kLeader, 0, kLeaderFields, 5);
+  for (int k = 0; k < leader_periods; ++k) {
+    const double r[3] = {0.5 * k, 1.0, 2.0};
+    ASSERT_TRUE(l.Append(k, r));
+  }
+  for (int i = 1; i <= 5; ++i) {
+    RecordWriter f(dir + "/f" + std::to_string(i) + ".bin", RecordKind::kFollower, i, kFollowerFields, 5);
+    const int periods = i == 2 ? follower2_periods : 5;
+    for (int k = 0; k < periods; ++k) {
+      const double r[5] = {1.0, 2.0, 10.0 * i + k + 0.1, (nan_at_3 && k == 3) ? std::numeric_limits<double>::quiet_NaN() : 4.0, 5.0};
+      ASSERT_TRUE(f.Append(k, r));
+    }
+  }
+}
+
+std::vector<RecordFile> Followers(const std::string& dir) {
+  std::vector<RecordFile> f;
+  for (int i = 1; i <= 5; ++i) f.push_back(ReadRecordFile(dir + "/f" + std::to_string(i) + ".bin"));
+  return f;
+}
+
+TEST(Records, RoundTripAndMerge) {
+  const std::string dir = Dir() + "/full";
+  std::filesystem::create_directories(dir);
+  WriteRun(dir, 5, 5);
+  const RecordFile l = ReadRecordFile(dir + "/leader.bin");
+  ASSERT_TRUE(l.error.empty()) << l.error;
+  EXPECT_EQ(l.k.size(), 5u);
+  EXPECT_EQ(l.expected, 5);
+  CollectSink sink;
+  const MergeResult m = MergeRecords(Small(), l, Followers(dir), sink);
+  EXPECT_EQ(m.periods, 5);
+  EXPECT_TRUE(m.problem.empty()) << m.problem;
+  EXPECT_EQ(sink.xhat2[3], 23.1);
+  EXPECT_EQ(sink.x0[4], 2.0);
+}
+
+TEST(Records, MissingPeriodsStopTheMergeAndNameTheAgent) {
+  const std::string dir = Dir() + "/short";
+  std::filesystem::create_directories(dir);
+  WriteRun(dir, 5, 3);
+  CollectSink sink;
+  const MergeResult m = MergeRecords(Small(), ReadRecordFile(dir + "/leader.bin"), Followers(dir), sink);
+  EXPECT_EQ(m.periods, 3);
+  EXPECT_NE(m.problem.find("follower 2 recorded periods 0..2"), std::string::npos) << m.problem;
+}
+
+TEST(Records, TruncatedLastRecordIsIgnored) {
+  const std::string dir = Dir() + "/trunc";
+  std::filesystem::create_directories(dir);
+  WriteRun(dir, 5, 5);
+  const auto path = dir + "/leader.bin";
+  std::filesystem::resize_file(path, std::filesystem::file_size(path) - 7);
+  EXPECT_EQ(ReadRecordFile(path).k.size(), 4u);
+}
+
+TEST(Records, NonFiniteValuesAreReportedNotMerged) {
+  const std::string dir = Dir() + "/nan";
+  std::filesystem::create_directories(dir);
+  WriteRun(dir, 5, 5, true);
+  CollectSink sink;
+  const MergeResult m = MergeRecords(Small(), ReadRecordFile(dir + "/leader.bin"), Followers(dir), sink);
+  EXPECT_EQ(m.periods, 3);
+  EXPECT_NE(m.problem.find("follower 1 vhat = nan"), std::string::npos) << m.problem;
+}
+
+TEST(Records, BadFilesAreNamed) {
+  EXPECT_NE(ReadRecordFile("/nonexistent.bin").error.find("missing record file"), std::string::npos);
+  const std::string path = Dir() + "/garbage.bin";
+  std::ofstream(path) << "hello, this is not a record file at all, but long enough for a header..........";
+  EXPECT_NE(ReadRecordFile(path).error.find("not an ftc record file"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace ftc

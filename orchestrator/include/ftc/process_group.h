@@ -1,0 +1,50 @@
+#pragma once
+// Child processes started by the orchestrator: fork/exec with the output in a log file, the
+// child asks the kernel for SIGTERM if the orchestrator dies (PR_SET_PDEATHSIG), and every
+// child is reaped by PID. Nothing else is ever signalled.
+
+#include <sys/types.h>
+
+#include <string>
+#include <vector>
+
+namespace ftc {
+
+struct ChildProcess {
+  std::string name;               ///< "leader", "follower-3", "plant"
+  std::vector<std::string> argv;  ///< argv[0] is the executable path
+  std::string log_path;
+  pid_t pid = -1;
+  bool running = false;
+  int exit_code = -1;   ///< when exited normally
+  int signal = 0;       ///< when killed by a signal
+  [[nodiscard]] std::string ExitDescription() const;
+};
+
+class ProcessGroup {
+ public:
+  ProcessGroup() = default;
+  ~ProcessGroup();  ///< terminates and reaps whatever is still running
+  ProcessGroup(const ProcessGroup&) = delete;
+  ProcessGroup& operator=(const ProcessGroup&) = delete;
+
+  /// Starts a child. Throws std::runtime_error naming the child on failure.
+  void Start(ChildProcess child);
+  /// Reaps children that exited; returns the indices that exited in this call.
+  std::vector<std::size_t> Reap();
+  /// SIGTERM to every running child, then SIGKILL after `grace_s`; reaps all.
+  void TerminateAll(double grace_s);
+  /// Waits up to timeout_s for every child to exit by itself.
+  bool WaitAll(double timeout_s);
+
+  std::vector<ChildProcess>& children() { return children_; }
+  [[nodiscard]] bool AnyRunning() const;
+
+ private:
+  std::vector<ChildProcess> children_;
+};
+
+/// Directory of the running executable (/proc/self/exe), to find ftc-leader and the others.
+std::string ExecutableDir();
+
+}  // namespace ftc

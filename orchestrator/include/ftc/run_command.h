@@ -1,0 +1,36 @@
+#pragma once
+// `ftc run`: the orchestrator. Validates the scenario, computes the design, starts the leader,
+// the N followers and the plant as separate processes, waits until every process has matched
+// its peers, starts the run, shows progress, stops every process at the end or on Ctrl-C,
+// a failure, a dead or hung process, and merges what each recorded into the same
+// trajectory.csv and summary.json as `ftc simulate` (plus logs/, records/ and processes).
+
+#include <string>
+
+#include "ftc/scenario.h"
+
+namespace CLI {
+class App;
+}
+
+namespace ftc {
+
+struct RunOptions {
+  std::string mode = "lockstep";   ///< lockstep | realtime
+  double rate_hz = 1000.0;         ///< realtime loop rate; sets the period h = 1 / rate
+  int domain = -1;                 ///< DDS domain; -1 = derived from the orchestrator's pid
+  std::string discovery = "loopback";
+  double discovery_timeout_s = 30.0;
+  double stall_timeout_s = 20.0;   ///< no agent progresses this long => hung, stop the run
+  std::string bin_dir;             ///< where ftc-leader/-follower/-plant are; default: beside ftc
+  bool progress = true;            ///< progress line on the terminal
+  bool realtime_priority = false;
+};
+
+void AddRunOptions(CLI::App* app, RunOptions& o);
+
+/// Returns 0 when complete, 3 when stopped early (results kept and marked partial), 1 on a
+/// setup error.
+int RunDistributed(const Scenario& s, const std::string& out_dir, const RunOptions& o);
+
+}  // namespace ftc

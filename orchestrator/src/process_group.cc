@@ -1,0 +1,115 @@
+#include "ftc/process_group.h"
+
+#include <fcntl.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <stdexcept>
+#include <thread>
+
+namespace ftc {
+
+std::string ChildProcess::ExitDescription() const {
+  if (running) return "running";
+  if (signal != 0) return std::string("killed by signal ") + std::to_string(signal) + " (" + strsignal(signal) + ")";
+  return "exited with code " + std::to_string(exit_code);
+}
+
+ProcessGroup::~ProcessGroup() { TerminateAll(2.0); }
+
+void ProcessGroup::Start(ChildProcess child) {
+  const int log_fd = ::open(child.log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (log_fd < 0) throw std::runtime_error("cannot create log " + child.log_path + ": " + std::strerror(errno));
+  std::vector<char*> args;
+  for (auto& a : child.argv) args.push_back(a.data());
+  args.push_back(nullptr);
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(log_fd);
+    throw std::runtime_error("cannot start " + child.name + ": fork: " + std::strerror(errno));
+  }
+  if (pid == 0) {
+    // Child: die with the orchestrator, write into the log, exec.
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::_exit(127);
+    ::dup2(log_fd, STDOUT_FILENO);
+    ::dup2(log_fd, STDERR_FILENO);
+    const int devnull = ::open("/dev/null", O_RDONLY);
+    if (devnull >= 0) ::dup2(devnull, STDIN_FILENO);
+    ::execv(args[0], args.data());
+    const char* msg = "exec failed\n";
+    (void)!::write(STDERR_FILENO, msg, std::strlen(msg));
+    ::_exit(127);
+  }
+  ::close(log_fd);
+  child.pid = pid;
+  child.running = true;
+  children_.push_back(std::move(child));
+}
+
+std::vector<std::size_t> ProcessGroup::Reap() {
+  std::vector<std::size_t> exited;
+  for (std::size_t i = 0; i < children_.size(); ++i) {
+    ChildProcess& c = children_[i];
+    if (!c.running) continue;
+    int status = 0;
+    const pid_t r = ::waitpid(c.pid, &status, WNOHANG);
+    if (r == c.pid) {
+      c.running = false;
+      if (WIFEXITED(status)) c.exit_code = WEXITSTATUS(status);
+      if (WIFSIGNALED(status)) c.signal = WTERMSIG(status);
+      exited.push_back(i);
+    } else if (r < 0 && errno == ECHILD) {
+      c.running = false;
+      exited.push_back(i);
+    }
+  }
+  return exited;
+}
+
+bool ProcessGroup::AnyRunning() const {
+  for (const auto& c : children_) {
+    if (c.running) return true;
+  }
+  return false;
+}
+
+bool ProcessGroup::WaitAll(double timeout_s) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < deadline) {
+    Reap();
+    if (!AnyRunning()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  Reap();
+  return !AnyRunning();
+}
+
+void ProcessGroup::TerminateAll(double grace_s) {
+  Reap();
+  for (auto& c : children_) {
+    if (c.running) ::kill(c.pid, SIGTERM);
+  }
+  if (WaitAll(grace_s)) return;
+  for (auto& c : children_) {
+    if (c.running) ::kill(c.pid, SIGKILL);
+  }
+  WaitAll(5.0);
+}
+
+std::string ExecutableDir() {
+  char buf[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return ".";
+  std::string path(buf, static_cast<std::size_t>(n));
+  const auto slash = path.rfind('/');
+  return slash == std::string::npos ? "." : path.substr(0, slash);
+}
+
+}  // namespace ftc

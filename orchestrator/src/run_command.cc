@@ -1,0 +1,294 @@
+#include "ftc/run_command.h"
+
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include "ftc/cli_common.h"
+#include "ftc/dds/bus.h"
+#include "ftc/dds/translate.h"
+#include "ftc/design.h"
+#include "ftc/graph.h"
+#include "ftc/process_group.h"
+#include "ftc/records.h"
+#include "ftc/run_output.h"
+#include "ftc/scenario_yaml.h"
+
+namespace ftc {
+
+void AddRunOptions(CLI::App* app, RunOptions& o) {
+  app->add_option("--mode", o.mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
+  app->add_option("--rate", o.rate_hz, "realtime loop rate [Hz] (period h = 1/rate)")->check(CLI::Range(1.0, 100000.0));
+  app->add_option("--domain", o.domain, "DDS domain id (default: derived from the pid)")->check(CLI::Range(0, 232));
+  app->add_option("--discovery", o.discovery, "loopback (default) | multicast")->check(CLI::IsMember({"loopback", "multicast"}));
+  app->add_option("--discovery-timeout", o.discovery_timeout_s, "seconds for every process to match its peers")
+      ->check(CLI::PositiveNumber);
+  app->add_option("--stall-timeout", o.stall_timeout_s, "seconds without progress before a run counts as hung")
+      ->check(CLI::PositiveNumber);
+  app->add_option("--bin-dir", o.bin_dir, "directory of ftc-leader, ftc-follower, ftc-plant");
+  app->add_flag("!--no-progress", o.progress, "no progress line");
+  app->add_flag("--realtime-priority", o.realtime_priority, "agents ask for SCHED_FIFO and locked memory");
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct AgentView {
+  std::string name;
+  bus::AgentState state = bus::AgentState::kStarting;
+  long long step = -1;
+  long long pid = 0;
+  std::string message;
+  double clock_offset_s = 0.0;
+  bool seen = false;
+  std::size_t child = 0;  ///< index in the process group
+};
+
+std::string AgentName(int agent, int n) {
+  if (agent == 0) return "leader";
+  if (agent == n + 1) return "plant";
+  return "follower-" + std::to_string(agent);
+}
+
+double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+}  // namespace
+
+int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const RunOptions& o) {
+  Scenario s = input;
+  if (o.mode == "realtime") s.simulation.period = 1.0 / o.rate_hz;  // h from the rate; dt stays the plant's step
+  if (auto errors = ValidateScenario(s); !errors.empty()) throw ScenarioError(errors);
+  const GraphModel g = BuildGraphModel(s.graph);
+  const Design d = ComputeDesign(s, g);
+  const int n = s.n();
+  const std::string dir = PrepareOutputDir(out_dir_flag, o.mode, s);
+  std::filesystem::create_directories(dir + "/records");
+  std::filesystem::create_directories(dir + "/logs");
+  WriteJsonAtomic(dir + "/summary.json", PartialPlaceholder(o.mode));
+  {
+    std::ofstream sc(dir + "/scenario.yaml");
+    sc << ScenarioToYaml(s);
+    if (!sc) throw std::runtime_error("cannot write " + dir + "/scenario.yaml");
+  }
+  const int domain = o.domain >= 0 ? o.domain : 1 + static_cast<int>(::getpid() % 200);
+  const std::string partition = "ftc-" + std::to_string(::getpid()) + "-" + std::to_string(bus::WallClockNs() % 1000000007);
+  const std::string bin = o.bin_dir.empty() ? ExecutableDir() : o.bin_dir;
+  const int max_participants = n + 8;
+
+  bus::BusOptions bo;
+  bo.domain = domain;
+  bo.partition = partition;
+  bo.discovery = o.discovery;
+  bo.max_participants = max_participants;
+  bo.name = "orchestrator";
+  bus::Bus busy(bo);
+  auto status = busy.MakeReader<ftc_msgs::AgentStatus>(bus::kStatusTopic, bus::Qos::kStatus, n + 3);
+  auto control = busy.MakeWriter<ftc_msgs::RunControl>(bus::kRunControlTopic, bus::Qos::kCommand);
+
+  ProcessGroup group;
+  std::vector<AgentView> agents(static_cast<std::size_t>(n) + 2);
+  const auto t_launch = Clock::now();
+  for (int a = 0; a <= n + 1; ++a) {
+    const std::string name = AgentName(a, n);
+    const std::string exe = bin + "/" + (a == 0 ? "ftc-leader" : (a == n + 1 ? "ftc-plant" : "ftc-follower"));
+    if (::access(exe.c_str(), X_OK) != 0) throw std::runtime_error("cannot find the agent executable " + exe + " (--bin-dir)");
+    ChildProcess c;
+    c.name = name;
+    c.log_path = dir + "/logs/" + name + ".log";
+    c.argv = {exe, "--run-dir", dir, "--mode", o.mode, "--domain", std::to_string(domain), "--partition", partition,
+              "--discovery", o.discovery, "--max-participants", std::to_string(max_participants), "--discovery-timeout",
+              std::to_string(o.discovery_timeout_s), "--input-timeout", std::to_string(o.stall_timeout_s), "--rate",
+              std::to_string(o.rate_hz)};
+    if (a >= 1 && a <= n) {
+      c.argv.push_back("--agent");
+      c.argv.push_back(std::to_string(a));
+    }
+    if (o.realtime_priority) c.argv.push_back("--realtime-priority");
+    agents[static_cast<std::size_t>(a)].name = name;
+    agents[static_cast<std::size_t>(a)].child = group.children().size();
+    group.Start(std::move(c));
+  }
+  std::fprintf(stderr, "ftc run: %d processes (leader, %d followers, plant) on domain %d, partition %s; logs in %s/logs\n",
+               n + 2, n, domain, partition.c_str(), dir.c_str());
+
+  enum class Phase { kDiscovering, kRunning, kEnded };
+  Phase phase = Phase::kDiscovering;
+  std::string failure;
+  const long long steps = s.Steps();
+  auto last_change = Clock::now();
+  long long progress_step = -2;
+  double discovery_seconds = 0.0;
+  Clock::time_point t_start{};
+  auto last_print = Clock::now();
+  const bool tty = o.progress && ::isatty(STDERR_FILENO);
+  long long seq = 0;
+  auto send = [&](bus::Command cmd, std::int64_t t0) {
+    ftc_msgs::RunControl m;
+    m.command(static_cast<unsigned>(cmd));
+    m.t0_ns(t0);
+    m.seq(++seq);
+    control->Write(m);
+  };
+
+  while (phase != Phase::kEnded) {
+    busy.WaitUntil(Clock::now() + std::chrono::milliseconds(50), [&] { return !status->queue.empty(); });
+    {
+      auto lock = busy.Lock();
+      while (!status->queue.empty()) {
+        const auto& m = status->queue.front();
+        if (m.agent() <= static_cast<unsigned>(n + 1)) {
+          AgentView& v = agents[m.agent()];
+          v.state = static_cast<bus::AgentState>(m.state());
+          if (m.step() != v.step) last_change = Clock::now();
+          v.step = m.step();
+          v.pid = m.pid();
+          v.message = m.message();
+          v.clock_offset_s = m.clock_offset_s();
+          v.seen = true;
+        }
+        status->queue.pop_front();
+        status->source_ns.pop_front();
+      }
+    }
+    // A process that ended by itself before the run ended.
+    for (std::size_t idx : group.Reap()) {
+      const ChildProcess& c = group.children()[idx];
+      for (auto& v : agents) {
+        if (v.child == idx && v.state != bus::AgentState::kDone && failure.empty()) {
+          failure = c.name + " (pid " + std::to_string(c.pid) + ") " + c.ExitDescription() + " at period " +
+                    std::to_string(v.step + 1) + (v.message.empty() ? "" : "; its last status: " + v.message) +
+                    "; see logs/" + c.name + ".log";
+        }
+      }
+    }
+    for (const auto& v : agents) {
+      if (v.state == bus::AgentState::kFailed && failure.empty()) failure = v.name + " failed: " + v.message;
+    }
+    if (g_stop_requested.load() && failure.empty()) failure = "interrupted (SIGINT/SIGTERM)";
+    if (!failure.empty()) break;
+
+    if (phase == Phase::kDiscovering) {
+      bool all_ready = control->Matched() >= n + 2 && status->Matched() >= n + 2;
+      for (const auto& v : agents) all_ready = all_ready && v.state == bus::AgentState::kReady;
+      if (all_ready) {
+        discovery_seconds = Seconds(Clock::now() - t_launch);
+        t_start = Clock::now();
+        send(bus::Command::kStart, bus::WallClockNs() + 200'000'000);  // real time starts 0.2 s from now
+        phase = Phase::kRunning;
+        last_change = Clock::now();
+        std::fprintf(stderr, "ftc run: every process matched its peers after %.2f s; started\n", discovery_seconds);
+      } else if (Seconds(Clock::now() - t_launch) > o.discovery_timeout_s + 5.0) {
+        failure = "discovery did not complete within " + std::to_string(o.discovery_timeout_s) + " s:";
+        for (const auto& v : agents) {
+          if (v.state != bus::AgentState::kReady) failure += " " + v.name + " [" + (v.seen ? v.message : "no status received") + "]";
+        }
+        failure += " (likely causes: a blocked UDP port, another firewall rule, or a process that crashed at start)";
+        break;
+      }
+      continue;
+    }
+    bool all_done = true;
+    long long min_step = steps;
+    for (const auto& v : agents) {
+      all_done = all_done && v.state == bus::AgentState::kDone;
+      min_step = std::min(min_step, v.step);
+    }
+    if (all_done) {
+      phase = Phase::kEnded;
+      break;
+    }
+    if (Seconds(Clock::now() - last_change) > o.stall_timeout_s) {
+      const AgentView* slow = &agents[0];
+      for (const auto& v : agents) {
+        if (v.step < slow->step) slow = &v;
+      }
+      failure = "no progress for " + std::to_string(o.stall_timeout_s) + " s: " + slow->name + " (pid " + std::to_string(slow->pid) +
+                ") is at period " + std::to_string(slow->step) + (slow->message.empty() ? "" : " (" + slow->message + ")") +
+                "; the process may be hung";
+      break;
+    }
+    if (o.progress && Clock::now() - last_print > std::chrono::milliseconds(500) && min_step != progress_step) {
+      const double wall = Seconds(Clock::now() - t_start);
+      std::fprintf(stderr, "%s[%s] t = %.3f / %.3f s   %.0f periods/s%s", tty ? "\r" : "", o.mode.c_str(),
+                   static_cast<double>(std::max(0LL, min_step)) * s.Period(), s.simulation.duration,
+                   wall > 0 ? static_cast<double>(std::max(0LL, min_step)) / wall : 0.0, tty ? "   " : "\n");
+      last_print = Clock::now();
+      progress_step = min_step;
+    }
+  }
+  const double run_seconds = t_start == Clock::time_point{} ? 0.0 : Seconds(Clock::now() - t_start);
+  if (tty) std::fprintf(stderr, "\n");
+  // Stop everyone: the STOP command first (they finish their lingering), then signals.
+  send(bus::Command::kStop, 0);
+  if (!group.WaitAll(failure.empty() ? 10.0 : 3.0)) group.TerminateAll(3.0);
+  group.Reap();
+
+  // Merge what each process recorded.
+  const RecordFile leader = ReadRecordFile(dir + "/records/leader.bin");
+  std::vector<RecordFile> followers;
+  for (int i = 1; i <= n; ++i) followers.push_back(ReadRecordFile(dir + "/records/follower-" + std::to_string(i) + ".bin"));
+  TrajectoryWriter writer(dir + "/trajectory.csv", s);
+  MergeResult merged;
+  if (!leader.error.empty()) {
+    merged.problem = leader.error;
+  } else {
+    bool ok = true;
+    for (const auto& f : followers) {
+      if (!f.error.empty()) {
+        merged.problem = f.error;
+        ok = false;
+        break;
+      }
+    }
+    if (ok) merged = MergeRecords(s, leader, followers, writer);
+  }
+  writer.Close();
+  RunStatus st;
+  st.mode = o.mode;
+  st.completed = failure.empty() && merged.problem.empty();
+  st.reason = !failure.empty() ? failure : merged.problem;
+  if (!failure.empty() && !merged.problem.empty()) st.reason += "; records: " + merged.problem;
+  st.periods = merged.periods;
+  st.wall_seconds = run_seconds;
+  nlohmann::json summary = BuildSummary(s, d, writer.metrics(), st);
+  summary["distributed"] = {{"domain", domain},
+                            {"partition", partition},
+                            {"discovery", o.discovery},
+                            {"discovery_seconds", discovery_seconds},
+                            {"periods_per_second", run_seconds > 0 ? static_cast<double>(merged.periods) / run_seconds : 0.0}};
+  nlohmann::json procs = nlohmann::json::array();
+  char host[256] = "localhost";
+  ::gethostname(host, sizeof host - 1);
+  for (std::size_t a = 0; a < agents.size(); ++a) {
+    const ChildProcess& c = group.children()[agents[a].child];
+    procs.push_back({{"name", c.name},
+                     {"pid", c.pid},
+                     {"host", host},
+                     {"exit", c.ExitDescription()},
+                     {"last_state", bus::StateName(agents[a].state)},
+                     {"last_period", agents[a].step},
+                     {"last_message", agents[a].message},
+                     {"clock_offset_s", agents[a].clock_offset_s},
+                     {"log", "logs/" + c.name + ".log"}});
+  }
+  summary["processes"] = procs;
+  WriteJsonAtomic(dir + "/summary.json", summary);
+  std::printf("%s", FormatSettlingTable(summary).c_str());
+  std::printf("%lld periods in %.2f s (%.0f periods/s), discovery %.2f s; wrote %s/trajectory.csv and summary.json\n",
+              merged.periods, run_seconds, run_seconds > 0 ? static_cast<double>(merged.periods) / run_seconds : 0.0,
+              discovery_seconds, dir.c_str());
+  if (!st.completed) {
+    std::fprintf(stderr, "ftc run: stopped early: %s\n", st.reason.c_str());
+    return 3;
+  }
+  return 0;
+}
+
+}  // namespace ftc
