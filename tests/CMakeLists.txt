@@ -1,1 +1,24 @@
+# Integration tests on localhost (ctest label "integration"): every executable's smoke test,
+# lock-step against simulate bit for bit, failures (dead, hung, missing, hostile peers, Ctrl-C),
+# cleanup (no process, no shared-memory segment left) and loopback-only traffic.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
+if(FTC_WITH_DDS)
+  add_executable(ftc-inject tools/ftc_inject.cc)
+  target_link_libraries(ftc-inject PRIVATE ftc_dds CLI11::CLI11 nlohmann_json::nlohmann_json)
+  ftc_warnings(ftc-inject)
+endif()
+
+set(FTC_IT_ENV "FTC_BIN=${CMAKE_BINARY_DIR}/bin;FTC_SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios")
+function(ftc_integration name)
+  add_test(NAME ${name} COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/integration/${name}.py)
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "${FTC_IT_ENV}" LABELS integration TIMEOUT 900 RUN_SERIAL TRUE)
+endfunction()
+
+ftc_integration(test_cli)
+if(FTC_WITH_DDS)
+  ftc_integration(test_smoke_processes)
+  ftc_integration(test_lockstep_equals_simulate)
+  ftc_integration(test_failures)
+  ftc_integration(test_loopback_only)
+endif()

@@ -116,11 +116,22 @@ Bus::Bus(const BusOptions& o) : options_(o) {
   if (publisher_ == nullptr || subscriber_ == nullptr) throw std::runtime_error("cannot create DDS publisher/subscriber");
 }
 
-Bus::~Bus() {
+Bus::~Bus() { Shutdown(); }
+
+void Bus::Shutdown() {
   if (participant_ == nullptr) return;
   for (auto* r : readers_) r->set_listener(nullptr);
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  participant_ = nullptr;
+  readers_.clear();
+  writers_.clear();
+  topics_.clear();
+}
+
+ReaderBase::~ReaderBase() {
+  // The owner must have called Bus::Shutdown(); if not, at least detach the listener.
+  if (bus_ != nullptr && bus_->participant_ != nullptr && reader_ != nullptr) reader_->set_listener(nullptr);
 }
 
 void Bus::RegisterType(fdds::TopicDataType* type) {

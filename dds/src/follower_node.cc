@@ -20,11 +20,15 @@ FollowerNode::FollowerNode(const NodeOptions& o, const Scenario& s, int index) :
   for (const Neighbour& m : config_.neighbours) est_in_.push_back(rt_->bus().MakeReader<ftc_msgs::Estimate>(EstimateTopic(m.j), data));
   plant_in_ = rt_->bus().MakeReader<ftc_msgs::PlantState>(PlantTopic(index), data);
   if (config_.b > 0.0) leader_in_ = rt_->bus().MakeReader<ftc_msgs::LeaderState>(kLeaderTopic, data);
+  std::string topics;
+  for (const Neighbour& m : config_.neighbours) topics += EstimateTopic(m.j) + " ";
+  topics += PlantTopic(index) + (leader_in_ ? std::string(" ") + kLeaderTopic : "");
+  spdlog::info("follower {}: subscribes to {}", index, topics);
   std::filesystem::create_directories(o.run_dir + "/records");
   record_ = std::make_unique<RecordWriter>(rt_->RecordPath(), RecordKind::kFollower, index, kFollowerFields, s.Steps() + 1);
 }
 
-FollowerNode::~FollowerNode() = default;
+FollowerNode::~FollowerNode() { rt_->bus().Shutdown(); }
 
 int FollowerNode::Run() {
   std::vector<Expectation> e;

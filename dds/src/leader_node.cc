@@ -17,7 +17,7 @@ LeaderNode::LeaderNode(const NodeOptions& o, const Scenario& s) : scenario_(s) {
   record_ = std::make_unique<RecordWriter>(rt_->RecordPath(), RecordKind::kLeader, 0, kLeaderFields, s.Steps() + 1);
 }
 
-LeaderNode::~LeaderNode() = default;
+LeaderNode::~LeaderNode() { rt_->bus().Shutdown(); }
 
 int LeaderNode::Run() {
   std::vector<Expectation> e;

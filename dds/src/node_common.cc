@@ -168,7 +168,13 @@ NodeRuntime::Wait NodeRuntime::WaitInputs(const std::function<bool()>& ready, co
   for (;;) {
     const auto now = clock::now();
     const auto slice = std::min({give_up, next_report, now + std::chrono::milliseconds(100)});
-    if (bus_->WaitUntil(slice, ready)) return Wait::kReady;
+    bool inputs = false;
+    const bool woke = bus_->WaitUntil(slice, [&] {
+      inputs = ready();
+      return inputs || !control_->queue.empty() || g_node_stop.load();
+    });
+    if (woke && !control_->queue.empty() ? StopRequested() : g_node_stop.load()) return Wait::kStopped;
+    if (inputs) return Wait::kReady;
     if (StopRequested()) return Wait::kStopped;
     const auto after = clock::now();
     if (after >= give_up) return Wait::kTimedOut;

@@ -13,7 +13,7 @@ PlantNode::PlantNode(const NodeOptions& o, const Scenario& s) : scenario_(s) {
   }
 }
 
-PlantNode::~PlantNode() = default;
+PlantNode::~PlantNode() { rt_->bus().Shutdown(); }
 
 int PlantNode::Run() {
   std::vector<Expectation> e;

@@ -42,6 +42,8 @@ void ProcessGroup::Start(ChildProcess child) {
     ::dup2(log_fd, STDERR_FILENO);
     const int devnull = ::open("/dev/null", O_RDONLY);
     if (devnull >= 0) ::dup2(devnull, STDIN_FILENO);
+    // Do not inherit the orchestrator's DDS sockets: a shared socket would steal its datagrams.
+    ::close_range(3, ~0U, 0);
     ::execv(args[0], args.data());
     const char* msg = "exec failed\n";
     (void)!::write(STDERR_FILENO, msg, std::strlen(msg));

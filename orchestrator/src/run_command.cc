@@ -48,6 +48,7 @@ struct AgentView {
   std::string message;
   double clock_offset_s = 0.0;
   bool seen = false;
+  Clock::time_point last_seen{};
   std::size_t child = 0;  ///< index in the process group
 };
 
@@ -104,7 +105,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
     c.log_path = dir + "/logs/" + name + ".log";
     c.argv = {exe, "--run-dir", dir, "--mode", o.mode, "--domain", std::to_string(domain), "--partition", partition,
               "--discovery", o.discovery, "--max-participants", std::to_string(max_participants), "--discovery-timeout",
-              std::to_string(o.discovery_timeout_s), "--input-timeout", std::to_string(o.stall_timeout_s), "--rate",
+              std::to_string(o.discovery_timeout_s), "--input-timeout", std::to_string(2.0 * o.stall_timeout_s + 5.0), "--rate",
               std::to_string(o.rate_hz)};
     if (a >= 1 && a <= n) {
       c.argv.push_back("--agent");
@@ -114,6 +115,14 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
     agents[static_cast<std::size_t>(a)].name = name;
     agents[static_cast<std::size_t>(a)].child = group.children().size();
     group.Start(std::move(c));
+  }
+  {
+    nlohmann::json run{{"domain", domain}, {"partition", partition}, {"discovery", o.discovery}, {"mode", o.mode},
+                       {"orchestrator_pid", ::getpid()}};
+    nlohmann::json pids = nlohmann::json::object();
+    for (const auto& c : group.children()) pids[c.name] = c.pid;
+    run["pids"] = pids;
+    WriteJsonAtomic(dir + "/run.json", run);  // for tools that join a running run
   }
   std::fprintf(stderr, "ftc run: %d processes (leader, %d followers, plant) on domain %d, partition %s; logs in %s/logs\n",
                n + 2, n, domain, partition.c_str(), dir.c_str());
@@ -152,6 +161,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
           v.message = m.message();
           v.clock_offset_s = m.clock_offset_s();
           v.seen = true;
+          v.last_seen = Clock::now();
         }
         status->queue.pop_front();
         status->source_ns.pop_front();
@@ -162,8 +172,8 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
       const ChildProcess& c = group.children()[idx];
       for (auto& v : agents) {
         if (v.child == idx && v.state != bus::AgentState::kDone && failure.empty()) {
-          failure = c.name + " (pid " + std::to_string(c.pid) + ") " + c.ExitDescription() + " at period " +
-                    std::to_string(v.step + 1) + (v.message.empty() ? "" : "; its last status: " + v.message) +
+          failure = c.name + " (pid " + std::to_string(c.pid) + ") " + c.ExitDescription() + " after reporting period " +
+                    std::to_string(v.step) + (v.message.empty() ? "" : "; its last status: " + v.message) +
                     "; see logs/" + c.name + ".log";
         }
       }
@@ -205,13 +215,19 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
       break;
     }
     if (Seconds(Clock::now() - last_change) > o.stall_timeout_s) {
-      const AgentView* slow = &agents[0];
+      // Waiting processes report what they wait for every second; a hung one reports nothing.
+      const AgentView* quiet = &agents[0];
       for (const auto& v : agents) {
-        if (v.step < slow->step) slow = &v;
+        if (v.last_seen < quiet->last_seen) quiet = &v;
       }
-      failure = "no progress for " + std::to_string(o.stall_timeout_s) + " s: " + slow->name + " (pid " + std::to_string(slow->pid) +
-                ") is at period " + std::to_string(slow->step) + (slow->message.empty() ? "" : " (" + slow->message + ")") +
-                "; the process may be hung";
+      const double silent = Seconds(Clock::now() - quiet->last_seen);
+      std::string waiting;
+      for (const auto& v : agents) {
+        if (&v != quiet && !v.message.empty()) waiting += "; " + v.name + ": " + v.message;
+      }
+      failure = "no progress for " + std::to_string(o.stall_timeout_s) + " s: " + quiet->name + " (pid " +
+                std::to_string(quiet->pid) + ") has sent no status for " + std::to_string(silent) +
+                " s after period " + std::to_string(quiet->step) + " and is probably hung" + waiting;
       break;
     }
     if (o.progress && Clock::now() - last_print > std::chrono::milliseconds(500) && min_step != progress_step) {
@@ -229,6 +245,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   send(bus::Command::kStop, 0);
   if (!group.WaitAll(failure.empty() ? 10.0 : 3.0)) group.TerminateAll(3.0);
   group.Reap();
+  busy.Shutdown();  // before `status` and `control` go out of scope
 
   // Merge what each process recorded.
   const RecordFile leader = ReadRecordFile(dir + "/records/leader.bin");

@@ -86,6 +86,7 @@ class Writer : public WriterBase {
 /// Reader side: samples arrive on a Fast DDS thread and wait in `queue` until the loop takes them.
 class ReaderBase : public fdds::DataReaderListener {
  public:
+  ~ReaderBase() override;
   [[nodiscard]] int Matched() const;
   fdds::DataReader* raw() const { return reader_; }
   std::uint64_t dropped() const { return dropped_; }
@@ -134,6 +135,9 @@ class Bus {
   std::unique_lock<std::mutex> Lock() { return std::unique_lock<std::mutex>(mutex_); }
   void Notify() { cv_.notify_all(); }
   [[nodiscard]] const BusOptions& options() const { return options_; }
+  /// Deletes every entity and the participant (idempotent). Owners of Readers call it before
+  /// their readers are destroyed, so no listener outlives its object.
+  void Shutdown();
 
  private:
   template <typename T>

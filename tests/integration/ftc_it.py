@@ -1,0 +1,111 @@
+"""Helpers for ftc's integration tests: run the binaries, read run directories, check cleanup."""
+import json
+import os
+import signal
+import subprocess
+import tempfile
+import time
+import unittest
+
+BIN = os.environ.get("FTC_BIN", os.path.join(os.path.dirname(__file__), "..", "..", "build", "bin"))
+SCENARIOS = os.environ.get("FTC_SCENARIOS", os.path.join(os.path.dirname(__file__), "..", "..", "scenarios"))
+FTC = os.path.join(BIN, "ftc")
+
+
+def run(args, timeout=600, **kw):
+    """Runs a command to completion; returns CompletedProcess with text output."""
+    return subprocess.run(args, capture_output=True, text=True, timeout=timeout, **kw)
+
+
+def tmpdir(prefix):
+    return tempfile.mkdtemp(prefix="ftc-it-" + prefix + "-")
+
+
+def load_json(path):
+    with open(path) as f:
+        return json.load(f)
+
+
+def read_file(path):
+    with open(path) as f:
+        return f.read()
+
+
+def wait_for(pred, timeout, what):
+    end = time.time() + timeout
+    while time.time() < end:
+        v = pred()
+        if v:
+            return v
+        time.sleep(0.05)
+    raise AssertionError("timed out after %.0f s waiting for %s" % (timeout, what))
+
+
+def run_json(run_dir):
+    path = os.path.join(run_dir, "run.json")
+    return load_json(path) if os.path.exists(path) else None
+
+
+def alive(pid):
+    """True if pid exists and is not a zombie."""
+    try:
+        with open("/proc/%d/stat" % pid) as f:
+            return f.read().split(")")[-1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+def shm_entries():
+    try:
+        return set(os.listdir("/dev/shm"))
+    except FileNotFoundError:
+        return set()
+
+
+class FtcRun:
+    """`ftc run` started in the background, stopped and reaped by PID whatever happens."""
+
+    def __init__(self, args, out_dir=None):
+        self.out = out_dir or tmpdir("run")
+        self.proc = subprocess.Popen([FTC, "run", "--out", self.out, "--no-progress"] + args,
+                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        self.stdout = ""
+        self.stderr = ""
+
+    def pids(self):
+        j = wait_for(lambda: run_json(self.out), 60, "run.json")
+        return j["pids"]
+
+    def wait_running(self, min_period=100, timeout=120):
+        """Waits until the leader has recorded min_period periods."""
+        rec = os.path.join(self.out, "records", "leader.bin")
+        wait_for(lambda: os.path.exists(rec) and (os.path.getsize(rec) - 64) // 32 >= min_period, timeout,
+                 "the run to reach period %d" % min_period)
+
+    def wait(self, timeout=600):
+        try:
+            self.stdout, self.stderr = self.proc.communicate(timeout=timeout)
+        finally:
+            self.kill()
+        return self.proc.returncode
+
+    def kill(self):
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+            try:
+                self.proc.communicate(timeout=20)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.communicate()
+
+    def summary(self):
+        return load_json(os.path.join(self.out, "summary.json"))
+
+
+def assert_all_gone(test, pids):
+    for name, pid in pids.items():
+        test.assertFalse(alive(pid), "%s (pid %d) is still running after the run" % (name, pid))
+
+
+def main():
+    unittest.main(verbosity=2)

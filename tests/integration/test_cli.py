@@ -1,0 +1,93 @@
+"""ftc's command line: validate, design, simulate and their errors."""
+import os
+import unittest
+
+from ftc_it import FTC, SCENARIOS, load_json, main, read_file, run, tmpdir
+
+
+class Cli(unittest.TestCase):
+    def test_help(self):
+        r = run([FTC, "--help"])
+        self.assertEqual(r.returncode, 0)
+        for sub in ("simulate", "design", "validate", "run"):
+            self.assertIn(sub, r.stdout)
+
+    def test_validate_paper_example(self):
+        r = run([FTC, "validate", os.path.join(SCENARIOS, "paper-example.yaml")])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("valid (N = 5", r.stdout)
+
+    def test_validate_reports_every_error_with_key_and_line(self):
+        d = tmpdir("cli")
+        path = os.path.join(d, "bad.yaml")
+        with open(path, "w") as f:
+            f.write("protocol: autonomous\nobserver:\n  alpah: 1\nsimulation:\n  dt: .nan\n")
+        r = run([FTC, "validate", path])
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("observer.alpah: unknown key", r.stderr)
+        self.assertIn("(line 3)", r.stderr)
+        self.assertIn("simulation.dt: must be a finite number", r.stderr)
+
+    def test_missing_scenario_file(self):
+        r = run([FTC, "simulate", "/nonexistent.yaml"])
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("/nonexistent.yaml: cannot open the scenario file", r.stderr)
+
+    def test_bad_overrides_name_the_flag(self):
+        r = run([FTC, "simulate", "--protocol", "bogus"])
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("--protocol: unknown protocol 'bogus'", r.stderr)
+        r = run([FTC, "simulate", "--dt", "-1"])
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("simulation.dt: must be a finite number > 0", r.stderr)
+        r = run([FTC, "simulate", "--dt", "abc"])
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("--dt", r.stderr)
+
+    def test_design_reports_theorem_gains(self):
+        r = run([FTC, "design"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("kappa_x = 95.48", r.stdout)
+        self.assertIn("kappa_v = 859.37", r.stdout)
+        self.assertNotIn("FAIL", r.stdout)
+
+    def test_design_flags_the_printed_gains(self):
+        d = tmpdir("cli")
+        path = os.path.join(d, "printed.yaml")
+        with open(path, "w") as f:
+            f.write("observer:\n  kappa_x: 3.53\n  kappa_v: 31.82\n  zeta_v: 0.0678\n")
+        r = run([FTC, "design", path])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("[FAIL] kappa_v zeta_v >= u0max", r.stdout)
+        self.assertIn("[FAIL] kappa_v >= N gamma(rho) / (lambda_min T_c1)", r.stdout)
+        self.assertIn("WARNING: some theorem conditions do not hold", r.stdout)
+
+    def test_simulate_writes_trajectory_and_summary(self):
+        out = tmpdir("sim")
+        r = run([FTC, "simulate", "--duration", "0.2", "--out", out])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("s(v~) observer vel.", r.stdout)
+        lines = read_file(os.path.join(out, "trajectory.csv")).splitlines()
+        self.assertTrue(lines[0].startswith("t,x0,v0,x1,x2,x3,x4,x5,v1"))
+        self.assertEqual(len(lines), 1 + 201)
+        s = load_json(os.path.join(out, "summary.json"))
+        self.assertFalse(s["partial"])
+        self.assertEqual(s["mode"], "simulate")
+        self.assertAlmostEqual(s["settling_time"]["observer_velocity"], 0.0099, places=4)
+        self.assertTrue(s["bounds_met"]["observer_velocity"])
+
+    def test_divergence_is_reported_and_marked_partial(self):
+        out = tmpdir("div")
+        r = run([FTC, "simulate", "--dt", "1e-3", "--duration", "1", "--out", out])
+        self.assertEqual(r.returncode, 3)
+        self.assertIn("diverged at t = ", r.stderr)
+        s = load_json(os.path.join(out, "summary.json"))
+        self.assertTrue(s["partial"])
+        self.assertIn("diverged", s["partial_reason"])
+        for line in read_file(os.path.join(out, "trajectory.csv")).splitlines()[1:]:
+            self.assertNotIn("nan", line.lower())
+            self.assertNotIn("inf", line.lower())
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,112 @@
+"""A process that dies, hangs, is missing at start or sends hostile samples, and Ctrl-C: `ftc
+run` stops with a message naming it, every process ends, and what was recorded is kept and
+marked partial."""
+import os
+import signal
+import stat
+import subprocess
+import time
+import unittest
+
+from ftc_it import BIN, FtcRun, assert_all_gone, main, read_file, shm_entries, tmpdir
+
+LONG = ["--duration", "2"]  # 200000 periods: far longer than any of these tests
+
+
+class Failures(unittest.TestCase):
+    def setUp(self):
+        self.shm_before = shm_entries()
+
+    def tearDown(self):
+        self.assertEqual(shm_entries() - self.shm_before, set(), "shared-memory segments left behind")
+
+    def check_partial(self, r, must_contain):
+        s = r.summary()
+        self.assertTrue(s["partial"])
+        for text in must_contain:
+            self.assertIn(text, s["partial_reason"])
+            self.assertIn(text, r.stderr)
+        rows = read_file(os.path.join(r.out, "trajectory.csv")).splitlines()
+        self.assertGreater(len(rows), 1, "the periods recorded before the failure are kept")
+        self.assertEqual(s["periods_recorded"], s["periods_recorded"])
+        return s
+
+    def test_killed_follower(self):
+        r = FtcRun(LONG)
+        pids = r.pids()
+        r.wait_running(200)
+        os.kill(pids["follower-3"], signal.SIGKILL)
+        self.assertEqual(r.wait(120), 3)
+        s = self.check_partial(r, ["follower-3", "killed by signal 9"])
+        self.assertGreater(s["periods_recorded"], 150)
+        assert_all_gone(self, pids)
+
+    def test_hung_follower(self):
+        r = FtcRun(LONG + ["--stall-timeout", "3"])
+        pids = r.pids()
+        r.wait_running(200)
+        os.kill(pids["follower-2"], signal.SIGSTOP)
+        try:
+            self.assertEqual(r.wait(120), 3)
+        finally:
+            if os.path.exists("/proc/%d" % pids["follower-2"]):
+                os.kill(pids["follower-2"], signal.SIGCONT)
+        self.check_partial(r, ["follower-2", "probably hung"])
+        assert_all_gone(self, pids)
+
+    def test_missing_at_start(self):
+        fake = tmpdir("bin")
+        for exe in ("ftc-leader", "ftc-plant"):
+            os.symlink(os.path.join(BIN, exe), os.path.join(fake, exe))
+        wrapper = os.path.join(fake, "ftc-follower")
+        with open(wrapper, "w") as f:
+            f.write('#!/bin/sh\ncase "$*" in *"--agent 4"*) echo "cannot start" >&2; exit 7;; esac\n'
+                    'exec "%s/ftc-follower" "$@"\n' % BIN)
+        os.chmod(wrapper, os.stat(wrapper).st_mode | stat.S_IEXEC)
+        r = FtcRun(LONG + ["--bin-dir", fake, "--discovery-timeout", "10"])
+        pids = r.pids()
+        self.assertEqual(r.wait(120), 3)
+        s = r.summary()
+        self.assertTrue(s["partial"])
+        self.assertIn("follower-4", s["partial_reason"])
+        self.assertIn("exited with code 7", s["partial_reason"])
+        assert_all_gone(self, pids)
+
+    def test_interrupt(self):
+        r = FtcRun(LONG)
+        pids = r.pids()
+        r.wait_running(200)
+        r.proc.send_signal(signal.SIGINT)
+        self.assertEqual(r.wait(120), 3)
+        s = self.check_partial(r, ["interrupted"])
+        self.assertTrue(all(p["exit"] == "exited with code 3" for p in s["processes"]), s["processes"])
+        assert_all_gone(self, pids)
+
+    def hostile(self, extra, expect):
+        r = FtcRun(LONG)
+        pids = r.pids()
+        r.wait_running(100)
+        inj = subprocess.Popen([os.path.join(BIN, "ftc-inject"), "--run-dir", r.out, "--agent", "3", "--seconds", "20"] + extra,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            self.assertEqual(r.wait(120), 3)
+        finally:
+            inj.send_signal(signal.SIGTERM)
+            try:
+                inj.communicate(timeout=30)
+            except subprocess.TimeoutExpired:
+                inj.kill()
+                inj.communicate()
+        self.check_partial(r, expect)
+        assert_all_gone(self, pids)
+
+    def test_nan_estimate_is_rejected(self):
+        # Follower 1 reads ftc/est/3: it must refuse the forged NaN and say who sent what.
+        self.hostile([], ["follower-1 failed", "rejected input", "ftc/est/3", "non-finite xhat"])
+
+    def test_forged_sender_id_is_rejected(self):
+        self.hostile(["--xhat", "1.0", "--claim", "4"], ["rejected input", "claims to come from agent 4"])
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,94 @@
+"""`ftc run --mode lockstep` computes exactly what `ftc simulate` computes: the same
+trajectory.csv to the last bit (17 significant digits, byte-equal files) and the same metrics,
+with N + 2 agent processes, each follower subscribed only to its neighbours' topics."""
+import os
+import re
+import unittest
+
+from ftc_it import FTC, FtcRun, load_json, main, read_file, run, tmpdir
+
+WEIGHTED = """
+name: weighted-4
+protocol: non-autonomous
+leader:
+  x: 0.5
+  v: -1.0
+  input: {type: piecewise, segments: [{value: 1.0, until: 0.01}, {value: -2.0, until: 0.02}, {value: 0.5}]}
+graph:
+  edges: [[1, 2, 0.5], [2, 3, 2.0], [3, 4, 1.5], [1, 4]]
+  leader_links: {3: 2.0}
+followers:
+  - {x: 3.0, v: 1.0, xhat: 0.0, vhat: 0.0, disturbance: {type: cosine, amplitude: 0.5, omega: 7.0}}
+  - {x: -2.0, v: 0.0, xhat: 1.0, vhat: -1.0}
+  - {x: 1.0, v: 2.0, xhat: -1.0, vhat: 2.0, disturbance: 0.3}
+  - {x: 0.0, v: -3.0, xhat: 2.0, vhat: 1.0}
+simulation:
+  dt: 1.0e-5
+  duration: 0.03
+  sample_period: 1.0e-4
+"""
+
+IMPLICIT = """
+simulation:
+  scheme: implicit
+  dt: 1.0e-4
+  period: 1.0e-3
+  duration: 0.8
+  sample_period: 1.0e-3
+"""
+
+
+class LockstepEqualsSimulate(unittest.TestCase):
+    def compare(self, args, scenario_text=None, n=5):
+        d = tmpdir("eq")
+        scen = []
+        if scenario_text is not None:
+            path = os.path.join(d, "scenario.yaml")
+            with open(path, "w") as f:
+                f.write(scenario_text)
+            scen = [path]
+        sim_out = os.path.join(d, "simulate")
+        r = run([FTC, "simulate"] + scen + args + ["--out", sim_out, "--quiet"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        lock = FtcRun(scen + args + ["--mode", "lockstep"], os.path.join(d, "lockstep"))
+        rc = lock.wait()
+        self.assertEqual(rc, 0, lock.stderr)
+        a = read_file(os.path.join(sim_out, "trajectory.csv"))
+        b = read_file(os.path.join(lock.out, "trajectory.csv"))
+        self.assertGreater(len(a.splitlines()), 10)
+        self.assertEqual(a, b, "lock-step trajectory differs from simulate")
+        sa = load_json(os.path.join(sim_out, "summary.json"))
+        sb = lock.summary()
+        for key in ("settling_time", "steady_state", "bounds_met", "gains", "periods_recorded"):
+            self.assertEqual(sa[key], sb[key], key)
+        self.assertEqual(sb["mode"], "lockstep")
+        self.assertFalse(sb["partial"])
+        procs = sb["processes"]
+        self.assertEqual(len(procs), n + 2)
+        self.assertEqual(len({p["pid"] for p in procs}), n + 2)
+        self.assertTrue(all(p["exit"] == "exited with code 0" for p in procs), procs)
+        return lock
+
+    def test_autonomous_paper_example(self):
+        lock = self.compare(["--duration", "0.03"])
+        # Each follower reads only its neighbours' estimates (edges 1-3, 1-4, 1-5, 2-5; b1 = b2 = 1).
+        expected = {1: "ftc/est/3 ftc/est/4 ftc/est/5 ftc/plant/1 ftc/leader", 2: "ftc/est/5 ftc/plant/2 ftc/leader",
+                    3: "ftc/est/1 ftc/plant/3", 4: "ftc/est/1 ftc/plant/4", 5: "ftc/est/1 ftc/est/2 ftc/plant/5"}
+        for i, topics in expected.items():
+            log = read_file(os.path.join(lock.out, "logs", "follower-%d.log" % i))
+            m = re.search(r"subscribes to (.*)$", log, re.M)
+            self.assertIsNotNone(m, log)
+            self.assertEqual(m.group(1).strip(), topics)
+
+    def test_non_autonomous_paper_example(self):
+        self.compare(["--protocol", "non-autonomous", "--duration", "0.03"])
+
+    def test_weighted_graph_piecewise_leader(self):
+        self.compare([], WEIGHTED, n=4)
+
+    def test_implicit_scheme_sampled_data(self):
+        self.compare([], IMPLICIT)
+
+
+if __name__ == "__main__":
+    main()
