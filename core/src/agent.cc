@@ -15,22 +15,29 @@ FollowerConfig MakeFollowerConfig(const Scenario& s, const Design& d, const Grap
   return c;
 }
 
-FollowerOutput FollowerStep(const FollowerConfig& c, const FollowerInput& in, double t, double h) {
+LeaderEstimate FollowerObserve(const FollowerConfig& c, const FollowerInput& in, double t, double h) {
   const GainSample rho = c.schedule.At(t);
   const LocalSums sums = ComputeLocalSums(in.neighbours, in.neighbour_count, c.b, in.leader.x, in.leader.v);
-  FollowerOutput out;
+  if (c.scheme == Scheme::kEuler) return ObserverStepEuler(c.observer, sums, in.own, rho.rho1, rho.rho2, h);
+  return ObserverStepImplicit(c.observer, sums, in.own, rho.rho1, rho.rho2, h);
+}
+
+double FollowerControl(const FollowerConfig& c, const FollowerInput& in, const LeaderEstimate& next, double t, double h) {
+  if (t < c.controller_start) return 0.0;
+  const GainSample rho = c.schedule.At(t);
   const double ex = in.plant.x - in.own.xhat;
   const double ev = in.plant.v - in.own.vhat;
-  const bool active = t >= c.controller_start;
-  if (c.scheme == Scheme::kEuler) {
-    out.next = ObserverStepEuler(c.observer, sums, in.own, rho.rho1, rho.rho2, h);
-    out.u = active ? ControlLaw(c.controller, ex, ev, rho.rho3, rho.rho3_dot) : 0.0;
-  } else {
-    out.next = ObserverStepImplicit(c.observer, sums, in.own, rho.rho1, rho.rho2, h);
-    const double px = in.plant.x + h * in.plant.v - out.next.xhat;
-    const double pv = in.plant.v - out.next.vhat;
-    out.u = active ? ControlImplicit(c.controller, px, pv, ex, ev, rho.rho3, rho.rho3_dot, h) : 0.0;
-  }
+  if (c.scheme == Scheme::kEuler) return ControlLaw(c.controller, ex, ev, rho.rho3, rho.rho3_dot);
+  // C-ff: predicted errors at u = 0 against the observer's new estimate.
+  const double px = in.plant.x + h * in.plant.v - next.xhat;
+  const double pv = in.plant.v - next.vhat;
+  return ControlImplicit(c.controller, px, pv, ex, ev, rho.rho3, rho.rho3_dot, h);
+}
+
+FollowerOutput FollowerStep(const FollowerConfig& c, const FollowerInput& in, double t, double h) {
+  FollowerOutput out;
+  out.next = FollowerObserve(c, in, t, h);
+  out.u = FollowerControl(c, in, out.next, t, h);
   return out;
 }
 

@@ -195,6 +195,9 @@ fdds::DataWriter* Bus::CreateWriter(const std::string& topic, const std::string&
   // Reliable repair: heartbeat every 20 ms instead of 3 s (under loss, 7 -> 530 steps/s in the notes).
   q.reliable_writer_qos().times.heartbeatPeriod = Duration_t(0, 20000000);
   q.reliability().max_blocking_time = Duration_t(1, 0);
+  // No heartbeat after every sample: each one makes every reader answer with an ACKNACK,
+  // which doubles the messages of a lock-step period. The 20 ms heartbeat still repairs losses.
+  q.reliable_writer_qos().disable_heartbeat_piggyback = true;
   fdds::DataWriter* w = publisher_->create_datawriter(GetTopic(topic, type), q);
   if (w == nullptr) throw std::runtime_error("cannot create DDS writer on " + topic);
   writers_.push_back(w);

@@ -1,6 +1,7 @@
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
+#include <functional>
 
 #include "ftc/dds/nodes.h"
 #include "ftc/graph.h"
@@ -61,85 +62,103 @@ int FollowerNode::RunLockstep() {
   ftc_msgs::PlantState plant;
   ftc_msgs::LeaderState leader;
   std::string why;
-  for (long long k = 0; k <= steps; ++k) {
-    if (!est_out_->Write(ToMsg(i, k, own, WallClockNs()), &why)) {
-      rt_->Finish(AgentState::kFailed, k - 1, "publishing the estimate of period " + std::to_string(k) + ": " + why);
-      return kExitFailed;
+  // Each period: observer inputs (neighbours, leader) -> new estimate, published at once so the
+  // neighbours can go on; then the plant sample -> control. The observer does not read the plant.
+  if (!est_out_->Write(ToMsg(i, 0, own, WallClockNs()), &why)) {
+    rt_->Finish(AgentState::kFailed, -1, "publishing the estimate of period 0: " + why);
+    return kExitFailed;
+  }
+  auto fail_wait = [&](NodeRuntime::Wait w, long long k, const std::function<std::string()>& describe) {
+    if (w == NodeRuntime::Wait::kStopped) {
+      rt_->Report(AgentState::kStopped, k - 1, "stopped at period " + std::to_string(k));
+      return kExitStopped;
     }
-    auto ready = [&] {
-      if (!HasPeriod(*plant_in_, k)) return false;
+    std::string what;
+    {
+      auto lock = rt_->bus().Lock();
+      what = describe();
+    }
+    rt_->Finish(AgentState::kFailed, k - 1, "no input from " + what + " for period " + std::to_string(k) + " within " +
+                                               std::to_string(rt_->options().input_timeout_s) + " s");
+    return kExitFailed;
+  };
+  auto reject = [&](const std::string& bad, long long k) {
+    spdlog::error("follower {}: rejected input: {}", i, bad);
+    rt_->Finish(AgentState::kFailed, k - 1, "rejected input: " + bad);
+    return kExitFailed;
+  };
+  for (long long k = 0; k <= steps; ++k) {
+    auto observer_ready = [&] {
       if (leader_in_ && !HasPeriod(*leader_in_, k)) return false;
       for (auto& r : est_in_) {
         if (!HasPeriod(*r, k)) return false;
       }
       return true;
     };
-    auto describe = [&] {
+    auto describe_observer = [&] {
       std::string w;
-      if (!HasPeriod(*plant_in_, k)) w += "the plant";
-      if (leader_in_ && !HasPeriod(*leader_in_, k)) w += std::string(w.empty() ? "" : ", ") + "the leader";
+      if (leader_in_ && !HasPeriod(*leader_in_, k)) w += "the leader";
       for (std::size_t n = 0; n < est_in_.size(); ++n) {
         if (!HasPeriod(*est_in_[n], k)) w += (w.empty() ? "" : ", ") + std::string("follower ") + std::to_string(config_.neighbours[n].j);
       }
       return w;
     };
-    const auto w = rt_->WaitInputs(ready, describe, k);
-    if (w == NodeRuntime::Wait::kStopped) {
-      rt_->Report(AgentState::kStopped, k - 1, "stopped at period " + std::to_string(k));
-      return kExitStopped;
-    }
-    if (w == NodeRuntime::Wait::kTimedOut) {
-      std::string what;
-      {
-        auto lock = rt_->bus().Lock();
-        what = describe();
-      }
-      rt_->Finish(AgentState::kFailed, k - 1, "no input from " + what + " for period " + std::to_string(k) + " within " +
-                                                 std::to_string(rt_->options().input_timeout_s) + " s");
-      return kExitFailed;
-    }
+    auto w = rt_->WaitInputs(observer_ready, describe_observer, k);
+    if (w != NodeRuntime::Wait::kReady) return fail_wait(w, k, describe_observer);
     {
       auto lock = rt_->bus().Lock();
-      TakePeriod(*plant_in_, k, &plant);
       if (leader_in_) TakePeriod(*leader_in_, k, &leader);
       for (std::size_t n = 0; n < est_in_.size(); ++n) TakePeriod(*est_in_[n], k, &est[n]);
     }
-    std::optional<std::string> bad = Check(plant, i);
-    if (!bad && leader_in_) bad = Check(leader);
+    std::optional<std::string> bad;
+    if (leader_in_) bad = Check(leader);
     for (std::size_t n = 0; n < est.size() && !bad; ++n) bad = Check(est[n], config_.neighbours[n].j);
-    if (bad) {
-      spdlog::error("follower {}: rejected input: {}", i, *bad);
-      rt_->Finish(AgentState::kFailed, k - 1, "rejected input: " + *bad);
-      return kExitFailed;
-    }
+    if (bad) return reject(*bad, k);
     for (std::size_t n = 0; n < est.size(); ++n) {
       const LeaderEstimate e = FromMsg(est[n]);
       nb[n] = {config_.neighbours[n].weight, e.xhat, e.vhat};
     }
     FollowerInput in;
-    in.plant = FromMsg(plant);
     in.own = own;
     in.neighbours = nb.data();
     in.neighbour_count = nb.size();
     if (leader_in_) in.leader = FromMsg(leader);
     const double t = static_cast<double>(k) * h;
-    const FollowerOutput out = FollowerStep(config_, in, t, h);
-    const double rec[kFollowerFields] = {in.plant.x, in.plant.v, own.xhat, own.vhat, out.u};
+    const LeaderEstimate next = FollowerObserve(config_, in, t, h);
+    auto diverged = [&](double v) { return !std::isfinite(v) || std::fabs(v) > kDivergenceLimit; };
+    if (diverged(next.xhat) || diverged(next.vhat)) {
+      // Never sent to the neighbours: they would reject it and blame this follower's topic.
+      rt_->Finish(AgentState::kFailed, k, "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) +
+                                              "): the estimate became " + std::to_string(next.xhat) + ", " + std::to_string(next.vhat));
+      return kExitFailed;
+    }
+    if (k < steps && !est_out_->Write(ToMsg(i, k + 1, next, WallClockNs()), &why)) {
+      rt_->Finish(AgentState::kFailed, k, "publishing the estimate of period " + std::to_string(k + 1) + ": " + why);
+      return kExitFailed;
+    }
+    auto describe_plant = [] { return std::string("the plant"); };
+    w = rt_->WaitInputs([&] { return HasPeriod(*plant_in_, k); }, describe_plant, k);
+    if (w != NodeRuntime::Wait::kReady) return fail_wait(w, k, describe_plant);
+    {
+      auto lock = rt_->bus().Lock();
+      TakePeriod(*plant_in_, k, &plant);
+    }
+    if (auto bad_plant = Check(plant, i)) return reject(*bad_plant, k);
+    in.plant = FromMsg(plant);
+    const double u = FollowerControl(config_, in, next, t, h);
+    const double rec[kFollowerFields] = {in.plant.x, in.plant.v, own.xhat, own.vhat, u};
     record_->Append(k, rec);
-    for (double v : {out.u, out.next.xhat, out.next.vhat}) {
-      if (!std::isfinite(v) || std::fabs(v) > kDivergenceLimit) {
-        const std::string msg = "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) + ")";
-        rt_->Finish(AgentState::kFailed, k, msg);
-        return kExitFailed;
-      }
+    if (diverged(u)) {
+      rt_->Finish(AgentState::kFailed, k, "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) + "): u = " + std::to_string(u));
+      return kExitFailed;
     }
     rt_->Progress(k);
     if (k == steps) break;
-    if (!control_out_->Write(ToControlMsg(i, k, out.u, WallClockNs()), &why)) {
+    if (!control_out_->Write(ToControlMsg(i, k, u, WallClockNs()), &why)) {
       rt_->Finish(AgentState::kFailed, k, "publishing the control of period " + std::to_string(k) + ": " + why);
       return kExitFailed;
     }
-    own = out.next;
+    own = next;
   }
   rt_->Finish(AgentState::kDone, steps, "");
   return kExitDone;

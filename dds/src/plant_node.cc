@@ -33,42 +33,55 @@ int PlantNode::Run() {
 }
 
 int PlantNode::RunLockstep() {
+  // The agents' plants are decoupled: agent a is advanced to k+1 as soon as its control of
+  // period k arrives (same PlantAdvance, same bits as the simulator). No agent runs more than
+  // kWindow periods ahead of the slowest, which bounds every queue (KEEP_LAST 32).
+  constexpr long long kWindow = 8;
   const int n = scenario_.n();
   const double h = scenario_.Period();
   const int substeps = scenario_.SubSteps();
   const long long steps = scenario_.Steps();
-  std::vector<PlantState> state(static_cast<std::size_t>(n) + 1);
+  const auto na = static_cast<std::size_t>(n) + 1;
+  std::vector<PlantState> state(na);
+  std::vector<long long> next(na, 0);  // period whose control agent a must send next
   state[0] = {scenario_.leader.x0, scenario_.leader.v0};
   for (int i = 1; i <= n; ++i) state[static_cast<std::size_t>(i)] = {scenario_.followers[static_cast<std::size_t>(i - 1)].x0,
                                                                      scenario_.followers[static_cast<std::size_t>(i - 1)].v0};
-  std::vector<ftc_msgs::Control> u(static_cast<std::size_t>(n) + 1);
   std::string why;
   auto who = [](int a) { return a == 0 ? std::string("the leader") : "follower " + std::to_string(a); };
-  for (long long k = 0;; ++k) {
-    const std::int64_t stamp = WallClockNs();
-    for (int a = 0; a <= n; ++a) {
-      if (!plant_out_[static_cast<std::size_t>(a)]->Write(ToMsg(a, k, state[static_cast<std::size_t>(a)], stamp), &why)) {
-        rt_->Finish(AgentState::kFailed, k - 1, "publishing the state of " + who(a) + " for period " + std::to_string(k) + ": " + why);
-        return kExitFailed;
-      }
+  auto publish = [&](int a) {
+    const auto ua = static_cast<std::size_t>(a);
+    return plant_out_[ua]->Write(ToMsg(a, next[ua], state[ua], WallClockNs()), &why);
+  };
+  for (int a = 0; a <= n; ++a) {
+    if (!publish(a)) {
+      rt_->Finish(AgentState::kFailed, -1, "publishing the state of " + who(a) + " for period 0: " + why);
+      return kExitFailed;
     }
-    if (k == steps) break;
+  }
+  std::vector<ftc_msgs::Control> u(na);
+  std::vector<bool> got(na, false);
+  for (;;) {
+    long long slowest = steps;
+    for (auto k : next) slowest = std::min(slowest, k);
+    if (slowest >= steps) break;
+    auto can_advance = [&](std::size_t a) { return next[a] < steps && next[a] < slowest + kWindow; };
     auto ready = [&] {
-      for (auto& r : control_in_) {
-        if (!HasPeriod(*r, k)) return false;
+      for (std::size_t a = 0; a < na; ++a) {
+        if (can_advance(a) && HasPeriod(*control_in_[a], next[a])) return true;
       }
-      return true;
+      return false;
     };
     auto describe = [&] {
       std::string w;
-      for (int a = 0; a <= n; ++a) {
-        if (!HasPeriod(*control_in_[static_cast<std::size_t>(a)], k)) w += (w.empty() ? "" : ", ") + who(a);
+      for (std::size_t a = 0; a < na; ++a) {
+        if (next[a] == slowest && !HasPeriod(*control_in_[a], next[a])) w += (w.empty() ? "" : ", ") + who(static_cast<int>(a));
       }
       return w;
     };
-    const auto w = rt_->WaitInputs(ready, describe, k);
+    const auto w = rt_->WaitInputs(ready, describe, slowest);
     if (w == NodeRuntime::Wait::kStopped) {
-      rt_->Report(AgentState::kStopped, k - 1, "stopped at period " + std::to_string(k));
+      rt_->Report(AgentState::kStopped, slowest - 1, "stopped at period " + std::to_string(slowest));
       return kExitStopped;
     }
     if (w == NodeRuntime::Wait::kTimedOut) {
@@ -77,26 +90,30 @@ int PlantNode::RunLockstep() {
         auto lock = rt_->bus().Lock();
         what = describe();
       }
-      rt_->Finish(AgentState::kFailed, k - 1, "no control from " + what + " for period " + std::to_string(k));
+      rt_->Finish(AgentState::kFailed, slowest - 1, "no control from " + what + " for period " + std::to_string(slowest));
       return kExitFailed;
     }
     {
       auto lock = rt_->bus().Lock();
-      for (int a = 0; a <= n; ++a) TakePeriod(*control_in_[static_cast<std::size_t>(a)], k, &u[static_cast<std::size_t>(a)]);
+      for (std::size_t a = 0; a < na; ++a) got[a] = can_advance(a) && TakePeriod(*control_in_[a], next[a], &u[a]);
     }
-    for (int a = 0; a <= n; ++a) {
-      if (auto bad = Check(u[static_cast<std::size_t>(a)], a)) {
-        rt_->Finish(AgentState::kFailed, k - 1, "rejected input: " + *bad);
+    for (std::size_t a = 0; a < na; ++a) {
+      if (!got[a]) continue;
+      const int ai = static_cast<int>(a);
+      if (auto bad = Check(u[a], ai)) {
+        rt_->Finish(AgentState::kFailed, slowest - 1, "rejected input: " + *bad);
+        return kExitFailed;
+      }
+      const double t = static_cast<double>(next[a]) * h;
+      const Signal* disturbance = a == 0 ? nullptr : &scenario_.followers[a - 1].disturbance;
+      state[a] = PlantAdvance(state[a], u[a].u(), disturbance, t, h, substeps);
+      ++next[a];
+      if (!publish(ai)) {
+        rt_->Finish(AgentState::kFailed, next[a] - 1, "publishing the state of " + who(ai) + " for period " + std::to_string(next[a]) + ": " + why);
         return kExitFailed;
       }
     }
-    const double t = static_cast<double>(k) * h;
-    state[0] = PlantAdvance(state[0], u[0].u(), nullptr, t, h, substeps);
-    for (int i = 1; i <= n; ++i) {
-      state[static_cast<std::size_t>(i)] = PlantAdvance(state[static_cast<std::size_t>(i)], u[static_cast<std::size_t>(i)].u(),
-                                                        &scenario_.followers[static_cast<std::size_t>(i - 1)].disturbance, t, h, substeps);
-    }
-    rt_->Progress(k);
+    rt_->Progress(slowest);
   }
   rt_->Finish(AgentState::kDone, steps, "");
   return kExitDone;

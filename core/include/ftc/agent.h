@@ -55,8 +55,15 @@ struct FollowerOutput {
 };
 
 /// Euler: observer A + explicit law at the sample. Implicit: observer B* + controller C-ff
-/// (docs/discretization.md).
+/// (docs/discretization.md). Equal, bit for bit, to FollowerObserve then FollowerControl.
 FollowerOutput FollowerStep(const FollowerConfig& c, const FollowerInput& in, double t, double h);
+
+/// The observer half: (xh, vh)^{k+1} from the own estimate, the neighbours' and the leader's
+/// (in.plant is not read). A distributed driver can publish it before its plant sample arrives.
+LeaderEstimate FollowerObserve(const FollowerConfig& c, const FollowerInput& in, double t, double h);
+
+/// The controller half: u^k from the plant sample, the own estimate and the new one.
+double FollowerControl(const FollowerConfig& c, const FollowerInput& in, const LeaderEstimate& next, double t, double h);
 
 /// Integrates one period of the double integrator under a held input u (plus the disturbance,
 /// if given, evaluated at each sub-step's start), with `substeps` Euler steps of h / substeps.
