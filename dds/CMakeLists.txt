@@ -14,4 +14,5 @@ target_link_libraries(ftc_dds PUBLIC ftc_msgs ftc_core ftc_config ftc_io spdlog:
 ftc_warnings(ftc_dds)
 # Generated headers trip -Wconversion/-Wshadow; they are included as SYSTEM headers.
 
-ftc_test(ftc_dds_test SOURCES tests/translate_test.cc tests/bus_test.cc LIBS ftc_dds LABELS unit)
+ftc_test(ftc_dds_test SOURCES tests/translate_test.cc LIBS ftc_dds LABELS unit)
+ftc_test(ftc_bus_test SOURCES tests/bus_test.cc LIBS ftc_dds LABELS dds)
