@@ -81,6 +81,7 @@ double Resolvent(const Psi& psi, double r, double c_psi, double c_zeta) {
 LeaderEstimate ObserverStepImplicit(const ObserverGains& g, const LocalSums& s, const LeaderEstimate& own,
                                     double rho1, double rho2, double h) {
   const double d = s.d;
+  if (!(d > 0.0)) return {own.xhat + h * own.vhat, own.vhat};  // no input at all: e = 0, pure prediction
   const double r_v = s.sv - d * own.vhat;
   const double w_v = Resolvent(g.psi, r_v, h * g.kappa_v * d * rho1, h * g.kappa_v * d * g.zeta_v);
   LeaderEstimate next;

@@ -44,7 +44,7 @@ int FollowerNode::Run() {
   e.push_back({"the plant on " + PlantTopic(config_.index), [this] { return plant_in_->Matched(); }, 1});
   if (leader_in_) e.push_back({"the leader on " + std::string(kLeaderTopic), [this] { return leader_in_->Matched(); }, 1});
   if (!rt_->WaitMatched(e)) return kExitFailed;
-  if (!rt_->WaitStart(nullptr)) {
+  if (!rt_->WaitStart(&t0_ns_)) {
     rt_->Report(AgentState::kStopped, -1, "stopped before start");
     return kExitStopped;
   }

@@ -1,10 +1,15 @@
 #include "ftc/dds/node.h"
 
 #include <spdlog/spdlog.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
 #include <csignal>
+#include <cstring>
 #include <thread>
 
 #include "ftc/scenario_yaml.h"
@@ -197,6 +202,54 @@ void NodeRuntime::Finish(AgentState s, long long step, const std::string& messag
     if (StopRequested()) break;
     bus_->WaitUntil(std::chrono::steady_clock::now() + std::chrono::milliseconds(50), [&] { return !control_->queue.empty(); });
   }
+}
+
+namespace {
+std::int64_t ClockNs(clockid_t id) {
+  timespec ts{};
+  clock_gettime(id, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+}  // namespace
+
+PeriodicClock::PeriodicClock(std::int64_t t0_wall_ns, double h, double phase) : h_ns_(h * 1e9), phase_(phase) {
+  t0_mono_ns_ = ClockNs(CLOCK_MONOTONIC) + (t0_wall_ns - ClockNs(CLOCK_REALTIME));
+}
+
+double PeriodicClock::SleepUntil(long long k) {
+  const auto deadline = t0_mono_ns_ + static_cast<std::int64_t>((static_cast<double>(k) + phase_) * h_ns_);
+  timespec ts{};
+  ts.tv_sec = deadline / 1000000000LL;
+  ts.tv_nsec = deadline % 1000000000LL;
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    if (g_node_stop.load()) break;
+  }
+  return static_cast<double>(ClockNs(CLOCK_MONOTONIC) - deadline) * 1e-3;
+}
+
+double PeriodicClock::SinceDeadlineUs(long long k) const {
+  const auto deadline = t0_mono_ns_ + static_cast<std::int64_t>((static_cast<double>(k) + phase_) * h_ns_);
+  return static_cast<double>(ClockNs(CLOCK_MONOTONIC) - deadline) * 1e-3;
+}
+
+std::string RequestRealtimePriority(bool requested) {
+  if (!requested) return "normal scheduling (SCHED_OTHER); --realtime-priority not requested";
+  sched_param sp{};
+  sp.sched_priority = 50;
+  std::string note;
+  if (sched_setscheduler(0, SCHED_FIFO, &sp) == 0) {
+    note = "SCHED_FIFO priority 50";
+  } else {
+    note = std::string("SCHED_FIFO refused (") + std::strerror(errno) + "), running with normal scheduling";
+    spdlog::warn("{}", note);
+  }
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
+    note += ", memory locked";
+  } else {
+    note += std::string(", mlockall refused (") + std::strerror(errno) + ")";
+    spdlog::warn("mlockall refused: {}", std::strerror(errno));
+  }
+  return note;
 }
 
 }  // namespace ftc::bus

@@ -1,5 +1,7 @@
 #include <spdlog/spdlog.h>
 
+#include <filesystem>
+
 #include "ftc/dds/nodes.h"
 
 namespace ftc::bus {
@@ -10,6 +12,10 @@ PlantNode::PlantNode(const NodeOptions& o, const Scenario& s) : scenario_(s) {
   for (int a = 0; a <= s.n(); ++a) {
     plant_out_.push_back(rt_->bus().MakeWriter<ftc_msgs::PlantState>(PlantTopic(a), data));
     control_in_.push_back(rt_->bus().MakeReader<ftc_msgs::Control>(ControlTopic(a), data));
+  }
+  if (o.mode == "realtime") {
+    std::filesystem::create_directories(o.run_dir + "/records");
+    record_ = std::make_unique<RecordWriter>(rt_->RecordPath(), RecordKind::kPlant, s.n() + 1, 2 + 2 * s.n(), s.Steps() + 1);
   }
 }
 
@@ -25,7 +31,7 @@ int PlantNode::Run() {
     e.push_back({who + " on " + ControlTopic(a), [r] { return r->Matched(); }, 1});
   }
   if (!rt_->WaitMatched(e)) return kExitFailed;
-  if (!rt_->WaitStart(nullptr)) {
+  if (!rt_->WaitStart(&t0_ns_)) {
     rt_->Report(AgentState::kStopped, -1, "stopped before start");
     return kExitStopped;
   }

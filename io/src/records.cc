@@ -83,7 +83,7 @@ RecordFile ReadRecordFile(const std::string& path) {
 }
 
 MergeResult MergeRecords(const Scenario& s, const RecordFile& leader, const std::vector<RecordFile>& followers,
-                         StepSink& sink) {
+                         StepSink& sink, const RecordFile* plant) {
   MergeResult m;
   const int n = s.n();
   const double h = s.Period();
@@ -111,6 +111,19 @@ MergeResult MergeRecords(const Scenario& s, const RecordFile& leader, const std:
     }
     const double* l = &leader.values[kk * kLeaderFields];
     StepRecord rec{k, static_cast<double>(k) * h, l[0], l[1], l[2], n, x.data(), v.data(), xh.data(), vh.data(), u.data()};
+    if (plant != nullptr) {
+      if (kk >= plant->k.size() || plant->k[kk] != k) {
+        m.problem = "the plant recorded periods 0.." + std::to_string(static_cast<long long>(plant->k.size()) - 1);
+        return m;
+      }
+      const double* p = &plant->values[kk * static_cast<std::size_t>(plant->fields)];
+      rec.x0 = p[0];
+      rec.v0 = p[1];
+      for (int i = 0; i < n; ++i) {
+        x[i] = p[2 + i];
+        v[i] = p[2 + n + i];
+      }
+    }
     if (auto why = FindDivergence(rec)) {
       m.problem = *why;
       return m;

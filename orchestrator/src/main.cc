@@ -80,6 +80,13 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
+#ifdef FTC_WITH_DDS
+    if (run->parsed() && run_opts.mode == "realtime" && !ov.scheme) {
+      // Forward Euler diverges within milliseconds at loop rates (docs/discretization.md).
+      ov.scheme = "implicit";
+      std::fprintf(stderr, "ftc run: real time uses --scheme implicit unless --scheme is given\n");
+    }
+#endif
     const ftc::Scenario s = ftc::LoadWithOverrides(scenario, ov);
     if (design->parsed()) {
       const ftc::GraphModel g = ftc::BuildGraphModel(s.graph);

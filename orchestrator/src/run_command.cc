@@ -253,18 +253,17 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   for (int i = 1; i <= n; ++i) followers.push_back(ReadRecordFile(dir + "/records/follower-" + std::to_string(i) + ".bin"));
   TrajectoryWriter writer(dir + "/trajectory.csv", s);
   MergeResult merged;
-  if (!leader.error.empty()) {
-    merged.problem = leader.error;
+  RecordFile plant_record;
+  if (o.mode == "realtime") plant_record = ReadRecordFile(dir + "/records/plant.bin");
+  std::string record_error = leader.error;
+  for (const auto& f : followers) {
+    if (record_error.empty()) record_error = f.error;
+  }
+  if (record_error.empty() && o.mode == "realtime") record_error = plant_record.error;
+  if (!record_error.empty()) {
+    merged.problem = record_error;
   } else {
-    bool ok = true;
-    for (const auto& f : followers) {
-      if (!f.error.empty()) {
-        merged.problem = f.error;
-        ok = false;
-        break;
-      }
-    }
-    if (ok) merged = MergeRecords(s, leader, followers, writer);
+    merged = MergeRecords(s, leader, followers, writer, o.mode == "realtime" ? &plant_record : nullptr);
   }
   writer.Close();
   RunStatus st;
@@ -295,9 +294,63 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
                      {"clock_offset_s", agents[a].clock_offset_s},
                      {"log", "logs/" + c.name + ".log"}});
   }
+  if (o.mode == "realtime") {
+    // Loop statistics of every process, and the worst process's figures.
+    double worst_overrun = 0.0;
+    double worst_jitter = 0.0;
+    std::string worst_overrun_name;
+    std::string worst_jitter_name;
+    for (auto& p : procs) {
+      std::ifstream in(dir + "/records/" + p["name"].get<std::string>() + ".loop.json");
+      if (!in) continue;
+      nlohmann::json loop;
+      try {
+        in >> loop;
+      } catch (const std::exception&) {
+        continue;
+      }
+      p["loop"] = loop;
+      const double ratio = loop["deadline_overrun_ratio"].get<double>();
+      const double jitter = loop["jitter_us"]["p99"].get<double>();
+      if (ratio >= worst_overrun) {
+        worst_overrun = ratio;
+        worst_overrun_name = p["name"];
+      }
+      if (jitter >= worst_jitter) {
+        worst_jitter = jitter;
+        worst_jitter_name = p["name"];
+      }
+    }
+    summary["loop"] = {{"rate_hz", o.rate_hz},
+                       {"deadline_overrun_ratio", worst_overrun},
+                       {"deadline_overrun_process", worst_overrun_name},
+                       {"jitter_p99_us", worst_jitter},
+                       {"jitter_p99_process", worst_jitter_name}};
+  }
   summary["processes"] = procs;
   WriteJsonAtomic(dir + "/summary.json", summary);
   std::printf("%s", FormatSettlingTable(summary).c_str());
+  if (summary.contains("loop")) {
+    std::printf("%-12s %10s %10s %10s %9s %11s %14s %8s\n", "process", "jitter p50", "p99 [us]", "max [us]", "overruns",
+                "compute p99", "msg age p99", "stale");
+    for (const auto& p : summary["processes"]) {
+      if (!p.contains("loop")) continue;
+      const auto& l = p["loop"];
+      double age = 0.0;
+      long long stale = 0;
+      for (const auto& [name, in] : l["inputs"].items()) {
+        age = std::max(age, in["age_us"]["p99"].get<double>());
+        stale += in["stale"].get<long long>();
+      }
+      std::printf("%-12s %10.1f %10.1f %10.1f %9lld %11.1f %14.1f %8lld\n", p["name"].get<std::string>().c_str(),
+                  l["jitter_us"]["p50"].get<double>(), l["jitter_us"]["p99"].get<double>(), l["jitter_us"]["max"].get<double>(),
+                  l["deadline_overruns"].get<long long>(), l["compute_us"]["p99"].get<double>(), age, stale);
+    }
+    const auto& ss = summary["steady_state"];
+    std::printf("steady state (t >= %.3f s): max |x - x0| = %.3g, |v - v0| = %.3g, |xhat - x0| = %.3g, |vhat - v0| = %.3g\n",
+                ss["from"].get<double>(), ss["position"].get<double>(), ss["velocity"].get<double>(),
+                ss["position_estimate"].get<double>(), ss["velocity_estimate"].get<double>());
+  }
   std::printf("%lld periods in %.2f s (%.0f periods/s), discovery %.2f s; wrote %s/trajectory.csv and summary.json\n",
               merged.periods, run_seconds, run_seconds > 0 ? static_cast<double>(merged.periods) / run_seconds : 0.0,
               discovery_seconds, dir.c_str());

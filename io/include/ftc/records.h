@@ -7,7 +7,8 @@
 // File: a 64-byte header ("FTCREC1", kind, agent, field count, expected periods), then fixed
 // records: int64 period k, then `fields` doubles. A truncated last record is ignored.
 //   leader   (kind 1): x0, v0, u0
-//   follower (kind 2): x_i, v_i, xhat_i, vhat_i, u_i
+//   follower (kind 2): x_i, v_i, xhat_i, vhat_i, u_i (x_i, v_i: the plant sample it used)
+//   plant    (kind 3, real time only): x0, v0, x_1..x_N, v_1..v_N (the true states)
 
 #include <cstdint>
 #include <cstdio>
@@ -19,7 +20,7 @@
 
 namespace ftc {
 
-enum class RecordKind : std::int32_t { kLeader = 1, kFollower = 2 };
+enum class RecordKind : std::int32_t { kLeader = 1, kFollower = 2, kPlant = 3 };
 
 constexpr int kLeaderFields = 3;
 constexpr int kFollowerFields = 5;
@@ -59,7 +60,8 @@ struct MergeResult {
 
 /// Merges the leader's and every follower's records period by period into `sink`, stopping at
 /// the first period some agent lacks, or at the first non-finite value (reported).
+/// With `plant` (real time), positions and velocities come from the plant's true states.
 MergeResult MergeRecords(const Scenario& s, const RecordFile& leader, const std::vector<RecordFile>& followers,
-                         StepSink& sink);
+                         StepSink& sink, const RecordFile* plant = nullptr);
 
 }  // namespace ftc

@@ -117,6 +117,46 @@ bool HasPeriod(Reader<T>& r, long long k) {
   return false;
 }
 
+/// Absolute deadlines of a monotonic clock from a common start time announced on the wall
+/// clock: deadline_k = t0 + (k + phase) h. Processes of a run use phases (plant 0, leader 0.25,
+/// followers 0.5) so that each period's samples are sent before their readers run.
+class PeriodicClock {
+ public:
+  PeriodicClock(std::int64_t t0_wall_ns, double h, double phase);
+  /// Sleeps until deadline k (clock_nanosleep, TIMER_ABSTIME); returns the wake lateness in us.
+  double SleepUntil(long long k);
+  /// Microseconds since deadline k.
+  [[nodiscard]] double SinceDeadlineUs(long long k) const;
+
+ private:
+  std::int64_t t0_mono_ns_ = 0;
+  double h_ns_ = 0.0;
+  double phase_ = 0.0;
+};
+
+/// Asks for SCHED_FIFO and locked memory when requested; returns a note saying what was granted.
+std::string RequestRealtimePriority(bool requested);
+
+/// The newest sample of a real-time queue (KEEP_LAST 1), with its source time. Call under the
+/// bus lock. Returns false if nothing new arrived since the last call.
+template <typename T>
+bool TakeLatest(Reader<T>& r, T* out, std::int64_t* source_ns) {
+  if (r.queue.empty()) return false;
+  *out = r.queue.back();
+  *source_ns = r.source_ns.back();
+  r.queue.clear();
+  r.source_ns.clear();
+  return true;
+}
+
+/// A held real-time input: the newest sample so far and when it was sent.
+template <typename T>
+struct Held {
+  T sample;
+  std::int64_t source_ns = 0;
+  bool valid = false;
+};
+
 /// HasPeriod for a Token queue (benchmark ring).
 inline bool HasPeriodToken(Reader<ftc_msgs::Token>& r, long long k) {
   while (!r.queue.empty() && r.queue.front().step() < k) {

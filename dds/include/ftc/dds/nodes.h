@@ -13,6 +13,7 @@
 #include "ftc/agent.h"
 #include "ftc/dds/node.h"
 #include "ftc/design.h"
+#include "ftc/loop_stats.h"
 #include "ftc/records.h"
 #include "ftc/scenario.h"
 
@@ -33,6 +34,7 @@ class FollowerNode {
   int RunLockstep();
   int RunRealtime();
   Scenario scenario_;
+  std::int64_t t0_ns_ = 0;  ///< common start time (wall clock) announced with START
   FollowerConfig config_;
   std::unique_ptr<NodeRuntime> rt_;
   std::unique_ptr<Writer<ftc_msgs::Estimate>> est_out_;
@@ -53,6 +55,7 @@ class LeaderNode {
   int RunLockstep();
   int RunRealtime();
   Scenario scenario_;
+  std::int64_t t0_ns_ = 0;  ///< common start time (wall clock) announced with START
   int linked_followers_ = 0;
   std::unique_ptr<NodeRuntime> rt_;
   std::unique_ptr<Writer<ftc_msgs::LeaderState>> leader_out_;
@@ -71,9 +74,11 @@ class PlantNode {
   int RunLockstep();
   int RunRealtime();
   Scenario scenario_;
+  std::int64_t t0_ns_ = 0;  ///< common start time (wall clock) announced with START
   std::unique_ptr<NodeRuntime> rt_;
   std::vector<std::unique_ptr<Writer<ftc_msgs::PlantState>>> plant_out_;  ///< index = agent
   std::vector<std::unique_ptr<Reader<ftc_msgs::Control>>> control_in_;   ///< index = agent
+  std::unique_ptr<RecordWriter> record_;  ///< real time: the true states every period
 };
 
 }  // namespace ftc::bus

@@ -1,0 +1,54 @@
+#pragma once
+// Real-time loop statistics of one process: period jitter (wake time - deadline), deadline
+// overruns, compute time per period, message age per input, samples missing or stale.
+// Written by each agent to records/<name>.loop.json and gathered into summary.json.
+
+#include <cstdint>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace ftc {
+
+/// p50 / p99 / max of a sample set (nearest-rank percentiles).
+struct Percentiles {
+  double p50 = 0.0;
+  double p99 = 0.0;
+  double max = 0.0;
+  std::size_t count = 0;
+};
+Percentiles ComputePercentiles(std::vector<double> values);
+
+class LoopStats {
+ public:
+  void Period(double jitter_us, double compute_us, bool overrun) {
+    jitter_us_.push_back(jitter_us);
+    compute_us_.push_back(compute_us);
+    overruns_ += overrun ? 1 : 0;
+  }
+  /// One input sample used this period: its age, and whether it was missing/stale (older
+  /// than the configured limit, or not of the expected period).
+  void Input(const std::string& name, double age_us, bool stale, bool missing) {
+    Channel& c = inputs_[name];
+    if (!missing) c.age_us.push_back(age_us);
+    c.stale += stale ? 1 : 0;
+    c.missing += missing ? 1 : 0;
+  }
+  void SetNote(const std::string& note) { note_ = note; }
+  [[nodiscard]] nlohmann::json ToJson(double rate_hz) const;
+
+ private:
+  struct Channel {
+    std::vector<double> age_us;
+    long long stale = 0;
+    long long missing = 0;
+  };
+  std::vector<double> jitter_us_;
+  std::vector<double> compute_us_;
+  long long overruns_ = 0;
+  std::map<std::string, Channel> inputs_;
+  std::string note_;
+};
+
+}  // namespace ftc

@@ -1,0 +1,45 @@
+#include "ftc/loop_stats.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ftc {
+
+Percentiles ComputePercentiles(std::vector<double> v) {
+  Percentiles p;
+  p.count = v.size();
+  if (v.empty()) return p;
+  std::sort(v.begin(), v.end());
+  auto rank = [&](double q) {
+    const auto idx = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) ;
+    return v[std::min(v.size() - 1, idx == 0 ? 0 : idx - 1)];
+  };
+  p.p50 = rank(0.50);
+  p.p99 = rank(0.99);
+  p.max = v.back();
+  return p;
+}
+
+namespace {
+nlohmann::json Json(const Percentiles& p) { return {{"p50", p.p50}, {"p99", p.p99}, {"max", p.max}, {"count", p.count}}; }
+}  // namespace
+
+nlohmann::json LoopStats::ToJson(double rate_hz) const {
+  nlohmann::json j;
+  const auto periods = static_cast<long long>(jitter_us_.size());
+  j["rate_hz"] = rate_hz;
+  j["periods"] = periods;
+  j["jitter_us"] = Json(ComputePercentiles(jitter_us_));
+  j["compute_us"] = Json(ComputePercentiles(compute_us_));
+  j["deadline_overruns"] = overruns_;
+  j["deadline_overrun_ratio"] = periods > 0 ? static_cast<double>(overruns_) / static_cast<double>(periods) : 0.0;
+  nlohmann::json in = nlohmann::json::object();
+  for (const auto& [name, c] : inputs_) {
+    in[name] = {{"age_us", Json(ComputePercentiles(c.age_us))}, {"stale", c.stale}, {"missing", c.missing}};
+  }
+  j["inputs"] = in;
+  if (!note_.empty()) j["note"] = note_;
+  return j;
+}
+
+}  // namespace ftc
