@@ -37,13 +37,13 @@ TEST(Bus, LockstepSamplesArriveInOrder) {
   auto r = b.MakeReader<ftc_msgs::Estimate>("t/est", Qos::kLockstep);
   for (int i = 0; i < 200 && (w->Matched() < 1 || r->Matched() < 1); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ASSERT_GE(w->Matched(), 1);
-  for (long long k = 0; k < 20; ++k) ASSERT_TRUE(w->Write(ToMsg(1, k, LeaderEstimate{0.5 * k, 1.0}, WallClockNs())));
+  for (long long k = 0; k < 20; ++k) ASSERT_TRUE(w->Write(ToMsg(1, k, LeaderEstimate{0.5 * static_cast<double>(k), 1.0}, WallClockNs())));
   ASSERT_TRUE(b.WaitUntil(Clock::now() + std::chrono::seconds(10), [&] { return r->queue.size() >= 20; }));
   auto lock = b.Lock();
   for (long long k = 0; k < 20; ++k) {
     ftc_msgs::Estimate e;
     ASSERT_TRUE(TakePeriod(*r, k, &e));
-    EXPECT_EQ(e.xhat(), 0.5 * k);
+    EXPECT_EQ(e.xhat(), 0.5 * static_cast<double>(k));
   }
   lock.unlock();
   b.Shutdown();
