@@ -151,3 +151,97 @@ TEST(Simulator, ShouldStopEndsTheRunEarly) {
 
 }  // namespace
 }  // namespace ftc
+
+namespace ftc {
+namespace {
+
+Scenario Implicit(double h) {
+  Scenario s = PaperExample();
+  s.simulation.scheme = Scheme::kImplicit;
+  s.simulation.dt = h / 10;  // plant sub-stepped 10x under zero-order hold
+  s.simulation.period = h;
+  return s;
+}
+
+RunMetrics MetricsAt(const Scenario& s, double tol_pos, double tol_track, SimulationResult* result) {
+  const GraphModel g = BuildGraphModel(s.graph);
+  const Design d = ComputeDesign(s, g);
+  class Sink : public StepSink {
+   public:
+    Sink(double tp, double tt, double from) : m(1e9, tp, tt, from) {}
+    void OnStep(const StepRecord& r) override { m.Add(r); }
+    RunMetrics m;
+  } sink(tol_pos, tol_track, 2.5);
+  *result = Simulate(s, d, g, sink);
+  return sink.m;
+}
+
+// docs/discretization.md targets at 1 kHz (B* + C-ff), paper's initial conditions.
+TEST(ImplicitScheme, MeetsTheOneKilohertzTargets) {
+  const Scenario s = Implicit(1e-3);
+  SimulationResult r;
+  const RunMetrics m = MetricsAt(s, 1e-3, 1e-2, &r);
+  ASSERT_TRUE(r.completed) << r.stop_reason;
+  EXPECT_LE(*m.observer_position().Time(1e-3), 0.15);
+  EXPECT_LE(*m.tracking().Time(1e-3), 1.40);
+  EXPECT_LE(m.steady().position, 1e-3);
+  EXPECT_LE(m.steady().velocity, 2.5e-3);
+  EXPECT_LE(m.steady().position_estimate, 3e-4);
+  // The velocity-estimate floor is the one-period information lag, ~7 h |u0| (notes section 4).
+  EXPECT_NEAR(m.steady().velocity_estimate, 0.027, 0.003);
+}
+
+TEST(ImplicitScheme, NonAutonomousTrackingAtOneKilohertz) {
+  Scenario s = Implicit(1e-3);
+  s.protocol = Protocol::kNonAutonomous;
+  SimulationResult r;
+  const RunMetrics m = MetricsAt(s, 1e-3, 1e-2, &r);
+  ASSERT_TRUE(r.completed) << r.stop_reason;
+  EXPECT_LE(*m.tracking().Time(1e-3), 2.15);
+}
+
+TEST(ImplicitScheme, StableAtOneHundredHertz) {
+  const Scenario s = Implicit(1e-2);
+  SimulationResult r;
+  const RunMetrics m = MetricsAt(s, 1e-1, 1e-1, &r);
+  ASSERT_TRUE(r.completed) << r.stop_reason;
+  EXPECT_LE(m.steady().position, 0.05);
+  EXPECT_LE(m.steady().velocity, 0.15);
+}
+
+TEST(ImplicitScheme, NoDivergenceForRandomStartsAtOneKilohertzAndOneHundredHertz) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (double h : {1e-3, 1e-2}) {
+    for (int trial = 0; trial < 50; ++trial) {
+      Scenario s = Implicit(h);
+      s.simulation.dt = h;
+      s.protocol = trial % 2 ? Protocol::kAutonomous : Protocol::kNonAutonomous;
+      for (auto& f : s.followers) {
+        f.x0 = 1e2 * unit(rng);
+        f.v0 = 1e2 * unit(rng);
+        f.xhat0 = 1e2 * unit(rng);
+        f.vhat0 = 1e2 * unit(rng);
+      }
+      SimulationResult r;
+      const RunMetrics m = MetricsAt(s, 0.1, 0.2, &r);
+      ASSERT_TRUE(r.completed) << "h = " << h << " trial " << trial << ": " << r.stop_reason;
+      // Converged by the end (loose: 100 Hz floors are 0.035 / 0.1 in the notes).
+      EXPECT_TRUE(m.tracking().Time(h).has_value()) << "h = " << h << " trial " << trial;
+    }
+  }
+}
+
+TEST(ImplicitScheme, EulerAtLoopRatesReportsTheDivergence) {
+  for (double h : {1e-3, 1e-2}) {
+    Scenario s = PaperExample();
+    s.simulation.dt = h;
+    SimulationResult r;
+    MetricsAt(s, 1e-3, 1e-2, &r);
+    EXPECT_FALSE(r.completed);
+    EXPECT_NE(r.stop_reason.find("diverged at t = "), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace ftc
