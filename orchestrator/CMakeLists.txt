@@ -1,8 +1,9 @@
 # ftc: the command line and orchestrator.
-add_library(ftc_cli src/cli_common.cc src/simulate_command.cc)
+add_library(ftc_cli src/cli_common.cc src/simulate_command.cc src/report_command.cc)
 target_include_directories(ftc_cli PUBLIC include)
 target_link_libraries(ftc_cli PUBLIC ftc_core ftc_config ftc_io)
 ftc_warnings(ftc_cli)
+target_compile_definitions(ftc_cli PRIVATE FTC_REPORT_SCRIPT_PATH="${PROJECT_SOURCE_DIR}/report/ftc_report.py")
 
 add_executable(ftc src/main.cc)
 target_link_libraries(ftc PRIVATE ftc_cli CLI11::CLI11)

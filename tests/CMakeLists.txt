@@ -16,6 +16,7 @@ function(ftc_integration name)
 endfunction()
 
 ftc_integration(test_cli)
+ftc_integration(test_report)
 if(FTC_WITH_DDS)
   ftc_integration(test_smoke_processes)
   ftc_integration(test_lockstep_equals_simulate)

@@ -1,5 +1,6 @@
 // ftc: the orchestrator and command line. Subcommands: simulate, design, validate, run.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 
@@ -8,6 +9,7 @@
 #include "ftc/graph.h"
 #include "ftc/run_output.h"
 #include "ftc/scenario_yaml.h"
+#include "ftc/report_command.h"
 #include "ftc/simulate_command.h"
 #ifdef FTC_WITH_DDS
 #include "ftc/run_command.h"
@@ -48,6 +50,14 @@ int main(int argc, char** argv) {
   auto* validate = app.add_subcommand("validate", "check a scenario file and report every error");
   validate->add_option("scenario", scenario, "scenario file")->required();
 
+  std::vector<std::string> report_dirs;
+  std::string report_out;
+  auto* report = app.add_subcommand("report", "figures (PNG, SVG) and report.html from run directories; several: a comparison");
+  report->add_option("dirs", report_dirs, "run directories (trajectory.csv + summary.json)")->required();
+  report->add_option("--out", report_out, "comparison output directory");
+  bool with_report = false;
+  sim->add_flag("--report", with_report, "render the report when the run ends");
+
   auto* dump = app.add_subcommand("scenario", "print the effective scenario as YAML (defaults filled in)");
   dump->add_option("scenario", scenario, "scenario file (default: the paper's example)");
   AddOverrides(dump, ov);
@@ -59,6 +69,7 @@ int main(int argc, char** argv) {
   run->add_option("--out", out, "output directory");
   AddOverrides(run, ov);
   ftc::AddRunOptions(run, run_opts);
+  run->add_flag("--report", with_report, "render the report when the run ends");
 #endif
 
   try {
@@ -69,6 +80,7 @@ int main(int argc, char** argv) {
 
   try {
     ftc::InstallStopHandlers();
+    if (report->parsed()) return ftc::RunReport(report_dirs, report_out);
     if (validate->parsed()) {
       const ftc::Scenario s = ftc::LoadScenarioFile(scenario);
       const ftc::GraphModel g = ftc::BuildGraphModel(s.graph);
@@ -97,9 +109,17 @@ int main(int argc, char** argv) {
       std::printf("%s", ftc::ScenarioToYaml(s).c_str());
       return 0;
     }
-    if (sim->parsed()) return ftc::RunSimulate(s, out, quiet);
+    if (sim->parsed()) {
+      std::string dir;
+      const int rc = ftc::RunSimulate(s, out, quiet, &dir);
+      return with_report ? std::max(rc, ftc::RunReport({dir}, "")) : rc;
+    }
 #ifdef FTC_WITH_DDS
-    if (run->parsed()) return ftc::RunDistributed(s, out, run_opts);
+    if (run->parsed()) {
+      std::string dir;
+      const int rc = ftc::RunDistributed(s, out, run_opts, &dir);
+      return with_report ? std::max(rc, ftc::RunReport({dir}, "")) : rc;
+    }
 #endif
   } catch (const ftc::ScenarioError& e) {
     std::fprintf(stderr, "ftc: invalid scenario:\n");

@@ -62,7 +62,7 @@ double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).coun
 
 }  // namespace
 
-int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const RunOptions& o) {
+int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const RunOptions& o, std::string* used_dir) {
   Scenario s = input;
   if (o.mode == "realtime") s.simulation.period = 1.0 / o.rate_hz;  // h from the rate; dt stays the plant's step
   if (auto errors = ValidateScenario(s); !errors.empty()) throw ScenarioError(errors);
@@ -70,6 +70,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   const Design d = ComputeDesign(s, g);
   const int n = s.n();
   const std::string dir = PrepareOutputDir(out_dir_flag, o.mode, s);
+  if (used_dir != nullptr) *used_dir = dir;
   std::filesystem::create_directories(dir + "/records");
   std::filesystem::create_directories(dir + "/logs");
   WriteJsonAtomic(dir + "/summary.json", PartialPlaceholder(o.mode));

@@ -11,10 +11,11 @@
 
 namespace ftc {
 
-int RunSimulate(const Scenario& s, const std::string& out_dir_flag, bool quiet) {
+int RunSimulate(const Scenario& s, const std::string& out_dir_flag, bool quiet, std::string* used_dir) {
   const GraphModel g = BuildGraphModel(s.graph);
   const Design d = ComputeDesign(s, g);
   const std::string dir = PrepareOutputDir(out_dir_flag, "simulate", s);
+  if (used_dir != nullptr) *used_dir = dir;
   WriteJsonAtomic(dir + "/summary.json", PartialPlaceholder("simulate"));
   TrajectoryWriter writer(dir + "/trajectory.csv", s);
   const auto start = std::chrono::steady_clock::now();

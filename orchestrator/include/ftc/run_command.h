@@ -31,6 +31,6 @@ void AddRunOptions(CLI::App* app, RunOptions& o);
 
 /// Returns 0 when complete, 3 when stopped early (results kept and marked partial), 1 on a
 /// setup error.
-int RunDistributed(const Scenario& s, const std::string& out_dir, const RunOptions& o);
+int RunDistributed(const Scenario& s, const std::string& out_dir, const RunOptions& o, std::string* used_dir = nullptr);
 
 }  // namespace ftc

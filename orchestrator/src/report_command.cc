@@ -1,0 +1,35 @@
+#include "ftc/report_command.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+
+namespace ftc {
+
+int RunReport(const std::vector<std::string>& dirs, const std::string& out) {
+  const char* py = std::getenv("FTC_PYTHON");
+  const char* script = std::getenv("FTC_REPORT_SCRIPT");
+  std::vector<std::string> args = {py != nullptr ? py : "/usr/bin/python3", script != nullptr ? script : FTC_REPORT_SCRIPT_PATH};
+  for (const auto& d : dirs) args.push_back(d);
+  if (!out.empty()) {
+    args.push_back("--out");
+    args.push_back(out);
+  }
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) return 1;
+  if (pid == 0) {
+    ::execv(argv[0], argv.data());
+    std::fprintf(stderr, "ftc report: cannot run %s (install python3-matplotlib, or set FTC_PYTHON)\n", argv[0]);
+    ::_exit(127);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+}
+
+}  // namespace ftc

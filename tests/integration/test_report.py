@@ -1,0 +1,98 @@
+"""`ftc simulate --report` and `ftc report`: every figure exists as a valid PNG of sensible
+size and as SVG, report.html names every figure, its table equals summary.json, it renders in
+headless Chromium with every image loaded, and a comparison overlays several runs."""
+import os
+import re
+import shutil
+import struct
+import subprocess
+import tempfile
+import unittest
+import xml.etree.ElementTree as ET
+
+from ftc_it import FTC, load_json, main, read_file, run, tmpdir
+
+FIGURES = ("estimates", "trajectories", "errors", "convergence", "control", "max_error")
+
+
+def png_size(path):
+    with open(path, "rb") as f:
+        head = f.read(24)
+    assert head[:8] == b"\x89PNG\r\n\x1a\n", "%s is not a PNG" % path
+    return struct.unpack(">II", head[16:24])
+
+
+def fmt(v):
+    return "not settled" if v is None else "%.4f" % v
+
+
+class Report(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.out = tmpdir("report")
+        r = run([FTC, "simulate", "--protocol", "non-autonomous", "--duration", "2.4", "--report", "--out", cls.out])
+        assert r.returncode == 0, r.stderr
+
+    def test_every_figure_is_a_valid_image(self):
+        for name in FIGURES:
+            png = os.path.join(self.out, "report", name + ".png")
+            w, h = png_size(png)
+            self.assertGreaterEqual(w, 800, name)
+            self.assertGreaterEqual(h, 400, name)
+            self.assertGreater(os.path.getsize(png), 20000, name)
+            root = ET.parse(os.path.join(self.out, "report", name + ".svg")).getroot()
+            self.assertTrue(root.tag.endswith("svg"), name)
+
+    def test_html_names_every_figure_and_matches_the_summary(self):
+        page = read_file(os.path.join(self.out, "report.html"))
+        s = load_json(os.path.join(self.out, "summary.json"))
+        for name in FIGURES:
+            self.assertIn('id="fig-%s"' % name, page)
+        self.assertNotIn("http://", page.replace("http://www.w3.org", ""))  # opens from disk, no network
+        table = page[page.index("id='slack-table'"):page.index("</table>", page.index("id='slack-table'"))]
+        settling = re.findall(r"<td class='settling'>([^<]*)</td>", table)
+        bounds = re.findall(r"<td class='bound'>([^<]*)</td>", table)
+        slacks = re.findall(r"<td class='slack'>([^<]*)</td>", table)
+        keys = ("observer_velocity", "observer_position", "tracking")
+        self.assertEqual(settling, [fmt(s["settling_time"][k]) for k in keys])
+        self.assertEqual(bounds, [fmt(s["bound"][k]) for k in keys])
+        self.assertEqual(slacks, [fmt(s["slack"][k]) for k in keys])
+        self.assertIn("ϱ", read_file(os.path.join(self.out, "report", "control.svg")))  # the time-varying gains
+
+    @unittest.skipUnless(shutil.which("chromium"), "Debian's chromium is not installed")
+    def test_renders_in_headless_chromium(self):
+        profile = tempfile.mkdtemp(prefix="ftc-chromium-")
+        try:
+            r = subprocess.run(["chromium", "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                                "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                                "--user-data-dir=" + profile, "--virtual-time-budget=10000", "--dump-dom",
+                                "file://" + os.path.abspath(os.path.join(self.out, "report.html"))],
+                               capture_output=True, text=True, timeout=120)
+        finally:
+            shutil.rmtree(profile, ignore_errors=True)
+        m = re.search(r'data-images-loaded="(\d+)/(\d+)"', r.stdout)
+        self.assertIsNotNone(m, "the page's load handler did not run: " + r.stderr[-500:])
+        self.assertEqual(m.group(1), m.group(2))
+        self.assertEqual(int(m.group(2)), len(FIGURES))
+
+    def test_comparison_of_two_runs(self):
+        other = tmpdir("report-b")
+        r = run([FTC, "simulate", "--duration", "2.4", "--out", other, "--quiet"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        cmp_dir = tmpdir("compare")
+        r = run([FTC, "report", self.out, other, "--out", cmp_dir])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        page = read_file(os.path.join(cmp_dir, "compare.html"))
+        self.assertIn("comparison of 2 runs", page)
+        self.assertIn("non-autonomous", page)
+        self.assertIn("autonomous", page)
+        png_size(os.path.join(cmp_dir, "compare.png"))
+
+    def test_not_a_run_directory(self):
+        r = run([FTC, "report", tmpdir("empty")])
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("has no summary.json", r.stderr)
+
+
+if __name__ == "__main__":
+    main()
