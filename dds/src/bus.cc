@@ -93,11 +93,11 @@ Bus::Bus(const BusOptions& o) : options_(o) {
     qos.transport().use_builtin_transports = false;
     for (const auto& i : o.interfaces) udp->interfaceWhiteList.push_back(i);
     qos.transport().user_transports.push_back(udp);
-    builtin.discovery_config.discoveryProtocol = rtps::DiscoveryProtocol_t::CLIENT;
-    rtps::RemoteServerAttributes server;
-    server.ReadguidPrefix("44.53.00.5f.45.50.52.4f.53.49.4d.41");  // fast-discovery-server -i 0
-    server.metatrafficUnicastLocatorList.push_back(ParseLocator(o.discovery_server, 11811));
-    builtin.discovery_config.m_DiscoveryServers.push_back(server);
+    // Fast DDS 2.9 turns a SIMPLE participant into a client of the servers named in
+    // ROS_DISCOVERY_SERVER (server id 0 first).
+    std::string server = o.discovery_server;
+    if (server.find(':') == std::string::npos) server += ":11811";
+    ::setenv("ROS_DISCOVERY_SERVER", server.c_str(), 1);
   } else {
     throw std::runtime_error("unknown discovery mode '" + o.discovery + "' (loopback, multicast, peers, server)");
   }

@@ -44,7 +44,7 @@ void ProcessGroup::Start(ChildProcess child) {
     if (devnull >= 0) ::dup2(devnull, STDIN_FILENO);
     // Do not inherit the orchestrator's DDS sockets: a shared socket would steal its datagrams.
     ::close_range(3, ~0U, 0);
-    ::execv(args[0], args.data());
+    ::execvp(args[0], args.data());
     const char* msg = "exec failed\n";
     (void)!::write(STDERR_FILENO, msg, std::strlen(msg));
     ::_exit(127);

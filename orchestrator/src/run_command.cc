@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <cstdlib>
 #include <thread>
 
 #include "ftc/cli_common.h"
@@ -15,6 +16,7 @@
 #include "ftc/dds/translate.h"
 #include "ftc/design.h"
 #include "ftc/graph.h"
+#include "ftc/inventory.h"
 #include "ftc/process_group.h"
 #include "ftc/records.h"
 #include "ftc/run_output.h"
@@ -34,6 +36,8 @@ void AddRunOptions(CLI::App* app, RunOptions& o) {
   app->add_option("--bin-dir", o.bin_dir, "directory of ftc-leader, ftc-follower, ftc-plant");
   app->add_flag("!--no-progress", o.progress, "no progress line");
   app->add_flag("--realtime-priority", o.realtime_priority, "agents ask for SCHED_FIFO and locked memory");
+  app->add_option("--hosts", o.hosts, "inventory file placing the agents on hosts (netns or ssh launchers)")
+      ->check(CLI::ExistingFile);
 }
 
 namespace {
@@ -60,6 +64,31 @@ std::string AgentName(int agent, int n) {
 
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
+/// The command that runs argv on a host: as is (local), in a network namespace, or over ssh.
+std::vector<std::string> OnHost(const HostSpec* h, const std::vector<std::string>& argv) {
+  if (h == nullptr || h->launcher == "local") return argv;
+  std::vector<std::string> cmd;
+  if (h->launcher == "netns") {
+    cmd = {"ip", "netns", "exec", h->netns};
+    cmd.insert(cmd.end(), argv.begin(), argv.end());
+    return cmd;
+  }
+  std::string line;  // ssh: one shell line on the remote side, each word single-quoted
+  for (const auto& a : argv) {
+    std::string q = "'";
+    for (char ch : a) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+    line += (line.empty() ? "" : " ") + q + "'";
+  }
+  return {"ssh", "-o", "BatchMode=yes", "-o", "ConnectTimeout=10", h->ssh, "exec " + line};
+}
+
+/// Runs a short command to completion (ssh/scp set-up and collection); returns its exit code.
+int RunQuiet(const std::vector<std::string>& argv) {
+  std::string cmd;
+  for (const auto& a : argv) cmd += (cmd.empty() ? "" : " ") + ("'" + a + "'");
+  return std::system(cmd.c_str());
+}
+
 }  // namespace
 
 int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const RunOptions& o, std::string* used_dir) {
@@ -79,7 +108,16 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
     sc << ScenarioToYaml(s);
     if (!sc) throw std::runtime_error("cannot write " + dir + "/scenario.yaml");
   }
-  const int domain = o.domain >= 0 ? o.domain : 1 + static_cast<int>(::getpid() % 200);
+  Inventory inv;
+  const bool multi = !o.hosts.empty();
+  if (multi) inv = LoadInventory(o.hosts, n);
+  const std::string discovery = multi ? inv.discovery : o.discovery;
+  const int domain = o.domain >= 0 ? o.domain : (multi && inv.domain >= 0 ? inv.domain : 1 + static_cast<int>(::getpid() % 200));
+  std::string server_address;
+  if (multi && discovery == "server") {
+    server_address = (inv.server_address.empty() ? inv.Host(inv.server_host).address : inv.server_address) + ":" +
+                     std::to_string(inv.server_port);
+  }
   const std::string partition = "ftc-" + std::to_string(::getpid()) + "-" + std::to_string(bus::WallClockNs() % 1000000007);
   const std::string bin = o.bin_dir.empty() ? ExecutableDir() : o.bin_dir;
   const int max_participants = n + 8;
@@ -87,9 +125,39 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   bus::BusOptions bo;
   bo.domain = domain;
   bo.partition = partition;
-  bo.discovery = o.discovery;
+  bo.discovery = discovery;
   bo.max_participants = max_participants;
   bo.name = "orchestrator";
+  if (multi) {
+    if (!inv.orchestrator_address.empty()) bo.interfaces = {inv.orchestrator_address};
+    bo.initial_peers = inv.Addresses();
+    bo.discovery_server = server_address;
+  }
+  // The discovery server (server mode) lives in its own group: stopped after the agents.
+  ProcessGroup infra;
+  if (multi && discovery == "server" && !inv.server_host.empty()) {
+    const HostSpec& h = inv.Host(inv.server_host);
+    ChildProcess c;
+    c.name = "discovery-server";
+    c.log_path = dir + "/logs/discovery-server.log";
+    c.argv = OnHost(&h, {"fast-discovery-server", "-i", "0", "-l", h.address, "-p", std::to_string(inv.server_port)});
+    infra.Start(std::move(c));
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    infra.Reap();
+    if (!infra.children()[0].running)
+      throw std::runtime_error("the discovery server on " + h.name + " " + infra.children()[0].ExitDescription() +
+                               "; see " + dir + "/logs/discovery-server.log");
+  }
+  if (multi) {
+    // ssh hosts: create the run directory there and copy the scenario.
+    for (const auto& h : inv.hosts) {
+      if (h.launcher != "ssh") continue;
+      const std::string rd = h.run_dir.empty() ? dir : h.run_dir;
+      if (RunQuiet({"ssh", "-o", "BatchMode=yes", h.ssh, "mkdir -p '" + rd + "/records' '" + rd + "/logs'"}) != 0 ||
+          RunQuiet({"scp", "-q", "-o", "BatchMode=yes", dir + "/scenario.yaml", h.ssh + ":" + rd + "/scenario.yaml"}) != 0)
+        throw std::runtime_error("cannot prepare " + rd + " on " + h.name + " (" + h.ssh + ") over ssh");
+    }
+  }
   bus::Bus busy(bo);
   auto status = busy.MakeReader<ftc_msgs::AgentStatus>(bus::kStatusTopic, bus::Qos::kStatus, n + 3);
   auto control = busy.MakeWriter<ftc_msgs::RunControl>(bus::kRunControlTopic, bus::Qos::kCommand);
@@ -99,13 +167,17 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   const auto t_launch = Clock::now();
   for (int a = 0; a <= n + 1; ++a) {
     const std::string name = AgentName(a, n);
-    const std::string exe = bin + "/" + (a == 0 ? "ftc-leader" : (a == n + 1 ? "ftc-plant" : "ftc-follower"));
-    if (::access(exe.c_str(), X_OK) != 0) throw std::runtime_error("cannot find the agent executable " + exe + " (--bin-dir)");
+    const HostSpec* host = multi ? &inv.HostOf(name) : nullptr;
+    const std::string host_bin = host != nullptr && !host->bin_dir.empty() ? host->bin_dir : bin;
+    const std::string exe = host_bin + "/" + (a == 0 ? "ftc-leader" : (a == n + 1 ? "ftc-plant" : "ftc-follower"));
+    if ((host == nullptr || host->launcher != "ssh") && ::access(exe.c_str(), X_OK) != 0)
+      throw std::runtime_error("cannot find the agent executable " + exe + " (--bin-dir)");
+    const std::string run_dir = host != nullptr && host->launcher == "ssh" && !host->run_dir.empty() ? host->run_dir : dir;
     ChildProcess c;
     c.name = name;
     c.log_path = dir + "/logs/" + name + ".log";
-    c.argv = {exe, "--run-dir", dir, "--mode", o.mode, "--domain", std::to_string(domain), "--partition", partition,
-              "--discovery", o.discovery, "--max-participants", std::to_string(max_participants), "--discovery-timeout",
+    c.argv = {exe, "--run-dir", run_dir, "--mode", o.mode, "--domain", std::to_string(domain), "--partition", partition,
+              "--discovery", discovery, "--max-participants", std::to_string(max_participants), "--discovery-timeout",
               std::to_string(o.discovery_timeout_s), "--input-timeout", std::to_string(2.0 * o.stall_timeout_s + 5.0), "--rate",
               std::to_string(o.rate_hz)};
     if (a >= 1 && a <= n) {
@@ -113,12 +185,20 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
       c.argv.push_back(std::to_string(a));
     }
     if (o.realtime_priority) c.argv.push_back("--realtime-priority");
+    if (host != nullptr) {
+      c.argv.insert(c.argv.end(), {"--interface", host->address});
+      if (discovery == "peers") {
+        for (const auto& addr : inv.Addresses()) c.argv.insert(c.argv.end(), {"--peer", addr});
+      }
+      if (discovery == "server") c.argv.insert(c.argv.end(), {"--discovery-server", server_address});
+      c.argv = OnHost(host, c.argv);
+    }
     agents[static_cast<std::size_t>(a)].name = name;
     agents[static_cast<std::size_t>(a)].child = group.children().size();
     group.Start(std::move(c));
   }
   {
-    nlohmann::json run{{"domain", domain}, {"partition", partition}, {"discovery", o.discovery}, {"mode", o.mode},
+    nlohmann::json run{{"domain", domain}, {"partition", partition}, {"discovery", discovery}, {"mode", o.mode},
                        {"orchestrator_pid", ::getpid()}};
     nlohmann::json pids = nlohmann::json::object();
     for (const auto& c : group.children()) pids[c.name] = c.pid;
@@ -246,7 +326,16 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   send(bus::Command::kStop, 0);
   if (!group.WaitAll(failure.empty() ? 10.0 : 3.0)) group.TerminateAll(3.0);
   group.Reap();
+  infra.TerminateAll(2.0);
   busy.Shutdown();  // before `status` and `control` go out of scope
+  if (multi) {
+    for (const auto& h : inv.hosts) {
+      if (h.launcher != "ssh") continue;
+      const std::string rd = h.run_dir.empty() ? dir : h.run_dir;
+      if (RunQuiet({"scp", "-q", "-o", "BatchMode=yes", h.ssh + ":" + rd + "/records/*", dir + "/records/"}) != 0)
+        std::fprintf(stderr, "ftc run: could not collect the records of %s (%s)\n", h.name.c_str(), h.ssh.c_str());
+    }
+  }
 
   // Merge what each process recorded.
   const RecordFile leader = ReadRecordFile(dir + "/records/leader.bin");
@@ -277,7 +366,8 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   nlohmann::json summary = BuildSummary(s, d, writer.metrics(), st);
   summary["distributed"] = {{"domain", domain},
                             {"partition", partition},
-                            {"discovery", o.discovery},
+                            {"discovery", discovery},
+                            {"hosts", o.hosts},
                             {"discovery_seconds", discovery_seconds},
                             {"periods_per_second", run_seconds > 0 ? static_cast<double>(merged.periods) / run_seconds : 0.0}};
   nlohmann::json procs = nlohmann::json::array();
@@ -285,9 +375,14 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   ::gethostname(host, sizeof host - 1);
   for (std::size_t a = 0; a < agents.size(); ++a) {
     const ChildProcess& c = group.children()[agents[a].child];
+    std::string where = host;
+    if (multi) {
+      const HostSpec& h = inv.HostOf(c.name);
+      where = h.name + " (" + h.address + ", " + h.launcher + ")";
+    }
     procs.push_back({{"name", c.name},
                      {"pid", c.pid},
-                     {"host", host},
+                     {"host", where},
                      {"exit", c.ExitDescription()},
                      {"last_state", bus::StateName(agents[a].state)},
                      {"last_period", agents[a].step},

@@ -25,6 +25,7 @@ struct RunOptions {
   std::string bin_dir;             ///< where ftc-leader/-follower/-plant are; default: beside ftc
   bool progress = true;            ///< progress line on the terminal
   bool realtime_priority = false;
+  std::string hosts;               ///< inventory file: agents on several hosts (deploy/README.md)
 };
 
 void AddRunOptions(CLI::App* app, RunOptions& o);

@@ -1,0 +1,52 @@
+#pragma once
+// Inventory files (YAML): where each agent of a topology runs, how to reach each host, and the
+// run's DDS settings. See deploy/README.md and deploy/inventories/.
+//
+//   dds:
+//     domain: 7                       # optional; default derived from the orchestrator's pid
+//     discovery: multicast            # multicast | peers | server
+//     server: {host: h1, port: 11811} # server: start fast-discovery-server on host h1
+//     # server: {address: 10.0.0.9, port: 11811}   # or use an existing one
+//   orchestrator: {address: 10.0.0.1} # the orchestrator's own interface
+//   hosts:
+//     h1: {address: 10.0.0.1, launcher: netns, netns: ftc-h1}
+//     h2: {address: 10.0.0.2, launcher: ssh, ssh: user@h2, bin_dir: /usr/local/bin, run_dir: /var/lib/ftc/run}
+//   placement: {leader: h1, plant: h1, followers: {1: h2, 2: h2}, default: h2}
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace ftc {
+
+struct HostSpec {
+  std::string name;
+  std::string address;            ///< IPv4 address of the host's DDS interface
+  std::string launcher = "local"; ///< local | netns | ssh
+  std::string netns;              ///< netns: the namespace name
+  std::string ssh;                ///< ssh: [user@]host
+  std::string bin_dir;            ///< where ftc-* are on that host (default: beside ftc)
+  std::string run_dir;            ///< ssh: run directory on that host (default: same path)
+};
+
+struct Inventory {
+  int domain = -1;
+  std::string discovery = "multicast";
+  std::string server_host;        ///< start the discovery server on this host
+  std::string server_address;     ///< or use an existing server at this address
+  int server_port = 11811;
+  std::string orchestrator_address;
+  std::vector<HostSpec> hosts;
+  std::map<std::string, std::string> placement;  ///< "leader", "plant", "follower-3" -> host
+  std::string default_host;
+
+  [[nodiscard]] const HostSpec& HostOf(const std::string& agent) const;
+  [[nodiscard]] const HostSpec& Host(const std::string& name) const;
+  [[nodiscard]] std::vector<std::string> Addresses() const;
+};
+
+/// Parses and validates (hosts exist, addresses are IPv4, launchers known, every agent of an
+/// N-follower run placed). Throws ScenarioError naming the key.
+Inventory LoadInventory(const std::string& path, int n_followers);
+
+}  // namespace ftc
