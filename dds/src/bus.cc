@@ -66,6 +66,12 @@ Bus::Bus(const BusOptions& o) : options_(o) {
   builtin.discovery_config.leaseDuration_announcementperiod = Duration_t(0, 500000000);
   auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
   udp->maxInitialPeersRange = static_cast<std::uint32_t>(o.max_participants);
+  // Fast DDS sends to a peer on one of this host's own addresses through 127.0.0.1 (its
+  // localhost optimisation), e.g. a discovery server to the clients beside it: a whitelist
+  // must then include loopback, or those datagrams are never received.
+  std::vector<std::string> interfaces = o.interfaces;
+  if (!interfaces.empty() && std::find(interfaces.begin(), interfaces.end(), "127.0.0.1") == interfaces.end())
+    interfaces.push_back("127.0.0.1");
   if (o.discovery == "loopback") {
     // Loopback only: nothing leaves 127.0.0.1, no multicast at all (docs/dds.md).
     qos.transport().use_builtin_transports = false;
@@ -77,12 +83,12 @@ Bus::Bus(const BusOptions& o) : options_(o) {
     qos.wire_protocol().default_unicast_locator_list.push_back(ParseLocator("127.0.0.1", 0));
   } else if (o.discovery == "multicast") {
     qos.transport().use_builtin_transports = false;
-    for (const auto& i : o.interfaces) udp->interfaceWhiteList.push_back(i);
+    for (const auto& i : interfaces) udp->interfaceWhiteList.push_back(i);
     qos.transport().user_transports.push_back(udp);
   } else if (o.discovery == "peers") {
     if (o.initial_peers.empty()) throw std::runtime_error("discovery 'peers' needs at least one initial peer");
     qos.transport().use_builtin_transports = false;
-    for (const auto& i : o.interfaces) udp->interfaceWhiteList.push_back(i);
+    for (const auto& i : interfaces) udp->interfaceWhiteList.push_back(i);
     qos.transport().user_transports.push_back(udp);
     for (const auto& p : o.initial_peers) builtin.initialPeersList.push_back(ParseLocator(p, 0));
     const std::string self = o.interfaces.empty() ? "0.0.0.0" : o.interfaces.front();
@@ -91,7 +97,7 @@ Bus::Bus(const BusOptions& o) : options_(o) {
   } else if (o.discovery == "server") {
     if (o.discovery_server.empty()) throw std::runtime_error("discovery 'server' needs the server's ADDR:PORT");
     qos.transport().use_builtin_transports = false;
-    for (const auto& i : o.interfaces) udp->interfaceWhiteList.push_back(i);
+    for (const auto& i : interfaces) udp->interfaceWhiteList.push_back(i);
     qos.transport().user_transports.push_back(udp);
     // Fast DDS 2.9 turns a SIMPLE participant into a client of the servers named in
     // ROS_DISCOVERY_SERVER (server id 0 first).

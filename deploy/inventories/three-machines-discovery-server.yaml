@@ -1,9 +1,7 @@
 # A Fast DDS Discovery Server started by ftc on h1 (fast-discovery-server from fastdds-tools);
 # use `server: {address: A, port: P}` instead of `host:` to point at an existing one.
-# NOTE: fast-discovery-server has no domain option; it serves domain 0. This mode did not
-# match endpoints in ftc's namespace test (see the multi-host issue's closing note).
 dds:
-  domain: 0
+  domain: 7
   discovery: server
   server: {host: h1, port: 11811}
 orchestrator: {address: 10.0.0.10}

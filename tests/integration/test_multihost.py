@@ -58,8 +58,7 @@ def block_multicast():
 
 
 def inventory(path, discovery):
-    # fast-discovery-server serves domain 0 only (it has no domain option in 2.9).
-    lines = ["dds:", "  domain: %d" % (0 if discovery == "server" else 17), "  discovery: %s" % discovery]
+    lines = ["dds:", "  domain: 17", "  discovery: %s" % discovery]
     if discovery == "server":
         lines += ["  server: {host: h1, port: 11811}"]
     lines += ["orchestrator: {address: %s}" % addr(0), "hosts:"]
@@ -108,9 +107,6 @@ class MultiHost(unittest.TestCase):
     def test_a_multicast(self):
         self.run_on_hosts("multicast")
 
-    @unittest.skip("Discovery Server mode: the orchestrator starts fast-discovery-server on h1 and every client names "
-                   "it, but no endpoint matches within 30 s in this setup (domain 0 and 17, CLIENT/SUPER_CLIENT and "
-                   "ROS_DISCOVERY_SERVER tried); open problem, see the closing note of the multi-host issue")
     def test_c_discovery_server(self):
         s = self.run_on_hosts("server")
         self.assertEqual(s["distributed"]["discovery"], "server")
