@@ -8,7 +8,7 @@ PACKAGES=(
   libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless
-  iproute2 procps python3 python3-matplotlib python3-numpy chromium
+  iproute2 procps openssh-server openssh-client python3 python3-matplotlib python3-numpy chromium
 )
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -19,5 +19,13 @@ if [ "${#missing[@]}" -eq 0 ]; then
   exit 0
 fi
 echo "install-deps: installing ${missing[*]}"
+# Packages must not start services (openssh-server would start sshd): only the tests start
+# the daemons they need, in their own network namespaces, and stop them.
+policy=/usr/sbin/policy-rc.d
+made_policy=0
+if [ ! -e "$policy" ]; then
+  printf '#!/bin/sh\nexit 101\n' | $SUDO tee "$policy" >/dev/null && $SUDO chmod 755 "$policy" && made_policy=1
+fi
+trap '[ "$made_policy" = 1 ] && $SUDO rm -f "$policy"' EXIT
 $SUDO apt-get update
 DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends "${missing[@]}"

@@ -91,6 +91,11 @@ Inventory LoadInventory(const std::string& path, int n) {
         if (v["ssh"]) h.ssh = v["ssh"].as<std::string>();
         if (v["bin_dir"]) h.bin_dir = v["bin_dir"].as<std::string>();
         if (v["run_dir"]) h.run_dir = v["run_dir"].as<std::string>();
+        if (v["ssh_options"]) {
+          if (!v["ssh_options"].IsSequence()) err(key + ".ssh_options", v["ssh_options"], "expected a list, e.g. [-i, /path/key]");
+          else
+            for (const auto& opt : v["ssh_options"]) h.ssh_options.push_back(opt.as<std::string>());
+        }
         if (h.launcher != "local" && h.launcher != "netns" && h.launcher != "ssh")
           err(key + ".launcher", v["launcher"], "must be local, netns or ssh");
         if (h.launcher == "netns" && h.netns.empty()) err(key + ".netns", v, "launcher netns needs the namespace name");

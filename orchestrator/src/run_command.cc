@@ -79,7 +79,19 @@ std::vector<std::string> OnHost(const HostSpec* h, const std::vector<std::string
     for (char ch : a) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
     line += (line.empty() ? "" : " ") + q + "'";
   }
-  return {"ssh", "-o", "BatchMode=yes", "-o", "ConnectTimeout=10", h->ssh, "exec " + line};
+  std::vector<std::string> ssh = {"ssh", "-o", "BatchMode=yes", "-o", "ConnectTimeout=10"};
+  ssh.insert(ssh.end(), h->ssh_options.begin(), h->ssh_options.end());
+  ssh.push_back(h->ssh);
+  ssh.push_back("exec " + line);
+  return ssh;
+}
+
+/// ssh or scp with the host's options, then `rest`.
+std::vector<std::string> Remote(const char* tool, const HostSpec& h, const std::vector<std::string>& rest) {
+  std::vector<std::string> cmd = {tool, "-q", "-o", "BatchMode=yes"};
+  cmd.insert(cmd.end(), h.ssh_options.begin(), h.ssh_options.end());
+  cmd.insert(cmd.end(), rest.begin(), rest.end());
+  return cmd;
 }
 
 /// Runs a short command to completion (ssh/scp set-up and collection); returns its exit code.
@@ -153,8 +165,8 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
     for (const auto& h : inv.hosts) {
       if (h.launcher != "ssh") continue;
       const std::string rd = h.run_dir.empty() ? dir : h.run_dir;
-      if (RunQuiet({"ssh", "-o", "BatchMode=yes", h.ssh, "mkdir -p '" + rd + "/records' '" + rd + "/logs'"}) != 0 ||
-          RunQuiet({"scp", "-q", "-o", "BatchMode=yes", dir + "/scenario.yaml", h.ssh + ":" + rd + "/scenario.yaml"}) != 0)
+      if (RunQuiet(Remote("ssh", h, {h.ssh, "mkdir -p '" + rd + "/records' '" + rd + "/logs'"})) != 0 ||
+          RunQuiet(Remote("scp", h, {dir + "/scenario.yaml", h.ssh + ":" + rd + "/scenario.yaml"})) != 0)
         throw std::runtime_error("cannot prepare " + rd + " on " + h.name + " (" + h.ssh + ") over ssh");
     }
   }
@@ -332,7 +344,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
     for (const auto& h : inv.hosts) {
       if (h.launcher != "ssh") continue;
       const std::string rd = h.run_dir.empty() ? dir : h.run_dir;
-      if (RunQuiet({"scp", "-q", "-o", "BatchMode=yes", h.ssh + ":" + rd + "/records/*", dir + "/records/"}) != 0)
+      if (RunQuiet(Remote("scp", h, {h.ssh + ":" + rd + "/records/*", dir + "/records/"})) != 0)
         std::fprintf(stderr, "ftc run: could not collect the records of %s (%s)\n", h.name.c_str(), h.ssh.c_str());
     }
   }

@@ -57,13 +57,37 @@ def block_multicast():
         sh("ip", "-n", ns, "link", "set", "eth1", "multicast", "off")
 
 
-def inventory(path, discovery):
+def start_sshd(key_dir):
+    """An sshd in h2 and h3 (key login only, sftp for scp), as if they were remote machines."""
+    os.makedirs("/run/sshd", exist_ok=True)
+    for name in ("id", "hostkey"):
+        if not os.path.exists(os.path.join(key_dir, name)):
+            sh("ssh-keygen", "-q", "-t", "ed25519", "-N", "", "-f", os.path.join(key_dir, name))
+    with open(os.path.join(key_dir, "id.pub")) as src, open(os.path.join(key_dir, "authorized_keys"), "w") as dst:
+        dst.write(src.read())
+    procs = []
+    for i in (2, 3):
+        procs.append(subprocess.Popen(
+            ["ip", "netns", "exec", HOSTS[i], "/usr/sbin/sshd", "-D", "-e", "-f", "/dev/null", "-h", os.path.join(key_dir, "hostkey"),
+             "-o", "ListenAddress=" + addr(i), "-o", "PermitRootLogin=yes", "-o", "PasswordAuthentication=no",
+             "-o", "AuthorizedKeysFile=" + os.path.join(key_dir, "authorized_keys"), "-o", "StrictModes=no", "-o", "PidFile=none",
+             "-o", "Subsystem=sftp internal-sftp"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+    time.sleep(1.0)
+    return procs
+
+
+def inventory(path, discovery, ssh_dir=None):
     lines = ["dds:", "  domain: 17", "  discovery: %s" % discovery]
     if discovery == "server":
         lines += ["  server: {host: h1, port: 11811}"]
     lines += ["orchestrator: {address: %s}" % addr(0), "hosts:"]
     for i in (1, 2, 3):
-        lines.append("  h%d: {address: %s, launcher: netns, netns: %s}" % (i, addr(i), HOSTS[i]))
+        if ssh_dir and i > 1:
+            opts = "[-i, %s/id, -o, StrictHostKeyChecking=no, -o, UserKnownHostsFile=/dev/null, -o, LogLevel=ERROR]" % ssh_dir
+            lines.append("  h%d: {address: %s, launcher: ssh, ssh: root@%s, bin_dir: %s, run_dir: %s/remote-h%d, ssh_options: %s}"
+                         % (i, addr(i), addr(i), os.environ.get("FTC_BIN"), ssh_dir, i, opts))
+        else:
+            lines.append("  h%d: {address: %s, launcher: netns, netns: %s}" % (i, addr(i), HOSTS[i]))
     lines += ["placement:", "  leader: h1", "  plant: h1", "  followers: {1: h2, 2: h2, 3: h3, 4: h3, 5: h3}"]
     with open(path, "w") as f:
         f.write("\n".join(lines) + "\n")
@@ -84,10 +108,10 @@ class MultiHost(unittest.TestCase):
         left = sh("ip", "netns", "list").stdout
         assert TAG not in left, "namespaces left behind: " + left
 
-    def run_on_hosts(self, discovery):
+    def run_on_hosts(self, discovery, ssh_dir=None):
         d = tmpdir("mh-" + discovery)
         inv = os.path.join(d, "inventory.yaml")
-        inventory(inv, discovery)
+        inventory(inv, discovery, ssh_dir)
         out = os.path.join(d, "run")
         t0 = time.time()
         r = subprocess.run(["ip", "netns", "exec", HOSTS[0], FTC, "run", "--duration", "0.02", "--hosts", inv, "--out", out,
@@ -110,6 +134,23 @@ class MultiHost(unittest.TestCase):
     def test_c_discovery_server(self):
         s = self.run_on_hosts("server")
         self.assertEqual(s["distributed"]["discovery"], "server")
+
+    @unittest.skipUnless(os.path.exists("/usr/sbin/sshd"), "openssh-server is not installed")
+    def test_b_ssh_launcher(self):
+        # h2 and h3 are reached over ssh (an sshd in each namespace): the orchestrator creates the
+        # remote run directories, copies the scenario, starts the followers over ssh and copies
+        # their records back.
+        key_dir = tmpdir("mh-ssh")
+        sshd = start_sshd(key_dir)
+        try:
+            s = self.run_on_hosts("multicast", ssh_dir=key_dir)
+        finally:
+            for p in sshd:
+                p.terminate()
+                p.wait()
+        self.assertIn("ssh", {p["name"]: p["host"] for p in s["processes"]}["follower-3"])
+        self.assertEqual(sorted(os.listdir(os.path.join(key_dir, "remote-h3", "records"))),
+                         ["follower-3.bin", "follower-4.bin", "follower-5.bin"])
 
     def test_z_peers_with_multicast_blocked(self):  # last: it changes the namespaces
         block_multicast()

@@ -27,6 +27,7 @@ struct HostSpec {
   std::string ssh;                ///< ssh: [user@]host
   std::string bin_dir;            ///< where ftc-* are on that host (default: beside ftc)
   std::string run_dir;            ///< ssh: run directory on that host (default: same path)
+  std::vector<std::string> ssh_options;  ///< ssh: options for both ssh and scp (-i KEY, -o NAME=VALUE)
 };
 
 struct Inventory {
