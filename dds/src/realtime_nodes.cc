@@ -22,6 +22,17 @@ void WriteStats(const NodeRuntime& rt, const LoopStats& stats, double rate_hz) {
   out << stats.ToJson(rate_hz).dump(2) << "\n";
 }
 
+/// Ends a loop: writes the statistics, reports the final state, returns the exit code.
+int EndLoop(NodeRuntime& rt, const LoopStats& stats, double h, AgentState state, long long k, const std::string& message) {
+  WriteStats(rt, stats, 1.0 / h);
+  if (state == AgentState::kStopped) {
+    rt.Report(state, k - 1, "stopped at period " + std::to_string(k));
+    return kExitStopped;
+  }
+  rt.Finish(state, k, message);
+  return state == AgentState::kDone ? kExitDone : kExitFailed;
+}
+
 /// Accounts one held input for period k: stale when not of period k or older than the limit.
 template <typename T>
 void Account(LoopStats& stats, const std::string& name, const Held<T>& held, long long k, double stale_us) {
@@ -53,11 +64,7 @@ int FollowerNode::RunRealtime() {
   const auto period_us = h * 1e6;
   for (long long k = 0; k <= steps; ++k) {
     const double late = clock.SleepUntil(k);
-    if (rt_->StopRequested()) {
-      WriteStats(*rt_, stats, 1.0 / h);
-      rt_->Report(AgentState::kStopped, k - 1, "stopped at period " + std::to_string(k));
-      return kExitStopped;
-    }
+    if (rt_->StopRequested()) return EndLoop(*rt_, stats, h, AgentState::kStopped, k, "");
     {
       auto lock = rt_->bus().Lock();
       Held<ftc_msgs::PlantState> p;
@@ -98,9 +105,8 @@ int FollowerNode::RunRealtime() {
     record_->Append(k, rec);
     for (double v : {u, next.xhat, next.vhat}) {
       if (!std::isfinite(v) || std::fabs(v) > kDivergenceLimit) {
-        WriteStats(*rt_, stats, 1.0 / h);
-        rt_->Finish(AgentState::kFailed, k, "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) + ")");
-        return kExitFailed;
+        return EndLoop(*rt_, stats, h, AgentState::kFailed, k,
+                       "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) + ")");
       }
     }
     const std::int64_t stamp = WallClockNs();
@@ -113,9 +119,7 @@ int FollowerNode::RunRealtime() {
     own = next;
     rt_->Progress(k);
   }
-  WriteStats(*rt_, stats, 1.0 / h);
-  rt_->Finish(AgentState::kDone, steps, "");
-  return kExitDone;
+  return EndLoop(*rt_, stats, h, AgentState::kDone, steps, "");
 }
 
 int LeaderNode::RunRealtime() {
@@ -131,11 +135,7 @@ int LeaderNode::RunRealtime() {
   const auto period_us = h * 1e6;
   for (long long k = 0; k <= steps; ++k) {
     const double late = clock.SleepUntil(k);
-    if (rt_->StopRequested()) {
-      WriteStats(*rt_, stats, 1.0 / h);
-      rt_->Report(AgentState::kStopped, k - 1, "stopped at period " + std::to_string(k));
-      return kExitStopped;
-    }
+    if (rt_->StopRequested()) return EndLoop(*rt_, stats, h, AgentState::kStopped, k, "");
     {
       auto lock = rt_->bus().Lock();
       Held<ftc_msgs::PlantState> p;
@@ -153,9 +153,7 @@ int LeaderNode::RunRealtime() {
     stats.Period(late, done - late, done > period_us);
     rt_->Progress(k);
   }
-  WriteStats(*rt_, stats, 1.0 / h);
-  rt_->Finish(AgentState::kDone, steps, "");
-  return kExitDone;
+  return EndLoop(*rt_, stats, h, AgentState::kDone, steps, "");
 }
 
 int PlantNode::RunRealtime() {
@@ -179,11 +177,7 @@ int PlantNode::RunRealtime() {
   const auto period_us = h * 1e6;
   for (long long k = 0; k <= steps; ++k) {
     const double late = clock.SleepUntil(k);
-    if (rt_->StopRequested()) {
-      WriteStats(*rt_, stats, 1.0 / h);
-      rt_->Report(AgentState::kStopped, k - 1, "stopped at period " + std::to_string(k));
-      return kExitStopped;
-    }
+    if (rt_->StopRequested()) return EndLoop(*rt_, stats, h, AgentState::kStopped, k, "");
     if (k > 0) {
       // Integrate [t_{k-1}, t_k] under the control each agent sent for period k-1 (or the
       // newest it sent: zero-order hold; 0 before the first one).
@@ -217,9 +211,7 @@ int PlantNode::RunRealtime() {
     stats.Period(late, done - late, done > period_us);
     rt_->Progress(k);
   }
-  WriteStats(*rt_, stats, 1.0 / h);
-  rt_->Finish(AgentState::kDone, steps, "");
-  return kExitDone;
+  return EndLoop(*rt_, stats, h, AgentState::kDone, steps, "");
 }
 
 }  // namespace ftc::bus
