@@ -93,10 +93,10 @@ bool ProcessGroup::WaitAll(double timeout_s) {
   return !AnyRunning();
 }
 
-void ProcessGroup::TerminateAll(double grace_s) {
+void ProcessGroup::TerminateAll(double grace_s, int first) {
   Reap();
   for (auto& c : children_) {
-    if (c.running) ::kill(c.pid, SIGTERM);
+    if (c.running) ::kill(c.pid, first);
   }
   if (WaitAll(grace_s)) return;
   for (auto& c : children_) {

@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -338,7 +339,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   send(bus::Command::kStop, 0);
   if (!group.WaitAll(failure.empty() ? 10.0 : 3.0)) group.TerminateAll(3.0);
   group.Reap();
-  infra.TerminateAll(2.0);
+  infra.TerminateAll(3.0, SIGINT);  // fast-discovery-server removes its /dev/shm segments on SIGINT only
   busy.Shutdown();  // before `status` and `control` go out of scope
   if (multi) {
     for (const auto& h : inv.hosts) {

@@ -10,7 +10,7 @@ import subprocess
 import time
 import unittest
 
-from ftc_it import FTC, load_json, main, read_file, run, tmpdir
+from ftc_it import FTC, load_json, main, read_file, run, shm_entries, tmpdir
 
 TAG = str(os.getpid() % 100000)
 SW = "ftcsw" + TAG
@@ -132,7 +132,10 @@ class MultiHost(unittest.TestCase):
         self.run_on_hosts("multicast")
 
     def test_c_discovery_server(self):
+        shm_before = shm_entries()
         s = self.run_on_hosts("server")
+        # The server (Fast DDS defaults: shared memory too) must not leave /dev/shm segments.
+        self.assertEqual(shm_entries() - shm_before, set())
         self.assertEqual(s["distributed"]["discovery"], "server")
 
     @unittest.skipUnless(os.path.exists("/usr/sbin/sshd"), "openssh-server is not installed")

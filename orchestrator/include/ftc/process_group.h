@@ -32,8 +32,8 @@ class ProcessGroup {
   void Start(ChildProcess child);
   /// Reaps children that exited; returns the indices that exited in this call.
   std::vector<std::size_t> Reap();
-  /// SIGTERM to every running child, then SIGKILL after `grace_s`; reaps all.
-  void TerminateAll(double grace_s);
+  /// `first` (SIGTERM by default) to every running child, then SIGKILL after `grace_s`; reaps all.
+  void TerminateAll(double grace_s, int first = 15);
   /// Waits up to timeout_s for every child to exit by itself.
   bool WaitAll(double timeout_s);
 
