@@ -45,9 +45,12 @@ int Agent(int i, int n, long long steps, int domain, const std::string& partitio
     ftc_msgs::Token a;
     ftc_msgs::Token b;
     const bool ok = bus.WaitUntil(std::chrono::steady_clock::now() + std::chrono::seconds(20), [&] {
-      return ftc::bus::HasPeriodToken(*in_l, k) && ftc::bus::HasPeriodToken(*in_r, k);
+      return ftc::bus::HasPeriod(*in_l, k) && ftc::bus::HasPeriod(*in_r, k);
     });
     if (!ok) return 3;
+    auto lock = bus.Lock();
+    ftc::bus::TakePeriod(*in_l, k, &a);
+    ftc::bus::TakePeriod(*in_r, k, &b);
   }
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double rate = static_cast<double>(steps) / secs;

@@ -157,13 +157,4 @@ struct Held {
   bool valid = false;
 };
 
-/// HasPeriod for a Token queue (benchmark ring).
-inline bool HasPeriodToken(Reader<ftc_msgs::Token>& r, long long k) {
-  while (!r.queue.empty() && r.queue.front().step() < k) {
-    r.queue.pop_front();
-    r.source_ns.pop_front();
-  }
-  return !r.queue.empty() && r.queue.front().step() == k;
-}
-
 }  // namespace ftc::bus
