@@ -62,8 +62,6 @@ int FollowerNode::RunLockstep() {
   ftc_msgs::PlantState plant;
   ftc_msgs::LeaderState leader;
   std::string why;
-  // Each period: observer inputs (neighbours, leader) -> new estimate, published at once so the
-  // neighbours can go on; then the plant sample -> control. The observer does not read the plant.
   if (!est_out_->Write(ToMsg(i, 0, own, WallClockNs()), &why)) {
     rt_->Finish(AgentState::kFailed, -1, "publishing the estimate of period 0: " + why);
     return kExitFailed;
@@ -88,31 +86,38 @@ int FollowerNode::RunLockstep() {
     return kExitFailed;
   };
   for (long long k = 0; k <= steps; ++k) {
-    auto observer_ready = [&] {
+    // One wait per period for every input of period k: each wake-up is a context switch, and
+    // context switches are most of a lock-step period's CPU time (docs/dds.md). The plant's
+    // round trip is the critical path, so the control goes out first.
+    auto ready = [&] {
       if (leader_in_ && !HasPeriod(*leader_in_, k)) return false;
       for (auto& r : est_in_) {
         if (!HasPeriod(*r, k)) return false;
       }
-      return true;
+      return HasPeriod(*plant_in_, k);
     };
-    auto describe_observer = [&] {
+    auto describe = [&] {
       std::string w;
-      if (leader_in_ && !HasPeriod(*leader_in_, k)) w += "the leader";
+      auto add = [&w](const std::string& what) { w += (w.empty() ? "" : ", ") + what; };
+      if (leader_in_ && !HasPeriod(*leader_in_, k)) add("the leader");
       for (std::size_t n = 0; n < est_in_.size(); ++n) {
-        if (!HasPeriod(*est_in_[n], k)) w += (w.empty() ? "" : ", ") + std::string("follower ") + std::to_string(config_.neighbours[n].j);
+        if (!HasPeriod(*est_in_[n], k)) add("follower " + std::to_string(config_.neighbours[n].j));
       }
+      if (!HasPeriod(*plant_in_, k)) add("the plant");
       return w;
     };
-    auto w = rt_->WaitInputs(observer_ready, describe_observer, k);
-    if (w != NodeRuntime::Wait::kReady) return fail_wait(w, k, describe_observer);
+    const auto w = rt_->WaitInputs(ready, describe, k);
+    if (w != NodeRuntime::Wait::kReady) return fail_wait(w, k, describe);
     {
       auto lock = rt_->bus().Lock();
       if (leader_in_) TakePeriod(*leader_in_, k, &leader);
       for (std::size_t n = 0; n < est_in_.size(); ++n) TakePeriod(*est_in_[n], k, &est[n]);
+      TakePeriod(*plant_in_, k, &plant);
     }
     std::optional<std::string> bad;
     if (leader_in_) bad = Check(leader);
     for (std::size_t n = 0; n < est.size() && !bad; ++n) bad = Check(est[n], config_.neighbours[n].j);
+    if (!bad) bad = Check(plant, i);
     if (bad) return reject(*bad, k);
     for (std::size_t n = 0; n < est.size(); ++n) {
       const LeaderEstimate e = FromMsg(est[n]);
@@ -123,6 +128,7 @@ int FollowerNode::RunLockstep() {
     in.neighbours = nb.data();
     in.neighbour_count = nb.size();
     if (leader_in_) in.leader = FromMsg(leader);
+    in.plant = FromMsg(plant);
     const double t = static_cast<double>(k) * h;
     const LeaderEstimate next = FollowerObserve(config_, in, t, h);
     auto diverged = [&](double v) { return !std::isfinite(v) || std::fabs(v) > kDivergenceLimit; };
@@ -132,19 +138,6 @@ int FollowerNode::RunLockstep() {
                                               "): the estimate became " + std::to_string(next.xhat) + ", " + std::to_string(next.vhat));
       return kExitFailed;
     }
-    if (k < steps && !est_out_->Write(ToMsg(i, k + 1, next, WallClockNs()), &why)) {
-      rt_->Finish(AgentState::kFailed, k, "publishing the estimate of period " + std::to_string(k + 1) + ": " + why);
-      return kExitFailed;
-    }
-    auto describe_plant = [] { return std::string("the plant"); };
-    w = rt_->WaitInputs([&] { return HasPeriod(*plant_in_, k); }, describe_plant, k);
-    if (w != NodeRuntime::Wait::kReady) return fail_wait(w, k, describe_plant);
-    {
-      auto lock = rt_->bus().Lock();
-      TakePeriod(*plant_in_, k, &plant);
-    }
-    if (auto bad_plant = Check(plant, i)) return reject(*bad_plant, k);
-    in.plant = FromMsg(plant);
     const double u = FollowerControl(config_, in, next, t, h);
     const double rec[kFollowerFields] = {in.plant.x, in.plant.v, own.xhat, own.vhat, u};
     record_->Append(k, rec);
@@ -156,6 +149,10 @@ int FollowerNode::RunLockstep() {
     if (k == steps) break;
     if (!control_out_->Write(ToControlMsg(i, k, u, WallClockNs()), &why)) {
       rt_->Finish(AgentState::kFailed, k, "publishing the control of period " + std::to_string(k) + ": " + why);
+      return kExitFailed;
+    }
+    if (!est_out_->Write(ToMsg(i, k + 1, next, WallClockNs()), &why)) {
+      rt_->Finish(AgentState::kFailed, k, "publishing the estimate of period " + std::to_string(k + 1) + ": " + why);
       return kExitFailed;
     }
     own = next;

@@ -4,7 +4,9 @@
 //
 // Threading: Fast DDS calls the reader listeners on its own threads; they move samples into
 // per-reader queues under the bus mutex and notify one condition variable. The process's loop
-// waits on it with Bus::WaitUntil. Nothing else is shared.
+// waits on it with Bus::WaitUntil, whose predicate the listener evaluates (under the mutex) to
+// wake the loop only when it can go on. Predicates read the queues and plain values only.
+// Nothing else is shared.
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -127,10 +129,21 @@ class Bus {
   std::unique_ptr<Reader<T>> MakeReader(const std::string& topic, Qos qos, int expected_instances = 1);
 
   /// Waits until pred() (called with the bus mutex held) is true, or until the deadline.
+  /// While it waits, a listener that delivers a sample evaluates pred() itself and wakes this
+  /// thread only when it has become true: a context switch per wait, not one per sample
+  /// (context switches are most of a lock-step period's CPU time, docs/dds.md).
   template <typename Pred>
   bool WaitUntil(std::chrono::steady_clock::time_point deadline, Pred pred) {
     std::unique_lock<std::mutex> lock(mutex_);
-    return cv_.wait_until(lock, deadline, pred);
+    if (pred()) return true;
+    const std::function<bool()> waiting = std::ref(pred);
+    const std::function<bool()>* outer = waiting_;
+    waiting_ = &waiting;
+    ++waiters_;
+    const bool ok = cv_.wait_until(lock, deadline, pred);
+    --waiters_;
+    waiting_ = outer;
+    return ok;
   }
   std::unique_lock<std::mutex> Lock() { return std::unique_lock<std::mutex>(mutex_); }
   void Notify() { cv_.notify_all(); }
@@ -156,8 +169,14 @@ class Bus {
   std::vector<fdds::Topic*> topics_;
   std::vector<fdds::DataWriter*> writers_;
   std::vector<fdds::DataReader*> readers_;
+  /// Delivers one sample under the mutex and wakes the waiting thread if its predicate now holds.
+  template <typename Push>
+  void Deliver(Push push);
+
   std::mutex mutex_;
   std::condition_variable cv_;
+  const std::function<bool()>* waiting_ = nullptr;  ///< the predicate of the thread in WaitUntil
+  int waiters_ = 0;                                  ///< threads in WaitUntil
 };
 
 /// IDL type -> its generated PubSubType.
@@ -200,8 +219,7 @@ void Reader<T>::on_data_available(fdds::DataReader* reader) {
   fdds::SampleInfo info;
   while (reader->take_next_sample(&sample, &info) == ReturnCode::RETCODE_OK) {
     if (!info.valid_data) continue;
-    {
-      std::lock_guard<std::mutex> lock(bus_->mutex_);
+    bus_->Deliver([&] {
       if (queue.size() >= capacity_) {
         queue.pop_front();
         source_ns.pop_front();
@@ -209,9 +227,20 @@ void Reader<T>::on_data_available(fdds::DataReader* reader) {
       }
       queue.push_back(sample);
       source_ns.push_back(info.source_timestamp.to_ns());
-    }
-    bus_->cv_.notify_all();
+    });
   }
+}
+
+template <typename Push>
+void Bus::Deliver(Push push) {
+  bool wake = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    push();
+    // With more than one thread waiting, each has its own predicate: wake them all.
+    wake = waiters_ > 1 || (waiting_ != nullptr && (*waiting_)());
+  }
+  if (wake) cv_.notify_all();
 }
 
 }  // namespace ftc::bus
