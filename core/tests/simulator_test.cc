@@ -1,5 +1,7 @@
 #include "ftc/simulator.h"
 
+#include "ftc/agent.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -241,6 +243,31 @@ TEST(ImplicitScheme, EulerAtLoopRatesReportsTheDivergence) {
     EXPECT_FALSE(r.completed);
     EXPECT_NE(r.stop_reason.find("diverged at t = "), std::string::npos);
   }
+}
+
+}  // namespace
+}  // namespace ftc
+
+namespace ftc {
+namespace {
+
+// A late sample carried along the double integrator equals what PlantAdvance integrates with
+// the same held acceleration and no disturbance (an independent path: sub-stepped Euler is
+// exact for constant acceleration up to its O(dt) term, so compare with a fine step). tau = 0
+// returns the sample itself, bit for bit.
+TEST(PredictHeld, MatchesTheDoubleIntegratorUnderAHeldInput) {
+  const PlantState s{1.5, -2.0};
+  const PlantState same = PredictHeld(s, 3.0, 0.0);
+  EXPECT_EQ(same.x, s.x);
+  EXPECT_EQ(same.v, s.v);
+  const double tau = 2e-3;
+  const PlantState p = PredictHeld(s, 3.0, tau);
+  const PlantState e = PlantAdvance(s, 3.0, nullptr, 0.0, tau, 100000);
+  // 1e5 sub-steps add ~1e5 roundings of ~2e-16 each: 1e-10 bounds that; Euler's own position
+  // error for constant acceleration is a dt tau / 2 = 6e-11.
+  EXPECT_NEAR(p.v, e.v, 1e-10);
+  EXPECT_NEAR(p.x, e.x, 2e-10);
+  EXPECT_DOUBLE_EQ(p.x, 1.5 - 4e-3 + 0.5 * tau * tau * 3.0);
 }
 
 }  // namespace

@@ -173,7 +173,7 @@ void ApplyCommon(Q& q, Qos qos, int instances) {
       q.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
       q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
       q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-      q.history().depth = 1;
+      q.history().depth = 4;
       break;
     case Qos::kCommand:
       q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 #include <sched.h>
 #include <sys/mman.h>
+#include <sys/prctl.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -53,9 +54,14 @@ Scenario LoadRunScenario(const NodeOptions& o) { return LoadScenarioFile(o.run_d
 
 NodeRuntime::NodeRuntime(const NodeOptions& o, int agent, std::string name, int n_agents)
     : options_(o), agent_(agent), name_(std::move(name)) {
+  // Before the participant exists, so that Fast DDS's receive and event threads inherit the
+  // policy: a SCHED_FIFO loop fed by normal-priority receive threads gets its samples late.
+  if (o.mode == "realtime") scheduling_note_ = RequestRealtimePriority(o.realtime_priority);
   BusOptions bo = o.bus;
   bo.name = name_;
   bus_ = std::make_unique<Bus>(bo);
+  // The loop preempts the DDS threads it created: its wake-up is never queued behind them.
+  if (o.mode == "realtime") RaiseLoopPriority();
   status_ = bus_->MakeWriter<ftc_msgs::AgentStatus>(kStatusTopic, Qos::kStatus, n_agents + 1);
   control_ = bus_->MakeReader<ftc_msgs::RunControl>(kRunControlTopic, Qos::kCommand);
   Report(AgentState::kStarting, -1, "discovering peers");
@@ -227,18 +233,26 @@ double PeriodicClock::SleepUntil(long long k) {
   return static_cast<double>(ClockNs(CLOCK_MONOTONIC) - deadline) * 1e-3;
 }
 
+std::chrono::steady_clock::time_point PeriodicClock::At(long long k, double fraction) const {
+  const auto ns = t0_mono_ns_ + static_cast<std::int64_t>((static_cast<double>(k) + fraction) * h_ns_);
+  return std::chrono::steady_clock::time_point(std::chrono::nanoseconds(ns));
+}
+
 double PeriodicClock::SinceDeadlineUs(long long k) const {
   const auto deadline = t0_mono_ns_ + static_cast<std::int64_t>((static_cast<double>(k) + phase_) * h_ns_);
   return static_cast<double>(ClockNs(CLOCK_MONOTONIC) - deadline) * 1e-3;
 }
 
 std::string RequestRealtimePriority(bool requested) {
-  if (!requested) return "normal scheduling (SCHED_OTHER); --realtime-priority not requested";
+  // Timers of normal threads fire up to 50 us late by default (timer slack); 1 ns makes the
+  // periodic wake-ups as punctual as the scheduler allows, at no cost.
+  prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
+  if (!requested) return "normal scheduling (SCHED_OTHER); --no-realtime-priority given";
   sched_param sp{};
-  sp.sched_priority = 50;
+  sp.sched_priority = kDdsThreadPriority;
   std::string note;
   if (sched_setscheduler(0, SCHED_FIFO, &sp) == 0) {
-    note = "SCHED_FIFO priority 50";
+    note = "SCHED_FIFO (loop " + std::to_string(kLoopThreadPriority) + ", DDS threads " + std::to_string(kDdsThreadPriority) + ")";
   } else {
     note = std::string("SCHED_FIFO refused (") + std::strerror(errno) + "), running with normal scheduling";
     spdlog::warn("{}", note);
@@ -250,6 +264,13 @@ std::string RequestRealtimePriority(bool requested) {
     spdlog::warn("mlockall refused: {}", std::strerror(errno));
   }
   return note;
+}
+
+void RaiseLoopPriority() {
+  if (sched_getscheduler(0) != SCHED_FIFO) return;
+  sched_param sp{};
+  sp.sched_priority = kLoopThreadPriority;
+  sched_setscheduler(0, SCHED_FIFO, &sp);  // this thread only (Linux: pid 0 = the caller)
 }
 
 }  // namespace ftc::bus

@@ -1,8 +1,15 @@
 // Real-time loops (ftc run --mode realtime). Every process wakes on absolute deadlines of a
-// monotonic clock from the common start time t0 (phases: plant 0, leader h/4, followers h/2),
-// uses the newest sample it has of each input (held when nothing new came: zero-order hold),
-// and records loop statistics. With every sample on time this is the sampled-data semantics of
-// `ftc simulate` with period h (docs/processes.md).
+// monotonic clock from the common start time t0, waits (at most until the end of its input
+// window) for the samples of the current period, then uses the newest sample it has of each
+// input (held when nothing new came: zero-order hold) and records loop statistics.
+//
+// Schedule of period k, in fractions of h after t_k = t0 + k h (docs/processes.md):
+//   plant     wakes 0.00, waits for every u_a(k-1) until 0.20, integrates [t_{k-1}, t_k], sends x(k)
+//   leader    wakes 0.05, waits for x_0(k) until 0.50, sends its state of period k and u_0(k)
+//   follower  wakes 0.10, waits for x_i(k), the leader and its neighbours until 0.80, sends u_i(k)
+//             and its estimate of period k+1
+// When every sample is on time this is exactly the sampled-data semantics of `ftc simulate`
+// with period h (u(k) acts on [t_k, t_{k+1}]), so the two can be compared sample by sample.
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -14,6 +21,19 @@
 namespace ftc::bus {
 
 namespace {
+
+constexpr double kPlantPhase = 0.0;
+constexpr double kPlantWindow = 0.2;
+constexpr double kLeaderPhase = 0.1;
+constexpr double kLeaderWindow = 0.5;
+constexpr double kFollowerFirst = 0.25;  ///< follower 1 wakes here, follower N at kFollowerLast
+constexpr double kFollowerLast = 0.6;
+constexpr double kFollowerWindow = 0.85;
+
+/// Followers wake one after another, not all at once on two cores.
+double FollowerPhase(int i, int n) {
+  return n <= 1 ? kFollowerFirst : kFollowerFirst + (kFollowerLast - kFollowerFirst) * (i - 1) / (n - 1);
+}
 
 double NowMinusUs(std::int64_t source_ns) { return static_cast<double>(WallClockNs() - source_ns) * 1e-3; }
 
@@ -35,13 +55,27 @@ int EndLoop(NodeRuntime& rt, const LoopStats& stats, double h, AgentState state,
 
 /// Accounts one held input for period k: stale when not of period k or older than the limit.
 template <typename T>
-void Account(LoopStats& stats, const std::string& name, const Held<T>& held, long long k, double stale_us) {
-  if (!held.valid) {
-    stats.Input(name, 0.0, true, true);
+void Account(LoopStats& stats, const RealtimeInput<T>& in, long long k, double stale_us) {
+  if (!in.held.valid) {
+    stats.Input(in.topic, 0.0, true, true);
     return;
   }
-  const double age = NowMinusUs(held.source_ns);
-  stats.Input(name, age, held.sample.step() < k || age > stale_us, false);
+  const double age = NowMinusUs(in.held.source_ns);
+  stats.Input(in.topic, age, in.held.sample.step() < k || age > stale_us, false);
+}
+
+/// A held sample older than --stale-after counts as missing: it is not used at all.
+template <typename T>
+bool Usable(const RealtimeInput<T>& in, double stale_us) {
+  return in.held.valid && NowMinusUs(in.held.source_ns) <= stale_us;
+}
+
+/// Waits until fresh() (under the bus lock) or the end of the input window; returns the wait in us.
+template <typename Fresh>
+double WaitWindow(Bus& bus, std::chrono::steady_clock::time_point until, Fresh fresh) {
+  const auto start = std::chrono::steady_clock::now();
+  bus.WaitUntil(until, fresh);
+  return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
 }
 
 }  // namespace
@@ -52,53 +86,67 @@ int FollowerNode::RunRealtime() {
   const int i = config_.index;
   const double stale_us = rt_->options().stale_after_s * 1e6;
   LoopStats stats;
-  stats.SetNote(RequestRealtimePriority(rt_->options().realtime_priority));
-  PeriodicClock clock(t0_ns_, h, 0.5);
+  stats.SetNote(rt_->scheduling_note());
+  PeriodicClock clock(t0_ns_, h, FollowerPhase(i, scenario_.n()));
   LeaderEstimate own{scenario_.followers[static_cast<std::size_t>(i - 1)].xhat0,
                      scenario_.followers[static_cast<std::size_t>(i - 1)].vhat0};
-  Held<ftc_msgs::PlantState> plant;
-  Held<ftc_msgs::LeaderState> leader;
-  std::vector<Held<ftc_msgs::Estimate>> est(est_in_.size());
+  RealtimeInput<ftc_msgs::PlantState> plant{plant_in_.get(), PlantTopic(i), [i](const auto& m) { return Check(m, i); }};
+  RealtimeInput<ftc_msgs::LeaderState> leader{leader_in_.get(), kLeaderTopic, [](const auto& m) { return Check(m); }};
+  std::vector<RealtimeInput<ftc_msgs::Estimate>> est;
+  for (std::size_t n = 0; n < est_in_.size(); ++n) {
+    const int j = config_.neighbours[n].j;
+    est.emplace_back(est_in_[n].get(), EstimateTopic(j), [j](const auto& m) { return Check(m, j); });
+  }
   std::vector<NeighbourEstimate> nb;
+  double last_u = 0.0;  // u_i of the previous period (what the plant holds)
   std::string why;
   const auto period_us = h * 1e6;
+  // The estimate of period 0 is the initial condition: sent before t0, as in lock-step.
+  if (!est_out_->Write(ToMsg(i, 0, own, WallClockNs()), &why)) spdlog::warn("follower {}: period 0: {}", i, why);
   for (long long k = 0; k <= steps; ++k) {
     const double late = clock.SleepUntil(k);
     if (rt_->StopRequested()) return EndLoop(*rt_, stats, h, AgentState::kStopped, k, "");
+    const double wait = WaitWindow(rt_->bus(), clock.At(k, kFollowerWindow), [&] {
+      if (!plant.Fresh(k) || (leader_in_ && !leader.Fresh(k))) return false;
+      for (const auto& e : est) {
+        if (!e.Fresh(k)) return false;
+      }
+      return true;
+    });
     {
       auto lock = rt_->bus().Lock();
-      Held<ftc_msgs::PlantState> p;
-      if (TakeLatest(*plant_in_, &p.sample, &p.source_ns) && !Check(p.sample, i)) plant = {p.sample, p.source_ns, true};
-      if (leader_in_) {
-        Held<ftc_msgs::LeaderState> l;
-        if (TakeLatest(*leader_in_, &l.sample, &l.source_ns) && !Check(l.sample)) leader = {l.sample, l.source_ns, true};
-      }
-      for (std::size_t n = 0; n < est_in_.size(); ++n) {
-        Held<ftc_msgs::Estimate> e;
-        if (TakeLatest(*est_in_[n], &e.sample, &e.source_ns) && !Check(e.sample, config_.neighbours[n].j))
-          est[n] = {e.sample, e.source_ns, true};
-      }
+      plant.Take(k);
+      if (leader_in_) leader.Take(k);
+      for (auto& e : est) e.Take(k);
     }
-    Account(stats, PlantTopic(i), plant, k, stale_us);
-    if (leader_in_) Account(stats, kLeaderTopic, leader, k, stale_us);
+    Account(stats, plant, k, stale_us);
+    if (leader_in_) Account(stats, leader, k, stale_us);
+    // A sample of an earlier period m < k (this period's did not come in time) is predicted to
+    // t_k over (k - m) h: the plant with this follower's own last control, the leader and the
+    // neighbours' estimates at constant velocity. On time, the samples are used as they are.
+    auto lag = [&](long long m) { return static_cast<double>(k - m) * h; };
     nb.clear();
     for (std::size_t n = 0; n < est.size(); ++n) {
-      Account(stats, EstimateTopic(config_.neighbours[n].j), est[n], k, stale_us);
-      // A neighbour never heard from is left out of the sums; a late one is held.
-      if (est[n].valid) nb.push_back({config_.neighbours[n].weight, est[n].sample.xhat(), est[n].sample.vhat()});
+      Account(stats, est[n], k, stale_us);
+      // A neighbour never heard from, or not for --stale-after, is left out of the sums.
+      if (!Usable(est[n], stale_us)) continue;
+      const auto& e = est[n].held.sample;
+      const PlantState p = PredictHeld({e.xhat(), e.vhat()}, 0.0, lag(e.step()));
+      nb.push_back({config_.neighbours[n].weight, p.x, p.v});
     }
     FollowerInput in;
     in.own = own;
     in.neighbours = nb.data();
     in.neighbour_count = nb.size();
-    if (leader_in_ && leader.valid) in.leader = FromMsg(leader.sample);
+    const bool leader_ok = leader_in_ && Usable(leader, stale_us);
+    if (leader_ok) in.leader = PredictHeld(FromMsg(leader.held.sample), 0.0, lag(leader.held.sample.step()));
     FollowerConfig cfg = config_;
-    if (leader_in_ && !leader.valid) cfg.b = 0.0;
+    if (!leader_ok) cfg.b = 0.0;
     const double t = static_cast<double>(k) * h;
     const LeaderEstimate next = FollowerObserve(cfg, in, t, h);
     double u = 0.0;
-    if (plant.valid) {
-      in.plant = FromMsg(plant.sample);
+    if (Usable(plant, stale_us)) {
+      in.plant = PredictHeld(FromMsg(plant.held.sample), last_u, lag(plant.held.sample.step()));
       u = FollowerControl(cfg, in, next, t, h);
     }
     const double rec[kFollowerFields] = {in.plant.x, in.plant.v, own.xhat, own.vhat, u};
@@ -110,13 +158,15 @@ int FollowerNode::RunRealtime() {
       }
     }
     const std::int64_t stamp = WallClockNs();
+    // The control first: the plant integrates with it at the next period's start.
     if (k < steps) {
-      if (!est_out_->Write(ToMsg(i, k + 1, next, stamp), &why) || !control_out_->Write(ToControlMsg(i, k, u, stamp), &why))
+      if (!control_out_->Write(ToControlMsg(i, k, u, stamp), &why) || !est_out_->Write(ToMsg(i, k + 1, next, stamp), &why))
         spdlog::warn("follower {}: period {}: {}", i, k, why);
     }
     const double done = clock.SinceDeadlineUs(k);
-    stats.Period(late, done - late, done > period_us);
+    stats.Period(late, wait, done - late - wait, done > period_us);
     own = next;
+    last_u = u;
     rt_->Progress(k);
   }
   return EndLoop(*rt_, stats, h, AgentState::kDone, steps, "");
@@ -127,22 +177,22 @@ int LeaderNode::RunRealtime() {
   const long long steps = scenario_.Steps();
   const double stale_us = rt_->options().stale_after_s * 1e6;
   LoopStats stats;
-  stats.SetNote(RequestRealtimePriority(rt_->options().realtime_priority));
-  PeriodicClock clock(t0_ns_, h, 0.25);
-  Held<ftc_msgs::PlantState> plant;
-  plant.sample = ToMsg(0, 0, PlantState{scenario_.leader.x0, scenario_.leader.v0}, 0);
+  stats.SetNote(rt_->scheduling_note());
+  PeriodicClock clock(t0_ns_, h, kLeaderPhase);
+  RealtimeInput<ftc_msgs::PlantState> plant{plant_in_.get(), PlantTopic(0), [](const auto& m) { return Check(m, 0); }};
+  plant.held.sample = ToMsg(0, 0, PlantState{scenario_.leader.x0, scenario_.leader.v0}, 0);
   std::string why;
   const auto period_us = h * 1e6;
   for (long long k = 0; k <= steps; ++k) {
     const double late = clock.SleepUntil(k);
     if (rt_->StopRequested()) return EndLoop(*rt_, stats, h, AgentState::kStopped, k, "");
+    const double wait = WaitWindow(rt_->bus(), clock.At(k, kLeaderWindow), [&] { return plant.Fresh(k); });
     {
       auto lock = rt_->bus().Lock();
-      Held<ftc_msgs::PlantState> p;
-      if (TakeLatest(*plant_in_, &p.sample, &p.source_ns) && !Check(p.sample, 0)) plant = {p.sample, p.source_ns, true};
+      plant.Take(k);
     }
-    Account(stats, PlantTopic(0), plant, k, stale_us);
-    const PlantState x0 = FromMsg(plant.sample);
+    Account(stats, plant, k, stale_us);
+    const PlantState x0 = FromMsg(plant.held.sample);
     const double u0 = LeaderInput(scenario_, static_cast<double>(k) * h);
     const double rec[kLeaderFields] = {x0.x, x0.v, u0};
     record_->Append(k, rec);
@@ -150,7 +200,7 @@ int LeaderNode::RunRealtime() {
     if (!leader_out_->Write(ToLeaderMsg(k, x0, stamp), &why) || (k < steps && !control_out_->Write(ToControlMsg(0, k, u0, stamp), &why)))
       spdlog::warn("leader: period {}: {}", k, why);
     const double done = clock.SinceDeadlineUs(k);
-    stats.Period(late, done - late, done > period_us);
+    stats.Period(late, wait, done - late - wait, done > period_us);
     rt_->Progress(k);
   }
   return EndLoop(*rt_, stats, h, AgentState::kDone, steps, "");
@@ -164,34 +214,40 @@ int PlantNode::RunRealtime() {
   const double stale_us = rt_->options().stale_after_s * 1e6;
   const auto na = static_cast<std::size_t>(n) + 1;
   LoopStats stats;
-  stats.SetNote(RequestRealtimePriority(rt_->options().realtime_priority));
-  PeriodicClock clock(t0_ns_, h, 0.0);
+  stats.SetNote(rt_->scheduling_note());
+  PeriodicClock clock(t0_ns_, h, kPlantPhase);
   std::vector<PlantState> state(na);
   state[0] = {scenario_.leader.x0, scenario_.leader.v0};
   for (int i = 1; i <= n; ++i)
     state[static_cast<std::size_t>(i)] = {scenario_.followers[static_cast<std::size_t>(i - 1)].x0,
                                           scenario_.followers[static_cast<std::size_t>(i - 1)].v0};
-  std::vector<Held<ftc_msgs::Control>> u(na);
+  std::vector<RealtimeInput<ftc_msgs::Control>> u;
+  for (int a = 0; a <= n; ++a)
+    u.emplace_back(control_in_[static_cast<std::size_t>(a)].get(), ControlTopic(a), [a](const auto& m) { return Check(m, a); });
   std::vector<double> rec(2 + 2 * na);
   std::string why;
   const auto period_us = h * 1e6;
   for (long long k = 0; k <= steps; ++k) {
     const double late = clock.SleepUntil(k);
     if (rt_->StopRequested()) return EndLoop(*rt_, stats, h, AgentState::kStopped, k, "");
+    double wait = 0.0;
     if (k > 0) {
       // Integrate [t_{k-1}, t_k] under the control each agent sent for period k-1 (or the
       // newest it sent: zero-order hold; 0 before the first one).
+      wait = WaitWindow(rt_->bus(), clock.At(k, kPlantWindow), [&] {
+        for (const auto& c : u) {
+          if (!c.Fresh(k - 1)) return false;
+        }
+        return true;
+      });
       {
         auto lock = rt_->bus().Lock();
-        for (std::size_t a = 0; a < na; ++a) {
-          Held<ftc_msgs::Control> c;
-          if (TakeLatest(*control_in_[a], &c.sample, &c.source_ns) && !Check(c.sample, static_cast<int>(a))) u[a] = {c.sample, c.source_ns, true};
-        }
+        for (auto& c : u) c.Take(k - 1);
       }
       const double t = static_cast<double>(k - 1) * h;
       for (std::size_t a = 0; a < na; ++a) {
-        Account(stats, ControlTopic(static_cast<int>(a)), u[a], k - 1, stale_us);
-        const double ua = u[a].valid ? u[a].sample.u() : 0.0;
+        Account(stats, u[a], k - 1, stale_us);
+        const double ua = Usable(u[a], stale_us) ? u[a].held.sample.u() : 0.0;
         const Signal* disturbance = a == 0 ? nullptr : &scenario_.followers[a - 1].disturbance;
         state[a] = PlantAdvance(state[a], ua, disturbance, t, h, substeps);
       }
@@ -208,7 +264,7 @@ int PlantNode::RunRealtime() {
     }
     record_->Append(k, rec.data());
     const double done = clock.SinceDeadlineUs(k);
-    stats.Period(late, done - late, done > period_us);
+    stats.Period(late, wait, done - late - wait, done > period_us);
     rt_->Progress(k);
   }
   return EndLoop(*rt_, stats, h, AgentState::kDone, steps, "");

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <set>
 #include <thread>
 
@@ -48,6 +49,77 @@ TEST(Bus, LockstepSamplesArriveInOrder) {
   lock.unlock();
   b.Shutdown();
   a.Shutdown();
+}
+
+// The listener wakes a waiting loop only when the loop's predicate holds: a wait for the 5th
+// sample returns once the 5th arrived (not at the first), and a second thread waiting on the
+// same bus for something else is still woken (the fallback for more than one waiter).
+TEST(Bus, ListenerWakesTheWaiterWhenItsPredicateHolds) {
+  Bus a(Options("bus-wake"));
+  Bus b(Options("bus-wake"));
+  auto w = a.MakeWriter<ftc_msgs::Estimate>("t/wake", Qos::kLockstep);
+  auto r = b.MakeReader<ftc_msgs::Estimate>("t/wake", Qos::kLockstep);
+  auto w2 = a.MakeWriter<ftc_msgs::Control>("t/wake2", Qos::kLockstep);
+  auto r2 = b.MakeReader<ftc_msgs::Control>("t/wake2", Qos::kLockstep);
+  for (int i = 0; i < 200 && (w->Matched() < 1 || r->Matched() < 1 || w2->Matched() < 1 || r2->Matched() < 1); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_GE(w2->Matched(), 1);
+  std::atomic<bool> other_done{false};
+  std::thread other([&] {
+    other_done = b.WaitUntil(Clock::now() + std::chrono::seconds(10), [&] { return !r2->queue.empty(); });
+  });
+  std::thread writer([&] {
+    for (long long k = 0; k < 5; ++k) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      (void)w->Write(ToMsg(1, k, LeaderEstimate{1.0, 1.0}, WallClockNs()));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    (void)w2->Write(ToControlMsg(1, 0, 2.0, WallClockNs()));
+  });
+  std::size_t seen = 0;
+  int on_waiter = 0;  // predicate evaluations on this thread: at entry and after the one wake-up
+  const auto me = std::this_thread::get_id();
+  ASSERT_TRUE(b.WaitUntil(Clock::now() + std::chrono::seconds(10), [&] {
+    if (std::this_thread::get_id() == me) ++on_waiter;
+    seen = r->queue.size();
+    return seen >= 5;
+  }));
+  EXPECT_EQ(seen, 5u);
+  // One wake-up per sample would make at least 6; spurious wake-ups are rare, hence <= 4.
+  EXPECT_LE(on_waiter, 4);
+  writer.join();
+  other.join();
+  EXPECT_TRUE(other_done.load());
+  b.Shutdown();
+  a.Shutdown();
+}
+
+// Real-time inputs use the newest sample of period <= k; a sample of a later period (a
+// neighbour that already ran this period) stays queued for the next one.
+TEST(RealtimeInput, TakesTheSampleOfItsPeriodAndKeepsNewerOnes) {
+  Reader<ftc_msgs::Estimate> r;
+  for (long long k : {3, 4, 5}) {
+    r.queue.push_back(ToMsg(2, k, LeaderEstimate{static_cast<double>(k), 0.0}, 0));
+    r.source_ns.push_back(100 * k);
+  }
+  RealtimeInput<ftc_msgs::Estimate> in(&r, "ftc/est/2", [](const auto& m) { return Check(m, 2); });
+  EXPECT_TRUE(in.Fresh(4));
+  EXPECT_FALSE(in.Fresh(6));
+  in.Take(4);
+  ASSERT_TRUE(in.held.valid);
+  EXPECT_EQ(in.held.sample.step(), 4);
+  EXPECT_EQ(in.held.source_ns, 400);
+  ASSERT_EQ(r.queue.size(), 1u);  // period 5 waits for period 5
+  in.Take(4);                    // nothing of period <= 4 left: the held sample stays
+  EXPECT_EQ(in.held.sample.step(), 4);
+  // A sample that fails its check is dropped and counted, the held one stays.
+  r.queue.clear();
+  r.source_ns.clear();
+  r.queue.push_back(ToMsg(3, 5, LeaderEstimate{9.0, 0.0}, 0));  // wrong sender for ftc/est/2
+  r.source_ns.push_back(500);
+  in.Take(5);
+  EXPECT_EQ(in.rejected, 1);
+  EXPECT_EQ(in.held.sample.step(), 4);
 }
 
 TEST(Bus, PartitionsIsolateRuns) {

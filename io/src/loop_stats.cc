@@ -30,6 +30,7 @@ nlohmann::json LoopStats::ToJson(double rate_hz) const {
   j["rate_hz"] = rate_hz;
   j["periods"] = periods;
   j["jitter_us"] = Json(ComputePercentiles(jitter_us_));
+  j["input_wait_us"] = Json(ComputePercentiles(wait_us_));
   j["compute_us"] = Json(ComputePercentiles(compute_us_));
   j["deadline_overruns"] = overruns_;
   j["deadline_overrun_ratio"] = periods > 0 ? static_cast<double>(overruns_) / static_cast<double>(periods) : 0.0;

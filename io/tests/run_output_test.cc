@@ -118,13 +118,14 @@ TEST(LoopStats, PercentilesAndRatios) {
   EXPECT_EQ(p.p99, 99.0);
   EXPECT_EQ(p.max, 100.0);
   LoopStats s;
-  for (int i = 0; i < 10; ++i) s.Period(i, 2.0, i == 3);
+  for (int i = 0; i < 10; ++i) s.Period(i, 1.0, 2.0, i == 3);
   s.Input("plant", 40.0, false, false);
   s.Input("plant", 0.0, true, true);
   const auto j = s.ToJson(1000.0);
   EXPECT_EQ(j["periods"], 10);
   EXPECT_DOUBLE_EQ(j["deadline_overrun_ratio"].get<double>(), 0.1);
   EXPECT_EQ(j["inputs"]["plant"]["missing"], 1);
+  EXPECT_DOUBLE_EQ(j["input_wait_us"]["p50"].get<double>(), 1.0);
   EXPECT_EQ(j["inputs"]["plant"]["age_us"]["count"], 1);
 }
 

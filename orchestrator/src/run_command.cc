@@ -36,7 +36,8 @@ void AddRunOptions(CLI::App* app, RunOptions& o) {
       ->check(CLI::PositiveNumber);
   app->add_option("--bin-dir", o.bin_dir, "directory of ftc-leader, ftc-follower, ftc-plant");
   app->add_flag("!--no-progress", o.progress, "no progress line");
-  app->add_flag("--realtime-priority", o.realtime_priority, "agents ask for SCHED_FIFO and locked memory");
+  app->add_flag("--realtime-priority,!--no-realtime-priority", o.realtime_priority,
+                "real time: agents ask for SCHED_FIFO and locked memory (default; refused where not permitted, and said so)");
   app->add_option("--hosts", o.hosts, "inventory file placing the agents on hosts (netns or ssh launchers)")
       ->check(CLI::ExistingFile);
 }

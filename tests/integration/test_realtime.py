@@ -4,7 +4,7 @@ measures those)."""
 import os
 import unittest
 
-from ftc_it import FtcRun, main, read_file
+from ftc_it import FTC, FtcRun, main, read_file, run, tmpdir
 
 
 class Realtime(unittest.TestCase):
@@ -39,6 +39,26 @@ class Realtime(unittest.TestCase):
         rows = read_file(os.path.join(r.out, "trajectory.csv")).splitlines()
         self.assertEqual(len(rows), 1 + 1001)
         self.assertIn("jitter p50", r.stdout)
+
+    def test_on_time_samples_give_simulate_exactly(self):
+        # Each period uses the samples of that period (a neighbour's estimate of the next period
+        # waits in the queue), so a real-time run whose samples all came in time computes the
+        # sampled-data loop of `ftc simulate`, bit for bit. At 100 Hz every process has ~8 ms of
+        # input window; if a loaded machine still made one sample late, the comparison is
+        # skipped (and says which), not failed: timing is the benchmark's business.
+        args = ["--scheme", "implicit", "--dt", "1e-4", "--duration", "0.6"]
+        r = FtcRun(["--mode", "realtime", "--rate", "100"] + args)
+        rc = r.wait(180)
+        self.assertEqual(rc, 0, r.stderr)
+        s = r.summary()
+        late = ["%s %s" % (p["name"], name) for p in s["processes"] if "loop" in p
+                for name, v in p["loop"]["inputs"].items() if v["stale"] or v["missing"]]
+        if late:
+            self.skipTest("late samples on this machine: " + ", ".join(late))
+        sim = tmpdir("sim100")
+        res = run([FTC, "simulate", "--period", "1e-2", "--out", sim] + args)
+        self.assertEqual(res.returncode, 0, res.stderr)
+        self.assertEqual(read_file(os.path.join(sim, "trajectory.csv")), read_file(os.path.join(r.out, "trajectory.csv")))
 
 
 if __name__ == "__main__":

@@ -69,6 +69,16 @@ double FollowerControl(const FollowerConfig& c, const FollowerInput& in, const L
 /// if given, evaluated at each sub-step's start), with `substeps` Euler steps of h / substeps.
 PlantState PlantAdvance(PlantState s, double u, const Signal* disturbance, double t, double h, int substeps);
 
+/// A late sample, predicted to now: a sample (x, v) taken `tau` seconds ago, carried along the
+/// double integrator with a held acceleration a:
+///   x(t + tau) = x + tau v + tau^2 a / 2,   v(t + tau) = v + tau a.
+/// Real-time loops use it when the sample of the current period did not arrive in time (tau is a
+/// whole number of periods; tau = 0 returns the sample unchanged, bit for bit).
+inline PlantState PredictHeld(PlantState s, double a, double tau) {
+  if (tau == 0.0) return s;
+  return {s.x + tau * s.v + 0.5 * tau * tau * a, s.v + tau * a};
+}
+
 /// Leader input u0(t_k) (held over the period like every other input).
 inline double LeaderInput(const Scenario& s, double t) { return Evaluate(s.leader.input, t); }
 

@@ -22,8 +22,11 @@ Percentiles ComputePercentiles(std::vector<double> values);
 
 class LoopStats {
  public:
-  void Period(double jitter_us, double compute_us, bool overrun) {
+  /// One period: wake lateness, time spent waiting for this period's inputs (the input
+  /// window), compute time after them, and whether the work ended after the next deadline.
+  void Period(double jitter_us, double wait_us, double compute_us, bool overrun) {
     jitter_us_.push_back(jitter_us);
+    wait_us_.push_back(wait_us);
     compute_us_.push_back(compute_us);
     overruns_ += overrun ? 1 : 0;
   }
@@ -45,6 +48,7 @@ class LoopStats {
     long long missing = 0;
   };
   std::vector<double> jitter_us_;
+  std::vector<double> wait_us_;
   std::vector<double> compute_us_;
   long long overruns_ = 0;
   std::map<std::string, Channel> inputs_;

@@ -24,7 +24,7 @@ struct RunOptions {
   double stall_timeout_s = 20.0;   ///< no agent progresses this long => hung, stop the run
   std::string bin_dir;             ///< where ftc-leader/-follower/-plant are; default: beside ftc
   bool progress = true;            ///< progress line on the terminal
-  bool realtime_priority = false;
+  bool realtime_priority = true;  ///< real time: ask for SCHED_FIFO (granted to root / CAP_SYS_NICE)
   std::string hosts;               ///< inventory file: agents on several hosts (deploy/README.md)
 };
 

@@ -15,6 +15,7 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -51,7 +52,7 @@ struct BusOptions {
 /// QoS classes of ftc's topics (docs/dds.md explains each choice).
 enum class Qos {
   kLockstep,  ///< reliable, KEEP_LAST 32 (a writer leads by at most one period), 20 ms heartbeat
-  kRealtime,  ///< best effort, KEEP_LAST 1: the newest sample is the only useful one
+  kRealtime,  ///< best effort, KEEP_LAST 4: a late sample is worse than none; a period uses the newest of period <= k
   kCommand,   ///< reliable, transient local, KEEP_LAST 4: late joiners still get START/STOP
   kStatus,    ///< reliable, transient local, keyed KEEP_LAST 1 per agent, instances sized for N
 };
@@ -137,12 +138,9 @@ class Bus {
     std::unique_lock<std::mutex> lock(mutex_);
     if (pred()) return true;
     const std::function<bool()> waiting = std::ref(pred);
-    const std::function<bool()>* outer = waiting_;
-    waiting_ = &waiting;
-    ++waiters_;
+    waiting_.push_back(&waiting);
     const bool ok = cv_.wait_until(lock, deadline, pred);
-    --waiters_;
-    waiting_ = outer;
+    waiting_.erase(std::find(waiting_.begin(), waiting_.end(), &waiting));
     return ok;
   }
   std::unique_lock<std::mutex> Lock() { return std::unique_lock<std::mutex>(mutex_); }
@@ -175,8 +173,7 @@ class Bus {
 
   std::mutex mutex_;
   std::condition_variable cv_;
-  const std::function<bool()>* waiting_ = nullptr;  ///< the predicate of the thread in WaitUntil
-  int waiters_ = 0;                                  ///< threads in WaitUntil
+  std::vector<const std::function<bool()>*> waiting_;  ///< predicates of the threads in WaitUntil
 };
 
 /// IDL type -> its generated PubSubType.
@@ -208,7 +205,8 @@ std::unique_ptr<Reader<T>> Bus::MakeReader(const std::string& topic, Qos qos, in
   RegisterType(new typename TypeOf<T>::PubSub());
   auto r = std::make_unique<Reader<T>>();
   r->bus_ = this;
-  r->capacity_ = qos == Qos::kRealtime ? 1 : (qos == Qos::kStatus ? 4096 : 256);
+  // Real time keeps a few: a sample of the next period may arrive before this one is used.
+  r->capacity_ = qos == Qos::kRealtime ? 4 : (qos == Qos::kStatus ? 4096 : 256);
   r->reader_ = CreateReader(topic, TypeOf<T>::Name(), qos, expected_instances, r.get());
   return r;
 }
@@ -237,10 +235,9 @@ void Bus::Deliver(Push push) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     push();
-    // With more than one thread waiting, each has its own predicate: wake them all.
-    wake = waiters_ > 1 || (waiting_ != nullptr && (*waiting_)());
+    for (const auto* p : waiting_) wake = wake || (*p)();
   }
-  if (wake) cv_.notify_all();
+  if (wake) cv_.notify_all();  // the waiters share one condition variable; each rechecks its own
 }
 
 }  // namespace ftc::bus

@@ -5,10 +5,13 @@
 // Lifecycle: create entities -> wait until every expected peer is matched (report READY) ->
 // wait for START -> run -> report DONE/FAILED -> wait for STOP (bounded) -> exit.
 
+#include <spdlog/spdlog.h>
+
 #include <atomic>
 #include <chrono>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -80,6 +83,8 @@ class NodeRuntime {
   void Finish(AgentState s, long long step, const std::string& message, double linger_s = 10.0);
 
   std::string RecordPath() const;
+  /// What RequestRealtimePriority granted this process (real-time mode), for the loop statistics.
+  const std::string& scheduling_note() const { return scheduling_note_; }
 
  private:
   NodeOptions options_;
@@ -92,6 +97,7 @@ class NodeRuntime {
   std::chrono::steady_clock::time_point last_progress_{};
   AgentState state_ = AgentState::kStarting;
   double clock_offset_s_ = 0.0;
+  std::string scheduling_note_;
 };
 
 /// Takes the sample of period `k` from a lock-step queue (call under the bus lock): drops older
@@ -118,8 +124,8 @@ bool HasPeriod(Reader<T>& r, long long k) {
 }
 
 /// Absolute deadlines of a monotonic clock from a common start time announced on the wall
-/// clock: deadline_k = t0 + (k + phase) h. Processes of a run use phases (plant 0, leader 0.25,
-/// followers 0.5) so that each period's samples are sent before their readers run.
+/// clock: deadline_k = t0 + (k + phase) h. Each process wakes at its phase and then waits, up
+/// to its input window, for the samples of period k (docs/processes.md has the schedule).
 class PeriodicClock {
  public:
   PeriodicClock(std::int64_t t0_wall_ns, double h, double phase);
@@ -127,6 +133,8 @@ class PeriodicClock {
   double SleepUntil(long long k);
   /// Microseconds since deadline k.
   [[nodiscard]] double SinceDeadlineUs(long long k) const;
+  /// The instant t0 + (k + fraction) h on std::chrono::steady_clock (CLOCK_MONOTONIC).
+  [[nodiscard]] std::chrono::steady_clock::time_point At(long long k, double fraction) const;
 
  private:
   std::int64_t t0_mono_ns_ = 0;
@@ -134,19 +142,30 @@ class PeriodicClock {
   double phase_ = 0.0;
 };
 
-/// Asks for SCHED_FIFO and locked memory when requested; returns a note saying what was granted.
+/// SCHED_FIFO priorities of a real-time process: the loop thread above Fast DDS's threads.
+constexpr int kLoopThreadPriority = 60;
+constexpr int kDdsThreadPriority = 50;
+/// Asks for SCHED_FIFO (kDdsThreadPriority, inherited by threads created afterwards) and locked
+/// memory when requested; returns a note saying what was granted. Call before creating the bus.
 std::string RequestRealtimePriority(bool requested);
+/// Raises the calling thread to kLoopThreadPriority if the process got SCHED_FIFO.
+void RaiseLoopPriority();
 
-/// The newest sample of a real-time queue (KEEP_LAST 1), with its source time. Call under the
-/// bus lock. Returns false if nothing new arrived since the last call.
+/// The newest sample of period <= k in a real-time queue, with its source time (call under the
+/// bus lock). Samples of period <= k leave the queue; newer ones (a neighbour that already ran
+/// period k sent its estimate of k+1) stay for the next period, so a period uses the samples
+/// the sampled-data semantics give it whenever they arrived in time. False if there is none.
 template <typename T>
-bool TakeLatest(Reader<T>& r, T* out, std::int64_t* source_ns) {
-  if (r.queue.empty()) return false;
-  *out = r.queue.back();
-  *source_ns = r.source_ns.back();
-  r.queue.clear();
-  r.source_ns.clear();
-  return true;
+bool TakeUpTo(Reader<T>& r, long long k, T* out, std::int64_t* source_ns) {
+  bool got = false;
+  while (!r.queue.empty() && r.queue.front().step() <= k) {
+    *out = r.queue.front();
+    *source_ns = r.source_ns.front();
+    got = true;
+    r.queue.pop_front();
+    r.source_ns.pop_front();
+  }
+  return got;
 }
 
 /// A held real-time input: the newest sample so far and when it was sent.
@@ -155,6 +174,36 @@ struct Held {
   T sample;
   std::int64_t source_ns = 0;
   bool valid = false;
+};
+
+/// One real-time input: its reader, the sample held from it (zero-order hold) and the check a
+/// sample must pass. A rejected sample is dropped (the held one stays) and counted; the first
+/// rejection of each input is logged with its reason.
+template <typename T>
+struct RealtimeInput {
+  RealtimeInput(Reader<T>* r, std::string name, std::function<std::optional<std::string>(const T&)> c)
+      : reader(r), topic(std::move(name)), check(std::move(c)) {}
+  Reader<T>* reader = nullptr;
+  std::string topic;
+  std::function<std::optional<std::string>(const T&)> check;
+  Held<T> held;
+  long long rejected = 0;
+
+  /// True when the held or queued sample is of period k or newer (call under the bus lock).
+  bool Fresh(long long k) const {
+    return (!reader->queue.empty() && reader->queue.back().step() >= k) || (held.valid && held.sample.step() >= k);
+  }
+  /// Takes the newest queued sample of period <= k if it passes the check (call under the bus lock).
+  void Take(long long k) {
+    Held<T> s;
+    if (!TakeUpTo(*reader, k, &s.sample, &s.source_ns)) return;
+    if (auto bad = check(s.sample)) {
+      if (rejected++ == 0) spdlog::warn("real time: rejected a sample on {}: {}", topic, *bad);
+      return;
+    }
+    s.valid = true;
+    held = s;
+  }
 };
 
 }  // namespace ftc::bus
