@@ -101,7 +101,9 @@ int FollowerNode::RunRealtime() {
   double last_u = 0.0;  // u_i of the previous period (what the plant holds)
   std::string why;
   const auto period_us = h * 1e6;
-  // The estimate of period 0 is the initial condition: sent before t0, as in lock-step.
+  // The estimate of period 0 is the initial condition, sent one period before period 0 (where
+  // period -1 would send it), so it is as fresh as every later estimate.
+  clock.SleepUntil(-1);
   if (!est_out_->Write(ToMsg(i, 0, own, WallClockNs()), &why)) spdlog::warn("follower {}: period 0: {}", i, why);
   for (long long k = 0; k <= steps; ++k) {
     const double late = clock.SleepUntil(k);
