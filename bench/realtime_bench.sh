@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Real-time runs (implicit scheme) at 500 Hz, 1 kHz and 2 kHz for N = 5, 10, 20 followers on the
-# ring topology: worst process's deadline-overrun ratio and jitter p99, worst message age p99,
+# ring topology, SCHED_FIFO where permitted (the default): worst process's deadline-overrun
+# ratio and jitter p99, worst message age p99,
 # steady-state errors. Usage: bench/realtime_bench.sh BIN_DIR
 set -euo pipefail
 BIN=${1:-build/bin}
