@@ -40,6 +40,8 @@ double NowMinusUs(std::int64_t source_ns) { return static_cast<double>(WallClock
 void WriteStats(const NodeRuntime& rt, const LoopStats& stats, double rate_hz) {
   std::ofstream out(rt.options().run_dir + "/records/" + rt.name() + ".loop.json");
   out << stats.ToJson(rate_hz).dump(2) << "\n";
+  std::ofstream timeline(rt.options().run_dir + "/records/" + rt.name() + ".timeline.csv");
+  timeline << stats.TimelineCsv();
 }
 
 /// Ends a loop: writes the statistics, reports the final state, returns the exit code.
@@ -70,6 +72,21 @@ bool Usable(const RealtimeInput<T>& in, double stale_us) {
   return in.held.valid && NowMinusUs(in.held.source_ns) <= stale_us;
 }
 
+/// The velocity of an input. PlantState and LeaderState carry v, Estimate carries vhat.
+inline double Velocity(const ftc_msgs::PlantState& m) { return m.v(); }
+inline double Velocity(const ftc_msgs::LeaderState& m) { return m.v(); }
+inline double Velocity(const ftc_msgs::Estimate& m) { return m.vhat(); }
+
+/// The acceleration of an input over its last two samples (0 with fewer): a late sample is
+/// carried to t_k with it, so the prediction errs by O(h^2 jerk) in position, not O(h^2 a).
+/// For the own plant it contains the unknown disturbance as well as the applied control.
+template <typename T>
+double Acceleration(const RealtimeInput<T>& in, double h) {
+  if (!in.previous.valid) return 0.0;
+  const auto periods = static_cast<double>(in.held.sample.step() - in.previous.sample.step());
+  return (Velocity(in.held.sample) - Velocity(in.previous.sample)) / (periods * h);
+}
+
 /// Waits until fresh() (under the bus lock) or the end of the input window; returns the wait in us.
 template <typename Fresh>
 double WaitWindow(Bus& bus, std::chrono::steady_clock::time_point until, Fresh fresh) {
@@ -98,7 +115,6 @@ int FollowerNode::RunRealtime() {
     est.emplace_back(est_in_[n].get(), EstimateTopic(j), [j](const auto& m) { return Check(m, j); });
   }
   std::vector<NeighbourEstimate> nb;
-  double last_u = 0.0;  // u_i of the previous period (what the plant holds)
   std::string why;
   const auto period_us = h * 1e6;
   // The estimate of period 0 is the initial condition, sent one period before period 0 (where
@@ -124,8 +140,8 @@ int FollowerNode::RunRealtime() {
     Account(stats, plant, k, stale_us);
     if (leader_in_) Account(stats, leader, k, stale_us);
     // A sample of an earlier period m < k (this period's did not come in time) is predicted to
-    // t_k over (k - m) h: the plant with this follower's own last control, the leader and the
-    // neighbours' estimates at constant velocity. On time, the samples are used as they are.
+    // t_k over (k - m) h along the double integrator, with the acceleration seen over that
+    // input's last two samples. On time, the samples are used as they are, bit for bit.
     auto lag = [&](long long m) { return static_cast<double>(k - m) * h; };
     nb.clear();
     for (std::size_t n = 0; n < est.size(); ++n) {
@@ -133,7 +149,7 @@ int FollowerNode::RunRealtime() {
       // A neighbour never heard from, or not for --stale-after, is left out of the sums.
       if (!Usable(est[n], stale_us)) continue;
       const auto& e = est[n].held.sample;
-      const PlantState p = PredictHeld({e.xhat(), e.vhat()}, 0.0, lag(e.step()));
+      const PlantState p = PredictHeld({e.xhat(), e.vhat()}, Acceleration(est[n], h), lag(e.step()));
       nb.push_back({config_.neighbours[n].weight, p.x, p.v});
     }
     FollowerInput in;
@@ -141,14 +157,14 @@ int FollowerNode::RunRealtime() {
     in.neighbours = nb.data();
     in.neighbour_count = nb.size();
     const bool leader_ok = leader_in_ && Usable(leader, stale_us);
-    if (leader_ok) in.leader = PredictHeld(FromMsg(leader.held.sample), 0.0, lag(leader.held.sample.step()));
+    if (leader_ok) in.leader = PredictHeld(FromMsg(leader.held.sample), Acceleration(leader, h), lag(leader.held.sample.step()));
     FollowerConfig cfg = config_;
     if (!leader_ok) cfg.b = 0.0;
     const double t = static_cast<double>(k) * h;
     const LeaderEstimate next = FollowerObserve(cfg, in, t, h);
     double u = 0.0;
     if (Usable(plant, stale_us)) {
-      in.plant = PredictHeld(FromMsg(plant.held.sample), last_u, lag(plant.held.sample.step()));
+      in.plant = PredictHeld(FromMsg(plant.held.sample), Acceleration(plant, h), lag(plant.held.sample.step()));
       u = FollowerControl(cfg, in, next, t, h);
     }
     const double rec[kFollowerFields] = {in.plant.x, in.plant.v, own.xhat, own.vhat, u};
@@ -168,7 +184,6 @@ int FollowerNode::RunRealtime() {
     const double done = clock.SinceDeadlineUs(k);
     stats.Period(late, wait, done - late - wait, done > period_us);
     own = next;
-    last_u = u;
     rt_->Progress(k);
   }
   return EndLoop(*rt_, stats, h, AgentState::kDone, steps, "");
@@ -194,7 +209,14 @@ int LeaderNode::RunRealtime() {
       plant.Take(k);
     }
     Account(stats, plant, k, stale_us);
-    const PlantState x0 = FromMsg(plant.held.sample);
+    // The leader's state of period k: the plant's, or, if that came late, the plant's last one
+    // carried to t_k with the leader's own input (the leader has no disturbance, so this is
+    // what the plant integrates, bit for bit, when it had every u_0 in time). Sending the old
+    // state labelled k would hand every linked follower a state one period off.
+    PlantState x0 = FromMsg(plant.held.sample);
+    for (long long m = plant.held.sample.step(); m < k; ++m)
+      x0 = PlantAdvance(x0, LeaderInput(scenario_, static_cast<double>(m) * h), nullptr, static_cast<double>(m) * h, h,
+                        scenario_.SubSteps());
     const double u0 = LeaderInput(scenario_, static_cast<double>(k) * h);
     const double rec[kLeaderFields] = {x0.x, x0.v, u0};
     record_->Append(k, rec);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace ftc {
 
@@ -41,6 +42,19 @@ nlohmann::json LoopStats::ToJson(double rate_hz) const {
   j["inputs"] = in;
   if (!note_.empty()) j["note"] = note_;
   return j;
+}
+
+std::string LoopStats::TimelineCsv() const {
+  std::string out = "k,wake_late_us,input_wait_us,compute_us,late_inputs\n";
+  std::size_t next = 0;
+  char line[128];
+  for (std::size_t k = 0; k < jitter_us_.size(); ++k) {
+    std::snprintf(line, sizeof line, "%zu,%.1f,%.1f,%.1f,", k, jitter_us_[k], wait_us_[k], compute_us_[k]);
+    out += line;
+    if (next < late_periods_.size() && late_periods_[next].first == static_cast<long long>(k)) out += late_periods_[next++].second;
+    out += "\n";
+  }
+  return out;
 }
 
 }  // namespace ftc

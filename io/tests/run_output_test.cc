@@ -118,14 +118,20 @@ TEST(LoopStats, PercentilesAndRatios) {
   EXPECT_EQ(p.p99, 99.0);
   EXPECT_EQ(p.max, 100.0);
   LoopStats s;
-  for (int i = 0; i < 10; ++i) s.Period(i, 1.0, 2.0, i == 3);
+  for (int i = 0; i < 9; ++i) s.Period(i, 1.0, 2.0, i == 3);
   s.Input("plant", 40.0, false, false);
   s.Input("plant", 0.0, true, true);
+  s.Period(9, 1.0, 2.0, false);
   const auto j = s.ToJson(1000.0);
   EXPECT_EQ(j["periods"], 10);
   EXPECT_DOUBLE_EQ(j["deadline_overrun_ratio"].get<double>(), 0.1);
   EXPECT_EQ(j["inputs"]["plant"]["missing"], 1);
   EXPECT_DOUBLE_EQ(j["input_wait_us"]["p50"].get<double>(), 1.0);
+  // The timeline names the late input in the period it was late (the last one, index 9).
+  const std::string csv = s.TimelineCsv();
+  EXPECT_EQ(csv.rfind("k,wake_late_us,input_wait_us,compute_us,late_inputs\n", 0), 0u);
+  EXPECT_NE(csv.find("\n3,3.0,1.0,2.0,\n"), std::string::npos);
+  EXPECT_NE(csv.find("\n9,9.0,1.0,2.0,plant\n"), std::string::npos);
   EXPECT_EQ(j["inputs"]["plant"]["age_us"]["count"], 1);
 }
 

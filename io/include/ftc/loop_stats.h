@@ -7,6 +7,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace ftc {
@@ -29,6 +30,8 @@ class LoopStats {
     wait_us_.push_back(wait_us);
     compute_us_.push_back(compute_us);
     overruns_ += overrun ? 1 : 0;
+    if (!period_stale_.empty()) late_periods_.emplace_back(static_cast<long long>(jitter_us_.size()) - 1, period_stale_);
+    period_stale_.clear();
   }
   /// One input sample used this period: its age, and whether it was missing/stale (older
   /// than the configured limit, or not of the expected period).
@@ -37,9 +40,13 @@ class LoopStats {
     if (!missing) c.age_us.push_back(age_us);
     c.stale += stale ? 1 : 0;
     c.missing += missing ? 1 : 0;
+    if (stale || missing) period_stale_ += (period_stale_.empty() ? "" : " ") + name;
   }
   void SetNote(const std::string& note) { note_ = note; }
   [[nodiscard]] nlohmann::json ToJson(double rate_hz) const;
+  /// The per-period timeline as CSV: k, wake lateness, input wait and compute time [us], and
+  /// the inputs that were late or missing in that period (space-separated, empty if none).
+  [[nodiscard]] std::string TimelineCsv() const;
 
  private:
   struct Channel {
@@ -52,6 +59,8 @@ class LoopStats {
   std::vector<double> compute_us_;
   long long overruns_ = 0;
   std::map<std::string, Channel> inputs_;
+  std::string period_stale_;                                   ///< late inputs of the period being accounted
+  std::vector<std::pair<long long, std::string>> late_periods_;  ///< (period index, late inputs)
   std::string note_;
 };
 

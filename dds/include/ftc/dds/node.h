@@ -187,6 +187,7 @@ struct RealtimeInput {
   std::string topic;
   std::function<std::optional<std::string>(const T&)> check;
   Held<T> held;
+  Held<T> previous;  ///< the sample held before `held` (an earlier period), for its rate of change
   long long rejected = 0;
 
   /// True when the held or queued sample is of period k or newer (call under the bus lock).
@@ -202,6 +203,7 @@ struct RealtimeInput {
       return;
     }
     s.valid = true;
+    if (held.valid && held.sample.step() < s.sample.step()) previous = held;
     held = s;
   }
 };
