@@ -53,4 +53,13 @@ PlantState PlantAdvance(PlantState s, double u, const Signal* disturbance, doubl
   return s;
 }
 
+PlantState AdvanceLeader(const Scenario& s, PlantState x0, long long from, long long to) {
+  const double h = s.Period();
+  for (long long m = from; m < to; ++m) {
+    const double t = static_cast<double>(m) * h;
+    x0 = PlantAdvance(x0, LeaderInput(s, t), nullptr, t, h, s.SubSteps());
+  }
+  return x0;
+}
+
 }  // namespace ftc

@@ -272,3 +272,37 @@ TEST(PredictHeld, MatchesTheDoubleIntegratorUnderAHeldInput) {
 
 }  // namespace
 }  // namespace ftc
+
+namespace ftc {
+namespace {
+
+// The paper's leader, u0 = 4 cos(2t), held over each period h (zero-order hold). Reference: the
+// exact solution of the double integrator under that piecewise-constant input, v += h u,
+// x += h v + h^2 u / 2 per period (an independent formula). Sub-stepped Euler is exact in v and
+// errs by h dt |u| / 2 per period in x: <= T dt max|u0| / 2 = 2e-4 at T = 1 s, dt = 1e-4.
+// Advancing in two legs must equal one leg bit for bit (it is the plant's own recursion).
+TEST(AdvanceLeader, FollowsTheHeldInputExactlyAndComposes) {
+  Scenario s = PaperExample();
+  s.simulation.dt = 1e-4;
+  s.simulation.period = 1e-3;
+  const double h = 1e-3;
+  double x = s.leader.x0;
+  double v = s.leader.v0;
+  for (int m = 0; m < 1000; ++m) {
+    const double u = 4.0 * std::cos(2.0 * m * h);
+    x += h * v + 0.5 * h * h * u;
+    v += h * u;
+  }
+  const PlantState one = AdvanceLeader(s, {s.leader.x0, s.leader.v0}, 0, 1000);
+  EXPECT_NEAR(one.v, v, 1e-9);
+  EXPECT_NEAR(one.x, x, 2.5e-4);
+  const PlantState two = AdvanceLeader(s, AdvanceLeader(s, {s.leader.x0, s.leader.v0}, 0, 400), 400, 1000);
+  EXPECT_EQ(one.x, two.x);
+  EXPECT_EQ(one.v, two.v);
+  const PlantState none = AdvanceLeader(s, {1.0, 2.0}, 7, 7);
+  EXPECT_EQ(none.x, 1.0);
+  EXPECT_EQ(none.v, 2.0);
+}
+
+}  // namespace
+}  // namespace ftc

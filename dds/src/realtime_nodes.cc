@@ -213,10 +213,7 @@ int LeaderNode::RunRealtime() {
     // carried to t_k with the leader's own input (the leader has no disturbance, so this is
     // what the plant integrates, bit for bit, when it had every u_0 in time). Sending the old
     // state labelled k would hand every linked follower a state one period off.
-    PlantState x0 = FromMsg(plant.held.sample);
-    for (long long m = plant.held.sample.step(); m < k; ++m)
-      x0 = PlantAdvance(x0, LeaderInput(scenario_, static_cast<double>(m) * h), nullptr, static_cast<double>(m) * h, h,
-                        scenario_.SubSteps());
+    const PlantState x0 = AdvanceLeader(scenario_, FromMsg(plant.held.sample), plant.held.sample.step(), k);
     const double u0 = LeaderInput(scenario_, static_cast<double>(k) * h);
     const double rec[kLeaderFields] = {x0.x, x0.v, u0};
     record_->Append(k, rec);

@@ -79,6 +79,12 @@ inline PlantState PredictHeld(PlantState s, double a, double tau) {
   return {s.x + tau * s.v + 0.5 * tau * tau * a, s.v + tau * a};
 }
 
+/// The leader's plant state carried from period `from` to period `to` (>= from) under its own
+/// input u0(t_m) held over each period m, with the plant's sub-steps: exactly what the plant
+/// computes for agent 0 when each u0 arrived in time (the leader has no disturbance). A
+/// real-time leader uses it when the plant's sample of the current period came late.
+PlantState AdvanceLeader(const Scenario& s, PlantState x0, long long from, long long to);
+
 /// Leader input u0(t_k) (held over the period like every other input).
 inline double LeaderInput(const Scenario& s, double t) { return Evaluate(s.leader.input, t); }
 
