@@ -34,6 +34,15 @@ class Realtime(unittest.TestCase):
             self.assertLess(loop["jitter_us"]["p99"], 20000.0)
             self.assertLess(loop["deadline_overrun_ratio"], 0.5)
             self.assertGreater(len(loop["inputs"]), 0)
+            for name, v in loop["inputs"].items():
+                # Most samples of a period arrive within its window even on a loaded machine
+                # (here: 0-1 % late); a broken schedule or period matching makes nearly all late.
+                self.assertLess(v["stale"] + v["missing"], 0.25 * loop["periods"], name)
+        # Each process also leaves its per-period timeline, one row per period.
+        for p in s["processes"]:
+            rows = read_file(os.path.join(r.out, "records", p["name"] + ".timeline.csv")).splitlines()
+            self.assertEqual(rows[0], "k,wake_late_us,input_wait_us,compute_us,late_inputs")
+            self.assertEqual(len(rows), 1 + 1001, p["name"])
         self.assertIn("deadline_overrun_ratio", s["loop"])
         self.assertIn("jitter_p99_us", s["loop"])
         rows = read_file(os.path.join(r.out, "trajectory.csv")).splitlines()
