@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
   ftc::bus::AddNodeOptions(app, options);
   app.add_option("--agent", index, "follower index i, 1..N")->required()->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
-  ftc::bus::InstallNodeSignalHandlers();
+  ftc::InstallStopHandlers();
   try {
     const ftc::Scenario scenario = ftc::bus::LoadRunScenario(options);
     if (index > scenario.n()) {

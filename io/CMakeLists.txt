@@ -1,5 +1,5 @@
 # ftc_io: trajectory.csv and summary.json, shared by every driver.
-add_library(ftc_io src/run_output.cc src/records.cc src/loop_stats.cc)
+add_library(ftc_io src/run_output.cc src/records.cc src/loop_stats.cc src/stop_signal.cc)
 target_include_directories(ftc_io PUBLIC include)
 target_link_libraries(ftc_io PUBLIC ftc_core nlohmann_json::nlohmann_json)
 ftc_warnings(ftc_io)

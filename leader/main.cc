@@ -11,7 +11,7 @@ int main(int argc, char** argv) {
   ftc::bus::NodeOptions options;
   ftc::bus::AddNodeOptions(app, options);
   CLI11_PARSE(app, argc, argv);
-  ftc::bus::InstallNodeSignalHandlers();
+  ftc::InstallStopHandlers();
   try {
     ftc::bus::LeaderNode node(options, ftc::bus::LoadRunScenario(options));
     return node.Run();

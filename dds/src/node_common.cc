@@ -17,20 +17,6 @@
 
 namespace ftc::bus {
 
-std::atomic<bool> g_node_stop{false};
-
-namespace {
-extern "C" void OnNodeSignal(int /*sig*/) { g_node_stop.store(true); }
-}  // namespace
-
-void InstallNodeSignalHandlers() {
-  struct sigaction sa {};
-  sa.sa_handler = OnNodeSignal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
-
 void AddNodeOptions(CLI::App& app, NodeOptions& o) {
   app.add_option("--run-dir", o.run_dir, "run directory (scenario.yaml, records/)")->required();
   app.add_option("--mode", o.mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
@@ -93,7 +79,7 @@ void NodeRuntime::Progress(long long step) {
 }
 
 bool NodeRuntime::StopRequested() {
-  if (g_node_stop.load()) return true;
+  if (g_stop_requested.load()) return true;
   if (stop_command_) return true;
   auto lock = bus_->Lock();
   while (!control_->queue.empty()) {
@@ -120,7 +106,7 @@ bool NodeRuntime::WaitMatched(const std::vector<Expectation>& e) {
     const std::string m = missing();
     if (m.empty()) break;
     const auto now = std::chrono::steady_clock::now();
-    if (g_node_stop.load()) {
+    if (g_stop_requested.load()) {
       Report(AgentState::kStopped, -1, "stopped while discovering");
       return false;
     }
@@ -144,7 +130,7 @@ bool NodeRuntime::WaitMatched(const std::vector<Expectation>& e) {
 
 bool NodeRuntime::WaitStart(std::int64_t* t0_ns) {
   for (;;) {
-    if (g_node_stop.load()) return false;
+    if (g_stop_requested.load()) return false;
     bool started = false;
     bus_->WaitUntil(std::chrono::steady_clock::now() + std::chrono::milliseconds(100), [&] {
       while (!control_->queue.empty()) {
@@ -182,9 +168,9 @@ NodeRuntime::Wait NodeRuntime::WaitInputs(const std::function<bool()>& ready, co
     bool inputs = false;
     const bool woke = bus_->WaitUntil(slice, [&] {
       inputs = ready();
-      return inputs || !control_->queue.empty() || g_node_stop.load();
+      return inputs || !control_->queue.empty() || g_stop_requested.load();
     });
-    if (woke && !control_->queue.empty() ? StopRequested() : g_node_stop.load()) return Wait::kStopped;
+    if (woke && !control_->queue.empty() ? StopRequested() : g_stop_requested.load()) return Wait::kStopped;
     if (inputs) return Wait::kReady;
     if (StopRequested()) return Wait::kStopped;
     const auto after = clock::now();
@@ -228,7 +214,7 @@ double PeriodicClock::SleepUntil(long long k) {
   ts.tv_sec = deadline / 1000000000LL;
   ts.tv_nsec = deadline % 1000000000LL;
   while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-    if (g_node_stop.load()) break;
+    if (g_stop_requested.load()) break;
   }
   return static_cast<double>(ClockNs(CLOCK_MONOTONIC) - deadline) * 1e-3;
 }

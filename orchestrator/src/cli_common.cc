@@ -1,6 +1,5 @@
 #include "ftc/cli_common.h"
 
-#include <csignal>
 #include <ctime>
 #include <filesystem>
 #include <stdexcept>
@@ -8,20 +7,6 @@
 #include "ftc/scenario_yaml.h"
 
 namespace ftc {
-
-std::atomic<bool> g_stop_requested{false};
-
-namespace {
-extern "C" void OnStopSignal(int /*sig*/) { g_stop_requested.store(true); }
-}  // namespace
-
-void InstallStopHandlers() {
-  struct sigaction sa {};
-  sa.sa_handler = OnStopSignal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
 
 Scenario LoadWithOverrides(const std::string& path, const Overrides& o) {
   Scenario s = path.empty() ? DefaultScenario() : LoadScenarioFile(path);

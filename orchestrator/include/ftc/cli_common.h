@@ -2,11 +2,11 @@
 // Pieces shared by the `ftc` subcommands: scenario loading with command-line overrides,
 // output directories, and the stop flag set by SIGINT/SIGTERM.
 
-#include <atomic>
 #include <optional>
 #include <string>
 
 #include "ftc/scenario.h"
+#include "ftc/stop_signal.h"  // g_stop_requested, InstallStopHandlers
 
 namespace ftc {
 
@@ -27,9 +27,5 @@ Scenario LoadWithOverrides(const std::string& path, const Overrides& o);
 
 /// Creates dir (and parents); default name when empty. Throws std::runtime_error.
 std::string PrepareOutputDir(const std::string& dir, const std::string& mode, const Scenario& s);
-
-/// Set by SIGINT / SIGTERM (async-signal-safe: the handler only stores to this flag).
-extern std::atomic<bool> g_stop_requested;
-void InstallStopHandlers();
 
 }  // namespace ftc

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "ftc/dds/bus.h"
+#include "ftc/stop_signal.h"
 #include "ftc/dds/translate.h"
 #include "ftc/scenario.h"
 
@@ -38,10 +39,6 @@ struct NodeOptions {
 
 /// Adds the options every agent process takes (--run-dir, --domain, --partition, ...).
 void AddNodeOptions(CLI::App& app, NodeOptions& o);
-
-/// Set by SIGINT/SIGTERM; the handler only stores to this flag.
-extern std::atomic<bool> g_node_stop;
-void InstallNodeSignalHandlers();
 
 /// Loads <run_dir>/scenario.yaml (validated). Throws on error.
 Scenario LoadRunScenario(const NodeOptions& o);
