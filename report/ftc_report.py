@@ -74,37 +74,29 @@ def figures(summary, c, n, out_dir):
     colors = agent_colors(n)
     title = title_of(summary)
 
-    # 1. Leader states estimation (paper Figs. obs_auto_1 / pre_obs_state).
-    fig, ax = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
-    for i in range(1, n + 1):
-        ax[0].plot(t, c["xhat%d" % i], color=colors[i - 1], lw=1, label="x̂%d" % i)
-        ax[1].plot(t, c["vhat%d" % i], color=colors[i - 1], lw=1, label="v̂%d" % i)
-    ax[0].plot(t, c["x0"], "k--", lw=1.5, label="leader x0")
-    ax[1].plot(t, c["v0"], "k--", lw=1.5, label="leader v0")
-    ax[0].set_ylabel("position estimate [m]")
-    ax[1].set_ylabel("velocity estimate [m/s]")
-    ax[1].set_xlabel("t [s]")
-    ax[0].set_title("Leader states estimation — " + title)
-    for a in ax:
-        a.grid(alpha=0.3)
-        a.legend(ncol=min(6, n + 1), fontsize=8, loc="best")
-    save(fig, out_dir, "estimates", files)
+    def agents_and_leader(name, x_key, v_key, label, leader_label, ylabels, heading):
+        """Two stacked panels (position, velocity) of every agent with the leader dashed."""
+        fig, ax = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
+        for i in range(1, n + 1):
+            ax[0].plot(t, c[x_key % i], color=colors[i - 1], lw=1, label=label[0] % i)
+            ax[1].plot(t, c[v_key % i], color=colors[i - 1], lw=1, label=label[1] % i)
+        ax[0].plot(t, c["x0"], "k--", lw=1.5, label=leader_label[0])
+        ax[1].plot(t, c["v0"], "k--", lw=1.5, label=leader_label[1])
+        ax[0].set_ylabel(ylabels[0])
+        ax[1].set_ylabel(ylabels[1])
+        ax[1].set_xlabel("t [s]")
+        ax[0].set_title(heading + " — " + title)
+        for a in ax:
+            a.grid(alpha=0.3)
+            a.legend(ncol=min(6, n + 1), fontsize=8, loc="best")
+        save(fig, out_dir, name, files)
 
+    # 1. Leader states estimation (paper Figs. obs_auto_1 / pre_obs_state).
+    agents_and_leader("estimates", "xhat%d", "vhat%d", ("x̂%d", "v̂%d"), ("leader x0", "leader v0"),
+                      ("position estimate [m]", "velocity estimate [m/s]"), "Leader states estimation")
     # 2. Trajectories of every agent (Figs. sys_states_auto / sys_trajectories_non_auto).
-    fig, ax = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
-    for i in range(1, n + 1):
-        ax[0].plot(t, c["x%d" % i], color=colors[i - 1], lw=1, label="agent %d" % i)
-        ax[1].plot(t, c["v%d" % i], color=colors[i - 1], lw=1, label="agent %d" % i)
-    ax[0].plot(t, c["x0"], "k--", lw=1.5, label="leader")
-    ax[1].plot(t, c["v0"], "k--", lw=1.5, label="leader")
-    ax[0].set_ylabel("position x [m]")
-    ax[1].set_ylabel("velocity v [m/s]")
-    ax[1].set_xlabel("t [s]")
-    ax[0].set_title("Trajectories — " + title)
-    for a in ax:
-        a.grid(alpha=0.3)
-        a.legend(ncol=min(6, n + 1), fontsize=8, loc="best")
-    save(fig, out_dir, "trajectories", files)
+    agents_and_leader("trajectories", "x%d", "v%d", ("agent %d", "agent %d"), ("leader", "leader"),
+                      ("position x [m]", "velocity v [m/s]"), "Trajectories")
 
     # 3. Observer and tracking errors per agent (Figs. observer_errors / tracking_errors).
     fig, ax = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
