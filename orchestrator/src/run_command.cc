@@ -14,6 +14,7 @@
 
 #include "ftc/cli_common.h"
 #include "ftc/dds/bus.h"
+#include "ftc/dds/node.h"
 #include "ftc/dds/translate.h"
 #include "ftc/design.h"
 #include "ftc/graph.h"
@@ -456,6 +457,20 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
                   l["jitter_us"]["p50"].get<double>(), l["jitter_us"]["p99"].get<double>(), l["jitter_us"]["max"].get<double>(),
                   l["deadline_overruns"].get<long long>(), l["compute_us"]["p99"].get<double>(), age, stale);
     }
+    // Scheduling: one line for the whole run, not one per process.
+    int refused = 0;
+    int processes = 0;
+    for (const auto& p : summary["processes"]) {
+      if (!p.contains("loop")) continue;
+      ++processes;
+      if (p["loop"].value("note", std::string()).find("SCHED_FIFO refused") != std::string::npos) ++refused;
+    }
+    if (refused > 0)
+      std::printf("scheduling: SCHED_FIFO refused for %d of %d processes (needs root or CAP_SYS_NICE): they ran with normal "
+                  "scheduling, so expect larger jitter\n", refused, processes);
+    else if (o.realtime_priority)
+      std::printf("scheduling: SCHED_FIFO for all %d processes (loop %d, DDS threads %d), memory locked where permitted\n",
+                  processes, bus::kLoopThreadPriority, bus::kDdsThreadPriority);
     const auto& ss = summary["steady_state"];
     std::printf("steady state (t >= %.3f s): max |x - x0| = %.3g, |v - v0| = %.3g, |xhat - x0| = %.3g, |vhat - v0| = %.3g\n",
                 ss["from"].get<double>(), ss["position"].get<double>(), ss["velocity"].get<double>(),

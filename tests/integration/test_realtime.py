@@ -48,6 +48,8 @@ class Realtime(unittest.TestCase):
         rows = read_file(os.path.join(r.out, "trajectory.csv")).splitlines()
         self.assertEqual(len(rows), 1 + 1001)
         self.assertIn("jitter p50", r.stdout)
+        # What the processes were granted is said once for the run (root in CI: FIFO).
+        self.assertRegex(r.stdout, r"scheduling: SCHED_FIFO (for all 7 processes|refused for \d+ of 7 processes)")
 
     def test_on_time_samples_give_simulate_exactly(self):
         # Each period uses the samples of that period (a neighbour's estimate of the next period
