@@ -432,11 +432,15 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
         worst_jitter_name = p["name"];
       }
     }
+    // More than 5 % of periods overran: the machine did not keep up with this many agents at
+    // this rate, and the figures describe an overloaded system, not the protocol.
+    constexpr double kOverloaded = 0.05;
     summary["loop"] = {{"rate_hz", o.rate_hz},
                        {"deadline_overrun_ratio", worst_overrun},
                        {"deadline_overrun_process", worst_overrun_name},
                        {"jitter_p99_us", worst_jitter},
-                       {"jitter_p99_process", worst_jitter_name}};
+                       {"jitter_p99_process", worst_jitter_name},
+                       {"overloaded", worst_overrun > kOverloaded}};
   }
   summary["processes"] = procs;
   WriteJsonAtomic(dir + "/summary.json", summary);
@@ -471,6 +475,11 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
     else if (o.realtime_priority)
       std::printf("scheduling: SCHED_FIFO for all %d processes (loop %d, DDS threads %d), memory locked where permitted\n",
                   processes, bus::kLoopThreadPriority, bus::kDdsThreadPriority);
+    if (summary["loop"]["overloaded"].get<bool>())
+      std::printf("WARNING: overloaded: %s overran %.1f %% of its periods; this machine did not keep up with %d followers at "
+                  "%g Hz, so these figures describe the overload, not the protocol (try a lower --rate)\n",
+                  summary["loop"]["deadline_overrun_process"].get<std::string>().c_str(),
+                  100.0 * summary["loop"]["deadline_overrun_ratio"].get<double>(), n, o.rate_hz);
     const auto& ss = summary["steady_state"];
     std::printf("steady state (t >= %.3f s): max |x - x0| = %.3g, |v - v0| = %.3g, |xhat - x0| = %.3g, |vhat - v0| = %.3g\n",
                 ss["from"].get<double>(), ss["position"].get<double>(), ss["velocity"].get<double>(),

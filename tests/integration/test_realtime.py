@@ -44,6 +44,7 @@ class Realtime(unittest.TestCase):
             self.assertEqual(rows[0], "k,wake_late_us,input_wait_us,compute_us,late_inputs")
             self.assertEqual(len(rows), 1 + 1001, p["name"])
         self.assertIn("deadline_overrun_ratio", s["loop"])
+        self.assertIn("overloaded", s["loop"])
         self.assertIn("jitter_p99_us", s["loop"])
         rows = read_file(os.path.join(r.out, "trajectory.csv")).splitlines()
         self.assertEqual(len(rows), 1 + 1001)
@@ -70,6 +71,17 @@ class Realtime(unittest.TestCase):
         res = run([FTC, "simulate", "--period", "1e-2", "--out", sim] + args)
         self.assertEqual(res.returncode, 0, res.stderr)
         self.assertEqual(read_file(os.path.join(sim, "trajectory.csv")), read_file(os.path.join(r.out, "trajectory.csv")))
+
+    def test_overload_is_reported_not_hidden(self):
+        # 20 kHz is far beyond what two cores carry for seven processes: the run must still end,
+        # write complete records, and say loudly that its figures describe an overload.
+        r = FtcRun(["--mode", "realtime", "--rate", "20000", "--duration", "0.2"])
+        rc = r.wait(180)
+        self.assertIn(rc, (0, 3), r.stderr)
+        s = r.summary()
+        self.assertTrue(s["loop"]["overloaded"], s["loop"])
+        self.assertGreater(s["loop"]["deadline_overrun_ratio"], 0.05)
+        self.assertIn("WARNING: overloaded:", r.stdout)
 
 
 if __name__ == "__main__":
