@@ -43,11 +43,7 @@ int FollowerNode::Run() {
   }
   e.push_back({"the plant on " + PlantTopic(config_.index), [this] { return plant_in_->Matched(); }, 1});
   if (leader_in_) e.push_back({"the leader on " + std::string(kLeaderTopic), [this] { return leader_in_->Matched(); }, 1});
-  if (!rt_->WaitMatched(e)) return kExitFailed;
-  if (!rt_->WaitStart(&t0_ns_)) {
-    rt_->Report(AgentState::kStopped, -1, "stopped before start");
-    return kExitStopped;
-  }
+  if (auto code = MatchAndStart(*rt_, e, &t0_ns_)) return *code;
   return rt_->options().mode == "realtime" ? RunRealtime() : RunLockstep();
 }
 

@@ -25,11 +25,7 @@ int LeaderNode::Run() {
                linked_followers_});
   e.push_back({"the plant reading " + ControlTopic(0), [this] { return control_out_->Matched(); }, 1});
   e.push_back({"the plant on " + PlantTopic(0), [this] { return plant_in_->Matched(); }, 1});
-  if (!rt_->WaitMatched(e)) return kExitFailed;
-  if (!rt_->WaitStart(&t0_ns_)) {
-    rt_->Report(AgentState::kStopped, -1, "stopped before start");
-    return kExitStopped;
-  }
+  if (auto code = MatchAndStart(*rt_, e, &t0_ns_)) return *code;
   return rt_->options().mode == "realtime" ? RunRealtime() : RunLockstep();
 }
 

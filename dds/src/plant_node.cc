@@ -30,11 +30,7 @@ int PlantNode::Run() {
     e.push_back({who + " reading " + PlantTopic(a), [w] { return w->Matched(); }, 1});
     e.push_back({who + " on " + ControlTopic(a), [r] { return r->Matched(); }, 1});
   }
-  if (!rt_->WaitMatched(e)) return kExitFailed;
-  if (!rt_->WaitStart(&t0_ns_)) {
-    rt_->Report(AgentState::kStopped, -1, "stopped before start");
-    return kExitStopped;
-  }
+  if (auto code = MatchAndStart(*rt_, e, &t0_ns_)) return *code;
   return rt_->options().mode == "realtime" ? RunRealtime() : RunLockstep();
 }
 

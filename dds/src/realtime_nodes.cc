@@ -4,10 +4,10 @@
 // input (held when nothing new came: zero-order hold) and records loop statistics.
 //
 // Schedule of period k, in fractions of h after t_k = t0 + k h (docs/processes.md):
-//   plant     wakes 0.00, waits for every u_a(k-1) until 0.20, integrates [t_{k-1}, t_k], sends x(k)
-//   leader    wakes 0.05, waits for x_0(k) until 0.50, sends its state of period k and u_0(k)
-//   follower  wakes 0.10, waits for x_i(k), the leader and its neighbours until 0.80, sends u_i(k)
-//             and its estimate of period k+1
+//   plant       wakes 0.00, waits for every u_a(k-1) until 0.20, integrates [t_{k-1}, t_k], sends x(k)
+//   leader      wakes 0.10, waits for x_0(k) until 0.50, sends its state of period k and u_0(k)
+//   follower i  wakes 0.25 + 0.35 (i-1)/(N-1), waits for x_i(k), the leader and its neighbours
+//               until 0.85, sends u_i(k) and its estimate of period k+1
 // When every sample is on time this is exactly the sampled-data semantics of `ftc simulate`
 // with period h (u(k) acts on [t_k, t_{k+1}]), so the two can be compared sample by sample.
 #include <spdlog/spdlog.h>

@@ -16,9 +16,9 @@
 #include <vector>
 
 #include "ftc/dds/bus.h"
-#include "ftc/stop_signal.h"
 #include "ftc/dds/translate.h"
 #include "ftc/scenario.h"
+#include "ftc/stop_signal.h"
 
 namespace CLI {
 class App;

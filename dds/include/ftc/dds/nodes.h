@@ -8,6 +8,7 @@
 //   plant    (agent N+1): reads control/0..N; publishes plant/0..N
 
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "ftc/agent.h"
@@ -23,6 +24,18 @@ namespace ftc::bus {
 constexpr int kExitDone = 0;
 constexpr int kExitFailed = 4;
 constexpr int kExitStopped = 3;
+
+/// The start every agent shares: wait until each expectation holds (reporting READY), then for
+/// START. Returns the exit code when the process must end instead (discovery failed, or STOP or
+/// a signal came before START); nothing when the run starts (t0_ns then holds its start time).
+inline std::optional<int> MatchAndStart(NodeRuntime& rt, const std::vector<Expectation>& e, std::int64_t* t0_ns) {
+  if (!rt.WaitMatched(e)) return kExitFailed;
+  if (!rt.WaitStart(t0_ns)) {
+    rt.Report(AgentState::kStopped, -1, "stopped before start");
+    return kExitStopped;
+  }
+  return std::nullopt;
+}
 
 class FollowerNode {
  public:
