@@ -17,12 +17,13 @@
 
 namespace {
 
-int Agent(int i, int n, long long steps, int domain, const std::string& partition, int write_fd) {
+int Agent(int i, int n, long long steps, int domain, const std::string& partition, bool fastdds_timing, int write_fd) {
   ftc::bus::BusOptions o;
   o.domain = domain;
   o.partition = partition;
   o.max_participants = n + 4;
   o.name = "ring-" + std::to_string(i);
+  o.fastdds_default_timing = fastdds_timing;
   ftc::bus::Bus bus(o);
   const int left = (i + n - 1) % n;
   const int right = (i + 1) % n;
@@ -63,8 +64,15 @@ int Agent(int i, int n, long long steps, int domain, const std::string& partitio
 }  // namespace
 
 int main(int argc, char** argv) {
+  // ftc-bench-ring N STEPS [--fastdds-timing]: the last flag keeps Fast DDS's default timing
+  // of reliable writers (the notes' raw ring) instead of ftc's (docs/dds.md).
   const int n = argc > 1 ? std::atoi(argv[1]) : 5;
   const long long steps = argc > 2 ? std::atoll(argv[2]) : 2000;
+  const bool fastdds_timing = argc > 3 && std::string(argv[3]) == "--fastdds-timing";
+  if (n < 3 || steps < 1 || (argc > 3 && !fastdds_timing)) {
+    std::fprintf(stderr, "usage: ftc-bench-ring N>=3 STEPS>=1 [--fastdds-timing]\n");
+    return 2;
+  }
   const int domain = 1 + static_cast<int>(::getpid() % 200);
   const std::string partition = "ring-" + std::to_string(::getpid());
   int fds[2];
@@ -74,7 +82,7 @@ int main(int argc, char** argv) {
     const pid_t p = ::fork();
     if (p == 0) {
       ::close(fds[0]);
-      ::_exit(Agent(i, n, steps, domain, partition, fds[1]));
+      ::_exit(Agent(i, n, steps, domain, partition, fastdds_timing, fds[1]));
     }
     pids.push_back(p);
   }

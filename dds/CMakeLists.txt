@@ -12,7 +12,14 @@ add_library(ftc_dds
 target_include_directories(ftc_dds PUBLIC include)
 target_link_libraries(ftc_dds PUBLIC ftc_msgs ftc_core ftc_config ftc_io spdlog::spdlog Threads::Threads CLI11::CLI11)
 ftc_warnings(ftc_dds)
+# Every executable that links ftc_dds answers Fast DDS's gettid calls from a per-thread cache
+# (src/gettid_cache.cc explains why; docs/dds.md has the figures).
+option(FTC_GETTID_CACHE "Answer Debian Fast DDS's per-sample gettid calls from a thread-local cache" ON)
+if(FTC_GETTID_CACHE)
+  target_sources(ftc_dds INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src/gettid_cache.cc>)
+  target_link_libraries(ftc_dds PUBLIC ${CMAKE_DL_LIBS})
+endif()
 # Generated headers trip -Wconversion/-Wshadow; they are included as SYSTEM headers.
 
-ftc_test(ftc_dds_test SOURCES tests/translate_test.cc LIBS ftc_dds LABELS unit)
+ftc_test(ftc_dds_test SOURCES tests/translate_test.cc tests/gettid_cache_test.cc LIBS ftc_dds LABELS unit)
 ftc_test(ftc_bus_test SOURCES tests/bus_test.cc LIBS ftc_dds LABELS dds)

@@ -193,11 +193,9 @@ void ApplyCommon(Q& q, Qos qos, int instances) {
       break;
   }
 }
-}  // namespace
 
-fdds::DataWriter* Bus::CreateWriter(const std::string& topic, const std::string& type, Qos qos, int instances) {
-  fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
-  ApplyCommon(q, qos, instances);
+// ftc's timing of reliable writers (docs/dds.md).
+void TuneReliableWriter(fdds::DataWriterQos& q) {
   // Reliable repair: heartbeat every 20 ms instead of 3 s (under loss, 7 -> 530 steps/s in the notes).
   q.reliable_writer_qos().times.heartbeatPeriod = Duration_t(0, 20000000);
   q.reliability().max_blocking_time = Duration_t(1, 0);
@@ -211,6 +209,14 @@ fdds::DataWriter* Bus::CreateWriter(const std::string& topic, const std::string&
   // 1600 -> 1900 periods/s for N = 5). A NACK of a sample younger than 10 ms is answered at the
   // next heartbeat (20 ms) instead: loss repair is no slower than before.
   q.reliable_writer_qos().times.nackSupressionDuration = Duration_t(0, 10000000);
+}
+
+}  // namespace
+
+fdds::DataWriter* Bus::CreateWriter(const std::string& topic, const std::string& type, Qos qos, int instances) {
+  fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
+  ApplyCommon(q, qos, instances);
+  if (!options_.fastdds_default_timing) TuneReliableWriter(q);
   fdds::DataWriter* w = publisher_->create_datawriter(GetTopic(topic, type), q);
   if (w == nullptr) throw std::runtime_error("cannot create DDS writer on " + topic);
   writers_.push_back(w);

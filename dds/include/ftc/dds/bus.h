@@ -47,6 +47,10 @@ struct BusOptions {
   std::string discovery_server;
   int max_participants = 32;               ///< participants per host to probe on unicast discovery
   std::string name = "ftc";
+  /// Benchmarks only: reliable writers keep Fast DDS's default timing (heartbeat 3 s,
+  /// piggybacked heartbeats, no NACK suppression) instead of ftc's (docs/dds.md), to measure
+  /// the raw DDS baseline the notes describe. ftc's processes never set it.
+  bool fastdds_default_timing = false;
 };
 
 /// QoS classes of ftc's topics (docs/dds.md explains each choice).
