@@ -265,14 +265,15 @@ def html_report(run_dir, summary, files, out_dir):
     if summary.get("processes"):
         parts.append("<h2>Processes</h2><table id='process-table'><tr><th>process</th><th>host</th><th>pid</th><th>exit</th>"
                      "<th>last period</th><th>jitter p50 / p99 / max [µs]</th><th>overruns</th><th>msg age p99 [µs]</th>"
-                     "<th>stale</th></tr>")
+                     "<th>late / missing</th></tr>")
         for p in summary["processes"]:
             loop = p.get("loop")
             if loop:
                 ages = [v["age_us"]["p99"] for v in loop["inputs"].values()]
                 stale = sum(v["stale"] for v in loop["inputs"].values())
+                missing = sum(v.get("missing", 0) for v in loop["inputs"].values())
                 lj = "%s / %s / %s" % (fmt(loop["jitter_us"]["p50"], 1), fmt(loop["jitter_us"]["p99"], 1), fmt(loop["jitter_us"]["max"], 1))
-                lo, la, ls = str(loop["deadline_overruns"]), fmt(max(ages) if ages else 0.0, 1), str(stale)
+                lo, la, ls = str(loop["deadline_overruns"]), fmt(max(ages) if ages else 0.0, 1), "%d / %d" % (stale, missing)
             else:
                 lj = lo = la = ls = "—"
             parts.append("<tr><th>%s</th><td>%s</td><td>%s</td><td>%s</td><td>%s</td><td>%s</td><td>%s</td><td>%s</td><td>%s</td></tr>"

@@ -42,7 +42,7 @@ NodeRuntime::NodeRuntime(const NodeOptions& o, int agent, std::string name, int 
     : options_(o), agent_(agent), name_(std::move(name)) {
   // Before the participant exists, so that Fast DDS's receive and event threads inherit the
   // policy: a SCHED_FIFO loop fed by normal-priority receive threads gets its samples late.
-  if (o.mode == "realtime") scheduling_note_ = RequestRealtimePriority(o.realtime_priority);
+  if (o.mode == "realtime") scheduling_ = RequestRealtimePriority(o.realtime_priority);
   BusOptions bo = o.bus;
   bo.name = name_;
   bus_ = std::make_unique<Bus>(bo);
@@ -229,27 +229,27 @@ double PeriodicClock::SinceDeadlineUs(long long k) const {
   return static_cast<double>(ClockNs(CLOCK_MONOTONIC) - deadline) * 1e-3;
 }
 
-std::string RequestRealtimePriority(bool requested) {
+Scheduling RequestRealtimePriority(bool requested) {
   // Timers of normal threads fire up to 50 us late by default (timer slack); 1 ns makes the
   // periodic wake-ups as punctual as the scheduler allows, at no cost.
   prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
-  if (!requested) return "normal scheduling (SCHED_OTHER); --no-realtime-priority given";
+  if (!requested) return {"normal", "normal scheduling (SCHED_OTHER); --no-realtime-priority given"};
   sched_param sp{};
   sp.sched_priority = kDdsThreadPriority;
-  std::string note;
+  Scheduling s;
   if (sched_setscheduler(0, SCHED_FIFO, &sp) == 0) {
-    note = "SCHED_FIFO (loop " + std::to_string(kLoopThreadPriority) + ", DDS threads " + std::to_string(kDdsThreadPriority) + ")";
+    s = {"fifo", "SCHED_FIFO (loop " + std::to_string(kLoopThreadPriority) + ", DDS threads " + std::to_string(kDdsThreadPriority) + ")"};
   } else {
-    note = std::string("SCHED_FIFO refused (") + std::strerror(errno) + "), running with normal scheduling";
-    spdlog::warn("{}", note);
+    s = {"refused", std::string("SCHED_FIFO refused (") + std::strerror(errno) + "), running with normal scheduling"};
+    spdlog::warn("{}", s.note);
   }
   if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
-    note += ", memory locked";
+    s.note += ", memory locked";
   } else {
-    note += std::string(", mlockall refused (") + std::strerror(errno) + ")";
+    s.note += std::string(", mlockall refused (") + std::strerror(errno) + ")";
     spdlog::warn("mlockall refused: {}", std::strerror(errno));
   }
-  return note;
+  return s;
 }
 
 void RaiseLoopPriority() {

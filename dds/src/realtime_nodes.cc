@@ -55,21 +55,19 @@ int EndLoop(NodeRuntime& rt, const LoopStats& stats, double h, AgentState state,
   return state == AgentState::kDone ? kExitDone : kExitFailed;
 }
 
-/// Accounts one held input for period k: stale when not of period k or older than the limit.
+/// Decides and accounts one input for period k, and returns whether the period may use it.
+/// Missing (not used at all): nothing valid held, or the sample is older than --stale-after.
+/// Late: the sample used is of an earlier period (it is carried to t_k). On time otherwise.
 template <typename T>
-void Account(LoopStats& stats, const RealtimeInput<T>& in, long long k, double stale_us) {
-  if (!in.held.valid) {
-    stats.Input(in.topic, 0.0, true, true);
-    return;
+bool Account(LoopStats& stats, const RealtimeInput<T>& in, long long k, double stale_us) {
+  using S = LoopStats::InputStatus;
+  const double age = in.held.valid ? NowMinusUs(in.held.source_ns) : 0.0;
+  if (!in.held.valid || age > stale_us) {
+    stats.Input(in.topic, 0.0, S::kMissing, in.rejected);
+    return false;
   }
-  const double age = NowMinusUs(in.held.source_ns);
-  stats.Input(in.topic, age, in.held.sample.step() < k || age > stale_us, false);
-}
-
-/// A held sample older than --stale-after counts as missing: it is not used at all.
-template <typename T>
-bool Usable(const RealtimeInput<T>& in, double stale_us) {
-  return in.held.valid && NowMinusUs(in.held.source_ns) <= stale_us;
+  stats.Input(in.topic, age, in.held.sample.step() < k ? S::kLate : S::kOnTime, in.rejected);
+  return true;
 }
 
 /// The velocity of an input. PlantState and LeaderState carry v, Estimate carries vhat.
@@ -103,7 +101,7 @@ int FollowerNode::RunRealtime() {
   const int i = config_.index;
   const double stale_us = rt_->options().stale_after_s * 1e6;
   LoopStats stats;
-  stats.SetNote(rt_->scheduling_note());
+  stats.SetScheduling(rt_->scheduling().policy, rt_->scheduling().note);
   PeriodicClock clock(t0_ns_, h, FollowerPhase(i, scenario_.n()));
   LeaderEstimate own{scenario_.followers[static_cast<std::size_t>(i - 1)].xhat0,
                      scenario_.followers[static_cast<std::size_t>(i - 1)].vhat0};
@@ -137,17 +135,16 @@ int FollowerNode::RunRealtime() {
       if (leader_in_) leader.Take(k);
       for (auto& e : est) e.Take(k);
     }
-    Account(stats, plant, k, stale_us);
-    if (leader_in_) Account(stats, leader, k, stale_us);
+    const bool plant_ok = Account(stats, plant, k, stale_us);
+    const bool leader_ok = leader_in_ && Account(stats, leader, k, stale_us);
     // A sample of an earlier period m < k (this period's did not come in time) is predicted to
     // t_k over (k - m) h along the double integrator, with the acceleration seen over that
     // input's last two samples. On time, the samples are used as they are, bit for bit.
     auto lag = [&](long long m) { return static_cast<double>(k - m) * h; };
     nb.clear();
     for (std::size_t n = 0; n < est.size(); ++n) {
-      Account(stats, est[n], k, stale_us);
       // A neighbour never heard from, or not for --stale-after, is left out of the sums.
-      if (!Usable(est[n], stale_us)) continue;
+      if (!Account(stats, est[n], k, stale_us)) continue;
       const auto& e = est[n].held.sample;
       const PlantState p = PredictHeld({e.xhat(), e.vhat()}, Acceleration(est[n], h), lag(e.step()));
       nb.push_back({config_.neighbours[n].weight, p.x, p.v});
@@ -156,14 +153,13 @@ int FollowerNode::RunRealtime() {
     in.own = own;
     in.neighbours = nb.data();
     in.neighbour_count = nb.size();
-    const bool leader_ok = leader_in_ && Usable(leader, stale_us);
     if (leader_ok) in.leader = PredictHeld(FromMsg(leader.held.sample), Acceleration(leader, h), lag(leader.held.sample.step()));
     FollowerConfig cfg = config_;
     if (!leader_ok) cfg.b = 0.0;
     const double t = static_cast<double>(k) * h;
     const LeaderEstimate next = FollowerObserve(cfg, in, t, h);
     double u = 0.0;
-    if (Usable(plant, stale_us)) {
+    if (plant_ok) {
       in.plant = PredictHeld(FromMsg(plant.held.sample), Acceleration(plant, h), lag(plant.held.sample.step()));
       u = FollowerControl(cfg, in, next, t, h);
     }
@@ -194,7 +190,7 @@ int LeaderNode::RunRealtime() {
   const long long steps = scenario_.Steps();
   const double stale_us = rt_->options().stale_after_s * 1e6;
   LoopStats stats;
-  stats.SetNote(rt_->scheduling_note());
+  stats.SetScheduling(rt_->scheduling().policy, rt_->scheduling().note);
   PeriodicClock clock(t0_ns_, h, kLeaderPhase);
   RealtimeInput<ftc_msgs::PlantState> plant{plant_in_.get(), PlantTopic(0), [](const auto& m) { return Check(m, 0); }};
   plant.held.sample = ToMsg(0, 0, PlantState{scenario_.leader.x0, scenario_.leader.v0}, 0);
@@ -235,7 +231,7 @@ int PlantNode::RunRealtime() {
   const double stale_us = rt_->options().stale_after_s * 1e6;
   const auto na = static_cast<std::size_t>(n) + 1;
   LoopStats stats;
-  stats.SetNote(rt_->scheduling_note());
+  stats.SetScheduling(rt_->scheduling().policy, rt_->scheduling().note);
   PeriodicClock clock(t0_ns_, h, kPlantPhase);
   std::vector<PlantState> state(na);
   state[0] = {scenario_.leader.x0, scenario_.leader.v0};
@@ -267,8 +263,7 @@ int PlantNode::RunRealtime() {
       }
       const double t = static_cast<double>(k - 1) * h;
       for (std::size_t a = 0; a < na; ++a) {
-        Account(stats, u[a], k - 1, stale_us);
-        const double ua = Usable(u[a], stale_us) ? u[a].held.sample.u() : 0.0;
+        const double ua = Account(stats, u[a], k - 1, stale_us) ? u[a].held.sample.u() : 0.0;
         const Signal* disturbance = a == 0 ? nullptr : &scenario_.followers[a - 1].disturbance;
         state[a] = PlantAdvance(state[a], ua, disturbance, t, h, substeps);
       }

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <limits>
 #include <set>
 #include <thread>
 
@@ -120,6 +121,33 @@ TEST(RealtimeInput, TakesTheSampleOfItsPeriodAndKeepsNewerOnes) {
   in.Take(5);
   EXPECT_EQ(in.rejected, 1);
   EXPECT_EQ(in.held.sample.step(), 4);
+}
+
+TEST(RealtimeInput, AForgedSampleNeitherDisplacesNorBlocksAGenuineOne) {
+  Reader<ftc_msgs::Estimate> r;
+  auto push = [&r](int sender, long long k, double xhat) {
+    r.queue.push_back(ToMsg(sender, k, LeaderEstimate{xhat, 0.0}, 0));
+    r.source_ns.push_back(100 * k);
+  };
+  RealtimeInput<ftc_msgs::Estimate> in(&r, "ftc/est/2", [](const auto& m) { return Check(m, 2); });
+  // A forged sample of period 5 arrives after the genuine one: it must not win as the newer.
+  push(2, 5, 1.0);
+  push(2, 5, std::numeric_limits<double>::quiet_NaN());
+  in.Take(5);
+  ASSERT_TRUE(in.held.valid);
+  EXPECT_EQ(in.held.sample.xhat(), 1.0);
+  EXPECT_EQ(in.rejected, 1);
+  EXPECT_TRUE(r.queue.empty());
+  // A forged sample of a far period does not make period 6 look fresh, and does not hide
+  // the genuine sample of period 6 queued behind it.
+  push(9, 1000000, 0.0);
+  EXPECT_FALSE(in.Fresh(6));
+  push(2, 6, 2.0);
+  EXPECT_TRUE(in.Fresh(6));
+  in.Take(6);
+  EXPECT_EQ(in.held.sample.step(), 6);
+  EXPECT_EQ(in.previous.sample.step(), 5);
+  EXPECT_EQ(r.queue.size(), 1u);
 }
 
 TEST(Bus, PartitionsIsolateRuns) {

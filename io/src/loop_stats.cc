@@ -37,9 +37,10 @@ nlohmann::json LoopStats::ToJson(double rate_hz) const {
   j["deadline_overrun_ratio"] = periods > 0 ? static_cast<double>(overruns_) / static_cast<double>(periods) : 0.0;
   nlohmann::json in = nlohmann::json::object();
   for (const auto& [name, c] : inputs_) {
-    in[name] = {{"age_us", Json(ComputePercentiles(c.age_us))}, {"stale", c.stale}, {"missing", c.missing}};
+    in[name] = {{"age_us", Json(ComputePercentiles(c.age_us))}, {"stale", c.stale}, {"missing", c.missing}, {"rejected", c.rejected}};
   }
   j["inputs"] = in;
+  if (!scheduling_.empty()) j["scheduling"] = scheduling_;
   if (!note_.empty()) j["note"] = note_;
   return j;
 }

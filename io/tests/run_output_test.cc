@@ -119,8 +119,8 @@ TEST(LoopStats, PercentilesAndRatios) {
   EXPECT_EQ(p.max, 100.0);
   LoopStats s;
   for (int i = 0; i < 9; ++i) s.Period(i, 1.0, 2.0, i == 3);
-  s.Input("plant", 40.0, false, false);
-  s.Input("plant", 0.0, true, true);
+  s.Input("plant", 40.0, LoopStats::InputStatus::kOnTime);
+  s.Input("plant", 0.0, LoopStats::InputStatus::kMissing, 2);
   s.Period(9, 1.0, 2.0, false);
   const auto j = s.ToJson(1000.0);
   EXPECT_EQ(j["periods"], 10);
@@ -133,6 +133,27 @@ TEST(LoopStats, PercentilesAndRatios) {
   EXPECT_NE(csv.find("\n3,3.0,1.0,2.0,\n"), std::string::npos);
   EXPECT_NE(csv.find("\n9,9.0,1.0,2.0,plant\n"), std::string::npos);
   EXPECT_EQ(j["inputs"]["plant"]["age_us"]["count"], 1);
+  EXPECT_EQ(j["inputs"]["plant"]["stale"], 0);
+  EXPECT_EQ(j["inputs"]["plant"]["rejected"], 2);
+}
+
+TEST(LoopStats, LateIsStaleMissingIsNotAndSchedulingIsAField) {
+  LoopStats s;
+  s.Input("est", 120.0, LoopStats::InputStatus::kLate, 0);
+  s.Input("est", 0.0, LoopStats::InputStatus::kMissing, 1);
+  s.Input("est", 30.0, LoopStats::InputStatus::kOnTime, 3);
+  s.Input("est", 40.0, LoopStats::InputStatus::kOnTime, 1);  // a count never goes down
+  s.Period(1.0, 1.0, 1.0, false);
+  s.SetScheduling("refused", "SCHED_FIFO refused (Operation not permitted)");
+  const auto j = s.ToJson(500.0);
+  const auto& e = j["inputs"]["est"];
+  EXPECT_EQ(e["stale"], 1);
+  EXPECT_EQ(e["missing"], 1);
+  EXPECT_EQ(e["rejected"], 3);
+  EXPECT_EQ(e["age_us"]["count"], 3);  // the missing one has no age
+  EXPECT_DOUBLE_EQ(e["age_us"]["max"].get<double>(), 120.0);
+  EXPECT_EQ(j["scheduling"], "refused");
+  EXPECT_EQ(j["note"], "SCHED_FIFO refused (Operation not permitted)");
 }
 
 }  // namespace

@@ -29,6 +29,8 @@ namespace ftc {
 void AddRunOptions(CLI::App* app, RunOptions& o) {
   app->add_option("--mode", o.mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
   app->add_option("--rate", o.rate_hz, "realtime loop rate [Hz] (period h = 1/rate)")->check(CLI::Range(1.0, 100000.0));
+  app->add_option("--stale-after", o.stale_after_s, "realtime: a sample older than this [s] is missing and not used (default 0.05)")
+      ->check(CLI::PositiveNumber);
   app->add_option("--domain", o.domain, "DDS domain id (default: derived from the pid)")->check(CLI::Range(0, 232));
   app->add_option("--discovery", o.discovery, "loopback (default) | multicast")->check(CLI::IsMember({"loopback", "multicast"}));
   app->add_option("--discovery-timeout", o.discovery_timeout_s, "seconds for every process to match its peers")
@@ -44,6 +46,13 @@ void AddRunOptions(CLI::App* app, RunOptions& o) {
 }
 
 namespace {
+
+/// A double as a command-line argument, every digit kept (std::to_string rounds 1e-7 to 0).
+std::string Exact(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
 
 using Clock = std::chrono::steady_clock;
 
@@ -194,7 +203,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
     c.argv = {exe, "--run-dir", run_dir, "--mode", o.mode, "--domain", std::to_string(domain), "--partition", partition,
               "--discovery", discovery, "--max-participants", std::to_string(max_participants), "--discovery-timeout",
               std::to_string(o.discovery_timeout_s), "--input-timeout", std::to_string(2.0 * o.stall_timeout_s + 5.0), "--rate",
-              std::to_string(o.rate_hz)};
+              std::to_string(o.rate_hz), "--stale-after", Exact(o.stale_after_s)};
     if (a >= 1 && a <= n) {
       c.argv.push_back("--agent");
       c.argv.push_back(std::to_string(a));
@@ -446,20 +455,22 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   WriteJsonAtomic(dir + "/summary.json", summary);
   std::printf("%s", FormatSettlingTable(summary).c_str());
   if (summary.contains("loop")) {
-    std::printf("%-12s %10s %10s %10s %9s %11s %14s %8s\n", "process", "jitter p50", "p99 [us]", "max [us]", "overruns",
-                "compute p99", "msg age p99", "stale");
+    std::printf("%-12s %10s %10s %10s %9s %11s %14s %8s %8s\n", "process", "jitter p50", "p99 [us]", "max [us]", "overruns",
+                "compute p99", "msg age p99", "late", "missing");
     for (const auto& p : summary["processes"]) {
       if (!p.contains("loop")) continue;
       const auto& l = p["loop"];
       double age = 0.0;
       long long stale = 0;
+      long long missing = 0;
       for (const auto& [name, in] : l["inputs"].items()) {
         age = std::max(age, in["age_us"]["p99"].get<double>());
         stale += in["stale"].get<long long>();
+        missing += in["missing"].get<long long>();
       }
-      std::printf("%-12s %10.1f %10.1f %10.1f %9lld %11.1f %14.1f %8lld\n", p["name"].get<std::string>().c_str(),
+      std::printf("%-12s %10.1f %10.1f %10.1f %9lld %11.1f %14.1f %8lld %8lld\n", p["name"].get<std::string>().c_str(),
                   l["jitter_us"]["p50"].get<double>(), l["jitter_us"]["p99"].get<double>(), l["jitter_us"]["max"].get<double>(),
-                  l["deadline_overruns"].get<long long>(), l["compute_us"]["p99"].get<double>(), age, stale);
+                  l["deadline_overruns"].get<long long>(), l["compute_us"]["p99"].get<double>(), age, stale, missing);
     }
     // Scheduling: one line for the whole run, not one per process.
     int refused = 0;
@@ -467,7 +478,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
     for (const auto& p : summary["processes"]) {
       if (!p.contains("loop")) continue;
       ++processes;
-      if (p["loop"].value("note", std::string()).find("SCHED_FIFO refused") != std::string::npos) ++refused;
+      if (p["loop"].value("scheduling", std::string()) == "refused") ++refused;
     }
     if (refused > 0)
       std::printf("scheduling: SCHED_FIFO refused for %d of %d processes (needs root or CAP_SYS_NICE): they ran with normal "

@@ -2,9 +2,11 @@
 machines are noisy: this asserts convergence and sanity, not tight timings (the benchmark
 measures those)."""
 import os
+import signal
+import subprocess
 import unittest
 
-from ftc_it import FTC, FtcRun, main, read_file, run, tmpdir
+from ftc_it import BIN, FTC, FtcRun, main, read_file, run, tmpdir
 
 
 class Realtime(unittest.TestCase):
@@ -71,6 +73,44 @@ class Realtime(unittest.TestCase):
         res = run([FTC, "simulate", "--period", "1e-2", "--out", sim] + args)
         self.assertEqual(res.returncode, 0, res.stderr)
         self.assertEqual(read_file(os.path.join(sim, "trajectory.csv")), read_file(os.path.join(r.out, "trajectory.csv")))
+
+    def test_too_old_samples_are_missing_not_late(self):
+        # With --stale-after 1 us every sample is older than the limit when a loop looks at it:
+        # each one must count as missing (it is not used), none as late, and have no age.
+        r = FtcRun(["--mode", "realtime", "--rate", "200", "--duration", "0.25", "--stale-after", "1e-6"])
+        rc = r.wait(180)
+        self.assertEqual(rc, 0, r.stderr)
+        s = r.summary()
+        loops = [p["loop"] for p in s["processes"] if "loop" in p]
+        self.assertEqual(len(loops), 7)
+        for loop in loops:
+            for name, v in loop["inputs"].items():
+                self.assertEqual(v["missing"], loop["periods"] - (1 if name.startswith("ftc/control") else 0), name)
+                self.assertEqual(v["stale"], 0, name)
+                self.assertEqual(v["age_us"]["count"], 0, name)
+
+    def test_hostile_samples_are_dropped_and_counted(self):
+        # A forged NaN estimate on ftc/est/3 for every period: real time drops each one (it never
+        # reaches the laws), counts it in loop.json, and the run still completes and converges.
+        r = FtcRun(["--mode", "realtime", "--rate", "200", "--duration", "3", "--tolerance", "0.3"])
+        r.wait_running(50)
+        inj = subprocess.Popen([os.path.join(BIN, "ftc-inject"), "--run-dir", r.out, "--agent", "3", "--mode", "realtime",
+                                "--seconds", "60"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            rc = r.wait(180)
+        finally:
+            inj.send_signal(signal.SIGTERM)
+            out, _ = inj.communicate(timeout=30)
+        self.assertEqual(rc, 0, r.stderr)
+        s = r.summary()
+        self.assertFalse(s["partial"])
+        self.assertIsNotNone(s["settling_time"]["tracking"])
+        readers = [p for p in s["processes"] if "ftc/est/3" in p.get("loop", {}).get("inputs", {})]
+        self.assertGreater(len(readers), 0)
+        for p in readers:
+            self.assertGreater(p["loop"]["inputs"]["ftc/est/3"]["rejected"], 10, p["name"])
+            self.assertIn("rejected a sample on ftc/est/3", read_file(os.path.join(r.out, "logs", p["name"] + ".log")))
+        self.assertRegex(out, r"forged [1-9]\d* samples")
 
     def test_overload_is_reported_not_hidden(self):
         # 20 kHz is far beyond what two cores carry for seven processes: the run must still end,

@@ -10,6 +10,7 @@
 
 #include "ftc/dds/bus.h"
 #include "ftc/dds/translate.h"
+#include "ftc/stop_signal.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"ftc-inject: forge estimates in a running run (tests only)"};
@@ -18,12 +19,16 @@ int main(int argc, char** argv) {
   int claim = -1;
   std::string xhat = "nan";
   double seconds = 10.0;
+  std::string mode = "lockstep";
   app.add_option("--run-dir", run_dir)->required();
   app.add_option("--agent", agent, "follower whose estimates are forged");
   app.add_option("--claim", claim, "agent id written into the forged sample (default: --agent)");
   app.add_option("--xhat", xhat, "forged xhat (number or nan)");
   app.add_option("--seconds", seconds, "how long to keep forging");
+  app.add_option("--mode", mode, "QoS of the run: lockstep (reliable) or realtime (best effort)")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
   CLI11_PARSE(app, argc, argv);
+  ftc::InstallStopHandlers();  // SIGTERM ends the forging; the count is still printed
   std::ifstream in(run_dir + "/run.json");
   const auto run = nlohmann::json::parse(in);
   ftc::bus::BusOptions o;
@@ -31,12 +36,13 @@ int main(int argc, char** argv) {
   o.partition = run["partition"].get<std::string>();
   o.name = "injector";
   ftc::bus::Bus bus(o);
-  auto reader = bus.MakeReader<ftc_msgs::Estimate>(ftc::bus::EstimateTopic(agent), ftc::bus::Qos::kLockstep);
-  auto writer = bus.MakeWriter<ftc_msgs::Estimate>(ftc::bus::EstimateTopic(agent), ftc::bus::Qos::kLockstep);
+  const auto qos = mode == "realtime" ? ftc::bus::Qos::kRealtime : ftc::bus::Qos::kLockstep;
+  auto reader = bus.MakeReader<ftc_msgs::Estimate>(ftc::bus::EstimateTopic(agent), qos);
+  auto writer = bus.MakeWriter<ftc_msgs::Estimate>(ftc::bus::EstimateTopic(agent), qos);
   const double value = xhat == "nan" ? std::numeric_limits<double>::quiet_NaN() : std::stod(xhat);
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   long long forged = 0;
-  while (std::chrono::steady_clock::now() < end) {
+  while (std::chrono::steady_clock::now() < end && !ftc::g_stop_requested.load()) {
     long long k = -1;
     bus.WaitUntil(std::chrono::steady_clock::now() + std::chrono::milliseconds(100), [&] {
       while (!reader->queue.empty()) {

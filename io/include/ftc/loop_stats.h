@@ -3,6 +3,7 @@
 // overruns, compute time per period, message age per input, samples missing or stale.
 // Written by each agent to records/<name>.loop.json and gathered into summary.json.
 
+#include <algorithm>
 #include <cstdint>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -33,16 +34,25 @@ class LoopStats {
     if (!period_stale_.empty()) late_periods_.emplace_back(static_cast<long long>(jitter_us_.size()) - 1, period_stale_);
     period_stale_.clear();
   }
-  /// One input sample used this period: its age, and whether it was missing/stale (older
-  /// than the configured limit, or not of the expected period).
-  void Input(const std::string& name, double age_us, bool stale, bool missing) {
+  /// How one input served a period: its own period's sample (on time), an earlier period's
+  /// sample carried to t_k (late, counted as "stale"), or nothing usable (missing: never
+  /// received, or older than --stale-after, so not used at all).
+  enum class InputStatus { kOnTime, kLate, kMissing };
+  /// One input this period: the age of the sample used (ignored when missing), its status,
+  /// and the number of samples of this input rejected so far (failed their check).
+  void Input(const std::string& name, double age_us, InputStatus status, long long rejected = 0) {
     Channel& c = inputs_[name];
-    if (!missing) c.age_us.push_back(age_us);
-    c.stale += stale ? 1 : 0;
-    c.missing += missing ? 1 : 0;
-    if (stale || missing) period_stale_ += (period_stale_.empty() ? "" : " ") + name;
+    if (status != InputStatus::kMissing) c.age_us.push_back(age_us);
+    c.stale += status == InputStatus::kLate ? 1 : 0;
+    c.missing += status == InputStatus::kMissing ? 1 : 0;
+    c.rejected = std::max(c.rejected, rejected);
+    if (status != InputStatus::kOnTime) period_stale_ += (period_stale_.empty() ? "" : " ") + name;
   }
-  void SetNote(const std::string& note) { note_ = note; }
+  /// The scheduling policy granted ("fifo", "refused", "normal") and a note saying it in words.
+  void SetScheduling(const std::string& policy, const std::string& note) {
+    scheduling_ = policy;
+    note_ = note;
+  }
   [[nodiscard]] nlohmann::json ToJson(double rate_hz) const;
   /// The per-period timeline as CSV: k, wake lateness, input wait and compute time [us], and
   /// the inputs that were late or missing in that period (space-separated, empty if none).
@@ -53,6 +63,7 @@ class LoopStats {
     std::vector<double> age_us;
     long long stale = 0;
     long long missing = 0;
+    long long rejected = 0;
   };
   std::vector<double> jitter_us_;
   std::vector<double> wait_us_;
@@ -61,6 +72,7 @@ class LoopStats {
   std::map<std::string, Channel> inputs_;
   std::string period_stale_;                                   ///< late inputs of the period being accounted
   std::vector<std::pair<long long, std::string>> late_periods_;  ///< (period index, late inputs)
+  std::string scheduling_;
   std::string note_;
 };
 

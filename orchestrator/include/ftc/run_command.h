@@ -18,6 +18,7 @@ namespace ftc {
 struct RunOptions {
   std::string mode = "lockstep";   ///< lockstep | realtime
   double rate_hz = 1000.0;         ///< realtime loop rate; sets the period h = 1 / rate
+  double stale_after_s = 0.05;     ///< realtime: a sample older than this is missing (not used) [s]
   int domain = -1;                 ///< DDS domain; -1 = derived from the orchestrator's pid
   std::string discovery = "loopback";
   double discovery_timeout_s = 30.0;

@@ -7,6 +7,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <functional>
@@ -50,6 +51,14 @@ struct Expectation {
   int expected = 1;
 };
 
+/// What a real-time process was granted: `policy` is "fifo" (SCHED_FIFO as asked), "refused"
+/// (asked, but the system said no: normal scheduling) or "normal" (not asked); `note` says it
+/// in words, with the reasons.
+struct Scheduling {
+  std::string policy;
+  std::string note;
+};
+
 class NodeRuntime {
  public:
   /// agent: 0 leader, 1..N followers, N+1 plant. name: for logs ("follower-3").
@@ -81,7 +90,7 @@ class NodeRuntime {
 
   std::string RecordPath() const;
   /// What RequestRealtimePriority granted this process (real-time mode), for the loop statistics.
-  const std::string& scheduling_note() const { return scheduling_note_; }
+  const Scheduling& scheduling() const { return scheduling_; }
 
  private:
   NodeOptions options_;
@@ -94,7 +103,7 @@ class NodeRuntime {
   std::chrono::steady_clock::time_point last_progress_{};
   AgentState state_ = AgentState::kStarting;
   double clock_offset_s_ = 0.0;
-  std::string scheduling_note_;
+  Scheduling scheduling_;
 };
 
 /// Takes the sample of period `k` from a lock-step queue (call under the bus lock): drops older
@@ -143,27 +152,10 @@ class PeriodicClock {
 constexpr int kLoopThreadPriority = 60;
 constexpr int kDdsThreadPriority = 50;
 /// Asks for SCHED_FIFO (kDdsThreadPriority, inherited by threads created afterwards) and locked
-/// memory when requested; returns a note saying what was granted. Call before creating the bus.
-std::string RequestRealtimePriority(bool requested);
+/// memory when requested. Call before creating the bus.
+Scheduling RequestRealtimePriority(bool requested);
 /// Raises the calling thread to kLoopThreadPriority if the process got SCHED_FIFO.
 void RaiseLoopPriority();
-
-/// The newest sample of period <= k in a real-time queue, with its source time (call under the
-/// bus lock). Samples of period <= k leave the queue; newer ones (a neighbour that already ran
-/// period k sent its estimate of k+1) stay for the next period, so a period uses the samples
-/// the sampled-data semantics give it whenever they arrived in time. False if there is none.
-template <typename T>
-bool TakeUpTo(Reader<T>& r, long long k, T* out, std::int64_t* source_ns) {
-  bool got = false;
-  while (!r.queue.empty() && r.queue.front().step() <= k) {
-    *out = r.queue.front();
-    *source_ns = r.source_ns.front();
-    got = true;
-    r.queue.pop_front();
-    r.source_ns.pop_front();
-  }
-  return got;
-}
 
 /// A held real-time input: the newest sample so far and when it was sent.
 template <typename T>
@@ -174,8 +166,9 @@ struct Held {
 };
 
 /// One real-time input: its reader, the sample held from it (zero-order hold) and the check a
-/// sample must pass. A rejected sample is dropped (the held one stays) and counted; the first
-/// rejection of each input is logged with its reason.
+/// sample must pass. Every queued sample a period looks at is checked: one that fails is
+/// dropped and counted (the first rejection of each input is logged with its reason), so a
+/// forged sample can neither reach the laws nor displace a genuine one.
 template <typename T>
 struct RealtimeInput {
   RealtimeInput(Reader<T>* r, std::string name, std::function<std::optional<std::string>(const T&)> c)
@@ -187,21 +180,39 @@ struct RealtimeInput {
   Held<T> previous;  ///< the sample held before `held` (an earlier period), for its rate of change
   long long rejected = 0;
 
-  /// True when the held or queued sample is of period k or newer (call under the bus lock).
+  /// True when the held sample, or a queued one that passes the check, is of period k or
+  /// newer (call under the bus lock).
   bool Fresh(long long k) const {
-    return (!reader->queue.empty() && reader->queue.back().step() >= k) || (held.valid && held.sample.step() >= k);
+    if (held.valid && held.sample.step() >= k) return true;
+    return std::any_of(reader->queue.begin(), reader->queue.end(), [&](const T& m) { return m.step() >= k && !check(m); });
   }
-  /// Takes the newest queued sample of period <= k if it passes the check (call under the bus lock).
+  /// Holds the newest queued sample of period <= k that passes the check; samples of later
+  /// periods stay queued for their own period (a neighbour that already ran period k sent its
+  /// estimate of k+1), so a period uses the samples the sampled-data semantics give it
+  /// whenever they arrived in time. Call under the bus lock.
   void Take(long long k) {
-    Held<T> s;
-    if (!TakeUpTo(*reader, k, &s.sample, &s.source_ns)) return;
-    if (auto bad = check(s.sample)) {
-      if (rejected++ == 0) spdlog::warn("real time: rejected a sample on {}: {}", topic, *bad);
-      return;
+    Held<T> best;
+    std::size_t kept = 0;
+    auto& q = reader->queue;
+    auto& ns = reader->source_ns;
+    for (std::size_t n = 0; n < q.size(); ++n) {
+      if (q[n].step() > k) {
+        q[kept] = q[n];
+        ns[kept] = ns[n];
+        ++kept;
+        continue;
+      }
+      if (auto bad = check(q[n])) {
+        if (rejected++ == 0) spdlog::warn("real time: rejected a sample on {}: {}", topic, *bad);
+        continue;
+      }
+      if (!best.valid || q[n].step() >= best.sample.step()) best = {q[n], ns[n], true};
     }
-    s.valid = true;
-    if (held.valid && held.sample.step() < s.sample.step()) previous = held;
-    held = s;
+    q.resize(kept);
+    ns.resize(kept);
+    if (!best.valid || (held.valid && best.sample.step() < held.sample.step())) return;
+    if (held.valid && held.sample.step() < best.sample.step()) previous = held;
+    held = best;
   }
 };
 
