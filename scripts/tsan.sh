@@ -7,7 +7,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=build-tsan BUILD_TYPE=Debug scripts/build.sh -DFTC_SANITIZE=thread
 logs=$(mktemp -d)
-export TSAN_OPTIONS="suppressions=$PWD/tests/tsan.supp halt_on_error=0 log_path=$logs/tsan"
+# exitcode=0: the known reports inside Debian's uninstrumented libraries would otherwise make every
+# binary exit 66; data races are counted from the logs below instead.
+export TSAN_OPTIONS="suppressions=$PWD/tests/tsan.supp halt_on_error=0 exitcode=0 log_path=$logs/tsan"
 build-tsan/bin/ftc_bus_test
 build-tsan/bin/ftc run --duration 0.003 --out "$logs/run" --no-progress --discovery-timeout 60
 # Real time too: listeners evaluate the loops' predicates on Fast DDS's threads.
