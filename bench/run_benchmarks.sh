@@ -17,14 +17,18 @@ if [ "$what" = sim ] || [ "$what" = all ]; then
 fi
 
 if [ "$what" = lockstep ] || [ "$what" = all ]; then
-  echo "== Lock-step over DDS vs the raw DDS ring (same N, same ring topology, same QoS) =="
-  echo "   ring(N): N processes; ring(N+2): as many processes as lock-step (N followers, leader, plant)."
+  echo "== Lock-step over DDS vs the raw DDS ring (same N, same ring topology, same transport) =="
+  echo "   ring(N): N processes on ftc's bus and QoS; ring(N) fdds: the same with Fast DDS's default"
+  echo "   timing of reliable writers (heartbeat 3 s, piggyback, no NACK suppression: the notes' ring);"
+  echo "   ring(N+2): as many processes as lock-step (N followers, leader, plant)."
   echo "   Lock-step uses the implicit scheme (Euler diverges on the N = 20 ring at dt = 1e-5; the"
   echo "   rate does not depend on the scheme) and counts only complete runs."
-  printf "%-4s %8s %14s %18s %20s %10s %12s\n" N periods "ring(N) /s" "ring(N+2) /s" "lock-step periods/s" "vs ring(N)" "vs ring(N+2)"
+  printf "%-4s %8s %10s %12s %12s %12s %10s %10s %12s\n" N periods "ring(N)" "ring(N) fdds" "ring(N+2)" "lock-step" \
+    "vs ring" "vs fdds" "vs ring(N+2)"
   for n in 5 10 20; do
     case $n in 5) periods=10000 ;; 10) periods=6000 ;; *) periods=3000 ;; esac
     ring=$("$BIN/ftc-bench-ring" "$n" 5000)
+    raw=$("$BIN/ftc-bench-ring" "$n" 5000 --fastdds-timing)
     ring2=$("$BIN/ftc-bench-ring" "$((n + 2))" 5000)
     python3 bench/make_scenario.py "$n" "$(python3 -c "print($periods * 1e-5)")" > "$tmp/ring-$n.yaml"
     "$BIN/ftc" run "$tmp/ring-$n.yaml" --mode lockstep --scheme implicit --out "$tmp/run-$n" --no-progress >/dev/null 2>&1 || true
@@ -35,11 +39,12 @@ print("failed" if s.get("partial", True) else "%.1f" % s["distributed"]["periods
 PY
 )
     if [ "$lock" = failed ]; then
-      printf "%-4s %8s %14s %18s %20s\n" "$n" "$periods" "$ring" "$ring2" "run incomplete"
+      printf "%-4s %8s %10s %12s %12s %12s\n" "$n" "$periods" "$ring" "$raw" "$ring2" "incomplete"
       continue
     fi
-    printf "%-4s %8s %14s %18s %20s %10s %12s\n" "$n" "$periods" "$ring" "$ring2" "$lock" \
-      "$(python3 -c "print('%.2f' % ($lock / $ring))")" "$(python3 -c "print('%.2f' % ($lock / $ring2))")"
+    ratio() { python3 -c "print('%.2f' % ($1 / $2))"; }
+    printf "%-4s %8s %10s %12s %12s %12s %10s %10s %12s\n" "$n" "$periods" "$ring" "$raw" "$ring2" "$lock" \
+      "$(ratio "$lock" "$ring")" "$(ratio "$lock" "$raw")" "$(ratio "$lock" "$ring2")"
   done
   echo
 fi
