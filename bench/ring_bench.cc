@@ -8,12 +8,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "ftc/dds/bus.h"
 #include "ftc/dds/node.h"
 #include "ftc/dds/translate.h"
-#include <thread>
 
 namespace {
 
@@ -45,9 +45,8 @@ int Agent(int i, int n, long long steps, int domain, const std::string& partitio
     out->Write(t);
     ftc_msgs::Token a;
     ftc_msgs::Token b;
-    const bool ok = bus.WaitUntil(std::chrono::steady_clock::now() + std::chrono::seconds(20), [&] {
-      return ftc::bus::HasPeriod(*in_l, k) && ftc::bus::HasPeriod(*in_r, k);
-    });
+    const bool ok = bus.WaitUntil(std::chrono::steady_clock::now() + std::chrono::seconds(20),
+                                  [&] { return ftc::bus::HasPeriod(*in_l, k) && ftc::bus::HasPeriod(*in_r, k); });
     if (!ok) return 3;
     auto lock = bus.Lock();
     ftc::bus::TakePeriod(*in_l, k, &a);

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# The whole test suite: installs dependencies, builds with warnings as errors, runs every
-# ctest (unit, DDS integration on loopback), then the unit tests again under ASan + UBSan.
+# The whole test suite: installs dependencies, checks the C++ formatting, builds with warnings
+# as errors, runs every ctest (unit, DDS integration on loopback), then the unit tests again
+# under ASan + UBSan.
 # Set FTC_SKIP_SANITIZERS=1 to skip the sanitizer pass.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
+scripts/check-format.sh
 BUILD_DIR=build-test scripts/build.sh -DFTC_WERROR=ON
 (cd build-test && ctest --output-on-failure --timeout 600 -j1)
 if [ "${FTC_SKIP_SANITIZERS:-0}" != "1" ]; then

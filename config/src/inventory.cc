@@ -34,7 +34,9 @@ bool IsIpv4(const std::string& s) {
   in_addr a{};
   return inet_pton(AF_INET, s.c_str(), &a) == 1;
 }
-std::string Line(const YAML::Node& n) { return n.Mark().line >= 0 ? " (line " + std::to_string(n.Mark().line + 1) + ")" : ""; }
+std::string Line(const YAML::Node& n) {
+  return n.Mark().line >= 0 ? " (line " + std::to_string(n.Mark().line + 1) + ")" : "";
+}
 }  // namespace
 
 Inventory LoadInventory(const std::string& path, int n) {
@@ -52,7 +54,8 @@ Inventory LoadInventory(const std::string& path, int n) {
   if (!root.IsMap()) throw ScenarioError({path + ": expected a mapping with dds, hosts and placement"});
   for (const auto& kv : root) {
     const std::string k = kv.first.as<std::string>();
-    if (k != "dds" && k != "hosts" && k != "placement" && k != "orchestrator") err(k, kv.first, "unknown key (dds, orchestrator, hosts, placement)");
+    if (k != "dds" && k != "hosts" && k != "placement" && k != "orchestrator")
+      err(k, kv.first, "unknown key (dds, orchestrator, hosts, placement)");
   }
   try {
     if (const auto d = root["dds"]) {
@@ -83,16 +86,20 @@ Inventory LoadInventory(const std::string& path, int n) {
         h.name = kv.first.as<std::string>();
         const auto& v = kv.second;
         const std::string key = "hosts." + h.name;
-        if (!v["address"]) err(key + ".address", v, "missing");
-        else h.address = v["address"].as<std::string>();
-        if (!h.address.empty() && !IsIpv4(h.address)) err(key + ".address", v["address"], "not an IPv4 address: '" + h.address + "'");
+        if (!v["address"])
+          err(key + ".address", v, "missing");
+        else
+          h.address = v["address"].as<std::string>();
+        if (!h.address.empty() && !IsIpv4(h.address))
+          err(key + ".address", v["address"], "not an IPv4 address: '" + h.address + "'");
         if (v["launcher"]) h.launcher = v["launcher"].as<std::string>();
         if (v["netns"]) h.netns = v["netns"].as<std::string>();
         if (v["ssh"]) h.ssh = v["ssh"].as<std::string>();
         if (v["bin_dir"]) h.bin_dir = v["bin_dir"].as<std::string>();
         if (v["run_dir"]) h.run_dir = v["run_dir"].as<std::string>();
         if (v["ssh_options"]) {
-          if (!v["ssh_options"].IsSequence()) err(key + ".ssh_options", v["ssh_options"], "expected a list, e.g. [-i, /path/key]");
+          if (!v["ssh_options"].IsSequence())
+            err(key + ".ssh_options", v["ssh_options"], "expected a list, e.g. [-i, /path/key]");
           else
             for (const auto& opt : v["ssh_options"]) h.ssh_options.push_back(opt.as<std::string>());
         }
@@ -109,7 +116,8 @@ Inventory LoadInventory(const std::string& path, int n) {
       for (const auto& kv : p) {
         const std::string k = kv.first.as<std::string>();
         if (k == "followers") {
-          for (const auto& f : kv.second) inv.placement["follower-" + f.first.as<std::string>()] = f.second.as<std::string>();
+          for (const auto& f : kv.second)
+            inv.placement["follower-" + f.first.as<std::string>()] = f.second.as<std::string>();
         } else if (k == "default") {
           inv.default_host = kv.second.as<std::string>();
         } else if (k == "leader" || k == "plant") {
@@ -124,11 +132,13 @@ Inventory LoadInventory(const std::string& path, int n) {
     }
     if (!inv.default_host.empty() && names.count(inv.default_host) == 0)
       err("placement.default", root["placement"], "unknown host '" + inv.default_host + "'");
-    if (!inv.server_host.empty() && names.count(inv.server_host) == 0) err("dds.server.host", root["dds"], "unknown host '" + inv.server_host + "'");
+    if (!inv.server_host.empty() && names.count(inv.server_host) == 0)
+      err("dds.server.host", root["dds"], "unknown host '" + inv.server_host + "'");
     std::vector<std::string> agents = {"leader", "plant"};
     for (int i = 1; i <= n; ++i) agents.push_back("follower-" + std::to_string(i));
     for (const auto& a : agents) {
-      if (inv.placement.count(a) == 0 && inv.default_host.empty()) err("placement", root, a + " is not placed (and there is no placement.default)");
+      if (inv.placement.count(a) == 0 && inv.default_host.empty())
+        err("placement", root, a + " is not placed (and there is no placement.default)");
     }
   } catch (const YAML::Exception& e) {
     errors.push_back(path + ": " + e.what());

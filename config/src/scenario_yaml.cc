@@ -55,7 +55,9 @@ class Reader {
     return true;
   }
 
-  static std::string Sub(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
+  static std::string Sub(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+  }
 
   bool Number(const YAML::Node& n, const std::string& path, double* out) {
     if (!n.IsScalar()) {
@@ -142,13 +144,17 @@ void ReadSignal(Reader& r, const YAML::Node& n, const std::string& path, Signal*
         const std::string sp = path + ".segments[" + std::to_string(m + 1) + "]";
         if (!r.Map(seg[m], sp, {"value", "until"})) continue;
         double v = 0.0;
-        if (!seg[m]["value"].IsDefined()) r.Error(sp + ".value", seg[m], "missing");
-        else r.Number(seg[m]["value"], sp + ".value", &v);
+        if (!seg[m]["value"].IsDefined())
+          r.Error(sp + ".value", seg[m], "missing");
+        else
+          r.Number(seg[m]["value"], sp + ".value", &v);
         out.values.push_back(v);
         if (m + 1 < seg.size()) {
           double until = 0.0;
-          if (!seg[m]["until"].IsDefined()) r.Error(sp + ".until", seg[m], "missing (every segment but the last needs one)");
-          else r.Number(seg[m]["until"], sp + ".until", &until);
+          if (!seg[m]["until"].IsDefined())
+            r.Error(sp + ".until", seg[m], "missing (every segment but the last needs one)");
+          else
+            r.Number(seg[m]["until"], sp + ".until", &until);
           out.breaks.push_back(until);
         } else if (seg[m]["until"].IsDefined()) {
           r.Error(sp + ".until", seg[m]["until"], "the last segment holds forever and takes no 'until'");
@@ -156,7 +162,8 @@ void ReadSignal(Reader& r, const YAML::Node& n, const std::string& path, Signal*
       }
     }
   } else {
-    r.Error(path + ".type", n["type"], "unknown signal type '" + type + "' (one of: constant, sine, cosine, piecewise)");
+    r.Error(path + ".type", n["type"],
+            "unknown signal type '" + type + "' (one of: constant, sine, cosine, piecewise)");
   }
   *s = out;
 }
@@ -180,16 +187,20 @@ void ReadTriple(Reader& r, const YAML::Node& n, const std::string& path, double 
 
 Scenario ParseRoot(Reader& r, const YAML::Node& root) {
   Scenario s = PaperExample();  // defaults for every parameter block
-  if (!r.Map(root, "", {"name", "protocol", "leader", "followers", "graph", "observer", "controller",
-                        "non_autonomous", "simulation"}))
+  if (!r.Map(root, "",
+             {"name", "protocol", "leader", "followers", "graph", "observer", "controller", "non_autonomous",
+              "simulation"}))
     return s;
   if (root["name"].IsDefined()) r.String(root["name"], "name", &s.name);
   if (root["protocol"].IsDefined()) {
     std::string p;
     if (r.String(root["protocol"], "protocol", &p)) {
-      if (p == "autonomous") s.protocol = Protocol::kAutonomous;
-      else if (p == "non-autonomous" || p == "non_autonomous") s.protocol = Protocol::kNonAutonomous;
-      else r.Error("protocol", root["protocol"], "unknown protocol '" + p + "' (autonomous or non-autonomous)");
+      if (p == "autonomous")
+        s.protocol = Protocol::kAutonomous;
+      else if (p == "non-autonomous" || p == "non_autonomous")
+        s.protocol = Protocol::kNonAutonomous;
+      else
+        r.Error("protocol", root["protocol"], "unknown protocol '" + p + "' (autonomous or non-autonomous)");
     }
   }
   if (const YAML::Node l = root["leader"]; l.IsDefined()) {
@@ -268,8 +279,9 @@ Scenario ParseRoot(Reader& r, const YAML::Node& root) {
     }
   }
   if (const YAML::Node o = root["observer"]; o.IsDefined()) {
-    if (r.Map(o, "observer", {"alpha", "beta", "p", "q", "k", "deadline_velocity", "deadline_position", "zeta_x",
-                              "kappa_x", "kappa_v", "zeta_v"})) {
+    if (r.Map(o, "observer",
+              {"alpha", "beta", "p", "q", "k", "deadline_velocity", "deadline_position", "zeta_x", "kappa_x", "kappa_v",
+               "zeta_v"})) {
       ReadPqk(r, o, "observer", &s.observer.rho, "");
       r.OptNumber(o, "observer", "deadline_velocity", &s.observer.deadline_velocity);
       r.OptNumber(o, "observer", "deadline_position", &s.observer.deadline_position);
@@ -301,8 +313,8 @@ Scenario ParseRoot(Reader& r, const YAML::Node& root) {
     }
   }
   if (const YAML::Node sim = root["simulation"]; sim.IsDefined()) {
-    if (r.Map(sim, "simulation", {"dt", "period", "duration", "tolerance", "tolerances", "sample_period",
-                                  "steady_from", "scheme"})) {
+    if (r.Map(sim, "simulation",
+              {"dt", "period", "duration", "tolerance", "tolerances", "sample_period", "steady_from", "scheme"})) {
       SimulationSpec& ss = s.simulation;
       r.OptNumber(sim, "simulation", "dt", &ss.dt);
       r.OptNumber(sim, "simulation", "period", &ss.period);
@@ -320,9 +332,12 @@ Scenario ParseRoot(Reader& r, const YAML::Node& root) {
       if (sim["scheme"].IsDefined()) {
         std::string sch;
         if (r.String(sim["scheme"], "simulation.scheme", &sch)) {
-          if (sch == "euler") ss.scheme = Scheme::kEuler;
-          else if (sch == "implicit") ss.scheme = Scheme::kImplicit;
-          else r.Error("simulation.scheme", sim["scheme"], "unknown scheme '" + sch + "' (euler or implicit)");
+          if (sch == "euler")
+            ss.scheme = Scheme::kEuler;
+          else if (sch == "implicit")
+            ss.scheme = Scheme::kImplicit;
+          else
+            r.Error("simulation.scheme", sim["scheme"], "unknown scheme '" + sch + "' (euler or implicit)");
         }
       }
     }
@@ -332,7 +347,8 @@ Scenario ParseRoot(Reader& r, const YAML::Node& root) {
 
 }  // namespace
 
-ScenarioError::ScenarioError(std::vector<std::string> errors) : std::runtime_error(Join(errors)), errors_(std::move(errors)) {}
+ScenarioError::ScenarioError(std::vector<std::string> errors)
+    : std::runtime_error(Join(errors)), errors_(std::move(errors)) {}
 
 Scenario ParseScenario(const std::string& yaml_text, const std::string& source) {
   YAML::Node root;
@@ -383,13 +399,17 @@ const std::string& DefaultScenarioText() {
   return text;
 }
 
-Scenario DefaultScenario() { return ParseScenario(DefaultScenarioText(), "embedded paper-example.yaml"); }
+Scenario DefaultScenario() {
+  return ParseScenario(DefaultScenarioText(), "embedded paper-example.yaml");
+}
 
 namespace {
 void EmitSignal(YAML::Emitter& e, const Signal& s) {
   e << YAML::BeginMap << YAML::Key << "type" << YAML::Value << KindName(s.kind);
   switch (s.kind) {
-    case Signal::Kind::kConstant: e << YAML::Key << "value" << YAML::Value << s.value; break;
+    case Signal::Kind::kConstant:
+      e << YAML::Key << "value" << YAML::Value << s.value;
+      break;
     case Signal::Kind::kSine:
     case Signal::Kind::kCosine:
       e << YAML::Key << "amplitude" << YAML::Value << s.amplitude << YAML::Key << "omega" << YAML::Value << s.omega
@@ -481,8 +501,8 @@ std::string ScenarioToYaml(const Scenario& s) {
   e << YAML::Key << "non_autonomous" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "alpha_hat" << YAML::Value << YAML::Flow << YAML::BeginSeq << na.alpha_hat[0] << na.alpha_hat[1]
     << na.alpha_hat[2] << YAML::EndSeq;
-  e << YAML::Key << "T" << YAML::Value << YAML::Flow << YAML::BeginSeq << na.horizon[0] << na.horizon[1] << na.horizon[2]
-    << YAML::EndSeq;
+  e << YAML::Key << "T" << YAML::Value << YAML::Flow << YAML::BeginSeq << na.horizon[0] << na.horizon[1]
+    << na.horizon[2] << YAML::EndSeq;
   KVOpt(e, "Tc3", na.tc3);
   KV(e, "t0", na.t0);
   e << YAML::EndMap;

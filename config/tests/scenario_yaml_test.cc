@@ -90,12 +90,14 @@ TEST(ScenarioYaml, WrongTypeNamesKeyAndLine) {
   const std::string e = ErrorsOf("simulation:\n  dt: fast\n");
   EXPECT_NE(e.find("simulation.dt: expected a number, got 'fast' (line 2)"), std::string::npos) << e;
   EXPECT_NE(ErrorsOf("observer: 3\n").find("observer: expected a mapping"), std::string::npos);
-  EXPECT_NE(ErrorsOf("non_autonomous:\n  alpha_hat: [1, 2]\n").find("non_autonomous.alpha_hat: expected a list of three"),
-            std::string::npos);
+  EXPECT_NE(
+      ErrorsOf("non_autonomous:\n  alpha_hat: [1, 2]\n").find("non_autonomous.alpha_hat: expected a list of three"),
+      std::string::npos);
 }
 
 TEST(ScenarioYaml, NaNAndInfinityAreRejected) {
-  EXPECT_NE(ErrorsOf("leader:\n  x: .nan\n").find("leader.x: must be a finite number, got '.nan' (line 2)"), std::string::npos);
+  EXPECT_NE(ErrorsOf("leader:\n  x: .nan\n").find("leader.x: must be a finite number, got '.nan' (line 2)"),
+            std::string::npos);
   EXPECT_NE(ErrorsOf("simulation:\n  duration: .inf\n").find("simulation.duration: must be a finite number"),
             std::string::npos);
 }
@@ -133,7 +135,8 @@ TEST(ScenarioYaml, SignalsAreParsedAndChecked) {
   EXPECT_NE(ErrorsOf("leader:\n  input: {type: piecewise, segments: [{value: 1}, {value: 2}]}\n").find("needs one"),
             std::string::npos);
   EXPECT_NE(
-      ErrorsOf("leader:\n  input: {type: piecewise, segments: [{value: 1, until: 2}, {value: 2, until: 1}, {value: 0}]}\n")
+      ErrorsOf(
+          "leader:\n  input: {type: piecewise, segments: [{value: 1, until: 2}, {value: 2, until: 1}, {value: 0}]}\n")
           .find("must increase"),
       std::string::npos);
   const Scenario c = ParseScenario("leader:\n  input: 2.5\n", "t");

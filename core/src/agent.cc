@@ -22,7 +22,8 @@ LeaderEstimate FollowerObserve(const FollowerConfig& c, const FollowerInput& in,
   return ObserverStepImplicit(c.observer, sums, in.own, rho.rho1, rho.rho2, h);
 }
 
-double FollowerControl(const FollowerConfig& c, const FollowerInput& in, const LeaderEstimate& next, double t, double h) {
+double FollowerControl(const FollowerConfig& c, const FollowerInput& in, const LeaderEstimate& next, double t,
+                       double h) {
   if (t < c.controller_start) return 0.0;
   const GainSample rho = c.schedule.At(t);
   const double ex = in.plant.x - in.own.xhat;

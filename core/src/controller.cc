@@ -9,8 +9,12 @@
 namespace ftc {
 
 namespace {
-double Phi(const ControllerGains& c, double ex) { return c.alpha1 * ex + c.beta1 * ex * ex * ex; }
-double PhiPrime(const ControllerGains& c, double ex) { return c.alpha1 + 3.0 * c.beta1 * ex * ex; }
+double Phi(const ControllerGains& c, double ex) {
+  return c.alpha1 * ex + c.beta1 * ex * ex * ex;
+}
+double PhiPrime(const ControllerGains& c, double ex) {
+  return c.alpha1 + 3.0 * c.beta1 * ex * ex;
+}
 double PsiPrime(const Psi& psi, double a) {
   const PqkParams r = psi.params();
   const double inner = r.alpha * std::pow(a, r.p) + r.beta * std::pow(a, r.q);
@@ -19,8 +23,8 @@ double PsiPrime(const Psi& psi, double a) {
 }
 }  // namespace
 
-ControllerGains MakeControllerGains(double alpha1, double beta1, const PqkParams& rho2, double that_c1,
-                                    double that_c2, double zeta) {
+ControllerGains MakeControllerGains(double alpha1, double beta1, const PqkParams& rho2, double that_c1, double that_c2,
+                                    double zeta) {
   ControllerGains c;
   c.alpha1 = alpha1;
   c.beta1 = beta1;
@@ -87,12 +91,18 @@ double ControlImplicit(const ControllerGains& c, double px, double pv, double ex
     const double sp = s_plus(a * sg * t + b, &dsdu);
     const double j = t - b0 - c.g2 * c.psi2(std::fabs(sp));
     if (std::fabs(j) <= 1e-12 * (1.0 + t)) break;
-    if (j < 0.0) lo = t; else hi = t;
+    if (j < 0.0)
+      lo = t;
+    else
+      hi = t;
     const double dj = 1.0 + c.g2 * PsiPrime(c.psi2, std::fabs(sp)) * a * dsdu;
     double next = t - j / dj;
     if (!(next > lo && next < hi) || std::fabs(j) > 0.5 * prev_abs_j || !std::isfinite(next)) next = 0.5 * (lo + hi);
     prev_abs_j = std::fabs(j);
-    if (next == t || hi - lo <= 4.0 * std::numeric_limits<double>::epsilon() * hi) { t = next; break; }
+    if (next == t || hi - lo <= 4.0 * std::numeric_limits<double>::epsilon() * hi) {
+      t = next;
+      break;
+    }
     t = next;
   }
   return a * sg * t + b;

@@ -78,22 +78,21 @@ Design ComputeDesign(const Scenario& s, const GraphModel& g) {
   const double root2 = std::sqrt(2.0);
   const double t_start = c.start;
   if (s.protocol == Protocol::kAutonomous) {
-    d.bound_paper = {o.deadline_velocity, o.deadline_velocity + o.deadline_position,
-                     t_start + c.that_c1 + c.that_c2};
-    d.bound = {o.deadline_velocity, o.deadline_velocity + o.deadline_position,
-               t_start + c.that_c2 + root2 * c.that_c1};
+    d.bound_paper = {o.deadline_velocity, o.deadline_velocity + o.deadline_position, t_start + c.that_c1 + c.that_c2};
+    d.bound = {o.deadline_velocity, o.deadline_velocity + o.deadline_position, t_start + c.that_c2 + root2 * c.that_c1};
   } else {
     const NonAutonomousSpec& na = s.non_autonomous;
     d.schedule.time_varying = true;
     d.schedule.g1 = {na.alpha_hat[0], na.horizon[0], o.deadline_velocity, na.t0};
-    d.schedule.g2 = {na.alpha_hat[1], na.horizon[1], o.deadline_position, na.t0 + d.schedule.g1.Eta() * o.deadline_velocity};
+    d.schedule.g2 = {na.alpha_hat[1], na.horizon[1], o.deadline_position,
+                     na.t0 + d.schedule.g1.Eta() * o.deadline_velocity};
     const double tc3 = na.tc3.value_or(c.that_c1 + c.that_c2);
     d.schedule.g3 = {na.alpha_hat[2], na.horizon[2], tc3, t_start};
     const double eta1 = d.schedule.g1.Eta();
     const double eta2 = d.schedule.g2.Eta();
     const double eta3 = d.schedule.g3.Eta();
-    d.bound_paper = {na.t0 + eta1 * o.deadline_velocity, na.t0 + eta1 * o.deadline_velocity + eta2 * o.deadline_position,
-                     t_start + eta3 * tc3};
+    d.bound_paper = {na.t0 + eta1 * o.deadline_velocity,
+                     na.t0 + eta1 * o.deadline_velocity + eta2 * o.deadline_position, t_start + eta3 * tc3};
     d.bound = d.bound_paper;
     d.bound.tracking = t_start + eta3 * (c.that_c2 + root2 * c.that_c1);
     add("T_c3 > 0", "thm:non_aut_protocol", tc3, 0.0, tc3 > 0.0);

@@ -6,8 +6,8 @@
 namespace ftc {
 
 double GammaRho(const PqkParams& r) {
-  const bool valid = r.alpha > 0 && r.beta > 0 && r.p > 0 && r.q > 0 && r.k > 0 && r.q != r.p &&
-                     r.k * r.p < 1.0 && r.k * r.q > 1.0;
+  const bool valid =
+      r.alpha > 0 && r.beta > 0 && r.p > 0 && r.q > 0 && r.k > 0 && r.q != r.p && r.k * r.p < 1.0 && r.k * r.q > 1.0;
   if (!valid) return std::numeric_limits<double>::quiet_NaN();
   const double mp = (1.0 - r.k * r.p) / (r.q - r.p);
   const double mq = (r.k * r.q - 1.0) / (r.q - r.p);
@@ -21,6 +21,8 @@ double Gamma1(double alpha1, double beta1) {
   return g14 * g14 / (2.0 * std::sqrt(alpha1) * std::tgamma(0.5)) * std::pow(alpha1 / beta1, 0.25);
 }
 
-double Gamma2(const PqkParams& r) { return GammaRho(r); }
+double Gamma2(const PqkParams& r) {
+  return GammaRho(r);
+}
 
 }  // namespace ftc

@@ -5,8 +5,7 @@
 
 namespace ftc {
 
-LocalSums ComputeLocalSums(const NeighbourEstimate* neighbours, std::size_t count, double b, double x0,
-                           double v0) {
+LocalSums ComputeLocalSums(const NeighbourEstimate* neighbours, std::size_t count, double b, double x0, double v0) {
   LocalSums s;
   for (std::size_t n = 0; n < count; ++n) {
     s.d += neighbours[n].weight;
@@ -43,11 +42,13 @@ double Resolvent(const Psi& psi, double r, double c_psi, double c_zeta) {
   const double big_r = abs_r - c_zeta;
   const PqkParams pr = psi.params();
   const double kp = pr.k * pr.p;
-  const Exponent inv_kp(1.0 / kp);             // a = s^(1/(kp))
-  const Exponent n_exp((pr.q - pr.p) / kp);    // n
+  const Exponent inv_kp(1.0 / kp);           // a = s^(1/(kp))
+  const Exponent n_exp((pr.q - pr.p) / kp);  // n
   const Exponent k_exp(pr.k);
   // g(s) = s^(1/(kp)) + c_psi s (alpha + beta s^n)^k - R, increasing, g(0) = -R.
-  auto g_of = [&](double s) { return inv_kp.Apply(s) + c_psi * s * k_exp.Apply(pr.alpha + pr.beta * n_exp.Apply(s)) - big_r; };
+  auto g_of = [&](double s) {
+    return inv_kp.Apply(s) + c_psi * s * k_exp.Apply(pr.alpha + pr.beta * n_exp.Apply(s)) - big_r;
+  };
   auto dg_of = [&](double s) {
     const double inner = pr.alpha + pr.beta * n_exp.Apply(s);
     const double n = n_exp.value();
@@ -68,18 +69,24 @@ double Resolvent(const Psi& psi, double r, double c_psi, double c_zeta) {
   for (int it = 0; it < 200; ++it) {
     const double gv = g_of(s);
     if (std::fabs(gv) <= tol) break;
-    if (gv > 0.0) hi = s; else lo = s;
+    if (gv > 0.0)
+      hi = s;
+    else
+      lo = s;
     const double dg = dg_of(s);
     double next = (dg > 0.0 && std::isfinite(dg)) ? s - gv / dg : 0.5 * (lo + hi);
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);  // safeguard: bisect
-    if (next == s || hi - lo <= std::numeric_limits<double>::epsilon() * hi) { s = next; break; }
+    if (next == s || hi - lo <= std::numeric_limits<double>::epsilon() * hi) {
+      s = next;
+      break;
+    }
     s = next;
   }
   return Sign(r) * inv_kp.Apply(s);
 }
 
-LeaderEstimate ObserverStepImplicit(const ObserverGains& g, const LocalSums& s, const LeaderEstimate& own,
-                                    double rho1, double rho2, double h) {
+LeaderEstimate ObserverStepImplicit(const ObserverGains& g, const LocalSums& s, const LeaderEstimate& own, double rho1,
+                                    double rho2, double h) {
   const double d = s.d;
   if (!(d > 0.0)) return {own.xhat + h * own.vhat, own.vhat};  // no input at all: e = 0, pure prediction
   const double r_v = s.sv - d * own.vhat;

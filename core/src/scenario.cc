@@ -5,11 +5,19 @@
 
 namespace ftc {
 
-std::string ProtocolName(Protocol p) { return p == Protocol::kAutonomous ? "autonomous" : "non-autonomous"; }
-std::string SchemeName(Scheme s) { return s == Scheme::kEuler ? "euler" : "implicit"; }
+std::string ProtocolName(Protocol p) {
+  return p == Protocol::kAutonomous ? "autonomous" : "non-autonomous";
+}
+std::string SchemeName(Scheme s) {
+  return s == Scheme::kEuler ? "euler" : "implicit";
+}
 
-long long Scenario::Steps() const { return std::llround(simulation.duration / Period()); }
-int Scenario::SubSteps() const { return static_cast<int>(std::lround(Period() / simulation.dt)); }
+long long Scenario::Steps() const {
+  return std::llround(simulation.duration / Period());
+}
+int Scenario::SubSteps() const {
+  return static_cast<int>(std::lround(Period() / simulation.dt));
+}
 
 Scenario PaperExample() {
   Scenario s;
@@ -65,8 +73,8 @@ std::vector<std::string> ValidateScenario(const Scenario& s) {
   Checker c;
   for (const auto& e : ValidateGraph(s.graph)) c.errors.push_back(e);
   if (static_cast<int>(s.followers.size()) != s.graph.n) {
-    c.errors.push_back("followers: " + std::to_string(s.followers.size()) + " followers given but the graph has N = " +
-                       std::to_string(s.graph.n));
+    c.errors.push_back("followers: " + std::to_string(s.followers.size()) +
+                       " followers given but the graph has N = " + std::to_string(s.graph.n));
   }
   c.Finite(s.leader.x0, "leader.x");
   c.Finite(s.leader.v0, "leader.v");
@@ -107,8 +115,10 @@ std::vector<std::string> ValidateScenario(const Scenario& s) {
   c.Positive(sim.dt, "simulation.dt");
   c.Positive(sim.duration, "simulation.duration");
   c.Positive(sim.tolerance, "simulation.tolerance");
-  if (sim.tolerance_observer_velocity) c.Positive(*sim.tolerance_observer_velocity, "simulation.tolerances.observer_velocity");
-  if (sim.tolerance_observer_position) c.Positive(*sim.tolerance_observer_position, "simulation.tolerances.observer_position");
+  if (sim.tolerance_observer_velocity)
+    c.Positive(*sim.tolerance_observer_velocity, "simulation.tolerances.observer_velocity");
+  if (sim.tolerance_observer_position)
+    c.Positive(*sim.tolerance_observer_position, "simulation.tolerances.observer_position");
   if (sim.tolerance_tracking) c.Positive(*sim.tolerance_tracking, "simulation.tolerances.tracking");
   c.Positive(sim.sample_period, "simulation.sample_period");
   if (sim.period) c.Positive(*sim.period, "simulation.period");
@@ -120,7 +130,8 @@ std::vector<std::string> ValidateScenario(const Scenario& s) {
     if (std::fabs(ratio - std::round(ratio)) > 1e-6 * ratio)
       c.Add("simulation.period", "must be a whole multiple of simulation.dt", h);
     if (sim.duration < h) c.Add("simulation.duration", "must be at least one period", sim.duration);
-    if (s.Steps() > 2'000'000'000LL) c.Add("simulation.duration", "gives more than 2e9 periods; raise the period", sim.duration);
+    if (s.Steps() > 2'000'000'000LL)
+      c.Add("simulation.duration", "gives more than 2e9 periods; raise the period", sim.duration);
     if (sim.steady_from && *sim.steady_from >= sim.duration)
       c.Add("simulation.steady_from", "must be before simulation.duration", *sim.steady_from);
   }

@@ -31,9 +31,12 @@ Signal Signal::Cosine(double amplitude, double omega, double phase, double offse
 
 double Evaluate(const Signal& s, double t) {
   switch (s.kind) {
-    case Signal::Kind::kConstant: return s.value;
-    case Signal::Kind::kSine: return s.offset + s.amplitude * std::sin(s.omega * t + s.phase);
-    case Signal::Kind::kCosine: return s.offset + s.amplitude * std::cos(s.omega * t + s.phase);
+    case Signal::Kind::kConstant:
+      return s.value;
+    case Signal::Kind::kSine:
+      return s.offset + s.amplitude * std::sin(s.omega * t + s.phase);
+    case Signal::Kind::kCosine:
+      return s.offset + s.amplitude * std::cos(s.omega * t + s.phase);
     case Signal::Kind::kPiecewise: {
       const auto it = std::upper_bound(s.breaks.begin(), s.breaks.end(), t);
       const auto m = static_cast<std::size_t>(it - s.breaks.begin());
@@ -45,7 +48,8 @@ double Evaluate(const Signal& s, double t) {
 
 double SupAbs(const Signal& s) {
   switch (s.kind) {
-    case Signal::Kind::kConstant: return std::fabs(s.value);
+    case Signal::Kind::kConstant:
+      return std::fabs(s.value);
     case Signal::Kind::kSine:
     case Signal::Kind::kCosine:
       return s.omega == 0.0 ? std::fabs(Evaluate(s, 0.0)) : std::fabs(s.offset) + std::fabs(s.amplitude);
@@ -60,10 +64,14 @@ double SupAbs(const Signal& s) {
 
 std::string KindName(Signal::Kind k) {
   switch (k) {
-    case Signal::Kind::kConstant: return "constant";
-    case Signal::Kind::kSine: return "sine";
-    case Signal::Kind::kCosine: return "cosine";
-    case Signal::Kind::kPiecewise: return "piecewise";
+    case Signal::Kind::kConstant:
+      return "constant";
+    case Signal::Kind::kSine:
+      return "sine";
+    case Signal::Kind::kCosine:
+      return "cosine";
+    case Signal::Kind::kPiecewise:
+      return "piecewise";
   }
   return "?";
 }
@@ -78,7 +86,9 @@ std::vector<std::string> ValidateSignal(const Signal& s, const std::string& wher
     }
   };
   switch (s.kind) {
-    case Signal::Kind::kConstant: finite(s.value, "value"); break;
+    case Signal::Kind::kConstant:
+      finite(s.value, "value");
+      break;
     case Signal::Kind::kSine:
     case Signal::Kind::kCosine:
       finite(s.amplitude, "amplitude");

@@ -4,9 +4,13 @@
 
 namespace ftc {
 
-double TimeVaryingGain::Eta() const { return -std::expm1(-alpha_hat * T); }
+double TimeVaryingGain::Eta() const {
+  return -std::expm1(-alpha_hat * T);
+}
 
-double TimeVaryingGain::WindowEnd() const { return t0 + Eta() * Tc; }
+double TimeVaryingGain::WindowEnd() const {
+  return t0 + Eta() * Tc;
+}
 
 double TimeVaryingGain::Value(double t) const {
   const double eta = Eta();
@@ -26,6 +30,8 @@ double TimeVaryingGain::MaxValue() const {
   return eta / (alpha_hat * Tc * (1.0 - eta * eta));  // the limit as t -> t0 + eta Tc
 }
 
-double TimeVaryingGain::MinValue() const { return Eta() / (alpha_hat * Tc); }
+double TimeVaryingGain::MinValue() const {
+  return Eta() / (alpha_hat * Tc);
+}
 
 }  // namespace ftc

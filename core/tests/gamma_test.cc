@@ -29,8 +29,8 @@ TEST(GammaRho, PaperObserverValue) {
 }
 
 TEST(GammaRho, EqualsTheSettlingTimeFromInfinity) {
-  for (const PqkParams r : {PqkParams{1.0, 2.0, 1.5, 3.0, 0.5}, PqkParams{0.5, 3.0, 0.5, 2.0, 1.0},
-                            PqkParams{2.0, 0.7, 0.8, 4.0, 0.6}}) {
+  for (const PqkParams r :
+       {PqkParams{1.0, 2.0, 1.5, 3.0, 0.5}, PqkParams{0.5, 3.0, 0.5, 2.0, 1.0}, PqkParams{2.0, 0.7, 0.8, 4.0, 0.6}}) {
     // The integrand decays like x^(1-kq) and grows like x^(1-kp) near 0: e^-60..e^60 leaves
     // tails below 1e-6 of the total for these exponents. Trapezoid error is ~1e-8.
     EXPECT_NEAR(SettlingIntegral(r, -60.0, 60.0), GammaRho(r), 2e-5 * GammaRho(r)) << r.p << " " << r.q << " " << r.k;

@@ -24,7 +24,8 @@ TEST(Graph, PaperExampleLambdaMin) {
 
 TEST(Graph, LaplacianRowsSumToZeroAndMIsPositiveDefinite) {
   for (unsigned seed = 1; seed <= 20; ++seed) {
-    const GraphModel m = BuildGraphModel(RandomConnectedGraph(3 + static_cast<int>(seed) * 2, static_cast<int>(seed), 2, seed));
+    const GraphModel m =
+        BuildGraphModel(RandomConnectedGraph(3 + static_cast<int>(seed) * 2, static_cast<int>(seed), 2, seed));
     EXPECT_LT(m.laplacian.rowwise().sum().cwiseAbs().maxCoeff(), 1e-12);
     EXPECT_LT((m.m - m.m.transpose()).cwiseAbs().maxCoeff(), 1e-15);
     EXPECT_GT(m.lambda_min, 0.0);

@@ -18,7 +18,9 @@ ObserverGains PaperObserver() {
   return g;
 }
 
-ControllerGains PaperController() { return MakeControllerGains(0.25, 4.0, {0.25, 4.0, 1.5, 3.0, 0.5}, 1.0, 1.0, 5.0); }
+ControllerGains PaperController() {
+  return MakeControllerGains(0.25, 4.0, {0.25, 4.0, 1.5, 3.0, 0.5}, 1.0, 1.0, 5.0);
+}
 
 TEST(Observer, LocalSumsMatchTheDefinition) {
   const NeighbourEstimate nb[2] = {{1.0, 2.0, -1.0}, {0.5, 4.0, 3.0}};
@@ -72,8 +74,8 @@ TEST(Controller, SlidingVariableVanishesOnTheSurface) {
   const ControllerGains c = PaperController();
   for (double ex : {-5.0, -0.3, 0.0, 0.02, 2.0}) {
     // notes item 5: on sigma = 0, e_v = -sqrt(c1/2) (alpha1 |e_x| + beta1 |e_x|^3)^(1/2) sign(e_x).
-    const double ev = -std::sqrt(c.c1 / 2.0) * std::sqrt(c.alpha1 * std::fabs(ex) + c.beta1 * std::pow(std::fabs(ex), 3)) *
-                      Sign(ex);
+    const double ev =
+        -std::sqrt(c.c1 / 2.0) * std::sqrt(c.alpha1 * std::fabs(ex) + c.beta1 * std::pow(std::fabs(ex), 3)) * Sign(ex);
     EXPECT_NEAR(SlidingVariable(c, ex, ev), 0.0, 1e-12 * (1.0 + std::fabs(ev)));
   }
 }
@@ -109,7 +111,8 @@ TEST(Controller, NonAutonomousLawReducesToUpsilonOutsideTheWindow) {
   // Inside: rho3^2 upsilon(e_x, e_v/rho3) + rho3'/rho3 e_v (eq. control_pred).
   const double rho = 0.4;
   const double rho_dot = 0.1;
-  EXPECT_DOUBLE_EQ(ControlLaw(c, 0.3, -0.2, rho, rho_dot), rho * rho * Upsilon(c, 0.3, -0.2 / rho) + rho_dot / rho * -0.2);
+  EXPECT_DOUBLE_EQ(ControlLaw(c, 0.3, -0.2, rho, rho_dot),
+                   rho * rho * Upsilon(c, 0.3, -0.2 / rho) + rho_dot / rho * -0.2);
 }
 
 }  // namespace

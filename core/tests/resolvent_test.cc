@@ -22,7 +22,10 @@ double Bisect(const Psi& psi, double r, double c_psi, double c_zeta) {
   double hi = std::fabs(r);
   for (int i = 0; i < 200; ++i) {
     const double mid = 0.5 * (lo + hi);
-    if (Residual(psi, mid, std::fabs(r), c_psi, c_zeta) > 0) hi = mid; else lo = mid;
+    if (Residual(psi, mid, std::fabs(r), c_psi, c_zeta) > 0)
+      hi = mid;
+    else
+      lo = mid;
   }
   return Sign(r) * 0.5 * (lo + hi);
 }
@@ -30,8 +33,8 @@ double Bisect(const Psi& psi, double r, double c_psi, double c_zeta) {
 TEST(Resolvent, SolvesTheInclusionForWidelyVariedInputs) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> lr(-8.0, 4.0);
-  for (const PqkParams p : {PqkParams{1.0, 2.0, 1.5, 3.0, 0.5}, PqkParams{0.25, 4.0, 1.0, 3.0, 0.5},
-                            PqkParams{0.7, 1.3, 0.5, 2.5, 1.0}}) {
+  for (const PqkParams p :
+       {PqkParams{1.0, 2.0, 1.5, 3.0, 0.5}, PqkParams{0.25, 4.0, 1.0, 3.0, 0.5}, PqkParams{0.7, 1.3, 0.5, 2.5, 1.0}}) {
     const Psi psi(p);
     for (int trial = 0; trial < 2000; ++trial) {
       const double r = std::pow(10.0, lr(rng)) * (trial % 2 ? 1 : -1);
@@ -45,7 +48,8 @@ TEST(Resolvent, SolvesTheInclusionForWidelyVariedInputs) {
       ASSERT_NE(w, 0.0);
       EXPECT_EQ(Sign(w), Sign(r));
       // Newton stops at |g| <= 1e-14 R in the substituted variable; in w the residual is a few ulps of |r|.
-      EXPECT_LE(std::fabs(Residual(psi, w, r, c_psi, c_zeta)), 1e-12 * std::fabs(r)) << r << " " << c_psi << " " << c_zeta;
+      EXPECT_LE(std::fabs(Residual(psi, w, r, c_psi, c_zeta)), 1e-12 * std::fabs(r))
+          << r << " " << c_psi << " " << c_zeta;
       EXPECT_NEAR(w, Bisect(psi, r, c_psi, c_zeta), 1e-12 * std::fabs(r) + 1e-300);
     }
   }
@@ -64,7 +68,9 @@ TEST(Resolvent, ZeroGainIsShrinkage) {
   EXPECT_NEAR(Resolvent(psi, -2.0, 0.0, 0.5), -1.5, 1e-14);
 }
 
-ControllerGains PaperController() { return MakeControllerGains(0.25, 4.0, {0.25, 4.0, 1.5, 3.0, 0.5}, 1.0, 1.0, 5.0); }
+ControllerGains PaperController() {
+  return MakeControllerGains(0.25, 4.0, {0.25, 4.0, 1.5, 3.0, 0.5}, 1.0, 1.0, 5.0);
+}
 
 TEST(ImplicitController, SolvesTheImplicitLawOnBothBranches) {
   // docs/discretization.md 2.5 with rho3 = 1: u in -[G2 Psi2(|s+|) + B0] Sgn(s+), s+ = sigma of the
@@ -76,7 +82,8 @@ TEST(ImplicitController, SolvesTheImplicitLawOnBothBranches) {
   int off_surface = 0;
   for (double h : {1e-3, 1e-2}) {
     for (double ex : {-3.0, -0.05, 1e-4, 0.5, 4.0}) {
-      const double ev_surface = -std::sqrt(c.c1 / 2) * std::sqrt(c.alpha1 * std::fabs(ex) + c.beta1 * std::pow(std::fabs(ex), 3)) * Sign(ex);
+      const double ev_surface =
+          -std::sqrt(c.c1 / 2) * std::sqrt(c.alpha1 * std::fabs(ex) + c.beta1 * std::pow(std::fabs(ex), 3)) * Sign(ex);
       for (double ev : {-2.0, -1e-3, 0.0, 3.0, ev_surface + 1e-3}) {
         const double px = ex + h * ev;
         const double pv = ev;

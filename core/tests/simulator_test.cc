@@ -14,7 +14,8 @@ namespace {
 class MetricsSink : public StepSink {
  public:
   explicit MetricsSink(const Scenario& s)
-      : metrics(s.simulation.tolerance, s.simulation.tolerance, s.simulation.tolerance, s.simulation.duration * 5 / 6) {}
+      : metrics(s.simulation.tolerance, s.simulation.tolerance, s.simulation.tolerance, s.simulation.duration * 5 / 6) {
+  }
   void OnStep(const StepRecord& r) override {
     metrics.Add(r);
     last_u.assign(r.u, r.u + r.n);
@@ -53,9 +54,9 @@ TEST(Simulator, PaperExampleAutonomousAgainstTable1) {
   const double t1 = *run.metrics.observer_velocity().Time(h);
   const double t2 = *run.metrics.observer_position().Time(h);
   const double t3 = *run.metrics.tracking().Time(h);
-  EXPECT_NEAR(t1, 0.1 - 0.08709, 0.01);   // paper T1 = 0.0129 (text: 0.013)
-  EXPECT_NEAR(t2, 1.0 - 0.8744, 0.03);    // paper T2 = 0.1256 (text: 0.143)
-  EXPECT_NEAR(t3, 2.0 - 0.743, 0.1);      // paper T3 = 1.257 (text: 1.228)
+  EXPECT_NEAR(t1, 0.1 - 0.08709, 0.01);  // paper T1 = 0.0129 (text: 0.013)
+  EXPECT_NEAR(t2, 1.0 - 0.8744, 0.03);   // paper T2 = 0.1256 (text: 0.143)
+  EXPECT_NEAR(t3, 2.0 - 0.743, 0.1);     // paper T3 = 1.257 (text: 1.228)
   EXPECT_LE(t1, run.design.bound.observer_velocity);
   EXPECT_LE(t2, run.design.bound.observer_position);
   EXPECT_LE(t3, run.design.bound_paper.tracking);

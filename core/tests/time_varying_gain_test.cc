@@ -17,7 +17,7 @@ TEST(TimeVaryingGain, PaperEtas) {
 
 TEST(TimeVaryingGain, BoundedInsideItsWindowAndOneOutside) {
   const TimeVaryingGain g{90.0, 0.055, 0.9, 0.097};
-  EXPECT_EQ(g.Value(0.0), 1.0);          // before t0
+  EXPECT_EQ(g.Value(0.0), 1.0);            // before t0
   EXPECT_EQ(g.Value(g.WindowEnd()), 1.0);  // window is half-open
   EXPECT_EQ(g.Value(5.0), 1.0);
   EXPECT_EQ(g.Derivative(5.0), 0.0);

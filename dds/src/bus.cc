@@ -1,5 +1,8 @@
 #include "ftc/dds/bus.h"
 
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
@@ -8,9 +11,6 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
 
 #include <stdexcept>
 
@@ -20,7 +20,8 @@ namespace rtps = eprosima::fastrtps::rtps;
 using eprosima::fastrtps::Duration_t;
 
 std::int64_t WallClockNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 
 int WriterBase::Matched() const {
@@ -107,11 +108,11 @@ Bus::Bus(const BusOptions& o) : options_(o) {
   } else {
     throw std::runtime_error("unknown discovery mode '" + o.discovery + "' (loopback, multicast, peers, server)");
   }
-  participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(
-      static_cast<fdds::DomainId_t>(o.domain), qos);
+  participant_ =
+      fdds::DomainParticipantFactory::get_instance()->create_participant(static_cast<fdds::DomainId_t>(o.domain), qos);
   if (participant_ == nullptr) {
-    throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(o.domain) +
-                             " (discovery '" + o.discovery + "'); see the Fast DDS messages above");
+    throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(o.domain) + " (discovery '" +
+                             o.discovery + "'); see the Fast DDS messages above");
   }
   fdds::PublisherQos pq = fdds::PUBLISHER_QOS_DEFAULT;
   pq.partition().push_back(o.partition.c_str());
@@ -119,10 +120,13 @@ Bus::Bus(const BusOptions& o) : options_(o) {
   fdds::SubscriberQos sq = fdds::SUBSCRIBER_QOS_DEFAULT;
   sq.partition().push_back(o.partition.c_str());
   subscriber_ = participant_->create_subscriber(sq);
-  if (publisher_ == nullptr || subscriber_ == nullptr) throw std::runtime_error("cannot create DDS publisher/subscriber");
+  if (publisher_ == nullptr || subscriber_ == nullptr)
+    throw std::runtime_error("cannot create DDS publisher/subscriber");
 }
 
-Bus::~Bus() { Shutdown(); }
+Bus::~Bus() {
+  Shutdown();
+}
 
 void Bus::Shutdown() {
   if (participant_ == nullptr) return;

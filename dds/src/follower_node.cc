@@ -18,7 +18,8 @@ FollowerNode::FollowerNode(const NodeOptions& o, const Scenario& s, int index) :
   rt_ = std::make_unique<NodeRuntime>(o, index, "follower-" + std::to_string(index), s.n() + 1);
   est_out_ = rt_->bus().MakeWriter<ftc_msgs::Estimate>(EstimateTopic(index), data);
   control_out_ = rt_->bus().MakeWriter<ftc_msgs::Control>(ControlTopic(index), data);
-  for (const Neighbour& m : config_.neighbours) est_in_.push_back(rt_->bus().MakeReader<ftc_msgs::Estimate>(EstimateTopic(m.j), data));
+  for (const Neighbour& m : config_.neighbours)
+    est_in_.push_back(rt_->bus().MakeReader<ftc_msgs::Estimate>(EstimateTopic(m.j), data));
   plant_in_ = rt_->bus().MakeReader<ftc_msgs::PlantState>(PlantTopic(index), data);
   if (config_.b > 0.0) leader_in_ = rt_->bus().MakeReader<ftc_msgs::LeaderState>(kLeaderTopic, data);
   std::string topics;
@@ -26,10 +27,13 @@ FollowerNode::FollowerNode(const NodeOptions& o, const Scenario& s, int index) :
   topics += PlantTopic(index) + (leader_in_ ? std::string(" ") + kLeaderTopic : "");
   spdlog::info("follower {}: subscribes to {}", index, topics);
   std::filesystem::create_directories(o.run_dir + "/records");
-  record_ = std::make_unique<RecordWriter>(rt_->RecordPath(), RecordKind::kFollower, index, kFollowerFields, s.Steps() + 1);
+  record_ =
+      std::make_unique<RecordWriter>(rt_->RecordPath(), RecordKind::kFollower, index, kFollowerFields, s.Steps() + 1);
 }
 
-FollowerNode::~FollowerNode() { rt_->bus().Shutdown(); }
+FollowerNode::~FollowerNode() {
+  rt_->bus().Shutdown();
+}
 
 int FollowerNode::Run() {
   std::vector<Expectation> e;
@@ -38,11 +42,13 @@ int FollowerNode::Run() {
   e.push_back({"the plant reading " + ControlTopic(config_.index), [this] { return control_out_->Matched(); }, 1});
   for (std::size_t n = 0; n < est_in_.size(); ++n) {
     Reader<ftc_msgs::Estimate>* r = est_in_[n].get();
-    e.push_back({"neighbour " + std::to_string(config_.neighbours[n].j) + " on " + EstimateTopic(config_.neighbours[n].j),
-                 [r] { return r->Matched(); }, 1});
+    e.push_back(
+        {"neighbour " + std::to_string(config_.neighbours[n].j) + " on " + EstimateTopic(config_.neighbours[n].j),
+         [r] { return r->Matched(); }, 1});
   }
   e.push_back({"the plant on " + PlantTopic(config_.index), [this] { return plant_in_->Matched(); }, 1});
-  if (leader_in_) e.push_back({"the leader on " + std::string(kLeaderTopic), [this] { return leader_in_->Matched(); }, 1});
+  if (leader_in_)
+    e.push_back({"the leader on " + std::string(kLeaderTopic), [this] { return leader_in_->Matched(); }, 1});
   if (auto code = MatchAndStart(*rt_, e, &t0_ns_)) return *code;
   return rt_->options().mode == "realtime" ? RunRealtime() : RunLockstep();
 }
@@ -72,8 +78,9 @@ int FollowerNode::RunLockstep() {
       auto lock = rt_->bus().Lock();
       what = describe();
     }
-    rt_->Finish(AgentState::kFailed, k - 1, "no input from " + what + " for period " + std::to_string(k) + " within " +
-                                               std::to_string(rt_->options().input_timeout_s) + " s");
+    rt_->Finish(AgentState::kFailed, k - 1,
+                "no input from " + what + " for period " + std::to_string(k) + " within " +
+                    std::to_string(rt_->options().input_timeout_s) + " s");
     return kExitFailed;
   };
   auto reject = [&](const std::string& bad, long long k) {
@@ -130,15 +137,18 @@ int FollowerNode::RunLockstep() {
     auto diverged = [&](double v) { return !std::isfinite(v) || std::fabs(v) > kDivergenceLimit; };
     if (diverged(next.xhat) || diverged(next.vhat)) {
       // Never sent to the neighbours: they would reject it and blame this follower's topic.
-      rt_->Finish(AgentState::kFailed, k, "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) +
-                                              "): the estimate became " + std::to_string(next.xhat) + ", " + std::to_string(next.vhat));
+      rt_->Finish(AgentState::kFailed, k,
+                  "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) +
+                      "): the estimate became " + std::to_string(next.xhat) + ", " + std::to_string(next.vhat));
       return kExitFailed;
     }
     const double u = FollowerControl(config_, in, next, t, h);
     const double rec[kFollowerFields] = {in.plant.x, in.plant.v, own.xhat, own.vhat, u};
     record_->Append(k, rec);
     if (diverged(u)) {
-      rt_->Finish(AgentState::kFailed, k, "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) + "): u = " + std::to_string(u));
+      rt_->Finish(
+          AgentState::kFailed, k,
+          "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) + "): u = " + std::to_string(u));
       return kExitFailed;
     }
     rt_->Progress(k);

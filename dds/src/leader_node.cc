@@ -17,7 +17,9 @@ LeaderNode::LeaderNode(const NodeOptions& o, const Scenario& s) : scenario_(s) {
   record_ = std::make_unique<RecordWriter>(rt_->RecordPath(), RecordKind::kLeader, 0, kLeaderFields, s.Steps() + 1);
 }
 
-LeaderNode::~LeaderNode() { rt_->bus().Shutdown(); }
+LeaderNode::~LeaderNode() {
+  rt_->bus().Shutdown();
+}
 
 int LeaderNode::Run() {
   std::vector<Expectation> e;
@@ -35,7 +37,8 @@ int LeaderNode::RunLockstep() {
   ftc_msgs::PlantState plant;
   std::string why;
   for (long long k = 0; k <= steps; ++k) {
-    const auto w = rt_->WaitInputs([&] { return HasPeriod(*plant_in_, k); }, [] { return std::string("the plant"); }, k);
+    const auto w =
+        rt_->WaitInputs([&] { return HasPeriod(*plant_in_, k); }, [] { return std::string("the plant"); }, k);
     if (w == NodeRuntime::Wait::kStopped) {
       rt_->Report(AgentState::kStopped, k - 1, "stopped at period " + std::to_string(k));
       return kExitStopped;

@@ -1,7 +1,7 @@
 #include "ftc/dds/node.h"
 
-#include <spdlog/spdlog.h>
 #include <sched.h>
+#include <spdlog/spdlog.h>
 #include <sys/mman.h>
 #include <sys/prctl.h>
 #include <time.h>
@@ -29,14 +29,19 @@ void AddNodeOptions(CLI::App& app, NodeOptions& o) {
   app.add_option("--discovery-server", o.bus.discovery_server, "Discovery Server ADDR[:PORT]");
   app.add_option("--max-participants", o.bus.max_participants, "participants per host probed by unicast discovery")
       ->check(CLI::Range(1, 512));
-  app.add_option("--discovery-timeout", o.discovery_timeout_s, "seconds to wait for every peer")->check(CLI::PositiveNumber);
-  app.add_option("--input-timeout", o.input_timeout_s, "lock-step: seconds an input may be missing")->check(CLI::PositiveNumber);
+  app.add_option("--discovery-timeout", o.discovery_timeout_s, "seconds to wait for every peer")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--input-timeout", o.input_timeout_s, "lock-step: seconds an input may be missing")
+      ->check(CLI::PositiveNumber);
   app.add_option("--rate", o.rate_hz, "real time: loop rate [Hz]")->check(CLI::Range(1.0, 100000.0));
-  app.add_option("--stale-after", o.stale_after_s, "real time: sample age that counts as missing [s]")->check(CLI::PositiveNumber);
+  app.add_option("--stale-after", o.stale_after_s, "real time: sample age that counts as missing [s]")
+      ->check(CLI::PositiveNumber);
   app.add_flag("--realtime-priority", o.realtime_priority, "real time: ask for SCHED_FIFO and locked memory");
 }
 
-Scenario LoadRunScenario(const NodeOptions& o) { return LoadScenarioFile(o.run_dir + "/scenario.yaml"); }
+Scenario LoadRunScenario(const NodeOptions& o) {
+  return LoadScenarioFile(o.run_dir + "/scenario.yaml");
+}
 
 NodeRuntime::NodeRuntime(const NodeOptions& o, int agent, std::string name, int n_agents)
     : options_(o), agent_(agent), name_(std::move(name)) {
@@ -55,7 +60,9 @@ NodeRuntime::NodeRuntime(const NodeOptions& o, int agent, std::string name, int 
 
 NodeRuntime::~NodeRuntime() = default;
 
-std::string NodeRuntime::RecordPath() const { return options_.run_dir + "/records/" + name_ + ".bin"; }
+std::string NodeRuntime::RecordPath() const {
+  return options_.run_dir + "/records/" + name_ + ".bin";
+}
 
 void NodeRuntime::Report(AgentState s, long long step, const std::string& message) {
   state_ = s;
@@ -92,12 +99,14 @@ bool NodeRuntime::StopRequested() {
 
 bool NodeRuntime::WaitMatched(const std::vector<Expectation>& e) {
   const auto start = std::chrono::steady_clock::now();
-  const auto deadline = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(options_.discovery_timeout_s));
+  const auto deadline = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                    std::chrono::duration<double>(options_.discovery_timeout_s));
   auto missing = [&] {
     std::string m;
     for (const auto& x : e) {
       const int got = x.matched();
-      if (got < x.expected) m += (m.empty() ? "" : "; ") + x.what + " (" + std::to_string(got) + "/" + std::to_string(x.expected) + ")";
+      if (got < x.expected)
+        m += (m.empty() ? "" : "; ") + x.what + " (" + std::to_string(got) + "/" + std::to_string(x.expected) + ")";
     }
     return m;
   };
@@ -111,7 +120,8 @@ bool NodeRuntime::WaitMatched(const std::vector<Expectation>& e) {
       return false;
     }
     if (now > deadline) {
-      const std::string msg = "discovery timed out after " + std::to_string(options_.discovery_timeout_s) + " s; unmatched: " + m;
+      const std::string msg =
+          "discovery timed out after " + std::to_string(options_.discovery_timeout_s) + " s; unmatched: " + m;
       spdlog::error("{}: {}", name_, msg);
       Finish(AgentState::kFailed, -1, msg, 2.0);
       return false;
@@ -156,12 +166,13 @@ bool NodeRuntime::WaitStart(std::int64_t* t0_ns) {
   }
 }
 
-NodeRuntime::Wait NodeRuntime::WaitInputs(const std::function<bool()>& ready, const std::function<std::string()>& describe,
-                                          long long step) {
+NodeRuntime::Wait NodeRuntime::WaitInputs(const std::function<bool()>& ready,
+                                          const std::function<std::string()>& describe, long long step) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   auto next_report = start + std::chrono::seconds(1);
-  const auto give_up = start + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(options_.input_timeout_s));
+  const auto give_up =
+      start + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(options_.input_timeout_s));
   for (;;) {
     const auto now = clock::now();
     const auto slice = std::min({give_up, next_report, now + std::chrono::milliseconds(100)});
@@ -189,10 +200,13 @@ NodeRuntime::Wait NodeRuntime::WaitInputs(const std::function<bool()>& ready, co
 
 void NodeRuntime::Finish(AgentState s, long long step, const std::string& message, double linger_s) {
   Report(s, step, message);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(linger_s));
+  const auto deadline =
+      std::chrono::steady_clock::now() +
+      std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(linger_s));
   while (std::chrono::steady_clock::now() < deadline) {
     if (StopRequested()) break;
-    bus_->WaitUntil(std::chrono::steady_clock::now() + std::chrono::milliseconds(50), [&] { return !control_->queue.empty(); });
+    bus_->WaitUntil(std::chrono::steady_clock::now() + std::chrono::milliseconds(50),
+                    [&] { return !control_->queue.empty(); });
   }
 }
 
@@ -238,7 +252,8 @@ Scheduling RequestRealtimePriority(bool requested) {
   sp.sched_priority = kDdsThreadPriority;
   Scheduling s;
   if (sched_setscheduler(0, SCHED_FIFO, &sp) == 0) {
-    s = {"fifo", "SCHED_FIFO (loop " + std::to_string(kLoopThreadPriority) + ", DDS threads " + std::to_string(kDdsThreadPriority) + ")"};
+    s = {"fifo", "SCHED_FIFO (loop " + std::to_string(kLoopThreadPriority) + ", DDS threads " +
+                     std::to_string(kDdsThreadPriority) + ")"};
   } else {
     s = {"refused", std::string("SCHED_FIFO refused (") + std::strerror(errno) + "), running with normal scheduling"};
     spdlog::warn("{}", s.note);

@@ -15,11 +15,14 @@ PlantNode::PlantNode(const NodeOptions& o, const Scenario& s) : scenario_(s) {
   }
   if (o.mode == "realtime") {
     std::filesystem::create_directories(o.run_dir + "/records");
-    record_ = std::make_unique<RecordWriter>(rt_->RecordPath(), RecordKind::kPlant, s.n() + 1, 2 + 2 * s.n(), s.Steps() + 1);
+    record_ =
+        std::make_unique<RecordWriter>(rt_->RecordPath(), RecordKind::kPlant, s.n() + 1, 2 + 2 * s.n(), s.Steps() + 1);
   }
 }
 
-PlantNode::~PlantNode() { rt_->bus().Shutdown(); }
+PlantNode::~PlantNode() {
+  rt_->bus().Shutdown();
+}
 
 int PlantNode::Run() {
   std::vector<Expectation> e;
@@ -47,8 +50,9 @@ int PlantNode::RunLockstep() {
   std::vector<PlantState> state(na);
   std::vector<long long> next(na, 0);  // period whose control agent a must send next
   state[0] = {scenario_.leader.x0, scenario_.leader.v0};
-  for (int i = 1; i <= n; ++i) state[static_cast<std::size_t>(i)] = {scenario_.followers[static_cast<std::size_t>(i - 1)].x0,
-                                                                     scenario_.followers[static_cast<std::size_t>(i - 1)].v0};
+  for (int i = 1; i <= n; ++i)
+    state[static_cast<std::size_t>(i)] = {scenario_.followers[static_cast<std::size_t>(i - 1)].x0,
+                                          scenario_.followers[static_cast<std::size_t>(i - 1)].v0};
   std::string why;
   auto who = [](int a) { return a == 0 ? std::string("the leader") : "follower " + std::to_string(a); };
   auto publish = [&](int a) {
@@ -77,7 +81,8 @@ int PlantNode::RunLockstep() {
     auto describe = [&] {
       std::string w;
       for (std::size_t a = 0; a < na; ++a) {
-        if (next[a] == slowest && !HasPeriod(*control_in_[a], next[a])) w += (w.empty() ? "" : ", ") + who(static_cast<int>(a));
+        if (next[a] == slowest && !HasPeriod(*control_in_[a], next[a]))
+          w += (w.empty() ? "" : ", ") + who(static_cast<int>(a));
       }
       return w;
     };
@@ -92,7 +97,8 @@ int PlantNode::RunLockstep() {
         auto lock = rt_->bus().Lock();
         what = describe();
       }
-      rt_->Finish(AgentState::kFailed, slowest - 1, "no control from " + what + " for period " + std::to_string(slowest));
+      rt_->Finish(AgentState::kFailed, slowest - 1,
+                  "no control from " + what + " for period " + std::to_string(slowest));
       return kExitFailed;
     }
     {
@@ -111,7 +117,8 @@ int PlantNode::RunLockstep() {
       state[a] = PlantAdvance(state[a], u[a].u(), disturbance, t, h, substeps);
       ++next[a];
       if (!publish(ai)) {
-        rt_->Finish(AgentState::kFailed, next[a] - 1, "publishing the state of " + who(ai) + " for period " + std::to_string(next[a]) + ": " + why);
+        rt_->Finish(AgentState::kFailed, next[a] - 1,
+                    "publishing the state of " + who(ai) + " for period " + std::to_string(next[a]) + ": " + why);
         return kExitFailed;
       }
     }

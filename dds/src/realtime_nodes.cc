@@ -35,7 +35,9 @@ double FollowerPhase(int i, int n) {
   return n <= 1 ? kFollowerFirst : kFollowerFirst + (kFollowerLast - kFollowerFirst) * (i - 1) / (n - 1);
 }
 
-double NowMinusUs(std::int64_t source_ns) { return static_cast<double>(WallClockNs() - source_ns) * 1e-3; }
+double NowMinusUs(std::int64_t source_ns) {
+  return static_cast<double>(WallClockNs() - source_ns) * 1e-3;
+}
 
 void WriteStats(const NodeRuntime& rt, const LoopStats& stats, double rate_hz) {
   std::ofstream out(rt.options().run_dir + "/records/" + rt.name() + ".loop.json");
@@ -45,7 +47,8 @@ void WriteStats(const NodeRuntime& rt, const LoopStats& stats, double rate_hz) {
 }
 
 /// Ends a loop: writes the statistics, reports the final state, returns the exit code.
-int EndLoop(NodeRuntime& rt, const LoopStats& stats, double h, AgentState state, long long k, const std::string& message) {
+int EndLoop(NodeRuntime& rt, const LoopStats& stats, double h, AgentState state, long long k,
+            const std::string& message) {
   WriteStats(rt, stats, 1.0 / h);
   if (state == AgentState::kStopped) {
     rt.Report(state, k - 1, "stopped at period " + std::to_string(k));
@@ -71,9 +74,15 @@ bool Account(LoopStats& stats, const RealtimeInput<T>& in, long long k, double s
 }
 
 /// The velocity of an input. PlantState and LeaderState carry v, Estimate carries vhat.
-inline double Velocity(const ftc_msgs::PlantState& m) { return m.v(); }
-inline double Velocity(const ftc_msgs::LeaderState& m) { return m.v(); }
-inline double Velocity(const ftc_msgs::Estimate& m) { return m.vhat(); }
+inline double Velocity(const ftc_msgs::PlantState& m) {
+  return m.v();
+}
+inline double Velocity(const ftc_msgs::LeaderState& m) {
+  return m.v();
+}
+inline double Velocity(const ftc_msgs::Estimate& m) {
+  return m.vhat();
+}
 
 /// The acceleration of an input over its last two samples (0 with fewer): a late sample is
 /// carried to t_k with it, so the prediction errs by O(h^2 jerk) in position, not O(h^2 a).
@@ -153,7 +162,8 @@ int FollowerNode::RunRealtime() {
     in.own = own;
     in.neighbours = nb.data();
     in.neighbour_count = nb.size();
-    if (leader_ok) in.leader = PredictHeld(FromMsg(leader.held.sample), Acceleration(leader, h), lag(leader.held.sample.step()));
+    if (leader_ok)
+      in.leader = PredictHeld(FromMsg(leader.held.sample), Acceleration(leader, h), lag(leader.held.sample.step()));
     FollowerConfig cfg = config_;
     if (!leader_ok) cfg.b = 0.0;
     const double t = static_cast<double>(k) * h;
@@ -174,7 +184,8 @@ int FollowerNode::RunRealtime() {
     const std::int64_t stamp = WallClockNs();
     // The control first: the plant integrates with it at the next period's start.
     if (k < steps) {
-      if (!control_out_->Write(ToControlMsg(i, k, u, stamp), &why) || !est_out_->Write(ToMsg(i, k + 1, next, stamp), &why))
+      if (!control_out_->Write(ToControlMsg(i, k, u, stamp), &why) ||
+          !est_out_->Write(ToMsg(i, k + 1, next, stamp), &why))
         spdlog::warn("follower {}: period {}: {}", i, k, why);
     }
     const double done = clock.SinceDeadlineUs(k);
@@ -214,7 +225,8 @@ int LeaderNode::RunRealtime() {
     const double rec[kLeaderFields] = {x0.x, x0.v, u0};
     record_->Append(k, rec);
     const std::int64_t stamp = WallClockNs();
-    if (!leader_out_->Write(ToLeaderMsg(k, x0, stamp), &why) || (k < steps && !control_out_->Write(ToControlMsg(0, k, u0, stamp), &why)))
+    if (!leader_out_->Write(ToLeaderMsg(k, x0, stamp), &why) ||
+        (k < steps && !control_out_->Write(ToControlMsg(0, k, u0, stamp), &why)))
       spdlog::warn("leader: period {}: {}", k, why);
     const double done = clock.SinceDeadlineUs(k);
     stats.Period(late, wait, done - late - wait, done > period_us);
@@ -240,7 +252,8 @@ int PlantNode::RunRealtime() {
                                           scenario_.followers[static_cast<std::size_t>(i - 1)].v0};
   std::vector<RealtimeInput<ftc_msgs::Control>> u;
   for (int a = 0; a <= n; ++a)
-    u.emplace_back(control_in_[static_cast<std::size_t>(a)].get(), ControlTopic(a), [a](const auto& m) { return Check(m, a); });
+    u.emplace_back(control_in_[static_cast<std::size_t>(a)].get(), ControlTopic(a),
+                   [a](const auto& m) { return Check(m, a); });
   std::vector<double> rec(2 + 2 * na);
   std::string why;
   const auto period_us = h * 1e6;
@@ -270,7 +283,8 @@ int PlantNode::RunRealtime() {
     }
     const std::int64_t stamp = WallClockNs();
     for (std::size_t a = 0; a < na; ++a) {
-      if (!plant_out_[a]->Write(ToMsg(static_cast<int>(a), k, state[a], stamp), &why)) spdlog::warn("plant: period {}: {}", k, why);
+      if (!plant_out_[a]->Write(ToMsg(static_cast<int>(a), k, state[a], stamp), &why))
+        spdlog::warn("plant: period {}: {}", k, why);
     }
     rec[0] = state[0].x;
     rec[1] = state[0].v;

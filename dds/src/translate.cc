@@ -43,13 +43,23 @@ ftc_msgs::Control ToControlMsg(int agent, long long step, double u, long long st
   return m;
 }
 
-LeaderEstimate FromMsg(const ftc_msgs::Estimate& m) { return {m.xhat(), m.vhat()}; }
-PlantState FromMsg(const ftc_msgs::LeaderState& m) { return {m.x(), m.v()}; }
-PlantState FromMsg(const ftc_msgs::PlantState& m) { return {m.x(), m.v()}; }
+LeaderEstimate FromMsg(const ftc_msgs::Estimate& m) {
+  return {m.xhat(), m.vhat()};
+}
+PlantState FromMsg(const ftc_msgs::LeaderState& m) {
+  return {m.x(), m.v()};
+}
+PlantState FromMsg(const ftc_msgs::PlantState& m) {
+  return {m.x(), m.v()};
+}
 
 namespace {
-std::string Who(int agent) { return agent == 0 ? "the leader" : "follower " + std::to_string(agent); }
-std::optional<std::string> Bad(const std::string& topic, const std::string& what) { return topic + ": " + what; }
+std::string Who(int agent) {
+  return agent == 0 ? "the leader" : "follower " + std::to_string(agent);
+}
+std::optional<std::string> Bad(const std::string& topic, const std::string& what) {
+  return topic + ": " + what;
+}
 std::string Fmt(const char* name, double v, long long step) {
   std::ostringstream o;
   o << "non-finite " << name << " = " << v << " for period " << step;
@@ -60,7 +70,8 @@ std::string Fmt(const char* name, double v, long long step) {
 std::optional<std::string> Check(const ftc_msgs::Estimate& m, int expected_agent) {
   const std::string topic = EstimateTopic(expected_agent);
   if (static_cast<int>(m.agent()) != expected_agent)
-    return Bad(topic, "sample claims to come from agent " + std::to_string(m.agent()) + ", expected " + Who(expected_agent));
+    return Bad(topic,
+               "sample claims to come from agent " + std::to_string(m.agent()) + ", expected " + Who(expected_agent));
   if (m.step() < 0) return Bad(topic, "negative period " + std::to_string(m.step()) + " from " + Who(expected_agent));
   if (!std::isfinite(m.xhat())) return Bad(topic, Who(expected_agent) + " sent " + Fmt("xhat", m.xhat(), m.step()));
   if (!std::isfinite(m.vhat())) return Bad(topic, Who(expected_agent) + " sent " + Fmt("vhat", m.vhat(), m.step()));
@@ -87,24 +98,37 @@ std::optional<std::string> Check(const ftc_msgs::PlantState& m, int expected_age
 std::optional<std::string> Check(const ftc_msgs::Control& m, int expected_agent) {
   const std::string topic = ControlTopic(expected_agent);
   if (static_cast<int>(m.agent()) != expected_agent)
-    return Bad(topic, "sample claims to come from agent " + std::to_string(m.agent()) + ", expected " + Who(expected_agent));
+    return Bad(topic,
+               "sample claims to come from agent " + std::to_string(m.agent()) + ", expected " + Who(expected_agent));
   if (m.step() < 0) return Bad(topic, "negative period " + std::to_string(m.step()));
   if (!std::isfinite(m.u())) return Bad(topic, Who(expected_agent) + " sent " + Fmt("u", m.u(), m.step()));
   return std::nullopt;
 }
 
-std::string EstimateTopic(int agent) { return "ftc/est/" + std::to_string(agent); }
-std::string PlantTopic(int agent) { return "ftc/plant/" + std::to_string(agent); }
-std::string ControlTopic(int agent) { return "ftc/control/" + std::to_string(agent); }
+std::string EstimateTopic(int agent) {
+  return "ftc/est/" + std::to_string(agent);
+}
+std::string PlantTopic(int agent) {
+  return "ftc/plant/" + std::to_string(agent);
+}
+std::string ControlTopic(int agent) {
+  return "ftc/control/" + std::to_string(agent);
+}
 
 const char* StateName(AgentState s) {
   switch (s) {
-    case AgentState::kStarting: return "starting";
-    case AgentState::kReady: return "ready";
-    case AgentState::kRunning: return "running";
-    case AgentState::kDone: return "done";
-    case AgentState::kFailed: return "failed";
-    case AgentState::kStopped: return "stopped";
+    case AgentState::kStarting:
+      return "starting";
+    case AgentState::kReady:
+      return "ready";
+    case AgentState::kRunning:
+      return "running";
+    case AgentState::kDone:
+      return "done";
+    case AgentState::kFailed:
+      return "failed";
+    case AgentState::kStopped:
+      return "stopped";
   }
   return "?";
 }

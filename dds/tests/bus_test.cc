@@ -37,9 +37,11 @@ TEST(Bus, LockstepSamplesArriveInOrder) {
   Bus b(Options("bus-test"));
   auto w = a.MakeWriter<ftc_msgs::Estimate>("t/est", Qos::kLockstep);
   auto r = b.MakeReader<ftc_msgs::Estimate>("t/est", Qos::kLockstep);
-  for (int i = 0; i < 200 && (w->Matched() < 1 || r->Matched() < 1); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  for (int i = 0; i < 200 && (w->Matched() < 1 || r->Matched() < 1); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ASSERT_GE(w->Matched(), 1);
-  for (long long k = 0; k < 20; ++k) ASSERT_TRUE(w->Write(ToMsg(1, k, LeaderEstimate{0.5 * static_cast<double>(k), 1.0}, WallClockNs())));
+  for (long long k = 0; k < 20; ++k)
+    ASSERT_TRUE(w->Write(ToMsg(1, k, LeaderEstimate{0.5 * static_cast<double>(k), 1.0}, WallClockNs())));
   ASSERT_TRUE(b.WaitUntil(Clock::now() + std::chrono::seconds(10), [&] { return r->queue.size() >= 20; }));
   auto lock = b.Lock();
   for (long long k = 0; k < 20; ++k) {
@@ -66,9 +68,8 @@ TEST(Bus, ListenerWakesTheWaiterWhenItsPredicateHolds) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ASSERT_GE(w2->Matched(), 1);
   std::atomic<bool> other_done{false};
-  std::thread other([&] {
-    other_done = b.WaitUntil(Clock::now() + std::chrono::seconds(10), [&] { return !r2->queue.empty(); });
-  });
+  std::thread other(
+      [&] { other_done = b.WaitUntil(Clock::now() + std::chrono::seconds(10), [&] { return !r2->queue.empty(); }); });
   std::thread writer([&] {
     for (long long k = 0; k < 5; ++k) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -111,7 +112,7 @@ TEST(RealtimeInput, TakesTheSampleOfItsPeriodAndKeepsNewerOnes) {
   EXPECT_EQ(in.held.sample.step(), 4);
   EXPECT_EQ(in.held.source_ns, 400);
   ASSERT_EQ(r.queue.size(), 1u);  // period 5 waits for period 5
-  in.Take(4);                    // nothing of period <= 4 left: the held sample stays
+  in.Take(4);                     // nothing of period <= 4 left: the held sample stays
   EXPECT_EQ(in.held.sample.step(), 4);
   // A sample that fails its check is dropped and counted, the held one stays.
   r.queue.clear();
@@ -168,7 +169,8 @@ TEST(Bus, KeyedStatusHoldsMoreThanTenAgents) {
   constexpr int kAgents = 25;
   auto w = a.MakeWriter<ftc_msgs::AgentStatus>("t/status", Qos::kStatus, kAgents);
   auto r = b.MakeReader<ftc_msgs::AgentStatus>("t/status", Qos::kStatus, kAgents);
-  for (int i = 0; i < 200 && (w->Matched() < 1 || r->Matched() < 1); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  for (int i = 0; i < 200 && (w->Matched() < 1 || r->Matched() < 1); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ASSERT_GE(r->Matched(), 1);
   for (int agent = 0; agent < kAgents; ++agent) {
     ftc_msgs::AgentStatus s;

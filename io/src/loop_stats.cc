@@ -12,7 +12,7 @@ Percentiles ComputePercentiles(std::vector<double> v) {
   if (v.empty()) return p;
   std::sort(v.begin(), v.end());
   auto rank = [&](double q) {
-    const auto idx = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) ;
+    const auto idx = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
     return v[std::min(v.size() - 1, idx == 0 ? 0 : idx - 1)];
   };
   p.p50 = rank(0.50);
@@ -22,7 +22,9 @@ Percentiles ComputePercentiles(std::vector<double> v) {
 }
 
 namespace {
-nlohmann::json Json(const Percentiles& p) { return {{"p50", p.p50}, {"p99", p.p99}, {"max", p.max}, {"count", p.count}}; }
+nlohmann::json Json(const Percentiles& p) {
+  return {{"p50", p.p50}, {"p99", p.p99}, {"max", p.max}, {"count", p.count}};
+}
 }  // namespace
 
 nlohmann::json LoopStats::ToJson(double rate_hz) const {
@@ -37,7 +39,10 @@ nlohmann::json LoopStats::ToJson(double rate_hz) const {
   j["deadline_overrun_ratio"] = periods > 0 ? static_cast<double>(overruns_) / static_cast<double>(periods) : 0.0;
   nlohmann::json in = nlohmann::json::object();
   for (const auto& [name, c] : inputs_) {
-    in[name] = {{"age_us", Json(ComputePercentiles(c.age_us))}, {"stale", c.stale}, {"missing", c.missing}, {"rejected", c.rejected}};
+    in[name] = {{"age_us", Json(ComputePercentiles(c.age_us))},
+                {"stale", c.stale},
+                {"missing", c.missing},
+                {"rejected", c.rejected}};
   }
   j["inputs"] = in;
   if (!scheduling_.empty()) j["scheduling"] = scheduling_;
@@ -52,7 +57,8 @@ std::string LoopStats::TimelineCsv() const {
   for (std::size_t k = 0; k < jitter_us_.size(); ++k) {
     std::snprintf(line, sizeof line, "%zu,%.1f,%.1f,%.1f,", k, jitter_us_[k], wait_us_[k], compute_us_[k]);
     out += line;
-    if (next < late_periods_.size() && late_periods_[next].first == static_cast<long long>(k)) out += late_periods_[next++].second;
+    if (next < late_periods_.size() && late_periods_[next].first == static_cast<long long>(k))
+      out += late_periods_[next++].second;
     out += "\n";
   }
   return out;

@@ -11,8 +11,8 @@ namespace ftc {
 RunMetrics MakeRunMetrics(const Scenario& s) {
   const SimulationSpec& sim = s.simulation;
   return RunMetrics(sim.tolerance_observer_velocity.value_or(sim.tolerance),
-                    sim.tolerance_observer_position.value_or(sim.tolerance), sim.tolerance_tracking.value_or(sim.tolerance),
-                    sim.steady_from.value_or(sim.duration * 5.0 / 6.0));
+                    sim.tolerance_observer_position.value_or(sim.tolerance),
+                    sim.tolerance_tracking.value_or(sim.tolerance), sim.steady_from.value_or(sim.duration * 5.0 / 6.0));
 }
 
 long long SampleEvery(const Scenario& s) {
@@ -42,7 +42,9 @@ TrajectoryWriter::TrajectoryWriter(const std::string& path, const Scenario& s)
   std::fflush(file_);
 }
 
-TrajectoryWriter::~TrajectoryWriter() { Close(); }
+TrajectoryWriter::~TrajectoryWriter() {
+  Close();
+}
 
 void TrajectoryWriter::Close() {
   if (file_ != nullptr) {
@@ -72,13 +74,22 @@ void TrajectoryWriter::OnStep(const StepRecord& r) {
 }
 
 namespace {
-nlohmann::json OptTime(const std::optional<double>& t) { return t ? nlohmann::json(*t) : nlohmann::json(nullptr); }
+nlohmann::json OptTime(const std::optional<double>& t) {
+  return t ? nlohmann::json(*t) : nlohmann::json(nullptr);
+}
 nlohmann::json Bounds(const SettlingBounds& b) {
-  return {{"observer_velocity", b.observer_velocity}, {"observer_position", b.observer_position}, {"tracking", b.tracking}};
+  return {
+      {"observer_velocity", b.observer_velocity}, {"observer_position", b.observer_position}, {"tracking", b.tracking}};
 }
 nlohmann::json Gain(const TimeVaryingGain& g) {
-  return {{"alpha_hat", g.alpha_hat}, {"T", g.T}, {"Tc", g.Tc}, {"t0", g.t0}, {"eta", g.Eta()},
-          {"window_end", g.WindowEnd()}, {"min", g.MinValue()}, {"max", g.MaxValue()}};
+  return {{"alpha_hat", g.alpha_hat},
+          {"T", g.T},
+          {"Tc", g.Tc},
+          {"t0", g.t0},
+          {"eta", g.Eta()},
+          {"window_end", g.WindowEnd()},
+          {"min", g.MinValue()},
+          {"max", g.MaxValue()}};
 }
 }  // namespace
 
@@ -100,7 +111,8 @@ nlohmann::json BuildSummary(const Scenario& s, const Design& d, const RunMetrics
   j["tolerance"] = {{"observer_velocity", m.observer_velocity().tolerance()},
                     {"observer_position", m.observer_position().tolerance()},
                     {"tracking", m.tracking().tolerance()}};
-  j["settling_time"] = {{"observer_velocity", OptTime(tv)}, {"observer_position", OptTime(tp)}, {"tracking", OptTime(tt)}};
+  j["settling_time"] = {
+      {"observer_velocity", OptTime(tv)}, {"observer_position", OptTime(tp)}, {"tracking", OptTime(tt)}};
   j["bound"] = Bounds(d.bound);
   j["bound"]["kind"] = "corrected: what the construction delivers (docs/paper-notes.md items 5, 6)";
   j["bound_paper"] = Bounds(d.bound_paper);
@@ -121,9 +133,12 @@ nlohmann::json BuildSummary(const Scenario& s, const Design& d, const RunMetrics
                            {"observer_position", met(tp, d.bound_paper.observer_position)},
                            {"tracking", met(tt, d.bound_paper.tracking)}};
   const SteadyState& ss = m.steady();
-  j["steady_state"] = {{"from", m.steady_from()},           {"position", ss.position},
-                       {"velocity", ss.velocity},           {"position_estimate", ss.position_estimate},
-                       {"velocity_estimate", ss.velocity_estimate}, {"periods", ss.samples}};
+  j["steady_state"] = {{"from", m.steady_from()},
+                       {"position", ss.position},
+                       {"velocity", ss.velocity},
+                       {"position_estimate", ss.position_estimate},
+                       {"velocity_estimate", ss.velocity_estimate},
+                       {"periods", ss.samples}};
   json gains;
   gains["lambda_min"] = d.lambda_min;
   gains["gamma_rho"] = d.gamma_rho;
@@ -177,7 +192,8 @@ void WriteJsonAtomic(const std::string& path, const nlohmann::json& j) {
 }
 
 nlohmann::json PartialPlaceholder(const std::string& mode) {
-  return {{"mode", mode}, {"partial", true},
+  return {{"mode", mode},
+          {"partial", true},
           {"partial_reason", "the run did not finish: it is still running, or its process ended abnormally"}};
 }
 
@@ -205,8 +221,9 @@ std::string FormatSettlingTable(const nlohmann::json& j) {
   const double table1_non[3] = {0.0023, 0.0016, 0.1154};
   for (int r = 0; r < 3; ++r) {
     char line[256];
-    std::snprintf(line, sizeof line, "%s   %14s   %9s   %9s   %11s   %11s", labels[r], Num(j["settling_time"][keys[r]]).c_str(),
-                  Num(j["bound"][keys[r]]).c_str(), Num(j["slack"][keys[r]]).c_str(), Num(j["bound_paper"][keys[r]]).c_str(),
+    std::snprintf(line, sizeof line, "%s   %14s   %9s   %9s   %11s   %11s", labels[r],
+                  Num(j["settling_time"][keys[r]]).c_str(), Num(j["bound"][keys[r]]).c_str(),
+                  Num(j["slack"][keys[r]]).c_str(), Num(j["bound_paper"][keys[r]]).c_str(),
                   Num(j["slack_paper"][keys[r]]).c_str());
     o << line;
     if (paper) {
@@ -228,14 +245,14 @@ std::string FormatDesign(const Scenario& s, const Design& d) {
   o << "Scenario " << s.name << ": N = " << d.n << " followers, protocol " << ProtocolName(s.protocol) << "\n";
   o << "lambda_min(M) = " << d.lambda_min << "   gamma(rho) = " << d.gamma_rho << "   gamma1 = " << d.gamma1
     << "   gamma2 = " << d.gamma2 << "\n";
-  o << "u0max = " << d.u0max << "\n\nObserver gains (" << (d.gains_from_theorem ? "from the theorem" : "given explicitly")
-    << "):\n";
+  o << "u0max = " << d.u0max << "\n\nObserver gains ("
+    << (d.gains_from_theorem ? "from the theorem" : "given explicitly") << "):\n";
   o << "  kappa_x = " << d.observer.kappa_x << "   (theorem: >= " << d.kappa_x_min << ")\n";
   o << "  kappa_v = " << d.observer.kappa_v << "   (theorem: >= " << d.kappa_v_min << ")\n";
-  o << "  zeta_x  = " << d.observer.zeta_x << "\n  zeta_v  = " << d.observer.zeta_v << "   (kappa_v zeta_v = "
-    << d.observer.kappa_v * d.observer.zeta_v << ")\n";
-  o << "Controller gains: c1 = gamma1^2/That_c1^2 = " << d.controller[0].c1 << "   G2 = gamma2/That_c2 = " << d.controller[0].g2
-    << "\n  zeta_i =";
+  o << "  zeta_x  = " << d.observer.zeta_x << "\n  zeta_v  = " << d.observer.zeta_v
+    << "   (kappa_v zeta_v = " << d.observer.kappa_v * d.observer.zeta_v << ")\n";
+  o << "Controller gains: c1 = gamma1^2/That_c1^2 = " << d.controller[0].c1
+    << "   G2 = gamma2/That_c2 = " << d.controller[0].g2 << "\n  zeta_i =";
   for (const auto& c : d.controller) o << " " << c.zeta;
   o << "\n";
   if (d.schedule.time_varying) {
@@ -249,17 +266,17 @@ std::string FormatDesign(const Scenario& s, const Design& d) {
   o << "\nTheorem conditions:\n";
   for (const auto& c : d.conditions) {
     char line[256];
-    std::snprintf(line, sizeof line, "  [%s] %-48s %12.6g vs %-12.6g (%s)\n", c.holds ? " ok " : "FAIL", c.name.c_str(), c.lhs,
-                  c.rhs, c.theorem.c_str());
+    std::snprintf(line, sizeof line, "  [%s] %-48s %12.6g vs %-12.6g (%s)\n", c.holds ? " ok " : "FAIL", c.name.c_str(),
+                  c.lhs, c.rhs, c.theorem.c_str());
     o << line;
   }
   o << "\nSettling-time bounds [s]      paper's statement   what the math delivers\n";
   char line[256];
-  std::snprintf(line, sizeof line, "  observer velocity            %10.4f          %10.4f\n", d.bound_paper.observer_velocity,
-                d.bound.observer_velocity);
+  std::snprintf(line, sizeof line, "  observer velocity            %10.4f          %10.4f\n",
+                d.bound_paper.observer_velocity, d.bound.observer_velocity);
   o << line;
-  std::snprintf(line, sizeof line, "  observer position (T_o)      %10.4f          %10.4f\n", d.bound_paper.observer_position,
-                d.bound.observer_position);
+  std::snprintf(line, sizeof line, "  observer position (T_o)      %10.4f          %10.4f\n",
+                d.bound_paper.observer_position, d.bound.observer_position);
   o << line;
   std::snprintf(line, sizeof line, "  tracking                     %10.4f          %10.4f\n", d.bound_paper.tracking,
                 d.bound.tracking);

@@ -7,7 +7,9 @@ namespace ftc {
 std::atomic<bool> g_stop_requested{false};
 
 namespace {
-extern "C" void OnStopSignal(int /*sig*/) { g_stop_requested.store(true); }
+extern "C" void OnStopSignal(int /*sig*/) {
+  g_stop_requested.store(true);
+}
 }  // namespace
 
 void InstallStopHandlers() {

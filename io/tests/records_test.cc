@@ -44,7 +44,8 @@ void WriteRun(const std::string& dir, int leader_periods, int follower2_periods,
     RecordWriter f(dir + "/f" + std::to_string(i) + ".bin", RecordKind::kFollower, i, kFollowerFields, 5);
     const int periods = i == 2 ? follower2_periods : 5;
     for (int k = 0; k < periods; ++k) {
-      const double r[5] = {1.0, 2.0, 10.0 * i + k + 0.1, (nan_at_3 && k == 3) ? std::numeric_limits<double>::quiet_NaN() : 4.0, 5.0};
+      const double r[5] = {1.0, 2.0, 10.0 * i + k + 0.1,
+                           (nan_at_3 && k == 3) ? std::numeric_limits<double>::quiet_NaN() : 4.0, 5.0};
       ASSERT_TRUE(f.Append(k, r));
     }
   }

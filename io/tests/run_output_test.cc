@@ -36,7 +36,8 @@ TEST(TrajectoryWriter, HeaderSamplingAndExactNumbers) {
   const auto lines = Lines(path);
   ASSERT_EQ(lines.size(), 1u + 11u);
   EXPECT_EQ(lines[0],
-            "t,x0,v0,x1,x2,x3,x4,x5,v1,v2,v3,v4,v5,xhat1,xhat2,xhat3,xhat4,xhat5,vhat1,vhat2,vhat3,vhat4,vhat5,u1,u2,u3,u4,u5");
+            "t,x0,v0,x1,x2,x3,x4,x5,v1,v2,v3,v4,v5,xhat1,xhat2,xhat3,xhat4,xhat5,vhat1,vhat2,vhat3,vhat4,vhat5,u1,u2,"
+            "u3,u4,u5");
   EXPECT_EQ(lines[1].substr(0, 6), "0,-1,0");
   // Numbers round-trip: parse the xhat3 column of the first row back exactly.
   std::stringstream row(lines[1]);
@@ -55,8 +56,8 @@ TEST(Summary, NamesEveryRequiredField) {
   st.completed = false;
   st.reason = "diverged at t = 1 s";
   const auto j = BuildSummary(s, d, m, st);
-  for (const char* key : {"protocol", "mode", "dt", "tolerance", "settling_time", "bound", "slack", "bounds_met", "gains",
-                          "conditions", "partial", "partial_reason", "steady_state"}) {
+  for (const char* key : {"protocol", "mode", "dt", "tolerance", "settling_time", "bound", "slack", "bounds_met",
+                          "gains", "conditions", "partial", "partial_reason", "steady_state"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   for (const char* key : {"observer_velocity", "observer_position", "tracking"}) {

@@ -7,9 +7,9 @@
 #include "ftc/cli_common.h"
 #include "ftc/design.h"
 #include "ftc/graph.h"
+#include "ftc/report_command.h"
 #include "ftc/run_output.h"
 #include "ftc/scenario_yaml.h"
-#include "ftc/report_command.h"
 #include "ftc/simulate_command.h"
 #ifdef FTC_WITH_DDS
 #include "ftc/run_command.h"
@@ -52,7 +52,8 @@ int main(int argc, char** argv) {
 
   std::vector<std::string> report_dirs;
   std::string report_out;
-  auto* report = app.add_subcommand("report", "figures (PNG, SVG) and report.html from run directories; several: a comparison");
+  auto* report =
+      app.add_subcommand("report", "figures (PNG, SVG) and report.html from run directories; several: a comparison");
   report->add_option("dirs", report_dirs, "run directories (trajectory.csv + summary.json)")->required();
   report->add_option("--out", report_out, "comparison output directory");
   bool with_report = false;

@@ -20,7 +20,9 @@ std::string ChildProcess::ExitDescription() const {
   return "exited with code " + std::to_string(exit_code);
 }
 
-ProcessGroup::~ProcessGroup() { TerminateAll(2.0); }
+ProcessGroup::~ProcessGroup() {
+  TerminateAll(2.0);
+}
 
 void ProcessGroup::Start(ChildProcess child) {
   const int log_fd = ::open(child.log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);

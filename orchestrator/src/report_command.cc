@@ -11,7 +11,8 @@ namespace ftc {
 int RunReport(const std::vector<std::string>& dirs, const std::string& out) {
   const char* py = std::getenv("FTC_PYTHON");
   const char* script = std::getenv("FTC_REPORT_SCRIPT");
-  std::vector<std::string> args = {py != nullptr ? py : "/usr/bin/python3", script != nullptr ? script : FTC_REPORT_SCRIPT_PATH};
+  std::vector<std::string> args = {py != nullptr ? py : "/usr/bin/python3",
+                                   script != nullptr ? script : FTC_REPORT_SCRIPT_PATH};
   for (const auto& d : dirs) args.push_back(d);
   if (!out.empty()) {
     args.push_back("--out");

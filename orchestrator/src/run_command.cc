@@ -6,10 +6,10 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <cstdlib>
 #include <thread>
 
 #include "ftc/cli_common.h"
@@ -29,18 +29,21 @@ namespace ftc {
 void AddRunOptions(CLI::App* app, RunOptions& o) {
   app->add_option("--mode", o.mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
   app->add_option("--rate", o.rate_hz, "realtime loop rate [Hz] (period h = 1/rate)")->check(CLI::Range(1.0, 100000.0));
-  app->add_option("--stale-after", o.stale_after_s, "realtime: a sample older than this [s] is missing and not used (default 0.05)")
+  app->add_option("--stale-after", o.stale_after_s,
+                  "realtime: a sample older than this [s] is missing and not used (default 0.05)")
       ->check(CLI::PositiveNumber);
   app->add_option("--domain", o.domain, "DDS domain id (default: derived from the pid)")->check(CLI::Range(0, 232));
-  app->add_option("--discovery", o.discovery, "loopback (default) | multicast")->check(CLI::IsMember({"loopback", "multicast"}));
+  app->add_option("--discovery", o.discovery, "loopback (default) | multicast")
+      ->check(CLI::IsMember({"loopback", "multicast"}));
   app->add_option("--discovery-timeout", o.discovery_timeout_s, "seconds for every process to match its peers")
       ->check(CLI::PositiveNumber);
   app->add_option("--stall-timeout", o.stall_timeout_s, "seconds without progress before a run counts as hung")
       ->check(CLI::PositiveNumber);
   app->add_option("--bin-dir", o.bin_dir, "directory of ftc-leader, ftc-follower, ftc-plant");
   app->add_flag("!--no-progress", o.progress, "no progress line");
-  app->add_flag("--realtime-priority,!--no-realtime-priority", o.realtime_priority,
-                "real time: agents ask for SCHED_FIFO and locked memory (default; refused where not permitted, and said so)");
+  app->add_flag(
+      "--realtime-priority,!--no-realtime-priority", o.realtime_priority,
+      "real time: agents ask for SCHED_FIFO and locked memory (default; refused where not permitted, and said so)");
   app->add_option("--hosts", o.hosts, "inventory file placing the agents on hosts (netns or ssh launchers)")
       ->check(CLI::ExistingFile);
 }
@@ -74,7 +77,9 @@ std::string AgentName(int agent, int n) {
   return "follower-" + std::to_string(agent);
 }
 
-double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+double Seconds(Clock::duration d) {
+  return std::chrono::duration<double>(d).count();
+}
 
 /// The command that runs argv on a host: as is (local), in a network namespace, or over ssh.
 std::vector<std::string> OnHost(const HostSpec* h, const std::vector<std::string>& argv) {
@@ -136,13 +141,15 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   const bool multi = !o.hosts.empty();
   if (multi) inv = LoadInventory(o.hosts, n);
   const std::string discovery = multi ? inv.discovery : o.discovery;
-  const int domain = o.domain >= 0 ? o.domain : (multi && inv.domain >= 0 ? inv.domain : 1 + static_cast<int>(::getpid() % 200));
+  const int domain =
+      o.domain >= 0 ? o.domain : (multi && inv.domain >= 0 ? inv.domain : 1 + static_cast<int>(::getpid() % 200));
   std::string server_address;
   if (multi && discovery == "server") {
     server_address = (inv.server_address.empty() ? inv.Host(inv.server_host).address : inv.server_address) + ":" +
                      std::to_string(inv.server_port);
   }
-  const std::string partition = "ftc-" + std::to_string(::getpid()) + "-" + std::to_string(bus::WallClockNs() % 1000000007);
+  const std::string partition =
+      "ftc-" + std::to_string(::getpid()) + "-" + std::to_string(bus::WallClockNs() % 1000000007);
   const std::string bin = o.bin_dir.empty() ? ExecutableDir() : o.bin_dir;
   const int max_participants = n + 8;
 
@@ -196,14 +203,32 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
     const std::string exe = host_bin + "/" + (a == 0 ? "ftc-leader" : (a == n + 1 ? "ftc-plant" : "ftc-follower"));
     if ((host == nullptr || host->launcher != "ssh") && ::access(exe.c_str(), X_OK) != 0)
       throw std::runtime_error("cannot find the agent executable " + exe + " (--bin-dir)");
-    const std::string run_dir = host != nullptr && host->launcher == "ssh" && !host->run_dir.empty() ? host->run_dir : dir;
+    const std::string run_dir =
+        host != nullptr && host->launcher == "ssh" && !host->run_dir.empty() ? host->run_dir : dir;
     ChildProcess c;
     c.name = name;
     c.log_path = dir + "/logs/" + name + ".log";
-    c.argv = {exe, "--run-dir", run_dir, "--mode", o.mode, "--domain", std::to_string(domain), "--partition", partition,
-              "--discovery", discovery, "--max-participants", std::to_string(max_participants), "--discovery-timeout",
-              std::to_string(o.discovery_timeout_s), "--input-timeout", std::to_string(2.0 * o.stall_timeout_s + 5.0), "--rate",
-              std::to_string(o.rate_hz), "--stale-after", Exact(o.stale_after_s)};
+    c.argv = {exe,
+              "--run-dir",
+              run_dir,
+              "--mode",
+              o.mode,
+              "--domain",
+              std::to_string(domain),
+              "--partition",
+              partition,
+              "--discovery",
+              discovery,
+              "--max-participants",
+              std::to_string(max_participants),
+              "--discovery-timeout",
+              std::to_string(o.discovery_timeout_s),
+              "--input-timeout",
+              std::to_string(2.0 * o.stall_timeout_s + 5.0),
+              "--rate",
+              std::to_string(o.rate_hz),
+              "--stale-after",
+              Exact(o.stale_after_s)};
     if (a >= 1 && a <= n) {
       c.argv.push_back("--agent");
       c.argv.push_back(std::to_string(a));
@@ -222,14 +247,18 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
     group.Start(std::move(c));
   }
   {
-    nlohmann::json run{{"domain", domain}, {"partition", partition}, {"discovery", discovery}, {"mode", o.mode},
+    nlohmann::json run{{"domain", domain},
+                       {"partition", partition},
+                       {"discovery", discovery},
+                       {"mode", o.mode},
                        {"orchestrator_pid", ::getpid()}};
     nlohmann::json pids = nlohmann::json::object();
     for (const auto& c : group.children()) pids[c.name] = c.pid;
     run["pids"] = pids;
     WriteJsonAtomic(dir + "/run.json", run);  // for tools that join a running run
   }
-  std::fprintf(stderr, "ftc run: %d processes (leader, %d followers, plant) on domain %d, partition %s; logs in %s/logs\n",
+  std::fprintf(stderr,
+               "ftc run: %d processes (leader, %d followers, plant) on domain %d, partition %s; logs in %s/logs\n",
                n + 2, n, domain, partition.c_str(), dir.c_str());
 
   enum class Phase { kDiscovering, kRunning, kEnded };
@@ -277,9 +306,9 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
       const ChildProcess& c = group.children()[idx];
       for (auto& v : agents) {
         if (v.child == idx && v.state != bus::AgentState::kDone && failure.empty()) {
-          failure = c.name + " (pid " + std::to_string(c.pid) + ") " + c.ExitDescription() + " after reporting period " +
-                    std::to_string(v.step) + (v.message.empty() ? "" : "; its last status: " + v.message) +
-                    "; see logs/" + c.name + ".log";
+          failure = c.name + " (pid " + std::to_string(c.pid) + ") " + c.ExitDescription() +
+                    " after reporting period " + std::to_string(v.step) +
+                    (v.message.empty() ? "" : "; its last status: " + v.message) + "; see logs/" + c.name + ".log";
         }
       }
     }
@@ -302,7 +331,8 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
       } else if (Seconds(Clock::now() - t_launch) > o.discovery_timeout_s + 5.0) {
         failure = "discovery did not complete within " + std::to_string(o.discovery_timeout_s) + " s:";
         for (const auto& v : agents) {
-          if (v.state != bus::AgentState::kReady) failure += " " + v.name + " [" + (v.seen ? v.message : "no status received") + "]";
+          if (v.state != bus::AgentState::kReady)
+            failure += " " + v.name + " [" + (v.seen ? v.message : "no status received") + "]";
         }
         failure += " (likely causes: a blocked UDP port, another firewall rule, or a process that crashed at start)";
         break;
@@ -331,8 +361,8 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
         if (&v != quiet && !v.message.empty()) waiting += "; " + v.name + ": " + v.message;
       }
       failure = "no progress for " + std::to_string(o.stall_timeout_s) + " s: " + quiet->name + " (pid " +
-                std::to_string(quiet->pid) + ") has sent no status for " + std::to_string(silent) +
-                " s after period " + std::to_string(quiet->step) + " and is probably hung" + waiting;
+                std::to_string(quiet->pid) + ") has sent no status for " + std::to_string(silent) + " s after period " +
+                std::to_string(quiet->step) + " and is probably hung" + waiting;
       break;
     }
     if (o.progress && Clock::now() - last_print > std::chrono::milliseconds(500) && min_step != progress_step) {
@@ -351,7 +381,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   if (!group.WaitAll(failure.empty() ? 10.0 : 3.0)) group.TerminateAll(3.0);
   group.Reap();
   infra.TerminateAll(3.0, SIGINT);  // fast-discovery-server removes its /dev/shm segments on SIGINT only
-  busy.Shutdown();  // before `status` and `control` go out of scope
+  busy.Shutdown();                  // before `status` and `control` go out of scope
   if (multi) {
     for (const auto& h : inv.hosts) {
       if (h.launcher != "ssh") continue;
@@ -364,7 +394,8 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   // Merge what each process recorded.
   const RecordFile leader = ReadRecordFile(dir + "/records/leader.bin");
   std::vector<RecordFile> followers;
-  for (int i = 1; i <= n; ++i) followers.push_back(ReadRecordFile(dir + "/records/follower-" + std::to_string(i) + ".bin"));
+  for (int i = 1; i <= n; ++i)
+    followers.push_back(ReadRecordFile(dir + "/records/follower-" + std::to_string(i) + ".bin"));
   TrajectoryWriter writer(dir + "/trajectory.csv", s);
   MergeResult merged;
   RecordFile plant_record;
@@ -388,12 +419,13 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   st.periods = merged.periods;
   st.wall_seconds = run_seconds;
   nlohmann::json summary = BuildSummary(s, d, writer.metrics(), st);
-  summary["distributed"] = {{"domain", domain},
-                            {"partition", partition},
-                            {"discovery", discovery},
-                            {"hosts", o.hosts},
-                            {"discovery_seconds", discovery_seconds},
-                            {"periods_per_second", run_seconds > 0 ? static_cast<double>(merged.periods) / run_seconds : 0.0}};
+  summary["distributed"] = {
+      {"domain", domain},
+      {"partition", partition},
+      {"discovery", discovery},
+      {"hosts", o.hosts},
+      {"discovery_seconds", discovery_seconds},
+      {"periods_per_second", run_seconds > 0 ? static_cast<double>(merged.periods) / run_seconds : 0.0}};
   nlohmann::json procs = nlohmann::json::array();
   char host[256] = "localhost";
   ::gethostname(host, sizeof host - 1);
@@ -455,8 +487,8 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   WriteJsonAtomic(dir + "/summary.json", summary);
   std::printf("%s", FormatSettlingTable(summary).c_str());
   if (summary.contains("loop")) {
-    std::printf("%-12s %10s %10s %10s %9s %11s %14s %8s %8s\n", "process", "jitter p50", "p99 [us]", "max [us]", "overruns",
-                "compute p99", "msg age p99", "late", "missing");
+    std::printf("%-12s %10s %10s %10s %9s %11s %14s %8s %8s\n", "process", "jitter p50", "p99 [us]", "max [us]",
+                "overruns", "compute p99", "msg age p99", "late", "missing");
     for (const auto& p : summary["processes"]) {
       if (!p.contains("loop")) continue;
       const auto& l = p["loop"];
@@ -469,8 +501,9 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
         missing += in["missing"].get<long long>();
       }
       std::printf("%-12s %10.1f %10.1f %10.1f %9lld %11.1f %14.1f %8lld %8lld\n", p["name"].get<std::string>().c_str(),
-                  l["jitter_us"]["p50"].get<double>(), l["jitter_us"]["p99"].get<double>(), l["jitter_us"]["max"].get<double>(),
-                  l["deadline_overruns"].get<long long>(), l["compute_us"]["p99"].get<double>(), age, stale, missing);
+                  l["jitter_us"]["p50"].get<double>(), l["jitter_us"]["p99"].get<double>(),
+                  l["jitter_us"]["max"].get<double>(), l["deadline_overruns"].get<long long>(),
+                  l["compute_us"]["p99"].get<double>(), age, stale, missing);
     }
     // Scheduling: one line for the whole run, not one per process.
     int refused = 0;
@@ -481,20 +514,25 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
       if (p["loop"].value("scheduling", std::string()) == "refused") ++refused;
     }
     if (refused > 0)
-      std::printf("scheduling: SCHED_FIFO refused for %d of %d processes (needs root or CAP_SYS_NICE): they ran with normal "
-                  "scheduling, so expect larger jitter\n", refused, processes);
+      std::printf(
+          "scheduling: SCHED_FIFO refused for %d of %d processes (needs root or CAP_SYS_NICE): they ran with normal "
+          "scheduling, so expect larger jitter\n",
+          refused, processes);
     else if (o.realtime_priority)
-      std::printf("scheduling: SCHED_FIFO for all %d processes (loop %d, DDS threads %d), memory locked where permitted\n",
-                  processes, bus::kLoopThreadPriority, bus::kDdsThreadPriority);
+      std::printf(
+          "scheduling: SCHED_FIFO for all %d processes (loop %d, DDS threads %d), memory locked where permitted\n",
+          processes, bus::kLoopThreadPriority, bus::kDdsThreadPriority);
     if (summary["loop"]["overloaded"].get<bool>())
-      std::printf("WARNING: overloaded: %s overran %.1f %% of its periods; this machine did not keep up with %d followers at "
-                  "%g Hz, so these figures describe the overload, not the protocol (try a lower --rate)\n",
-                  summary["loop"]["deadline_overrun_process"].get<std::string>().c_str(),
-                  100.0 * summary["loop"]["deadline_overrun_ratio"].get<double>(), n, o.rate_hz);
+      std::printf(
+          "WARNING: overloaded: %s overran %.1f %% of its periods; this machine did not keep up with %d followers at "
+          "%g Hz, so these figures describe the overload, not the protocol (try a lower --rate)\n",
+          summary["loop"]["deadline_overrun_process"].get<std::string>().c_str(),
+          100.0 * summary["loop"]["deadline_overrun_ratio"].get<double>(), n, o.rate_hz);
     const auto& ss = summary["steady_state"];
-    std::printf("steady state (t >= %.3f s): max |x - x0| = %.3g, |v - v0| = %.3g, |xhat - x0| = %.3g, |vhat - v0| = %.3g\n",
-                ss["from"].get<double>(), ss["position"].get<double>(), ss["velocity"].get<double>(),
-                ss["position_estimate"].get<double>(), ss["velocity_estimate"].get<double>());
+    std::printf(
+        "steady state (t >= %.3f s): max |x - x0| = %.3g, |v - v0| = %.3g, |xhat - x0| = %.3g, |vhat - v0| = %.3g\n",
+        ss["from"].get<double>(), ss["position"].get<double>(), ss["velocity"].get<double>(),
+        ss["position_estimate"].get<double>(), ss["velocity_estimate"].get<double>());
   }
   std::printf("%lld periods in %.2f s (%.0f periods/s), discovery %.2f s; wrote %s/trajectory.csv and summary.json\n",
               merged.periods, run_seconds, run_seconds > 0 ? static_cast<double>(merged.periods) / run_seconds : 0.0,

@@ -54,7 +54,8 @@ int main(int argc, char** argv) {
       return k >= 0;
     });
     if (k < 0) continue;
-    ftc_msgs::Estimate m = ftc::bus::ToMsg(claim >= 0 ? claim : agent, k + 1, ftc::LeaderEstimate{value, 0.0}, ftc::bus::WallClockNs());
+    ftc_msgs::Estimate m =
+        ftc::bus::ToMsg(claim >= 0 ? claim : agent, k + 1, ftc::LeaderEstimate{value, 0.0}, ftc::bus::WallClockNs());
     writer->Write(m);
     ++forged;
   }

@@ -21,20 +21,20 @@ namespace ftc {
 
 struct HostSpec {
   std::string name;
-  std::string address;            ///< IPv4 address of the host's DDS interface
-  std::string launcher = "local"; ///< local | netns | ssh
-  std::string netns;              ///< netns: the namespace name
-  std::string ssh;                ///< ssh: [user@]host
-  std::string bin_dir;            ///< where ftc-* are on that host (default: beside ftc)
-  std::string run_dir;            ///< ssh: run directory on that host (default: same path)
+  std::string address;                   ///< IPv4 address of the host's DDS interface
+  std::string launcher = "local";        ///< local | netns | ssh
+  std::string netns;                     ///< netns: the namespace name
+  std::string ssh;                       ///< ssh: [user@]host
+  std::string bin_dir;                   ///< where ftc-* are on that host (default: beside ftc)
+  std::string run_dir;                   ///< ssh: run directory on that host (default: same path)
   std::vector<std::string> ssh_options;  ///< ssh: options for both ssh and scp (-i KEY, -o NAME=VALUE)
 };
 
 struct Inventory {
   int domain = -1;
   std::string discovery = "multicast";
-  std::string server_host;        ///< start the discovery server on this host
-  std::string server_address;     ///< or use an existing server at this address
+  std::string server_host;     ///< start the discovery server on this host
+  std::string server_address;  ///< or use an existing server at this address
   int server_port = 11811;
   std::string orchestrator_address;
   std::vector<HostSpec> hosts;

@@ -29,24 +29,24 @@ struct PlantState {
 
 /// What follower i needs besides its inputs: its gains, its links, its scheme.
 struct FollowerConfig {
-  int index = 1;                        ///< i, 1..N
+  int index = 1;  ///< i, 1..N
   ObserverGains observer;
   ControllerGains controller;
   GainSchedule schedule;
-  double b = 0.0;                       ///< leader link b_i
-  std::vector<Neighbour> neighbours;    ///< ascending j, with a_ij
+  double b = 0.0;                     ///< leader link b_i
+  std::vector<Neighbour> neighbours;  ///< ascending j, with a_ij
   Scheme scheme = Scheme::kEuler;
-  double controller_start = 0.0;        ///< T'_o; u = 0 before it
+  double controller_start = 0.0;  ///< T'_o; u = 0 before it
 };
 
 FollowerConfig MakeFollowerConfig(const Scenario& s, const Design& d, const GraphModel& g, int i);
 
 struct FollowerInput {
-  PlantState plant;                          ///< own (x_i, v_i)(t_k)
-  LeaderEstimate own;                        ///< own (xh_i, vh_i)^k
+  PlantState plant;                               ///< own (x_i, v_i)(t_k)
+  LeaderEstimate own;                             ///< own (xh_i, vh_i)^k
   const NeighbourEstimate* neighbours = nullptr;  ///< same order as FollowerConfig::neighbours
   std::size_t neighbour_count = 0;
-  PlantState leader;                         ///< (x0, v0)(t_k); read only if b > 0
+  PlantState leader;  ///< (x0, v0)(t_k); read only if b > 0
 };
 
 struct FollowerOutput {
@@ -63,7 +63,8 @@ FollowerOutput FollowerStep(const FollowerConfig& c, const FollowerInput& in, do
 LeaderEstimate FollowerObserve(const FollowerConfig& c, const FollowerInput& in, double t, double h);
 
 /// The controller half: u^k from the plant sample, the own estimate and the new one.
-double FollowerControl(const FollowerConfig& c, const FollowerInput& in, const LeaderEstimate& next, double t, double h);
+double FollowerControl(const FollowerConfig& c, const FollowerInput& in, const LeaderEstimate& next, double t,
+                       double h);
 
 /// Integrates one period of the double integrator under a held input u (plus the disturbance,
 /// if given, evaluated at each sub-step's start), with `substeps` Euler steps of h / substeps.
@@ -86,6 +87,8 @@ inline PlantState PredictHeld(PlantState s, double a, double tau) {
 PlantState AdvanceLeader(const Scenario& s, PlantState x0, long long from, long long to);
 
 /// Leader input u0(t_k) (held over the period like every other input).
-inline double LeaderInput(const Scenario& s, double t) { return Evaluate(s.leader.input, t); }
+inline double LeaderInput(const Scenario& s, double t) {
+  return Evaluate(s.leader.input, t);
+}
 
 }  // namespace ftc

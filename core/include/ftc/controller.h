@@ -24,16 +24,16 @@ namespace ftc {
 struct ControllerGains {
   double alpha1 = 0.25;
   double beta1 = 4.0;
-  Psi psi2;             ///< (alpha2, beta2, p', q', k')
-  double c1 = 1.0;      ///< gamma1^2 / That_c1^2, 1/s^2
-  double g2 = 1.0;      ///< gamma2 / That_c2, 1/s
-  double zeta = 0.0;    ///< zeta_i >= u0max + delta_i, m/s^2
-  Psi surface;          ///< (alpha1 a + beta1 a^3)^(1/2): the surface's resolvent (implicit law)
+  Psi psi2;           ///< (alpha2, beta2, p', q', k')
+  double c1 = 1.0;    ///< gamma1^2 / That_c1^2, 1/s^2
+  double g2 = 1.0;    ///< gamma2 / That_c2, 1/s
+  double zeta = 0.0;  ///< zeta_i >= u0max + delta_i, m/s^2
+  Psi surface;        ///< (alpha1 a + beta1 a^3)^(1/2): the surface's resolvent (implicit law)
 };
 
 /// Builds the gains from the theorem's parameters: c1 = gamma1^2/That_c1^2, G2 = gamma2/That_c2.
-ControllerGains MakeControllerGains(double alpha1, double beta1, const PqkParams& rho2, double that_c1,
-                                    double that_c2, double zeta);
+ControllerGains MakeControllerGains(double alpha1, double beta1, const PqkParams& rho2, double that_c1, double that_c2,
+                                    double zeta);
 
 /// sigma(e_x, e_v) of eq. sigmaso.
 double SlidingVariable(const ControllerGains& c, double ex, double ev);
@@ -47,7 +47,7 @@ double ControlLaw(const ControllerGains& c, double ex, double ev, double rho3, d
 /// Implicit controller C-ff (docs/discretization.md 2.5): the law evaluated at the predicted
 /// end-of-period sliding variable, given the predicted errors at u = 0 (p_x, p_v), the current
 /// e_x and e_v and the period h. Returns the control held over the period.
-double ControlImplicit(const ControllerGains& c, double px, double pv, double ex, double ev,
-                       double rho3, double rho3_dot, double h);
+double ControlImplicit(const ControllerGains& c, double px, double pv, double ex, double ev, double rho3,
+                       double rho3_dot, double h);
 
 }  // namespace ftc

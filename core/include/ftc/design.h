@@ -38,8 +38,8 @@ struct GainSchedule {
 
 /// One theorem condition, evaluated.
 struct Condition {
-  std::string name;        ///< e.g. "kappa_v >= N gamma / (lambda_min T_c1)"
-  std::string theorem;     ///< label in the paper
+  std::string name;     ///< e.g. "kappa_v >= N gamma / (lambda_min T_c1)"
+  std::string theorem;  ///< label in the paper
   double lhs = 0.0;
   double rhs = 0.0;
   bool holds = false;
@@ -57,17 +57,17 @@ struct Design {
   double gamma_rho = 0.0;
   double gamma1 = 0.0;
   double gamma2 = 0.0;
-  double u0max = 0.0;             ///< declared (or derived) leader input bound
-  std::vector<double> delta;      ///< declared (or derived) disturbance bounds, index i-1
-  double kappa_x_min = 0.0;       ///< the theorem's lower bounds
+  double u0max = 0.0;         ///< declared (or derived) leader input bound
+  std::vector<double> delta;  ///< declared (or derived) disturbance bounds, index i-1
+  double kappa_x_min = 0.0;   ///< the theorem's lower bounds
   double kappa_v_min = 0.0;
-  bool gains_from_theorem = true; ///< false when kappa_x, kappa_v or zeta_v was given
+  bool gains_from_theorem = true;  ///< false when kappa_x, kappa_v or zeta_v was given
   ObserverGains observer;
   std::vector<ControllerGains> controller;  ///< per follower (zeta_i differs), index i-1
   GainSchedule schedule;
   std::vector<Condition> conditions;
-  SettlingBounds bound;           ///< what the math delivers (reported and checked)
-  SettlingBounds bound_paper;     ///< as the paper's theorems state them
+  SettlingBounds bound;        ///< what the math delivers (reported and checked)
+  SettlingBounds bound_paper;  ///< as the paper's theorems state them
   [[nodiscard]] bool AllConditionsHold() const;
 };
 

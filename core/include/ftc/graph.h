@@ -38,12 +38,12 @@ struct Graph {
 /// The validated graph with everything derived from it. Value type.
 struct GraphModel {
   int n = 0;
-  Eigen::MatrixXd adjacency;                  ///< A
-  Eigen::MatrixXd laplacian;                  ///< Q
-  Eigen::MatrixXd m;                          ///< M = Q + B
-  std::vector<double> b;                      ///< b_i, index i-1
+  Eigen::MatrixXd adjacency;                       ///< A
+  Eigen::MatrixXd laplacian;                       ///< Q
+  Eigen::MatrixXd m;                               ///< M = Q + B
+  std::vector<double> b;                           ///< b_i, index i-1
   std::vector<std::vector<Neighbour>> neighbours;  ///< index i-1, ascending j
-  double lambda_min = 0.0;                    ///< lambda_min(M)
+  double lambda_min = 0.0;                         ///< lambda_min(M)
 };
 
 /// Validates and derives. Errors name the offending edge or follower; empty on success.

@@ -24,11 +24,11 @@
 namespace ftc {
 
 struct ObserverGains {
-  Psi psi;              ///< Psi(a) = (alpha a^p + beta a^q)^k
-  double kappa_x = 1.0; ///< position gain kappa_x (Theorem thm:predefined_time_auto), 1/s
-  double kappa_v = 1.0; ///< velocity gain kappa_v, 1/s
-  double zeta_x = 0.0;  ///< zeta_x >= 0
-  double zeta_v = 0.0;  ///< zeta_v, kappa_v zeta_v >= u0max
+  Psi psi;               ///< Psi(a) = (alpha a^p + beta a^q)^k
+  double kappa_x = 1.0;  ///< position gain kappa_x (Theorem thm:predefined_time_auto), 1/s
+  double kappa_v = 1.0;  ///< velocity gain kappa_v, 1/s
+  double zeta_x = 0.0;   ///< zeta_x >= 0
+  double zeta_v = 0.0;   ///< zeta_v, kappa_v zeta_v >= u0max
 };
 
 /// A follower's estimate of the leader state.
@@ -53,24 +53,23 @@ struct LocalSums {
 
 /// Sums over the neighbours in the order given (callers pass ascending j, so every driver
 /// adds in the same order and gets the same bits), then the leader term if b > 0.
-LocalSums ComputeLocalSums(const NeighbourEstimate* neighbours, std::size_t count, double b,
-                           double x0, double v0);
+LocalSums ComputeLocalSums(const NeighbourEstimate* neighbours, std::size_t count, double b, double x0, double v0);
 
 /// Right-hand side (xh', vh') of the observer at the given sums, own estimate and gains.
-LeaderEstimate ObserverRate(const ObserverGains& g, const LocalSums& s, const LeaderEstimate& own,
-                            double rho1, double rho2);
+LeaderEstimate ObserverRate(const ObserverGains& g, const LocalSums& s, const LeaderEstimate& own, double rho1,
+                            double rho2);
 
 /// Forward-Euler step of length h (the paper's discretization, scheme A of
 /// docs/discretization.md): own + h * ObserverRate(...).
-LeaderEstimate ObserverStepEuler(const ObserverGains& g, const LocalSums& s, const LeaderEstimate& own,
-                                 double rho1, double rho2, double h);
+LeaderEstimate ObserverStepEuler(const ObserverGains& g, const LocalSums& s, const LeaderEstimate& own, double rho1,
+                                 double rho2, double h);
 
 /// Locally implicit step (observer B*, docs/discretization.md 2.3-2.4): backward Euler in the
 /// agent's own estimate, neighbours' positions predicted to t+h with their velocities:
 ///   r_v = Sv - D vh;  w_v = Res(r_v; h kv D rho1, h kv D zeta_v);  vh+ = vh + (r_v - w_v)/D
 ///   r_x = (Sx + h Sv) - D xh - h D vh+;  w_x = Res(r_x; h kx D rho2, h kx D zeta_x);
 ///   xh+ = xh + h vh+ + (r_x - w_x)/D.
-LeaderEstimate ObserverStepImplicit(const ObserverGains& g, const LocalSums& s, const LeaderEstimate& own,
-                                    double rho1, double rho2, double h);
+LeaderEstimate ObserverStepImplicit(const ObserverGains& g, const LocalSums& s, const LeaderEstimate& own, double rho1,
+                                    double rho2, double h);
 
 }  // namespace ftc

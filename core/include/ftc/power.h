@@ -24,13 +24,20 @@ class Exponent {
   /// a^value for a >= 0.
   [[nodiscard]] double Apply(double a) const {
     switch (kind_) {
-      case Kind::kZero: return 1.0;
-      case Kind::kHalf: return std::sqrt(a);
-      case Kind::kOne: return a;
-      case Kind::kThreeHalves: return a * std::sqrt(a);
-      case Kind::kTwo: return a * a;
-      case Kind::kThree: return a * a * a;
-      case Kind::kGeneric: break;
+      case Kind::kZero:
+        return 1.0;
+      case Kind::kHalf:
+        return std::sqrt(a);
+      case Kind::kOne:
+        return a;
+      case Kind::kThreeHalves:
+        return a * std::sqrt(a);
+      case Kind::kTwo:
+        return a * a;
+      case Kind::kThree:
+        return a * a * a;
+      case Kind::kGeneric:
+        break;
     }
     return std::pow(a, value_);
   }
@@ -51,10 +58,14 @@ class Exponent {
 };
 
 /// sign(a) with sign(0) = 0 (single-valued, as in the explicit laws).
-inline double Sign(double a) { return (a > 0.0) ? 1.0 : ((a < 0.0) ? -1.0 : 0.0); }
+inline double Sign(double a) {
+  return (a > 0.0) ? 1.0 : ((a < 0.0) ? -1.0 : 0.0);
+}
 
 /// [a]^r = |a|^r sign(a).
-inline double SignedPow(double a, const Exponent& r) { return Sign(a) * r.Apply(std::fabs(a)); }
+inline double SignedPow(double a, const Exponent& r) {
+  return Sign(a) * r.Apply(std::fabs(a));
+}
 
 /// Parameters rho = [alpha, beta, p, q, k] of eq. sign_pqk.
 struct PqkParams {
@@ -69,11 +80,8 @@ struct PqkParams {
 class Psi {
  public:
   Psi() = default;
-  explicit Psi(const PqkParams& r)
-      : alpha_(r.alpha), beta_(r.beta), p_(r.p), q_(r.q), k_(r.k) {}
-  [[nodiscard]] double operator()(double a) const {
-    return k_.Apply(alpha_ * p_.Apply(a) + beta_ * q_.Apply(a));
-  }
+  explicit Psi(const PqkParams& r) : alpha_(r.alpha), beta_(r.beta), p_(r.p), q_(r.q), k_(r.k) {}
+  [[nodiscard]] double operator()(double a) const { return k_.Apply(alpha_ * p_.Apply(a) + beta_ * q_.Apply(a)); }
   [[nodiscard]] PqkParams params() const { return {alpha_, beta_, p_.value(), q_.value(), k_.value()}; }
 
  private:

@@ -21,18 +21,18 @@ std::string ProtocolName(Protocol p);  ///< "autonomous" / "non-autonomous"
 std::string SchemeName(Scheme s);      ///< "euler" / "implicit"
 
 struct LeaderSpec {
-  double x0 = -1.0;                          ///< m
-  double v0 = 0.0;                           ///< m/s
+  double x0 = -1.0;                              ///< m
+  double v0 = 0.0;                               ///< m/s
   Signal input = Signal::Cosine(4.0, 2.0, 0.0);  ///< u0(t), m/s^2
-  std::optional<double> u_max;               ///< declared |u0| <= u_max; default sup|u0|
+  std::optional<double> u_max;                   ///< declared |u0| <= u_max; default sup|u0|
 };
 
 struct FollowerSpec {
-  double x0 = 0.0;      ///< m
-  double v0 = 0.0;      ///< m/s
-  double xhat0 = 0.0;   ///< initial estimate of x0, m
-  double vhat0 = 0.0;   ///< initial estimate of v0, m/s
-  Signal disturbance;   ///< Delta_i(t), m/s^2
+  double x0 = 0.0;              ///< m
+  double v0 = 0.0;              ///< m/s
+  double xhat0 = 0.0;           ///< initial estimate of x0, m
+  double vhat0 = 0.0;           ///< initial estimate of v0, m/s
+  Signal disturbance;           ///< Delta_i(t), m/s^2
   std::optional<double> delta;  ///< declared |Delta_i| <= delta_i; default sup|Delta_i|
 };
 
@@ -50,10 +50,10 @@ struct ControllerSpec {
   double alpha1 = 0.25;
   double beta1 = 4.0;
   PqkParams rho2{0.25, 4.0, 1.5, 3.0, 0.5};  ///< alpha2, beta2, p', q', k'
-  double that_c1 = 1.0;                     ///< s
-  double that_c2 = 1.0;                     ///< s
-  std::optional<double> zeta;               ///< override for every i; default u0max + delta_i
-  double start = 0.0;                       ///< T'_o: the controller is active from here, s
+  double that_c1 = 1.0;                      ///< s
+  double that_c2 = 1.0;                      ///< s
+  std::optional<double> zeta;                ///< override for every i; default u0max + delta_i
+  double start = 0.0;                        ///< T'_o: the controller is active from here, s
 };
 
 struct NonAutonomousSpec {
@@ -64,14 +64,14 @@ struct NonAutonomousSpec {
 };
 
 struct SimulationSpec {
-  double dt = 1e-5;               ///< plant integration step, s
-  std::optional<double> period;   ///< observer/controller period h, s (default dt)
-  double duration = 3.0;          ///< horizon, s
-  double tolerance = 1e-3;        ///< settling tolerance (all three errors)
+  double dt = 1e-5;              ///< plant integration step, s
+  std::optional<double> period;  ///< observer/controller period h, s (default dt)
+  double duration = 3.0;         ///< horizon, s
+  double tolerance = 1e-3;       ///< settling tolerance (all three errors)
   std::optional<double> tolerance_observer_velocity;
   std::optional<double> tolerance_observer_position;
   std::optional<double> tolerance_tracking;
-  double sample_period = 1e-3;    ///< trajectory.csv row spacing, s (rounded to periods)
+  double sample_period = 1e-3;        ///< trajectory.csv row spacing, s (rounded to periods)
   std::optional<double> steady_from;  ///< start of the steady-state window; default 5/6 duration
   Scheme scheme = Scheme::kEuler;
 };

@@ -21,8 +21,8 @@ struct TimeVaryingGain {
   double Tc = 1.0;         ///< T_c_i > 0, s
   double t0 = 0.0;         ///< window start, s
 
-  [[nodiscard]] double Eta() const;          ///< eta_i = 1 - exp(-alpha_hat T)
-  [[nodiscard]] double WindowEnd() const;    ///< t0 + eta Tc
+  [[nodiscard]] double Eta() const;                 ///< eta_i = 1 - exp(-alpha_hat T)
+  [[nodiscard]] double WindowEnd() const;           ///< t0 + eta Tc
   [[nodiscard]] double Value(double t) const;       ///< kappa_hat(t)
   [[nodiscard]] double Derivative(double t) const;  ///< d kappa_hat / dt
   [[nodiscard]] double MaxValue() const;            ///< sup kappa_hat over the window

@@ -31,7 +31,8 @@ class LoopStats {
     wait_us_.push_back(wait_us);
     compute_us_.push_back(compute_us);
     overruns_ += overrun ? 1 : 0;
-    if (!period_stale_.empty()) late_periods_.emplace_back(static_cast<long long>(jitter_us_.size()) - 1, period_stale_);
+    if (!period_stale_.empty())
+      late_periods_.emplace_back(static_cast<long long>(jitter_us_.size()) - 1, period_stale_);
     period_stale_.clear();
   }
   /// How one input served a period: its own period's sample (on time), an earlier period's
@@ -70,7 +71,7 @@ class LoopStats {
   std::vector<double> compute_us_;
   long long overruns_ = 0;
   std::map<std::string, Channel> inputs_;
-  std::string period_stale_;                                   ///< late inputs of the period being accounted
+  std::string period_stale_;                                     ///< late inputs of the period being accounted
   std::vector<std::pair<long long, std::string>> late_periods_;  ///< (period index, late inputs)
   std::string scheduling_;
   std::string note_;

@@ -46,16 +46,16 @@ struct RecordFile {
   int agent = 0;
   int fields = 0;
   long long expected = 0;
-  std::vector<long long> k;     ///< period of each record
-  std::vector<double> values;   ///< fields per record
-  std::string error;            ///< why the file could not be read; empty when fine
+  std::vector<long long> k;    ///< period of each record
+  std::vector<double> values;  ///< fields per record
+  std::string error;           ///< why the file could not be read; empty when fine
 };
 
 RecordFile ReadRecordFile(const std::string& path);
 
 struct MergeResult {
-  long long periods = 0;    ///< records merged (periods 0..periods-1)
-  std::string problem;      ///< why fewer than expected were merged; empty when complete
+  long long periods = 0;  ///< records merged (periods 0..periods-1)
+  std::string problem;    ///< why fewer than expected were merged; empty when complete
 };
 
 /// Merges the leader's and every follower's records period by period into `sink`, stopping at

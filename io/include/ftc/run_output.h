@@ -54,11 +54,11 @@ class TrajectoryWriter : public StepSink {
 long long SampleEvery(const Scenario& s);
 
 struct RunStatus {
-  std::string mode;           ///< "simulate", "lockstep", "realtime"
+  std::string mode;  ///< "simulate", "lockstep", "realtime"
   bool completed = false;
-  std::string reason;         ///< why it stopped early; empty when completed
+  std::string reason;  ///< why it stopped early; empty when completed
   double wall_seconds = 0.0;
-  long long periods = 0;      ///< periods recorded
+  long long periods = 0;  ///< periods recorded
 };
 
 /// summary.json content.

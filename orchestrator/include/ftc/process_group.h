@@ -16,8 +16,8 @@ struct ChildProcess {
   std::string log_path;
   pid_t pid = -1;
   bool running = false;
-  int exit_code = -1;   ///< when exited normally
-  int signal = 0;       ///< when killed by a signal
+  int exit_code = -1;  ///< when exited normally
+  int signal = 0;      ///< when killed by a signal
   [[nodiscard]] std::string ExitDescription() const;
 };
 

@@ -16,17 +16,17 @@ class App;
 namespace ftc {
 
 struct RunOptions {
-  std::string mode = "lockstep";   ///< lockstep | realtime
-  double rate_hz = 1000.0;         ///< realtime loop rate; sets the period h = 1 / rate
-  double stale_after_s = 0.05;     ///< realtime: a sample older than this is missing (not used) [s]
-  int domain = -1;                 ///< DDS domain; -1 = derived from the orchestrator's pid
+  std::string mode = "lockstep";  ///< lockstep | realtime
+  double rate_hz = 1000.0;        ///< realtime loop rate; sets the period h = 1 / rate
+  double stale_after_s = 0.05;    ///< realtime: a sample older than this is missing (not used) [s]
+  int domain = -1;                ///< DDS domain; -1 = derived from the orchestrator's pid
   std::string discovery = "loopback";
   double discovery_timeout_s = 30.0;
-  double stall_timeout_s = 20.0;   ///< no agent progresses this long => hung, stop the run
-  std::string bin_dir;             ///< where ftc-leader/-follower/-plant are; default: beside ftc
-  bool progress = true;            ///< progress line on the terminal
+  double stall_timeout_s = 20.0;  ///< no agent progresses this long => hung, stop the run
+  std::string bin_dir;            ///< where ftc-leader/-follower/-plant are; default: beside ftc
+  bool progress = true;           ///< progress line on the terminal
   bool realtime_priority = true;  ///< real time: ask for SCHED_FIFO (granted to root / CAP_SYS_NICE)
-  std::string hosts;               ///< inventory file: agents on several hosts (deploy/README.md)
+  std::string hosts;              ///< inventory file: agents on several hosts (deploy/README.md)
 };
 
 void AddRunOptions(CLI::App* app, RunOptions& o);

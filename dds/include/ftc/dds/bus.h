@@ -36,7 +36,7 @@ using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
 /// How a participant reaches its peers.
 struct BusOptions {
   int domain = 0;
-  std::string partition = "ftc";      ///< the run id: two runs never exchange samples
+  std::string partition = "ftc";  ///< the run id: two runs never exchange samples
   /// "loopback": UDPv4 on 127.0.0.1 only, unicast discovery to 127.0.0.1 (default, tests).
   /// "multicast": Fast DDS's default discovery on the interfaces in `interfaces` (or all).
   /// "peers": unicast discovery to `initial_peers`, no multicast.
@@ -45,7 +45,7 @@ struct BusOptions {
   std::vector<std::string> interfaces;     ///< UDP whitelist; empty = every interface
   std::vector<std::string> initial_peers;  ///< ADDR or ADDR:PORT
   std::string discovery_server;
-  int max_participants = 32;               ///< participants per host to probe on unicast discovery
+  int max_participants = 32;  ///< participants per host to probe on unicast discovery
   std::string name = "ftc";
   /// Benchmarks only: reliable writers keep Fast DDS's default timing (heartbeat 3 s,
   /// piggybacked heartbeats, no NACK suppression) instead of ftc's (docs/dds.md), to measure
@@ -183,10 +183,10 @@ class Bus {
 /// IDL type -> its generated PubSubType.
 template <typename T>
 struct TypeOf;
-#define FTC_BUS_TYPE(T)                              \
-  template <>                                        \
-  struct TypeOf<ftc_msgs::T> {                       \
-    using PubSub = ftc_msgs::T##PubSubType;          \
+#define FTC_BUS_TYPE(T)                                   \
+  template <>                                             \
+  struct TypeOf<ftc_msgs::T> {                            \
+    using PubSub = ftc_msgs::T##PubSubType;               \
     static const char* Name() { return "ftc_msgs::" #T; } \
   };
 FTC_BUS_TYPE(Estimate)

@@ -32,10 +32,10 @@ struct NodeOptions {
   std::string mode = "lockstep";  ///< lockstep | realtime
   BusOptions bus;
   double discovery_timeout_s = 30.0;
-  double input_timeout_s = 30.0;  ///< lock-step: fail when an input is missing this long
-  double rate_hz = 1000.0;        ///< real time: loop rate
-  double stale_after_s = 0.05;    ///< real time: a sample older than this counts as missing
-  bool realtime_priority = false; ///< real time: ask for SCHED_FIFO and mlockall
+  double input_timeout_s = 30.0;   ///< lock-step: fail when an input is missing this long
+  double rate_hz = 1000.0;         ///< real time: loop rate
+  double stale_after_s = 0.05;     ///< real time: a sample older than this counts as missing
+  bool realtime_priority = false;  ///< real time: ask for SCHED_FIFO and mlockall
 };
 
 /// Adds the options every agent process takes (--run-dir, --domain, --partition, ...).
@@ -184,7 +184,8 @@ struct RealtimeInput {
   /// newer (call under the bus lock).
   bool Fresh(long long k) const {
     if (held.valid && held.sample.step() >= k) return true;
-    return std::any_of(reader->queue.begin(), reader->queue.end(), [&](const T& m) { return m.step() >= k && !check(m); });
+    return std::any_of(reader->queue.begin(), reader->queue.end(),
+                       [&](const T& m) { return m.step() >= k && !check(m); });
   }
   /// Holds the newest queued sample of period <= k that passes the check; samples of later
   /// periods stay queued for their own period (a neighbour that already ran period k sent its

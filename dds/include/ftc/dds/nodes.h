@@ -54,7 +54,7 @@ class FollowerNode {
   std::unique_ptr<Writer<ftc_msgs::Control>> control_out_;
   std::vector<std::unique_ptr<Reader<ftc_msgs::Estimate>>> est_in_;  ///< config_.neighbours order
   std::unique_ptr<Reader<ftc_msgs::PlantState>> plant_in_;
-  std::unique_ptr<Reader<ftc_msgs::LeaderState>> leader_in_;      ///< only if b_i > 0
+  std::unique_ptr<Reader<ftc_msgs::LeaderState>> leader_in_;  ///< only if b_i > 0
   std::unique_ptr<RecordWriter> record_;
 };
 
@@ -90,8 +90,8 @@ class PlantNode {
   std::int64_t t0_ns_ = 0;  ///< common start time (wall clock) announced with START
   std::unique_ptr<NodeRuntime> rt_;
   std::vector<std::unique_ptr<Writer<ftc_msgs::PlantState>>> plant_out_;  ///< index = agent
-  std::vector<std::unique_ptr<Reader<ftc_msgs::Control>>> control_in_;   ///< index = agent
-  std::unique_ptr<RecordWriter> record_;  ///< real time: the true states every period
+  std::vector<std::unique_ptr<Reader<ftc_msgs::Control>>> control_in_;    ///< index = agent
+  std::unique_ptr<RecordWriter> record_;                                  ///< real time: the true states every period
 };
 
 }  // namespace ftc::bus
