@@ -25,5 +25,6 @@ ftc_test(ftc_core_test
     tests/design_test.cc
     tests/resolvent_test.cc
     tests/simulator_test.cc
+    tests/late_inputs_test.cc
   LIBS ftc_core
   LABELS unit)

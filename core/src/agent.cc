@@ -12,6 +12,7 @@ FollowerConfig MakeFollowerConfig(const Scenario& s, const Design& d, const Grap
   c.neighbours = g.neighbours[i - 1];
   c.scheme = s.simulation.scheme;
   c.controller_start = s.controller.start;
+  c.u0max = d.u0max;
   return c;
 }
 
@@ -61,6 +62,13 @@ PlantState AdvanceLeader(const Scenario& s, PlantState x0, long long from, long 
     x0 = PlantAdvance(x0, LeaderInput(s, t), nullptr, t, h, s.SubSteps());
   }
   return x0;
+}
+
+PlantState CarryOwnPlant(PlantState x, const double* u, long long from, long long to, double h, int substeps) {
+  for (long long m = from; m < to; ++m) {
+    x = PlantAdvance(x, u[m - from], nullptr, static_cast<double>(m) * h, h, substeps);
+  }
+  return x;
 }
 
 }  // namespace ftc

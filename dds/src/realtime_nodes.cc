@@ -84,9 +84,8 @@ inline double Velocity(const ftc_msgs::Estimate& m) {
   return m.vhat();
 }
 
-/// The acceleration of an input over its last two samples (0 with fewer): a late sample is
-/// carried to t_k with it, so the prediction errs by O(h^2 jerk) in position, not O(h^2 a).
-/// For the own plant it contains the unknown disturbance as well as the applied control.
+/// The acceleration of an input over its last two samples (0 with fewer). core's
+/// LateAcceleration decides which late inputs are carried with it (only the leader's).
 template <typename T>
 double Acceleration(const RealtimeInput<T>& in, double h) {
   if (!in.previous.valid) return 0.0;
@@ -108,7 +107,9 @@ int FollowerNode::RunRealtime() {
   const double h = scenario_.Period();
   const long long steps = scenario_.Steps();
   const int i = config_.index;
+  const int substeps = scenario_.SubSteps();
   const double stale_us = rt_->options().stale_after_s * 1e6;
+  std::vector<double> applied_u(static_cast<std::size_t>(steps) + 1, 0.0);  ///< u(k) by period, for CarryOwnPlant
   LoopStats stats;
   stats.SetScheduling(rt_->scheduling().policy, rt_->scheduling().note);
   PeriodicClock clock(t0_ns_, h, FollowerPhase(i, scenario_.n()));
@@ -146,16 +147,20 @@ int FollowerNode::RunRealtime() {
     }
     const bool plant_ok = Account(stats, plant, k, stale_us);
     const bool leader_ok = leader_in_ && Account(stats, leader, k, stale_us);
-    // A sample of an earlier period m < k (this period's did not come in time) is predicted to
-    // t_k over (k - m) h along the double integrator, with the acceleration seen over that
-    // input's last two samples. On time, the samples are used as they are, bit for bit.
+    // A sample of an earlier period m < k (this period's did not come in time) is carried to
+    // t_k along the double integrator: the leader's with the acceleration seen over its last
+    // two samples, a neighbour's estimate with that acceleration clamped to |a| <= u0max
+    // (LateAcceleration: unclamped, it diverges when inputs stay late), the own plant sample
+    // with the controls this follower applied since (CarryOwnPlant). On time, the samples are
+    // used as they are, bit for bit.
     auto lag = [&](long long m) { return static_cast<double>(k - m) * h; };
     nb.clear();
     for (std::size_t n = 0; n < est.size(); ++n) {
       // A neighbour never heard from, or not for --stale-after, is left out of the sums.
       if (!Account(stats, est[n], k, stale_us)) continue;
       const auto& e = est[n].held.sample;
-      const PlantState p = PredictHeld({e.xhat(), e.vhat()}, Acceleration(est[n], h), lag(e.step()));
+      const double a = LateAcceleration(LateInput::kNeighbourEstimate, Acceleration(est[n], h), config_.u0max);
+      const PlantState p = PredictHeld({e.xhat(), e.vhat()}, a, lag(e.step()));
       nb.push_back({config_.neighbours[n].weight, p.x, p.v});
     }
     FollowerInput in;
@@ -163,16 +168,20 @@ int FollowerNode::RunRealtime() {
     in.neighbours = nb.data();
     in.neighbour_count = nb.size();
     if (leader_ok)
-      in.leader = PredictHeld(FromMsg(leader.held.sample), Acceleration(leader, h), lag(leader.held.sample.step()));
+      in.leader = PredictHeld(FromMsg(leader.held.sample),
+                              LateAcceleration(LateInput::kLeader, Acceleration(leader, h), config_.u0max),
+                              lag(leader.held.sample.step()));
     FollowerConfig cfg = config_;
     if (!leader_ok) cfg.b = 0.0;
     const double t = static_cast<double>(k) * h;
     const LeaderEstimate next = FollowerObserve(cfg, in, t, h);
     double u = 0.0;
     if (plant_ok) {
-      in.plant = PredictHeld(FromMsg(plant.held.sample), Acceleration(plant, h), lag(plant.held.sample.step()));
+      const long long m = plant.held.sample.step();
+      in.plant = CarryOwnPlant(FromMsg(plant.held.sample), &applied_u[static_cast<std::size_t>(m)], m, k, h, substeps);
       u = FollowerControl(cfg, in, next, t, h);
     }
+    applied_u[static_cast<std::size_t>(k)] = u;
     const double rec[kFollowerFields] = {in.plant.x, in.plant.v, own.xhat, own.vhat, u};
     record_->Append(k, rec);
     for (double v : {u, next.xhat, next.vhat}) {

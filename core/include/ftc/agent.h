@@ -10,6 +10,7 @@
 //     steps of dt = h / substeps (substeps = 1 is the paper's forward Euler).
 // With h = dt this is the paper's forward-Euler simulation: every state advanced from t_k.
 
+#include <algorithm>
 #include <cstddef>
 #include <vector>
 
@@ -37,6 +38,7 @@ struct FollowerConfig {
   std::vector<Neighbour> neighbours;  ///< ascending j, with a_ij
   Scheme scheme = Scheme::kEuler;
   double controller_start = 0.0;  ///< T'_o; u = 0 before it
+  double u0max = 0.0;             ///< the leader's input bound, m/s^2 (bounds late estimates' acceleration)
 };
 
 FollowerConfig MakeFollowerConfig(const Scenario& s, const Design& d, const GraphModel& g, int i);
@@ -79,6 +81,33 @@ inline PlantState PredictHeld(PlantState s, double a, double tau) {
   if (tau == 0.0) return s;
   return {s.x + tau * s.v + 0.5 * tau * tau * a, s.v + tau * a};
 }
+
+/// A late input of a real-time follower that is carried with a velocity only: the leader's
+/// state (exogenous to every follower's loop) or a neighbour's estimate (inside the loop). The
+/// follower's own plant sample is carried with the follower's own controls (CarryOwnPlant).
+enum class LateInput { kLeader, kNeighbourEstimate };
+
+/// The acceleration a late input is carried to t_k with (PredictHeld), given the one observed
+/// over its last two samples: the leader's as observed; a neighbour's clamped to the leader's
+/// input bound, |a| <= u0max (the estimates converge to the leader's state, whose acceleration
+/// is that bounded). Inside a loop, the unclamped observed acceleration makes the predictor
+/// v^k + (v^k - v^{k-1}) = 2 v^k - v^{k-1}, which is unstable when inputs stay late: with
+/// every input one period late it diverges within 0.11 s at 1 kHz and 500 Hz on the paper's
+/// example and on the N = 5, 10, 20 rings (docs/discretization.md: z^2 = mu (2z - 1) has a
+/// root outside the unit circle for an eigenvalue mu < -1/3 of D^-1 A). The clamp turns that
+/// growth into a bounded error of h u0max per period. Core tests `LateInputs.*` run the cases.
+inline double LateAcceleration(LateInput kind, double observed, double u0max) {
+  if (kind == LateInput::kLeader) return observed;
+  return std::clamp(observed, -u0max, u0max);
+}
+
+/// The follower's own plant sample of period `from` carried to period `to` (>= from) with the
+/// controls it applied itself, u[0] = u(from), ..., u[to - from - 1] = u(to - 1), and the
+/// plant's sub-steps: what the plant computes when those controls arrived in time, except the
+/// disturbance, which the follower does not know. The error is the disturbance's effect alone
+/// (at most h delta_i per period in velocity), not fed back through the loop as the observed
+/// acceleration would be. Tested against PlantAdvance.
+PlantState CarryOwnPlant(PlantState x, const double* u, long long from, long long to, double h, int substeps);
 
 /// The leader's plant state carried from period `from` to period `to` (>= from) under its own
 /// input u0(t_m) held over each period m, with the plant's sub-steps: exactly what the plant
