@@ -45,7 +45,8 @@ age = max(v["age_us"]["p99"] for p in s["processes"] if "loop" in p for v in p["
 ss = s["steady_state"]
 print("%-4s %7s %12.4f %14.1f %16.1f %12.3g %12.3g %12.3g %12.3g%s" % (sys.argv[2], sys.argv[3], s["loop"]["deadline_overrun_ratio"],
       s["loop"]["jitter_p99_us"], age, ss["position"], ss["velocity"], ref["position"], ref["velocity"],
-      "  (partial)" if s["partial"] else ""))
+      "  (partial: %s)" % (s.get("partial_reason") or "")[:70] if s["partial"] else
+      ("  (overloaded)" if s["loop"].get("overloaded") else "")))
 PY
   done
 done
