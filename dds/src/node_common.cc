@@ -1,3 +1,4 @@
+#include "ftc/cli_checks.h"
 #include "ftc/dds/node.h"
 
 #include <sched.h>
@@ -30,12 +31,12 @@ void AddNodeOptions(CLI::App& app, NodeOptions& o) {
   app.add_option("--max-participants", o.bus.max_participants, "participants per host probed by unicast discovery")
       ->check(CLI::Range(1, 512));
   app.add_option("--discovery-timeout", o.discovery_timeout_s, "seconds to wait for every peer")
-      ->check(CLI::PositiveNumber);
+      ->check(Positive("seconds"));
   app.add_option("--input-timeout", o.input_timeout_s, "lock-step: seconds an input may be missing")
-      ->check(CLI::PositiveNumber);
+      ->check(Positive("seconds"));
   app.add_option("--rate", o.rate_hz, "real time: loop rate [Hz]")->check(CLI::Range(1.0, 100000.0));
   app.add_option("--stale-after", o.stale_after_s, "real time: sample age that counts as missing [s]")
-      ->check(CLI::PositiveNumber);
+      ->check(Positive("seconds"));
   app.add_flag("--realtime-priority", o.realtime_priority, "real time: ask for SCHED_FIFO and locked memory");
 }
 

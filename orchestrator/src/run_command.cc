@@ -1,4 +1,5 @@
 #include "ftc/run_command.h"
+#include "ftc/cli_checks.h"
 
 #include <unistd.h>
 
@@ -31,14 +32,14 @@ void AddRunOptions(CLI::App* app, RunOptions& o) {
   app->add_option("--rate", o.rate_hz, "realtime loop rate [Hz] (period h = 1/rate)")->check(CLI::Range(1.0, 100000.0));
   app->add_option("--stale-after", o.stale_after_s,
                   "realtime: a sample older than this [s] is missing and not used (default 0.05)")
-      ->check(CLI::PositiveNumber);
+      ->check(Positive("seconds"));
   app->add_option("--domain", o.domain, "DDS domain id (default: derived from the pid)")->check(CLI::Range(0, 232));
   app->add_option("--discovery", o.discovery, "loopback (default) | multicast")
       ->check(CLI::IsMember({"loopback", "multicast"}));
   app->add_option("--discovery-timeout", o.discovery_timeout_s, "seconds for every process to match its peers")
-      ->check(CLI::PositiveNumber);
+      ->check(Positive("seconds"));
   app->add_option("--stall-timeout", o.stall_timeout_s, "seconds without progress before a run counts as hung")
-      ->check(CLI::PositiveNumber);
+      ->check(Positive("seconds"));
   app->add_option("--bin-dir", o.bin_dir, "directory of ftc-leader, ftc-follower, ftc-plant");
   app->add_flag("!--no-progress", o.progress, "no progress line");
   app->add_flag(

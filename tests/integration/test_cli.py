@@ -44,6 +44,17 @@ class Cli(unittest.TestCase):
         self.assertNotEqual(r.returncode, 0)
         self.assertIn("--dt", r.stderr)
 
+    def test_bad_run_flags_say_what_is_wrong(self):
+        # Rejected before any process starts, naming the flag and the problem in words.
+        for flag, value, expect in [("--stale-after", "-1", "--stale-after: must be a finite number of seconds > 0, got -1"),
+                                    ("--stale-after", "abc", "--stale-after: 'abc' is not a number of seconds"),
+                                    ("--stall-timeout", "inf", "--stall-timeout: must be a finite number of seconds > 0"),
+                                    ("--discovery-timeout", "0", "--discovery-timeout: must be a finite number of seconds > 0")]:
+            r = run([FTC, "run", flag, value, "--out", tmpdir("badflag")])
+            self.assertNotEqual(r.returncode, 0, flag)
+            self.assertIn(expect, r.stderr, flag)
+            self.assertLess(len(r.stderr), 200, r.stderr)  # one line, not the range of a double
+
     def test_design_reports_theorem_gains(self):
         r = run([FTC, "design"])
         self.assertEqual(r.returncode, 0, r.stderr)

@@ -1,0 +1,23 @@
+#pragma once
+// Command-line checks whose messages say what is wrong in words, for every ftc executable
+// (CLI11's PositiveNumber answers "-1" and "abc" alike with the whole range of a double).
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <string>
+
+namespace ftc {
+
+/// A finite number > 0; `unit` names what it counts ("seconds").
+inline CLI::Validator Positive(const std::string& unit) {
+  return CLI::Validator(
+      [unit](std::string& text) -> std::string {
+        double v = 0.0;
+        if (!CLI::detail::lexical_cast(text, v)) return "'" + text + "' is not a number of " + unit;
+        if (!std::isfinite(v) || v <= 0.0) return "must be a finite number of " + unit + " > 0, got " + text;
+        return {};
+      },
+      "SECONDS>0");
+}
+
+}  // namespace ftc
