@@ -1,7 +1,9 @@
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <filesystem>
 #include <functional>
+#include <mutex>
 
 #include "ftc/dds/nodes.h"
 #include "ftc/graph.h"
@@ -53,118 +55,171 @@ int FollowerNode::Run() {
   return rt_->options().mode == "realtime" ? RunRealtime() : RunLockstep();
 }
 
-int FollowerNode::RunLockstep() {
+// Lock-step: a period runs on the thread that delivers its last input (Fast DDS's receive
+// thread), not on the main thread after a wake-up. Context switches are most of a lock-step
+// period's CPU time on this kind of machine (docs/dds.md), and each wake-up of a waiting loop
+// costs two; stepping where the input lands measured +19-36 % periods/s (docs/processes.md).
+// The main thread only watches: it ends the run on completion, failure, STOP or a missing input.
+bool FollowerNode::StepLockstep() {
+  LockstepRun& r = *lockstep_;
+  const long long k = r.k.load();
   const double h = scenario_.Period();
-  const long long steps = scenario_.Steps();
   const int i = config_.index;
-  LeaderEstimate own{scenario_.followers[static_cast<std::size_t>(i - 1)].xhat0,
-                     scenario_.followers[static_cast<std::size_t>(i - 1)].vhat0};
-  std::vector<NeighbourEstimate> nb(config_.neighbours.size());
-  std::vector<ftc_msgs::Estimate> est(config_.neighbours.size());
-  ftc_msgs::PlantState plant;
-  ftc_msgs::LeaderState leader;
+  {
+    auto lock = rt_->bus().Lock();
+    if (!LockstepReady(k)) return false;
+    if (leader_in_) TakePeriod(*leader_in_, k, &r.leader);
+    for (std::size_t n = 0; n < est_in_.size(); ++n) TakePeriod(*est_in_[n], k, &r.est[n]);
+    TakePeriod(*plant_in_, k, &r.plant);
+  }
+  auto fail = [&](long long period, const std::string& message) {
+    r.failed_period = period;
+    r.failure = message;
+    r.outcome.store(LockstepRun::kFailed);
+    return false;
+  };
+  std::optional<std::string> bad;
+  if (leader_in_) bad = Check(r.leader);
+  for (std::size_t n = 0; n < r.est.size() && !bad; ++n) bad = Check(r.est[n], config_.neighbours[n].j);
+  if (!bad) bad = Check(r.plant, i);
+  if (bad) {
+    spdlog::error("follower {}: rejected input: {}", i, *bad);
+    return fail(k - 1, "rejected input: " + *bad);
+  }
+  for (std::size_t n = 0; n < r.est.size(); ++n) {
+    const LeaderEstimate e = FromMsg(r.est[n]);
+    r.nb[n] = {config_.neighbours[n].weight, e.xhat, e.vhat};
+  }
+  FollowerInput in;
+  in.own = r.own;
+  in.neighbours = r.nb.data();
+  in.neighbour_count = r.nb.size();
+  if (leader_in_) in.leader = FromMsg(r.leader);
+  in.plant = FromMsg(r.plant);
+  const double t = static_cast<double>(k) * h;
+  const LeaderEstimate next = FollowerObserve(config_, in, t, h);
+  auto diverged = [&](double v) { return !std::isfinite(v) || std::fabs(v) > kDivergenceLimit; };
+  if (diverged(next.xhat) || diverged(next.vhat)) {
+    // Never sent to the neighbours: they would reject it and blame this follower's topic.
+    return fail(k, "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) +
+                       "): the estimate became " + std::to_string(next.xhat) + ", " + std::to_string(next.vhat));
+  }
+  const double u = FollowerControl(config_, in, next, t, h);
+  const double rec[kFollowerFields] = {in.plant.x, in.plant.v, r.own.xhat, r.own.vhat, u};
+  record_->Append(k, rec);
+  if (diverged(u)) {
+    return fail(
+        k, "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) + "): u = " + std::to_string(u));
+  }
+  if (k == scenario_.Steps()) {
+    r.k.store(k + 1);
+    r.outcome.store(LockstepRun::kDone);
+    return false;
+  }
+  // The plant's round trip is the critical path, so the control goes out first.
   std::string why;
-  if (!est_out_->Write(ToMsg(i, 0, own, WallClockNs()), &why)) {
+  if (!control_out_->Write(ToControlMsg(i, k, u, WallClockNs()), &why))
+    return fail(k, "publishing the control of period " + std::to_string(k) + ": " + why);
+  if (!est_out_->Write(ToMsg(i, k + 1, next, WallClockNs()), &why))
+    return fail(k, "publishing the estimate of period " + std::to_string(k + 1) + ": " + why);
+  r.own = next;
+  r.k.store(k + 1);
+  return true;
+}
+
+bool FollowerNode::LockstepReady(long long k) const {
+  if (leader_in_ && !HasPeriod(*leader_in_, k)) return false;
+  for (const auto& r : est_in_) {
+    if (!HasPeriod(*r, k)) return false;
+  }
+  return HasPeriod(*plant_in_, k);
+}
+
+std::string FollowerNode::LockstepMissing(long long k) const {
+  std::string w;
+  auto add = [&w](const std::string& what) { w += (w.empty() ? "" : ", ") + what; };
+  if (leader_in_ && !HasPeriod(*leader_in_, k)) add("the leader");
+  for (std::size_t n = 0; n < est_in_.size(); ++n) {
+    if (!HasPeriod(*est_in_[n], k)) add("follower " + std::to_string(config_.neighbours[n].j));
+  }
+  if (!HasPeriod(*plant_in_, k)) add("the plant");
+  return w;
+}
+
+int FollowerNode::RunLockstep() {
+  const int i = config_.index;
+  lockstep_ = std::make_unique<LockstepRun>();
+  LockstepRun& r = *lockstep_;
+  r.own = {scenario_.followers[static_cast<std::size_t>(i - 1)].xhat0,
+           scenario_.followers[static_cast<std::size_t>(i - 1)].vhat0};
+  r.nb.resize(config_.neighbours.size());
+  r.est.resize(config_.neighbours.size());
+  std::string why;
+  if (!est_out_->Write(ToMsg(i, 0, r.own, WallClockNs()), &why)) {
     rt_->Finish(AgentState::kFailed, -1, "publishing the estimate of period 0: " + why);
     return kExitFailed;
   }
-  auto fail_wait = [&](NodeRuntime::Wait w, long long k, const std::function<std::string()>& describe) {
-    if (w == NodeRuntime::Wait::kStopped) {
-      rt_->Report(AgentState::kStopped, k - 1, "stopped at period " + std::to_string(k));
+  // Steps as many periods as have every input; whichever thread gets the lock does it. A
+  // delivery that finds the lock taken is picked up by the holder's next readiness check or by
+  // the main thread's next round (at most 100 ms later).
+  r.step = [this, &r] {
+    std::unique_lock<std::mutex> lock(r.step_mutex, std::try_to_lock);
+    if (!lock.owns_lock() || r.outcome.load() != LockstepRun::kRunning) return;
+    while (StepLockstep()) {
+    }
+    if (r.outcome.load() != LockstepRun::kRunning) rt_->bus().Notify();
+  };
+  rt_->bus().SetDeliveryHook(&r.step);  // stays installed until Shutdown; the hook is a member
+  using clock = std::chrono::steady_clock;
+  const auto input_timeout =
+      std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(rt_->options().input_timeout_s));
+  long long seen = -1;
+  auto last_progress = clock::now();
+  auto next_report = last_progress + std::chrono::seconds(1);
+  for (;;) {
+    r.step();
+    const long long k = r.k.load();
+    const int outcome = r.outcome.load();
+    if (outcome == LockstepRun::kDone) {
+      rt_->Finish(AgentState::kDone, scenario_.Steps(), "");
+      return kExitDone;
+    }
+    if (outcome == LockstepRun::kFailed) {
+      std::lock_guard<std::mutex> lock(r.step_mutex);  // the stepping thread has let go
+      rt_->Finish(AgentState::kFailed, r.failed_period, r.failure);
+      return kExitFailed;
+    }
+    if (rt_->StopRequested()) {
+      std::lock_guard<std::mutex> lock(r.step_mutex);
+      rt_->Report(AgentState::kStopped, r.k.load() - 1, "stopped at period " + std::to_string(r.k.load()));
       return kExitStopped;
     }
-    std::string what;
-    {
-      auto lock = rt_->bus().Lock();
-      what = describe();
-    }
-    rt_->Finish(AgentState::kFailed, k - 1,
-                "no input from " + what + " for period " + std::to_string(k) + " within " +
-                    std::to_string(rt_->options().input_timeout_s) + " s");
-    return kExitFailed;
-  };
-  auto reject = [&](const std::string& bad, long long k) {
-    spdlog::error("follower {}: rejected input: {}", i, bad);
-    rt_->Finish(AgentState::kFailed, k - 1, "rejected input: " + bad);
-    return kExitFailed;
-  };
-  for (long long k = 0; k <= steps; ++k) {
-    // One wait per period for every input of period k: each wake-up is a context switch, and
-    // context switches are most of a lock-step period's CPU time (docs/dds.md). The plant's
-    // round trip is the critical path, so the control goes out first.
-    auto ready = [&] {
-      if (leader_in_ && !HasPeriod(*leader_in_, k)) return false;
-      for (auto& r : est_in_) {
-        if (!HasPeriod(*r, k)) return false;
+    const auto now = clock::now();
+    if (k != seen) {
+      seen = k;
+      last_progress = now;
+      next_report = now + std::chrono::seconds(1);
+      rt_->Progress(k - 1);
+    } else if (now - last_progress >= input_timeout || now >= next_report) {
+      std::string what;
+      {
+        auto lock = rt_->bus().Lock();
+        what = LockstepMissing(k);
       }
-      return HasPeriod(*plant_in_, k);
-    };
-    auto describe = [&] {
-      std::string w;
-      auto add = [&w](const std::string& what) { w += (w.empty() ? "" : ", ") + what; };
-      if (leader_in_ && !HasPeriod(*leader_in_, k)) add("the leader");
-      for (std::size_t n = 0; n < est_in_.size(); ++n) {
-        if (!HasPeriod(*est_in_[n], k)) add("follower " + std::to_string(config_.neighbours[n].j));
+      if (now - last_progress >= input_timeout) {
+        std::lock_guard<std::mutex> lock(r.step_mutex);
+        rt_->Finish(AgentState::kFailed, k - 1,
+                    "no input from " + what + " for period " + std::to_string(k) + " within " +
+                        std::to_string(rt_->options().input_timeout_s) + " s");
+        return kExitFailed;
       }
-      if (!HasPeriod(*plant_in_, k)) add("the plant");
-      return w;
-    };
-    const auto w = rt_->WaitInputs(ready, describe, k);
-    if (w != NodeRuntime::Wait::kReady) return fail_wait(w, k, describe);
-    {
-      auto lock = rt_->bus().Lock();
-      if (leader_in_) TakePeriod(*leader_in_, k, &leader);
-      for (std::size_t n = 0; n < est_in_.size(); ++n) TakePeriod(*est_in_[n], k, &est[n]);
-      TakePeriod(*plant_in_, k, &plant);
+      rt_->Report(AgentState::kRunning, k - 1, "waiting for " + what + " of period " + std::to_string(k));
+      next_report = now + std::chrono::seconds(1);
     }
-    std::optional<std::string> bad;
-    if (leader_in_) bad = Check(leader);
-    for (std::size_t n = 0; n < est.size() && !bad; ++n) bad = Check(est[n], config_.neighbours[n].j);
-    if (!bad) bad = Check(plant, i);
-    if (bad) return reject(*bad, k);
-    for (std::size_t n = 0; n < est.size(); ++n) {
-      const LeaderEstimate e = FromMsg(est[n]);
-      nb[n] = {config_.neighbours[n].weight, e.xhat, e.vhat};
-    }
-    FollowerInput in;
-    in.own = own;
-    in.neighbours = nb.data();
-    in.neighbour_count = nb.size();
-    if (leader_in_) in.leader = FromMsg(leader);
-    in.plant = FromMsg(plant);
-    const double t = static_cast<double>(k) * h;
-    const LeaderEstimate next = FollowerObserve(config_, in, t, h);
-    auto diverged = [&](double v) { return !std::isfinite(v) || std::fabs(v) > kDivergenceLimit; };
-    if (diverged(next.xhat) || diverged(next.vhat)) {
-      // Never sent to the neighbours: they would reject it and blame this follower's topic.
-      rt_->Finish(AgentState::kFailed, k,
-                  "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) +
-                      "): the estimate became " + std::to_string(next.xhat) + ", " + std::to_string(next.vhat));
-      return kExitFailed;
-    }
-    const double u = FollowerControl(config_, in, next, t, h);
-    const double rec[kFollowerFields] = {in.plant.x, in.plant.v, own.xhat, own.vhat, u};
-    record_->Append(k, rec);
-    if (diverged(u)) {
-      rt_->Finish(
-          AgentState::kFailed, k,
-          "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) + "): u = " + std::to_string(u));
-      return kExitFailed;
-    }
-    rt_->Progress(k);
-    if (k == steps) break;
-    if (!control_out_->Write(ToControlMsg(i, k, u, WallClockNs()), &why)) {
-      rt_->Finish(AgentState::kFailed, k, "publishing the control of period " + std::to_string(k) + ": " + why);
-      return kExitFailed;
-    }
-    if (!est_out_->Write(ToMsg(i, k + 1, next, WallClockNs()), &why)) {
-      rt_->Finish(AgentState::kFailed, k, "publishing the estimate of period " + std::to_string(k + 1) + ": " + why);
-      return kExitFailed;
-    }
-    own = next;
+    rt_->bus().WaitUntil(clock::now() + std::chrono::milliseconds(100), [&] {
+      return r.outcome.load() != LockstepRun::kRunning || g_stop_requested.load() || rt_->ControlPending();
+    });
   }
-  rt_->Finish(AgentState::kDone, steps, "");
-  return kExitDone;
 }
 
 }  // namespace ftc::bus

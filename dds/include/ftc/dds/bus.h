@@ -16,6 +16,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -149,6 +150,9 @@ class Bus {
   }
   std::unique_lock<std::mutex> Lock() { return std::unique_lock<std::mutex>(mutex_); }
   void Notify() { cv_.notify_all(); }
+  /// Calls *hook on the delivering thread after every delivery, outside the mutex (nullptr:
+  /// none). The hook must outlive Shutdown(); it runs concurrently with the owner's threads.
+  void SetDeliveryHook(std::function<void()>* hook) { hook_.store(hook); }
   [[nodiscard]] const BusOptions& options() const { return options_; }
   /// Deletes every entity and the participant (idempotent). Owners of Readers call it before
   /// their readers are destroyed, so no listener outlives its object.
@@ -178,6 +182,7 @@ class Bus {
   std::mutex mutex_;
   std::condition_variable cv_;
   std::vector<const std::function<bool()>*> waiting_;  ///< predicates of the threads in WaitUntil
+  std::atomic<std::function<void()>*> hook_{nullptr};
 };
 
 /// IDL type -> its generated PubSubType.
@@ -242,6 +247,7 @@ void Bus::Deliver(Push push) {
     for (const auto* p : waiting_) wake = wake || (*p)();
   }
   if (wake) cv_.notify_all();  // the waiters share one condition variable; each rechecks its own
+  if (auto* h = hook_.load()) (*h)();
 }
 
 }  // namespace ftc::bus

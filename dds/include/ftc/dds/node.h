@@ -89,6 +89,8 @@ class NodeRuntime {
   void Finish(AgentState s, long long step, const std::string& message, double linger_s = 10.0);
 
   std::string RecordPath() const;
+  /// True when a run-control sample (STOP) waits to be read; call under the bus lock.
+  bool ControlPending() const { return !control_->queue.empty(); }
   /// What RequestRealtimePriority granted this process (real-time mode), for the loop statistics.
   const Scheduling& scheduling() const { return scheduling_; }
 

@@ -7,8 +7,12 @@
 //                         publishes est/i (to its neighbours) and control/i (to the plant)
 //   plant    (agent N+1): reads control/0..N; publishes plant/0..N
 
+#include <atomic>
+#include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "ftc/agent.h"
@@ -46,6 +50,25 @@ class FollowerNode {
  private:
   int RunLockstep();
   int RunRealtime();
+  /// One lock-step period if every input of it is there (call with lockstep_->step_mutex held).
+  bool StepLockstep();
+  bool LockstepReady(long long k) const;           ///< under the bus lock
+  std::string LockstepMissing(long long k) const;  ///< under the bus lock
+  /// What the lock-step periods share between the thread that steps them and the main thread.
+  struct LockstepRun {
+    enum Outcome { kRunning, kDone, kFailed };
+    std::atomic<long long> k{0};  ///< the next period to step
+    std::atomic<int> outcome{kRunning};
+    long long failed_period = -1;  ///< written before outcome = kFailed
+    std::string failure;
+    std::mutex step_mutex;
+    std::function<void()> step;  ///< installed as the bus's delivery hook
+    LeaderEstimate own;
+    std::vector<NeighbourEstimate> nb;
+    std::vector<ftc_msgs::Estimate> est;
+    ftc_msgs::PlantState plant;
+    ftc_msgs::LeaderState leader;
+  };
   Scenario scenario_;
   std::int64_t t0_ns_ = 0;  ///< common start time (wall clock) announced with START
   FollowerConfig config_;
@@ -56,6 +79,7 @@ class FollowerNode {
   std::unique_ptr<Reader<ftc_msgs::PlantState>> plant_in_;
   std::unique_ptr<Reader<ftc_msgs::LeaderState>> leader_in_;  ///< only if b_i > 0
   std::unique_ptr<RecordWriter> record_;
+  std::unique_ptr<LockstepRun> lockstep_;  ///< outlives every listener call (Shutdown in the destructor)
 };
 
 class LeaderNode {
