@@ -199,28 +199,35 @@ void ApplyCommon(Q& q, Qos qos, int instances) {
 }
 
 // ftc's timing of reliable writers (docs/dds.md).
-void TuneReliableWriter(fdds::DataWriterQos& q) {
-  // Reliable repair: heartbeat every 20 ms instead of 3 s (under loss, 7 -> 530 steps/s in the notes).
-  q.reliable_writer_qos().times.heartbeatPeriod = Duration_t(0, 20000000);
+void TuneReliableWriter(fdds::DataWriterQos& q, double heartbeat_s) {
+  // Reliable repair: a heartbeat every `heartbeat_s` instead of 3 s (under loss, 7 -> 530
+  // steps/s in the notes with 20 ms).
+  q.reliable_writer_qos().times.heartbeatPeriod = Duration_t(heartbeat_s);
   q.reliability().max_blocking_time = Duration_t(1, 0);
   // No heartbeat after every sample: each one makes every reader answer with an ACKNACK,
-  // which doubles the messages of a lock-step period. The 20 ms heartbeat still repairs losses.
+  // which doubles the messages of a lock-step period. The periodic heartbeat repairs losses.
   q.reliable_writer_qos().disable_heartbeat_piggyback = true;
   // Every sample sent to a reliable reader restarts that reader's NACK-suppression timer, and a
   // restart of an idle timer wakes the participant's event thread: with the default duration
-  // (0) that is one extra context switch per sample per reader. A 10 ms window keeps the timer
-  // armed across periods, so restarts are free (measured: ring 4000 -> 5000 steps/s, lock-step
-  // 1600 -> 1900 periods/s for N = 5). A NACK of a sample younger than 10 ms is answered at the
-  // next heartbeat (20 ms) instead: loss repair is no slower than before.
-  q.reliable_writer_qos().times.nackSupressionDuration = Duration_t(0, 10000000);
+  // (0) that is one extra context switch per sample per reader. A window of half a heartbeat
+  // keeps the timer armed across periods, so restarts are free (measured with 10 ms: ring
+  // 4000 -> 5000 steps/s, lock-step 1600 -> 1900 periods/s for N = 5). A NACK of a sample
+  // younger than the window is answered at the next heartbeat instead: a loss is repaired
+  // within two heartbeats.
+  q.reliable_writer_qos().times.nackSupressionDuration = Duration_t(heartbeat_s / 2.0);
 }
 
 }  // namespace
 
+double HeartbeatPeriod(const BusOptions& o) {
+  if (o.heartbeat_period_s > 0.0) return o.heartbeat_period_s;
+  return o.discovery == "loopback" ? kLoopbackHeartbeatS : kNetworkHeartbeatS;
+}
+
 fdds::DataWriter* Bus::CreateWriter(const std::string& topic, const std::string& type, Qos qos, int instances) {
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
   ApplyCommon(q, qos, instances);
-  if (!options_.fastdds_default_timing) TuneReliableWriter(q);
+  if (!options_.fastdds_default_timing) TuneReliableWriter(q, HeartbeatPeriod(options_));
   fdds::DataWriter* w = publisher_->create_datawriter(GetTopic(topic, type), q);
   if (w == nullptr) throw std::runtime_error("cannot create DDS writer on " + topic);
   writers_.push_back(w);

@@ -55,14 +55,11 @@ int FollowerNode::Run() {
   return rt_->options().mode == "realtime" ? RunRealtime() : RunLockstep();
 }
 
-// Lock-step: a period runs on the thread that delivers its last input (Fast DDS's receive
-// thread), not on the main thread after a wake-up. Context switches are most of a lock-step
-// period's CPU time on this kind of machine (docs/dds.md), and each wake-up of a waiting loop
-// costs two; stepping where the input lands measured +19-36 % periods/s (docs/processes.md).
-// The main thread only watches: it ends the run on completion, failure, STOP or a missing input.
+// Lock-step: LockstepDriver calls this on the thread that delivers an input (node.h).
 bool FollowerNode::StepLockstep() {
-  LockstepRun& r = *lockstep_;
-  const long long k = r.k.load();
+  LockstepDriver& d = *lockstep_;
+  LockstepState& r = ls_;
+  const long long k = d.period();
   const double h = scenario_.Period();
   const int i = config_.index;
   {
@@ -72,19 +69,13 @@ bool FollowerNode::StepLockstep() {
     for (std::size_t n = 0; n < est_in_.size(); ++n) TakePeriod(*est_in_[n], k, &r.est[n]);
     TakePeriod(*plant_in_, k, &r.plant);
   }
-  auto fail = [&](long long period, const std::string& message) {
-    r.failed_period = period;
-    r.failure = message;
-    r.outcome.store(LockstepRun::kFailed);
-    return false;
-  };
   std::optional<std::string> bad;
   if (leader_in_) bad = Check(r.leader);
   for (std::size_t n = 0; n < r.est.size() && !bad; ++n) bad = Check(r.est[n], config_.neighbours[n].j);
   if (!bad) bad = Check(r.plant, i);
   if (bad) {
     spdlog::error("follower {}: rejected input: {}", i, *bad);
-    return fail(k - 1, "rejected input: " + *bad);
+    return d.Fail(k - 1, "rejected input: " + *bad);
   }
   for (std::size_t n = 0; n < r.est.size(); ++n) {
     const LeaderEstimate e = FromMsg(r.est[n]);
@@ -101,29 +92,28 @@ bool FollowerNode::StepLockstep() {
   auto diverged = [&](double v) { return !std::isfinite(v) || std::fabs(v) > kDivergenceLimit; };
   if (diverged(next.xhat) || diverged(next.vhat)) {
     // Never sent to the neighbours: they would reject it and blame this follower's topic.
-    return fail(k, "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) +
-                       "): the estimate became " + std::to_string(next.xhat) + ", " + std::to_string(next.vhat));
+    return d.Fail(k, "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) +
+                         "): the estimate became " + std::to_string(next.xhat) + ", " + std::to_string(next.vhat));
   }
   const double u = FollowerControl(config_, in, next, t, h);
   const double rec[kFollowerFields] = {in.plant.x, in.plant.v, r.own.xhat, r.own.vhat, u};
   record_->Append(k, rec);
   if (diverged(u)) {
-    return fail(
+    return d.Fail(
         k, "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) + "): u = " + std::to_string(u));
   }
   if (k == scenario_.Steps()) {
-    r.k.store(k + 1);
-    r.outcome.store(LockstepRun::kDone);
-    return false;
+    d.SetPeriod(k + 1);
+    return d.Done(k);
   }
   // The plant's round trip is the critical path, so the control goes out first.
   std::string why;
   if (!control_out_->Write(ToControlMsg(i, k, u, WallClockNs()), &why))
-    return fail(k, "publishing the control of period " + std::to_string(k) + ": " + why);
+    return d.Fail(k, "publishing the control of period " + std::to_string(k) + ": " + why);
   if (!est_out_->Write(ToMsg(i, k + 1, next, WallClockNs()), &why))
-    return fail(k, "publishing the estimate of period " + std::to_string(k + 1) + ": " + why);
+    return d.Fail(k, "publishing the estimate of period " + std::to_string(k + 1) + ": " + why);
   r.own = next;
-  r.k.store(k + 1);
+  d.SetPeriod(k + 1);
   return true;
 }
 
@@ -148,8 +138,7 @@ std::string FollowerNode::LockstepMissing(long long k) const {
 
 int FollowerNode::RunLockstep() {
   const int i = config_.index;
-  lockstep_ = std::make_unique<LockstepRun>();
-  LockstepRun& r = *lockstep_;
+  LockstepState& r = ls_;
   r.own = {scenario_.followers[static_cast<std::size_t>(i - 1)].xhat0,
            scenario_.followers[static_cast<std::size_t>(i - 1)].vhat0};
   r.nb.resize(config_.neighbours.size());
@@ -159,67 +148,9 @@ int FollowerNode::RunLockstep() {
     rt_->Finish(AgentState::kFailed, -1, "publishing the estimate of period 0: " + why);
     return kExitFailed;
   }
-  // Steps as many periods as have every input; whichever thread gets the lock does it. A
-  // delivery that finds the lock taken is picked up by the holder's next readiness check or by
-  // the main thread's next round (at most 100 ms later).
-  r.step = [this, &r] {
-    std::unique_lock<std::mutex> lock(r.step_mutex, std::try_to_lock);
-    if (!lock.owns_lock() || r.outcome.load() != LockstepRun::kRunning) return;
-    while (StepLockstep()) {
-    }
-    if (r.outcome.load() != LockstepRun::kRunning) rt_->bus().Notify();
-  };
-  rt_->bus().SetDeliveryHook(&r.step);  // stays installed until Shutdown; the hook is a member
-  using clock = std::chrono::steady_clock;
-  const auto input_timeout =
-      std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(rt_->options().input_timeout_s));
-  long long seen = -1;
-  auto last_progress = clock::now();
-  auto next_report = last_progress + std::chrono::seconds(1);
-  for (;;) {
-    r.step();
-    const long long k = r.k.load();
-    const int outcome = r.outcome.load();
-    if (outcome == LockstepRun::kDone) {
-      rt_->Finish(AgentState::kDone, scenario_.Steps(), "");
-      return kExitDone;
-    }
-    if (outcome == LockstepRun::kFailed) {
-      std::lock_guard<std::mutex> lock(r.step_mutex);  // the stepping thread has let go
-      rt_->Finish(AgentState::kFailed, r.failed_period, r.failure);
-      return kExitFailed;
-    }
-    if (rt_->StopRequested()) {
-      std::lock_guard<std::mutex> lock(r.step_mutex);
-      rt_->Report(AgentState::kStopped, r.k.load() - 1, "stopped at period " + std::to_string(r.k.load()));
-      return kExitStopped;
-    }
-    const auto now = clock::now();
-    if (k != seen) {
-      seen = k;
-      last_progress = now;
-      next_report = now + std::chrono::seconds(1);
-      rt_->Progress(k - 1);
-    } else if (now - last_progress >= input_timeout || now >= next_report) {
-      std::string what;
-      {
-        auto lock = rt_->bus().Lock();
-        what = LockstepMissing(k);
-      }
-      if (now - last_progress >= input_timeout) {
-        std::lock_guard<std::mutex> lock(r.step_mutex);
-        rt_->Finish(AgentState::kFailed, k - 1,
-                    "no input from " + what + " for period " + std::to_string(k) + " within " +
-                        std::to_string(rt_->options().input_timeout_s) + " s");
-        return kExitFailed;
-      }
-      rt_->Report(AgentState::kRunning, k - 1, "waiting for " + what + " of period " + std::to_string(k));
-      next_report = now + std::chrono::seconds(1);
-    }
-    rt_->bus().WaitUntil(clock::now() + std::chrono::milliseconds(100), [&] {
-      return r.outcome.load() != LockstepRun::kRunning || g_stop_requested.load() || rt_->ControlPending();
-    });
-  }
+  lockstep_ = std::make_unique<LockstepDriver>(
+      *rt_, [this] { return StepLockstep(); }, [this](long long k) { return LockstepMissing(k); });
+  return lockstep_->Run();
 }
 
 }  // namespace ftc::bus

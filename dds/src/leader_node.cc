@@ -31,43 +31,33 @@ int LeaderNode::Run() {
   return rt_->options().mode == "realtime" ? RunRealtime() : RunLockstep();
 }
 
-int LeaderNode::RunLockstep() {
-  const double h = scenario_.Period();
+// Lock-step: LockstepDriver calls this on the thread that delivers the plant's state (node.h).
+bool LeaderNode::StepLockstep() {
+  LockstepDriver& d = *lockstep_;
+  const long long k = d.period();
   const long long steps = scenario_.Steps();
   ftc_msgs::PlantState plant;
-  std::string why;
-  for (long long k = 0; k <= steps; ++k) {
-    const auto w =
-        rt_->WaitInputs([&] { return HasPeriod(*plant_in_, k); }, [] { return std::string("the plant"); }, k);
-    if (w == NodeRuntime::Wait::kStopped) {
-      rt_->Report(AgentState::kStopped, k - 1, "stopped at period " + std::to_string(k));
-      return kExitStopped;
-    }
-    if (w == NodeRuntime::Wait::kTimedOut) {
-      rt_->Finish(AgentState::kFailed, k - 1, "no plant state for period " + std::to_string(k));
-      return kExitFailed;
-    }
-    {
-      auto lock = rt_->bus().Lock();
-      TakePeriod(*plant_in_, k, &plant);
-    }
-    if (auto bad = Check(plant, 0)) {
-      rt_->Finish(AgentState::kFailed, k - 1, "rejected input: " + *bad);
-      return kExitFailed;
-    }
-    const PlantState x0 = FromMsg(plant);
-    const double u0 = LeaderInput(scenario_, static_cast<double>(k) * h);
-    const double rec[kLeaderFields] = {x0.x, x0.v, u0};
-    record_->Append(k, rec);
-    if (!leader_out_->Write(ToLeaderMsg(k, x0, WallClockNs()), &why) ||
-        (k < steps && !control_out_->Write(ToControlMsg(0, k, u0, WallClockNs()), &why))) {
-      rt_->Finish(AgentState::kFailed, k, "publishing period " + std::to_string(k) + ": " + why);
-      return kExitFailed;
-    }
-    rt_->Progress(k);
+  {
+    auto lock = rt_->bus().Lock();
+    if (!TakePeriod(*plant_in_, k, &plant)) return false;
   }
-  rt_->Finish(AgentState::kDone, steps, "");
-  return kExitDone;
+  if (auto bad = Check(plant, 0)) return d.Fail(k - 1, "rejected input: " + *bad);
+  const PlantState x0 = FromMsg(plant);
+  const double u0 = LeaderInput(scenario_, static_cast<double>(k) * scenario_.Period());
+  const double rec[kLeaderFields] = {x0.x, x0.v, u0};
+  record_->Append(k, rec);
+  std::string why;
+  if (!leader_out_->Write(ToLeaderMsg(k, x0, WallClockNs()), &why) ||
+      (k < steps && !control_out_->Write(ToControlMsg(0, k, u0, WallClockNs()), &why)))
+    return d.Fail(k, "publishing period " + std::to_string(k) + ": " + why);
+  d.SetPeriod(k + 1);
+  return k < steps || d.Done(steps);
+}
+
+int LeaderNode::RunLockstep() {
+  lockstep_ = std::make_unique<LockstepDriver>(
+      *rt_, [this] { return StepLockstep(); }, [](long long) { return std::string("the plant"); });
+  return lockstep_->Run();
 }
 
 }  // namespace ftc::bus

@@ -28,6 +28,9 @@ void AddNodeOptions(CLI::App& app, NodeOptions& o) {
   app.add_option("--interface", o.bus.interfaces, "UDP interface whitelist (repeatable)");
   app.add_option("--peer", o.bus.initial_peers, "initial peer ADDR[:PORT] (repeatable)");
   app.add_option("--discovery-server", o.bus.discovery_server, "Discovery Server ADDR[:PORT]");
+  app.add_option("--heartbeat-period", o.bus.heartbeat_period_s,
+                 "reliable writers' heartbeat [s] (default 0.1 on loopback, 0.02 otherwise)")
+      ->check(Positive("seconds"));
   app.add_option("--max-participants", o.bus.max_participants, "participants per host probed by unicast discovery")
       ->check(CLI::Range(1, 512));
   app.add_option("--discovery-timeout", o.discovery_timeout_s, "seconds to wait for every peer")
@@ -167,35 +170,97 @@ bool NodeRuntime::WaitStart(std::int64_t* t0_ns) {
   }
 }
 
-NodeRuntime::Wait NodeRuntime::WaitInputs(const std::function<bool()>& ready,
-                                          const std::function<std::string()>& describe, long long step) {
-  using clock = std::chrono::steady_clock;
-  const auto start = clock::now();
-  auto next_report = start + std::chrono::seconds(1);
-  const auto give_up =
-      start + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(options_.input_timeout_s));
+LockstepDriver::LockstepDriver(NodeRuntime& rt, std::function<bool()> step,
+                               std::function<std::string(long long)> missing)
+    : rt_(rt), step_(std::move(step)), missing_(std::move(missing)), hook_([this] { Kick(); }) {}
+
+bool LockstepDriver::Done(long long last) {
+  end_period_ = last;
+  outcome_.store(kDone);
+  return false;
+}
+
+bool LockstepDriver::Fail(long long period, std::string message) {
+  end_period_ = period;
+  failure_ = std::move(message);
+  outcome_.store(kFailed);
+  return false;
+}
+
+void LockstepDriver::Kick() {
+  pending_.store(true);
   for (;;) {
+    std::unique_lock<std::mutex> lock(step_mutex_, std::try_to_lock);
+    if (!lock.owns_lock()) return;  // the holder sees pending_ once it lets go
+    pending_.store(false);
+    if (outcome_.load() != kRunning) return;
+    while (step_()) {
+    }
+    lock.unlock();
+    if (outcome_.load() != kRunning) {
+      // The main thread may be between its predicate and its wait: the bus lock orders us after it.
+      { auto bus_lock = rt_.bus().Lock(); }
+      rt_.bus().Notify();
+      return;
+    }
+    if (!pending_.load()) return;
+  }
+}
+
+int LockstepDriver::Run() {
+  rt_.bus().SetDeliveryHook(&hook_);
+  using clock = std::chrono::steady_clock;
+  const double timeout_s = rt_.options().input_timeout_s;
+  const auto input_timeout = std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(timeout_s));
+  long long seen = -1;
+  auto last_progress = clock::now();
+  auto next_report = last_progress + std::chrono::seconds(1);
+  for (;;) {
+    Kick();  // inputs that came before the hook, and a kick lost to a spurious try_lock failure
+    const long long k = period_.load();
+    const int outcome = outcome_.load();
+    if (outcome == kDone) {
+      rt_.Finish(AgentState::kDone, end_period_, "");
+      return kExitDone;
+    }
+    if (outcome == kFailed) {
+      std::lock_guard<std::mutex> lock(step_mutex_);  // the stepping thread has let go
+      rt_.Finish(AgentState::kFailed, end_period_, failure_);
+      return kExitFailed;
+    }
+    if (rt_.StopRequested()) {
+      std::lock_guard<std::mutex> lock(step_mutex_);
+      const long long at = period_.load();
+      rt_.Report(AgentState::kStopped, at - 1, "stopped at period " + std::to_string(at));
+      return kExitStopped;
+    }
     const auto now = clock::now();
-    const auto slice = std::min({give_up, next_report, now + std::chrono::milliseconds(100)});
-    bool inputs = false;
-    const bool woke = bus_->WaitUntil(slice, [&] {
-      inputs = ready();
-      return inputs || !control_->queue.empty() || g_stop_requested.load();
-    });
-    if (woke && !control_->queue.empty() ? StopRequested() : g_stop_requested.load()) return Wait::kStopped;
-    if (inputs) return Wait::kReady;
-    if (StopRequested()) return Wait::kStopped;
-    const auto after = clock::now();
-    if (after >= give_up) return Wait::kTimedOut;
-    if (after >= next_report) {
+    if (k != seen) {
+      seen = k;
+      last_progress = now;
+      next_report = now + std::chrono::seconds(1);
+      rt_.Progress(k - 1);
+    } else if (now - last_progress >= input_timeout || now >= next_report) {
       std::string what;
       {
-        auto lock = bus_->Lock();
-        what = describe();
+        // missing_ may read what step_ writes (the plant's periods per agent).
+        std::lock_guard<std::mutex> step_lock(step_mutex_);
+        auto lock = rt_.bus().Lock();
+        what = missing_(k);
       }
-      Report(AgentState::kRunning, step - 1, "waiting for " + what + " of period " + std::to_string(step));
-      next_report = after + std::chrono::seconds(1);
+      Kick();  // a delivery that found the step lock taken just now
+      if (now - last_progress >= input_timeout) {
+        std::lock_guard<std::mutex> lock(step_mutex_);
+        rt_.Finish(AgentState::kFailed, k - 1,
+                   "no input from " + what + " for period " + std::to_string(k) + " within " +
+                       std::to_string(timeout_s) + " s");
+        return kExitFailed;
+      }
+      rt_.Report(AgentState::kRunning, k - 1, "waiting for " + what + " of period " + std::to_string(k));
+      next_report = now + std::chrono::seconds(1);
     }
+    rt_.bus().WaitUntil(clock::now() + std::chrono::milliseconds(100),
+                        [&] { return outcome_.load() != kRunning || g_stop_requested.load() || rt_.ControlPending(); });
   }
 }
 

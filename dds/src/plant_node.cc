@@ -1,5 +1,6 @@
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "ftc/dds/nodes.h"
@@ -37,95 +38,85 @@ int PlantNode::Run() {
   return rt_->options().mode == "realtime" ? RunRealtime() : RunLockstep();
 }
 
-int PlantNode::RunLockstep() {
-  // The agents' plants are decoupled: agent a is advanced to k+1 as soon as its control of
-  // period k arrives (same PlantAdvance, same bits as the simulator). No agent runs more than
-  // kWindow periods ahead of the slowest, which bounds every queue (KEEP_LAST 32).
-  constexpr long long kWindow = 8;
-  const int n = scenario_.n();
+namespace {
+// No agent runs more than kWindow periods ahead of the slowest, which bounds every queue
+// (KEEP_LAST 32).
+constexpr long long kWindow = 8;
+
+std::string Who(std::size_t a) {
+  return a == 0 ? std::string("the leader") : "follower " + std::to_string(a);
+}
+}  // namespace
+
+bool PlantNode::PublishState(std::size_t a, std::string* why) {
+  return plant_out_[a]->Write(ToMsg(static_cast<int>(a), ls_.next[a], ls_.state[a], WallClockNs()), why);
+}
+
+// Lock-step: LockstepDriver calls this on the thread that delivers a control (node.h). The
+// agents' plants are decoupled: agent a is advanced to k+1 as soon as its control of period k
+// arrives (same PlantAdvance, same bits as the simulator).
+bool PlantNode::StepLockstep() {
+  LockstepDriver& d = *lockstep_;
+  LockstepState& r = ls_;
   const double h = scenario_.Period();
-  const int substeps = scenario_.SubSteps();
   const long long steps = scenario_.Steps();
-  const auto na = static_cast<std::size_t>(n) + 1;
-  std::vector<PlantState> state(na);
-  std::vector<long long> next(na, 0);  // period whose control agent a must send next
-  state[0] = {scenario_.leader.x0, scenario_.leader.v0};
-  for (int i = 1; i <= n; ++i)
-    state[static_cast<std::size_t>(i)] = {scenario_.followers[static_cast<std::size_t>(i - 1)].x0,
-                                          scenario_.followers[static_cast<std::size_t>(i - 1)].v0};
-  std::string why;
-  auto who = [](int a) { return a == 0 ? std::string("the leader") : "follower " + std::to_string(a); };
-  auto publish = [&](int a) {
-    const auto ua = static_cast<std::size_t>(a);
-    return plant_out_[ua]->Write(ToMsg(a, next[ua], state[ua], WallClockNs()), &why);
-  };
-  for (int a = 0; a <= n; ++a) {
-    if (!publish(a)) {
-      rt_->Finish(AgentState::kFailed, -1, "publishing the state of " + who(a) + " for period 0: " + why);
-      return kExitFailed;
-    }
-  }
-  std::vector<ftc_msgs::Control> u(na);
-  std::vector<bool> got(na, false);
-  for (;;) {
-    long long slowest = steps;
-    for (auto k : next) slowest = std::min(slowest, k);
-    if (slowest >= steps) break;
-    auto can_advance = [&](std::size_t a) { return next[a] < steps && next[a] < slowest + kWindow; };
-    auto ready = [&] {
-      for (std::size_t a = 0; a < na; ++a) {
-        if (can_advance(a) && HasPeriod(*control_in_[a], next[a])) return true;
-      }
-      return false;
-    };
-    auto describe = [&] {
-      std::string w;
-      for (std::size_t a = 0; a < na; ++a) {
-        if (next[a] == slowest && !HasPeriod(*control_in_[a], next[a]))
-          w += (w.empty() ? "" : ", ") + who(static_cast<int>(a));
-      }
-      return w;
-    };
-    const auto w = rt_->WaitInputs(ready, describe, slowest);
-    if (w == NodeRuntime::Wait::kStopped) {
-      rt_->Report(AgentState::kStopped, slowest - 1, "stopped at period " + std::to_string(slowest));
-      return kExitStopped;
-    }
-    if (w == NodeRuntime::Wait::kTimedOut) {
-      std::string what;
-      {
-        auto lock = rt_->bus().Lock();
-        what = describe();
-      }
-      rt_->Finish(AgentState::kFailed, slowest - 1,
-                  "no control from " + what + " for period " + std::to_string(slowest));
-      return kExitFailed;
-    }
-    {
-      auto lock = rt_->bus().Lock();
-      for (std::size_t a = 0; a < na; ++a) got[a] = can_advance(a) && TakePeriod(*control_in_[a], next[a], &u[a]);
-    }
+  const std::size_t na = r.next.size();
+  const long long slowest = *std::min_element(r.next.begin(), r.next.end());
+  auto can_advance = [&](std::size_t a) { return r.next[a] < steps && r.next[a] < slowest + kWindow; };
+  bool any = false;
+  {
+    auto lock = rt_->bus().Lock();
     for (std::size_t a = 0; a < na; ++a) {
-      if (!got[a]) continue;
-      const int ai = static_cast<int>(a);
-      if (auto bad = Check(u[a], ai)) {
-        rt_->Finish(AgentState::kFailed, slowest - 1, "rejected input: " + *bad);
-        return kExitFailed;
-      }
-      const double t = static_cast<double>(next[a]) * h;
-      const Signal* disturbance = a == 0 ? nullptr : &scenario_.followers[a - 1].disturbance;
-      state[a] = PlantAdvance(state[a], u[a].u(), disturbance, t, h, substeps);
-      ++next[a];
-      if (!publish(ai)) {
-        rt_->Finish(AgentState::kFailed, next[a] - 1,
-                    "publishing the state of " + who(ai) + " for period " + std::to_string(next[a]) + ": " + why);
-        return kExitFailed;
-      }
+      r.got[a] = can_advance(a) && TakePeriod(*control_in_[a], r.next[a], &r.u[a]);
+      any = any || r.got[a];
     }
-    rt_->Progress(slowest);
   }
-  rt_->Finish(AgentState::kDone, steps, "");
-  return kExitDone;
+  if (!any) return false;
+  std::string why;
+  for (std::size_t a = 0; a < na; ++a) {
+    if (!r.got[a]) continue;
+    if (auto bad = Check(r.u[a], static_cast<int>(a))) return d.Fail(slowest - 1, "rejected input: " + *bad);
+    const double t = static_cast<double>(r.next[a]) * h;
+    const Signal* disturbance = a == 0 ? nullptr : &scenario_.followers[a - 1].disturbance;
+    r.state[a] = PlantAdvance(r.state[a], r.u[a].u(), disturbance, t, h, scenario_.SubSteps());
+    ++r.next[a];
+    if (!PublishState(a, &why)) {
+      return d.Fail(r.next[a] - 1,
+                    "publishing the state of " + Who(a) + " for period " + std::to_string(r.next[a]) + ": " + why);
+    }
+  }
+  const long long now_slowest = *std::min_element(r.next.begin(), r.next.end());
+  d.SetPeriod(now_slowest);
+  return now_slowest < steps || d.Done(steps);
+}
+
+int PlantNode::RunLockstep() {
+  const int n = scenario_.n();
+  const auto na = static_cast<std::size_t>(n) + 1;
+  LockstepState& r = ls_;
+  r.state.assign(na, PlantState{});
+  r.next.assign(na, 0);
+  r.u.assign(na, ftc_msgs::Control{});
+  r.got.assign(na, false);
+  r.state[0] = {scenario_.leader.x0, scenario_.leader.v0};
+  for (std::size_t i = 1; i < na; ++i) r.state[i] = {scenario_.followers[i - 1].x0, scenario_.followers[i - 1].v0};
+  std::string why;
+  for (std::size_t a = 0; a < na; ++a) {
+    if (!PublishState(a, &why)) {
+      rt_->Finish(AgentState::kFailed, -1, "publishing the state of " + Who(a) + " for period 0: " + why);
+      return kExitFailed;
+    }
+  }
+  auto missing = [this](long long k) {
+    std::string w;
+    for (std::size_t a = 0; a < ls_.next.size(); ++a) {
+      if (ls_.next[a] == k && !HasPeriod(*control_in_[a], k)) w += (w.empty() ? "" : ", ") + Who(a);
+    }
+    return w;
+  };
+  lockstep_ = std::make_unique<LockstepDriver>(
+      *rt_, [this] { return StepLockstep(); }, missing);
+  return lockstep_->Run();
 }
 
 }  // namespace ftc::bus

@@ -54,6 +54,31 @@ TEST(Bus, LockstepSamplesArriveInOrder) {
   a.Shutdown();
 }
 
+// Reliable writers heartbeat every 0.1 s on loopback and every 0.02 s on a network, unless told
+// otherwise, with NACK suppression at half of it; the benchmark baseline keeps Fast DDS's 3 s.
+TEST(Bus, ReliableWritersHeartbeatByDiscovery) {
+  BusOptions net = Options("hb-test");
+  net.discovery = "multicast";
+  EXPECT_EQ(HeartbeatPeriod(Options("hb-test")), 0.1);
+  EXPECT_EQ(HeartbeatPeriod(net), 0.02);
+  net.heartbeat_period_s = 0.25;
+  EXPECT_EQ(HeartbeatPeriod(net), 0.25);
+  auto timing = [](const BusOptions& o) {
+    Bus bus(o);
+    auto w = bus.MakeWriter<ftc_msgs::Estimate>("t/hb", Qos::kLockstep);
+    const auto times = w->raw()->get_qos().reliable_writer_qos().times;
+    bus.Shutdown();
+    return std::make_pair(times.heartbeatPeriod.to_ns(), times.nackSupressionDuration.to_ns());
+  };
+  EXPECT_EQ(timing(Options("hb-test")), std::make_pair(std::int64_t{100000000}, std::int64_t{50000000}));
+  BusOptions fast = Options("hb-test");
+  fast.heartbeat_period_s = 0.02;
+  EXPECT_EQ(timing(fast), std::make_pair(std::int64_t{20000000}, std::int64_t{10000000}));
+  BusOptions raw = Options("hb-test");
+  raw.fastdds_default_timing = true;
+  EXPECT_EQ(timing(raw).first, std::int64_t{3000000000});
+}
+
 // The listener wakes a waiting loop only when the loop's predicate holds: a wait for the 5th
 // sample returns once the 5th arrived (not at the first), and a second thread waiting on the
 // same bus for something else is still woken (the fallback for more than one waiter).

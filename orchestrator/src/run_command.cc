@@ -36,6 +36,10 @@ void AddRunOptions(CLI::App* app, RunOptions& o) {
   app->add_option("--domain", o.domain, "DDS domain id (default: derived from the pid)")->check(CLI::Range(0, 232));
   app->add_option("--discovery", o.discovery, "loopback (default) | multicast")
       ->check(CLI::IsMember({"loopback", "multicast"}));
+  app->add_option("--heartbeat-period", o.heartbeat_period_s,
+                  "reliable writers' heartbeat [s]: how fast a lost sample is repaired (default 0.1 on "
+                  "loopback, 0.02 on a network)")
+      ->check(Positive("seconds"));
   app->add_option("--discovery-timeout", o.discovery_timeout_s, "seconds for every process to match its peers")
       ->check(Positive("seconds"));
   app->add_option("--stall-timeout", o.stall_timeout_s, "seconds without progress before a run counts as hung")
@@ -234,6 +238,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
       c.argv.push_back("--agent");
       c.argv.push_back(std::to_string(a));
     }
+    if (o.heartbeat_period_s > 0.0) c.argv.insert(c.argv.end(), {"--heartbeat-period", Exact(o.heartbeat_period_s)});
     if (o.realtime_priority) c.argv.push_back("--realtime-priority");
     if (host != nullptr) {
       c.argv.insert(c.argv.end(), {"--interface", host->address});

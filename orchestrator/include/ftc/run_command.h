@@ -16,10 +16,11 @@ class App;
 namespace ftc {
 
 struct RunOptions {
-  std::string mode = "lockstep";  ///< lockstep | realtime
-  double rate_hz = 1000.0;        ///< realtime loop rate; sets the period h = 1 / rate
-  double stale_after_s = 0.05;    ///< realtime: a sample older than this is missing (not used) [s]
-  int domain = -1;                ///< DDS domain; -1 = derived from the orchestrator's pid
+  std::string mode = "lockstep";    ///< lockstep | realtime
+  double rate_hz = 1000.0;          ///< realtime loop rate; sets the period h = 1 / rate
+  double heartbeat_period_s = 0.0;  ///< reliable writers' heartbeat [s]; 0: the bus's default by discovery
+  double stale_after_s = 0.05;      ///< realtime: a sample older than this is missing (not used) [s]
+  int domain = -1;                  ///< DDS domain; -1 = derived from the orchestrator's pid
   std::string discovery = "loopback";
   double discovery_timeout_s = 30.0;
   double stall_timeout_s = 20.0;  ///< no agent progresses this long => hung, stop the run

@@ -48,15 +48,25 @@ struct BusOptions {
   std::string discovery_server;
   int max_participants = 32;  ///< participants per host to probe on unicast discovery
   std::string name = "ftc";
+  /// Reliable writers' heartbeat period [s], which bounds how long a lost sample waits for its
+  /// repair (two heartbeats at most); 0: by discovery, kLoopbackHeartbeatS on loopback (nothing
+  /// is lost there, and each heartbeat costs every writer-reader pair two datagrams and two
+  /// wake-ups), kNetworkHeartbeatS elsewhere. NACK suppression is half of it (docs/dds.md).
+  double heartbeat_period_s = 0.0;
   /// Benchmarks only: reliable writers keep Fast DDS's default timing (heartbeat 3 s,
   /// piggybacked heartbeats, no NACK suppression) instead of ftc's (docs/dds.md), to measure
   /// the raw DDS baseline the notes describe. ftc's processes never set it.
   bool fastdds_default_timing = false;
 };
 
+constexpr double kLoopbackHeartbeatS = 0.1;
+constexpr double kNetworkHeartbeatS = 0.02;
+/// The heartbeat period reliable writers of a bus with these options use [s].
+double HeartbeatPeriod(const BusOptions& o);
+
 /// QoS classes of ftc's topics (docs/dds.md explains each choice).
 enum class Qos {
-  kLockstep,  ///< reliable, KEEP_LAST 32 (a writer leads by at most one period), 20 ms heartbeat
+  kLockstep,  ///< reliable, KEEP_LAST 32 (a writer leads by at most one period), HeartbeatPeriod()
   kRealtime,  ///< best effort, KEEP_LAST 4: a late sample is worse than none; a period uses the newest of period <= k
   kCommand,   ///< reliable, transient local, KEEP_LAST 4: late joiners still get START/STOP
   kStatus,    ///< reliable, transient local, keyed KEEP_LAST 1 per agent, instances sized for N

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -80,11 +81,6 @@ class NodeRuntime {
   /// Signal or STOP command.
   bool StopRequested();
 
-  enum class Wait { kReady, kStopped, kTimedOut };
-  /// Waits until ready() (called under the bus lock) is true; every second without progress it
-  /// reports what it waits for (describe(), under the lock); gives up after input_timeout.
-  Wait WaitInputs(const std::function<bool()>& ready, const std::function<std::string()>& describe, long long step);
-
   /// Reports the final state and waits (at most `linger_s`) for STOP so peers get the last samples.
   void Finish(AgentState s, long long step, const std::string& message, double linger_s = 10.0);
 
@@ -106,6 +102,59 @@ class NodeRuntime {
   AgentState state_ = AgentState::kStarting;
   double clock_offset_s_ = 0.0;
   Scheduling scheduling_;
+};
+
+/// Exit codes of the agent processes.
+constexpr int kExitDone = 0;
+constexpr int kExitFailed = 4;
+constexpr int kExitStopped = 3;
+
+/// The lock-step loop the leader, the followers and the plant share.
+///
+/// A period runs on the thread that delivers its last input (Fast DDS's receive thread, through
+/// the Bus delivery hook), not on the main thread after a wake-up: context switches are most of
+/// a lock-step period's CPU time on this kind of machine, and each wake-up costs two
+/// (docs/processes.md has the measurements). The main thread only watches, in Run(): it ends
+/// the run on completion, failure, STOP, or an input missing for `input_timeout_s`, and says
+/// every second what it waits for.
+///
+/// `step()` takes the next period if every input of it is there and returns whether it took
+/// one (then it is called again). It is never called concurrently with itself, and it ends the
+/// run with Done() or Fail(). `missing(k)` names what period k still lacks (under the bus lock).
+class LockstepDriver {
+ public:
+  LockstepDriver(NodeRuntime& rt, std::function<bool()> step, std::function<std::string(long long)> missing);
+  LockstepDriver(const LockstepDriver&) = delete;
+  LockstepDriver& operator=(const LockstepDriver&) = delete;
+
+  /// Installs the delivery hook (it stays until Bus::Shutdown: the owner keeps this object
+  /// alive until then) and watches until the run ends. Returns the process's exit code.
+  int Run();
+
+  /// The period whose inputs are awaited: `step()` moves it on.
+  long long period() const { return period_.load(); }
+  void SetPeriod(long long k) { period_.store(k); }
+  /// Ends the run as complete at step `last`. Returns false, for `return Done(...)` in step().
+  bool Done(long long last);
+  /// Ends the run as failed at `period` with `message`. Returns false.
+  bool Fail(long long period, std::string message);
+
+ private:
+  enum Outcome : int { kRunning, kDone, kFailed };
+  /// The hook: steps while periods are ready. A thread that finds the step lock taken leaves a
+  /// `pending_` mark, which the holder checks after letting go, so no delivery is left unstepped.
+  void Kick();
+
+  NodeRuntime& rt_;
+  std::function<bool()> step_;
+  std::function<std::string(long long)> missing_;
+  std::function<void()> hook_;
+  std::mutex step_mutex_;
+  std::atomic<bool> pending_{false};
+  std::atomic<long long> period_{0};
+  std::atomic<int> outcome_{kRunning};
+  long long end_period_ = -1;  ///< written before outcome_ leaves kRunning
+  std::string failure_;
 };
 
 /// Takes the sample of period `k` from a lock-step queue (call under the bus lock): drops older

@@ -24,11 +24,6 @@
 
 namespace ftc::bus {
 
-/// Exit codes of the agent processes.
-constexpr int kExitDone = 0;
-constexpr int kExitFailed = 4;
-constexpr int kExitStopped = 3;
-
 /// The start every agent shares: wait until each expectation holds (reporting READY), then for
 /// START. Returns the exit code when the process must end instead (discovery failed, or STOP or
 /// a signal came before START); nothing when the run starts (t0_ns then holds its start time).
@@ -50,19 +45,12 @@ class FollowerNode {
  private:
   int RunLockstep();
   int RunRealtime();
-  /// One lock-step period if every input of it is there (call with lockstep_->step_mutex held).
+  /// One lock-step period if every input of it is there (LockstepDriver's step).
   bool StepLockstep();
   bool LockstepReady(long long k) const;           ///< under the bus lock
   std::string LockstepMissing(long long k) const;  ///< under the bus lock
-  /// What the lock-step periods share between the thread that steps them and the main thread.
-  struct LockstepRun {
-    enum Outcome { kRunning, kDone, kFailed };
-    std::atomic<long long> k{0};  ///< the next period to step
-    std::atomic<int> outcome{kRunning};
-    long long failed_period = -1;  ///< written before outcome = kFailed
-    std::string failure;
-    std::mutex step_mutex;
-    std::function<void()> step;  ///< installed as the bus's delivery hook
+  /// The lock-step state carried from one period to the next (touched only by StepLockstep).
+  struct LockstepState {
     LeaderEstimate own;
     std::vector<NeighbourEstimate> nb;
     std::vector<ftc_msgs::Estimate> est;
@@ -79,7 +67,8 @@ class FollowerNode {
   std::unique_ptr<Reader<ftc_msgs::PlantState>> plant_in_;
   std::unique_ptr<Reader<ftc_msgs::LeaderState>> leader_in_;  ///< only if b_i > 0
   std::unique_ptr<RecordWriter> record_;
-  std::unique_ptr<LockstepRun> lockstep_;  ///< outlives every listener call (Shutdown in the destructor)
+  LockstepState ls_;
+  std::unique_ptr<LockstepDriver> lockstep_;  ///< outlives every listener call (Shutdown in the destructor)
 };
 
 class LeaderNode {
@@ -91,6 +80,7 @@ class LeaderNode {
  private:
   int RunLockstep();
   int RunRealtime();
+  bool StepLockstep();  ///< LockstepDriver's step
   Scenario scenario_;
   std::int64_t t0_ns_ = 0;  ///< common start time (wall clock) announced with START
   int linked_followers_ = 0;
@@ -99,6 +89,7 @@ class LeaderNode {
   std::unique_ptr<Writer<ftc_msgs::Control>> control_out_;
   std::unique_ptr<Reader<ftc_msgs::PlantState>> plant_in_;
   std::unique_ptr<RecordWriter> record_;
+  std::unique_ptr<LockstepDriver> lockstep_;  ///< outlives every listener call (Shutdown in the destructor)
 };
 
 class PlantNode {
@@ -110,12 +101,23 @@ class PlantNode {
  private:
   int RunLockstep();
   int RunRealtime();
+  bool StepLockstep();  ///< LockstepDriver's step
+  bool PublishState(std::size_t a, std::string* why);
+  /// The lock-step state (touched only by StepLockstep, and by RunLockstep before it starts).
+  struct LockstepState {
+    std::vector<PlantState> state;  ///< index = agent
+    std::vector<long long> next;    ///< period whose control agent a must send next
+    std::vector<ftc_msgs::Control> u;
+    std::vector<bool> got;
+  };
   Scenario scenario_;
   std::int64_t t0_ns_ = 0;  ///< common start time (wall clock) announced with START
   std::unique_ptr<NodeRuntime> rt_;
   std::vector<std::unique_ptr<Writer<ftc_msgs::PlantState>>> plant_out_;  ///< index = agent
   std::vector<std::unique_ptr<Reader<ftc_msgs::Control>>> control_in_;    ///< index = agent
   std::unique_ptr<RecordWriter> record_;                                  ///< real time: the true states every period
+  LockstepState ls_;
+  std::unique_ptr<LockstepDriver> lockstep_;  ///< outlives every listener call (Shutdown in the destructor)
 };
 
 }  // namespace ftc::bus
