@@ -97,7 +97,7 @@ bool FollowerNode::StepLockstep() {
   }
   const double u = FollowerControl(config_, in, next, t, h);
   const double rec[kFollowerFields] = {in.plant.x, in.plant.v, r.own.xhat, r.own.vhat, u};
-  record_->Append(k, rec);
+  if (!record_->Append(k, rec)) return d.Fail(k, "recording period " + std::to_string(k) + ": " + record_->error());
   if (diverged(u)) {
     return d.Fail(
         k, "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) + "): u = " + std::to_string(u));

@@ -45,7 +45,7 @@ bool LeaderNode::StepLockstep() {
   const PlantState x0 = FromMsg(plant);
   const double u0 = LeaderInput(scenario_, static_cast<double>(k) * scenario_.Period());
   const double rec[kLeaderFields] = {x0.x, x0.v, u0};
-  record_->Append(k, rec);
+  if (!record_->Append(k, rec)) return d.Fail(k, "recording period " + std::to_string(k) + ": " + record_->error());
   std::string why;
   if (!leader_out_->Write(ToLeaderMsg(k, x0, WallClockNs()), &why) ||
       (k < steps && !control_out_->Write(ToControlMsg(0, k, u0, WallClockNs()), &why)))

@@ -1,7 +1,14 @@
 #include "ftc/records.h"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstddef>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <stdexcept>
 
 #include "ftc/metrics.h"
@@ -11,43 +18,84 @@ namespace ftc {
 namespace {
 constexpr char kMagic[8] = {'F', 'T', 'C', 'R', 'E', 'C', '1', '\0'};
 constexpr std::size_t kHeaderSize = 64;
+constexpr std::int32_t kCounted = 1;  ///< flags: `written` holds the number of records
 
 struct Header {
   char magic[8];
   std::int32_t kind;
   std::int32_t agent;
   std::int32_t fields;
-  std::int32_t reserved;
+  std::int32_t flags;
   std::int64_t expected;
-  char pad[kHeaderSize - 32];
+  std::int64_t written;  ///< records complete so far (with kCounted): stored after each record
+  char pad[kHeaderSize - 40];
 };
 static_assert(sizeof(Header) == kHeaderSize, "record header is 64 bytes");
+
+std::string Errno() {
+  return std::strerror(errno);
+}
 }  // namespace
 
 RecordWriter::RecordWriter(const std::string& path, RecordKind kind, int agent, int fields, long long expected)
-    : fields_(fields) {
-  file_ = std::fopen(path.c_str(), "wb");
-  if (file_ == nullptr) throw std::runtime_error("cannot create record file " + path);
+    : path_(path), record_size_(sizeof(std::int64_t) + sizeof(double) * static_cast<std::size_t>(fields)) {
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw std::runtime_error("cannot create record file " + path + ": " + Errno());
+  if (!Map(expected > 0 ? expected : 1)) {
+    ::close(fd_);
+    throw std::runtime_error(error_);
+  }
   Header h{};
   std::memcpy(h.magic, kMagic, sizeof kMagic);
   h.kind = static_cast<std::int32_t>(kind);
   h.agent = agent;
   h.fields = fields;
+  h.flags = kCounted;
   h.expected = expected;
-  if (std::fwrite(&h, sizeof h, 1, file_) != 1 || std::fflush(file_) != 0)
-    throw std::runtime_error("cannot write record file " + path);
-  buffer_.resize(sizeof(std::int64_t) + sizeof(double) * static_cast<std::size_t>(fields));
+  std::memcpy(map_, &h, sizeof h);
+}
+
+bool RecordWriter::Map(long long capacity) {
+  if (map_ != nullptr) ::munmap(map_, map_size_);
+  map_ = nullptr;
+  const std::size_t size = kHeaderSize + static_cast<std::size_t>(capacity) * record_size_;
+  // Reserve the blocks now: a store into a mapped page that the disk cannot hold is a SIGBUS,
+  // not an error code.
+  if (const int e = ::posix_fallocate(fd_, 0, static_cast<off_t>(size)); e != 0) {
+    error_ = "cannot reserve " + std::to_string(size) + " bytes for record file " + path_ + ": " + std::strerror(e);
+    return false;
+  }
+  void* m = ::mmap(nullptr, size, PROT_READ | PROT_WRITE, MAP_SHARED, fd_, 0);
+  if (m == MAP_FAILED) {
+    error_ = "cannot map record file " + path_ + ": " + Errno();
+    return false;
+  }
+  map_ = static_cast<unsigned char*>(m);
+  map_size_ = size;
+  capacity_ = capacity;
+  return true;
 }
 
 RecordWriter::~RecordWriter() {
-  if (file_ != nullptr) std::fclose(file_);
+  if (map_ != nullptr) ::munmap(map_, map_size_);
+  // A complete file is exactly its records; a killed writer leaves the reserved size, and the
+  // header's count says how many records are whole.
+  if (::ftruncate(fd_, static_cast<off_t>(kHeaderSize + static_cast<std::size_t>(count_) * record_size_)) != 0) {
+    // Nothing to do: the count in the header still bounds what a reader takes.
+  }
+  ::close(fd_);
 }
 
 bool RecordWriter::Append(long long k, const double* values) {
+  if (count_ == capacity_ && !Map(2 * capacity_)) return false;
+  unsigned char* r = map_ + kHeaderSize + static_cast<std::size_t>(count_) * record_size_;
   const std::int64_t kk = k;
-  std::memcpy(buffer_.data(), &kk, sizeof kk);
-  std::memcpy(buffer_.data() + sizeof kk, values, sizeof(double) * static_cast<std::size_t>(fields_));
-  return std::fwrite(buffer_.data(), buffer_.size(), 1, file_) == 1 && std::fflush(file_) == 0;
+  std::memcpy(r, &kk, sizeof kk);
+  std::memcpy(r + sizeof kk, values, record_size_ - sizeof kk);
+  ++count_;
+  // The record is in the page cache (it survives the process), then the count that covers it.
+  __atomic_store_n(reinterpret_cast<std::int64_t*>(map_ + offsetof(Header, written)), count_, __ATOMIC_RELEASE);
+  return true;
 }
 
 RecordFile ReadRecordFile(const std::string& path) {
@@ -70,8 +118,9 @@ RecordFile ReadRecordFile(const std::string& path) {
   f.agent = h.agent;
   f.fields = h.fields;
   f.expected = h.expected;
+  const long long limit = (h.flags & kCounted) != 0 ? h.written : std::numeric_limits<long long>::max();
   std::vector<char> rec(sizeof(std::int64_t) + sizeof(double) * static_cast<std::size_t>(h.fields));
-  while (in.read(rec.data(), static_cast<std::streamsize>(rec.size()))) {
+  while (static_cast<long long>(f.k.size()) < limit && in.read(rec.data(), static_cast<std::streamsize>(rec.size()))) {
     std::int64_t k = 0;
     std::memcpy(&k, rec.data(), sizeof k);
     f.k.push_back(k);

@@ -1,7 +1,10 @@
 #include "ftc/records.h"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <csignal>
 
 #include <filesystem>
 #include <fstream>
@@ -90,6 +93,46 @@ TEST(Records, TruncatedLastRecordIsIgnored) {
   const auto path = dir + "/leader.bin";
   std::filesystem::resize_file(path, std::filesystem::file_size(path) - 7);
   EXPECT_EQ(ReadRecordFile(path).k.size(), 4u);
+}
+
+// A writer killed with SIGKILL (no destructor, no flush) keeps every record it appended, even
+// past its expected size, and the reader takes exactly those from the reserved file.
+TEST(Records, AKilledWriterKeepsEveryAppendedRecord) {
+  const std::string path = Dir() + "/killed.bin";
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    RecordWriter w(path, RecordKind::kLeader, 0, kLeaderFields, 4);
+    for (int k = 0; k < 7; ++k) {
+      const double r[3] = {1.0 * k, 2.0 * k, 3.0 * k};
+      if (!w.Append(k, r)) ::_exit(1);
+    }
+    ::raise(SIGKILL);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+  const RecordFile f = ReadRecordFile(path);
+  ASSERT_TRUE(f.error.empty()) << f.error;
+  ASSERT_EQ(f.k.size(), 7u);  // the file holds room for 8: the count in the header says 7
+  EXPECT_GT(std::filesystem::file_size(path), 64u + 7u * 32u);
+  for (int k = 0; k < 7; ++k) {
+    EXPECT_EQ(f.k[static_cast<std::size_t>(k)], k);
+    EXPECT_EQ(f.values[static_cast<std::size_t>(3 * k + 2)], 3.0 * k);
+  }
+}
+
+// A file closed normally is trimmed to its records.
+TEST(Records, AClosedFileHoldsExactlyItsRecords) {
+  const std::string path = Dir() + "/closed.bin";
+  {
+    RecordWriter w(path, RecordKind::kFollower, 1, kFollowerFields, 1000);
+    const double r[5] = {1, 2, 3, 4, 5};
+    ASSERT_TRUE(w.Append(0, r));
+    ASSERT_TRUE(w.Append(1, r));
+  }
+  EXPECT_EQ(std::filesystem::file_size(path), 64u + 2u * 48u);
+  EXPECT_EQ(ReadRecordFile(path).k.size(), 2u);
 }
 
 TEST(Records, NonFiniteValuesAreReportedNotMerged) {

@@ -2,6 +2,7 @@
 import json
 import os
 import signal
+import struct
 import subprocess
 import tempfile
 import time
@@ -62,6 +63,21 @@ def shm_entries():
         return set()
 
 
+def recorded_periods(path):
+    """Records complete in a record file (io/include/ftc/records.h): the header's count, which
+    the writer stores after each record into a file it reserved in advance."""
+    try:
+        with open(path, "rb") as f:
+            header = f.read(64)
+    except FileNotFoundError:
+        return 0
+    if len(header) < 40:
+        return 0
+    flags, = struct.unpack_from("<i", header, 20)
+    written, = struct.unpack_from("<q", header, 32)
+    return written if flags & 1 else 0
+
+
 class FtcRun:
     """`ftc run` started in the background, stopped and reaped by PID whatever happens."""
 
@@ -79,8 +95,7 @@ class FtcRun:
     def wait_running(self, min_period=100, timeout=120):
         """Waits until the leader has recorded min_period periods."""
         rec = os.path.join(self.out, "records", "leader.bin")
-        wait_for(lambda: os.path.exists(rec) and (os.path.getsize(rec) - 64) // 32 >= min_period, timeout,
-                 "the run to reach period %d" % min_period)
+        wait_for(lambda: recorded_periods(rec) >= min_period, timeout, "the run to reach period %d" % min_period)
 
     def wait(self, timeout=600):
         try:

@@ -1,11 +1,16 @@
 #pragma once
 // Per-process record files of a distributed run: every period an agent appends what it saw
-// and computed, and flushes, so a crash keeps every period already recorded. The orchestrator
+// and computed into a shared mapping of the file, so a crash (even SIGKILL) keeps every period
+// already recorded: the pages belong to the kernel's page cache, not to the process, and no
+// system call is spent per period. The orchestrator
 // merges them into the same StepRecords the in-process simulator produces, and from those
 // writes trajectory.csv and summary.json with the same code as `ftc simulate`.
 //
-// File: a 64-byte header ("FTCREC1", kind, agent, field count, expected periods), then fixed
-// records: int64 period k, then `fields` doubles. A truncated last record is ignored.
+// File: a 64-byte header ("FTCREC1", kind, agent, field count, flags, expected periods, records
+// written), then fixed records: int64 period k, then `fields` doubles. The writer reserves room
+// for the expected periods (growing if needed), stores the count after each record and trims
+// the file on close; a reader takes min(count, whole records in the file). A truncated last
+// record is ignored.
 //   leader   (kind 1): x0, v0, u0
 //   follower (kind 2): x_i, v_i, xhat_i, vhat_i, u_i (x_i, v_i: the plant sample it used)
 //   plant    (kind 3, real time only): x0, v0, x_1..x_N, v_1..v_N (the true states)
@@ -32,13 +37,21 @@ class RecordWriter {
   ~RecordWriter();
   RecordWriter(const RecordWriter&) = delete;
   RecordWriter& operator=(const RecordWriter&) = delete;
-  /// Appends and flushes one record. Returns false on an I/O error.
+  /// Appends one record (it survives a crash of this process once this returns). Returns
+  /// false when the file cannot grow (error() says why).
   bool Append(long long k, const double* values);
+  const std::string& error() const { return error_; }
 
  private:
-  std::FILE* file_ = nullptr;
-  int fields_ = 0;
-  std::vector<unsigned char> buffer_;
+  bool Map(long long capacity);  ///< reserves and maps room for `capacity` records
+  std::string path_;
+  std::size_t record_size_ = 0;
+  int fd_ = -1;
+  unsigned char* map_ = nullptr;
+  std::size_t map_size_ = 0;
+  long long capacity_ = 0;
+  long long count_ = 0;
+  std::string error_;
 };
 
 struct RecordFile {
