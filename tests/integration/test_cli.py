@@ -2,7 +2,7 @@
 import os
 import unittest
 
-from ftc_it import FTC, SCENARIOS, load_json, main, read_file, run, tmpdir
+from ftc_it import FTC, SCENARIOS, FtcRun, load_json, main, read_file, run, tmpdir
 
 
 class Cli(unittest.TestCase):
@@ -49,11 +49,32 @@ class Cli(unittest.TestCase):
         for flag, value, expect in [("--stale-after", "-1", "--stale-after: must be a finite number of seconds > 0, got -1"),
                                     ("--stale-after", "abc", "--stale-after: 'abc' is not a number of seconds"),
                                     ("--stall-timeout", "inf", "--stall-timeout: must be a finite number of seconds > 0"),
-                                    ("--discovery-timeout", "0", "--discovery-timeout: must be a finite number of seconds > 0")]:
+                                    ("--discovery-timeout", "0", "--discovery-timeout: must be a finite number of seconds > 0"),
+                                    ("--heartbeat-period", "-0.1", "--heartbeat-period: must be a finite number of seconds > 0")]:
             r = run([FTC, "run", flag, value, "--out", tmpdir("badflag")])
             self.assertNotEqual(r.returncode, 0, flag)
             self.assertIn(expect, r.stderr, flag)
             self.assertLess(len(r.stderr), 200, r.stderr)  # one line, not the range of a double
+
+    def test_heartbeat_period_reaches_every_agent(self):
+        # Every agent is started with the flag, and takes it: one that refused it would exit at
+        # once and the run would not complete.
+        r = FtcRun(["--duration", "0.02", "--heartbeat-period", "0.02"])
+        try:
+            for name, pid in r.pids().items():
+                try:
+                    with open("/proc/%d/cmdline" % pid, "rb") as f:
+                        argv = f.read().split(b"\0")
+                except FileNotFoundError:
+                    argv = [b""]
+                if argv == [b""]:
+                    continue  # already done (or a zombie): the completed run below shows it took the flag
+                self.assertIn(b"--heartbeat-period", argv, name)
+                self.assertEqual(argv[argv.index(b"--heartbeat-period") + 1], b"0.02", name)
+            self.assertEqual(r.wait(120), 0, r.stderr)
+        finally:
+            r.kill()
+        self.assertFalse(load_json(os.path.join(r.out, "summary.json"))["partial"])
 
     def test_design_reports_theorem_gains(self):
         r = run([FTC, "design"])
