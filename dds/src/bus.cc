@@ -224,11 +224,15 @@ double HeartbeatPeriod(const BusOptions& o) {
   return o.discovery == "loopback" ? kLoopbackHeartbeatS : kNetworkHeartbeatS;
 }
 
-fdds::DataWriter* Bus::CreateWriter(const std::string& topic, const std::string& type, Qos qos, int instances) {
+fdds::DataWriterQos WriterQos(Qos qos, int instances, const BusOptions& o) {
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
   ApplyCommon(q, qos, instances);
-  if (!options_.fastdds_default_timing) TuneReliableWriter(q, HeartbeatPeriod(options_));
-  fdds::DataWriter* w = publisher_->create_datawriter(GetTopic(topic, type), q);
+  if (!o.fastdds_default_timing) TuneReliableWriter(q, HeartbeatPeriod(o));
+  return q;
+}
+
+fdds::DataWriter* Bus::CreateWriter(const std::string& topic, const std::string& type, Qos qos, int instances) {
+  fdds::DataWriter* w = publisher_->create_datawriter(GetTopic(topic, type), WriterQos(qos, instances, options_));
   if (w == nullptr) throw std::runtime_error("cannot create DDS writer on " + topic);
   writers_.push_back(w);
   return w;

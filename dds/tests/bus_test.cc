@@ -63,11 +63,10 @@ TEST(Bus, ReliableWritersHeartbeatByDiscovery) {
   EXPECT_EQ(HeartbeatPeriod(net), 0.02);
   net.heartbeat_period_s = 0.25;
   EXPECT_EQ(HeartbeatPeriod(net), 0.25);
+  // From the QoS a writer gets (no participant: each one would take a participant id of this
+  // process, and the later tests' participants would fall outside the ids probed).
   auto timing = [](const BusOptions& o) {
-    Bus bus(o);
-    auto w = bus.MakeWriter<ftc_msgs::Estimate>("t/hb", Qos::kLockstep);
-    const auto times = w->raw()->get_qos().reliable_writer_qos().times;
-    bus.Shutdown();
+    const auto times = WriterQos(Qos::kLockstep, 1, o).reliable_writer_qos().times;
     return std::make_pair(times.heartbeatPeriod.to_ns(), times.nackSupressionDuration.to_ns());
   };
   EXPECT_EQ(timing(Options("hb-test")), std::make_pair(std::int64_t{100000000}, std::int64_t{50000000}));

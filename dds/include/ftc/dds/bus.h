@@ -61,8 +61,6 @@ struct BusOptions {
 
 constexpr double kLoopbackHeartbeatS = 0.1;
 constexpr double kNetworkHeartbeatS = 0.02;
-/// The heartbeat period reliable writers of a bus with these options use [s].
-double HeartbeatPeriod(const BusOptions& o);
 
 /// QoS classes of ftc's topics (docs/dds.md explains each choice).
 enum class Qos {
@@ -194,6 +192,11 @@ class Bus {
   std::vector<const std::function<bool()>*> waiting_;  ///< predicates of the threads in WaitUntil
   std::atomic<std::function<void()>*> hook_{nullptr};
 };
+
+/// The heartbeat period reliable writers of a bus with these options use [s].
+double HeartbeatPeriod(const BusOptions& o);
+/// The QoS of a writer of class `qos` on a bus with options `o` (instances: keyed topics).
+fdds::DataWriterQos WriterQos(Qos qos, int instances, const BusOptions& o);
 
 /// IDL type -> its generated PubSubType.
 template <typename T>
