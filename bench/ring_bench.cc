@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: ftc-bench-ring N>=3 STEPS>=1 [--fastdds-timing]\n");
     return 2;
   }
-  const int domain = 1 + static_cast<int>(::getpid() % 200);
+  const int domain = ftc::bus::FreeDomain(1 + static_cast<int>(::getpid() % 200), n + 8);
   const std::string partition = "ring-" + std::to_string(::getpid());
   int fds[2];
   if (::pipe(fds) != 0) return 1;

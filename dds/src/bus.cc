@@ -1,8 +1,13 @@
 #include "ftc/dds/bus.h"
 
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <cerrno>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
@@ -218,6 +223,40 @@ void TuneReliableWriter(fdds::DataWriterQos& q, double heartbeat_s) {
 }
 
 }  // namespace
+
+namespace {
+// Fast DDS's default port mapping (RTPS 2.2, 9.6.1.1): PB + DG domain + d1 + PG participant.
+constexpr int kPortBase = 7400;
+constexpr int kDomainGain = 250;
+constexpr int kParticipantGain = 2;
+constexpr int kUnicastMetatrafficOffset = 10;
+constexpr int kMaxDomain = 232;  // the largest domain whose ports fit in 16 bits
+}  // namespace
+
+bool DomainPortsFree(int domain, int participants) {
+  for (int id = 0; id < participants; ++id) {
+    const int port = kPortBase + kDomainGain * domain + kUnicastMetatrafficOffset + kParticipantGain * id;
+    if (port > 65535) return false;
+    const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    if (fd < 0) return true;  // cannot tell: assume free
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(static_cast<std::uint16_t>(port));
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    const bool taken = ::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0 && errno == EADDRINUSE;
+    ::close(fd);
+    if (taken) return false;
+  }
+  return true;
+}
+
+int FreeDomain(int preferred, int participants) {
+  for (int i = 0; i < kMaxDomain; ++i) {
+    const int d = 1 + (preferred - 1 + i + kMaxDomain) % kMaxDomain;
+    if (DomainPortsFree(d, participants)) return d;
+  }
+  return preferred;
+}
 
 double HeartbeatPeriod(const BusOptions& o) {
   if (o.heartbeat_period_s > 0.0) return o.heartbeat_period_s;

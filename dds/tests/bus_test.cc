@@ -3,6 +3,8 @@
 #include "ftc/dds/bus.h"
 
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -214,6 +216,32 @@ TEST(Bus, KeyedStatusHoldsMoreThanTenAgents) {
   EXPECT_EQ(seen.size(), static_cast<std::size_t>(kAgents));
   b.Shutdown();
   a.Shutdown();
+}
+
+// A participant holds the ports DomainPortsFree probes (so the port formula is Fast DDS's), and
+// FreeDomain steps over a domain whose ports are taken.
+TEST(Bus, FreeDomainStepsOverADomainInUse) {
+  BusOptions o = Options("free-domain");
+  o.domain = 150 + static_cast<int>(::getpid() % 30);
+  {
+    Bus bus(o);
+    // Fast DDS numbers the participants of a process 0, 1, 2, ... (the earlier tests' count).
+    EXPECT_FALSE(DomainPortsFree(o.domain, 64));
+    bus.Shutdown();
+  }
+  const int d = o.domain + 1;
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<std::uint16_t>(7400 + 250 * d + 10 + 2 * 3));  // participant 3's
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a), 0);
+  EXPECT_TRUE(DomainPortsFree(d, 3));  // participants 0..2 only
+  EXPECT_FALSE(DomainPortsFree(d, 8));
+  EXPECT_NE(FreeDomain(d, 8), d);
+  ::close(fd);
+  EXPECT_TRUE(DomainPortsFree(d, 8));
 }
 
 }  // namespace

@@ -146,8 +146,18 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   const bool multi = !o.hosts.empty();
   if (multi) inv = LoadInventory(o.hosts, n);
   const std::string discovery = multi ? inv.discovery : o.discovery;
-  const int domain =
+  const int max_participants = n + 8;
+  int domain =
       o.domain >= 0 ? o.domain : (multi && inv.domain >= 0 ? inv.domain : 1 + static_cast<int>(::getpid() % 200));
+  if (o.domain < 0 && !(multi && inv.domain >= 0)) {
+    // Two runs on one domain share its ports: the second discovers slowly or not at all.
+    domain = bus::FreeDomain(domain, max_participants);
+  } else if (!bus::DomainPortsFree(domain, max_participants)) {
+    std::fprintf(stderr,
+                 "ftc run: warning: DDS domain %d is in use on this host (another run?): discovery may be slow or "
+                 "fail; leave out --domain to get a free one\n",
+                 domain);
+  }
   std::string server_address;
   if (multi && discovery == "server") {
     server_address = (inv.server_address.empty() ? inv.Host(inv.server_host).address : inv.server_address) + ":" +
@@ -156,7 +166,6 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   const std::string partition =
       "ftc-" + std::to_string(::getpid()) + "-" + std::to_string(bus::WallClockNs() % 1000000007);
   const std::string bin = o.bin_dir.empty() ? ExecutableDir() : o.bin_dir;
-  const int max_participants = n + 8;
 
   bus::BusOptions bo;
   bo.domain = domain;

@@ -198,6 +198,14 @@ double HeartbeatPeriod(const BusOptions& o);
 /// The QoS of a writer of class `qos` on a bus with options `o` (instances: keyed topics).
 fdds::DataWriterQos WriterQos(Qos qos, int instances, const BusOptions& o);
 
+/// Whether the metatraffic ports of participants 0..participants-1 of `domain` on 127.0.0.1 are
+/// free (Fast DDS's default port mapping: 7400 + 250 domain + 10 + 2 id). A run already on the
+/// domain holds them: a second run there discovers slowly or not at all (docs/dds.md).
+bool DomainPortsFree(int domain, int participants);
+/// The first domain from `preferred` on (1..232, wrapping) whose ports are free; `preferred`
+/// if none is.
+int FreeDomain(int preferred, int participants);
+
 /// IDL type -> its generated PubSubType.
 template <typename T>
 struct TypeOf;
