@@ -183,7 +183,9 @@ int FollowerNode::RunRealtime() {
     }
     applied_u[static_cast<std::size_t>(k)] = u;
     const double rec[kFollowerFields] = {in.plant.x, in.plant.v, own.xhat, own.vhat, u};
-    record_->Append(k, rec);
+    if (!record_->Append(k, rec))
+      return EndLoop(*rt_, stats, h, AgentState::kFailed, k,
+                     "recording period " + std::to_string(k) + ": " + record_->error());
     for (double v : {u, next.xhat, next.vhat}) {
       if (!std::isfinite(v) || std::fabs(v) > kDivergenceLimit) {
         return EndLoop(*rt_, stats, h, AgentState::kFailed, k,
@@ -232,7 +234,9 @@ int LeaderNode::RunRealtime() {
     const PlantState x0 = AdvanceLeader(scenario_, FromMsg(plant.held.sample), plant.held.sample.step(), k);
     const double u0 = LeaderInput(scenario_, static_cast<double>(k) * h);
     const double rec[kLeaderFields] = {x0.x, x0.v, u0};
-    record_->Append(k, rec);
+    if (!record_->Append(k, rec))
+      return EndLoop(*rt_, stats, h, AgentState::kFailed, k,
+                     "recording period " + std::to_string(k) + ": " + record_->error());
     const std::int64_t stamp = WallClockNs();
     if (!leader_out_->Write(ToLeaderMsg(k, x0, stamp), &why) ||
         (k < steps && !control_out_->Write(ToControlMsg(0, k, u0, stamp), &why)))
@@ -301,7 +305,9 @@ int PlantNode::RunRealtime() {
       rec[static_cast<std::size_t>(1 + i)] = state[static_cast<std::size_t>(i)].x;
       rec[static_cast<std::size_t>(1 + n + i)] = state[static_cast<std::size_t>(i)].v;
     }
-    record_->Append(k, rec.data());
+    if (!record_->Append(k, rec.data()))
+      return EndLoop(*rt_, stats, h, AgentState::kFailed, k,
+                     "recording period " + std::to_string(k) + ": " + record_->error());
     const double done = clock.SinceDeadlineUs(k);
     stats.Period(late, wait, done - late - wait, done > period_us);
     rt_->Progress(k);

@@ -1,6 +1,7 @@
 #include "ftc/records.h"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -120,6 +121,32 @@ TEST(Records, AKilledWriterKeepsEveryAppendedRecord) {
     EXPECT_EQ(f.k[static_cast<std::size_t>(k)], k);
     EXPECT_EQ(f.values[static_cast<std::size_t>(3 * k + 2)], 3.0 * k);
   }
+}
+
+// A file that cannot grow (here: past RLIMIT_FSIZE) makes Append return false with the reason
+// and the path, and no signal: the space is reserved before a page is touched.
+TEST(Records, AFileThatCannotGrowIsAnErrorNotACrash) {
+  const std::string path = Dir() + "/limited.bin";
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    std::signal(SIGXFSZ, SIG_IGN);
+    const rlimit limit{256, 256};  // room for the header and 6 leader records, not for 8
+    if (::setrlimit(RLIMIT_FSIZE, &limit) != 0) ::_exit(10);
+    RecordWriter w(path, RecordKind::kLeader, 0, kLeaderFields, 4);
+    const double r[3] = {1.0, 2.0, 3.0};
+    for (int k = 0; k < 4; ++k) {
+      if (!w.Append(k, r)) ::_exit(11);  // within the reserved size
+    }
+    if (w.Append(4, r)) ::_exit(12);  // growing to 8 records exceeds the limit
+    const bool named = w.error().find(path) != std::string::npos && w.error().find("reserve") != std::string::npos;
+    ::_exit(named ? 0 : 13);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_EQ(ReadRecordFile(path).k.size(), 4u);  // what was appended is kept
 }
 
 // A file closed normally is trimmed to its records.
