@@ -230,6 +230,7 @@ int LockstepDriver::Run() {
     }
     if (rt_.StopRequested()) {
       std::lock_guard<std::mutex> lock(step_mutex_);
+      outcome_.store(kHalted);  // no delivery steps again while the process ends
       const long long at = period_.load();
       rt_.Report(AgentState::kStopped, at - 1, "stopped at period " + std::to_string(at));
       return kExitStopped;
@@ -251,6 +252,7 @@ int LockstepDriver::Run() {
       Kick();  // a delivery that found the step lock taken just now
       if (now - last_progress >= input_timeout) {
         std::lock_guard<std::mutex> lock(step_mutex_);
+        outcome_.store(kHalted);
         rt_.Finish(AgentState::kFailed, k - 1,
                    "no input from " + what + " for period " + std::to_string(k) + " within " +
                        std::to_string(timeout_s) + " s");

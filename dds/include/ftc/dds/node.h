@@ -140,7 +140,7 @@ class LockstepDriver {
   bool Fail(long long period, std::string message);
 
  private:
-  enum Outcome : int { kRunning, kDone, kFailed };
+  enum Outcome : int { kRunning, kDone, kFailed, kHalted };  ///< kHalted: ended by the watcher
   /// The hook: steps while periods are ready. A thread that finds the step lock taken leaves a
   /// `pending_` mark, which the holder checks after letting go, so no delivery is left unstepped.
   void Kick();
