@@ -249,7 +249,7 @@ int LockstepDriver::Run() {
         auto lock = rt_.bus().Lock();
         what = missing_(k);
       }
-      Kick();  // a delivery that found the step lock taken just now
+      Kick();                             // a delivery that found the step lock taken just now
       if (period_.load() != k) continue;  // it moved on: `what` is stale
       if (now - last_progress >= input_timeout) {
         std::lock_guard<std::mutex> lock(step_mutex_);
