@@ -23,3 +23,4 @@ endif()
 
 ftc_test(ftc_dds_test SOURCES tests/translate_test.cc tests/gettid_cache_test.cc LIBS ftc_dds LABELS unit)
 ftc_test(ftc_bus_test SOURCES tests/bus_test.cc LIBS ftc_dds LABELS dds)
+ftc_test(ftc_no_alloc_test SOURCES tests/no_alloc_test.cc LIBS ftc_dds LABELS unit)

@@ -5,7 +5,15 @@ target_link_libraries(ftc_cli PUBLIC ftc_core ftc_config ftc_io)
 ftc_warnings(ftc_cli)
 target_compile_definitions(ftc_cli PRIVATE FTC_REPORT_SCRIPT_PATH="${PROJECT_SOURCE_DIR}/report/ftc_report.py")
 
+# ftc_version.h: the version and git commit, regenerated at every build (`ftc --version`).
+add_custom_target(ftc_version_header
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/ftc_version.h
+          -DVERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/git_version.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/ftc_version.h)
+
 add_executable(ftc src/main.cc)
+add_dependencies(ftc ftc_version_header)
+target_include_directories(ftc PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(ftc PRIVATE ftc_cli CLI11::CLI11)
 if(FTC_WITH_DDS)
   target_sources(ftc_cli PRIVATE src/run_command.cc src/process_group.cc)

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Configures and builds into BUILD_DIR (default build/). Extra arguments go to cmake.
+# Warnings are errors in every build: Debian 12 is the one supported platform, and the main job
+# and the test suite share build/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=${BUILD_DIR:-build}
-cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=${BUILD_TYPE:-RelWithDebInfo} "$@" >/dev/null
+cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-RelWithDebInfo}" -DFTC_WERROR=ON "$@" >/dev/null
 cmake --build "$BUILD_DIR" -j"$(nproc)"

@@ -6,4 +6,4 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 BUILD_DIR=build scripts/build.sh
-exec build/orchestrator/ftc run "$@"
+exec build/bin/ftc run "$@"

@@ -7,8 +7,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 scripts/check-format.sh
-BUILD_DIR=build-test scripts/build.sh -DFTC_WERROR=ON
-(cd build-test && ctest --output-on-failure --timeout 600 -j1)
+BUILD_DIR=build scripts/build.sh
+(cd build && ctest --output-on-failure --timeout 600 -j1)
 if [ "${FTC_SKIP_SANITIZERS:-0}" != "1" ]; then
   BUILD_DIR=build-asan BUILD_TYPE=Debug scripts/build.sh -DFTC_WERROR=ON -DFTC_SANITIZE=address,undefined
   (cd build-asan && UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ASAN_OPTIONS=detect_leaks=1 \

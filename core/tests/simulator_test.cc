@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -32,6 +33,17 @@ struct SimRun {
   Design design;
 };
 
+/// The settling time of `m`, or a failure and +infinity when its error never settled: every
+/// EXPECT_LE/EXPECT_NEAR of an unsettled run against a bound then fails as well.
+double SettledAt(const SettlingMeter& m, double h, const char* what) {
+  const std::optional<double> t = m.Time(h);
+  if (!t) {
+    ADD_FAILURE() << what << " never settled";
+    return std::numeric_limits<double>::infinity();
+  }
+  return *t;
+}
+
 SimRun Simulated(const Scenario& s) {
   const GraphModel g = BuildGraphModel(s.graph);
   Design d = ComputeDesign(s, g);
@@ -51,9 +63,9 @@ TEST(Simulator, PaperExampleAutonomousAgainstTable1) {
   const SimRun run = Simulated(s);
   ASSERT_TRUE(run.result.completed) << run.result.stop_reason;
   const double h = s.Period();
-  const double t1 = *run.metrics.observer_velocity().Time(h);
-  const double t2 = *run.metrics.observer_position().Time(h);
-  const double t3 = *run.metrics.tracking().Time(h);
+  const double t1 = SettledAt(run.metrics.observer_velocity(), h, "observer_velocity");
+  const double t2 = SettledAt(run.metrics.observer_position(), h, "observer_position");
+  const double t3 = SettledAt(run.metrics.tracking(), h, "tracking");
   EXPECT_NEAR(t1, 0.1 - 0.08709, 0.01);  // paper T1 = 0.0129 (text: 0.013)
   EXPECT_NEAR(t2, 1.0 - 0.8744, 0.03);   // paper T2 = 0.1256 (text: 0.143)
   EXPECT_NEAR(t3, 2.0 - 0.743, 0.1);     // paper T3 = 1.257 (text: 1.228)
@@ -69,9 +81,9 @@ TEST(Simulator, PaperExampleNonAutonomousAgainstTable1) {
   const SimRun run = Simulated(s);
   ASSERT_TRUE(run.result.completed) << run.result.stop_reason;
   const double h = s.Period();
-  const double t1 = *run.metrics.observer_velocity().Time(h);
-  const double t2 = *run.metrics.observer_position().Time(h);
-  const double t3 = *run.metrics.tracking().Time(h);
+  const double t1 = SettledAt(run.metrics.observer_velocity(), h, "observer_velocity");
+  const double t2 = SettledAt(run.metrics.observer_position(), h, "observer_position");
+  const double t3 = SettledAt(run.metrics.tracking(), h, "tracking");
   EXPECT_NEAR(t1, 0.09478, 0.02);  // paper T1 = 0.09478 s
   // Paper T2 = 0.9891 s: its position error settles right at the end of the rho2 window. Ours
   // settles ~0.13 s earlier at tolerance 1e-3 (and at 0.94 s at 1e-4): the gap is the unknown
@@ -185,8 +197,8 @@ TEST(ImplicitScheme, MeetsTheOneKilohertzTargets) {
   SimulationResult r;
   const RunMetrics m = MetricsAt(s, 1e-3, 1e-2, &r);
   ASSERT_TRUE(r.completed) << r.stop_reason;
-  EXPECT_LE(*m.observer_position().Time(1e-3), 0.15);
-  EXPECT_LE(*m.tracking().Time(1e-3), 1.40);
+  EXPECT_LE(SettledAt(m.observer_position(), 1e-3, "observer_position"), 0.15);
+  EXPECT_LE(SettledAt(m.tracking(), 1e-3, "tracking"), 1.40);
   EXPECT_LE(m.steady().position, 1e-3);
   EXPECT_LE(m.steady().velocity, 2.5e-3);
   EXPECT_LE(m.steady().position_estimate, 3e-4);
@@ -200,7 +212,7 @@ TEST(ImplicitScheme, NonAutonomousTrackingAtOneKilohertz) {
   SimulationResult r;
   const RunMetrics m = MetricsAt(s, 1e-3, 1e-2, &r);
   ASSERT_TRUE(r.completed) << r.stop_reason;
-  EXPECT_LE(*m.tracking().Time(1e-3), 2.15);
+  EXPECT_LE(SettledAt(m.tracking(), 1e-3, "tracking"), 2.15);
 }
 
 TEST(ImplicitScheme, StableAtOneHundredHertz) {

@@ -93,10 +93,9 @@ bool NodeRuntime::StopRequested() {
   if (g_stop_requested.load()) return true;
   if (stop_command_) return true;
   auto lock = bus_->Lock();
-  while (!control_->queue.empty()) {
-    if (control_->queue.front().command() == static_cast<unsigned>(Command::kStop)) stop_command_ = true;
-    control_->queue.pop_front();
-    control_->source_ns.pop_front();
+  while (!control_->empty()) {
+    if (control_->front().sample.command() == static_cast<unsigned>(Command::kStop)) stop_command_ = true;
+    control_->PopFront();
   }
   return stop_command_;
 }
@@ -146,22 +145,24 @@ bool NodeRuntime::WaitStart(std::int64_t* t0_ns) {
   for (;;) {
     if (g_stop_requested.load()) return false;
     bool started = false;
-    bus_->WaitUntil(std::chrono::steady_clock::now() + std::chrono::milliseconds(100), [&] {
-      while (!control_->queue.empty()) {
-        const auto& c = control_->queue.front();
-        if (c.command() == static_cast<unsigned>(Command::kStart)) {
+    // The predicate only looks (bus.h's contract); the commands are taken under the lock after.
+    bus_->WaitUntil(std::chrono::steady_clock::now() + std::chrono::milliseconds(100),
+                    [&] { return !control_->empty(); });
+    {
+      auto lock = bus_->Lock();
+      while (!control_->empty()) {
+        const auto& c = control_->front();
+        if (c.sample.command() == static_cast<unsigned>(Command::kStart)) {
           started = true;
-          if (t0_ns != nullptr) *t0_ns = c.t0_ns();
+          if (t0_ns != nullptr) *t0_ns = c.sample.t0_ns();
           // Offset of this host's clock to the announcement (when it was sent) for the run report.
-          clock_offset_s_ = static_cast<double>(control_->source_ns.front() - WallClockNs()) * 1e-9;
-        } else if (c.command() == static_cast<unsigned>(Command::kStop)) {
+          clock_offset_s_ = static_cast<double>(c.source_ns - WallClockNs()) * 1e-9;
+        } else if (c.sample.command() == static_cast<unsigned>(Command::kStop)) {
           stop_command_ = true;
         }
-        control_->queue.pop_front();
-        control_->source_ns.pop_front();
+        control_->PopFront();
       }
-      return started || stop_command_;
-    });
+    }
     if (stop_command_) return false;
     if (started) {
       Report(AgentState::kRunning, -1);
@@ -275,7 +276,7 @@ void NodeRuntime::Finish(AgentState s, long long step, const std::string& messag
   while (std::chrono::steady_clock::now() < deadline) {
     if (StopRequested()) break;
     bus_->WaitUntil(std::chrono::steady_clock::now() + std::chrono::milliseconds(50),
-                    [&] { return !control_->queue.empty(); });
+                    [&] { return !control_->empty(); });
   }
 }
 

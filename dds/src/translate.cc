@@ -67,6 +67,21 @@ std::string Fmt(const char* name, double v, long long step) {
 }
 }  // namespace
 
+bool Plausible(const ftc_msgs::Estimate& m, int expected_agent) {
+  return static_cast<int>(m.agent()) == expected_agent && m.step() >= 0 && std::isfinite(m.xhat()) &&
+         std::isfinite(m.vhat());
+}
+bool Plausible(const ftc_msgs::LeaderState& m, int /*expected_agent: the leader*/) {
+  return m.step() >= 0 && std::isfinite(m.x()) && std::isfinite(m.v());
+}
+bool Plausible(const ftc_msgs::PlantState& m, int expected_agent) {
+  return static_cast<int>(m.agent()) == expected_agent && m.step() >= 0 && std::isfinite(m.x()) &&
+         std::isfinite(m.v());
+}
+bool Plausible(const ftc_msgs::Control& m, int expected_agent) {
+  return static_cast<int>(m.agent()) == expected_agent && m.step() >= 0 && std::isfinite(m.u());
+}
+
 std::optional<std::string> Check(const ftc_msgs::Estimate& m, int expected_agent) {
   const std::string topic = EstimateTopic(expected_agent);
   if (static_cast<int>(m.agent()) != expected_agent)
@@ -78,7 +93,7 @@ std::optional<std::string> Check(const ftc_msgs::Estimate& m, int expected_agent
   return std::nullopt;
 }
 
-std::optional<std::string> Check(const ftc_msgs::LeaderState& m) {
+std::optional<std::string> Check(const ftc_msgs::LeaderState& m, int /*expected_agent: the leader*/) {
   if (m.step() < 0) return Bad(kLeaderTopic, "negative period " + std::to_string(m.step()));
   if (!std::isfinite(m.x())) return Bad(kLeaderTopic, "the leader sent " + Fmt("x0", m.x(), m.step()));
   if (!std::isfinite(m.v())) return Bad(kLeaderTopic, "the leader sent " + Fmt("v0", m.v(), m.step()));

@@ -44,7 +44,7 @@ TEST(Bus, LockstepSamplesArriveInOrder) {
   ASSERT_GE(w->Matched(), 1);
   for (long long k = 0; k < 20; ++k)
     ASSERT_TRUE(w->Write(ToMsg(1, k, LeaderEstimate{0.5 * static_cast<double>(k), 1.0}, WallClockNs())));
-  ASSERT_TRUE(b.WaitUntil(Clock::now() + std::chrono::seconds(10), [&] { return r->queue.size() >= 20; }));
+  ASSERT_TRUE(b.WaitUntil(Clock::now() + std::chrono::seconds(10), [&] { return r->size() >= 20; }));
   auto lock = b.Lock();
   for (long long k = 0; k < 20; ++k) {
     ftc_msgs::Estimate e;
@@ -95,7 +95,7 @@ TEST(Bus, ListenerWakesTheWaiterWhenItsPredicateHolds) {
   ASSERT_GE(w2->Matched(), 1);
   std::atomic<bool> other_done{false};
   std::thread other(
-      [&] { other_done = b.WaitUntil(Clock::now() + std::chrono::seconds(10), [&] { return !r2->queue.empty(); }); });
+      [&] { other_done = b.WaitUntil(Clock::now() + std::chrono::seconds(10), [&] { return !r2->empty(); }); });
   std::thread writer([&] {
     for (long long k = 0; k < 5; ++k) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -109,7 +109,7 @@ TEST(Bus, ListenerWakesTheWaiterWhenItsPredicateHolds) {
   const auto me = std::this_thread::get_id();
   ASSERT_TRUE(b.WaitUntil(Clock::now() + std::chrono::seconds(10), [&] {
     if (std::this_thread::get_id() == me) ++on_waiter;
-    seen = r->queue.size();
+    seen = r->size();
     return seen >= 5;
   }));
   EXPECT_EQ(seen, 5u);
@@ -125,38 +125,32 @@ TEST(Bus, ListenerWakesTheWaiterWhenItsPredicateHolds) {
 // Real-time inputs use the newest sample of period <= k; a sample of a later period (a
 // neighbour that already ran this period) stays queued for the next one.
 TEST(RealtimeInput, TakesTheSampleOfItsPeriodAndKeepsNewerOnes) {
-  Reader<ftc_msgs::Estimate> r;
-  for (long long k : {3, 4, 5}) {
-    r.queue.push_back(ToMsg(2, k, LeaderEstimate{static_cast<double>(k), 0.0}, 0));
-    r.source_ns.push_back(100 * k);
-  }
-  RealtimeInput<ftc_msgs::Estimate> in(&r, "ftc/est/2", [](const auto& m) { return Check(m, 2); });
+  Reader<ftc_msgs::Estimate> r(4);
+  for (long long k : {3, 4, 5}) r.Inject(ToMsg(2, k, LeaderEstimate{static_cast<double>(k), 0.0}, 0), 100 * k);
+  RealtimeInput<ftc_msgs::Estimate> in(&r, "ftc/est/2", 2);
   EXPECT_TRUE(in.Fresh(4));
   EXPECT_FALSE(in.Fresh(6));
   in.Take(4);
   ASSERT_TRUE(in.held.valid);
   EXPECT_EQ(in.held.sample.step(), 4);
   EXPECT_EQ(in.held.source_ns, 400);
-  ASSERT_EQ(r.queue.size(), 1u);  // period 5 waits for period 5
+  ASSERT_EQ(r.size(), 1u);  // period 5 waits for period 5
   in.Take(4);                     // nothing of period <= 4 left: the held sample stays
   EXPECT_EQ(in.held.sample.step(), 4);
   // A sample that fails its check is dropped and counted, the held one stays.
-  r.queue.clear();
-  r.source_ns.clear();
-  r.queue.push_back(ToMsg(3, 5, LeaderEstimate{9.0, 0.0}, 0));  // wrong sender for ftc/est/2
-  r.source_ns.push_back(500);
+  r.RemoveIf([](const auto&) { return true; });
+  r.Inject(ToMsg(3, 5, LeaderEstimate{9.0, 0.0}, 0), 500);  // wrong sender for ftc/est/2
   in.Take(5);
   EXPECT_EQ(in.rejected, 1);
   EXPECT_EQ(in.held.sample.step(), 4);
 }
 
 TEST(RealtimeInput, AForgedSampleNeitherDisplacesNorBlocksAGenuineOne) {
-  Reader<ftc_msgs::Estimate> r;
+  Reader<ftc_msgs::Estimate> r(4);
   auto push = [&r](int sender, long long k, double xhat) {
-    r.queue.push_back(ToMsg(sender, k, LeaderEstimate{xhat, 0.0}, 0));
-    r.source_ns.push_back(100 * k);
+    r.Inject(ToMsg(sender, k, LeaderEstimate{xhat, 0.0}, 0), 100 * k);
   };
-  RealtimeInput<ftc_msgs::Estimate> in(&r, "ftc/est/2", [](const auto& m) { return Check(m, 2); });
+  RealtimeInput<ftc_msgs::Estimate> in(&r, "ftc/est/2", 2);
   // A forged sample of period 5 arrives after the genuine one: it must not win as the newer.
   push(2, 5, 1.0);
   push(2, 5, std::numeric_limits<double>::quiet_NaN());
@@ -164,7 +158,7 @@ TEST(RealtimeInput, AForgedSampleNeitherDisplacesNorBlocksAGenuineOne) {
   ASSERT_TRUE(in.held.valid);
   EXPECT_EQ(in.held.sample.xhat(), 1.0);
   EXPECT_EQ(in.rejected, 1);
-  EXPECT_TRUE(r.queue.empty());
+  EXPECT_TRUE(r.empty());
   // A forged sample of a far period does not make period 6 look fresh, and does not hide
   // the genuine sample of period 6 queued behind it.
   push(9, 1000000, 0.0);
@@ -174,17 +168,51 @@ TEST(RealtimeInput, AForgedSampleNeitherDisplacesNorBlocksAGenuineOne) {
   in.Take(6);
   EXPECT_EQ(in.held.sample.step(), 6);
   EXPECT_EQ(in.previous.sample.step(), 5);
-  EXPECT_EQ(r.queue.size(), 1u);
+  EXPECT_EQ(r.size(), 1u);
 }
 
+// The queue is a ring: a full one drops its oldest sample (counted), keeps the order, and
+// RemoveIf keeps the survivors in order; the source time travels with its sample.
+TEST(Ring, DropsTheOldestWhenFullAndKeepsOrder) {
+  Reader<ftc_msgs::Estimate> r(3);
+  for (long long k = 0; k < 5; ++k) r.Inject(ToMsg(1, k, LeaderEstimate{0.0, 0.0}, 0), 10 * k);
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_EQ(r.dropped(), 2u);
+  for (std::size_t n = 0; n < 3; ++n) {
+    EXPECT_EQ(r[n].sample.step(), static_cast<long long>(n) + 2);
+    EXPECT_EQ(r[n].source_ns, 10 * (static_cast<long long>(n) + 2));
+  }
+  r.RemoveIf([](const Received<ftc_msgs::Estimate>& m) { return m.sample.step() == 3; });
+  ASSERT_EQ(r.size(), 2u);
+  EXPECT_EQ(r[0].sample.step(), 2);
+  EXPECT_EQ(r[1].sample.step(), 4);
+  EXPECT_EQ(r[1].source_ns, 40);
+  r.Inject(ToMsg(1, 7, LeaderEstimate{0.0, 0.0}, 0), 70);  // wraps around the storage
+  EXPECT_EQ(r.size(), 3u);
+  EXPECT_EQ(r[2].sample.step(), 7);
+  EXPECT_EQ(r.dropped(), 2u);
+}
+
+// A reader of another run's partition never matches, while a reader of the writer's own
+// partition, created with it, does: the control shows discovery had every chance to match the
+// other one (a slow discovery alone would otherwise pass this test), and a sample written
+// after both readers exist reaches the same-partition reader only.
 TEST(Bus, PartitionsIsolateRuns) {
   Bus a(Options("run-A"));
   Bus b(Options("run-B"));
+  Bus c(Options("run-A"));
   auto w = a.MakeWriter<ftc_msgs::Control>("t/control", Qos::kLockstep);
-  auto r = b.MakeReader<ftc_msgs::Control>("t/control", Qos::kLockstep);
-  std::this_thread::sleep_for(std::chrono::seconds(2));
-  EXPECT_EQ(w->Matched(), 0);
-  EXPECT_EQ(r->Matched(), 0);
+  auto other = b.MakeReader<ftc_msgs::Control>("t/control", Qos::kLockstep);
+  auto same = c.MakeReader<ftc_msgs::Control>("t/control", Qos::kLockstep);
+  for (int i = 0; i < 200 && same->Matched() < 1; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_EQ(same->Matched(), 1) << "the control reader never matched: discovery failed, the test proves nothing";
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the third participant was announced with it
+  ASSERT_TRUE(w->Write(ToControlMsg(1, 0, 2.0, WallClockNs())));
+  EXPECT_TRUE(c.WaitUntil(Clock::now() + std::chrono::seconds(5), [&] { return !same->empty(); }));
+  EXPECT_FALSE(b.WaitUntil(Clock::now() + std::chrono::milliseconds(500), [&] { return !other->empty(); }));
+  EXPECT_EQ(w->Matched(), 1);  // the same-partition reader only
+  EXPECT_EQ(other->Matched(), 0);
+  c.Shutdown();
   b.Shutdown();
   a.Shutdown();
 }
@@ -204,15 +232,11 @@ TEST(Bus, KeyedStatusHoldsMoreThanTenAgents) {
     s.state(1);
     ASSERT_TRUE(w->Write(s)) << agent;
   }
+  b.WaitUntil(Clock::now() + std::chrono::seconds(10), [&] { return r->size() >= kAgents; });
   std::set<unsigned> seen;
-  b.WaitUntil(Clock::now() + std::chrono::seconds(10), [&] {
-    while (!r->queue.empty()) {
-      seen.insert(r->queue.front().agent());
-      r->queue.pop_front();
-      r->source_ns.pop_front();
-    }
-    return seen.size() == kAgents;
-  });
+  auto lock = b.Lock();
+  for (std::size_t n = 0; n < r->size(); ++n) seen.insert((*r)[n].sample.agent());
+  lock.unlock();
   EXPECT_EQ(seen.size(), static_cast<std::size_t>(kAgents));
   b.Shutdown();
   a.Shutdown();

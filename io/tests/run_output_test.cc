@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <optional>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -91,16 +93,16 @@ TEST(SettlingMeter, LastExceedanceDefinesTheTime) {
   m.Add(2, 0.2);  // exceeds again
   m.Add(3, 0.01);
   m.Add(4, 0.0);
-  EXPECT_DOUBLE_EQ(*m.Time(0.5), 1.5);  // first period after k = 2
+  EXPECT_EQ(m.Time(0.5), std::optional<double>(1.5));  // first period after k = 2
   m.Add(5, 0.3);
   EXPECT_FALSE(m.Time(0.5).has_value());  // still exceeding at the end
   SettlingMeter never(0.1);
   never.Add(0, 0.0);
-  EXPECT_DOUBLE_EQ(*never.Time(1.0), 0.0);
+  EXPECT_EQ(never.Time(1.0), std::optional<double>(0.0));
   SettlingMeter nan(0.1);
   nan.Add(0, std::nan(""));
   nan.Add(1, 0.0);
-  EXPECT_DOUBLE_EQ(*nan.Time(1.0), 1.0);  // NaN counts as exceeding
+  EXPECT_EQ(nan.Time(1.0), std::optional<double>(1.0));  // NaN counts as exceeding
 }
 
 }  // namespace

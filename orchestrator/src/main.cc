@@ -1,8 +1,12 @@
-// ftc: the orchestrator and command line. Subcommands: simulate, design, validate, run.
+// ftc: the orchestrator and command line. Subcommands: simulate, design, validate, scenario,
+// report, run. Exit codes: kExitCodes below (also in `ftc --help` and the README).
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <exception>
+#include <string>
+#include <vector>
 
 #include "ftc/cli_common.h"
 #include "ftc/design.h"
@@ -11,11 +15,28 @@
 #include "ftc/run_output.h"
 #include "ftc/scenario_yaml.h"
 #include "ftc/simulate_command.h"
+#include "ftc_version.h"
 #ifdef FTC_WITH_DDS
 #include "ftc/run_command.h"
 #endif
 
 namespace {
+
+using ftc::kExitError;
+using ftc::kExitInvalid;
+using ftc::kExitOk;
+
+/// The subcommand argv names, when it names one that does not exist (CLI11 alone says only
+/// "A subcommand is required").
+std::string UnknownSubcommand(int argc, char** argv, const CLI::App& app) {
+  for (int a = 1; a < argc; ++a) {
+    if (argv[a][0] == '-') continue;  // an option of ftc itself (--help, --version)
+    for (const auto* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+      if (sub->get_name() == argv[a]) return "";
+    return argv[a];
+  }
+  return "";
+}
 
 void AddOverrides(CLI::App* app, ftc::Overrides& o) {
   app->add_option("--protocol", o.protocol, "autonomous | non-autonomous");
@@ -32,6 +53,8 @@ void AddOverrides(CLI::App* app, ftc::Overrides& o) {
 int main(int argc, char** argv) {
   CLI::App app{"ftc: fixed-time leader-follower consensus (Trujillo et al., Nonlinear Dynamics 2020)"};
   app.require_subcommand(1);
+  app.footer(ftc::kExitCodesHelp);
+  app.set_version_flag("--version", std::string("ftc ") + FTC_VERSION + " (git " + FTC_GIT_COMMIT + ")");
   std::string scenario;
   std::string out;
   bool quiet = false;
@@ -73,10 +96,19 @@ int main(int argc, char** argv) {
   run->add_flag("--report", with_report, "render the report when the run ends");
 #endif
 
+  if (const std::string unknown = UnknownSubcommand(argc, argv, app); !unknown.empty()) {
+    std::string names;
+    for (const auto* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    std::fprintf(stderr, "ftc: unknown command '%s' (commands: %s; see ftc --help)\n", unknown.c_str(),
+                 names.c_str());
+    return kExitInvalid;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    const int rc = app.exit(e);  // prints help/version (rc 0) or the error
+    return rc == 0 ? kExitOk : kExitInvalid;
   }
 
   try {
@@ -125,10 +157,10 @@ int main(int argc, char** argv) {
   } catch (const ftc::ScenarioError& e) {
     std::fprintf(stderr, "ftc: invalid scenario:\n");
     for (const auto& m : e.errors()) std::fprintf(stderr, "  %s\n", m.c_str());
-    return 2;
+    return kExitInvalid;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ftc: error: %s\n", e.what());
-    return 1;
+    return kExitError;
   }
-  return 0;
+  return kExitOk;
 }

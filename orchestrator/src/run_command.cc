@@ -296,11 +296,11 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   };
 
   while (phase != Phase::kEnded) {
-    busy.WaitUntil(Clock::now() + std::chrono::milliseconds(50), [&] { return !status->queue.empty(); });
+    busy.WaitUntil(Clock::now() + std::chrono::milliseconds(50), [&] { return !status->empty(); });
     {
       auto lock = busy.Lock();
-      while (!status->queue.empty()) {
-        const auto& m = status->queue.front();
+      while (!status->empty()) {
+        const auto& m = status->front().sample;
         if (m.agent() <= static_cast<unsigned>(n + 1)) {
           AgentView& v = agents[m.agent()];
           v.state = static_cast<bus::AgentState>(m.state());
@@ -312,8 +312,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
           v.seen = true;
           v.last_seen = Clock::now();
         }
-        status->queue.pop_front();
-        status->source_ns.pop_front();
+        status->PopFront();
       }
     }
     // A process that ended by itself before the run ended.
@@ -554,9 +553,9 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
               discovery_seconds, dir.c_str());
   if (!st.completed) {
     std::fprintf(stderr, "ftc run: stopped early: %s\n", st.reason.c_str());
-    return 3;
+    return kExitPartial;
   }
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace ftc

@@ -36,9 +36,9 @@ int RunSimulate(const Scenario& s, const std::string& out_dir_flag, bool quiet, 
   }
   if (!r.completed) {
     std::fprintf(stderr, "ftc simulate: %s\n", r.stop_reason.c_str());
-    return 3;
+    return kExitPartial;
   }
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace ftc

@@ -1,5 +1,7 @@
 """ftc's command line: validate, design, simulate and their errors."""
 import os
+import re
+import subprocess
 import unittest
 
 from ftc_it import FTC, SCENARIOS, FtcRun, load_json, main, read_file, run, tmpdir
@@ -9,8 +11,33 @@ class Cli(unittest.TestCase):
     def test_help(self):
         r = run([FTC, "--help"])
         self.assertEqual(r.returncode, 0)
-        for sub in ("simulate", "design", "validate", "run"):
-            self.assertIn(sub, r.stdout)
+        # Each subcommand is listed on a line of its own ("  run   run the scenario ..."): a bare
+        # substring test would pass on another command's description.
+        listed = re.findall(r"^\s+([a-z]+)\s{2,}\S", r.stdout, re.M)
+        for sub in ("simulate", "design", "validate", "scenario", "report", "run"):
+            self.assertIn(sub, listed, r.stdout)
+        self.assertIn("Exit codes: 0 done", r.stdout)
+
+    def test_version_names_the_commit(self):
+        r = run([FTC, "--version"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        # The commit of the checkout ftc was built from (this test runs in that checkout).
+        head = subprocess.run(["git", "-C", os.path.dirname(__file__), "rev-parse", "--short=12", "HEAD"],
+                              capture_output=True, text=True)
+        self.assertRegex(r.stdout, r"^ftc \d+\.\d+\.\d+ \(git [0-9a-f]{12}(-dirty)?\)")
+        if head.returncode == 0:
+            self.assertIn(head.stdout.strip(), r.stdout)
+
+    def test_unknown_command_is_named(self):
+        r = run([FTC, "frobnicate"])
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("unknown command 'frobnicate'", r.stderr)
+        self.assertIn("simulate", r.stderr)
+
+    def test_bad_flag_is_a_usage_error(self):
+        r = run([FTC, "simulate", "--no-such-flag"])
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("--no-such-flag", r.stderr)
 
     def test_validate_paper_example(self):
         r = run([FTC, "validate", os.path.join(SCENARIOS, "paper-example.yaml")])

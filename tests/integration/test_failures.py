@@ -8,7 +8,7 @@ import subprocess
 import time
 import unittest
 
-from ftc_it import BIN, FtcRun, assert_all_gone, main, read_file, shm_entries, tmpdir
+from ftc_it import BIN, FtcRun, assert_all_gone, main, read_file, recorded_periods, shm_entries, tmpdir
 
 LONG = ["--duration", "2"]  # 200000 periods: far longer than any of these tests
 
@@ -28,7 +28,17 @@ class Failures(unittest.TestCase):
             self.assertIn(text, r.stderr)
         rows = read_file(os.path.join(r.out, "trajectory.csv")).splitlines()
         self.assertGreater(len(rows), 1, "the periods recorded before the failure are kept")
-        self.assertEqual(s["periods_recorded"], s["periods_recorded"])
+        # What the summary counts is what the record files hold, read here from their headers
+        # (independently of ftc's merge): in lock-step a period is merged when the leader and
+        # every follower recorded it, so the count is the smallest of theirs.
+        n = len(s["processes"]) - 2
+        files = ["leader.bin"] + ["follower-%d.bin" % i for i in range(1, n + 1)]
+        in_records = min(recorded_periods(os.path.join(r.out, "records", f)) for f in files)
+        self.assertEqual(s["periods_recorded"], in_records)
+        self.assertLess(s["periods_recorded"], s["periods_expected"])
+        # ... and trajectory.csv has a row for every 100th of them (sample_period 1e-3 s over the
+        # paper's period 1e-5 s), from period 0 on.
+        self.assertEqual(len(rows) - 1, (in_records - 1) // 100 + 1)
         return s
 
     def test_killed_follower(self):

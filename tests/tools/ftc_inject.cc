@@ -45,11 +45,10 @@ int main(int argc, char** argv) {
   while (std::chrono::steady_clock::now() < end && !ftc::g_stop_requested.load()) {
     long long k = -1;
     bus.WaitUntil(std::chrono::steady_clock::now() + std::chrono::milliseconds(100), [&] {
-      while (!reader->queue.empty()) {
-        if (static_cast<int>(reader->queue.front().agent()) == agent && std::isfinite(reader->queue.front().xhat()))
-          k = reader->queue.front().step();
-        reader->queue.pop_front();
-        reader->source_ns.pop_front();
+      while (!reader->empty()) {
+        const auto& m = reader->front().sample;
+        if (static_cast<int>(m.agent()) == agent && std::isfinite(m.xhat())) k = m.step();
+        reader->PopFront();
       }
       return k >= 0;
     });

@@ -10,6 +10,15 @@
 
 namespace ftc {
 
+/// Exit codes of `ftc`, one meaning each (README, `ftc --help`).
+constexpr int kExitOk = 0;
+constexpr int kExitError = 1;    ///< an I/O or run-time error (the message names it)
+constexpr int kExitInvalid = 2;  ///< an invalid scenario file or command line
+constexpr int kExitPartial = 3;  ///< the run stopped early: its results are marked partial
+constexpr const char* kExitCodesHelp =
+    "Exit codes: 0 done; 1 error (I/O, a process that could not start, ...); 2 invalid scenario or command "
+    "line; 3 the run stopped early and its results are marked partial (summary.json says why).";
+
 /// Command-line overrides of scenario fields (each re-validated with the scenario).
 struct Overrides {
   std::optional<std::string> protocol;

@@ -2,11 +2,20 @@
 // The one DDS adapter layer: a participant with the run's transport, and typed writers and
 // readers whose QoS is chosen here, deliberately, for every topic of ftc (docs/dds.md).
 //
-// Threading: Fast DDS calls the reader listeners on its own threads; they move samples into
-// per-reader queues under the bus mutex and notify one condition variable. The process's loop
-// waits on it with Bus::WaitUntil, whose predicate the listener evaluates (under the mutex) to
-// wake the loop only when it can go on. Predicates read the queues and plain values only.
-// Nothing else is shared.
+// Threading contract (what the code does; bus_test.cc tests each point):
+//  - Fast DDS calls a reader's listener on its own receive thread. The listener deserializes
+//    into a sample buffer of the reader's own (touched by that thread only), then, under the bus
+//    mutex, copies it into the reader's private queue of {sample, source time}: a ring of fixed
+//    capacity allocated when the reader is made, so a delivery allocates nothing once each slot
+//    has held a sample (ftc's IDL types are fixed-size but for AgentStatus.message).
+//  - Everything shared between those threads and the process's own is the readers' queues and
+//    the list of waiting predicates, all under the one bus mutex. A queue is read and changed
+//    only with the mutex held: inside a Bus::WaitUntil predicate (read only) or under Bus::Lock().
+//  - A WaitUntil predicate only reads: the delivering thread evaluates it too, under the mutex,
+//    to decide whether to wake the waiter, so it must not change anything, nor allocate. Taking
+//    samples happens after WaitUntil returns, under Bus::Lock().
+//  - The delivery hook (SetDeliveryHook) runs on the delivering thread after the mutex is
+//    released: the lock-step driver steps periods there (node.h) under its own step lock.
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -99,33 +108,111 @@ class Writer : public WriterBase {
   }
 };
 
-/// Reader side: samples arrive on a Fast DDS thread and wait in `queue` until the loop takes them.
+/// A received sample and its source timestamp (ns on the sender's wall clock).
+template <typename T>
+struct Received {
+  T sample;
+  std::int64_t source_ns = 0;
+};
+
+/// A FIFO of at most `capacity` elements over storage allocated once: pushing into a full ring
+/// overwrites the oldest. Not thread-safe: a Reader guards its ring with the bus mutex.
+template <typename E>
+class Ring {
+ public:
+  explicit Ring(std::size_t capacity = 1) : slots_(std::max<std::size_t>(capacity, 1)) {}
+  [[nodiscard]] std::size_t size() const { return size_; }
+  [[nodiscard]] bool empty() const { return size_ == 0; }
+  [[nodiscard]] std::size_t capacity() const { return slots_.size(); }
+  /// The i-th oldest element, 0 <= i < size().
+  const E& operator[](std::size_t i) const { return slots_[(head_ + i) % slots_.size()]; }
+  const E& front() const { return (*this)[0]; }
+  /// Copies e into the next slot (a copy-assignment into storage that already exists).
+  /// Returns true when the ring was full and the oldest element was dropped.
+  bool Push(const E& e) {
+    const bool full = size_ == slots_.size();
+    if (full) PopFront();
+    slots_[(head_ + size_) % slots_.size()] = e;
+    ++size_;
+    return full;
+  }
+  void PopFront() {
+    head_ = (head_ + 1) % slots_.size();
+    --size_;
+  }
+  void Clear() { head_ = size_ = 0; }
+  /// Removes every element for which drop(e) is true, keeping the others in order.
+  template <typename Drop>
+  void RemoveIf(Drop drop) {
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < size_; ++i) {
+      E& e = slots_[(head_ + i) % slots_.size()];
+      if (drop(static_cast<const E&>(e))) continue;
+      if (kept != i) std::swap(slots_[(head_ + kept) % slots_.size()], e);
+      ++kept;
+    }
+    size_ = kept;
+  }
+
+ private:
+  std::vector<E> slots_;
+  std::size_t head_ = 0;
+  std::size_t size_ = 0;
+};
+
+/// Reader side: samples arrive on a Fast DDS thread and wait in the reader's queue until the
+/// process takes them. Every member below but Matched() and dropped() needs the bus mutex held:
+/// inside a Bus::WaitUntil predicate (the const ones only) or under Bus::Lock().
 class ReaderBase : public fdds::DataReaderListener {
  public:
   ~ReaderBase() override;
   [[nodiscard]] int Matched() const;
   fdds::DataReader* raw() const { return reader_; }
+  /// Samples overwritten because the queue was full (under the bus mutex).
   std::uint64_t dropped() const { return dropped_; }
 
  protected:
   friend class Bus;
   fdds::DataReader* reader_ = nullptr;
   Bus* bus_ = nullptr;
-  std::size_t capacity_ = 64;
-  std::uint64_t dropped_ = 0;  ///< overwritten because the queue was full (guarded by bus mutex)
+  std::uint64_t dropped_ = 0;
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus&) override;
 };
 
 template <typename T>
 class Reader : public ReaderBase {
  public:
-  /// Samples received and not yet taken, oldest first. Access only inside Bus::WaitUntil's
-  /// predicate or with Bus::Lock held.
-  std::deque<T> queue;
-  /// Source timestamps (ns) of the samples in `queue`, same order.
-  std::deque<std::int64_t> source_ns;
+  explicit Reader(std::size_t capacity) : queue_(capacity) {}
+
+  [[nodiscard]] bool empty() const { return queue_.empty(); }
+  [[nodiscard]] std::size_t size() const { return queue_.size(); }
+  [[nodiscard]] std::size_t capacity() const { return queue_.capacity(); }
+  /// The i-th oldest sample received and not yet taken.
+  const Received<T>& operator[](std::size_t i) const { return queue_[i]; }
+  const Received<T>& front() const { return queue_.front(); }
+  void PopFront() { queue_.PopFront(); }
+  /// Queues a sample as a delivery would, without waking anyone (tests and tools).
+  void Inject(const T& sample, std::int64_t source_ns) {
+    if (queue_.Push(Received<T>{sample, source_ns})) ++dropped_;
+  }
+  /// Removes the samples for which drop(received) is true, keeping the others in order.
+  template <typename Drop>
+  void RemoveIf(Drop drop) {
+    queue_.RemoveIf(drop);
+  }
+  /// Whether any queued sample satisfies pred (a read-only predicate may call it).
+  template <typename Pred>
+  [[nodiscard]] bool Any(Pred pred) const {
+    for (std::size_t i = 0; i < queue_.size(); ++i)
+      if (pred(queue_[i])) return true;
+    return false;
+  }
 
   void on_data_available(fdds::DataReader* reader) override;
+
+ private:
+  Ring<Received<T>> queue_;
+  Received<T> incoming_;  ///< deserialization buffer: the delivering thread's only, outside the mutex
 };
 
 /// One DomainParticipant with its publisher and subscriber.
@@ -142,7 +229,8 @@ class Bus {
   template <typename T>
   std::unique_ptr<Reader<T>> MakeReader(const std::string& topic, Qos qos, int expected_instances = 1);
 
-  /// Waits until pred() (called with the bus mutex held) is true, or until the deadline.
+  /// Waits until pred() (called with the bus mutex held, also by delivering threads: it must
+  /// only read) is true, or until the deadline.
   /// While it waits, a listener that delivers a sample evaluates pred() itself and wakes this
   /// thread only when it has become true: a context switch per wait, not one per sample
   /// (context switches are most of a lock-step period's CPU time, docs/dds.md).
@@ -233,28 +321,21 @@ std::unique_ptr<Writer<T>> Bus::MakeWriter(const std::string& topic, Qos qos, in
 template <typename T>
 std::unique_ptr<Reader<T>> Bus::MakeReader(const std::string& topic, Qos qos, int expected_instances) {
   RegisterType(new typename TypeOf<T>::PubSub());
-  auto r = std::make_unique<Reader<T>>();
-  r->bus_ = this;
   // Real time keeps a few: a sample of the next period may arrive before this one is used.
-  r->capacity_ = qos == Qos::kRealtime ? 4 : (qos == Qos::kStatus ? 4096 : 256);
+  auto r = std::make_unique<Reader<T>>(qos == Qos::kRealtime ? 4 : (qos == Qos::kStatus ? 4096 : 256));
+  r->bus_ = this;
   r->reader_ = CreateReader(topic, TypeOf<T>::Name(), qos, expected_instances, r.get());
   return r;
 }
 
 template <typename T>
 void Reader<T>::on_data_available(fdds::DataReader* reader) {
-  T sample;
   fdds::SampleInfo info;
-  while (reader->take_next_sample(&sample, &info) == ReturnCode::RETCODE_OK) {
+  while (reader->take_next_sample(&incoming_.sample, &info) == ReturnCode::RETCODE_OK) {
     if (!info.valid_data) continue;
+    incoming_.source_ns = info.source_timestamp.to_ns();
     bus_->Deliver([&] {
-      if (queue.size() >= capacity_) {
-        queue.pop_front();
-        source_ns.pop_front();
-        ++dropped_;
-      }
-      queue.push_back(sample);
-      source_ns.push_back(info.source_timestamp.to_ns());
+      if (queue_.Push(incoming_)) ++dropped_;
     });
   }
 }

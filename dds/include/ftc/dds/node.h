@@ -86,7 +86,7 @@ class NodeRuntime {
 
   std::string RecordPath() const;
   /// True when a run-control sample (STOP) waits to be read; call under the bus lock.
-  bool ControlPending() const { return !control_->queue.empty(); }
+  bool ControlPending() const { return !control_->empty(); }
   /// What RequestRealtimePriority granted this process (real-time mode), for the loop statistics.
   const Scheduling& scheduling() const { return scheduling_; }
 
@@ -161,23 +161,17 @@ class LockstepDriver {
 /// ones, leaves newer ones. Returns false if the period-k sample has not arrived yet.
 template <typename T>
 bool TakePeriod(Reader<T>& r, long long k, T* out) {
-  while (!r.queue.empty() && r.queue.front().step() < k) {
-    r.queue.pop_front();
-    r.source_ns.pop_front();
-  }
-  if (r.queue.empty() || r.queue.front().step() != k) return false;
-  *out = r.queue.front();
-  r.queue.pop_front();
-  r.source_ns.pop_front();
+  while (!r.empty() && r.front().sample.step() < k) r.PopFront();
+  if (r.empty() || r.front().sample.step() != k) return false;
+  *out = r.front().sample;
+  r.PopFront();
   return true;
 }
 
+/// Whether the sample of period k is queued (read only: a WaitUntil predicate may call it).
 template <typename T>
-bool HasPeriod(Reader<T>& r, long long k) {
-  for (const auto& s : r.queue) {
-    if (s.step() == k) return true;
-  }
-  return false;
+bool HasPeriod(const Reader<T>& r, long long k) {
+  return r.Any([k](const Received<T>& m) { return m.sample.step() == k; });
 }
 
 /// Absolute deadlines of a monotonic clock from a common start time announced on the wall
@@ -216,27 +210,28 @@ struct Held {
   bool valid = false;
 };
 
-/// One real-time input: its reader, the sample held from it (zero-order hold) and the check a
-/// sample must pass. Every queued sample a period looks at is checked: one that fails is
-/// dropped and counted (the first rejection of each input is logged with its reason), so a
-/// forged sample can neither reach the laws nor displace a genuine one.
+/// One real-time input: its reader, the sample held from it (zero-order hold) and the sender it
+/// must come from. Every queued sample a period looks at is checked with Plausible (translate.h,
+/// no allocation): one that fails is dropped and counted (the first rejection of each input is
+/// logged with Check's reason), so a forged sample can neither reach the laws nor displace a
+/// genuine one.
 template <typename T>
 struct RealtimeInput {
-  RealtimeInput(Reader<T>* r, std::string name, std::function<std::optional<std::string>(const T&)> c)
-      : reader(r), topic(std::move(name)), check(std::move(c)) {}
+  RealtimeInput(Reader<T>* r, std::string name, int expected_agent)
+      : reader(r), topic(std::move(name)), agent(expected_agent) {}
   Reader<T>* reader = nullptr;
   std::string topic;
-  std::function<std::optional<std::string>(const T&)> check;
+  int agent = 0;  ///< the agent whose samples this input takes
   Held<T> held;
   Held<T> previous;  ///< the sample held before `held` (an earlier period), for its rate of change
   long long rejected = 0;
 
   /// True when the held sample, or a queued one that passes the check, is of period k or
-  /// newer (call under the bus lock).
+  /// newer. Read only, allocation-free: a WaitUntil predicate (call under the bus lock).
   bool Fresh(long long k) const {
     if (held.valid && held.sample.step() >= k) return true;
-    return std::any_of(reader->queue.begin(), reader->queue.end(),
-                       [&](const T& m) { return m.step() >= k && !check(m); });
+    return reader->Any(
+        [&](const Received<T>& m) { return m.sample.step() >= k && Plausible(m.sample, agent); });
   }
   /// Holds the newest queued sample of period <= k that passes the check; samples of later
   /// periods stay queued for their own period (a neighbour that already ran period k sent its
@@ -244,24 +239,15 @@ struct RealtimeInput {
   /// whenever they arrived in time. Call under the bus lock.
   void Take(long long k) {
     Held<T> best;
-    std::size_t kept = 0;
-    auto& q = reader->queue;
-    auto& ns = reader->source_ns;
-    for (std::size_t n = 0; n < q.size(); ++n) {
-      if (q[n].step() > k) {
-        q[kept] = q[n];
-        ns[kept] = ns[n];
-        ++kept;
-        continue;
+    reader->RemoveIf([&](const Received<T>& m) {
+      if (m.sample.step() > k) return false;  // stays for its own period
+      if (!Plausible(m.sample, agent)) {
+        if (rejected++ == 0) spdlog::warn("real time: rejected a sample on {}: {}", topic, Check(m.sample, agent).value_or("?"));
+        return true;
       }
-      if (auto bad = check(q[n])) {
-        if (rejected++ == 0) spdlog::warn("real time: rejected a sample on {}: {}", topic, *bad);
-        continue;
-      }
-      if (!best.valid || q[n].step() >= best.sample.step()) best = {q[n], ns[n], true};
-    }
-    q.resize(kept);
-    ns.resize(kept);
+      if (!best.valid || m.sample.step() >= best.sample.step()) best = {m.sample, m.source_ns, true};
+      return true;
+    });
     if (!best.valid || (held.valid && best.sample.step() < held.sample.step())) return;
     if (held.valid && held.sample.step() < best.sample.step()) previous = held;
     held = best;

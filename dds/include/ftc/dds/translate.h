@@ -21,9 +21,17 @@ LeaderEstimate FromMsg(const ftc_msgs::Estimate& m);
 PlantState FromMsg(const ftc_msgs::LeaderState& m);
 PlantState FromMsg(const ftc_msgs::PlantState& m);
 
+/// Whether a received sample may be used: it comes from (or is for) `expected_agent`, is of a
+/// period >= 0 and its values are finite. Allocation-free, for the real-time path; Check says
+/// why not. The leader's agent is 0.
+bool Plausible(const ftc_msgs::Estimate& m, int expected_agent);
+bool Plausible(const ftc_msgs::LeaderState& m, int expected_agent = 0);
+bool Plausible(const ftc_msgs::PlantState& m, int expected_agent);
+bool Plausible(const ftc_msgs::Control& m, int expected_agent);
+
 /// Checks a received sample; the message names the topic, the sender and what is wrong.
 std::optional<std::string> Check(const ftc_msgs::Estimate& m, int expected_agent);
-std::optional<std::string> Check(const ftc_msgs::LeaderState& m);
+std::optional<std::string> Check(const ftc_msgs::LeaderState& m, int expected_agent = 0);
 std::optional<std::string> Check(const ftc_msgs::PlantState& m, int expected_agent);
 std::optional<std::string> Check(const ftc_msgs::Control& m, int expected_agent);
 
