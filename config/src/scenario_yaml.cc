@@ -2,7 +2,11 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -28,6 +32,11 @@ class Reader {
 
   std::vector<std::string> errors;
   std::map<std::string, int> lines;  ///< key path -> line (1-based), for validation messages
+  /// The follower list or the graph could not be read as a whole: the validator's graph checks
+  /// would speak of the defaults, not of what the file wrote.
+  bool graph_unread = false;
+  /// graph.leader_links could not be read: every b_i stayed 0.
+  bool links_unread = false;
 
   void Error(const std::string& path, const YAML::Node& n, const std::string& what) {
     std::ostringstream o;
@@ -75,6 +84,19 @@ class Reader {
     }
     *out = v;
     return true;
+  }
+
+  /// Records the line of a list item or a key that Map() does not visit.
+  void Line(const std::string& path, const YAML::Node& n) {
+    if (n.IsDefined() && n.Mark().line >= 0) lines[path] = n.Mark().line + 1;
+  }
+
+  void ReqNumber(const YAML::Node& m, const std::string& path, const std::string& key, double* out) {
+    const YAML::Node n = m[key];
+    if (!n.IsDefined() || n.IsNull())
+      Error(Sub(path, key), m, "missing (required)");
+    else
+      Number(n, Sub(path, key), out);
   }
 
   void OptNumber(const YAML::Node& m, const std::string& path, const std::string& key, double* out) {
@@ -216,20 +238,32 @@ Scenario ParseRoot(Reader& r, const YAML::Node& root) {
   const YAML::Node fs = root["followers"];
   if (g.IsDefined() != fs.IsDefined()) {
     r.Error(g.IsDefined() ? "followers" : "graph", root, "a scenario that gives 'graph' or 'followers' must give both");
+    r.graph_unread = true;
+  }
+  if (fs.IsDefined() && fs.IsSequence() && fs.size() > static_cast<std::size_t>(kMaxFollowers)) {
+    // Checked before anything per follower is built (the graph's matrices are N x N).
+    r.Error("followers", fs,
+            std::to_string(fs.size()) + " followers: at most " + std::to_string(kMaxFollowers) + " are supported");
+    r.graph_unread = true;
+    return s;
   }
   if (fs.IsDefined()) {
     s.followers.clear();
     if (!fs.IsSequence() || fs.size() == 0) {
       r.Error("followers", fs, "expected a non-empty list of followers");
+      r.graph_unread = true;
     } else {
       for (std::size_t i = 0; i < fs.size(); ++i) {
         const std::string fp = "followers[" + std::to_string(i + 1) + "]";
+        r.Line(fp, fs[i]);
         FollowerSpec f;
         if (r.Map(fs[i], fp, {"x", "v", "xhat", "vhat", "disturbance", "delta"})) {
-          r.OptNumber(fs[i], fp, "x", &f.x0);
-          r.OptNumber(fs[i], fp, "v", &f.v0);
-          r.OptNumber(fs[i], fp, "xhat", &f.xhat0);
-          r.OptNumber(fs[i], fp, "vhat", &f.vhat0);
+          // The initial state and estimate have no default: a follower that leaves one out
+          // would silently start at 0.
+          r.ReqNumber(fs[i], fp, "x", &f.x0);
+          r.ReqNumber(fs[i], fp, "v", &f.v0);
+          r.ReqNumber(fs[i], fp, "xhat", &f.xhat0);
+          r.ReqNumber(fs[i], fp, "vhat", &f.vhat0);
           ReadSignal(r, fs[i]["disturbance"], fp + ".disturbance", &f.disturbance);
           r.OptNumber(fs[i], fp, "delta", &f.delta);
         }
@@ -241,7 +275,9 @@ Scenario ParseRoot(Reader& r, const YAML::Node& root) {
     s.graph = Graph{};
     s.graph.n = static_cast<int>(s.followers.size());
     s.graph.leader_links.assign(s.followers.size(), 0.0);
-    if (r.Map(g, "graph", {"edges", "leader_links"})) {
+    if (!r.Map(g, "graph", {"edges", "leader_links"})) {
+      r.graph_unread = true;
+    } else {
       const YAML::Node e = g["edges"];
       if (e.IsDefined() && !e.IsNull()) {
         if (!e.IsSequence()) {
@@ -249,6 +285,7 @@ Scenario ParseRoot(Reader& r, const YAML::Node& root) {
         } else {
           for (std::size_t m = 0; m < e.size(); ++m) {
             const std::string ep = "graph.edges[" + std::to_string(m + 1) + "]";
+            r.Line(ep, e[m]);
             if (!e[m].IsSequence() || (e[m].size() != 2 && e[m].size() != 3)) {
               r.Error(ep, e[m], "expected [i, j] or [i, j, weight]");
               continue;
@@ -264,10 +301,12 @@ Scenario ParseRoot(Reader& r, const YAML::Node& root) {
       const YAML::Node b = g["leader_links"];
       if (!b.IsDefined() || !b.IsMap()) {
         r.Error("graph.leader_links", b.IsDefined() ? b : g, "expected a mapping follower -> b_i, e.g. {1: 1.0}");
+        r.links_unread = true;
       } else {
         for (const auto& kv : b) {
           int i = 0;
           const std::string bp = "graph.leader_links." + kv.first.Scalar();
+          r.Line(bp, kv.first);
           if (!r.Int(kv.first, bp, &i)) continue;
           if (i < 1 || i > s.graph.n) {
             r.Error(bp, kv.first, "follower index out of range 1.." + std::to_string(s.graph.n));
@@ -357,16 +396,18 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source) 
   } catch (const YAML::Exception& e) {
     throw ScenarioError({source + ": not valid YAML: " + e.what()});
   }
+  if (!root.IsDefined() || root.IsNull())
+    throw ScenarioError({source + ": the scenario is empty (no keys); give no scenario to run the paper's example"});
   Reader r(source);
-  Scenario s;
-  if (!root.IsDefined() || root.IsNull()) {
-    s = PaperExample();  // an empty file means "all defaults"
-  } else {
-    s = ParseRoot(r, root);
-  }
-  if (!r.errors.empty()) throw ScenarioError(r.errors);
-  std::vector<std::string> errors;
+  const Scenario s = ParseRoot(r, root);
+  // One pass: the reader's errors and the validator's together. A field the reader could not
+  // take keeps its default (a bad edge is left out), so the validator does not repeat it; only
+  // an unreadable follower list or graph, or unreadable leader links, would make its checks
+  // speak of values nobody wrote, and those checks are left out.
+  std::vector<std::string> errors = r.errors;
   for (const auto& e : ValidateScenario(s)) {
+    if (r.graph_unread && (e.rfind("graph", 0) == 0 || e.rfind("followers: ", 0) == 0)) continue;
+    if (r.links_unread && e.rfind("graph.leader_links: no follower hears", 0) == 0) continue;
     // Name the line where the validated field was written, when the file wrote it.
     const auto colon = e.find(':');
     std::string field = colon == std::string::npos ? "" : e.substr(0, colon);
@@ -387,8 +428,17 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source) 
 }
 
 Scenario LoadScenarioFile(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (!fs::exists(st)) throw ScenarioError({path + ": cannot open the scenario file (no such file)"});
+  if (fs::is_directory(st)) throw ScenarioError({path + ": is a directory, not a scenario file"});
+  if (!fs::is_regular_file(st)) throw ScenarioError({path + ": is not a regular file (a scenario is a YAML file)"});
+  if (fs::file_size(path, ec) > kMaxScenarioBytes)
+    throw ScenarioError({path + ": the file is larger than " + std::to_string(kMaxScenarioBytes >> 20) +
+                         " MiB; a scenario of " + std::to_string(kMaxFollowers) + " followers needs far less"});
   std::ifstream in(path);
-  if (!in) throw ScenarioError({path + ": cannot open the scenario file"});
+  if (!in) throw ScenarioError({path + ": cannot open the scenario file (" + std::strerror(errno) + ")"});
   std::stringstream ss;
   ss << in.rdbuf();
   return ParseScenario(ss.str(), path);

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <utility>
+
 #include <cmath>
 
 namespace ftc {
@@ -75,10 +78,6 @@ TEST(ScenarioYaml, RoundTripIsExact) {
   EXPECT_EQ(back.simulation.tolerance_tracking, s.simulation.tolerance_tracking);
 }
 
-TEST(ScenarioYaml, EmptyFileMeansDefaults) {
-  ExpectSameScenario(ParseScenario("", "empty.yaml"), PaperExample());
-}
-
 TEST(ScenarioYaml, UnknownKeyNamesKeyAndLine) {
   const std::string e = ErrorsOf("protocol: autonomous\nobserver:\n  alpah: 1.0\n");
   EXPECT_NE(e.find("test.yaml: observer.alpah: unknown key"), std::string::npos) << e;
@@ -112,7 +111,9 @@ TEST(ScenarioYaml, OutOfRangeValuesNameFieldAndLine) {
 }
 
 TEST(ScenarioYaml, BadGraphsAreRejectedWithTheEdge) {
-  const std::string base = "followers:\n  - {x: 0}\n  - {x: 1}\n  - {x: 2}\n";
+  const std::string base =
+      "followers:\n  - {x: 0, v: 0, xhat: 0, vhat: 0}\n  - {x: 1, v: 0, xhat: 0, vhat: 0}\n  - {x: 2, v: 0, xhat: 0, "
+      "vhat: 0}\n";
   std::string e = ErrorsOf(base + "graph:\n  edges: [[1, 2], [2, 2]]\n  leader_links: {1: 1}\n");
   EXPECT_NE(e.find("edge 2 (2-2): self-loop"), std::string::npos) << e;
   EXPECT_NE(e.find("follower 3 is not reachable from the leader"), std::string::npos) << e;
@@ -145,6 +146,78 @@ TEST(ScenarioYaml, SignalsAreParsedAndChecked) {
 
 TEST(ScenarioYaml, MalformedYamlIsAnError) {
   EXPECT_NE(ErrorsOf("observer: [1, 2\n").find("not valid YAML"), std::string::npos);
+}
+
+// Every error of a file in one pass, each with the line of the item it is about: a bad leader
+// link no longer hides the edge errors (self-loop, index out of range, negative weight,
+// duplicate, unreachable follower), and each edge error names the edge's own line.
+TEST(ScenarioYaml, EveryErrorInOnePassWithItsOwnLine) {
+  const std::string text =
+      "followers:\n"                                    // line 1
+      "  - {x: 0, v: 0, xhat: 0, vhat: 0}\n"            // 2
+      "  - {x: 1, v: 0, xhat: 0, vhat: 0}\n"            // 3
+      "  - {x: 2, v: 0, xhat: 0, vhat: 0}\n"            // 4
+      "  - {x: 3, v: 0, xhat: 0, vhat: 0}\n"            // 5
+      "  - {x: 4, v: 0, xhat: 0, vhat: 0}\n"            // 6
+      "graph:\n"                                        // 7
+      "  edges:\n"                                      // 8
+      "    - [1, 2]\n"                                  // 9
+      "    - [2, 2]\n"                                  // 10: self-loop
+      "    - [1, 9]\n"                                  // 11: out of range
+      "    - [2, 3, -1]\n"                              // 12: negative weight
+      "    - [2, 1]\n"                                  // 13: duplicate
+      "  leader_links: {1: 1, 7: 1}\n"                  // 14: 7 out of range; 4, 5 unreachable
+      "simulation:\n"                                   // 15
+      "  dt: -1\n";                                     // 16
+  const std::string e = ErrorsOf(text);
+  EXPECT_NE(e.find("graph.leader_links.7: follower index out of range 1..5 (line 14)"), std::string::npos) << e;
+  EXPECT_NE(e.find("edge 2 (2-2): self-loop on follower 2 (line 10)"), std::string::npos) << e;
+  EXPECT_NE(e.find("edge 3 (1-9): follower index out of range 1..5 (line 11)"), std::string::npos) << e;
+  EXPECT_NE(e.find("edge 4 (2-3): weight must be finite and > 0 (got -1) (line 12)"), std::string::npos) << e;
+  EXPECT_NE(e.find("edge 5 (2-1): duplicate edge"), std::string::npos) << e;
+  EXPECT_NE(e.find("(line 13)"), std::string::npos) << e;
+  EXPECT_NE(e.find("follower 3 is not reachable"), std::string::npos) << e;
+  EXPECT_NE(e.find("follower 4 is not reachable"), std::string::npos) << e;
+  EXPECT_NE(e.find("simulation.dt: must be a finite number > 0 (got -1) (line 16)"), std::string::npos) << e;
+}
+
+TEST(ScenarioYaml, AFollowerWithoutItsStateIsAnError) {
+  const std::string e = ErrorsOf(
+      "followers:\n  - {x: 0, v: 0, xhat: 0, vhat: 0}\n  - {x: 1, xhat: 0}\ngraph:\n  edges: [[1, 2]]\n  leader_links: "
+      "{1: 1}\n");
+  EXPECT_NE(e.find("followers[2].v: missing (required) (line 3)"), std::string::npos) << e;
+  EXPECT_NE(e.find("followers[2].vhat: missing (required) (line 3)"), std::string::npos) << e;
+  EXPECT_EQ(e.find("followers[1]"), std::string::npos) << e;
+  EXPECT_EQ(e.find("followers[2].x:"), std::string::npos) << e;
+}
+
+// The limit on N is checked from the list's length, before any follower is built: a list far
+// over it fails at once with the limit in the message.
+TEST(ScenarioYaml, TooManyFollowersIsAnErrorBeforeAnythingIsBuilt) {
+  std::string text = "followers:\n";
+  for (int i = 0; i < kMaxFollowers + 1; ++i) text += "  - {x: 0, v: 0, xhat: 0, vhat: 0}\n";
+  text += "graph:\n  edges: []\n  leader_links: {1: 1}\n";
+  const std::string e = ErrorsOf(text);
+  EXPECT_NE(e.find("followers: 1001 followers: at most 1000 are supported (line 2)"), std::string::npos) << e;
+  EXPECT_EQ(e.find("not reachable"), std::string::npos) << e;  // no graph checks of a list not read
+}
+
+TEST(ScenarioYaml, AnEmptyScenarioIsAnError) {
+  EXPECT_NE(ErrorsOf("").find("the scenario is empty"), std::string::npos);
+  EXPECT_NE(ErrorsOf("# only a comment\n").find("the scenario is empty"), std::string::npos);
+}
+
+TEST(ScenarioYaml, DirectoriesAndNonFilesAreErrors) {
+  const auto dir = std::filesystem::temp_directory_path();
+  for (const auto& [path, what] : {std::pair<std::string, std::string>{dir.string(), "is a directory"},
+                                   {"/dev/null", "is not a regular file"}}) {
+    try {
+      LoadScenarioFile(path);
+      FAIL() << path;
+    } catch (const ScenarioError& e) {
+      EXPECT_NE(std::string(e.what()).find(path + ": " + what), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(ScenarioYaml, MissingFileIsAnError) {

@@ -26,7 +26,8 @@ std::vector<std::string> ValidateGraph(const Graph& g) {
   for (std::size_t e = 0; e < g.edges.size(); ++e) {
     const Edge& ed = g.edges[e];
     std::ostringstream where;
-    where << "graph: edge " << e + 1 << " (" << ed.i << "-" << ed.j << ")";
+    // The field path first (the scenario reader names its line from it), then the edge.
+    where << "graph.edges[" << e + 1 << "]: edge " << e + 1 << " (" << ed.i << "-" << ed.j << ")";
     if (ed.i < 1 || ed.i > g.n || ed.j < 1 || ed.j > g.n) {
       errors.push_back(where.str() + ": follower index out of range 1.." + std::to_string(g.n));
       continue;
@@ -55,7 +56,7 @@ std::vector<std::string> ValidateGraph(const Graph& g) {
     const double b = g.leader_links[i - 1];
     if (!std::isfinite(b) || b < 0.0) {
       std::ostringstream w;
-      w << "graph: leader link b_" << i << " must be finite and >= 0 (got " << b << ")";
+      w << "graph.leader_links." << i << ": leader link b_" << i << " must be finite and >= 0 (got " << b << ")";
       errors.push_back(w.str());
     } else if (b > 0.0) {
       reached[i] = true;
@@ -63,7 +64,7 @@ std::vector<std::string> ValidateGraph(const Graph& g) {
     }
   }
   if (frontier.empty()) {
-    errors.push_back("graph: no follower hears the leader (every b_i = 0); M = Q + B is singular");
+    errors.push_back("graph.leader_links: no follower hears the leader (every b_i = 0); M = Q + B is singular");
     return errors;
   }
   while (!frontier.empty()) {
@@ -78,7 +79,7 @@ std::vector<std::string> ValidateGraph(const Graph& g) {
   }
   for (int i = 1; i <= g.n; ++i) {
     if (!reached[i]) {
-      errors.push_back("graph: follower " + std::to_string(i) +
+      errors.push_back("graph.edges: follower " + std::to_string(i) +
                        " is not reachable from the leader (no path of edges to a follower with b_i > 0); "
                        "M = Q + B would not be positive definite");
     }

@@ -1,5 +1,6 @@
 #include "ftc/scenario.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -71,6 +72,12 @@ class Checker {
 
 std::vector<std::string> ValidateScenario(const Scenario& s) {
   Checker c;
+  if (s.graph.n > kMaxFollowers || static_cast<long long>(s.followers.size()) > kMaxFollowers) {
+    c.errors.push_back("followers: at most " + std::to_string(kMaxFollowers) + " followers are supported (got " +
+                       std::to_string(std::max<long long>(s.graph.n, static_cast<long long>(s.followers.size()))) +
+                       ")");
+    return c.errors;
+  }
   for (const auto& e : ValidateGraph(s.graph)) c.errors.push_back(e);
   if (static_cast<int>(s.followers.size()) != s.graph.n) {
     c.errors.push_back("followers: " + std::to_string(s.followers.size()) +

@@ -2,6 +2,7 @@
 import os
 import re
 import subprocess
+import time
 import unittest
 
 from ftc_it import FTC, SCENARIOS, FtcRun, load_json, main, read_file, run, tmpdir
@@ -54,6 +55,46 @@ class Cli(unittest.TestCase):
         self.assertIn("observer.alpah: unknown key", r.stderr)
         self.assertIn("(line 3)", r.stderr)
         self.assertIn("simulation.dt: must be a finite number", r.stderr)
+
+    def test_bad_scenario_files_fail_fast_naming_key_and_line(self):
+        # Each case of a bad scenario gets exit 2 within 5 s from validate and simulate alike,
+        # with a message naming what is wrong and where.
+        d = tmpdir("badscen")
+        empty = os.path.join(d, "empty.yaml")
+        open(empty, "w").close()
+        big = os.path.join(d, "big.yaml")
+        with open(big, "w") as f:  # 100 000 followers, 3 MB: refused before it is parsed
+            f.write("followers:\n" + "  - {x: 0, v: 0, xhat: 0, vhat: 0}\n" * 100000)
+        many = os.path.join(d, "many.yaml")
+        with open(many, "w") as f:  # small enough to parse, over the limit on N
+            f.write("followers:\n" + "  - {x: 0, v: 0, xhat: 0, vhat: 0}\n" * 1001 + "graph: {leader_links: {1: 1}}\n")
+        nostate = os.path.join(d, "nostate.yaml")
+        with open(nostate, "w") as f:
+            f.write("followers:\n  - {x: 0, v: 0, xhat: 0, vhat: 0}\n  - {x: 1}\ngraph:\n  edges: [[1, 2]]\n"
+                    "  leader_links: {1: 1}\n")
+        edges = os.path.join(d, "edges.yaml")
+        with open(edges, "w") as f:
+            f.write("followers:\n" + "  - {x: 0, v: 0, xhat: 0, vhat: 0}\n" * 5 +
+                    "graph:\n  edges:\n    - [1, 2]\n    - [2, 2]\n    - [1, 9]\n    - [2, 3, -1]\n    - [2, 1]\n"
+                    "  leader_links: {1: 1, 7: 1}\n")
+        cases = [(d, ["is a directory"]),
+                 (empty, ["the scenario is empty"]),
+                 ("/dev/null", ["is not a regular file"]),
+                 (big, ["larger than 2 MiB"]),
+                 (many, ["1001 followers: at most 1000", "(line 2)"]),
+                 (nostate, ["followers[2].v: missing (required) (line 3)", "followers[2].xhat: missing"]),
+                 (edges, ["self-loop on follower 2 (line 10)", "out of range 1..5 (line 11)",
+                          "weight must be finite and > 0 (got -1) (line 12)", "duplicate edge", "(line 13)",
+                          "follower 4 is not reachable", "graph.leader_links.7: follower index out of range"])]
+        for path, expect in cases:
+            for cmd in ("validate", "simulate"):
+                t = time.monotonic()
+                r = run([FTC, cmd, path, "--out", tmpdir("badscen-out")] if cmd == "simulate" else [FTC, cmd, path],
+                        timeout=30)
+                self.assertLess(time.monotonic() - t, 5.0, (cmd, path))
+                self.assertEqual(r.returncode, 2, (cmd, path, r.stdout, r.stderr))
+                for text in expect:
+                    self.assertIn(text, r.stderr, (cmd, path))
 
     def test_missing_scenario_file(self):
         r = run([FTC, "simulate", "/nonexistent.yaml"])

@@ -14,6 +14,14 @@
 
 namespace ftc {
 
+/// The most followers a scenario may have. The design and the simulator hold N x N matrices
+/// (Q, M = Q + B), and `ftc run` starts N + 2 processes: 1000 keeps both far from exhausting a
+/// machine, and the check comes before anything per follower is built.
+constexpr int kMaxFollowers = 1000;
+/// The largest scenario file read (bytes): 1000 followers with disturbances and comments take
+/// about 200 KiB, and the YAML parser needs ~100 times a file's size in memory.
+constexpr unsigned long long kMaxScenarioBytes = 2ULL << 20;
+
 enum class Protocol { kAutonomous, kNonAutonomous };
 enum class Scheme { kEuler, kImplicit };
 
