@@ -16,9 +16,18 @@ add_dependencies(ftc ftc_version_header)
 target_include_directories(ftc PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(ftc PRIVATE ftc_cli CLI11::CLI11)
 if(FTC_WITH_DDS)
-  target_sources(ftc_cli PRIVATE src/run_command.cc src/process_group.cc)
+  target_sources(ftc_cli PRIVATE src/run_command.cc src/process_group.cc src/launch_plan.cc src/run_monitor.cc
+                                 src/run_collect.cc src/run_report.cc)
   target_link_libraries(ftc_cli PUBLIC ftc_dds)
   target_compile_definitions(ftc PRIVATE FTC_WITH_DDS)
   target_link_libraries(ftc PRIVATE CLI11::CLI11)
 endif()
 ftc_warnings(ftc)
+
+# Unit tests of the orchestrator's parts (plan, supervise, collect, report) and its processes.
+if(FTC_WITH_DDS)
+  ftc_test(ftc_orchestrator_test
+    SOURCES tests/launch_plan_test.cc tests/run_monitor_test.cc tests/run_collect_report_test.cc
+            tests/process_group_test.cc
+    LIBS ftc_cli LABELS unit)
+endif()

@@ -1,0 +1,59 @@
+#pragma once
+// `ftc run`, part 1 of 4 (plan, supervise, collect, report): the launch plan. A pure function
+// from the scenario, the options and the inventory to the processes to start, with their
+// exact command lines, and the orchestrator's own bus settings. Nothing is started or probed
+// here (the caller picks the domain and checks the executables), so it is tested alone.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ftc/dds/bus.h"
+#include "ftc/inventory.h"
+#include "ftc/run_command.h"
+#include "ftc/scenario.h"
+
+namespace ftc {
+
+/// One process to start: name ("leader", "follower-3", "plant", "discovery-server"), its
+/// command line as run on this machine (wrapped for netns or ssh), and its log.
+struct PlannedProcess {
+  std::string name;
+  std::vector<std::string> argv;
+  std::string log_path;
+  std::string executable;     ///< the agent executable (checked locally unless `remote`)
+  bool remote = false;        ///< started over ssh: the executable is on another machine
+  const HostSpec* host = nullptr;  ///< where it runs (nullptr: this machine, no inventory)
+};
+
+struct LaunchPlan {
+  int domain = 0;
+  std::string partition;
+  std::string discovery;
+  int max_participants = 0;
+  std::string server_address;                    ///< discovery server ADDR:PORT ("server" discovery)
+  std::optional<PlannedProcess> discovery_server;  ///< started first, stopped last
+  std::vector<PlannedProcess> agents;            ///< index a: 0 leader, 1..N followers, N+1 plant
+  bus::BusOptions orchestrator_bus;
+};
+
+/// "leader" (0), "follower-i" (1..n), "plant" (n+1).
+std::string AgentName(int agent, int n);
+/// A double as a command-line argument, every digit kept (std::to_string rounds 1e-7 to 0).
+std::string Exact(double v);
+/// One word for a POSIX shell: single-quoted, with embedded single quotes escaped.
+std::string ShellQuote(const std::string& word);
+/// Words joined as one shell line, each quoted.
+std::string ShellLine(const std::vector<std::string>& argv);
+/// The command that runs argv on a host: as is (local or no host), in a network namespace,
+/// or over ssh (BatchMode, ConnectTimeout 10 s, the host's options).
+std::vector<std::string> OnHost(const HostSpec* h, const std::vector<std::string>& argv);
+/// ssh or scp ("tool") with the host's options, then `rest`.
+std::vector<std::string> Remote(const char* tool, const HostSpec& h, const std::vector<std::string>& rest);
+
+/// The plan of a run in `dir` on `domain` and `partition`. `inv` is the inventory (nullptr:
+/// every process on this machine, o.discovery); `bin` the directory of the agent executables.
+LaunchPlan PlanLaunch(const Scenario& s, const RunOptions& o, const Inventory* inv, const std::string& dir,
+                      const std::string& bin, int domain, const std::string& partition);
+
+}  // namespace ftc

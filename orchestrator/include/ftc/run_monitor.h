@@ -1,0 +1,85 @@
+#pragma once
+// `ftc run`, part 2 of 4 (plan, supervise, collect, report): the supervisor's decisions. A
+// state machine fed with what the orchestrator observes (status reports, processes that
+// ended, the time) that says when to start the run and when, and why, it is over: discovery
+// timed out, a process failed, died or went silent past the stall timeout, or every process
+// is done. It does no I/O and reads no clock of its own, so every decision is unit-tested
+// with synthetic times (orchestrator/tests/run_monitor_test.cc).
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "ftc/dds/translate.h"
+
+namespace ftc {
+
+/// One status report of an agent (the orchestrator's translation of ftc_msgs::AgentStatus).
+struct StatusReport {
+  int agent = 0;  ///< 0 leader, 1..N followers, N+1 plant
+  bus::AgentState state = bus::AgentState::kStarting;
+  long long step = -1;
+  long long pid = 0;
+  std::string message;
+  double clock_offset_s = 0.0;
+};
+
+/// What the supervisor knows of one agent.
+struct AgentView {
+  std::string name;
+  bus::AgentState state = bus::AgentState::kStarting;
+  long long step = -1;
+  long long pid = 0;
+  std::string message;
+  double clock_offset_s = 0.0;
+  bool seen = false;
+  std::chrono::steady_clock::time_point last_seen{};
+};
+
+class RunMonitor {
+ public:
+  using Clock = std::chrono::steady_clock;
+  enum class Phase { kDiscovering, kRunning, kEnded };
+  enum class Action { kWait, kStart, kEnd };
+
+  /// n followers, `steps` periods to run; the timeouts in seconds; `launched`: when the
+  /// processes were started.
+  RunMonitor(int n, long long steps, double discovery_timeout_s, double stall_timeout_s, Clock::time_point launched);
+
+  /// A status report received at `now`. Reports of agents outside 0..N+1 are ignored.
+  void OnStatus(const StatusReport& r, Clock::time_point now);
+  /// Agent `agent`'s process ended by itself, `how` ("exited with code 7", "killed by signal 9").
+  void OnExit(int agent, long long pid, const std::string& how);
+  /// SIGINT/SIGTERM.
+  void OnInterrupt();
+  /// Decides at `now`; `peers_matched`: the orchestrator's run-control writer and status reader
+  /// matched every process. kStart once, when every process is READY; kEnd when the run is
+  /// over (failure() is empty when it completed).
+  Action Tick(Clock::time_point now, bool peers_matched);
+
+  [[nodiscard]] Phase phase() const { return phase_; }
+  [[nodiscard]] const std::string& failure() const { return failure_; }
+  [[nodiscard]] const std::vector<AgentView>& agents() const { return agents_; }
+  /// Seconds from the launch to every process READY (0 before).
+  [[nodiscard]] double discovery_seconds() const { return discovery_seconds_; }
+  /// The last period every agent reported (the run's progress), -1 before any.
+  [[nodiscard]] long long min_step() const;
+
+ private:
+  void Fail(std::string why);
+  Action Discovering(Clock::time_point now, bool peers_matched);
+  Action Running(Clock::time_point now);
+
+  int n_;
+  long long steps_;
+  double discovery_timeout_s_;
+  double stall_timeout_s_;
+  Clock::time_point launched_;
+  Clock::time_point last_change_;
+  Phase phase_ = Phase::kDiscovering;
+  std::string failure_;
+  std::vector<AgentView> agents_;
+  double discovery_seconds_ = 0.0;
+};
+
+}  // namespace ftc

@@ -1,0 +1,53 @@
+#pragma once
+// `ftc run`, part 4 of 4 (plan, supervise, collect, report): the summary. Adds what only a
+// distributed run has to summary.json (where each process ran, how it ended, its last status,
+// the real-time loop statistics and the worst process's figures) and formats what `ftc run`
+// prints. Pure: JSON and plain values in, JSON and text out.
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace ftc {
+
+/// How one process ended, for summary.json's "processes".
+struct ProcessFacts {
+  std::string name;
+  long long pid = 0;
+  std::string host;  ///< "hostname", or "h2 (10.0.0.2, ssh)" with an inventory
+  std::string exit;  ///< ChildProcess::ExitDescription()
+  std::string last_state;
+  long long last_period = -1;
+  std::string last_message;
+  double clock_offset_s = 0.0;
+};
+
+/// What a distributed run adds to `ftc simulate`'s summary.
+struct DistributedFacts {
+  std::string mode;  ///< lockstep | realtime
+  int domain = 0;
+  std::string partition;
+  std::string discovery;
+  std::string hosts;  ///< the inventory file, or empty
+  double discovery_seconds = 0.0;
+  double run_seconds = 0.0;
+  long long periods = 0;
+  double rate_hz = 0.0;  ///< real time
+  bool realtime_priority = false;
+  int followers = 0;
+  std::vector<ProcessFacts> processes;
+  nlohmann::json loops = nlohmann::json::object();  ///< ReadLoopStats: name -> loop.json
+};
+
+/// More than this fraction of periods overran: the machine did not keep up with this many
+/// agents at this rate, and the figures describe an overloaded system, not the protocol.
+constexpr double kOverloadedRatio = 0.05;
+
+/// summary (BuildSummary's) with "distributed", "processes" and, in real time, "loop" added.
+nlohmann::json AddDistributedFacts(nlohmann::json summary, const DistributedFacts& f);
+
+/// The text `ftc run` prints on stdout: the settling table, in real time the loop table,
+/// the scheduling line, an overload warning and the steady state, then the closing line.
+std::string FormatRunReport(const nlohmann::json& summary, const DistributedFacts& f, const std::string& dir);
+
+}  // namespace ftc

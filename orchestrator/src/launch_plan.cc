@@ -1,0 +1,146 @@
+#include "ftc/launch_plan.h"
+
+#include <cstdio>
+
+namespace ftc {
+
+std::string AgentName(int agent, int n) {
+  if (agent == 0) return "leader";
+  if (agent == n + 1) return "plant";
+  return "follower-" + std::to_string(agent);
+}
+
+std::string Exact(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+std::string ShellQuote(const std::string& word) {
+  std::string q = "'";
+  for (char ch : word) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  return q + "'";
+}
+
+std::string ShellLine(const std::vector<std::string>& argv) {
+  std::string line;
+  for (const auto& a : argv) line += (line.empty() ? "" : " ") + ShellQuote(a);
+  return line;
+}
+
+std::vector<std::string> OnHost(const HostSpec* h, const std::vector<std::string>& argv) {
+  if (h == nullptr || h->launcher == "local") return argv;
+  std::vector<std::string> cmd;
+  if (h->launcher == "netns") {
+    cmd = {"ip", "netns", "exec", h->netns};
+    cmd.insert(cmd.end(), argv.begin(), argv.end());
+    return cmd;
+  }
+  // ssh: one shell line on the remote side, each word quoted.
+  std::vector<std::string> ssh = {"ssh", "-o", "BatchMode=yes", "-o", "ConnectTimeout=10"};
+  ssh.insert(ssh.end(), h->ssh_options.begin(), h->ssh_options.end());
+  ssh.push_back(h->ssh);
+  ssh.push_back("exec " + ShellLine(argv));
+  return ssh;
+}
+
+std::vector<std::string> Remote(const char* tool, const HostSpec& h, const std::vector<std::string>& rest) {
+  std::vector<std::string> cmd = {tool, "-q", "-o", "BatchMode=yes", "-o", "ConnectTimeout=10"};
+  cmd.insert(cmd.end(), h.ssh_options.begin(), h.ssh_options.end());
+  cmd.insert(cmd.end(), rest.begin(), rest.end());
+  return cmd;
+}
+
+namespace {
+
+/// The command line every agent gets (before the host's wrapping).
+std::vector<std::string> AgentArgv(const std::string& exe, const std::string& run_dir, const RunOptions& o,
+                                   const LaunchPlan& p) {
+  return {exe,
+          "--run-dir",
+          run_dir,
+          "--mode",
+          o.mode,
+          "--domain",
+          std::to_string(p.domain),
+          "--partition",
+          p.partition,
+          "--discovery",
+          p.discovery,
+          "--max-participants",
+          std::to_string(p.max_participants),
+          "--discovery-timeout",
+          Exact(o.discovery_timeout_s),
+          // A lock-step agent gives up on a missing input well after the orchestrator would
+          // have named the hung process (stall timeout), so the orchestrator's message wins.
+          "--input-timeout",
+          Exact(2.0 * o.stall_timeout_s + 5.0),
+          "--rate",
+          Exact(o.rate_hz),
+          "--stale-after",
+          Exact(o.stale_after_s)};
+}
+
+}  // namespace
+
+LaunchPlan PlanLaunch(const Scenario& s, const RunOptions& o, const Inventory* inv, const std::string& dir,
+                      const std::string& bin, int domain, const std::string& partition) {
+  const int n = s.n();
+  LaunchPlan p;
+  p.domain = domain;
+  p.partition = partition;
+  p.discovery = inv != nullptr ? inv->discovery : o.discovery;
+  p.max_participants = n + 8;
+  if (inv != nullptr && p.discovery == "server") {
+    p.server_address = (inv->server_address.empty() ? inv->Host(inv->server_host).address : inv->server_address) +
+                       ":" + std::to_string(inv->server_port);
+    if (!inv->server_host.empty()) {
+      const HostSpec& h = inv->Host(inv->server_host);
+      PlannedProcess ds;
+      ds.name = "discovery-server";
+      ds.log_path = dir + "/logs/discovery-server.log";
+      ds.host = &h;
+      ds.argv = OnHost(&h, {"fast-discovery-server", "-i", "0", "-l", h.address, "-p",
+                            std::to_string(inv->server_port)});
+      p.discovery_server = ds;
+    }
+  }
+  bus::BusOptions& bo = p.orchestrator_bus;
+  bo.domain = domain;
+  bo.partition = partition;
+  bo.discovery = p.discovery;
+  bo.max_participants = p.max_participants;
+  bo.name = "orchestrator";
+  if (inv != nullptr) {
+    if (!inv->orchestrator_address.empty()) bo.interfaces = {inv->orchestrator_address};
+    bo.initial_peers = inv->Addresses();
+    bo.discovery_server = p.server_address;
+  }
+  for (int a = 0; a <= n + 1; ++a) {
+    PlannedProcess c;
+    c.name = AgentName(a, n);
+    c.host = inv != nullptr ? &inv->HostOf(c.name) : nullptr;
+    const bool ssh = c.host != nullptr && c.host->launcher == "ssh";
+    const std::string host_bin = c.host != nullptr && !c.host->bin_dir.empty() ? c.host->bin_dir : bin;
+    c.executable = host_bin + "/" + (a == 0 ? "ftc-leader" : (a == n + 1 ? "ftc-plant" : "ftc-follower"));
+    c.remote = ssh;
+    c.log_path = dir + "/logs/" + c.name + ".log";
+    const std::string run_dir = ssh && !c.host->run_dir.empty() ? c.host->run_dir : dir;
+    c.argv = AgentArgv(c.executable, run_dir, o, p);
+    if (a >= 1 && a <= n) c.argv.insert(c.argv.end(), {"--agent", std::to_string(a)});
+    if (o.heartbeat_period_s > 0.0) c.argv.insert(c.argv.end(), {"--heartbeat-period", Exact(o.heartbeat_period_s)});
+    if (o.realtime_priority) c.argv.push_back("--realtime-priority");
+    if (c.host != nullptr) {
+      c.argv.insert(c.argv.end(), {"--interface", c.host->address});
+      if (p.discovery == "peers") {
+        for (const auto& addr : inv->Addresses()) c.argv.insert(c.argv.end(), {"--peer", addr});
+      }
+      if (p.discovery == "server") c.argv.insert(c.argv.end(), {"--discovery-server", p.server_address});
+      c.argv = OnHost(c.host, c.argv);
+    }
+    p.agents.push_back(std::move(c));
+  }
+  return p;
+}
+
+}  // namespace ftc

@@ -1,0 +1,127 @@
+#include "ftc/run_monitor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "ftc/launch_plan.h"
+
+namespace ftc {
+
+namespace {
+double Seconds(std::chrono::steady_clock::duration d) {
+  return std::chrono::duration<double>(d).count();
+}
+/// Seconds as a person reads them in a message: "3", "0.25", "3.1".
+std::string InWords(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", s);
+  return buf;
+}
+}  // namespace
+
+RunMonitor::RunMonitor(int n, long long steps, double discovery_timeout_s, double stall_timeout_s,
+                       Clock::time_point launched)
+    : n_(n),
+      steps_(steps),
+      discovery_timeout_s_(discovery_timeout_s),
+      stall_timeout_s_(stall_timeout_s),
+      launched_(launched),
+      last_change_(launched),
+      agents_(static_cast<std::size_t>(n) + 2) {
+  for (int a = 0; a <= n + 1; ++a) agents_[static_cast<std::size_t>(a)].name = AgentName(a, n);
+}
+
+void RunMonitor::Fail(std::string why) {
+  if (failure_.empty()) failure_ = std::move(why);  // the first cause, not its consequences
+}
+
+void RunMonitor::OnStatus(const StatusReport& r, Clock::time_point now) {
+  if (r.agent < 0 || r.agent > n_ + 1) return;
+  AgentView& v = agents_[static_cast<std::size_t>(r.agent)];
+  if (r.step != v.step) last_change_ = now;
+  v.state = r.state;
+  v.step = r.step;
+  v.pid = r.pid;
+  v.message = r.message;
+  v.clock_offset_s = r.clock_offset_s;
+  v.seen = true;
+  v.last_seen = now;
+  if (r.state == bus::AgentState::kFailed) Fail(v.name + " failed: " + r.message);
+}
+
+void RunMonitor::OnExit(int agent, long long pid, const std::string& how) {
+  if (agent < 0 || agent > n_ + 1) return;
+  const AgentView& v = agents_[static_cast<std::size_t>(agent)];
+  if (v.state == bus::AgentState::kDone) return;  // it finished, then exited: as it should
+  Fail(v.name + " (pid " + std::to_string(pid) + ") " + how + " after reporting period " + std::to_string(v.step) +
+       (v.message.empty() ? "" : "; its last status: " + v.message) + "; see logs/" + v.name + ".log");
+}
+
+void RunMonitor::OnInterrupt() {
+  Fail("interrupted (SIGINT/SIGTERM)");
+}
+
+long long RunMonitor::min_step() const {
+  long long m = steps_;
+  for (const auto& v : agents_) m = std::min(m, v.step);
+  return m;
+}
+
+RunMonitor::Action RunMonitor::Tick(Clock::time_point now, bool peers_matched) {
+  if (phase_ == Phase::kEnded) return Action::kEnd;
+  Action a = Action::kWait;
+  if (failure_.empty()) a = phase_ == Phase::kDiscovering ? Discovering(now, peers_matched) : Running(now);
+  if (a == Action::kStart) return a;
+  if (a == Action::kEnd || !failure_.empty()) {
+    phase_ = Phase::kEnded;
+    return Action::kEnd;
+  }
+  return Action::kWait;
+}
+
+RunMonitor::Action RunMonitor::Discovering(Clock::time_point now, bool peers_matched) {
+  const bool all_ready = peers_matched && std::all_of(agents_.begin(), agents_.end(), [](const AgentView& v) {
+                           return v.state == bus::AgentState::kReady;
+                         });
+  if (all_ready) {
+    discovery_seconds_ = Seconds(now - launched_);
+    phase_ = Phase::kRunning;
+    last_change_ = now;
+    return Action::kStart;
+  }
+  // The agents time out on their own after discovery_timeout_s and say which peers they miss;
+  // 5 s more lets that report arrive before the orchestrator gives its own.
+  if (Seconds(now - launched_) > discovery_timeout_s_ + 5.0) {
+    std::string why = "discovery did not complete within " + InWords(discovery_timeout_s_) + " s:";
+    for (const auto& v : agents_) {
+      if (v.state != bus::AgentState::kReady)
+        why += " " + v.name + " [" + (v.seen ? v.message : "no status received") + "]";
+    }
+    Fail(why + " (likely causes: a blocked UDP port, another firewall rule, or a process that crashed at start)");
+  }
+  return Action::kWait;
+}
+
+RunMonitor::Action RunMonitor::Running(Clock::time_point now) {
+  if (std::all_of(agents_.begin(), agents_.end(),
+                  [](const AgentView& v) { return v.state == bus::AgentState::kDone; }))
+    return Action::kEnd;
+  if (Seconds(now - last_change_) > stall_timeout_s_) {
+    // Waiting processes report what they wait for every second; a hung one reports nothing.
+    const AgentView* quiet = &agents_[0];
+    for (const auto& v : agents_) {
+      if (v.last_seen < quiet->last_seen) quiet = &v;
+    }
+    std::string waiting;
+    for (const auto& v : agents_) {
+      if (&v != quiet && !v.message.empty()) waiting += "; " + v.name + ": " + v.message;
+    }
+    Fail("no progress for " + InWords(stall_timeout_s_) + " s: " + quiet->name + " (pid " + std::to_string(quiet->pid) +
+         ") has sent no status for " + InWords(std::round(Seconds(now - quiet->last_seen) * 10.0) / 10.0) +
+         " s after period " + std::to_string(quiet->step) + " and is probably hung" + waiting);
+  }
+  return Action::kWait;
+}
+
+}  // namespace ftc

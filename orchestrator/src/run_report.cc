@@ -1,0 +1,144 @@
+#include "ftc/run_report.h"
+
+#include <algorithm>
+#include <cstdarg>
+#include <cstdio>
+
+#include "ftc/dds/node.h"
+#include "ftc/run_output.h"
+
+namespace ftc {
+
+namespace {
+
+std::string Format(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
+std::string Format(const char* fmt, ...) {
+  char buf[1024];
+  va_list ap;
+  va_start(ap, fmt);
+  std::vsnprintf(buf, sizeof buf, fmt, ap);
+  va_end(ap);
+  return buf;
+}
+
+/// The loop table: one row per process with loop statistics.
+std::string LoopTable(const nlohmann::json& summary) {
+  std::string out = Format("%-12s %10s %10s %10s %9s %11s %14s %8s %8s\n", "process", "jitter p50", "p99 [us]",
+                           "max [us]", "overruns", "compute p99", "msg age p99", "late", "missing");
+  for (const auto& p : summary["processes"]) {
+    if (!p.contains("loop")) continue;
+    const auto& l = p["loop"];
+    double age = 0.0;
+    long long stale = 0;
+    long long missing = 0;
+    for (const auto& [name, in] : l["inputs"].items()) {
+      age = std::max(age, in["age_us"]["p99"].get<double>());
+      stale += in["stale"].get<long long>();
+      missing += in["missing"].get<long long>();
+    }
+    out += Format("%-12s %10.1f %10.1f %10.1f %9lld %11.1f %14.1f %8lld %8lld\n", p["name"].get<std::string>().c_str(),
+                  l["jitter_us"]["p50"].get<double>(), l["jitter_us"]["p99"].get<double>(),
+                  l["jitter_us"]["max"].get<double>(), l["deadline_overruns"].get<long long>(),
+                  l["compute_us"]["p99"].get<double>(), age, stale, missing);
+  }
+  return out;
+}
+
+/// Scheduling: one line for the whole run, not one per process.
+std::string SchedulingLine(const nlohmann::json& summary, bool asked) {
+  int refused = 0;
+  int processes = 0;
+  for (const auto& p : summary["processes"]) {
+    if (!p.contains("loop")) continue;
+    ++processes;
+    if (p["loop"].value("scheduling", std::string()) == "refused") ++refused;
+  }
+  if (refused > 0)
+    return Format(
+        "scheduling: SCHED_FIFO refused for %d of %d processes (needs root or CAP_SYS_NICE): they ran with normal "
+        "scheduling, so expect larger jitter\n",
+        refused, processes);
+  if (asked)
+    return Format("scheduling: SCHED_FIFO for all %d processes (loop %d, DDS threads %d), memory locked where permitted\n",
+                  processes, bus::kLoopThreadPriority, bus::kDdsThreadPriority);
+  return "";
+}
+
+}  // namespace
+
+nlohmann::json AddDistributedFacts(nlohmann::json summary, const DistributedFacts& f) {
+  summary["distributed"] = {
+      {"domain", f.domain},
+      {"partition", f.partition},
+      {"discovery", f.discovery},
+      {"hosts", f.hosts},
+      {"discovery_seconds", f.discovery_seconds},
+      {"periods_per_second", f.run_seconds > 0 ? static_cast<double>(f.periods) / f.run_seconds : 0.0}};
+  nlohmann::json procs = nlohmann::json::array();
+  for (const auto& p : f.processes) {
+    nlohmann::json j = {{"name", p.name},
+                        {"pid", p.pid},
+                        {"host", p.host},
+                        {"exit", p.exit},
+                        {"last_state", p.last_state},
+                        {"last_period", p.last_period},
+                        {"last_message", p.last_message},
+                        {"clock_offset_s", p.clock_offset_s},
+                        {"log", "logs/" + p.name + ".log"}};
+    if (f.loops.contains(p.name)) j["loop"] = f.loops[p.name];
+    procs.push_back(j);
+  }
+  if (f.mode == "realtime") {
+    // The worst process's figures (the first of equals, in launch order).
+    double worst_overrun = -1.0;
+    double worst_jitter = -1.0;
+    std::string overrun_name;
+    std::string jitter_name;
+    for (const auto& p : procs) {
+      if (!p.contains("loop")) continue;
+      const double ratio = p["loop"]["deadline_overrun_ratio"].get<double>();
+      const double jitter = p["loop"]["jitter_us"]["p99"].get<double>();
+      if (ratio > worst_overrun) {
+        worst_overrun = ratio;
+        overrun_name = p["name"];
+      }
+      if (jitter > worst_jitter) {
+        worst_jitter = jitter;
+        jitter_name = p["name"];
+      }
+    }
+    summary["loop"] = {{"rate_hz", f.rate_hz},
+                       {"deadline_overrun_ratio", std::max(0.0, worst_overrun)},
+                       {"deadline_overrun_process", overrun_name},
+                       {"jitter_p99_us", std::max(0.0, worst_jitter)},
+                       {"jitter_p99_process", jitter_name},
+                       {"overloaded", worst_overrun > kOverloadedRatio}};
+  }
+  summary["processes"] = procs;
+  return summary;
+}
+
+std::string FormatRunReport(const nlohmann::json& summary, const DistributedFacts& f, const std::string& dir) {
+  std::string out = FormatSettlingTable(summary);
+  if (summary.contains("loop")) {
+    out += LoopTable(summary);
+    out += SchedulingLine(summary, f.realtime_priority);
+    if (summary["loop"]["overloaded"].get<bool>())
+      out += Format(
+          "WARNING: overloaded: %s overran %.1f %% of its periods; this machine did not keep up with %d followers at "
+          "%g Hz, so these figures describe the overload, not the protocol (try a lower --rate)\n",
+          summary["loop"]["deadline_overrun_process"].get<std::string>().c_str(),
+          100.0 * summary["loop"]["deadline_overrun_ratio"].get<double>(), f.followers, f.rate_hz);
+    const auto& ss = summary["steady_state"];
+    out += Format(
+        "steady state (t >= %.3f s): max |x - x0| = %.3g, |v - v0| = %.3g, |xhat - x0| = %.3g, |vhat - v0| = %.3g\n",
+        ss["from"].get<double>(), ss["position"].get<double>(), ss["velocity"].get<double>(),
+        ss["position_estimate"].get<double>(), ss["velocity_estimate"].get<double>());
+  }
+  out += Format("%lld periods in %.2f s (%.0f periods/s), discovery %.2f s; wrote %s/trajectory.csv and summary.json\n",
+                f.periods, f.run_seconds, f.run_seconds > 0 ? static_cast<double>(f.periods) / f.run_seconds : 0.0,
+                f.discovery_seconds, dir.c_str());
+  return out;
+}
+
+}  // namespace ftc

@@ -1,0 +1,110 @@
+// The launch plan: which processes, with which command lines, for local, netns and ssh hosts.
+// Shell quoting is checked against /bin/sh itself, the independent judge of what a word is.
+#include "ftc/launch_plan.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+
+namespace ftc {
+namespace {
+
+/// The value of option `flag` in argv ("" when absent).
+std::string Arg(const std::vector<std::string>& argv, const std::string& flag) {
+  const auto it = std::find(argv.begin(), argv.end(), flag);
+  return it == argv.end() || it + 1 == argv.end() ? "" : *(it + 1);
+}
+
+TEST(LaunchPlan, LocalRunStartsLeaderFollowersAndPlantWithTheRunsSettings) {
+  const Scenario s = PaperExample();
+  RunOptions o;
+  o.stale_after_s = 1e-7;
+  o.heartbeat_period_s = 0.25;
+  const LaunchPlan p = PlanLaunch(s, o, nullptr, "/runs/a", "/opt/ftc/bin", 17, "ftc-1-2");
+  ASSERT_EQ(p.agents.size(), 7u);
+  EXPECT_EQ(p.agents[0].name, "leader");
+  EXPECT_EQ(p.agents[3].name, "follower-3");
+  EXPECT_EQ(p.agents[6].name, "plant");
+  EXPECT_EQ(p.agents[0].argv[0], "/opt/ftc/bin/ftc-leader");
+  EXPECT_EQ(p.agents[3].argv[0], "/opt/ftc/bin/ftc-follower");
+  EXPECT_EQ(p.agents[6].argv[0], "/opt/ftc/bin/ftc-plant");
+  EXPECT_EQ(Arg(p.agents[3].argv, "--agent"), "3");
+  EXPECT_EQ(Arg(p.agents[0].argv, "--agent"), "");
+  for (const auto& a : p.agents) {
+    EXPECT_EQ(Arg(a.argv, "--domain"), "17");
+    EXPECT_EQ(Arg(a.argv, "--partition"), "ftc-1-2");
+    EXPECT_EQ(Arg(a.argv, "--run-dir"), "/runs/a");
+    EXPECT_EQ(Arg(a.argv, "--max-participants"), "13");  // N + 8
+    EXPECT_EQ(Arg(a.argv, "--stale-after"), "9.9999999999999995e-08");  // every digit of 1e-7
+    EXPECT_EQ(Arg(a.argv, "--heartbeat-period"), "0.25");
+    EXPECT_EQ(Arg(a.argv, "--input-timeout"), "45");  // 2 x 20 s stall timeout + 5 s
+    EXPECT_EQ(a.log_path, "/runs/a/logs/" + a.name + ".log");
+    EXPECT_FALSE(a.remote);
+  }
+  EXPECT_FALSE(p.discovery_server.has_value());
+  EXPECT_EQ(p.orchestrator_bus.discovery, "loopback");
+  EXPECT_EQ(p.orchestrator_bus.domain, 17);
+}
+
+Inventory ThreeHosts() {
+  Inventory inv;
+  inv.discovery = "server";
+  inv.server_host = "h1";
+  inv.hosts = {{"h1", "10.0.0.1", "netns", "ftc-h1", "", "", "", {}},
+               {"h2", "10.0.0.2", "ssh", "", "me@h2", "/usr/local/bin", "/var/run/ftc", {"-i", "key"}}};
+  inv.placement = {{"leader", "h1"}, {"plant", "h1"}};
+  inv.default_host = "h2";
+  return inv;
+}
+
+TEST(LaunchPlan, InventoryPlacesAgentsOnNetnsAndSshHosts) {
+  const Scenario s = PaperExample();
+  RunOptions o;
+  const Inventory inv = ThreeHosts();
+  const LaunchPlan p = PlanLaunch(s, o, &inv, "/runs/a", "/opt/ftc/bin", 9, "part");
+  ASSERT_TRUE(p.discovery_server.has_value());
+  EXPECT_EQ(p.server_address, "10.0.0.1:11811");
+  const std::vector<std::string> ds = p.discovery_server->argv;
+  EXPECT_EQ(std::vector<std::string>(ds.begin(), ds.begin() + 5),
+            (std::vector<std::string>{"ip", "netns", "exec", "ftc-h1", "fast-discovery-server"}));
+  // The leader on h1 (netns): wrapped in `ip netns exec`, on h1's interface.
+  const auto& leader = p.agents[0].argv;
+  EXPECT_EQ(std::vector<std::string>(leader.begin(), leader.begin() + 5),
+            (std::vector<std::string>{"ip", "netns", "exec", "ftc-h1", "/opt/ftc/bin/ftc-leader"}));
+  EXPECT_EQ(Arg(leader, "--interface"), "10.0.0.1");
+  EXPECT_EQ(Arg(leader, "--discovery-server"), "10.0.0.1:11811");
+  // Follower 2 on h2 (ssh): one remote shell line with h2's bin and run directories.
+  const PlannedProcess& f2 = p.agents[2];
+  EXPECT_TRUE(f2.remote);
+  EXPECT_EQ(f2.argv[0], "ssh");
+  EXPECT_EQ(Arg(f2.argv, "-i"), "key");
+  EXPECT_EQ(f2.argv[f2.argv.size() - 2], "me@h2");
+  const std::string& line = f2.argv.back();
+  EXPECT_EQ(line.rfind("exec '/usr/local/bin/ftc-follower' '--run-dir' '/var/run/ftc'", 0), 0u) << line;
+  EXPECT_NE(line.find("'--agent' '2'"), std::string::npos) << line;
+  EXPECT_EQ(f2.log_path, "/runs/a/logs/follower-2.log");  // logs are kept here, where ssh's output lands
+}
+
+/// What /bin/sh makes of a line: its words, one per line, via printf.
+std::string ShellWords(const std::string& line) {
+  const std::string cmd = "printf '%s\\n' " + line;
+  std::string out;
+  FILE* f = ::popen(cmd.c_str(), "r");
+  if (f == nullptr) return "popen failed";
+  std::array<char, 256> buf{};
+  while (std::fgets(buf.data(), buf.size(), f) != nullptr) out += buf.data();
+  ::pclose(f);
+  return out;
+}
+
+TEST(LaunchPlan, ShellQuotingSurvivesQuotesSpacesAndDollars) {
+  const std::vector<std::string> words = {"plain", "two words", "it's", "'", "$HOME", "a\"b", "`date`", ""};
+  std::string expected;
+  for (const auto& w : words) expected += w + "\n";
+  EXPECT_EQ(ShellWords(ShellLine(words)), expected);
+}
+
+}  // namespace
+}  // namespace ftc

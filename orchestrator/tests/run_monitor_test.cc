@@ -1,0 +1,114 @@
+// The supervisor's decisions with synthetic times: when it starts a run, and when and why it
+// ends one. Each expected message is the one a user reads in summary.json's partial_reason.
+#include "ftc/run_monitor.h"
+
+#include <gtest/gtest.h>
+
+namespace ftc {
+namespace {
+
+using Clock = RunMonitor::Clock;
+using bus::AgentState;
+constexpr int kN = 2;  // leader, follower-1, follower-2, plant
+
+Clock::time_point At(double s) {
+  return Clock::time_point{} + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+}
+
+void ReportAll(RunMonitor& m, AgentState st, long long step, double t) {
+  for (int a = 0; a <= kN + 1; ++a) m.OnStatus({a, st, step, 100 + a, "", 0.0}, At(t));
+}
+
+TEST(RunMonitor, StartsOnlyWhenEveryProcessIsReadyAndMatched) {
+  RunMonitor m(kN, 10, 30.0, 5.0, At(0));
+  EXPECT_EQ(m.Tick(At(0.1), true), RunMonitor::Action::kWait);
+  for (int a = 0; a <= kN; ++a) m.OnStatus({a, AgentState::kReady, -1, 100 + a, "", 0.0}, At(0.2));
+  EXPECT_EQ(m.Tick(At(0.3), true), RunMonitor::Action::kWait);  // the plant is not ready yet
+  m.OnStatus({kN + 1, AgentState::kReady, -1, 103, "", 0.0}, At(0.4));
+  EXPECT_EQ(m.Tick(At(0.5), false), RunMonitor::Action::kWait);  // the orchestrator's own readers not matched
+  EXPECT_EQ(m.Tick(At(0.6), true), RunMonitor::Action::kStart);
+  EXPECT_DOUBLE_EQ(m.discovery_seconds(), 0.6);
+  EXPECT_EQ(m.phase(), RunMonitor::Phase::kRunning);
+  EXPECT_EQ(m.Tick(At(0.7), true), RunMonitor::Action::kWait);  // START is sent once
+}
+
+TEST(RunMonitor, EndsCompleteWhenEveryProcessIsDone) {
+  RunMonitor m(kN, 10, 30.0, 5.0, At(0));
+  ReportAll(m, AgentState::kReady, -1, 0.1);
+  ASSERT_EQ(m.Tick(At(0.2), true), RunMonitor::Action::kStart);
+  ReportAll(m, AgentState::kRunning, 5, 0.3);
+  EXPECT_EQ(m.min_step(), 5);
+  EXPECT_EQ(m.Tick(At(0.4), true), RunMonitor::Action::kWait);
+  ReportAll(m, AgentState::kDone, 10, 0.5);
+  // A process that exits after DONE is no failure.
+  m.OnExit(1, 101, "exited with code 0");
+  EXPECT_EQ(m.Tick(At(0.6), true), RunMonitor::Action::kEnd);
+  EXPECT_EQ(m.failure(), "");
+}
+
+TEST(RunMonitor, DiscoveryTimeoutNamesWhoIsMissingAndWhy) {
+  RunMonitor m(kN, 10, 10.0, 5.0, At(0));
+  m.OnStatus({0, AgentState::kReady, -1, 100, "", 0.0}, At(1));
+  m.OnStatus({1, AgentState::kStarting, -1, 101, "waiting for ftc/est/2 (0/1)", 0.0}, At(1));
+  EXPECT_EQ(m.Tick(At(14.9), true), RunMonitor::Action::kWait);  // the agents' own 10 s, plus 5 s for their word
+  EXPECT_EQ(m.Tick(At(15.1), true), RunMonitor::Action::kEnd);
+  EXPECT_NE(m.failure().find("discovery did not complete within 10 s"), std::string::npos) << m.failure();
+  EXPECT_NE(m.failure().find("follower-1 [waiting for ftc/est/2 (0/1)]"), std::string::npos) << m.failure();
+  EXPECT_NE(m.failure().find("plant [no status received]"), std::string::npos) << m.failure();
+  EXPECT_EQ(m.failure().find("leader ["), std::string::npos) << m.failure();
+}
+
+TEST(RunMonitor, AProcessThatDiesNamesItselfWithItsLastPeriod) {
+  RunMonitor m(kN, 100, 30.0, 5.0, At(0));
+  ReportAll(m, AgentState::kReady, -1, 0.1);
+  ASSERT_EQ(m.Tick(At(0.2), true), RunMonitor::Action::kStart);
+  m.OnStatus({2, AgentState::kRunning, 41, 102, "", 0.0}, At(0.3));
+  m.OnExit(2, 102, "killed by signal 9");
+  m.OnExit(1, 101, "exited with code 4");  // a consequence: the first cause is kept
+  EXPECT_EQ(m.Tick(At(0.4), true), RunMonitor::Action::kEnd);
+  EXPECT_EQ(m.failure(), "follower-2 (pid 102) killed by signal 9 after reporting period 41; see logs/follower-2.log");
+}
+
+TEST(RunMonitor, AFailedStatusEndsTheRunWithItsMessage) {
+  RunMonitor m(kN, 100, 30.0, 5.0, At(0));
+  ReportAll(m, AgentState::kReady, -1, 0.1);
+  ASSERT_EQ(m.Tick(At(0.2), true), RunMonitor::Action::kStart);
+  m.OnStatus({1, AgentState::kFailed, 7, 101, "rejected input: ftc/est/2: non-finite xhat", 0.0}, At(0.3));
+  EXPECT_EQ(m.Tick(At(0.4), true), RunMonitor::Action::kEnd);
+  EXPECT_EQ(m.failure(), "follower-1 failed: rejected input: ftc/est/2: non-finite xhat");
+}
+
+TEST(RunMonitor, NoProgressForTheStallTimeoutNamesTheSilentProcess) {
+  RunMonitor m(kN, 100, 30.0, 3.0, At(0));
+  ReportAll(m, AgentState::kReady, -1, 0.1);
+  ASSERT_EQ(m.Tick(At(0.2), true), RunMonitor::Action::kStart);
+  ReportAll(m, AgentState::kRunning, 20, 1.0);
+  // Everyone but follower-2 keeps saying what it waits for, without progress.
+  for (double t = 1.5; t < 4.0; t += 0.5) {
+    for (int a : {0, 1, 3}) m.OnStatus({a, AgentState::kRunning, 20, 100 + a, "waiting for follower 2", 0.0}, At(t));
+    EXPECT_EQ(m.Tick(At(t), true), RunMonitor::Action::kWait) << t;
+  }
+  EXPECT_EQ(m.Tick(At(4.1), true), RunMonitor::Action::kEnd);
+  EXPECT_NE(m.failure().find("no progress for 3 s: follower-2 (pid 102) has sent no status for 3.1 s after period 20"),
+            std::string::npos)
+      << m.failure();
+  EXPECT_NE(m.failure().find("probably hung; leader: waiting for follower 2"), std::string::npos) << m.failure();
+}
+
+TEST(RunMonitor, InterruptEndsTheRun) {
+  RunMonitor m(kN, 100, 30.0, 3.0, At(0));
+  m.OnInterrupt();
+  EXPECT_EQ(m.Tick(At(0.1), false), RunMonitor::Action::kEnd);
+  EXPECT_EQ(m.failure(), "interrupted (SIGINT/SIGTERM)");
+}
+
+TEST(RunMonitor, ReportsOfUnknownAgentsAreIgnored) {
+  RunMonitor m(kN, 100, 30.0, 3.0, At(0));
+  m.OnStatus({kN + 2, AgentState::kFailed, 1, 1, "intruder", 0.0}, At(0.1));
+  m.OnStatus({-1, AgentState::kFailed, 1, 1, "intruder", 0.0}, At(0.1));
+  EXPECT_EQ(m.Tick(At(0.2), false), RunMonitor::Action::kWait);
+  EXPECT_EQ(m.failure(), "");
+}
+
+}  // namespace
+}  // namespace ftc
