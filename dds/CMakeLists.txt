@@ -23,4 +23,11 @@ endif()
 
 ftc_test(ftc_dds_test SOURCES tests/translate_test.cc tests/gettid_cache_test.cc LIBS ftc_dds LABELS unit)
 ftc_test(ftc_bus_test SOURCES tests/bus_test.cc LIBS ftc_dds LABELS dds)
+ftc_test(ftc_driver_test SOURCES tests/lockstep_driver_test.cc LIBS ftc_dds LABELS dds)
 ftc_test(ftc_no_alloc_test SOURCES tests/no_alloc_test.cc LIBS ftc_dds LABELS unit)
+# The TSan gate's planted race (scripts/tsan.sh): only in ThreadSanitizer builds.
+if(FTC_SANITIZE MATCHES "thread")
+  add_executable(ftc_tsan_planted_race tests/tsan_planted_race.cc)
+  target_link_libraries(ftc_tsan_planted_race PRIVATE ftc_dds)
+  ftc_warnings(ftc_tsan_planted_race)
+endif()

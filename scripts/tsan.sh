@@ -1,20 +1,41 @@
 #!/usr/bin/env bash
-# ThreadSanitizer pass over the DDS threads: builds build-tsan, runs the bus test, a short
-# lock-step run and a short real-time run (7 processes each) under TSan, and fails if any data race is reported. Reports
-# inside Debian's uninstrumented libfastrtps/libstdc++ mutex bookkeeping ("unlock of an
-# unlocked mutex", lock-order reports in Fast DDS's own code) are counted but not failures.
+# ThreadSanitizer gate over the DDS threads (run by scripts/test.sh, so in CI):
+#  1. the gate's own check: a race planted on a Fast DDS delivery thread must be reported,
+#     with its frame above Fast DDS's (tests/tsan.supp suppresses no race, only named Fast DDS
+#     functions' lock bookkeeping that this TSan cannot see; the file says why);
+#  2. the bus test, a 7-process lock-step run and a 7-process real-time run must report no
+#     data race, and nothing at all that tests/tsan.supp does not name.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=build-tsan BUILD_TYPE=Debug scripts/build.sh -DFTC_SANITIZE=thread
 logs=$(mktemp -d)
-# exitcode=0: the known reports inside Debian's uninstrumented libraries would otherwise make every
-# binary exit 66; data races are counted from the logs below instead.
-export TSAN_OPTIONS="suppressions=$PWD/tests/tsan.supp halt_on_error=0 exitcode=0 log_path=$logs/tsan"
-build-tsan/bin/ftc_bus_test
-build-tsan/bin/ftc run --duration 0.003 --out "$logs/run" --no-progress --discovery-timeout 60
+export TSAN_OPTIONS="suppressions=$PWD/tests/tsan.supp halt_on_error=0 exitcode=0 history_size=4"
+
+# 1. The planted race.
+TSAN_OPTIONS="$TSAN_OPTIONS log_path=$logs/planted" build-tsan/bin/ftc_tsan_planted_race
+planted=$(cat "$logs"/planted* 2>/dev/null || true)
+if ! grep -q "WARNING: ThreadSanitizer: data race" <<<"$planted" ||
+   ! grep -q "PlantedRaceOnDeliveryThread" <<<"$planted" || ! grep -q "eprosima::" <<<"$planted"; then
+  echo "tsan: the planted race on a Fast DDS delivery thread was NOT reported: the gate is blind (logs in $logs)" >&2
+  exit 1
+fi
+echo "tsan: the planted race on a delivery thread is reported (the gate sees ftc's frames under Fast DDS's)"
+
+# 2. ftc's own threads.
+export TSAN_OPTIONS="$TSAN_OPTIONS log_path=$logs/tsan"
+build-tsan/bin/ftc_bus_test >"$logs/bus.out" 2>&1 || { cat "$logs/bus.out"; exit 1; }
+build-tsan/bin/ftc run --duration 0.003 --out "$logs/run" --no-progress --discovery-timeout 60 >"$logs/run.out" 2>&1 ||
+  { cat "$logs/run.out"; exit 1; }
 # Real time too: listeners evaluate the loops' predicates on Fast DDS's threads.
-build-tsan/bin/ftc run --mode realtime --rate 200 --duration 0.3 --out "$logs/run-rt" --no-progress --discovery-timeout 60
+build-tsan/bin/ftc run --mode realtime --rate 200 --duration 0.3 --out "$logs/run-rt" --no-progress \
+  --discovery-timeout 60 >"$logs/run-rt.out" 2>&1 || { cat "$logs/run-rt.out"; exit 1; }
 races=$(cat "$logs"/tsan* 2>/dev/null | grep -c "WARNING: ThreadSanitizer: data race" || true)
-other=$(cat "$logs"/tsan* 2>/dev/null | grep -c "WARNING: ThreadSanitizer" || true)
-echo "tsan: $races data races, $other reports in all (logs in $logs)"
-[ "$races" -eq 0 ]
+reports=$(cat "$logs"/tsan* 2>/dev/null | grep -c "WARNING: ThreadSanitizer" || true)
+echo "tsan: $races data races, $reports reports in all (logs in $logs)"
+if [ "$reports" -ne 0 ]; then
+  # Each report's first frame above the sanitizer's interceptor, to add a named suppression
+  # (a Fast DDS function) or fix ftc.
+  cat "$logs"/tsan* | grep -A3 "WARNING: ThreadSanitizer" | grep -E "^\s+#1 " | sed 's/ (.*//' | sort | uniq -c >&2
+  exit 1
+fi
+rm -rf "$logs"

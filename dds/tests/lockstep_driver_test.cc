@@ -1,0 +1,197 @@
+// LockstepDriver (node.h): periods are stepped on the threads that deliver their inputs,
+// each exactly once and in order, never two at a time; a missing input ends the run as
+// failed after the input timeout, naming what is missing; STOP ends it as stopped. A peer
+// participant in this process writes the inputs and the run control, as the agents and the
+// orchestrator do.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "ftc/dds/node.h"
+#include "ftc/dds/translate.h"
+
+namespace ftc::bus {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr const char* kTopic = "t/driver";
+
+BusOptions Options() {
+  BusOptions o;
+  o.domain = 170 + static_cast<int>(::getpid() % 30);
+  o.partition = "driver-test-" + std::to_string(::getpid());
+  o.max_participants = 8;
+  return o;
+}
+
+/// One agent (NodeRuntime + an input reader) and a peer that writes its inputs and commands.
+struct Fixture {
+  explicit Fixture(double input_timeout_s) : rt(NodeOpts(input_timeout_s), 1, "follower-1", 3), peer(Options()) {
+    in = rt.bus().MakeReader<ftc_msgs::Estimate>(kTopic, Qos::kLockstep);
+    out = peer.MakeWriter<ftc_msgs::Estimate>(kTopic, Qos::kLockstep);
+    control = peer.MakeWriter<ftc_msgs::RunControl>(kRunControlTopic, Qos::kCommand);
+    status = peer.MakeReader<ftc_msgs::AgentStatus>(kStatusTopic, Qos::kStatus, 4);
+    for (int i = 0; i < 200 && (out->Matched() < 1 || control->Matched() < 1 || status->Matched() < 1); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ~Fixture() {
+    rt.bus().Shutdown();
+    peer.Shutdown();
+  }
+  static NodeOptions NodeOpts(double input_timeout_s) {
+    NodeOptions o;
+    o.run_dir = std::filesystem::temp_directory_path().string();
+    o.bus = Options();
+    o.input_timeout_s = input_timeout_s;
+    return o;
+  }
+  void Stop() {
+    ftc_msgs::RunControl m;
+    m.command(static_cast<unsigned>(Command::kStop));
+    m.seq(1);
+    control->Write(m);
+  }
+  /// The messages of every status report the peer received so far.
+  std::string StatusMessages() {
+    std::string all;
+    auto lock = peer.Lock();
+    for (std::size_t i = 0; i < status->size(); ++i) all += (*status)[i].sample.message() + "\n";
+    return all;
+  }
+  NodeRuntime rt;
+  Bus peer;
+  std::unique_ptr<Reader<ftc_msgs::Estimate>> in;
+  std::unique_ptr<Writer<ftc_msgs::Estimate>> out;
+  std::unique_ptr<Writer<ftc_msgs::RunControl>> control;
+  std::unique_ptr<Reader<ftc_msgs::AgentStatus>> status;
+};
+
+TEST(LockstepDriver, StepsEveryPeriodOnceInOrderOnDeliveryThreads) {
+  Fixture f(10.0);
+  ASSERT_GE(f.out->Matched(), 1);
+  constexpr long long kLast = 99;
+  std::vector<long long> stepped;
+  std::set<std::thread::id> threads;
+  std::atomic<int> inside{0};
+  std::atomic<bool> overlapped{false};
+  LockstepDriver* driver = nullptr;
+  LockstepDriver d(
+      f.rt,
+      [&] {
+        if (inside.fetch_add(1) != 0) overlapped = true;
+        ftc_msgs::Estimate e;
+        bool took = false;
+        {
+          auto lock = f.rt.bus().Lock();
+          took = TakePeriod(*f.in, driver->period(), &e);
+        }
+        if (took) {
+          stepped.push_back(e.step());
+          threads.insert(std::this_thread::get_id());
+          driver->SetPeriod(e.step() + 1);
+        }
+        inside.fetch_sub(1);
+        if (took && e.step() == kLast) return driver->Done(kLast);
+        return took;
+      },
+      [](long long) { return std::string(kTopic); });
+  driver = &d;
+  std::atomic<bool> done_writing{false};
+  std::thread writer([&] {
+    for (long long k = 0; k <= kLast; ++k) {
+      (void)f.out->Write(ToMsg(2, k, LeaderEstimate{0.0, 0.0}, WallClockNs()));
+      if (k % 10 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    done_writing = true;
+  });
+  // STOP once the run is done (Finish lingers for it), from a thread of its own.
+  std::thread stopper([&] {
+    while (f.StatusMessages().empty() || d.period() <= kLast) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    f.Stop();
+  });
+  const int rc = d.Run();
+  writer.join();
+  stopper.join();
+  EXPECT_EQ(rc, kExitDone);
+  ASSERT_EQ(stepped.size(), static_cast<std::size_t>(kLast + 1));
+  for (long long k = 0; k <= kLast; ++k) EXPECT_EQ(stepped[static_cast<std::size_t>(k)], k);
+  EXPECT_FALSE(overlapped.load());
+  threads.erase(std::this_thread::get_id());
+  EXPECT_FALSE(threads.empty()) << "no period was stepped on a delivering thread";
+}
+
+TEST(LockstepDriver, AMissingInputFailsAfterTheTimeoutNamingIt) {
+  Fixture f(0.5);
+  ASSERT_GE(f.out->Matched(), 1);
+  LockstepDriver* driver = nullptr;
+  LockstepDriver d(
+      f.rt,
+      [&] {
+        ftc_msgs::Estimate e;
+        auto lock = f.rt.bus().Lock();
+        if (!TakePeriod(*f.in, driver->period(), &e)) return false;
+        driver->SetPeriod(e.step() + 1);
+        return true;
+      },
+      [](long long) { return std::string("follower 2's estimate"); });
+  driver = &d;
+  for (long long k = 0; k < 3; ++k) (void)f.out->Write(ToMsg(2, k, LeaderEstimate{0.0, 0.0}, WallClockNs()));
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    f.Stop();
+  });
+  const auto t = Clock::now();
+  const int rc = d.Run();
+  const double took = std::chrono::duration<double>(Clock::now() - t).count();
+  stopper.join();
+  EXPECT_EQ(rc, kExitFailed);
+  EXPECT_EQ(d.period(), 3);
+  EXPECT_GE(took, 0.5);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_NE(f.StatusMessages().find("no input from follower 2's estimate for period 3 within 0.5"), std::string::npos)
+      << f.StatusMessages();
+}
+
+TEST(LockstepDriver, StopEndsTheRunAndNoPeriodIsSteppedAfter) {
+  Fixture f(10.0);
+  ASSERT_GE(f.out->Matched(), 1);
+  std::atomic<long long> steps_after_stop{0};
+  std::atomic<bool> stopped{false};
+  LockstepDriver* driver = nullptr;
+  LockstepDriver d(
+      f.rt,
+      [&] {
+        ftc_msgs::Estimate e;
+        {
+          auto lock = f.rt.bus().Lock();
+          if (!TakePeriod(*f.in, driver->period(), &e)) return false;
+        }
+        if (stopped.load()) ++steps_after_stop;
+        driver->SetPeriod(e.step() + 1);
+        return true;
+      },
+      [](long long) { return std::string(kTopic); });
+  driver = &d;
+  (void)f.out->Write(ToMsg(2, 0, LeaderEstimate{0.0, 0.0}, WallClockNs()));
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    f.Stop();
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    stopped = true;  // Run has returned by now, or is about to: deliveries below must not step
+  });
+  const int rc = d.Run();
+  stopper.join();
+  for (long long k = 1; k < 20; ++k) (void)f.out->Write(ToMsg(2, k, LeaderEstimate{0.0, 0.0}, WallClockNs()));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(rc, kExitStopped);
+  EXPECT_EQ(steps_after_stop.load(), 0);
+  EXPECT_EQ(d.period(), 1);
+}
+
+}  // namespace
+}  // namespace ftc::bus
