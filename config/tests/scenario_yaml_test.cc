@@ -153,22 +153,22 @@ TEST(ScenarioYaml, MalformedYamlIsAnError) {
 // duplicate, unreachable follower), and each edge error names the edge's own line.
 TEST(ScenarioYaml, EveryErrorInOnePassWithItsOwnLine) {
   const std::string text =
-      "followers:\n"                                    // line 1
-      "  - {x: 0, v: 0, xhat: 0, vhat: 0}\n"            // 2
-      "  - {x: 1, v: 0, xhat: 0, vhat: 0}\n"            // 3
-      "  - {x: 2, v: 0, xhat: 0, vhat: 0}\n"            // 4
-      "  - {x: 3, v: 0, xhat: 0, vhat: 0}\n"            // 5
-      "  - {x: 4, v: 0, xhat: 0, vhat: 0}\n"            // 6
-      "graph:\n"                                        // 7
-      "  edges:\n"                                      // 8
-      "    - [1, 2]\n"                                  // 9
-      "    - [2, 2]\n"                                  // 10: self-loop
-      "    - [1, 9]\n"                                  // 11: out of range
-      "    - [2, 3, -1]\n"                              // 12: negative weight
-      "    - [2, 1]\n"                                  // 13: duplicate
-      "  leader_links: {1: 1, 7: 1}\n"                  // 14: 7 out of range; 4, 5 unreachable
-      "simulation:\n"                                   // 15
-      "  dt: -1\n";                                     // 16
+      "followers:\n"                          // line 1
+      "  - {x: 0, v: 0, xhat: 0, vhat: 0}\n"  // 2
+      "  - {x: 1, v: 0, xhat: 0, vhat: 0}\n"  // 3
+      "  - {x: 2, v: 0, xhat: 0, vhat: 0}\n"  // 4
+      "  - {x: 3, v: 0, xhat: 0, vhat: 0}\n"  // 5
+      "  - {x: 4, v: 0, xhat: 0, vhat: 0}\n"  // 6
+      "graph:\n"                              // 7
+      "  edges:\n"                            // 8
+      "    - [1, 2]\n"                        // 9
+      "    - [2, 2]\n"                        // 10: self-loop
+      "    - [1, 9]\n"                        // 11: out of range
+      "    - [2, 3, -1]\n"                    // 12: negative weight
+      "    - [2, 1]\n"                        // 13: duplicate
+      "  leader_links: {1: 1, 7: 1}\n"        // 14: 7 out of range; 4, 5 unreachable
+      "simulation:\n"                         // 15
+      "  dt: -1\n";                           // 16
   const std::string e = ErrorsOf(text);
   EXPECT_NE(e.find("graph.leader_links.7: follower index out of range 1..5 (line 14)"), std::string::npos) << e;
   EXPECT_NE(e.find("edge 2 (2-2): self-loop on follower 2 (line 10)"), std::string::npos) << e;
@@ -209,8 +209,8 @@ TEST(ScenarioYaml, AnEmptyScenarioIsAnError) {
 
 TEST(ScenarioYaml, DirectoriesAndNonFilesAreErrors) {
   const auto dir = std::filesystem::temp_directory_path();
-  for (const auto& [path, what] : {std::pair<std::string, std::string>{dir.string(), "is a directory"},
-                                   {"/dev/null", "is not a regular file"}}) {
+  for (const auto& [path, what] :
+       {std::pair<std::string, std::string>{dir.string(), "is a directory"}, {"/dev/null", "is not a regular file"}}) {
     try {
       LoadScenarioFile(path);
       FAIL() << path;

@@ -264,8 +264,7 @@ int PlantNode::RunRealtime() {
     state[static_cast<std::size_t>(i)] = {scenario_.followers[static_cast<std::size_t>(i - 1)].x0,
                                           scenario_.followers[static_cast<std::size_t>(i - 1)].v0};
   std::vector<RealtimeInput<ftc_msgs::Control>> u;
-  for (int a = 0; a <= n; ++a)
-    u.emplace_back(control_in_[static_cast<std::size_t>(a)].get(), ControlTopic(a), a);
+  for (int a = 0; a <= n; ++a) u.emplace_back(control_in_[static_cast<std::size_t>(a)].get(), ControlTopic(a), a);
   std::vector<double> rec(2 + 2 * na);
   std::string why;
   const auto period_us = h * 1e6;

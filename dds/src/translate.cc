@@ -75,8 +75,7 @@ bool Plausible(const ftc_msgs::LeaderState& m, int /*expected_agent: the leader*
   return m.step() >= 0 && std::isfinite(m.x()) && std::isfinite(m.v());
 }
 bool Plausible(const ftc_msgs::PlantState& m, int expected_agent) {
-  return static_cast<int>(m.agent()) == expected_agent && m.step() >= 0 && std::isfinite(m.x()) &&
-         std::isfinite(m.v());
+  return static_cast<int>(m.agent()) == expected_agent && m.step() >= 0 && std::isfinite(m.x()) && std::isfinite(m.v());
 }
 bool Plausible(const ftc_msgs::Control& m, int expected_agent) {
   return static_cast<int>(m.agent()) == expected_agent && m.step() >= 0 && std::isfinite(m.u());

@@ -135,7 +135,7 @@ TEST(RealtimeInput, TakesTheSampleOfItsPeriodAndKeepsNewerOnes) {
   EXPECT_EQ(in.held.sample.step(), 4);
   EXPECT_EQ(in.held.source_ns, 400);
   ASSERT_EQ(r.size(), 1u);  // period 5 waits for period 5
-  in.Take(4);                     // nothing of period <= 4 left: the held sample stays
+  in.Take(4);               // nothing of period <= 4 left: the held sample stays
   EXPECT_EQ(in.held.sample.step(), 4);
   // A sample that fails its check is dropped and counted, the held one stays.
   r.RemoveIf([](const auto&) { return true; });

@@ -111,7 +111,8 @@ TEST(LockstepDriver, StepsEveryPeriodOnceInOrderOnDeliveryThreads) {
   });
   // STOP once the run is done (Finish lingers for it), from a thread of its own.
   std::thread stopper([&] {
-    while (f.StatusMessages().empty() || d.period() <= kLast) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    while (f.StatusMessages().empty() || d.period() <= kLast)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     f.Stop();
   });
   const int rc = d.Run();

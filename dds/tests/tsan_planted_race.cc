@@ -11,6 +11,9 @@
 #include <functional>
 #include <thread>
 
+#include <fastrtps/attributes/LibrarySettingsAttributes.h>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
+
 #include "ftc/dds/bus.h"
 #include "ftc/dds/translate.h"
 
@@ -24,6 +27,12 @@ __attribute__((noinline)) void PlantedRaceOnDeliveryThread() {
 
 int main() {
   using namespace ftc::bus;
+  // Both participants are in this process: without this, Fast DDS hands a sample to the
+  // reader inside write(), on the writer's thread, and nothing runs on a delivery thread.
+  // ftc's agents are separate processes, whose samples always come on a receive thread.
+  eprosima::fastrtps::LibrarySettingsAttributes library;
+  library.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
+  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(library);
   BusOptions o;
   o.domain = 1 + static_cast<int>(::getpid() % 200);
   o.domain = FreeDomain(o.domain, 4);
@@ -40,12 +49,21 @@ int main() {
     std::fprintf(stderr, "planted race: the reader never matched\n");
     return 2;
   }
+  // The other side of the race: a thread of ours that touches nothing of DDS, so no lock it
+  // shares with the delivering thread orders the two.
+  std::thread racer([] {
+    for (int i = 0; i < 100; ++i) {
+      ++g_unguarded;
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  });
   for (long long k = 0; k < 50; ++k) {
     (void)w->Write(ToMsg(1, k, ftc::LeaderEstimate{0.0, 0.0}, WallClockNs()));
-    ++g_unguarded;  // the main thread's side of the race
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  const bool got = b.WaitUntil(std::chrono::steady_clock::now() + std::chrono::seconds(10), [&] { return r->size() >= 50; });
+  racer.join();
+  const bool got =
+      b.WaitUntil(std::chrono::steady_clock::now() + std::chrono::seconds(10), [&] { return r->size() >= 50; });
   b.Shutdown();
   a.Shutdown();
   std::printf("planted race: %s\n", got ? "50 samples delivered" : "samples missing");

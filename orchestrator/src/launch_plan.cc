@@ -56,28 +56,12 @@ namespace {
 /// The command line every agent gets (before the host's wrapping).
 std::vector<std::string> AgentArgv(const std::string& exe, const std::string& run_dir, const RunOptions& o,
                                    const LaunchPlan& p) {
-  return {exe,
-          "--run-dir",
-          run_dir,
-          "--mode",
-          o.mode,
-          "--domain",
-          std::to_string(p.domain),
-          "--partition",
-          p.partition,
-          "--discovery",
-          p.discovery,
-          "--max-participants",
-          std::to_string(p.max_participants),
-          "--discovery-timeout",
+  return {exe, "--run-dir", run_dir, "--mode", o.mode, "--domain", std::to_string(p.domain), "--partition", p.partition,
+          "--discovery", p.discovery, "--max-participants", std::to_string(p.max_participants), "--discovery-timeout",
           Exact(o.discovery_timeout_s),
           // A lock-step agent gives up on a missing input well after the orchestrator would
           // have named the hung process (stall timeout), so the orchestrator's message wins.
-          "--input-timeout",
-          Exact(2.0 * o.stall_timeout_s + 5.0),
-          "--rate",
-          Exact(o.rate_hz),
-          "--stale-after",
+          "--input-timeout", Exact(2.0 * o.stall_timeout_s + 5.0), "--rate", Exact(o.rate_hz), "--stale-after",
           Exact(o.stale_after_s)};
 }
 
@@ -92,16 +76,16 @@ LaunchPlan PlanLaunch(const Scenario& s, const RunOptions& o, const Inventory* i
   p.discovery = inv != nullptr ? inv->discovery : o.discovery;
   p.max_participants = n + 8;
   if (inv != nullptr && p.discovery == "server") {
-    p.server_address = (inv->server_address.empty() ? inv->Host(inv->server_host).address : inv->server_address) +
-                       ":" + std::to_string(inv->server_port);
+    p.server_address = (inv->server_address.empty() ? inv->Host(inv->server_host).address : inv->server_address) + ":" +
+                       std::to_string(inv->server_port);
     if (!inv->server_host.empty()) {
       const HostSpec& h = inv->Host(inv->server_host);
       PlannedProcess ds;
       ds.name = "discovery-server";
       ds.log_path = dir + "/logs/discovery-server.log";
       ds.host = &h;
-      ds.argv = OnHost(&h, {"fast-discovery-server", "-i", "0", "-l", h.address, "-p",
-                            std::to_string(inv->server_port)});
+      ds.argv =
+          OnHost(&h, {"fast-discovery-server", "-i", "0", "-l", h.address, "-p", std::to_string(inv->server_port)});
       p.discovery_server = ds;
     }
   }

@@ -100,8 +100,7 @@ int main(int argc, char** argv) {
     std::string names;
     for (const auto* sub : app.get_subcommands([](const CLI::App*) { return true; }))
       names += (names.empty() ? "" : ", ") + sub->get_name();
-    std::fprintf(stderr, "ftc: unknown command '%s' (commands: %s; see ftc --help)\n", unknown.c_str(),
-                 names.c_str());
+    std::fprintf(stderr, "ftc: unknown command '%s' (commands: %s; see ftc --help)\n", unknown.c_str(), names.c_str());
     return kExitInvalid;
   }
   try {

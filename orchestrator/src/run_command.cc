@@ -97,8 +97,8 @@ void PrepareRemoteHosts(const Inventory& inv, const std::string& dir) {
   for (const auto& h : inv.hosts) {
     if (h.launcher != "ssh") continue;
     const std::string rd = h.run_dir.empty() ? dir : h.run_dir;
-    if (RunQuiet(Remote("ssh", h, {h.ssh, "mkdir -p " + ShellQuote(rd + "/records") + " " + ShellQuote(rd + "/logs")})) !=
-            0 ||
+    if (RunQuiet(Remote("ssh", h,
+                        {h.ssh, "mkdir -p " + ShellQuote(rd + "/records") + " " + ShellQuote(rd + "/logs")})) != 0 ||
         RunQuiet(Remote("scp", h, {dir + "/scenario.yaml", h.ssh + ":" + rd + "/scenario.yaml"})) != 0)
       throw std::runtime_error("cannot prepare " + rd + " on " + h.name + " (" + h.ssh + ") over ssh");
   }
@@ -154,8 +154,8 @@ Supervised Supervise(RunMonitor& monitor, bus::Bus& bus, bus::Reader<ftc_msgs::A
       auto lock = bus.Lock();
       for (; !status.empty(); status.PopFront()) {
         const auto& m = status.front().sample;
-        monitor.OnStatus({static_cast<int>(std::min<unsigned>(m.agent(), 1u << 30)), static_cast<bus::AgentState>(m.state()),
-                          m.step(), m.pid(), m.message(), m.clock_offset_s()},
+        monitor.OnStatus({static_cast<int>(std::min<unsigned>(m.agent(), 1u << 30)),
+                          static_cast<bus::AgentState>(m.state()), m.step(), m.pid(), m.message(), m.clock_offset_s()},
                          Clock::now());
       }
     }
@@ -205,8 +205,8 @@ std::vector<ProcessFacts> FactsOf(const RunMonitor& monitor, ProcessGroup& group
       const HostSpec& h = inv->HostOf(c.name);
       where = h.name + " (" + h.address + ", " + h.launcher + ")";
     }
-    out.push_back({c.name, c.pid, where, c.ExitDescription(), bus::StateName(v.state), v.step, v.message,
-                   v.clock_offset_s});
+    out.push_back(
+        {c.name, c.pid, where, c.ExitDescription(), bus::StateName(v.state), v.step, v.message, v.clock_offset_s});
   }
   return out;
 }

@@ -104,8 +104,7 @@ RunMonitor::Action RunMonitor::Discovering(Clock::time_point now, bool peers_mat
 }
 
 RunMonitor::Action RunMonitor::Running(Clock::time_point now) {
-  if (std::all_of(agents_.begin(), agents_.end(),
-                  [](const AgentView& v) { return v.state == bus::AgentState::kDone; }))
+  if (std::all_of(agents_.begin(), agents_.end(), [](const AgentView& v) { return v.state == bus::AgentState::kDone; }))
     return Action::kEnd;
   if (Seconds(now - last_change_) > stall_timeout_s_) {
     // Waiting processes report what they wait for every second; a hung one reports nothing.

@@ -59,8 +59,9 @@ std::string SchedulingLine(const nlohmann::json& summary, bool asked) {
         "scheduling, so expect larger jitter\n",
         refused, processes);
   if (asked)
-    return Format("scheduling: SCHED_FIFO for all %d processes (loop %d, DDS threads %d), memory locked where permitted\n",
-                  processes, bus::kLoopThreadPriority, bus::kDdsThreadPriority);
+    return Format(
+        "scheduling: SCHED_FIFO for all %d processes (loop %d, DDS threads %d), memory locked where permitted\n",
+        processes, bus::kLoopThreadPriority, bus::kDdsThreadPriority);
   return "";
 }
 

@@ -36,7 +36,7 @@ TEST(LaunchPlan, LocalRunStartsLeaderFollowersAndPlantWithTheRunsSettings) {
     EXPECT_EQ(Arg(a.argv, "--domain"), "17");
     EXPECT_EQ(Arg(a.argv, "--partition"), "ftc-1-2");
     EXPECT_EQ(Arg(a.argv, "--run-dir"), "/runs/a");
-    EXPECT_EQ(Arg(a.argv, "--max-participants"), "13");  // N + 8
+    EXPECT_EQ(Arg(a.argv, "--max-participants"), "13");                 // N + 8
     EXPECT_EQ(Arg(a.argv, "--stale-after"), "9.9999999999999995e-08");  // every digit of 1e-7
     EXPECT_EQ(Arg(a.argv, "--heartbeat-period"), "0.25");
     EXPECT_EQ(Arg(a.argv, "--input-timeout"), "45");  // 2 x 20 s stall timeout + 5 s

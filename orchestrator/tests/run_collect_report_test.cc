@@ -19,7 +19,9 @@ namespace {
 namespace fs = std::filesystem;
 
 struct RunDir {
-  RunDir() : path(fs::temp_directory_path() / ("ftc-collect-" + std::to_string(::getpid()) + "-" + std::to_string(++count))) {
+  RunDir()
+      : path(fs::temp_directory_path() /
+             ("ftc-collect-" + std::to_string(::getpid()) + "-" + std::to_string(++count))) {
     fs::create_directories(path / "records");
   }
   ~RunDir() { fs::remove_all(path); }
@@ -110,12 +112,9 @@ TEST(CollectRecords, RealTimeNeedsThePlantsRecord) {
 }
 
 nlohmann::json Loop(double overrun, double p99, const std::string& scheduling) {
-  return {{"deadline_overrun_ratio", overrun},
-          {"deadline_overruns", 1},
-          {"scheduling", scheduling},
-          {"jitter_us", {{"p50", 1.0}, {"p99", p99}, {"max", 2 * p99}}},
-          {"compute_us", {{"p99", 3.0}}},
-          {"inputs", nlohmann::json::object()}};
+  return {{"deadline_overrun_ratio", overrun}, {"deadline_overruns", 1},
+          {"scheduling", scheduling},          {"jitter_us", {{"p50", 1.0}, {"p99", p99}, {"max", 2 * p99}}},
+          {"compute_us", {{"p99", 3.0}}},      {"inputs", nlohmann::json::object()}};
 }
 
 TEST(RunReport, NamesTheWorstProcessAndAnOverload) {
@@ -128,8 +127,8 @@ TEST(RunReport, NamesTheWorstProcessAndAnOverload) {
   f.processes = {{"leader", 1, "h", "exited with code 0", "done", 99, "", 0.0},
                  {"follower-1", 2, "h", "exited with code 0", "done", 99, "", 0.0},
                  {"plant", 3, "h", "exited with code 0", "done", 99, "", 0.0}};
-  f.loops = {{"leader", Loop(0.01, 50, "fifo")}, {"follower-1", Loop(0.08, 20, "fifo")},
-             {"plant", Loop(0.02, 90, "refused")}};
+  f.loops = {
+      {"leader", Loop(0.01, 50, "fifo")}, {"follower-1", Loop(0.08, 20, "fifo")}, {"plant", Loop(0.02, 90, "refused")}};
   const nlohmann::json sum = AddDistributedFacts({{"steady_state", {}}}, f);
   EXPECT_EQ(sum["loop"]["deadline_overrun_process"], "follower-1");
   EXPECT_EQ(sum["loop"]["jitter_p99_process"], "plant");

@@ -21,8 +21,8 @@ struct PlannedProcess {
   std::string name;
   std::vector<std::string> argv;
   std::string log_path;
-  std::string executable;     ///< the agent executable (checked locally unless `remote`)
-  bool remote = false;        ///< started over ssh: the executable is on another machine
+  std::string executable;          ///< the agent executable (checked locally unless `remote`)
+  bool remote = false;             ///< started over ssh: the executable is on another machine
   const HostSpec* host = nullptr;  ///< where it runs (nullptr: this machine, no inventory)
 };
 
@@ -31,9 +31,9 @@ struct LaunchPlan {
   std::string partition;
   std::string discovery;
   int max_participants = 0;
-  std::string server_address;                    ///< discovery server ADDR:PORT ("server" discovery)
+  std::string server_address;                      ///< discovery server ADDR:PORT ("server" discovery)
   std::optional<PlannedProcess> discovery_server;  ///< started first, stopped last
-  std::vector<PlannedProcess> agents;            ///< index a: 0 leader, 1..N followers, N+1 plant
+  std::vector<PlannedProcess> agents;              ///< index a: 0 leader, 1..N followers, N+1 plant
   bus::BusOptions orchestrator_bus;
 };
 

@@ -230,8 +230,7 @@ struct RealtimeInput {
   /// newer. Read only, allocation-free: a WaitUntil predicate (call under the bus lock).
   bool Fresh(long long k) const {
     if (held.valid && held.sample.step() >= k) return true;
-    return reader->Any(
-        [&](const Received<T>& m) { return m.sample.step() >= k && Plausible(m.sample, agent); });
+    return reader->Any([&](const Received<T>& m) { return m.sample.step() >= k && Plausible(m.sample, agent); });
   }
   /// Holds the newest queued sample of period <= k that passes the check; samples of later
   /// periods stay queued for their own period (a neighbour that already ran period k sent its
@@ -242,7 +241,8 @@ struct RealtimeInput {
     reader->RemoveIf([&](const Received<T>& m) {
       if (m.sample.step() > k) return false;  // stays for its own period
       if (!Plausible(m.sample, agent)) {
-        if (rejected++ == 0) spdlog::warn("real time: rejected a sample on {}: {}", topic, Check(m.sample, agent).value_or("?"));
+        if (rejected++ == 0)
+          spdlog::warn("real time: rejected a sample on {}: {}", topic, Check(m.sample, agent).value_or("?"));
         return true;
       }
       if (!best.valid || m.sample.step() >= best.sample.step()) best = {m.sample, m.source_ns, true};
