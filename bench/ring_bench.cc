@@ -1,5 +1,5 @@
 // Raw DDS baseline: N processes in a ring, one topic per agent, each waiting for both
-// neighbours' sample of step k before publishing step k+1 (the notes' lock-step ring), on the
+// neighbours' sample of step k before publishing step k+1 (a lock-step ring), on the
 // same adapter layer and QoS as lock-step. Prints steps per second.
 #include <sys/wait.h>
 #include <unistd.h>
@@ -64,7 +64,7 @@ int Agent(int i, int n, long long steps, int domain, const std::string& partitio
 
 int main(int argc, char** argv) {
   // ftc-bench-ring N STEPS [--fastdds-timing]: the last flag keeps Fast DDS's default timing
-  // of reliable writers (the notes' raw ring) instead of ftc's (docs/dds.md).
+  // of reliable writers (Fast DDS's defaults, "ring fdds") instead of ftc's (docs/dds.md).
   const int n = argc > 1 ? std::atoi(argv[1]) : 5;
   const long long steps = argc > 2 ? std::atoll(argv[2]) : 2000;
   const bool fastdds_timing = argc > 3 && std::string(argv[3]) == "--fastdds-timing";

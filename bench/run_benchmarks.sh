@@ -19,7 +19,7 @@ fi
 if [ "$what" = lockstep ] || [ "$what" = all ]; then
   echo "== Lock-step over DDS vs the raw DDS ring (same N, same ring topology, same transport) =="
   echo "   ring(N): N processes on ftc's bus and QoS; ring(N) fdds: the same with Fast DDS's default"
-  echo "   timing of reliable writers (heartbeat 3 s, piggyback, no NACK suppression: the notes' ring);"
+  echo "   timing of reliable writers (heartbeat 3 s, piggyback, no NACK suppression: Fast DDS's defaults);"
   echo "   ring(N+2): as many processes as lock-step (N followers, leader, plant)."
   echo "   Lock-step uses the implicit scheme (Euler diverges on the N = 20 ring at dt = 1e-5; the"
   echo "   rate does not depend on the scheme) and counts only complete runs."

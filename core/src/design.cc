@@ -48,8 +48,8 @@ Design ComputeDesign(const Scenario& s, const GraphModel& g) {
   auto add = [&](std::string name, std::string theorem, double lhs, double rhs, bool holds) {
     d.conditions.push_back({std::move(name), std::move(theorem), lhs, rhs, holds});
   };
-  const std::string th_o = "thm:predefined_time_auto";
-  const std::string th_c = "thm:predefined_time_cont_auto";
+  const std::string th_o = "Theorem 3";
+  const std::string th_c = "Theorem 4";
   add("observer k p < 1", th_o, o.rho.k * o.rho.p, 1.0, o.rho.k * o.rho.p < 1.0);
   add("observer k q > 1", th_o, o.rho.k * o.rho.q, 1.0, o.rho.k * o.rho.q > 1.0);
   add("zeta_x >= 0", th_o, o.zeta_x, 0.0, o.zeta_x >= 0.0);
@@ -95,7 +95,7 @@ Design ComputeDesign(const Scenario& s, const GraphModel& g) {
                      na.t0 + eta1 * o.deadline_velocity + eta2 * o.deadline_position, t_start + eta3 * tc3};
     d.bound = d.bound_paper;
     d.bound.tracking = t_start + eta3 * (c.that_c2 + root2 * c.that_c1);
-    add("T_c3 > 0", "thm:non_aut_protocol", tc3, 0.0, tc3 > 0.0);
+    add("T_c3 > 0", "Theorem 5", tc3, 0.0, tc3 > 0.0);
   }
   return d;
 }

@@ -9,7 +9,7 @@ namespace {
 
 // Independent reference: the settling time of x' = -Psi(|x|) sign(x) from x0 is
 // T(x0) = int_0^x0 dx / Psi(x), which increases to gamma(rho) as x0 -> infinity (the bound of
-// Theorem th:cons_pred is the supremum). Integrate in u = ln x with the trapezoid rule.
+// Theorem 1 is the supremum). Integrate in u = ln x with the trapezoid rule.
 double SettlingIntegral(const PqkParams& r, double lo_exp, double hi_exp) {
   const Psi psi(r);
   const int n = 400000;
@@ -44,7 +44,7 @@ TEST(GammaRho, InvalidParametersGiveNaN) {
 }
 
 TEST(Gamma1Gamma2, PaperControllerValues) {
-  // docs/discretization.md: c1 = gamma1^2 / That_c1^2 = 13.750372, G2 = gamma2 / That_c2 = 7.066555
+  // docs/sampled-data.md: c1 = gamma1^2 / That_c1^2 = 13.750372, G2 = gamma2 / That_c2 = 7.066555
   // for alpha1 = alpha2 = 1/4, beta1 = beta2 = 4, That = 1 s.
   const double g1 = Gamma1(0.25, 4.0);
   EXPECT_NEAR(g1 * g1, 13.750372, 5e-6);

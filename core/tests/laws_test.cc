@@ -33,7 +33,7 @@ TEST(Observer, LocalSumsMatchTheDefinition) {
 }
 
 TEST(Observer, InjectionHasTheSignOfTheLocalError) {
-  // paper-notes item 1: xh' - vh and vh' must have the sign of e = sum a_ij (xh_j - xh_i) + b (x0 - xh_i),
+  // paper-paper-notes item 1: xh' - vh and vh' must have the sign of e = sum a_ij (xh_j - xh_i) + b (x0 - xh_i),
   // so the estimate moves toward its neighbours and the leader.
   const ObserverGains g = PaperObserver();
   const LeaderEstimate own{1.0, 2.0};
@@ -61,7 +61,7 @@ TEST(Observer, InjectionGrowsWithTheError) {
 }
 
 TEST(Observer, TimeVaryingGainScalesOnlyThePowerTerm) {
-  // eq. observer_non_aut: rho kappa [Psi + zeta / rho] = kappa [rho Psi + zeta].
+  // eq. (45): rho kappa [Psi + zeta / rho] = kappa [rho Psi + zeta].
   const ObserverGains g = PaperObserver();
   const LocalSums s{1.0, 0.3, 0.2};
   const LeaderEstimate own{0.0, 0.0};
@@ -73,7 +73,7 @@ TEST(Observer, TimeVaryingGainScalesOnlyThePowerTerm) {
 TEST(Controller, SlidingVariableVanishesOnTheSurface) {
   const ControllerGains c = PaperController();
   for (double ex : {-5.0, -0.3, 0.0, 0.02, 2.0}) {
-    // notes item 5: on sigma = 0, e_v = -sqrt(c1/2) (alpha1 |e_x| + beta1 |e_x|^3)^(1/2) sign(e_x).
+    // paper-notes item 5: on sigma = 0, e_v = -sqrt(c1/2) (alpha1 |e_x| + beta1 |e_x|^3)^(1/2) sign(e_x).
     const double ev =
         -std::sqrt(c.c1 / 2.0) * std::sqrt(c.alpha1 * std::fabs(ex) + c.beta1 * std::pow(std::fabs(ex), 3)) * Sign(ex);
     EXPECT_NEAR(SlidingVariable(c, ex, ev), 0.0, 1e-12 * (1.0 + std::fabs(ev)));
@@ -108,7 +108,7 @@ TEST(Controller, SlidingVariableIncreasesWithVelocityError) {
 TEST(Controller, NonAutonomousLawReducesToUpsilonOutsideTheWindow) {
   const ControllerGains c = PaperController();
   EXPECT_EQ(ControlLaw(c, 0.3, -0.2, 1.0, 0.0), Upsilon(c, 0.3, -0.2));
-  // Inside: rho3^2 upsilon(e_x, e_v/rho3) + rho3'/rho3 e_v (eq. control_pred).
+  // Inside: rho3^2 upsilon(e_x, e_v/rho3) + rho3'/rho3 e_v (eq. (47)).
   const double rho = 0.4;
   const double rho_dot = 0.1;
   EXPECT_DOUBLE_EQ(ControlLaw(c, 0.3, -0.2, rho, rho_dot),

@@ -73,7 +73,7 @@ ControllerGains PaperController() {
 }
 
 TEST(ImplicitController, SolvesTheImplicitLawOnBothBranches) {
-  // docs/discretization.md 2.5 with rho3 = 1: u in -[G2 Psi2(|s+|) + B0] Sgn(s+), s+ = sigma of the
+  // docs/sampled-data.md, "Controller" with rho3 = 1: u in -[G2 Psi2(|s+|) + B0] Sgn(s+), s+ = sigma of the
   // nominal end-of-period errors (p_x + h^2 u / 2, p_v + h u). Either the end state lies on
   // sigma = 0 with |u| <= B0 (equivalent control, no switching), or s+ != 0 and u equals the
   // law at s+. Both branches must be exercised by the grid.

@@ -92,13 +92,13 @@ TEST(Simulator, PaperExampleNonAutonomousAgainstTable1) {
   EXPECT_NEAR(t3, 1.952, 0.1);  // paper T3 = 1.952 s
   EXPECT_LE(t1, run.design.bound.observer_velocity);
   EXPECT_LE(t2, run.design.bound.observer_position);
-  // notes item 6: the paper's own bound eta_3 T_c3 = 1.8656 s is not met, the corrected 2.252 s is.
+  // paper-notes item 6: the paper's own bound eta_3 T_c3 = 1.8656 s is not met, the corrected 2.252 s is.
   EXPECT_GT(t3, run.design.bound_paper.tracking);
   EXPECT_LE(t3, run.design.bound.tracking);
 }
 
 // The fixed-time claim: the bounds hold for widely varied initial conditions. Forward Euler at
-// dt = 1e-5 is stable for errors up to ~1e2 with these gains (notes: it needs a smaller step
+// dt = 1e-5 is stable for errors up to ~1e2 with these gains (paper-notes: it needs a smaller step
 // while errors are large), so magnitudes span 1e-2..1e2.
 TEST(Simulator, AutonomousBoundsHoldForRandomInitialConditions) {
   std::mt19937 rng(2020);
@@ -143,7 +143,7 @@ TEST(Simulator, Deterministic) {
 
 TEST(Simulator, EulerDivergenceIsReportedWithAgentAndTime) {
   Scenario s = PaperExample();
-  s.simulation.dt = 1e-3;  // forward Euler diverges here (docs/discretization.md)
+  s.simulation.dt = 1e-3;  // forward Euler diverges here (docs/sampled-data.md)
   s.simulation.duration = 1.0;
   const SimRun run = Simulated(s);
   EXPECT_FALSE(run.result.completed);
@@ -191,7 +191,7 @@ RunMetrics MetricsAt(const Scenario& s, double tol_pos, double tol_track, Simula
   return sink.m;
 }
 
-// docs/discretization.md targets at 1 kHz (B* + C-ff), paper's initial conditions.
+// docs/sampled-data.md targets at 1 kHz (B* + C-ff), paper's initial conditions.
 TEST(ImplicitScheme, MeetsTheOneKilohertzTargets) {
   const Scenario s = Implicit(1e-3);
   SimulationResult r;
@@ -202,7 +202,7 @@ TEST(ImplicitScheme, MeetsTheOneKilohertzTargets) {
   EXPECT_LE(m.steady().position, 1e-3);
   EXPECT_LE(m.steady().velocity, 2.5e-3);
   EXPECT_LE(m.steady().position_estimate, 3e-4);
-  // The velocity-estimate floor is the one-period information lag, ~7 h |u0| (notes section 4).
+  // The velocity-estimate floor is the one-period information lag, ~7 h |u0| (docs/sampled-data.md, "Where the steady-state floors come from").
   EXPECT_NEAR(m.steady().velocity_estimate, 0.027, 0.003);
 }
 
@@ -241,7 +241,7 @@ TEST(ImplicitScheme, NoDivergenceForRandomStartsAtOneKilohertzAndOneHundredHertz
       SimulationResult r;
       const RunMetrics m = MetricsAt(s, 0.1, 0.2, &r);
       ASSERT_TRUE(r.completed) << "h = " << h << " trial " << trial << ": " << r.stop_reason;
-      // Converged by the end (loose: 100 Hz floors are 0.035 / 0.1 in the notes).
+      // Converged by the end (loose: the 100 Hz floors are 0.034 / 0.103, docs/sampled-data.md).
       EXPECT_TRUE(m.tracking().Time(h).has_value()) << "h = " << h << " trial " << trial;
     }
   }

@@ -48,7 +48,7 @@ TEST(TimeVaryingGain, DerivativeMatchesFiniteDifference) {
 }
 
 TEST(TimeVaryingGain, MatchesTheDefinitionThroughPsiInverse) {
-  // Definition def:function_Phi with Phi(tau) = alpha eta^-1 exp(-alpha tau):
+  // Definition 8 with Phi(tau) = alpha eta^-1 exp(-alpha tau):
   // psi(tau) = Tc eta^-1 (1 - exp(-alpha tau)), rho(tau) = 1 / (Tc Phi(tau)); kappa_hat(t) =
   // rho(psi^-1(t - t0)). Check the closed form against this composition.
   const TimeVaryingGain g{220.0, 0.016, 0.1, 0.0};

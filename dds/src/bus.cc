@@ -205,8 +205,8 @@ void ApplyCommon(Q& q, Qos qos, int instances) {
 
 // ftc's timing of reliable writers (docs/dds.md).
 void TuneReliableWriter(fdds::DataWriterQos& q, double heartbeat_s) {
-  // Reliable repair: a heartbeat every `heartbeat_s` instead of 3 s (under loss, 7 -> 530
-  // steps/s in the notes with 20 ms).
+  // Reliable repair: a heartbeat every `heartbeat_s` instead of 3 s (a lost sample waits for
+  // the next heartbeat).
   q.reliable_writer_qos().times.heartbeatPeriod = Duration_t(heartbeat_s);
   q.reliability().max_blocking_time = Duration_t(1, 0);
   // No heartbeat after every sample: each one makes every reader answer with an ACKNACK,

@@ -126,7 +126,7 @@ int main(int argc, char** argv) {
     }
 #ifdef FTC_WITH_DDS
     if (run->parsed() && run_opts.mode == "realtime" && !ov.scheme) {
-      // Forward Euler diverges within milliseconds at loop rates (docs/discretization.md).
+      // Forward Euler diverges within milliseconds at loop rates (docs/sampled-data.md).
       ov.scheme = "implicit";
       std::fprintf(stderr, "ftc run: real time uses --scheme implicit unless --scheme is given\n");
     }

@@ -22,12 +22,14 @@ class Cli(unittest.TestCase):
     def test_version_names_the_commit(self):
         r = run([FTC, "--version"])
         self.assertEqual(r.returncode, 0, r.stderr)
-        # The commit of the checkout ftc was built from (this test runs in that checkout).
-        head = subprocess.run(["git", "-C", os.path.dirname(__file__), "rev-parse", "--short=12", "HEAD"],
-                              capture_output=True, text=True)
-        self.assertRegex(r.stdout, r"^ftc \d+\.\d+\.\d+ \(git [0-9a-f]{12}(-dirty)?\)")
-        if head.returncode == 0:
-            self.assertIn(head.stdout.strip(), r.stdout)
+        # It names a commit of the checkout ftc was built from (this test runs in that
+        # checkout): git itself must know it. (Not necessarily HEAD: a build older than the
+        # last commit names the commit it was built from.)
+        m = re.match(r"^ftc \d+\.\d+\.\d+ \(git ([0-9a-f]{12})(-dirty)?\)$", r.stdout.strip())
+        self.assertIsNotNone(m, r.stdout)
+        known = subprocess.run(["git", "-C", os.path.dirname(__file__), "cat-file", "-e", m.group(1) + "^{commit}"],
+                               capture_output=True, text=True)
+        self.assertEqual(known.returncode, 0, "ftc --version names %s, which is no commit here" % m.group(1))
 
     def test_unknown_command_is_named(self):
         r = run([FTC, "frobnicate"])

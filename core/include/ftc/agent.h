@@ -57,7 +57,7 @@ struct FollowerOutput {
 };
 
 /// Euler: observer A + explicit law at the sample. Implicit: observer B* + controller C-ff
-/// (docs/discretization.md). Equal, bit for bit, to FollowerObserve then FollowerControl.
+/// (docs/sampled-data.md). Equal, bit for bit, to FollowerObserve then FollowerControl.
 FollowerOutput FollowerStep(const FollowerConfig& c, const FollowerInput& in, double t, double h);
 
 /// The observer half: (xh, vh)^{k+1} from the own estimate, the neighbours' and the leader's
@@ -93,7 +93,7 @@ enum class LateInput { kLeader, kNeighbourEstimate };
 /// is that bounded). Inside a loop, the unclamped observed acceleration makes the predictor
 /// v^k + (v^k - v^{k-1}) = 2 v^k - v^{k-1}, which is unstable when inputs stay late: with
 /// every input one period late it diverges within 0.11 s at 1 kHz and 500 Hz on the paper's
-/// example and on the N = 5, 10, 20 rings (docs/discretization.md: z^2 = mu (2z - 1) has a
+/// example and on the N = 5, 10, 20 rings (docs/sampled-data.md: z^2 = mu (2z - 1) has a
 /// root outside the unit circle for an eigenvalue mu < -1/3 of D^-1 A). The clamp turns that
 /// growth into a bounded error of h u0max per period. Core tests `LateInputs.*` run the cases.
 inline double LateAcceleration(LateInput kind, double observed, double u0max) {

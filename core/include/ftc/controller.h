@@ -1,7 +1,7 @@
 #pragma once
-// Fixed-time sliding-mode tracking controller (Theorem thm:predefined_time_cont_auto,
-// eqs. uso, sigmaso) and its non-autonomous form (Theorem thm:non_aut_protocol, eq.
-// control_pred).
+// Fixed-time sliding-mode tracking controller (Theorem 4,
+// eqs. (34), (35)) and its non-autonomous form (Theorem 5, eq.
+// (47)).
 //
 // Tracking errors against the agent's own estimate: e_x = x_i - xh_i, e_v = v_i - vh_i.
 //
@@ -9,7 +9,7 @@
 //   upsilon(e_x, e_v) = -[ G2 Psi2(|sigma|) + (c1/2)(alpha1 + 3 beta1 e_x^2) + zeta_i ] sign(sigma)
 //   Psi2(a) = (alpha2 a^p' + beta2 a^q')^k',   G2 = gamma2 / That_c2
 //
-// Non-autonomous (eq. control_pred), rho3 = kappa_hat_3(t), rho3' its derivative:
+// Non-autonomous (eq. (47)), rho3 = kappa_hat_3(t), rho3' its derivative:
 //   u = rho3^2 upsilon(e_x, e_v / rho3) + (rho3' / rho3) e_v
 // which is upsilon(e_x, e_v) outside the gain's window (rho3 = 1, rho3' = 0).
 //
@@ -35,16 +35,16 @@ struct ControllerGains {
 ControllerGains MakeControllerGains(double alpha1, double beta1, const PqkParams& rho2, double that_c1, double that_c2,
                                     double zeta);
 
-/// sigma(e_x, e_v) of eq. sigmaso.
+/// sigma(e_x, e_v) of eq. (35).
 double SlidingVariable(const ControllerGains& c, double ex, double ev);
 
-/// upsilon(e_x, e_v) of eq. uso (sign(0) = 0).
+/// upsilon(e_x, e_v) of eq. (34) (sign(0) = 0).
 double Upsilon(const ControllerGains& c, double ex, double ev);
 
-/// u of eq. control_pred: rho3^2 upsilon(e_x, e_v/rho3) + (rho3'/rho3) e_v.
+/// u of eq. (47): rho3^2 upsilon(e_x, e_v/rho3) + (rho3'/rho3) e_v.
 double ControlLaw(const ControllerGains& c, double ex, double ev, double rho3, double rho3_dot);
 
-/// Implicit controller C-ff (docs/discretization.md 2.5): the law evaluated at the predicted
+/// Implicit controller C-ff (docs/sampled-data.md, "Controller"): the law evaluated at the predicted
 /// end-of-period sliding variable, given the predicted errors at u = 0 (p_x, p_v), the current
 /// e_x and e_v and the period h. Returns the control held over the period.
 double ControlImplicit(const ControllerGains& c, double px, double pv, double ex, double ev, double rho3,

@@ -1,17 +1,17 @@
 #pragma once
 // Gain design from the user's deadlines and the theorems' conditions.
 //
-// Theorem thm:predefined_time_auto (observer), with N followers, lambda = lambda_min(M):
+// Theorem 3 (observer), with N followers, lambda = lambda_min(M):
 //   kappa_v >= N gamma(rho) / (lambda T_c1),   kappa_x >= N gamma(rho) / (lambda T_c2),
 //   kappa_v zeta_v >= u0max,   zeta_x >= 0,   kp < 1 < kq
 // => the observer error is zero before T_o = T_c1 + T_c2 (velocity before T_c1).
 //
-// Theorem thm:predefined_time_cont_auto (controller):
+// Theorem 4 (controller):
 //   zeta_i >= u0max + delta_i,  k'p' < 1 < k'q'
 // => tracking before T'_o + That_c1 + That_c2 as stated; the bound the construction
 //    delivers is T'_o + That_c2 + sqrt(2) That_c1 (paper-notes item 5).
 //
-// Theorem thm:non_aut_protocol (time-varying gains, eta_i = 1 - exp(-alpha_hat_i T_i)):
+// Theorem 5 (time-varying gains, eta_i = 1 - exp(-alpha_hat_i T_i)):
 //   velocity before t0 + eta_1 T_c1, position before T_o = t0 + eta_1 T_c1 + eta_2 T_c2,
 //   tracking before T'_o + eta_3 T_c3 (paper, T_c3 = That_c1 + That_c2) or
 //   T'_o + eta_3 (That_c2 + sqrt(2) That_c1) (corrected, paper-notes item 6).
@@ -27,7 +27,7 @@
 
 namespace ftc {
 
-/// rho1, rho2, rho3 of Theorem thm:non_aut_protocol as functions of t; all 1 when autonomous.
+/// rho1, rho2, rho3 of Theorem 5 as functions of t; all 1 when autonomous.
 struct GainSchedule {
   bool time_varying = false;
   TimeVaryingGain g1;  ///< rho1 = kappa_hat_1(t; t0, T_c1, T_alpha)

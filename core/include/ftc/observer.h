@@ -7,13 +7,13 @@
 //   D  = sum_j a_ij + b_i,   Sx = sum_j a_ij xh_j + b_i x0,   Sv = sum_j a_ij vh_j + b_i v0,
 //   e1 = Sx - D xh_i = sum_j a_ij (xh_j - xh_i) + b_i (x0 - xh_i),      e2 likewise with v,
 //
-// the observer (eq. observer_dynamics with the sign of paper-notes item 1 fixed, i.e. the
-// stable compact form eq. compact_form, and eq. observer_non_aut for rho != 1) is
+// the observer (eq. (12) with the sign of paper-notes item 1 fixed, i.e. the
+// stable compact form eq. (15), and eq. (45) for rho != 1) is
 //
 //   xh_i' = vh_i + kappa_x [rho2 Psi(|e1|) + zeta_x] sign(e1)
 //   vh_i' =        kappa_v [rho1 Psi(|e2|) + zeta_v] sign(e2)
 //
-// with Psi(a) = (alpha a^p + beta a^q)^k. (In eq. observer_non_aut the constant term is
+// with Psi(a) = (alpha a^p + beta a^q)^k. (In eq. (45) the constant term is
 // rho zeta_hat = rho (zeta / rho) = zeta.) The autonomous protocol is rho1 = rho2 = 1.
 
 #include <cstddef>
@@ -25,7 +25,7 @@ namespace ftc {
 
 struct ObserverGains {
   Psi psi;               ///< Psi(a) = (alpha a^p + beta a^q)^k
-  double kappa_x = 1.0;  ///< position gain kappa_x (Theorem thm:predefined_time_auto), 1/s
+  double kappa_x = 1.0;  ///< position gain kappa_x (Theorem 3), 1/s
   double kappa_v = 1.0;  ///< velocity gain kappa_v, 1/s
   double zeta_x = 0.0;   ///< zeta_x >= 0
   double zeta_v = 0.0;   ///< zeta_v, kappa_v zeta_v >= u0max
@@ -60,11 +60,11 @@ LeaderEstimate ObserverRate(const ObserverGains& g, const LocalSums& s, const Le
                             double rho2);
 
 /// Forward-Euler step of length h (the paper's discretization, scheme A of
-/// docs/discretization.md): own + h * ObserverRate(...).
+/// docs/sampled-data.md): own + h * ObserverRate(...).
 LeaderEstimate ObserverStepEuler(const ObserverGains& g, const LocalSums& s, const LeaderEstimate& own, double rho1,
                                  double rho2, double h);
 
-/// Locally implicit step (observer B*, docs/discretization.md 2.3-2.4): backward Euler in the
+/// Locally implicit step (observer B*, docs/sampled-data.md, "Observer"): backward Euler in the
 /// agent's own estimate, neighbours' positions predicted to t+h with their velocities:
 ///   r_v = Sv - D vh;  w_v = Res(r_v; h kv D rho1, h kv D zeta_v);  vh+ = vh + (r_v - w_v)/D
 ///   r_x = (Sx + h Sv) - D xh - h D vh+;  w_x = Res(r_x; h kx D rho2, h kx D zeta_x);

@@ -2,7 +2,7 @@
 // Power functions used by every law of the paper.
 //
 //   [a]^r = |a|^r sign(a)                         (paper, Definition "barpow")
-//   Psi(a) = (alpha a^p + beta a^q)^k,  a >= 0     (eq. sign_pqk, observer and controller)
+//   Psi(a) = (alpha a^p + beta a^q)^k,  a >= 0     (eq. (2), observer and controller)
 //
 // The exponents of the paper's example are 0.5, 1, 1.5, 2 and 3. Those are evaluated with
 // sqrt and products instead of std::pow: the same function runs in every driver (in-process
@@ -67,7 +67,7 @@ inline double SignedPow(double a, const Exponent& r) {
   return Sign(a) * r.Apply(std::fabs(a));
 }
 
-/// Parameters rho = [alpha, beta, p, q, k] of eq. sign_pqk.
+/// Parameters rho = [alpha, beta, p, q, k] of eq. (2).
 struct PqkParams {
   double alpha = 1.0;
   double beta = 1.0;

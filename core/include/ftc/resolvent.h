@@ -1,12 +1,12 @@
 #pragma once
 // The scalar resolvent used by the implicit (backward) discretization of the observer and of
-// the controller's sliding surface (docs/discretization.md, section 2.2).
+// the controller's sliding surface (docs/sampled-data.md, "Resolvent").
 
 #include "ftc/power.h"
 
 namespace ftc {
 
-/// Scalar resolvent of docs/discretization.md section 2.2: the unique w with
+/// Scalar resolvent of docs/sampled-data.md, "Resolvent": the unique w with
 ///   w + c_psi Psi(|w|) sign(w) + c_zeta Sgn(w)  contains  r,   Sgn(0) = [-1, 1].
 /// Requires c_psi >= 0, c_zeta >= 0. Newton on g(s) = s^(1/(kp)) + c_psi s (alpha + beta
 /// s^n)^k - R with a = s^(1/(kp)), n = (q - p)/(kp), bracketed and bisection-safeguarded.

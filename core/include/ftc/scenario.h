@@ -46,7 +46,7 @@ struct FollowerSpec {
 
 struct ObserverSpec {
   PqkParams rho{1.0, 2.0, 1.5, 3.0, 0.5};  ///< alpha, beta, p, q, k
-  double deadline_velocity = 0.1;          ///< T_c1 of Theorem thm:predefined_time_auto, s
+  double deadline_velocity = 0.1;          ///< T_c1 of Theorem 3, s
   double deadline_position = 0.9;          ///< T_c2, s (paper-notes item 2)
   double zeta_x = 0.0;                     ///< >= 0 (paper-notes item 4)
   std::optional<double> kappa_x;           ///< override; default N gamma / (lambda_min T_c2)

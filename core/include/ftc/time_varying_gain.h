@@ -1,6 +1,6 @@
 #pragma once
 // Bounded time-varying gain of the non-autonomous protocol (Section 5, Definition
-// def:function_Phi, and the explicit form of the simulation section, paper-notes item 6).
+// Definition 8, and the explicit form of the simulation section, paper-notes item 6).
 //
 // With the exponential Phi_i(tau) = alpha_hat_i eta_i^-1 exp(-alpha_hat_i tau) and
 // eta_i = eta_i(T) = 1 - exp(-alpha_hat_i T):
@@ -9,7 +9,7 @@
 //                                     for t in [t0, t0 + eta_i Tc_i)
 //                               = 1   otherwise.
 //
-// Inside the window d/dt kappa_hat = alpha_hat kappa_hat^2 (used as rho3' in eq. control_pred);
+// Inside the window d/dt kappa_hat = alpha_hat kappa_hat^2 (used as rho3' in eq. (47));
 // 0 outside. The gain is bounded and increasing in the window: eta / (alpha_hat Tc) at t0, and
 // eta / (alpha_hat Tc (1 - eta^2)) as t -> t0 + eta Tc, where it returns to 1.
 

@@ -64,7 +64,7 @@ struct BusOptions {
   double heartbeat_period_s = 0.0;
   /// Benchmarks only: reliable writers keep Fast DDS's default timing (heartbeat 3 s,
   /// piggybacked heartbeats, no NACK suppression) instead of ftc's (docs/dds.md), to measure
-  /// the raw DDS baseline the notes describe. ftc's processes never set it.
+  /// the raw DDS ring with Fast DDS's defaults ("ring fdds"). ftc's processes never set it.
   bool fastdds_default_timing = false;
 };
 
