@@ -3,10 +3,12 @@
 #include <arpa/inet.h>
 #include <yaml-cpp/yaml.h>
 
+#include <map>
 #include <set>
 #include <stdexcept>
 
 #include "ftc/scenario_yaml.h"
+#include "yaml_checks.h"
 
 namespace ftc {
 
@@ -30,13 +32,184 @@ std::vector<std::string> Inventory::Addresses() const {
 }
 
 namespace {
+
 bool IsIpv4(const std::string& s) {
   in_addr a{};
   return inet_pton(AF_INET, s.c_str(), &a) == 1;
 }
-std::string Line(const YAML::Node& n) {
-  return n.Mark().line >= 0 ? " (line " + std::to_string(n.Mark().line + 1) + ")" : "";
-}
+
+/// Reads an inventory, collecting every error with its key and line.
+class InventoryReader {
+ public:
+  InventoryReader(std::string path, int n) : path_(std::move(path)), n_(n) {}
+
+  Inventory Read(const YAML::Node& root) {
+    Inventory inv;
+    yaml::FindDuplicateKeys(root, "", path_, &errors);
+    if (!yaml::CheckKeys(root, "(top level)", {"dds", "orchestrator", "hosts", "placement"}, path_, &errors))
+      return inv;
+    if (const auto d = root["dds"]) ReadDds(d, &inv);
+    if (const auto o = root["orchestrator"]) {
+      if (yaml::CheckKeys(o, "orchestrator", {"address"}, path_, &errors) && o["address"]) {
+        inv.orchestrator_address = Str(o["address"], "orchestrator.address");
+        if (!IsIpv4(inv.orchestrator_address))
+          Err("orchestrator.address", o["address"], "not an IPv4 address: '" + inv.orchestrator_address + "'");
+      }
+    }
+    const auto hosts = root["hosts"];
+    if (!hosts || !hosts.IsMap() || hosts.size() == 0) {
+      Err("hosts", hosts ? hosts : root, "expected a mapping of host name -> {address, launcher, ...}");
+    } else {
+      for (const auto& kv : hosts) inv.hosts.push_back(ReadHost(kv.first.Scalar(), kv.second));
+    }
+    ReadPlacement(root["placement"], root, &inv);
+    CheckReferences(root, inv);
+    return inv;
+  }
+
+  std::vector<std::string> errors;
+
+ private:
+  void Err(const std::string& key, const YAML::Node& node, const std::string& what) {
+    errors.push_back(path_ + ": " + key + ": " + what + yaml::LineOf(node));
+  }
+  std::string Str(const YAML::Node& n, const std::string& key) {
+    if (!n.IsScalar()) {
+      Err(key, n, "expected a string");
+      return "";
+    }
+    return n.Scalar();
+  }
+  int Int(const YAML::Node& n, const std::string& key, int lo, int hi) {
+    int v = lo;
+    if (!n.IsScalar() || !YAML::convert<int>::decode(n, v) || v < lo || v > hi) {
+      Err(key, n,
+          "expected a whole number " + std::to_string(lo) + ".." + std::to_string(hi) +
+              (n.IsScalar() ? ", got '" + n.Scalar() + "'" : ""));
+      return lo;
+    }
+    return v;
+  }
+
+  void ReadDds(const YAML::Node& d, Inventory* inv) {
+    if (!yaml::CheckKeys(d, "dds", {"domain", "discovery", "server"}, path_, &errors)) return;
+    if (d["domain"]) inv->domain = Int(d["domain"], "dds.domain", 0, 232);
+    if (d["discovery"]) {
+      inv->discovery = Str(d["discovery"], "dds.discovery");
+      if (inv->discovery != "multicast" && inv->discovery != "peers" && inv->discovery != "server")
+        Err("dds.discovery", d["discovery"], "must be multicast, peers or server, got '" + inv->discovery + "'");
+    }
+    if (const auto s = d["server"]) {
+      if (yaml::CheckKeys(s, "dds.server", {"host", "address", "port"}, path_, &errors)) {
+        if (s["host"]) inv->server_host = Str(s["host"], "dds.server.host");
+        if (s["address"]) {
+          inv->server_address = Str(s["address"], "dds.server.address");
+          if (!IsIpv4(inv->server_address))
+            Err("dds.server.address", s["address"], "not an IPv4 address: '" + inv->server_address + "'");
+        }
+        if (s["port"]) inv->server_port = Int(s["port"], "dds.server.port", 1, 65535);
+      }
+    }
+    if (inv->discovery == "server" && inv->server_host.empty() && inv->server_address.empty())
+      Err("dds.server", d, "discovery 'server' needs server.host (started by ftc) or server.address (existing)");
+  }
+
+  HostSpec ReadHost(const std::string& name, const YAML::Node& v) {
+    HostSpec h;
+    h.name = name;
+    const std::string key = "hosts." + name;
+    if (!yaml::CheckKeys(v, key, {"address", "launcher", "netns", "ssh", "bin_dir", "run_dir", "ssh_options"}, path_,
+                         &errors))
+      return h;
+    if (!v["address"]) {
+      Err(key + ".address", v, "missing");
+    } else {
+      h.address = Str(v["address"], key + ".address");
+      if (!h.address.empty() && !IsIpv4(h.address))
+        Err(key + ".address", v["address"], "not an IPv4 address: '" + h.address + "'");
+    }
+    // No launcher given is "local"; a misspelt key is an unknown key above, not a silent local.
+    if (v["launcher"]) h.launcher = Str(v["launcher"], key + ".launcher");
+    if (v["netns"]) h.netns = Str(v["netns"], key + ".netns");
+    if (v["ssh"]) h.ssh = Str(v["ssh"], key + ".ssh");
+    if (v["bin_dir"]) h.bin_dir = Str(v["bin_dir"], key + ".bin_dir");
+    if (v["run_dir"]) h.run_dir = Str(v["run_dir"], key + ".run_dir");
+    if (const auto o = v["ssh_options"]) {
+      if (!o.IsSequence()) {
+        Err(key + ".ssh_options", o, "expected a list, e.g. [-i, /path/key]");
+      } else {
+        for (std::size_t i = 0; i < o.size(); ++i)
+          h.ssh_options.push_back(Str(o[i], key + ".ssh_options[" + std::to_string(i + 1) + "]"));
+      }
+    }
+    if (h.launcher != "local" && h.launcher != "netns" && h.launcher != "ssh")
+      Err(key + ".launcher", v["launcher"], "must be local, netns or ssh, got '" + h.launcher + "'");
+    if (h.launcher == "netns" && h.netns.empty()) Err(key + ".netns", v, "launcher netns needs the namespace name");
+    if (h.launcher == "ssh" && h.ssh.empty()) Err(key + ".ssh", v, "launcher ssh needs [user@]host");
+    if (h.launcher != "netns" && !h.netns.empty())
+      Err(key + ".netns", v["netns"], "only a host with launcher netns takes a namespace");
+    if (h.launcher != "ssh" && (!h.ssh.empty() || !h.ssh_options.empty()))
+      Err(key + ".ssh", v["ssh"] ? v["ssh"] : v["ssh_options"], "only a host with launcher ssh takes ssh settings");
+    return h;
+  }
+
+  void ReadPlacement(const YAML::Node& p, const YAML::Node& root, Inventory* inv) {
+    if (!p) return;
+    if (!yaml::CheckKeys(p, "placement", {"leader", "plant", "followers", "default"}, path_, &errors)) return;
+    for (const char* k : {"leader", "plant"}) {
+      if (p[k]) inv->placement[k] = Str(p[k], std::string("placement.") + k);
+    }
+    if (p["default"]) inv->default_host = Str(p["default"], "placement.default");
+    if (const auto f = p["followers"]) {
+      if (!f.IsMap()) {
+        Err("placement.followers", f, "expected a mapping follower index -> host, e.g. {1: h2}");
+      } else {
+        for (const auto& kv : f) {
+          const std::string key = "placement.followers." + kv.first.Scalar();
+          int i = 0;
+          if (!YAML::convert<int>::decode(kv.first, i) || i < 1 || i > n_) {
+            Err(key, kv.first,
+                "follower index out of range 1.." + std::to_string(n_) +
+                    " (the scenario has N = " + std::to_string(n_) + ")");
+            continue;
+          }
+          inv->placement["follower-" + std::to_string(i)] = Str(kv.second, key);
+          lines_["follower-" + std::to_string(i)] = kv.second;
+        }
+      }
+    }
+    for (const char* k : {"leader", "plant"})
+      if (p[k]) lines_[k] = p[k];
+    (void)root;
+  }
+
+  void CheckReferences(const YAML::Node& root, const Inventory& inv) {
+    std::set<std::string> names;
+    for (const auto& h : inv.hosts) names.insert(h.name);
+    for (const auto& [agent, host] : inv.placement) {
+      if (names.count(host) == 0) {
+        const auto it = lines_.find(agent);
+        Err("placement." + agent, it != lines_.end() ? it->second : root["placement"], "unknown host '" + host + "'");
+      }
+    }
+    const auto placement = root["placement"];
+    if (!inv.default_host.empty() && names.count(inv.default_host) == 0)
+      Err("placement.default", placement["default"], "unknown host '" + inv.default_host + "'");
+    if (!inv.server_host.empty() && names.count(inv.server_host) == 0)
+      Err("dds.server.host", root["dds"]["server"]["host"], "unknown host '" + inv.server_host + "'");
+    std::vector<std::string> agents = {"leader", "plant"};
+    for (int i = 1; i <= n_; ++i) agents.push_back("follower-" + std::to_string(i));
+    for (const auto& a : agents) {
+      if (inv.placement.count(a) == 0 && inv.default_host.empty())
+        Err("placement", placement ? placement : root, a + " is not placed (and there is no placement.default)");
+    }
+  }
+
+  std::string path_;
+  int n_;
+  std::map<std::string, YAML::Node> lines_;  ///< agent -> the node that placed it
+};
+
 }  // namespace
 
 Inventory LoadInventory(const std::string& path, int n) {
@@ -46,104 +219,14 @@ Inventory LoadInventory(const std::string& path, int n) {
   } catch (const YAML::Exception& e) {
     throw ScenarioError({path + ": cannot read the inventory: " + e.what()});
   }
-  std::vector<std::string> errors;
-  auto err = [&](const std::string& key, const YAML::Node& node, const std::string& what) {
-    errors.push_back(path + ": " + key + ": " + what + Line(node));
-  };
+  InventoryReader r(path, n);
   Inventory inv;
-  if (!root.IsMap()) throw ScenarioError({path + ": expected a mapping with dds, hosts and placement"});
-  for (const auto& kv : root) {
-    const std::string k = kv.first.as<std::string>();
-    if (k != "dds" && k != "hosts" && k != "placement" && k != "orchestrator")
-      err(k, kv.first, "unknown key (dds, orchestrator, hosts, placement)");
-  }
   try {
-    if (const auto d = root["dds"]) {
-      if (d["domain"]) inv.domain = d["domain"].as<int>();
-      if (inv.domain > 232) err("dds.domain", d["domain"], "must be 0..232");
-      if (d["discovery"]) inv.discovery = d["discovery"].as<std::string>();
-      if (inv.discovery != "multicast" && inv.discovery != "peers" && inv.discovery != "server")
-        err("dds.discovery", d["discovery"], "must be multicast, peers or server");
-      if (const auto s = d["server"]) {
-        if (s["host"]) inv.server_host = s["host"].as<std::string>();
-        if (s["address"]) inv.server_address = s["address"].as<std::string>();
-        if (s["port"]) inv.server_port = s["port"].as<int>();
-      }
-      if (inv.discovery == "server" && inv.server_host.empty() && inv.server_address.empty())
-        err("dds.server", d, "discovery 'server' needs server.host (started by ftc) or server.address (existing)");
-    }
-    if (const auto o = root["orchestrator"]) {
-      if (o["address"]) inv.orchestrator_address = o["address"].as<std::string>();
-      if (!inv.orchestrator_address.empty() && !IsIpv4(inv.orchestrator_address))
-        err("orchestrator.address", o["address"], "not an IPv4 address");
-    }
-    const auto hosts = root["hosts"];
-    if (!hosts || !hosts.IsMap() || hosts.size() == 0) {
-      err("hosts", root, "expected a mapping of host name -> {address, launcher, ...}");
-    } else {
-      for (const auto& kv : hosts) {
-        HostSpec h;
-        h.name = kv.first.as<std::string>();
-        const auto& v = kv.second;
-        const std::string key = "hosts." + h.name;
-        if (!v["address"])
-          err(key + ".address", v, "missing");
-        else
-          h.address = v["address"].as<std::string>();
-        if (!h.address.empty() && !IsIpv4(h.address))
-          err(key + ".address", v["address"], "not an IPv4 address: '" + h.address + "'");
-        if (v["launcher"]) h.launcher = v["launcher"].as<std::string>();
-        if (v["netns"]) h.netns = v["netns"].as<std::string>();
-        if (v["ssh"]) h.ssh = v["ssh"].as<std::string>();
-        if (v["bin_dir"]) h.bin_dir = v["bin_dir"].as<std::string>();
-        if (v["run_dir"]) h.run_dir = v["run_dir"].as<std::string>();
-        if (v["ssh_options"]) {
-          if (!v["ssh_options"].IsSequence())
-            err(key + ".ssh_options", v["ssh_options"], "expected a list, e.g. [-i, /path/key]");
-          else
-            for (const auto& opt : v["ssh_options"]) h.ssh_options.push_back(opt.as<std::string>());
-        }
-        if (h.launcher != "local" && h.launcher != "netns" && h.launcher != "ssh")
-          err(key + ".launcher", v["launcher"], "must be local, netns or ssh");
-        if (h.launcher == "netns" && h.netns.empty()) err(key + ".netns", v, "launcher netns needs the namespace name");
-        if (h.launcher == "ssh" && h.ssh.empty()) err(key + ".ssh", v, "launcher ssh needs [user@]host");
-        inv.hosts.push_back(h);
-      }
-    }
-    std::set<std::string> names;
-    for (const auto& h : inv.hosts) names.insert(h.name);
-    if (const auto p = root["placement"]) {
-      for (const auto& kv : p) {
-        const std::string k = kv.first.as<std::string>();
-        if (k == "followers") {
-          for (const auto& f : kv.second)
-            inv.placement["follower-" + f.first.as<std::string>()] = f.second.as<std::string>();
-        } else if (k == "default") {
-          inv.default_host = kv.second.as<std::string>();
-        } else if (k == "leader" || k == "plant") {
-          inv.placement[k] = kv.second.as<std::string>();
-        } else {
-          err("placement." + k, kv.first, "unknown key (leader, plant, followers, default)");
-        }
-      }
-    }
-    for (const auto& [agent, host] : inv.placement) {
-      if (names.count(host) == 0) err("placement." + agent, root["placement"], "unknown host '" + host + "'");
-    }
-    if (!inv.default_host.empty() && names.count(inv.default_host) == 0)
-      err("placement.default", root["placement"], "unknown host '" + inv.default_host + "'");
-    if (!inv.server_host.empty() && names.count(inv.server_host) == 0)
-      err("dds.server.host", root["dds"], "unknown host '" + inv.server_host + "'");
-    std::vector<std::string> agents = {"leader", "plant"};
-    for (int i = 1; i <= n; ++i) agents.push_back("follower-" + std::to_string(i));
-    for (const auto& a : agents) {
-      if (inv.placement.count(a) == 0 && inv.default_host.empty())
-        err("placement", root, a + " is not placed (and there is no placement.default)");
-    }
+    inv = r.Read(root);
   } catch (const YAML::Exception& e) {
-    errors.push_back(path + ": " + e.what());
+    r.errors.push_back(path + ": " + e.what());
   }
-  if (!errors.empty()) throw ScenarioError(errors);
+  if (!r.errors.empty()) throw ScenarioError(r.errors);
   return inv;
 }
 

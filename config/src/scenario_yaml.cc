@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "paper_example_yaml.h"
+#include "yaml_checks.h"
 
 namespace ftc {
 
@@ -399,6 +400,7 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source) 
   if (!root.IsDefined() || root.IsNull())
     throw ScenarioError({source + ": the scenario is empty (no keys); give no scenario to run the paper's example"});
   Reader r(source);
+  yaml::FindDuplicateKeys(root, "", source, &r.errors);
   const Scenario s = ParseRoot(r, root);
   // One pass: the reader's errors and the validator's together. A field the reader could not
   // take keeps its default (a bad edge is left out), so the validator does not repeat it; only

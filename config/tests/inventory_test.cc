@@ -1,0 +1,130 @@
+// Inventory files: what each key does, and every mistake named with its key and line in one
+// pass (an unknown key, a misspelt launcher key, a duplicate key, a follower out of range).
+#include "ftc/inventory.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "ftc/scenario_yaml.h"
+
+namespace ftc {
+namespace {
+
+std::string Write(const std::string& text) {
+  static int count = 0;
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("ftc-inv-" + std::to_string(::getpid()) + "-" + std::to_string(++count) + ".yaml");
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+std::string ErrorsOf(const std::string& text, int n = 5) {
+  const std::string path = Write(text);
+  try {
+    LoadInventory(path, n);
+  } catch (const ScenarioError& e) {
+    std::filesystem::remove(path);
+    return e.what();
+  }
+  std::filesystem::remove(path);
+  return "";
+}
+
+constexpr const char* kGood =
+    "dds: {discovery: peers, domain: 7}\n"
+    "orchestrator: {address: 10.0.0.1}\n"
+    "hosts:\n"
+    "  h1: {address: 10.0.0.1, launcher: netns, netns: ftc-h1}\n"
+    "  h2: {address: 10.0.0.2, launcher: ssh, ssh: me@h2, bin_dir: /opt/ftc, run_dir: /var/ftc, ssh_options: [-i, k]}\n"
+    "placement: {leader: h1, plant: h1, followers: {1: h2, 2: h2}, default: h1}\n";
+
+TEST(Inventory, ReadsHostsPlacementAndDds) {
+  const std::string path = Write(kGood);
+  const Inventory inv = LoadInventory(path, 5);
+  std::filesystem::remove(path);
+  EXPECT_EQ(inv.domain, 7);
+  EXPECT_EQ(inv.discovery, "peers");
+  ASSERT_EQ(inv.hosts.size(), 2u);
+  EXPECT_EQ(inv.Host("h2").ssh, "me@h2");
+  EXPECT_EQ(inv.Host("h2").ssh_options, (std::vector<std::string>{"-i", "k"}));
+  EXPECT_EQ(inv.Host("h1").launcher, "netns");
+  EXPECT_EQ(inv.HostOf("follower-2").name, "h2");
+  EXPECT_EQ(inv.HostOf("follower-5").name, "h1");  // the default
+  EXPECT_EQ(inv.Addresses(), (std::vector<std::string>{"10.0.0.1", "10.0.0.2", "10.0.0.1"}));
+}
+
+TEST(Inventory, AMisspeltLauncherKeyIsAnErrorNotALocalHost) {
+  const std::string e = ErrorsOf(
+      "hosts:\n  h1: {address: 10.0.0.1}\n  h2: {address: 10.0.0.2, lancher: ssh, ssh: me@h2}\nplacement: {default: "
+      "h1}\n");
+  EXPECT_NE(e.find("hosts.h2.lancher: unknown key"), std::string::npos) << e;
+  EXPECT_NE(e.find("(line 3)"), std::string::npos) << e;
+  EXPECT_NE(e.find("hosts.h2.ssh: only a host with launcher ssh takes ssh settings"), std::string::npos) << e;
+}
+
+TEST(Inventory, UnknownKeysEverywhereAreErrors) {
+  const std::string e = ErrorsOf(
+      "dds: {discovery: peers, domian: 3}\norchestrator: {adress: 10.0.0.1}\nhosts:\n  h1: {address: 10.0.0.1, "
+      "colour: red}\nplacement: {default: h1, lader: h1}\nextra: 1\n");
+  for (const char* key : {"dds.domian", "orchestrator.adress", "hosts.h1.colour", "placement.lader", "extra"})
+    EXPECT_NE(e.find(std::string(key) + ": unknown key"), std::string::npos) << key << "\n" << e;
+}
+
+TEST(Inventory, DuplicateKeysAreErrorsWithBothLines) {
+  const std::string e = ErrorsOf(
+      "hosts:\n  h1: {address: 10.0.0.1}\n  h1: {address: 10.0.0.9}\nplacement:\n  default: h1\n  default: h1\n");
+  EXPECT_NE(e.find("hosts: key 'h1' given twice (lines 2 and 3)"), std::string::npos) << e;
+  EXPECT_NE(e.find("placement: key 'default' given twice (lines 5 and 6)"), std::string::npos) << e;
+}
+
+TEST(Inventory, FollowersOutOfRangeAreErrors) {
+  const std::string e =
+      ErrorsOf("hosts:\n  h1: {address: 10.0.0.1}\nplacement: {default: h1, followers: {0: h1, 9: h1, 3: h1}}\n", 5);
+  EXPECT_NE(e.find("placement.followers.0: follower index out of range 1..5"), std::string::npos) << e;
+  EXPECT_NE(e.find("placement.followers.9: follower index out of range 1..5"), std::string::npos) << e;
+  EXPECT_EQ(e.find("placement.followers.3"), std::string::npos) << e;
+}
+
+TEST(Inventory, EveryErrorInOnePass) {
+  const std::string e = ErrorsOf(
+      "dds: {discovery: gossip, domain: 300}\nhosts:\n  h1: {address: 10.0.0.300, launcher: rsh}\n  h2: {launcher: "
+      "netns}\nplacement: {leader: h7}\n",
+      2);
+  for (const char* what : {"dds.discovery: must be multicast, peers or server, got 'gossip'",
+                           "dds.domain: expected a whole number 0..232, got '300'",
+                           "hosts.h1.address: not an IPv4 address: '10.0.0.300'", "hosts.h1.launcher: must be local",
+                           "hosts.h2.address: missing", "hosts.h2.netns: launcher netns needs the namespace name",
+                           "placement.leader: unknown host 'h7'", "plant is not placed", "follower-2 is not placed"})
+    EXPECT_NE(e.find(what), std::string::npos) << what << "\n" << e;
+}
+
+TEST(ScenarioYaml, DuplicateKeysAreErrors) {
+  try {
+    ParseScenario("simulation:\n  dt: 1.0e-5\n  dt: 1.0e-4\n", "dup.yaml");
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("dup.yaml: simulation: key 'dt' given twice (lines 2 and 3)"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace ftc
+
+namespace ftc {
+namespace {
+// The inventories shipped in deploy/ stay valid (each places the paper's 5 followers).
+TEST(Inventory, TheShippedInventoriesAreValid) {
+  int seen = 0;
+  for (const auto& f : std::filesystem::directory_iterator(FTC_DEPLOY_DIR "/inventories")) {
+    EXPECT_NO_THROW(LoadInventory(f.path().string(), 5)) << f.path();
+    ++seen;
+  }
+  EXPECT_GE(seen, 4);
+}
+}  // namespace
+}  // namespace ftc
