@@ -202,7 +202,8 @@ TEST(ImplicitScheme, MeetsTheOneKilohertzTargets) {
   EXPECT_LE(m.steady().position, 1e-3);
   EXPECT_LE(m.steady().velocity, 2.5e-3);
   EXPECT_LE(m.steady().position_estimate, 3e-4);
-  // The velocity-estimate floor is the one-period information lag, ~7 h |u0| (docs/sampled-data.md, "Where the steady-state floors come from").
+  // The velocity-estimate floor is the one-period information lag, ~7 h |u0| (docs/sampled-data.md, "Where the
+  // steady-state floors come from").
   EXPECT_NEAR(m.steady().velocity_estimate, 0.027, 0.003);
 }
 

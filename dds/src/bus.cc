@@ -29,6 +29,103 @@ std::int64_t WallClockNs() {
       .count();
 }
 
+std::string ToHex(const WriterId& id) {
+  static const char* kDigits = "0123456789abcdef";
+  std::string out;
+  out.reserve(33);
+  for (std::size_t i = 0; i < id.size(); ++i) {
+    if (i == 12) out.push_back('.');
+    out.push_back(kDigits[id[i] >> 4]);
+    out.push_back(kDigits[id[i] & 15]);
+  }
+  return out;
+}
+
+std::optional<WriterId> ParseWriterId(const std::string& text) {
+  if (text.size() != 33 || text[24] != '.') return std::nullopt;
+  WriterId id{};
+  std::size_t byte = 0;
+  for (std::size_t i = 0; i < text.size(); i += 2) {
+    if (i == 24) ++i;  // the dot
+    auto nibble = [](char c) -> int {
+      if (c >= '0' && c <= '9') return c - '0';
+      if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+      return -1;
+    };
+    const int hi = nibble(text[i]);
+    const int lo = nibble(text[i + 1]);
+    if (hi < 0 || lo < 0) return std::nullopt;
+    id[byte++] = static_cast<std::uint8_t>(hi * 16 + lo);
+  }
+  return id;
+}
+
+unsigned GuidPid16(const WriterId& id) {
+  return static_cast<unsigned>(id[4]) | (static_cast<unsigned>(id[5]) << 8);
+}
+
+std::string FormatWriterTable(const WriterTable& t) {
+  std::string out;
+  for (const auto& [topic, id] : t) out += (out.empty() ? "" : ";") + topic + "=" + ToHex(id);
+  return out;
+}
+
+std::optional<WriterTable> ParseWriterTable(const std::string& text) {
+  WriterTable t;
+  std::size_t at = 0;
+  while (at < text.size()) {
+    std::size_t end = text.find(';', at);
+    if (end == std::string::npos) end = text.size();
+    const std::string entry = text.substr(at, end - at);
+    const std::size_t eq = entry.find('=');
+    if (eq == std::string::npos || eq == 0) return std::nullopt;
+    const auto id = ParseWriterId(entry.substr(eq + 1));
+    if (!id) return std::nullopt;
+    t[entry.substr(0, eq)] = *id;
+    at = end + 1;
+  }
+  return t;
+}
+
+WriterId WriterBase::Id() const {
+  WriterId id{};
+  const auto g = writer_->guid();
+  std::copy(g.guidPrefix.value, g.guidPrefix.value + 12, id.begin());
+  std::copy(g.entityId.value, g.entityId.value + 4, id.begin() + 12);
+  return id;
+}
+
+WriterTable Bus::Writers() const {
+  WriterTable t;
+  for (const auto& [topic, w] : writer_list_) t[topic] = w->Id();
+  return t;
+}
+
+std::vector<std::string> Bus::ExpectWriters(const WriterTable& t) {
+  std::vector<std::string> unnamed;
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (auto* r : reader_list_) {
+    const auto it = t.find(r->topic());
+    if (it == t.end()) {
+      unnamed.push_back(r->topic());
+      continue;
+    }
+    r->ExpectWriter(it->second);
+  }
+  return unnamed;
+}
+
+std::pair<std::uint64_t, std::string> Bus::Foreign() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::uint64_t count = 0;
+  std::string first;
+  for (auto* r : reader_list_) {
+    if (r->foreign() > 0 && first.empty()) first = ToHex(r->first_foreign()) + " on " + r->topic();
+    count += r->foreign();
+  }
+  return {count, first};
+}
+
 int WriterBase::Matched() const {
   fdds::PublicationMatchedStatus st;
   writer_->get_publication_matched_status(st);
@@ -142,6 +239,8 @@ void Bus::Shutdown() {
   readers_.clear();
   writers_.clear();
   topics_.clear();
+  writer_list_.clear();
+  reader_list_.clear();
 }
 
 ReaderBase::~ReaderBase() {

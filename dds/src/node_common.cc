@@ -41,6 +41,8 @@ void AddNodeOptions(CLI::App& app, NodeOptions& o) {
   app.add_option("--stale-after", o.stale_after_s, "real time: sample age that counts as missing [s]")
       ->check(Positive("seconds"));
   app.add_flag("--realtime-priority", o.realtime_priority, "real time: ask for SCHED_FIFO and locked memory");
+  app.add_option("--control-writer", o.control_writer,
+                 "GUID of the orchestrator's run-control writer: START/STOP from any other writer are ignored");
 }
 
 Scenario LoadRunScenario(const NodeOptions& o) {
@@ -59,6 +61,12 @@ NodeRuntime::NodeRuntime(const NodeOptions& o, int agent, std::string name, int 
   if (o.mode == "realtime") RaiseLoopPriority();
   status_ = bus_->MakeWriter<ftc_msgs::AgentStatus>(kStatusTopic, Qos::kStatus, n_agents + 1);
   control_ = bus_->MakeReader<ftc_msgs::RunControl>(kRunControlTopic, Qos::kCommand);
+  if (!o.control_writer.empty()) {
+    const auto id = ParseWriterId(o.control_writer);
+    if (!id) throw std::runtime_error("--control-writer: not a writer GUID: '" + o.control_writer + "'");
+    auto lock = bus_->Lock();
+    control_->ExpectWriter(*id);  // a forged START/STOP is foreign from the first sample on
+  }
   Report(AgentState::kStarting, -1, "discovering peers");
 }
 
@@ -78,6 +86,18 @@ void NodeRuntime::Report(AgentState s, long long step, const std::string& messag
   m.stamp_ns(WallClockNs());
   m.clock_offset_s(clock_offset_s_);
   m.message(message);
+  if (s == AgentState::kReady) {
+    // The data topics' writers; the status topic has one writer per agent, which the
+    // orchestrator tells apart by their reports (orchestrator/include/ftc/status_gate.h).
+    WriterTable mine = bus_->Writers();
+    mine.erase(kStatusTopic);
+    m.writers(FormatWriterTable(mine));
+  }
+  {
+    const auto [count, from] = bus_->Foreign();
+    m.foreign(static_cast<long long>(count));
+    m.foreign_from(from);
+  }
   std::string why;
   if (!status_->Write(m, &why)) spdlog::warn("{}: status not sent: {}", name_, why);
   last_progress_ = std::chrono::steady_clock::now();
@@ -141,10 +161,28 @@ bool NodeRuntime::WaitMatched(const std::vector<Expectation>& e) {
   return true;
 }
 
+bool NodeRuntime::ApplyWriterTable(const std::string& text) {
+  if (text.empty()) return true;  // an orchestrator that sends no table (agents run by hand)
+  const auto table = ParseWriterTable(text);
+  std::string problem;
+  if (!table) {
+    problem = "START carried a malformed writer table";
+  } else {
+    for (const auto& topic : bus_->ExpectWriters(*table)) {
+      if (topic != kRunControlTopic) problem += (problem.empty() ? "START names no writer for " : ", ") + topic;
+    }
+  }
+  if (problem.empty()) return true;
+  spdlog::error("{}: {}", name_, problem);
+  Finish(AgentState::kFailed, -1, problem, 2.0);
+  return false;
+}
+
 bool NodeRuntime::WaitStart(std::int64_t* t0_ns) {
   for (;;) {
     if (g_stop_requested.load()) return false;
     bool started = false;
+    std::string table;
     // The predicate only looks (bus.h's contract); the commands are taken under the lock after.
     bus_->WaitUntil(std::chrono::steady_clock::now() + std::chrono::milliseconds(100),
                     [&] { return !control_->empty(); });
@@ -155,6 +193,7 @@ bool NodeRuntime::WaitStart(std::int64_t* t0_ns) {
         if (c.sample.command() == static_cast<unsigned>(Command::kStart)) {
           started = true;
           if (t0_ns != nullptr) *t0_ns = c.sample.t0_ns();
+          table = c.sample.writers();
           // Offset of this host's clock to the announcement (when it was sent) for the run report.
           clock_offset_s_ = static_cast<double>(c.source_ns - WallClockNs()) * 1e-9;
         } else if (c.sample.command() == static_cast<unsigned>(Command::kStop)) {
@@ -165,6 +204,7 @@ bool NodeRuntime::WaitStart(std::int64_t* t0_ns) {
     }
     if (stop_command_) return false;
     if (started) {
+      if (!ApplyWriterTable(table)) return false;
       Report(AgentState::kRunning, -1);
       return true;
     }

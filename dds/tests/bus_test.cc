@@ -1,5 +1,6 @@
 // Two participants in one process on loopback: samples arrive, partitions isolate runs, and a
-// keyed topic with more than 10 instances does not stall (Fast DDS 2.9 rejects the 11th instance under its default resource limits).
+// keyed topic with more than 10 instances does not stall (Fast DDS 2.9 rejects the 11th instance under its default
+// resource limits).
 #include "ftc/dds/bus.h"
 
 #include <gtest/gtest.h>

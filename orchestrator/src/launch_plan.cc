@@ -67,39 +67,53 @@ std::vector<std::string> AgentArgv(const std::string& exe, const std::string& ru
 
 }  // namespace
 
+namespace {
+std::string ServerAddress(const Inventory* inv) {
+  if (inv == nullptr || inv->discovery != "server") return "";
+  return (inv->server_address.empty() ? inv->Host(inv->server_host).address : inv->server_address) + ":" +
+         std::to_string(inv->server_port);
+}
+}  // namespace
+
+bus::BusOptions OrchestratorBusOptions(const RunOptions& o, const Inventory* inv, int domain,
+                                       const std::string& partition, int n) {
+  bus::BusOptions bo;
+  bo.domain = domain;
+  bo.partition = partition;
+  bo.discovery = inv != nullptr ? inv->discovery : o.discovery;
+  bo.max_participants = n + 8;
+  bo.name = "orchestrator";
+  if (inv != nullptr) {
+    if (!inv->orchestrator_address.empty()) bo.interfaces = {inv->orchestrator_address};
+    bo.initial_peers = inv->Addresses();
+    bo.discovery_server = ServerAddress(inv);
+  }
+  return bo;
+}
+
+std::optional<PlannedProcess> PlanDiscoveryServer(const Inventory* inv, const std::string& dir) {
+  if (inv == nullptr || inv->discovery != "server" || inv->server_host.empty()) return std::nullopt;
+  const HostSpec& h = inv->Host(inv->server_host);
+  PlannedProcess ds;
+  ds.name = "discovery-server";
+  ds.log_path = dir + "/logs/discovery-server.log";
+  ds.host = &h;
+  ds.argv = OnHost(&h, {"fast-discovery-server", "-i", "0", "-l", h.address, "-p", std::to_string(inv->server_port)});
+  return ds;
+}
+
 LaunchPlan PlanLaunch(const Scenario& s, const RunOptions& o, const Inventory* inv, const std::string& dir,
-                      const std::string& bin, int domain, const std::string& partition) {
+                      const std::string& bin, int domain, const std::string& partition,
+                      const std::string& control_writer) {
   const int n = s.n();
   LaunchPlan p;
   p.domain = domain;
   p.partition = partition;
   p.discovery = inv != nullptr ? inv->discovery : o.discovery;
   p.max_participants = n + 8;
-  if (inv != nullptr && p.discovery == "server") {
-    p.server_address = (inv->server_address.empty() ? inv->Host(inv->server_host).address : inv->server_address) + ":" +
-                       std::to_string(inv->server_port);
-    if (!inv->server_host.empty()) {
-      const HostSpec& h = inv->Host(inv->server_host);
-      PlannedProcess ds;
-      ds.name = "discovery-server";
-      ds.log_path = dir + "/logs/discovery-server.log";
-      ds.host = &h;
-      ds.argv =
-          OnHost(&h, {"fast-discovery-server", "-i", "0", "-l", h.address, "-p", std::to_string(inv->server_port)});
-      p.discovery_server = ds;
-    }
-  }
-  bus::BusOptions& bo = p.orchestrator_bus;
-  bo.domain = domain;
-  bo.partition = partition;
-  bo.discovery = p.discovery;
-  bo.max_participants = p.max_participants;
-  bo.name = "orchestrator";
-  if (inv != nullptr) {
-    if (!inv->orchestrator_address.empty()) bo.interfaces = {inv->orchestrator_address};
-    bo.initial_peers = inv->Addresses();
-    bo.discovery_server = p.server_address;
-  }
+  p.server_address = ServerAddress(inv);
+  p.discovery_server = PlanDiscoveryServer(inv, dir);
+  p.orchestrator_bus = OrchestratorBusOptions(o, inv, domain, partition, n);
   for (int a = 0; a <= n + 1; ++a) {
     PlannedProcess c;
     c.name = AgentName(a, n);
@@ -114,6 +128,7 @@ LaunchPlan PlanLaunch(const Scenario& s, const RunOptions& o, const Inventory* i
     if (a >= 1 && a <= n) c.argv.insert(c.argv.end(), {"--agent", std::to_string(a)});
     if (o.heartbeat_period_s > 0.0) c.argv.insert(c.argv.end(), {"--heartbeat-period", Exact(o.heartbeat_period_s)});
     if (o.realtime_priority) c.argv.push_back("--realtime-priority");
+    if (!control_writer.empty()) c.argv.insert(c.argv.end(), {"--control-writer", control_writer});
     if (c.host != nullptr) {
       c.argv.insert(c.argv.end(), {"--interface", c.host->address});
       if (p.discovery == "peers") {

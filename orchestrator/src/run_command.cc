@@ -28,6 +28,7 @@
 #include "ftc/run_output.h"
 #include "ftc/run_report.h"
 #include "ftc/scenario_yaml.h"
+#include "ftc/status_gate.h"
 
 namespace ftc {
 
@@ -135,15 +136,34 @@ void WriteRunJson(const std::string& dir, const LaunchPlan& plan, const RunOptio
   WriteJsonAtomic(dir + "/run.json", run);  // for tools that join a running run
 }
 
+/// Adds an agent's writers (its READY) to the run's table; a malformed list, or a topic that
+/// another agent already writes, ends the run.
+bool AddWriters(const std::string& text, const std::string& who, bus::WriterTable* table, RunMonitor* monitor) {
+  const auto writers = bus::ParseWriterTable(text);
+  if (!writers) {
+    monitor->Abort(who + " reported a malformed writer list");
+    return false;
+  }
+  for (const auto& [topic, id] : *writers) {
+    const auto [it, fresh] = table->emplace(topic, id);
+    if (!fresh && it->second != id) {
+      monitor->Abort("two processes write " + topic + " (the second: " + who + ")");
+      return false;
+    }
+  }
+  return true;
+}
+
 /// The supervisor's loop: feeds the monitor what the status topic and the process group show,
 /// sends START when it says so, and returns when the run is over.
 struct Supervised {
   double run_seconds = 0.0;
 };
-Supervised Supervise(RunMonitor& monitor, bus::Bus& bus, bus::Reader<ftc_msgs::AgentStatus>& status,
+Supervised Supervise(RunMonitor& monitor, StatusGate& gate, bus::Bus& bus, bus::Reader<ftc_msgs::AgentStatus>& status,
                      bus::Writer<ftc_msgs::RunControl>& control, ProcessGroup& group, const Scenario& s,
                      const RunOptions& o, long long* seq) {
   const int n = s.n();
+  bus::WriterTable table;  // every agent's writers, from their READY: what START tells them
   Clock::time_point t_start{};
   auto last_print = Clock::now();
   long long progress_step = -2;
@@ -154,9 +174,14 @@ Supervised Supervise(RunMonitor& monitor, bus::Bus& bus, bus::Reader<ftc_msgs::A
       auto lock = bus.Lock();
       for (; !status.empty(); status.PopFront()) {
         const auto& m = status.front().sample;
-        monitor.OnStatus({static_cast<int>(std::min<unsigned>(m.agent(), 1u << 30)),
-                          static_cast<bus::AgentState>(m.state()), m.step(), m.pid(), m.message(), m.clock_offset_s()},
-                         Clock::now());
+        if (!gate.Admit(m.agent(), m.pid(), status.front().writer)) continue;  // not the agent's writer
+        const int agent = static_cast<int>(m.agent());
+        const auto state = static_cast<bus::AgentState>(m.state());
+        if (state == bus::AgentState::kReady && !AddWriters(m.writers(), AgentName(agent, n), &table, &monitor))
+          continue;
+        monitor.OnStatus(
+            {agent, state, m.step(), m.pid(), m.message(), m.clock_offset_s(), m.foreign(), m.foreign_from()},
+            Clock::now());
       }
     }
     for (std::size_t idx : group.Reap()) {
@@ -172,6 +197,7 @@ Supervised Supervise(RunMonitor& monitor, bus::Bus& bus, bus::Reader<ftc_msgs::A
       m.command(static_cast<unsigned>(bus::Command::kStart));
       m.t0_ns(bus::WallClockNs() + 200'000'000);  // real time starts 0.2 s from now
       m.seq(++*seq);
+      m.writers(bus::FormatWriterTable(table));
       control.Write(m);
       t_start = Clock::now();
       std::fprintf(stderr, "ftc run: every process matched its peers after %.2f s; started\n",
@@ -205,8 +231,8 @@ std::vector<ProcessFacts> FactsOf(const RunMonitor& monitor, ProcessGroup& group
       const HostSpec& h = inv->HostOf(c.name);
       where = h.name + " (" + h.address + ", " + h.launcher + ")";
     }
-    out.push_back(
-        {c.name, c.pid, where, c.ExitDescription(), bus::StateName(v.state), v.step, v.message, v.clock_offset_s});
+    out.push_back({c.name, c.pid, where, c.ExitDescription(), bus::StateName(v.state), v.step, v.message,
+                   v.clock_offset_s, v.foreign, v.foreign_from});
   }
   return out;
 }
@@ -240,19 +266,20 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   const int domain = ChooseDomain(o, inv, n + 8);
   const std::string partition =
       "ftc-" + std::to_string(::getpid()) + "-" + std::to_string(bus::WallClockNs() % 1000000007);
-  const LaunchPlan plan =
-      PlanLaunch(s, o, inv, dir, o.bin_dir.empty() ? ExecutableDir() : o.bin_dir, domain, partition);
+  ProcessGroup infra;  // the discovery server: started first, stopped after the agents
+  if (const auto ds = PlanDiscoveryServer(inv, dir)) StartDiscoveryServer(*ds, dir, infra);
+  bus::Bus busy(OrchestratorBusOptions(o, inv, domain, partition, n));
+  auto status = busy.MakeReader<ftc_msgs::AgentStatus>(bus::kStatusTopic, bus::Qos::kStatus, n + 3);
+  auto control = busy.MakeWriter<ftc_msgs::RunControl>(bus::kRunControlTopic, bus::Qos::kCommand);
+  // The agents obey START/STOP from this writer only (a forged STOP from elsewhere is foreign).
+  const LaunchPlan plan = PlanLaunch(s, o, inv, dir, o.bin_dir.empty() ? ExecutableDir() : o.bin_dir, domain, partition,
+                                     bus::ToHex(control->Id()));
   for (const auto& p : plan.agents) {
     if (!p.remote && ::access(p.executable.c_str(), X_OK) != 0)
       throw std::runtime_error("cannot find the agent executable " + p.executable + " (--bin-dir)");
   }
   // 2. Start and supervise.
-  ProcessGroup infra;  // the discovery server: stopped after the agents
-  if (plan.discovery_server) StartDiscoveryServer(*plan.discovery_server, dir, infra);
   if (inv != nullptr) PrepareRemoteHosts(*inv, dir);
-  bus::Bus busy(plan.orchestrator_bus);
-  auto status = busy.MakeReader<ftc_msgs::AgentStatus>(bus::kStatusTopic, bus::Qos::kStatus, n + 3);
-  auto control = busy.MakeWriter<ftc_msgs::RunControl>(bus::kRunControlTopic, bus::Qos::kCommand);
   ProcessGroup group;
   const auto t_launch = Clock::now();
   for (const auto& p : plan.agents) group.Start(ToChild(p));
@@ -261,8 +288,12 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
                "ftc run: %d processes (leader, %d followers, plant) on domain %d, partition %s; logs in %s/logs\n",
                n + 2, n, domain, partition.c_str(), dir.c_str());
   RunMonitor monitor(n, s.Steps(), o.discovery_timeout_s, o.stall_timeout_s, t_launch);
+  std::vector<long long> launched;
+  for (std::size_t a = 0; a < plan.agents.size(); ++a)
+    launched.push_back(plan.agents[a].remote ? 0 : static_cast<long long>(group.children()[a].pid));
+  StatusGate gate(launched);
   long long seq = 0;
-  const Supervised sup = Supervise(monitor, busy, *status, *control, group, s, o, &seq);
+  const Supervised sup = Supervise(monitor, gate, busy, *status, *control, group, s, o, &seq);
   // Stop everyone: the STOP command first (they finish their lingering), then signals.
   ftc_msgs::RunControl stop;
   stop.command(static_cast<unsigned>(bus::Command::kStop));
@@ -298,6 +329,8 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   facts.realtime_priority = o.realtime_priority;
   facts.followers = n;
   facts.processes = FactsOf(monitor, group, inv);
+  facts.foreign_status = gate.rejected();
+  facts.foreign_status_from = gate.first_rejected();
   if (o.mode == "realtime") {
     std::vector<std::string> names;
     for (const auto& p : facts.processes) names.push_back(p.name);

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "ftc/launch_plan.h"
+#include "ftc/status_gate.h"
 
 namespace ftc {
 
@@ -43,11 +44,13 @@ void RunMonitor::OnStatus(const StatusReport& r, Clock::time_point now) {
   v.state = r.state;
   v.step = r.step;
   v.pid = r.pid;
-  v.message = r.message;
+  v.message = PrintableText(r.message);  // another process's text: data, made safe to print
   v.clock_offset_s = r.clock_offset_s;
+  v.foreign = r.foreign;
+  v.foreign_from = PrintableText(r.foreign_from, 100);
   v.seen = true;
   v.last_seen = now;
-  if (r.state == bus::AgentState::kFailed) Fail(v.name + " failed: " + r.message);
+  if (r.state == bus::AgentState::kFailed) Fail(v.name + " failed: " + v.message);
 }
 
 void RunMonitor::OnExit(int agent, long long pid, const std::string& how) {

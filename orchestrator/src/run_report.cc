@@ -85,7 +85,9 @@ nlohmann::json AddDistributedFacts(nlohmann::json summary, const DistributedFact
                         {"last_period", p.last_period},
                         {"last_message", p.last_message},
                         {"clock_offset_s", p.clock_offset_s},
+                        {"foreign_samples", p.foreign},
                         {"log", "logs/" + p.name + ".log"}};
+    if (p.foreign > 0) j["foreign_first"] = p.foreign_from;
     if (f.loops.contains(p.name)) j["loop"] = f.loops[p.name];
     procs.push_back(j);
   }
@@ -116,6 +118,11 @@ nlohmann::json AddDistributedFacts(nlohmann::json summary, const DistributedFact
                        {"overloaded", worst_overrun > kOverloadedRatio}};
   }
   summary["processes"] = procs;
+  // Writers outside the run that tried to take part (their samples were dropped, not used).
+  long long foreign = f.foreign_status;
+  for (const auto& p : f.processes) foreign += p.foreign;
+  summary["intruders"] = {
+      {"samples_dropped", foreign}, {"status_rejected", f.foreign_status}, {"status_first", f.foreign_status_from}};
   return summary;
 }
 
@@ -136,6 +143,14 @@ std::string FormatRunReport(const nlohmann::json& summary, const DistributedFact
         ss["from"].get<double>(), ss["position"].get<double>(), ss["velocity"].get<double>(),
         ss["position_estimate"].get<double>(), ss["velocity_estimate"].get<double>());
   }
+  for (const auto& p : f.processes) {
+    if (p.foreign > 0)
+      out += Format("WARNING: %s dropped %lld samples from writers outside the run (first: %s); none was used\n",
+                    p.name.c_str(), p.foreign, p.foreign_from.c_str());
+  }
+  if (f.foreign_status > 0)
+    out += Format("WARNING: the orchestrator rejected %lld status samples from writers outside the run (first: %s)\n",
+                  f.foreign_status, f.foreign_status_from.c_str());
   out += Format("%lld periods in %.2f s (%.0f periods/s), discovery %.2f s; wrote %s/trajectory.csv and summary.json\n",
                 f.periods, f.run_seconds, f.run_seconds > 0 ? static_cast<double>(f.periods) / f.run_seconds : 0.0,
                 f.discovery_seconds, dir.c_str());

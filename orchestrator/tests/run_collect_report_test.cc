@@ -124,9 +124,9 @@ TEST(RunReport, NamesTheWorstProcessAndAnOverload) {
   f.followers = 1;
   f.periods = 100;
   f.run_seconds = 0.5;
-  f.processes = {{"leader", 1, "h", "exited with code 0", "done", 99, "", 0.0},
-                 {"follower-1", 2, "h", "exited with code 0", "done", 99, "", 0.0},
-                 {"plant", 3, "h", "exited with code 0", "done", 99, "", 0.0}};
+  f.processes = {{"leader", 1, "h", "exited with code 0", "done", 99, "", 0.0, 0, ""},
+                 {"follower-1", 2, "h", "exited with code 0", "done", 99, "", 0.0, 0, ""},
+                 {"plant", 3, "h", "exited with code 0", "done", 99, "", 0.0, 0, ""}};
   f.loops = {
       {"leader", Loop(0.01, 50, "fifo")}, {"follower-1", Loop(0.08, 20, "fifo")}, {"plant", Loop(0.02, 90, "refused")}};
   const nlohmann::json sum = AddDistributedFacts({{"steady_state", {}}}, f);
@@ -144,7 +144,7 @@ TEST(RunReport, NamesTheWorstProcessAndAnOverload) {
 TEST(RunReport, LockstepHasNoLoopSection) {
   DistributedFacts f;
   f.mode = "lockstep";
-  f.processes = {{"leader", 1, "h", "exited with code 0", "done", 9, "", 0.0}};
+  f.processes = {{"leader", 1, "h", "exited with code 0", "done", 9, "", 0.0, 0, ""}};
   const nlohmann::json sum = AddDistributedFacts({}, f);
   EXPECT_FALSE(sum.contains("loop"));
   EXPECT_EQ(sum["processes"][0]["exit"], "exited with code 0");

@@ -16,15 +16,15 @@ Clock::time_point At(double s) {
 }
 
 void ReportAll(RunMonitor& m, AgentState st, long long step, double t) {
-  for (int a = 0; a <= kN + 1; ++a) m.OnStatus({a, st, step, 100 + a, "", 0.0}, At(t));
+  for (int a = 0; a <= kN + 1; ++a) m.OnStatus({a, st, step, 100 + a, "", 0.0, 0, ""}, At(t));
 }
 
 TEST(RunMonitor, StartsOnlyWhenEveryProcessIsReadyAndMatched) {
   RunMonitor m(kN, 10, 30.0, 5.0, At(0));
   EXPECT_EQ(m.Tick(At(0.1), true), RunMonitor::Action::kWait);
-  for (int a = 0; a <= kN; ++a) m.OnStatus({a, AgentState::kReady, -1, 100 + a, "", 0.0}, At(0.2));
+  for (int a = 0; a <= kN; ++a) m.OnStatus({a, AgentState::kReady, -1, 100 + a, "", 0.0, 0, ""}, At(0.2));
   EXPECT_EQ(m.Tick(At(0.3), true), RunMonitor::Action::kWait);  // the plant is not ready yet
-  m.OnStatus({kN + 1, AgentState::kReady, -1, 103, "", 0.0}, At(0.4));
+  m.OnStatus({kN + 1, AgentState::kReady, -1, 103, "", 0.0, 0, ""}, At(0.4));
   EXPECT_EQ(m.Tick(At(0.5), false), RunMonitor::Action::kWait);  // the orchestrator's own readers not matched
   EXPECT_EQ(m.Tick(At(0.6), true), RunMonitor::Action::kStart);
   EXPECT_DOUBLE_EQ(m.discovery_seconds(), 0.6);
@@ -48,8 +48,8 @@ TEST(RunMonitor, EndsCompleteWhenEveryProcessIsDone) {
 
 TEST(RunMonitor, DiscoveryTimeoutNamesWhoIsMissingAndWhy) {
   RunMonitor m(kN, 10, 10.0, 5.0, At(0));
-  m.OnStatus({0, AgentState::kReady, -1, 100, "", 0.0}, At(1));
-  m.OnStatus({1, AgentState::kStarting, -1, 101, "waiting for ftc/est/2 (0/1)", 0.0}, At(1));
+  m.OnStatus({0, AgentState::kReady, -1, 100, "", 0.0, 0, ""}, At(1));
+  m.OnStatus({1, AgentState::kStarting, -1, 101, "waiting for ftc/est/2 (0/1)", 0.0, 0, ""}, At(1));
   EXPECT_EQ(m.Tick(At(14.9), true), RunMonitor::Action::kWait);  // the agents' own 10 s, plus 5 s for their word
   EXPECT_EQ(m.Tick(At(15.1), true), RunMonitor::Action::kEnd);
   EXPECT_NE(m.failure().find("discovery did not complete within 10 s"), std::string::npos) << m.failure();
@@ -62,7 +62,7 @@ TEST(RunMonitor, AProcessThatDiesNamesItselfWithItsLastPeriod) {
   RunMonitor m(kN, 100, 30.0, 5.0, At(0));
   ReportAll(m, AgentState::kReady, -1, 0.1);
   ASSERT_EQ(m.Tick(At(0.2), true), RunMonitor::Action::kStart);
-  m.OnStatus({2, AgentState::kRunning, 41, 102, "", 0.0}, At(0.3));
+  m.OnStatus({2, AgentState::kRunning, 41, 102, "", 0.0, 0, ""}, At(0.3));
   m.OnExit(2, 102, "killed by signal 9");
   m.OnExit(1, 101, "exited with code 4");  // a consequence: the first cause is kept
   EXPECT_EQ(m.Tick(At(0.4), true), RunMonitor::Action::kEnd);
@@ -73,7 +73,7 @@ TEST(RunMonitor, AFailedStatusEndsTheRunWithItsMessage) {
   RunMonitor m(kN, 100, 30.0, 5.0, At(0));
   ReportAll(m, AgentState::kReady, -1, 0.1);
   ASSERT_EQ(m.Tick(At(0.2), true), RunMonitor::Action::kStart);
-  m.OnStatus({1, AgentState::kFailed, 7, 101, "rejected input: ftc/est/2: non-finite xhat", 0.0}, At(0.3));
+  m.OnStatus({1, AgentState::kFailed, 7, 101, "rejected input: ftc/est/2: non-finite xhat", 0.0, 0, ""}, At(0.3));
   EXPECT_EQ(m.Tick(At(0.4), true), RunMonitor::Action::kEnd);
   EXPECT_EQ(m.failure(), "follower-1 failed: rejected input: ftc/est/2: non-finite xhat");
 }
@@ -85,7 +85,8 @@ TEST(RunMonitor, NoProgressForTheStallTimeoutNamesTheSilentProcess) {
   ReportAll(m, AgentState::kRunning, 20, 1.0);
   // Everyone but follower-2 keeps saying what it waits for, without progress.
   for (double t = 1.5; t < 4.0; t += 0.5) {
-    for (int a : {0, 1, 3}) m.OnStatus({a, AgentState::kRunning, 20, 100 + a, "waiting for follower 2", 0.0}, At(t));
+    for (int a : {0, 1, 3})
+      m.OnStatus({a, AgentState::kRunning, 20, 100 + a, "waiting for follower 2", 0.0, 0, ""}, At(t));
     EXPECT_EQ(m.Tick(At(t), true), RunMonitor::Action::kWait) << t;
   }
   EXPECT_EQ(m.Tick(At(4.1), true), RunMonitor::Action::kEnd);
@@ -104,8 +105,8 @@ TEST(RunMonitor, InterruptEndsTheRun) {
 
 TEST(RunMonitor, ReportsOfUnknownAgentsAreIgnored) {
   RunMonitor m(kN, 100, 30.0, 3.0, At(0));
-  m.OnStatus({kN + 2, AgentState::kFailed, 1, 1, "intruder", 0.0}, At(0.1));
-  m.OnStatus({-1, AgentState::kFailed, 1, 1, "intruder", 0.0}, At(0.1));
+  m.OnStatus({kN + 2, AgentState::kFailed, 1, 1, "intruder", 0.0, 0, ""}, At(0.1));
+  m.OnStatus({-1, AgentState::kFailed, 1, 1, "intruder", 0.0, 0, ""}, At(0.1));
   EXPECT_EQ(m.Tick(At(0.2), false), RunMonitor::Action::kWait);
   EXPECT_EQ(m.failure(), "");
 }

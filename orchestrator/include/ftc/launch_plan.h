@@ -51,9 +51,18 @@ std::vector<std::string> OnHost(const HostSpec* h, const std::vector<std::string
 /// ssh or scp ("tool") with the host's options, then `rest`.
 std::vector<std::string> Remote(const char* tool, const HostSpec& h, const std::vector<std::string>& rest);
 
+/// The orchestrator's own bus: the run's domain, partition and discovery (n followers).
+bus::BusOptions OrchestratorBusOptions(const RunOptions& o, const Inventory* inv, int domain,
+                                       const std::string& partition, int n);
+/// The discovery server to start ("server" discovery with a server host), if any.
+std::optional<PlannedProcess> PlanDiscoveryServer(const Inventory* inv, const std::string& dir);
+
 /// The plan of a run in `dir` on `domain` and `partition`. `inv` is the inventory (nullptr:
-/// every process on this machine, o.discovery); `bin` the directory of the agent executables.
+/// every process on this machine, o.discovery); `bin` the directory of the agent executables;
+/// `control_writer` the GUID of the orchestrator's run-control writer, the only one whose
+/// START/STOP the agents obey (empty: any).
 LaunchPlan PlanLaunch(const Scenario& s, const RunOptions& o, const Inventory* inv, const std::string& dir,
-                      const std::string& bin, int domain, const std::string& partition);
+                      const std::string& bin, int domain, const std::string& partition,
+                      const std::string& control_writer = "");
 
 }  // namespace ftc

@@ -22,6 +22,8 @@ struct StatusReport {
   long long pid = 0;
   std::string message;
   double clock_offset_s = 0.0;
+  long long foreign = 0;     ///< samples the agent dropped as foreign so far
+  std::string foreign_from;  ///< the first of them, "GUID on topic"
 };
 
 /// What the supervisor knows of one agent.
@@ -34,6 +36,8 @@ struct AgentView {
   double clock_offset_s = 0.0;
   bool seen = false;
   std::chrono::steady_clock::time_point last_seen{};
+  long long foreign = 0;
+  std::string foreign_from;
 };
 
 class RunMonitor {
@@ -52,6 +56,8 @@ class RunMonitor {
   void OnExit(int agent, long long pid, const std::string& how);
   /// SIGINT/SIGTERM.
   void OnInterrupt();
+  /// Something else that ends the run (the first cause is kept).
+  void Abort(std::string why) { Fail(std::move(why)); }
   /// Decides at `now`; `peers_matched`: the orchestrator's run-control writer and status reader
   /// matched every process. kStart once, when every process is READY; kEnd when the run is
   /// over (failure() is empty when it completed).

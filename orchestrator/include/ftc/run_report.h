@@ -20,6 +20,8 @@ struct ProcessFacts {
   long long last_period = -1;
   std::string last_message;
   double clock_offset_s = 0.0;
+  long long foreign = 0;     ///< samples it dropped because a writer outside the run sent them
+  std::string foreign_from;  ///< the first of them, "GUID on topic"
 };
 
 /// What a distributed run adds to `ftc simulate`'s summary.
@@ -37,6 +39,8 @@ struct DistributedFacts {
   int followers = 0;
   std::vector<ProcessFacts> processes;
   nlohmann::json loops = nlohmann::json::object();  ///< ReadLoopStats: name -> loop.json
+  long long foreign_status = 0;                     ///< status samples the orchestrator rejected (StatusGate)
+  std::string foreign_status_from;                  ///< the first of them
 };
 
 /// More than this fraction of periods overran: the machine did not keep up with this many

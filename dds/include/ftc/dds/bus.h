@@ -25,14 +25,17 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -81,6 +84,22 @@ enum class Qos {
 
 std::int64_t WallClockNs();
 
+/// A DDS writer's identity: its 16-byte GUID (participant prefix + entity id).
+using WriterId = std::array<std::uint8_t, 16>;
+/// "010f78fd2f59242e00000000.00000103"-style hex (prefix.entity); ParseWriterId reads it back.
+std::string ToHex(const WriterId& id);
+std::optional<WriterId> ParseWriterId(const std::string& text);
+/// The low 16 bits of the process id that Fast DDS 2.9 writes into bytes 4-5 of every GUID
+/// prefix (little-endian). Bus.GuidCarriesThePid checks the layout on this Fast DDS.
+unsigned GuidPid16(const WriterId& id);
+
+/// The writer table of a run: for every topic, the one writer whose samples are the run's.
+/// Text form (READY, START): "topic=GUID;topic=GUID;...".
+using WriterTable = std::map<std::string, WriterId>;
+std::string FormatWriterTable(const WriterTable& t);
+/// Parses the text form; nullopt when it is malformed.
+std::optional<WriterTable> ParseWriterTable(const std::string& text);
+
 class Bus;
 
 /// Type-erased writer side of a topic.
@@ -88,6 +107,7 @@ class WriterBase {
  public:
   virtual ~WriterBase() = default;
   [[nodiscard]] int Matched() const;
+  [[nodiscard]] WriterId Id() const;
   fdds::DataWriter* raw() const { return writer_; }
 
  protected:
@@ -108,11 +128,12 @@ class Writer : public WriterBase {
   }
 };
 
-/// A received sample and its source timestamp (ns on the sender's wall clock).
+/// A received sample, its source timestamp (ns on the sender's wall clock) and its writer.
 template <typename T>
 struct Received {
   T sample;
   std::int64_t source_ns = 0;
+  WriterId writer{};
 };
 
 /// A FIFO of at most `capacity` elements over storage allocated once: pushing into a full ring
@@ -170,12 +191,31 @@ class ReaderBase : public fdds::DataReaderListener {
   fdds::DataReader* raw() const { return reader_; }
   /// Samples overwritten because the queue was full (under the bus mutex).
   std::uint64_t dropped() const { return dropped_; }
+  /// Samples dropped because their writer is not the topic's writer of the run (under the bus
+  /// mutex), and the first such writer.
+  std::uint64_t foreign() const { return foreign_; }
+  const WriterId& first_foreign() const { return first_foreign_; }
+  const std::string& topic() const { return topic_; }
+  /// From now on only samples of `w` are the run's: the queued samples of any other writer
+  /// are dropped now, later ones on arrival, each counted as foreign. Under the bus mutex.
+  virtual void ExpectWriter(const WriterId& w) = 0;
 
  protected:
   friend class Bus;
+  /// Whether a sample of writer w is the run's; counts it as foreign when not. Under the mutex.
+  bool Admit(const WriterId& w) {
+    if (!expect_ || w == expected_) return true;
+    if (foreign_++ == 0) first_foreign_ = w;
+    return false;
+  }
   fdds::DataReader* reader_ = nullptr;
   Bus* bus_ = nullptr;
+  std::string topic_;
   std::uint64_t dropped_ = 0;
+  bool expect_ = false;
+  WriterId expected_{};
+  std::uint64_t foreign_ = 0;
+  WriterId first_foreign_{};
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus&) override;
 };
 
@@ -191,9 +231,16 @@ class Reader : public ReaderBase {
   const Received<T>& operator[](std::size_t i) const { return queue_[i]; }
   const Received<T>& front() const { return queue_.front(); }
   void PopFront() { queue_.PopFront(); }
-  /// Queues a sample as a delivery would, without waking anyone (tests and tools).
-  void Inject(const T& sample, std::int64_t source_ns) {
-    if (queue_.Push(Received<T>{sample, source_ns})) ++dropped_;
+  /// Queues a sample as a delivery would (the same writer check), without waking anyone
+  /// (tests and tools).
+  void Inject(const T& sample, std::int64_t source_ns, const WriterId& writer = {}) {
+    if (!Admit(writer)) return;
+    if (queue_.Push(Received<T>{sample, source_ns, writer})) ++dropped_;
+  }
+  void ExpectWriter(const WriterId& w) override {
+    expect_ = true;
+    expected_ = w;
+    queue_.RemoveIf([this](const Received<T>& m) { return !Admit(m.writer); });
   }
   /// Removes the samples for which drop(received) is true, keeping the others in order.
   template <typename Drop>
@@ -250,6 +297,14 @@ class Bus {
   /// none). The hook must outlive Shutdown(); it runs concurrently with the owner's threads.
   void SetDeliveryHook(std::function<void()>* hook) { hook_.store(hook); }
   [[nodiscard]] const BusOptions& options() const { return options_; }
+  /// Every writer made on this bus, by topic (what an agent reports with READY).
+  [[nodiscard]] WriterTable Writers() const;
+  /// Applies a run's writer table to every reader of this bus whose topic it names (START).
+  /// Returns the topics read here that the table does not name.
+  std::vector<std::string> ExpectWriters(const WriterTable& t);
+  /// Samples dropped as foreign by every reader of this bus so far, and the first of them as
+  /// "GUID on topic" (empty when none). Takes the bus mutex.
+  std::pair<std::uint64_t, std::string> Foreign();
   /// Deletes every entity and the participant (idempotent). Owners of Readers call it before
   /// their readers are destroyed, so no listener outlives its object.
   void Shutdown();
@@ -271,6 +326,8 @@ class Bus {
   std::vector<fdds::Topic*> topics_;
   std::vector<fdds::DataWriter*> writers_;
   std::vector<fdds::DataReader*> readers_;
+  std::vector<std::pair<std::string, WriterBase*>> writer_list_;
+  std::vector<ReaderBase*> reader_list_;
   /// Delivers one sample under the mutex and wakes the waiting thread if its predicate now holds.
   template <typename Push>
   void Deliver(Push push);
@@ -315,7 +372,9 @@ FTC_BUS_TYPE(Token)
 template <typename T>
 std::unique_ptr<Writer<T>> Bus::MakeWriter(const std::string& topic, Qos qos, int expected_instances) {
   RegisterType(new typename TypeOf<T>::PubSub());
-  return std::make_unique<Writer<T>>(CreateWriter(topic, TypeOf<T>::Name(), qos, expected_instances));
+  auto w = std::make_unique<Writer<T>>(CreateWriter(topic, TypeOf<T>::Name(), qos, expected_instances));
+  writer_list_.emplace_back(topic, w.get());
+  return w;
 }
 
 template <typename T>
@@ -324,6 +383,8 @@ std::unique_ptr<Reader<T>> Bus::MakeReader(const std::string& topic, Qos qos, in
   // Real time keeps a few: a sample of the next period may arrive before this one is used.
   auto r = std::make_unique<Reader<T>>(qos == Qos::kRealtime ? 4 : (qos == Qos::kStatus ? 4096 : 256));
   r->bus_ = this;
+  r->topic_ = topic;
+  reader_list_.push_back(r.get());
   r->reader_ = CreateReader(topic, TypeOf<T>::Name(), qos, expected_instances, r.get());
   return r;
 }
@@ -334,7 +395,13 @@ void Reader<T>::on_data_available(fdds::DataReader* reader) {
   while (reader->take_next_sample(&incoming_.sample, &info) == ReturnCode::RETCODE_OK) {
     if (!info.valid_data) continue;
     incoming_.source_ns = info.source_timestamp.to_ns();
+    const auto& g = info.sample_identity.writer_guid();
+    std::copy(g.guidPrefix.value, g.guidPrefix.value + 12, incoming_.writer.begin());
+    std::copy(g.entityId.value, g.entityId.value + 4, incoming_.writer.begin() + 12);
     bus_->Deliver([&] {
+      // A foreign writer's sample never takes a slot of the ring (a flood cannot push out the
+      // run's samples).
+      if (!Admit(incoming_.writer)) return;
       if (queue_.Push(incoming_)) ++dropped_;
     });
   }

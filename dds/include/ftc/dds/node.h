@@ -37,6 +37,7 @@ struct NodeOptions {
   double rate_hz = 1000.0;         ///< real time: loop rate
   double stale_after_s = 0.05;     ///< real time: a sample older than this counts as missing
   bool realtime_priority = false;  ///< real time: ask for SCHED_FIFO and mlockall
+  std::string control_writer;      ///< the orchestrator's run-control writer (GUID); empty: any
 };
 
 /// Adds the options every agent process takes (--run-dir, --domain, --partition, ...).
@@ -76,7 +77,9 @@ class NodeRuntime {
 
   /// Waits until all expectations hold; reports READY. False (FAILED reported) on timeout/stop.
   bool WaitMatched(const std::vector<Expectation>& e);
-  /// Waits for START; false on STOP/signal. t0_ns receives the announced start time.
+  /// Waits for START; false on STOP/signal. t0_ns receives the announced start time. START's
+  /// writer table is applied to every reader: from then on each topic takes the samples of
+  /// its one writer in the run only (bus.h), the rest count as foreign.
   bool WaitStart(std::int64_t* t0_ns);
   /// Signal or STOP command.
   bool StopRequested();
@@ -91,6 +94,10 @@ class NodeRuntime {
   const Scheduling& scheduling() const { return scheduling_; }
 
  private:
+  /// Applies START's writer table; false (FAILED reported) when it is malformed or leaves a
+  /// topic this process reads without a writer.
+  bool ApplyWriterTable(const std::string& text);
+
   NodeOptions options_;
   int agent_;
   std::string name_;
