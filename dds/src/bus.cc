@@ -380,6 +380,13 @@ fdds::DataReader* Bus::CreateReader(const std::string& topic, const std::string&
                                     fdds::DataReaderListener* listener) {
   fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
   ApplyCommon(q, qos, instances);
+  if (qos == Qos::kLockstep || qos == Qos::kCommand) {
+    // KEEP_ALL on the reliable readers: when a flood (a foreign writer's, say) fills the
+    // reader's history before the listener has taken it, Fast DDS refuses new samples and the
+    // run's reliable writers send them again, instead of the history dropping the oldest,
+    // which a reliable writer would never resend (a lost lock-step sample stalls the run).
+    q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+  }
   fdds::DataReader* r = subscriber_->create_datareader(GetTopic(topic, type), q, listener);
   if (r == nullptr) throw std::runtime_error("cannot create DDS reader on " + topic);
   readers_.push_back(r);

@@ -1,6 +1,6 @@
-"""A process that dies, hangs, is missing at start or sends hostile samples, and Ctrl-C: `ftc
+"""A process that dies, hangs or is missing at start, and Ctrl-C: `ftc
 run` stops with a message naming it, every process ends, and what was recorded is kept and
-marked partial."""
+marked partial. Hostile peers: test_hostile.py."""
 import os
 import signal
 import stat
@@ -91,31 +91,6 @@ class Failures(unittest.TestCase):
         s = self.check_partial(r, ["interrupted"])
         self.assertTrue(all(p["exit"] == "exited with code 3" for p in s["processes"]), s["processes"])
         assert_all_gone(self, pids)
-
-    def hostile(self, extra, expect):
-        r = FtcRun(LONG)
-        pids = r.pids()
-        r.wait_running(100)
-        inj = subprocess.Popen([os.path.join(BIN, "ftc-inject"), "--run-dir", r.out, "--agent", "3", "--seconds", "20"] + extra,
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        try:
-            self.assertEqual(r.wait(120), 3)
-        finally:
-            inj.send_signal(signal.SIGTERM)
-            try:
-                inj.communicate(timeout=30)
-            except subprocess.TimeoutExpired:
-                inj.kill()
-                inj.communicate()
-        self.check_partial(r, expect)
-        assert_all_gone(self, pids)
-
-    def test_nan_estimate_is_rejected(self):
-        # Follower 1 reads ftc/est/3: it must refuse the forged NaN and say who sent what.
-        self.hostile([], ["follower-1 failed", "rejected input", "ftc/est/3", "non-finite xhat"])
-
-    def test_forged_sender_id_is_rejected(self):
-        self.hostile(["--xhat", "1.0", "--claim", "4"], ["rejected input", "claims to come from agent 4"])
 
 
 if __name__ == "__main__":

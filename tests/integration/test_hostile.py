@@ -1,0 +1,111 @@
+"""Hostile peers on the run's DDS domain (ftc-inject): forged estimates, a forged STOP, a forged
+FAILED status and a flood of stale samples. Each must leave the run unaffected: exit 0, not
+partial, and in lock-step the very bytes `ftc simulate` writes; and the intrusion must be seen
+(the dropped samples are counted and reported), so a test that injected nothing cannot pass."""
+import os
+import signal
+import subprocess
+import unittest
+
+from ftc_it import BIN, FTC, FtcRun, assert_all_gone, load_json, main, read_file, run, tmpdir
+
+SHORT = ["--duration", "0.2"]  # 20001 lock-step periods: several seconds of injection
+
+
+class Hostile(unittest.TestCase):
+    def inject(self, r, args):
+        return subprocess.Popen([os.path.join(BIN, "ftc-inject"), "--run-dir", r.out, "--seconds", "60"] + args,
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+    def stop(self, inj):
+        inj.send_signal(signal.SIGTERM)
+        try:
+            out, _ = inj.communicate(timeout=30)
+        except subprocess.TimeoutExpired:
+            inj.kill()
+            out, _ = inj.communicate()
+        return int(out.split()[1]) if out.startswith("forged ") else 0
+
+    def lockstep_unaffected(self, inject_args):
+        """A lock-step run with the injector beside it: complete, equal to simulate."""
+        d = tmpdir("hostile")
+        sim = os.path.join(d, "simulate")
+        self.assertEqual(run([FTC, "simulate"] + SHORT + ["--out", sim, "--quiet"]).returncode, 0)
+        r = FtcRun(SHORT, os.path.join(d, "lockstep"))
+        pids = r.pids()
+        r.wait_running(50)
+        inj = self.inject(r, inject_args)
+        try:
+            rc = r.wait(300)
+        finally:
+            forged = self.stop(inj)
+        self.assertGreater(forged, 0, "the injector wrote nothing: the test would prove nothing")
+        self.assertEqual(rc, 0, r.stderr)
+        s = r.summary()
+        self.assertFalse(s["partial"], s["partial_reason"])
+        self.assertEqual(read_file(os.path.join(sim, "trajectory.csv")), read_file(os.path.join(r.out, "trajectory.csv")),
+                         "the forged samples changed the trajectory")
+        assert_all_gone(self, pids)
+        return r, s
+
+    def test_forged_estimates_from_any_partition_are_dropped(self):
+        # Plausible values (0.0) for periods k+1..k+4 of follower 3's topic, from a writer with
+        # partition '*': it matches without knowing the run's partition. Follower 1 reads ftc/est/3.
+        r, s = self.lockstep_unaffected(["--forge", "estimate", "--agent", "3", "--xhat", "0.0", "--ahead", "4",
+                                         "--partition", "*"])
+        f1 = next(p for p in s["processes"] if p["name"] == "follower-1")
+        self.assertGreater(f1["foreign_samples"], 0, f1)
+        self.assertIn("on ftc/est/3", f1["foreign_first"])
+        self.assertGreater(s["intruders"]["samples_dropped"], 0)
+        self.assertIn("follower-1 dropped", r.stdout)
+
+    def test_forged_nan_estimates_are_dropped(self):
+        _, s = self.lockstep_unaffected(["--forge", "estimate", "--agent", "3", "--xhat", "nan"])
+        self.assertGreater(s["intruders"]["samples_dropped"], 0)
+
+    def test_forged_stop_does_nothing(self):
+        _, s = self.lockstep_unaffected(["--forge", "stop"])
+        # Every agent took the forged STOPs for foreign samples on the run-control topic.
+        for p in s["processes"]:
+            self.assertGreater(p["foreign_samples"], 0, p)
+            self.assertIn("on ftc/run_control", p["foreign_first"])
+
+    def test_forged_failed_status_is_rejected(self):
+        text = "intruder was here"
+        _, s = self.lockstep_unaffected(["--forge", "failed", "--agent", "2", "--text", text])
+        self.assertGreater(s["intruders"]["status_rejected"], 0)
+        self.assertIn("claiming follower-2", s["intruders"]["status_first"])
+        self.assertNotIn(text, str(s))  # the intruder's words are nowhere in summary.json
+
+    def realtime_unaffected(self, inject_args):
+        r = FtcRun(["--mode", "realtime", "--rate", "1000", "--duration", "2.0", "--tolerance", "1e-2"])
+        pids = r.pids()
+        r.wait_running(50)
+        inj = self.inject(r, ["--mode", "realtime"] + inject_args)
+        try:
+            rc = r.wait(300)
+        finally:
+            forged = self.stop(inj)
+        self.assertGreater(forged, 0)
+        self.assertIn(rc, (0, 3), r.stderr)
+        s = r.summary()
+        if s["partial"]:  # only an overloaded machine may make it partial, never the intruder
+            self.assertIn("overloaded", s["partial_reason"])
+        # ftc simulate --scheme implicit --period 1e-3 gives 1.85e-3; clean real-time runs measure
+        # 2e-3..6.6e-3 (README). The forged sample of period k+1 gave 0.156 before the writer
+        # check, the flood 0.23: 0.02 separates the two with room for a noisy machine.
+        self.assertLess(s["steady_state"]["velocity"], 0.02, s["steady_state"])
+        self.assertGreater(s["intruders"]["samples_dropped"], 0)
+        assert_all_gone(self, pids)
+        return s
+
+    def test_realtime_forged_next_period_estimate_is_dropped(self):
+        self.realtime_unaffected(["--forge", "estimate", "--agent", "3", "--xhat", "0.0"])
+
+    def test_realtime_flood_of_stale_samples_is_dropped(self):
+        s = self.realtime_unaffected(["--forge", "flood", "--agent", "1", "--count", "20000"])
+        self.assertGreater(s["intruders"]["samples_dropped"], 1000)
+
+
+if __name__ == "__main__":
+    main()
