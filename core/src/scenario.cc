@@ -42,6 +42,18 @@ Scenario PaperExample() {
   return s;
 }
 
+PlausibleLimits PlausibleMagnitudes(const Scenario& s) {
+  const double t = s.simulation.duration;
+  const double u = s.leader.u_max.value_or(SupAbs(s.leader.input));
+  double scale = std::fabs(s.leader.x0) + std::fabs(s.leader.v0) * t + 0.5 * u * t * t;
+  scale = std::max(scale, std::fabs(s.leader.v0) + u * t);
+  for (const auto& f : s.followers) {
+    for (double v : {f.x0, f.v0, f.xhat0, f.vhat0}) scale = std::max(scale, std::fabs(v));
+  }
+  constexpr double kLimit = 1e12;  // metrics.h kDivergenceLimit: beyond it a run has diverged anyway
+  return {std::min(kLimit, 1e6 * (1.0 + scale)), std::min(kLimit, 1e9 * (1.0 + scale))};
+}
+
 namespace {
 class Checker {
  public:

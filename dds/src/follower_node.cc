@@ -70,9 +70,9 @@ bool FollowerNode::StepLockstep() {
     TakePeriod(*plant_in_, k, &r.plant);
   }
   std::optional<std::string> bad;
-  if (leader_in_) bad = Check(r.leader);
-  for (std::size_t n = 0; n < r.est.size() && !bad; ++n) bad = Check(r.est[n], config_.neighbours[n].j);
-  if (!bad) bad = Check(r.plant, i);
+  if (leader_in_) bad = Check(r.leader, 0, limits_);
+  for (std::size_t n = 0; n < r.est.size() && !bad; ++n) bad = Check(r.est[n], config_.neighbours[n].j, limits_);
+  if (!bad) bad = Check(r.plant, i, limits_);
   if (bad) {
     spdlog::error("follower {}: rejected input: {}", i, *bad);
     return d.Fail(k - 1, "rejected input: " + *bad);

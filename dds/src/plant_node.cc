@@ -75,7 +75,7 @@ bool PlantNode::StepLockstep() {
   std::string why;
   for (std::size_t a = 0; a < na; ++a) {
     if (!r.got[a]) continue;
-    if (auto bad = Check(r.u[a], static_cast<int>(a))) return d.Fail(slowest - 1, "rejected input: " + *bad);
+    if (auto bad = Check(r.u[a], static_cast<int>(a), limits_)) return d.Fail(slowest - 1, "rejected input: " + *bad);
     const double t = static_cast<double>(r.next[a]) * h;
     const Signal* disturbance = a == 0 ? nullptr : &scenario_.followers[a - 1].disturbance;
     r.state[a] = PlantAdvance(r.state[a], r.u[a].u(), disturbance, t, h, scenario_.SubSteps());

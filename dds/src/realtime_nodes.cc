@@ -115,12 +115,13 @@ int FollowerNode::RunRealtime() {
   PeriodicClock clock(t0_ns_, h, FollowerPhase(i, scenario_.n()));
   LeaderEstimate own{scenario_.followers[static_cast<std::size_t>(i - 1)].xhat0,
                      scenario_.followers[static_cast<std::size_t>(i - 1)].vhat0};
-  RealtimeInput<ftc_msgs::PlantState> plant{plant_in_.get(), PlantTopic(i), i};
-  RealtimeInput<ftc_msgs::LeaderState> leader{leader_in_.get(), kLeaderTopic, 0};
+  const PlausibleLimits limits = PlausibleMagnitudes(scenario_);
+  RealtimeInput<ftc_msgs::PlantState> plant{plant_in_.get(), PlantTopic(i), i, limits};
+  RealtimeInput<ftc_msgs::LeaderState> leader{leader_in_.get(), kLeaderTopic, 0, limits};
   std::vector<RealtimeInput<ftc_msgs::Estimate>> est;
   for (std::size_t n = 0; n < est_in_.size(); ++n) {
     const int j = config_.neighbours[n].j;
-    est.emplace_back(est_in_[n].get(), EstimateTopic(j), j);
+    est.emplace_back(est_in_[n].get(), EstimateTopic(j), j, limits);
   }
   std::vector<NeighbourEstimate> nb;
   std::string why;
@@ -214,7 +215,7 @@ int LeaderNode::RunRealtime() {
   LoopStats stats;
   stats.SetScheduling(rt_->scheduling().policy, rt_->scheduling().note);
   PeriodicClock clock(t0_ns_, h, kLeaderPhase);
-  RealtimeInput<ftc_msgs::PlantState> plant{plant_in_.get(), PlantTopic(0), 0};
+  RealtimeInput<ftc_msgs::PlantState> plant{plant_in_.get(), PlantTopic(0), 0, PlausibleMagnitudes(scenario_)};
   plant.held.sample = ToMsg(0, 0, PlantState{scenario_.leader.x0, scenario_.leader.v0}, 0);
   std::string why;
   const auto period_us = h * 1e6;
@@ -264,7 +265,9 @@ int PlantNode::RunRealtime() {
     state[static_cast<std::size_t>(i)] = {scenario_.followers[static_cast<std::size_t>(i - 1)].x0,
                                           scenario_.followers[static_cast<std::size_t>(i - 1)].v0};
   std::vector<RealtimeInput<ftc_msgs::Control>> u;
-  for (int a = 0; a <= n; ++a) u.emplace_back(control_in_[static_cast<std::size_t>(a)].get(), ControlTopic(a), a);
+  const PlausibleLimits limits = PlausibleMagnitudes(scenario_);
+  for (int a = 0; a <= n; ++a)
+    u.emplace_back(control_in_[static_cast<std::size_t>(a)].get(), ControlTopic(a), a, limits);
   std::vector<double> rec(2 + 2 * na);
   std::string why;
   const auto period_us = h * 1e6;

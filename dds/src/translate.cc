@@ -67,56 +67,71 @@ std::string Fmt(const char* name, double v, long long step) {
 }
 }  // namespace
 
-bool Plausible(const ftc_msgs::Estimate& m, int expected_agent) {
-  return static_cast<int>(m.agent()) == expected_agent && m.step() >= 0 && std::isfinite(m.xhat()) &&
-         std::isfinite(m.vhat());
+namespace {
+bool Within(double v, double limit) {
+  return std::isfinite(v) && std::fabs(v) <= limit;
 }
-bool Plausible(const ftc_msgs::LeaderState& m, int /*expected_agent: the leader*/) {
-  return m.step() >= 0 && std::isfinite(m.x()) && std::isfinite(m.v());
+std::optional<std::string> Value(const std::string& topic, const std::string& who, const char* name, double v,
+                                 long long step, double limit) {
+  if (!std::isfinite(v)) return Bad(topic, who + " sent " + Fmt(name, v, step));
+  if (std::fabs(v) > limit) {
+    std::ostringstream o;
+    o << who << " sent " << name << " = " << v << " for period " << step << ", beyond the scenario's plausible "
+      << limit << " (a diverging or forged sender)";
+    return Bad(topic, o.str());
+  }
+  return std::nullopt;
 }
-bool Plausible(const ftc_msgs::PlantState& m, int expected_agent) {
-  return static_cast<int>(m.agent()) == expected_agent && m.step() >= 0 && std::isfinite(m.x()) && std::isfinite(m.v());
+}  // namespace
+
+bool Plausible(const ftc_msgs::Estimate& m, int expected_agent, const PlausibleLimits& l) {
+  return static_cast<int>(m.agent()) == expected_agent && m.step() >= 0 && Within(m.xhat(), l.state) &&
+         Within(m.vhat(), l.state);
 }
-bool Plausible(const ftc_msgs::Control& m, int expected_agent) {
-  return static_cast<int>(m.agent()) == expected_agent && m.step() >= 0 && std::isfinite(m.u());
+bool Plausible(const ftc_msgs::LeaderState& m, int /*expected_agent: the leader*/, const PlausibleLimits& l) {
+  return m.step() >= 0 && Within(m.x(), l.state) && Within(m.v(), l.state);
+}
+bool Plausible(const ftc_msgs::PlantState& m, int expected_agent, const PlausibleLimits& l) {
+  return static_cast<int>(m.agent()) == expected_agent && m.step() >= 0 && Within(m.x(), l.state) &&
+         Within(m.v(), l.state);
+}
+bool Plausible(const ftc_msgs::Control& m, int expected_agent, const PlausibleLimits& l) {
+  return static_cast<int>(m.agent()) == expected_agent && m.step() >= 0 && Within(m.u(), l.control);
 }
 
-std::optional<std::string> Check(const ftc_msgs::Estimate& m, int expected_agent) {
+std::optional<std::string> Check(const ftc_msgs::Estimate& m, int expected_agent, const PlausibleLimits& l) {
   const std::string topic = EstimateTopic(expected_agent);
   if (static_cast<int>(m.agent()) != expected_agent)
     return Bad(topic,
                "sample claims to come from agent " + std::to_string(m.agent()) + ", expected " + Who(expected_agent));
   if (m.step() < 0) return Bad(topic, "negative period " + std::to_string(m.step()) + " from " + Who(expected_agent));
-  if (!std::isfinite(m.xhat())) return Bad(topic, Who(expected_agent) + " sent " + Fmt("xhat", m.xhat(), m.step()));
-  if (!std::isfinite(m.vhat())) return Bad(topic, Who(expected_agent) + " sent " + Fmt("vhat", m.vhat(), m.step()));
-  return std::nullopt;
+  if (auto bad = Value(topic, Who(expected_agent), "xhat", m.xhat(), m.step(), l.state)) return bad;
+  return Value(topic, Who(expected_agent), "vhat", m.vhat(), m.step(), l.state);
 }
 
-std::optional<std::string> Check(const ftc_msgs::LeaderState& m, int /*expected_agent: the leader*/) {
+std::optional<std::string> Check(const ftc_msgs::LeaderState& m, int /*expected_agent: the leader*/,
+                                 const PlausibleLimits& l) {
   if (m.step() < 0) return Bad(kLeaderTopic, "negative period " + std::to_string(m.step()));
-  if (!std::isfinite(m.x())) return Bad(kLeaderTopic, "the leader sent " + Fmt("x0", m.x(), m.step()));
-  if (!std::isfinite(m.v())) return Bad(kLeaderTopic, "the leader sent " + Fmt("v0", m.v(), m.step()));
-  return std::nullopt;
+  if (auto bad = Value(kLeaderTopic, "the leader", "x0", m.x(), m.step(), l.state)) return bad;
+  return Value(kLeaderTopic, "the leader", "v0", m.v(), m.step(), l.state);
 }
 
-std::optional<std::string> Check(const ftc_msgs::PlantState& m, int expected_agent) {
+std::optional<std::string> Check(const ftc_msgs::PlantState& m, int expected_agent, const PlausibleLimits& l) {
   const std::string topic = PlantTopic(expected_agent);
   if (static_cast<int>(m.agent()) != expected_agent)
     return Bad(topic, "sample is for agent " + std::to_string(m.agent()) + ", expected " + Who(expected_agent));
   if (m.step() < 0) return Bad(topic, "negative period " + std::to_string(m.step()));
-  if (!std::isfinite(m.x())) return Bad(topic, "the plant sent " + Fmt("x", m.x(), m.step()));
-  if (!std::isfinite(m.v())) return Bad(topic, "the plant sent " + Fmt("v", m.v(), m.step()));
-  return std::nullopt;
+  if (auto bad = Value(topic, "the plant", "x", m.x(), m.step(), l.state)) return bad;
+  return Value(topic, "the plant", "v", m.v(), m.step(), l.state);
 }
 
-std::optional<std::string> Check(const ftc_msgs::Control& m, int expected_agent) {
+std::optional<std::string> Check(const ftc_msgs::Control& m, int expected_agent, const PlausibleLimits& l) {
   const std::string topic = ControlTopic(expected_agent);
   if (static_cast<int>(m.agent()) != expected_agent)
     return Bad(topic,
                "sample claims to come from agent " + std::to_string(m.agent()) + ", expected " + Who(expected_agent));
   if (m.step() < 0) return Bad(topic, "negative period " + std::to_string(m.step()));
-  if (!std::isfinite(m.u())) return Bad(topic, Who(expected_agent) + " sent " + Fmt("u", m.u(), m.step()));
-  return std::nullopt;
+  return Value(topic, Who(expected_agent), "u", m.u(), m.step(), l.control);
 }
 
 std::string EstimateTopic(int agent) {

@@ -39,6 +39,25 @@ TEST(Translate, HostileSamplesAreNamed) {
   EXPECT_FALSE(Check(ToMsg(3, 0, LeaderEstimate{1.0, 2.0}, 0), 3).has_value());
 }
 
+// A finite but absurd value is refused with the scenario's limits. The paper's example has
+// scale 1 + max(|x_i(0)| = 10, leader reach 1 + 4 * 3^2 / 2 = 19) = 20 (T = 3 s, u0max = 4):
+// states up to 2e7, controls up to 2e10.
+TEST(Translate, ValuesBeyondTheScenariosLimitsAreRefused) {
+  const PlausibleLimits l = PlausibleMagnitudes(PaperExample());
+  EXPECT_DOUBLE_EQ(l.state, 2e7);
+  EXPECT_DOUBLE_EQ(l.control, 2e10);
+  const auto forged = ToMsg(3, 7, LeaderEstimate{1e300, 0.0}, 0);
+  EXPECT_TRUE(Plausible(forged, 3));  // finite: only the limits catch it
+  EXPECT_FALSE(Plausible(forged, 3, l));
+  const auto why = Check(forged, 3, l);
+  ASSERT_TRUE(why.has_value());
+  EXPECT_NE(why->find("xhat = 1e+300 for period 7, beyond the scenario's plausible 2e+07"), std::string::npos) << *why;
+  EXPECT_FALSE(Plausible(ToControlMsg(1, 0, 3e10, 0), 1, l));
+  EXPECT_TRUE(Plausible(ToControlMsg(1, 0, 1e10, 0), 1, l));
+  EXPECT_FALSE(Plausible(ToMsg(2, 0, PlantState{0.0, -3e7}, 0), 2, l));
+  EXPECT_TRUE(Plausible(ToLeaderMsg(0, PlantState{-1e7, 0.0}, 0), 0, l));
+}
+
 TEST(Translate, OneTopicPerPublishingAgent) {
   EXPECT_EQ(EstimateTopic(3), "ftc/est/3");
   EXPECT_EQ(PlantTopic(0), "ftc/plant/0");

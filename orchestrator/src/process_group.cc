@@ -25,7 +25,7 @@ ProcessGroup::~ProcessGroup() {
 }
 
 void ProcessGroup::Start(ChildProcess child) {
-  const int log_fd = ::open(child.log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const int log_fd = ::open(child.log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
   if (log_fd < 0) throw std::runtime_error("cannot create log " + child.log_path + ": " + std::strerror(errno));
   std::vector<char*> args;
   for (auto& a : child.argv) args.push_back(a.data());

@@ -1,6 +1,7 @@
 #include "ftc/run_command.h"
 #include "ftc/cli_checks.h"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -246,7 +247,11 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   const GraphModel g = BuildGraphModel(s.graph);
   const Design d = ComputeDesign(s, g);
   const int n = s.n();
+  // The run directory is the user's alone (mode 700, files 600): run.json names the domain and
+  // partition, the logs the processes' command lines. The agents inherit the mask.
+  ::umask(077);
   const std::string dir = PrepareOutputDir(out_dir_flag, o.mode, s);
+  std::filesystem::permissions(dir, std::filesystem::perms::owner_all, std::filesystem::perm_options::replace);
   if (used_dir != nullptr) *used_dir = dir;
   std::filesystem::create_directories(dir + "/records");
   std::filesystem::create_directories(dir + "/logs");

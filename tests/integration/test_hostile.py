@@ -46,6 +46,10 @@ class Hostile(unittest.TestCase):
         self.assertEqual(read_file(os.path.join(sim, "trajectory.csv")), read_file(os.path.join(r.out, "trajectory.csv")),
                          "the forged samples changed the trajectory")
         assert_all_gone(self, pids)
+        # What names the domain and partition is the user's alone.
+        self.assertEqual(os.stat(r.out).st_mode & 0o777, 0o700)
+        for f in ["run.json", "summary.json", "logs/leader.log", "logs/follower-3.log", "records/leader.bin"]:
+            self.assertEqual(os.stat(os.path.join(r.out, f)).st_mode & 0o077, 0, f)
         return r, s
 
     def test_forged_estimates_from_any_partition_are_dropped(self):

@@ -22,6 +22,13 @@ constexpr int kMaxFollowers = 1000;
 /// about 200 KiB, and the YAML parser needs ~100 times a file's size in memory.
 constexpr unsigned long long kMaxScenarioBytes = 2ULL << 20;
 
+/// The largest magnitudes a run of a scenario can plausibly produce: a received sample beyond
+/// them is refused as corrupt or forged (a finite 1e300 is no state), whoever sent it.
+struct PlausibleLimits {
+  double state = 0.0;    ///< |x|, |v|, |xhat|, |vhat| (m, m/s)
+  double control = 0.0;  ///< |u| (m/s^2)
+};
+
 enum class Protocol { kAutonomous, kNonAutonomous };
 enum class Scheme { kEuler, kImplicit };
 
@@ -106,6 +113,12 @@ struct Scenario {
 /// The paper's example with the graph of paper-notes item 7 (edges 1-3, 1-4, 1-5, 2-5,
 /// b_1 = b_2 = 1) built in code: the reference the YAML file is tested against.
 Scenario PaperExample();
+
+/// Limits from the scenario's scale: the largest initial value and the leader's reach over the
+/// horizon (|x0| + |v0| T + U T^2 / 2, U = the declared or actual sup |u0|), times 1e6 for
+/// states and 1e9 for controls (transients of the fixed-time laws stay far below), and never
+/// above the divergence limit of the metrics (1e12).
+PlausibleLimits PlausibleMagnitudes(const Scenario& s);
 
 /// Range checks on a parsed scenario; each error names the field ("observer.rho.k: ...").
 std::vector<std::string> ValidateScenario(const Scenario& s);

@@ -224,11 +224,12 @@ struct Held {
 /// genuine one.
 template <typename T>
 struct RealtimeInput {
-  RealtimeInput(Reader<T>* r, std::string name, int expected_agent)
-      : reader(r), topic(std::move(name)), agent(expected_agent) {}
+  RealtimeInput(Reader<T>* r, std::string name, int expected_agent, const PlausibleLimits& l = kAnyFinite)
+      : reader(r), topic(std::move(name)), agent(expected_agent), limits(l) {}
   Reader<T>* reader = nullptr;
   std::string topic;
   int agent = 0;  ///< the agent whose samples this input takes
+  PlausibleLimits limits;
   Held<T> held;
   Held<T> previous;  ///< the sample held before `held` (an earlier period), for its rate of change
   long long rejected = 0;
@@ -237,7 +238,8 @@ struct RealtimeInput {
   /// newer. Read only, allocation-free: a WaitUntil predicate (call under the bus lock).
   bool Fresh(long long k) const {
     if (held.valid && held.sample.step() >= k) return true;
-    return reader->Any([&](const Received<T>& m) { return m.sample.step() >= k && Plausible(m.sample, agent); });
+    return reader->Any(
+        [&](const Received<T>& m) { return m.sample.step() >= k && Plausible(m.sample, agent, limits); });
   }
   /// Holds the newest queued sample of period <= k that passes the check; samples of later
   /// periods stay queued for their own period (a neighbour that already ran period k sent its
@@ -247,9 +249,9 @@ struct RealtimeInput {
     Held<T> best;
     reader->RemoveIf([&](const Received<T>& m) {
       if (m.sample.step() > k) return false;  // stays for its own period
-      if (!Plausible(m.sample, agent)) {
+      if (!Plausible(m.sample, agent, limits)) {
         if (rejected++ == 0)
-          spdlog::warn("real time: rejected a sample on {}: {}", topic, Check(m.sample, agent).value_or("?"));
+          spdlog::warn("real time: rejected a sample on {}: {}", topic, Check(m.sample, agent, limits).value_or("?"));
         return true;
       }
       if (!best.valid || m.sample.step() >= best.sample.step()) best = {m.sample, m.source_ns, true};

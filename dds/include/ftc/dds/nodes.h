@@ -58,7 +58,8 @@ class FollowerNode {
     ftc_msgs::LeaderState leader;
   };
   Scenario scenario_;
-  std::int64_t t0_ns_ = 0;  ///< common start time (wall clock) announced with START
+  PlausibleLimits limits_ = PlausibleMagnitudes(scenario_);  ///< received values beyond are refused
+  std::int64_t t0_ns_ = 0;                                   ///< common start time (wall clock) announced with START
   FollowerConfig config_;
   std::unique_ptr<NodeRuntime> rt_;
   std::unique_ptr<Writer<ftc_msgs::Estimate>> est_out_;
@@ -111,7 +112,8 @@ class PlantNode {
     std::vector<bool> got;
   };
   Scenario scenario_;
-  std::int64_t t0_ns_ = 0;  ///< common start time (wall clock) announced with START
+  PlausibleLimits limits_ = PlausibleMagnitudes(scenario_);  ///< received values beyond are refused
+  std::int64_t t0_ns_ = 0;                                   ///< common start time (wall clock) announced with START
   std::unique_ptr<NodeRuntime> rt_;
   std::vector<std::unique_ptr<Writer<ftc_msgs::PlantState>>> plant_out_;  ///< index = agent
   std::vector<std::unique_ptr<Reader<ftc_msgs::Control>>> control_in_;    ///< index = agent

@@ -3,14 +3,19 @@
 // acrobot_lcm: every message a process sends or receives passes through here, and every
 // received sample is checked (agent id, finite numbers) before the core sees it.
 
+#include <limits>
 #include <optional>
 #include <string>
 
 #include "ftc/agent.h"
 #include "ftc/observer.h"
+#include "ftc/scenario.h"
 #include "ftc_msgs.h"
 
 namespace ftc::bus {
+
+inline constexpr PlausibleLimits kAnyFinite{std::numeric_limits<double>::infinity(),
+                                            std::numeric_limits<double>::infinity()};
 
 ftc_msgs::Estimate ToMsg(int agent, long long step, const LeaderEstimate& e, long long stamp_ns);
 ftc_msgs::LeaderState ToLeaderMsg(long long step, const PlantState& p, long long stamp_ns);
@@ -24,16 +29,22 @@ PlantState FromMsg(const ftc_msgs::PlantState& m);
 /// Whether a received sample may be used: it comes from (or is for) `expected_agent`, is of a
 /// period >= 0 and its values are finite. Allocation-free, for the real-time path; Check says
 /// why not. The leader's agent is 0.
-bool Plausible(const ftc_msgs::Estimate& m, int expected_agent);
-bool Plausible(const ftc_msgs::LeaderState& m, int expected_agent = 0);
-bool Plausible(const ftc_msgs::PlantState& m, int expected_agent);
-bool Plausible(const ftc_msgs::Control& m, int expected_agent);
+/// `limits` (from the scenario, PlausibleMagnitudes) bounds every value: a finite 1e300 is no
+/// state. The default (infinite) checks finiteness only.
+bool Plausible(const ftc_msgs::Estimate& m, int expected_agent, const PlausibleLimits& limits = kAnyFinite);
+bool Plausible(const ftc_msgs::LeaderState& m, int expected_agent = 0, const PlausibleLimits& limits = kAnyFinite);
+bool Plausible(const ftc_msgs::PlantState& m, int expected_agent, const PlausibleLimits& limits = kAnyFinite);
+bool Plausible(const ftc_msgs::Control& m, int expected_agent, const PlausibleLimits& limits = kAnyFinite);
 
 /// Checks a received sample; the message names the topic, the sender and what is wrong.
-std::optional<std::string> Check(const ftc_msgs::Estimate& m, int expected_agent);
-std::optional<std::string> Check(const ftc_msgs::LeaderState& m, int expected_agent = 0);
-std::optional<std::string> Check(const ftc_msgs::PlantState& m, int expected_agent);
-std::optional<std::string> Check(const ftc_msgs::Control& m, int expected_agent);
+std::optional<std::string> Check(const ftc_msgs::Estimate& m, int expected_agent,
+                                 const PlausibleLimits& limits = kAnyFinite);
+std::optional<std::string> Check(const ftc_msgs::LeaderState& m, int expected_agent = 0,
+                                 const PlausibleLimits& limits = kAnyFinite);
+std::optional<std::string> Check(const ftc_msgs::PlantState& m, int expected_agent,
+                                 const PlausibleLimits& limits = kAnyFinite);
+std::optional<std::string> Check(const ftc_msgs::Control& m, int expected_agent,
+                                 const PlausibleLimits& limits = kAnyFinite);
 
 /// Topic names: one topic per publishing agent, so each reader subscribes to exactly its
 /// neighbours (docs/dds.md). Agent 0 is the leader.
