@@ -12,8 +12,12 @@
 // with period h (u(k) acts on [t_k, t_{k+1}]), so the two can be compared sample by sample.
 #include <spdlog/spdlog.h>
 
+#include <cerrno>
 #include <chrono>
+#include <cstdio>
+#include <cstring>
 #include <fstream>
+#include <utility>
 
 #include "ftc/dds/nodes.h"
 #include "ftc/metrics.h"
@@ -39,17 +43,38 @@ double NowMinusUs(std::int64_t source_ns) {
   return static_cast<double>(WallClockNs() - source_ns) * 1e-3;
 }
 
-void WriteStats(const NodeRuntime& rt, const LoopStats& stats, double rate_hz) {
-  std::ofstream out(rt.options().run_dir + "/records/" + rt.name() + ".loop.json");
-  out << stats.ToJson(rate_hz).dump(2) << "\n";
-  std::ofstream timeline(rt.options().run_dir + "/records/" + rt.name() + ".timeline.csv");
-  timeline << stats.TimelineCsv();
+/// Writes loop.json and timeline.csv; returns the first error ("cannot write PATH: reason"),
+/// empty when both were written. A half-written file is removed, never left as a result.
+std::string WriteStats(const NodeRuntime& rt, const LoopStats& stats, double rate_hz) {
+  const std::string base = rt.options().run_dir + "/records/" + rt.name();
+  for (const auto& [path, text] :
+       {std::pair<std::string, std::string>{base + ".loop.json", stats.ToJson(rate_hz).dump(2) + "\n"},
+        {base + ".timeline.csv", stats.TimelineCsv()}}) {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    bool ok = f != nullptr && std::fwrite(text.data(), 1, text.size(), f) == text.size() && std::fflush(f) == 0;
+    std::string why = ok ? "" : std::strerror(errno);
+    if (f != nullptr && std::fclose(f) != 0 && ok) {
+      ok = false;
+      why = std::strerror(errno);
+    }
+    if (!ok) {
+      std::remove(path.c_str());
+      return "cannot write " + path + ": " + why;
+    }
+  }
+  return "";
 }
 
 /// Ends a loop: writes the statistics, reports the final state, returns the exit code.
 int EndLoop(NodeRuntime& rt, const LoopStats& stats, double h, AgentState state, long long k,
             const std::string& message) {
-  WriteStats(rt, stats, 1.0 / h);
+  if (const std::string error = WriteStats(rt, stats, 1.0 / h); !error.empty()) {
+    spdlog::error("{}: {}", rt.name(), error);
+    if (state == AgentState::kDone) {  // the loop ran, but its statistics are lost: say so
+      rt.Finish(AgentState::kFailed, k, error);
+      return kExitFailed;
+    }
+  }
   if (state == AgentState::kStopped) {
     rt.Report(state, k - 1, "stopped at period " + std::to_string(k));
     return kExitStopped;

@@ -106,7 +106,13 @@ RecordFile ReadRecordFile(const std::string& path) {
     return f;
   }
   Header h{};
-  if (!in.read(reinterpret_cast<char*>(&h), sizeof h) || std::memcmp(h.magic, kMagic, sizeof kMagic) != 0) {
+  if (!in.read(reinterpret_cast<char*>(&h), sizeof h)) {
+    // Created, but its process could not reserve or write it (a full disk, say): its log and
+    // its last status say why.
+    f.error = path + " is empty or cut short: its process could not record (see its log)";
+    return f;
+  }
+  if (std::memcmp(h.magic, kMagic, sizeof kMagic) != 0) {
     f.error = path + ": not an ftc record file (bad header)";
     return f;
   }

@@ -1,5 +1,8 @@
 #include "ftc/run_output.h"
 
+#include <cerrno>
+#include <cstring>
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -31,15 +34,20 @@ void AppendNumber(std::string& line, double v) {
 TrajectoryWriter::TrajectoryWriter(const std::string& path, const Scenario& s)
     : path_(path), n_(s.n()), sample_every_(SampleEvery(s)), final_k_(s.Steps()), metrics_(MakeRunMetrics(s)) {
   file_ = std::fopen(path.c_str(), "w");
-  if (file_ == nullptr) throw std::runtime_error("cannot create " + path);
+  if (file_ == nullptr) throw std::runtime_error("cannot create " + path + ": " + std::strerror(errno));
   std::string header = "t,x0,v0";
   const char* groups[5] = {"x", "v", "xhat", "vhat", "u"};
   for (const char* g : groups) {
     for (int i = 1; i <= n_; ++i) header += std::string(",") + g + std::to_string(i);
   }
   header += "\n";
-  std::fputs(header.c_str(), file_);
-  std::fflush(file_);
+  Put(header);
+}
+
+void TrajectoryWriter::Put(const std::string& text) {
+  if (!error_.empty()) return;  // the first error is the one to report
+  if (std::fputs(text.c_str(), file_) < 0 || std::fflush(file_) != 0)
+    error_ = "writing " + path_ + ": " + std::strerror(errno);
 }
 
 TrajectoryWriter::~TrajectoryWriter() {
@@ -48,7 +56,7 @@ TrajectoryWriter::~TrajectoryWriter() {
 
 void TrajectoryWriter::Close() {
   if (file_ != nullptr) {
-    std::fclose(file_);
+    if (std::fclose(file_) != 0 && error_.empty()) error_ = "closing " + path_ + ": " + std::strerror(errno);
     file_ = nullptr;
   }
 }
@@ -68,8 +76,7 @@ void TrajectoryWriter::OnStep(const StepRecord& r) {
     for (int i = 0; i < n_; ++i) AppendNumber(line_, g[i]);
   }
   line_.push_back('\n');
-  std::fputs(line_.c_str(), file_);
-  std::fflush(file_);  // a crash keeps every row already written
+  Put(line_);  // flushed: a crash keeps every row already written
   ++rows_;
 }
 
@@ -182,13 +189,19 @@ nlohmann::json BuildSummary(const Scenario& s, const Design& d, const RunMetrics
 
 void WriteJsonAtomic(const std::string& path, const nlohmann::json& j) {
   const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-    out << j.dump(2) << "\n";
-    if (!out) throw std::runtime_error("cannot write " + tmp);
+  const std::string text = j.dump(2) + "\n";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  if (f == nullptr) throw std::runtime_error("cannot write " + tmp + ": " + std::strerror(errno));
+  const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size() && std::fflush(f) == 0;
+  const int write_errno = errno;
+  const bool closed = std::fclose(f) == 0;
+  if (!written || !closed) {
+    const std::string why = std::strerror(written ? errno : write_errno);
+    std::remove(tmp.c_str());  // no half-written file left looking like a result
+    throw std::runtime_error("cannot write " + tmp + ": " + why);
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename " + tmp + " to " + path);
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + std::strerror(errno));
 }
 
 nlohmann::json PartialPlaceholder(const std::string& mode) {

@@ -17,6 +17,7 @@
 #include "ftc/simulate_command.h"
 #include "ftc_version.h"
 #ifdef FTC_WITH_DDS
+#include "ftc/collect_command.h"
 #include "ftc/run_command.h"
 #endif
 
@@ -87,6 +88,10 @@ int main(int argc, char** argv) {
   AddOverrides(dump, ov);
 
 #ifdef FTC_WITH_DDS
+  std::string collect_dir;
+  auto* collect = app.add_subcommand(
+      "collect", "rebuild trajectory.csv and summary.json of an `ftc run` from its records (after a crash)");
+  collect->add_option("run_dir", collect_dir, "the run directory (records/, scenario.yaml, run.json)")->required();
   ftc::RunOptions run_opts;
   auto* run = app.add_subcommand("run", "run the scenario as separate processes over DDS (lock-step or real time)");
   run->add_option("scenario", scenario, "scenario file (default: the paper's example)");
@@ -113,6 +118,9 @@ int main(int argc, char** argv) {
   try {
     ftc::InstallStopHandlers();
     if (report->parsed()) return ftc::RunReport(report_dirs, report_out);
+#ifdef FTC_WITH_DDS
+    if (collect->parsed()) return ftc::RunCollect(collect_dir);
+#endif
     if (validate->parsed()) {
       const ftc::Scenario s = ftc::LoadScenarioFile(scenario);
       const ftc::GraphModel g = ftc::BuildGraphModel(s.graph);

@@ -313,12 +313,17 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   TrajectoryWriter writer(dir + "/trajectory.csv", s);
   const MergeResult merged = CollectRecords(s, dir, o.mode, writer);
   writer.Close();
+  if (!writer.error().empty()) std::fprintf(stderr, "ftc run: %s\n", writer.error().c_str());
   // 4. Report.
   RunStatus st;
   st.mode = o.mode;
-  st.completed = monitor.failure().empty() && merged.problem.empty();
-  st.reason = !monitor.failure().empty() ? monitor.failure() : merged.problem;
-  if (!monitor.failure().empty() && !merged.problem.empty()) st.reason += "; records: " + merged.problem;
+  st.completed = monitor.failure().empty() && merged.problem.empty() && writer.error().empty();
+  for (const std::string& why : {monitor.failure(), merged.problem, writer.error()}) {
+    if (!why.empty()) st.reason += (st.reason.empty() ? "" : "; ") + why;
+  }
+  const std::string keep = "; every process's records are kept in " + dir + "/records: `ftc collect " + dir +
+                           "` rebuilds trajectory.csv and summary.json from them";
+  if (!writer.error().empty()) st.reason += keep;
   st.periods = merged.periods;
   st.wall_seconds = sup.run_seconds;
   DistributedFacts facts;
@@ -342,7 +347,11 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
     facts.loops = ReadLoopStats(dir, names);
   }
   const nlohmann::json summary = AddDistributedFacts(BuildSummary(s, d, writer.metrics(), st), facts);
-  WriteJsonAtomic(dir + "/summary.json", summary);
+  try {
+    WriteJsonAtomic(dir + "/summary.json", summary);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(e.what() + keep);
+  }
   std::printf("%s", FormatRunReport(summary, facts, dir).c_str());
   if (!st.completed) {
     std::fprintf(stderr, "ftc run: stopped early: %s\n", st.reason.c_str());

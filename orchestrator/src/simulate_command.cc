@@ -21,10 +21,11 @@ int RunSimulate(const Scenario& s, const std::string& out_dir_flag, bool quiet, 
   const auto start = std::chrono::steady_clock::now();
   const SimulationResult r = Simulate(s, d, g, writer, [] { return g_stop_requested.load(); });
   writer.Close();
+  if (!writer.error().empty()) std::fprintf(stderr, "ftc simulate: %s\n", writer.error().c_str());
   RunStatus st;
   st.mode = "simulate";
-  st.completed = r.completed;
-  st.reason = r.stop_reason;
+  st.completed = r.completed && writer.error().empty();
+  st.reason = r.stop_reason.empty() ? writer.error() : r.stop_reason;
   st.periods = r.periods;
   st.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const auto summary = BuildSummary(s, d, writer.metrics(), st);
@@ -34,8 +35,8 @@ int RunSimulate(const Scenario& s, const std::string& out_dir_flag, bool quiet, 
     std::printf("wrote %s/trajectory.csv (%lld rows) and %s/summary.json in %.2f s\n", dir.c_str(), writer.rows(),
                 dir.c_str(), st.wall_seconds);
   }
-  if (!r.completed) {
-    std::fprintf(stderr, "ftc simulate: %s\n", r.stop_reason.c_str());
+  if (!st.completed) {
+    std::fprintf(stderr, "ftc simulate: %s\n", st.reason.c_str());
     return kExitPartial;
   }
   return kExitOk;

@@ -36,9 +36,14 @@ class TrajectoryWriter : public StepSink {
   [[nodiscard]] const RunMetrics& metrics() const { return metrics_; }
   [[nodiscard]] long long rows() const { return rows_; }
   [[nodiscard]] long long last_period() const { return last_k_; }
+  /// The first write error, naming the file and the reason ("No space left on device"); empty
+  /// while every row was written.
+  [[nodiscard]] const std::string& error() const { return error_; }
   void Close();
 
  private:
+  void Put(const std::string& text);
+  std::string error_;
   std::FILE* file_ = nullptr;
   std::string path_;
   int n_ = 0;

@@ -1,0 +1,74 @@
+#include "ftc/collect_command.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "ftc/cli_common.h"
+#include "ftc/design.h"
+#include "ftc/graph.h"
+#include "ftc/run_collect.h"
+#include "ftc/run_output.h"
+#include "ftc/scenario_yaml.h"
+
+namespace ftc {
+
+namespace {
+/// The run's mode, from run.json (written when the processes were started).
+std::string RunMode(const std::string& dir) {
+  const std::string path = dir + "/run.json";
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot read it: is " + dir + " the directory of an `ftc run`?");
+  try {
+    const auto run = nlohmann::json::parse(in);
+    const std::string mode = run.at("mode").get<std::string>();
+    if (mode != "lockstep" && mode != "realtime") throw std::runtime_error("mode '" + mode + "'");
+    return mode;
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path + ": not the run.json of an `ftc run` (" + e.what() + ")");
+  }
+}
+}  // namespace
+
+int RunCollect(const std::string& dir) {
+  if (!std::filesystem::is_directory(dir)) throw std::runtime_error(dir + ": not a directory");
+  const std::string mode = RunMode(dir);
+  const Scenario s = LoadScenarioFile(dir + "/scenario.yaml");  // the run's own, period included
+  const Design d = ComputeDesign(s, BuildGraphModel(s.graph));
+  // Written beside, then renamed: an interrupted collect leaves the old files as they were.
+  const std::string csv = dir + "/trajectory.csv";
+  MergeResult merged;
+  RunMetrics metrics = MakeRunMetrics(s);
+  std::string metrics_error;
+  {
+    TrajectoryWriter writer(csv + ".tmp", s);
+    merged = CollectRecords(s, dir, mode, writer);
+    writer.Close();
+    metrics = writer.metrics();
+    metrics_error = writer.error();
+  }
+  if (!metrics_error.empty())
+    std::filesystem::remove(csv + ".tmp");
+  else
+    std::filesystem::rename(csv + ".tmp", csv);
+  RunStatus st;
+  st.mode = mode;
+  st.periods = merged.periods;
+  if (!metrics_error.empty()) throw std::runtime_error(metrics_error);  // the old files stay as they were
+  st.completed = merged.problem.empty();
+  st.reason = st.completed ? "" : "rebuilt by ftc collect from the records: " + merged.problem;
+  nlohmann::json summary = BuildSummary(s, d, metrics, st);
+  summary["collected"] = {{"by", "ftc collect"}, {"records", dir + "/records"}};
+  WriteJsonAtomic(dir + "/summary.json", summary);
+  std::printf("%s", FormatSettlingTable(summary).c_str());
+  std::printf("ftc collect: %lld of %lld periods from %s/records; wrote %s and summary.json\n", merged.periods,
+              s.Steps() + 1, dir.c_str(), csv.c_str());
+  if (!st.completed) {
+    std::fprintf(stderr, "ftc collect: partial: %s\n", merged.problem.c_str());
+    return kExitPartial;
+  }
+  return kExitOk;
+}
+
+}  // namespace ftc
