@@ -98,7 +98,9 @@ bool ProcessGroup::WaitAll(double timeout_s) {
 void ProcessGroup::TerminateAll(double grace_s, int first) {
   Reap();
   for (auto& c : children_) {
-    if (c.running) ::kill(c.pid, first);
+    if (!c.running) continue;
+    ::kill(c.pid, first);
+    ::kill(c.pid, SIGCONT);  // a stopped (frozen) child handles `first` only once it runs again
   }
   if (WaitAll(grace_s)) return;
   for (auto& c : children_) {

@@ -304,7 +304,10 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   stop.command(static_cast<unsigned>(bus::Command::kStop));
   stop.seq(++seq);
   control->Write(stop);
-  if (!group.WaitAll(monitor.failure().empty() ? 10.0 : 3.0)) group.TerminateAll(3.0);
+  // After a failure the others are waiting and end within milliseconds of STOP; the one that
+  // failed may be hung or frozen, and gets its signals after 1 s.
+  if (!monitor.failure().empty()) std::fprintf(stderr, "ftc run: stopping: %s\n", monitor.failure().c_str());
+  if (!group.WaitAll(monitor.failure().empty() ? 10.0 : 1.0)) group.TerminateAll(3.0);
   group.Reap();
   infra.TerminateAll(3.0, SIGINT);  // fast-discovery-server removes its /dev/shm segments on SIGINT only
   busy.Shutdown();                  // before `status` and `control` go out of scope
@@ -345,6 +348,16 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
     std::vector<std::string> names;
     for (const auto& p : facts.processes) names.push_back(p.name);
     facts.loops = ReadLoopStats(dir, names);
+  }
+  if (const Overrun worst = WorstOverrun(facts); worst.ratio > kOverloadedRatio) {
+    // Not the protocol's figures: the machine did not keep up (issue: such a run looked complete).
+    st.completed = false;
+    char why[256];
+    std::snprintf(why, sizeof why,
+                  "overloaded: %s overran %.1f %% of its periods (more than %.0f %%): this machine did not keep up "
+                  "with %d followers at %g Hz",
+                  worst.process.c_str(), 100.0 * worst.ratio, 100.0 * kOverloadedRatio, n, o.rate_hz);
+    st.reason += (st.reason.empty() ? "" : "; ") + std::string(why);
   }
   const nlohmann::json summary = AddDistributedFacts(BuildSummary(s, d, writer.metrics(), st), facts);
   try {

@@ -109,6 +109,25 @@ RunMonitor::Action RunMonitor::Discovering(Clock::time_point now, bool peers_mat
 RunMonitor::Action RunMonitor::Running(Clock::time_point now) {
   if (std::all_of(agents_.begin(), agents_.end(), [](const AgentView& v) { return v.state == bus::AgentState::kDone; }))
     return Action::kEnd;
+  // Each process on its own: a running one reports at least every second (its progress, or
+  // what it waits for), so one silent for the stall timeout is hung or frozen, whatever the
+  // others do (in real time the others go on without it).
+  for (const auto& v : agents_) {
+    if (v.state == bus::AgentState::kDone || v.state == bus::AgentState::kFailed ||
+        v.state == bus::AgentState::kStopped)
+      continue;  // it ended, and lingers for STOP without reporting
+    const double silent = Seconds(now - v.last_seen);
+    if (silent > stall_timeout_s_) {
+      std::string waiting;  // what the others say they wait for
+      for (const auto& w : agents_) {
+        if (&w != &v && !w.message.empty()) waiting += "; " + w.name + ": " + w.message;
+      }
+      Fail(v.name + " (pid " + std::to_string(v.pid) + ") has sent no status for " +
+           InWords(std::round(silent * 10.0) / 10.0) + " s (stall timeout " + InWords(stall_timeout_s_) +
+           " s) after period " + std::to_string(v.step) + ": it is hung or frozen" + waiting);
+      return Action::kWait;
+    }
+  }
   if (Seconds(now - last_change_) > stall_timeout_s_) {
     // Waiting processes report what they wait for every second; a hung one reports nothing.
     const AgentView* quiet = &agents_[0];

@@ -67,6 +67,16 @@ std::string SchedulingLine(const nlohmann::json& summary, bool asked) {
 
 }  // namespace
 
+Overrun WorstOverrun(const DistributedFacts& f) {
+  Overrun worst;
+  for (const auto& p : f.processes) {
+    if (!f.loops.contains(p.name)) continue;
+    const double ratio = f.loops[p.name]["deadline_overrun_ratio"].get<double>();
+    if (ratio > worst.ratio) worst = {ratio, p.name};
+  }
+  return worst;
+}
+
 nlohmann::json AddDistributedFacts(nlohmann::json summary, const DistributedFacts& f) {
   summary["distributed"] = {
       {"domain", f.domain},

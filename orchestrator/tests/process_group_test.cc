@@ -85,6 +85,21 @@ TEST(ProcessGroup, AChildThatIgnoresSigtermIsKilledAfterTheGrace) {
   std::filesystem::remove(g.children()[0].log_path);
 }
 
+// A frozen child (SIGSTOP) handles SIGTERM at once: it is continued with it, not left to the
+// SIGKILL after the grace.
+TEST(ProcessGroup, AFrozenChildIsTerminatedWithoutWaitingForTheGrace) {
+  ProcessGroup g;
+  g.Start(Sh("frozen", "exec sleep 30"));
+  const pid_t pid = g.children()[0].pid;
+  ::kill(pid, SIGSTOP);
+  const auto t = std::chrono::steady_clock::now();
+  g.TerminateAll(5.0);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  EXPECT_EQ(g.children()[0].signal, SIGTERM);
+  EXPECT_LT(took, 2.0);
+  std::filesystem::remove(g.children()[0].log_path);
+}
+
 TEST(ProcessGroup, AMissingExecutableExits127WithTheReasonInItsLog) {
   ProcessGroup g;
   ChildProcess c;

@@ -90,10 +90,60 @@ TEST(RunMonitor, NoProgressForTheStallTimeoutNamesTheSilentProcess) {
     EXPECT_EQ(m.Tick(At(t), true), RunMonitor::Action::kWait) << t;
   }
   EXPECT_EQ(m.Tick(At(4.1), true), RunMonitor::Action::kEnd);
-  EXPECT_NE(m.failure().find("no progress for 3 s: follower-2 (pid 102) has sent no status for 3.1 s after period 20"),
+  EXPECT_NE(m.failure().find("follower-2 (pid 102) has sent no status for 3.1 s (stall timeout 3 s) after period 20"),
             std::string::npos)
       << m.failure();
-  EXPECT_NE(m.failure().find("probably hung; leader: waiting for follower 2"), std::string::npos) << m.failure();
+  EXPECT_NE(m.failure().find("hung or frozen; leader: waiting for follower 2"), std::string::npos) << m.failure();
+}
+
+// Real time: the others go on (their periods advance) while the plant is frozen; the plant is
+// named once it has been silent for the stall timeout, not when the run ends.
+TEST(RunMonitor, ASilentProcessIsNamedWhileTheOthersGoOn) {
+  RunMonitor m(kN, 100000, 30.0, 2.0, At(0));
+  ReportAll(m, AgentState::kReady, -1, 0.1);
+  ASSERT_EQ(m.Tick(At(0.2), true), RunMonitor::Action::kStart);
+  long long k = 0;
+  for (double t = 0.25; t < 2.3; t += 0.25) {
+    for (int a : {0, 1, 2}) m.OnStatus({a, AgentState::kRunning, k, 100 + a, "", 0.0, 0, ""}, At(t));
+    if (t < 0.3) m.OnStatus({3, AgentState::kRunning, k, 103, "", 0.0, 0, ""}, At(t));  // then frozen
+    k += 250;
+    EXPECT_EQ(m.Tick(At(t), true), RunMonitor::Action::kWait) << t;
+  }
+  EXPECT_EQ(m.Tick(At(2.3), true), RunMonitor::Action::kEnd);
+  EXPECT_EQ(m.failure(),
+            "plant (pid 103) has sent no status for 2.1 s (stall timeout 2 s) after period 0: it is hung or frozen");
+}
+
+// Everyone keeps reporting, nobody progresses (a sample lost for good, say): named as a stall,
+// with what each one waits for.
+TEST(RunMonitor, NoProgressWhileEveryoneReportsIsAStall) {
+  RunMonitor m(kN, 100, 30.0, 2.0, At(0));
+  ReportAll(m, AgentState::kReady, -1, 0.1);
+  ASSERT_EQ(m.Tick(At(0.2), true), RunMonitor::Action::kStart);
+  ReportAll(m, AgentState::kRunning, 7, 0.3);
+  for (double t = 0.5; t < 2.4; t += 0.5) {
+    for (int a = 0; a <= kN + 1; ++a)
+      m.OnStatus({a, AgentState::kRunning, 7, 100 + a, "waiting for period 8", 0.0, 0, ""}, At(t));
+    EXPECT_EQ(m.Tick(At(t), true), RunMonitor::Action::kWait) << t;
+  }
+  for (int a = 0; a <= kN + 1; ++a)
+    m.OnStatus({a, AgentState::kRunning, 7, 100 + a, "waiting for period 8", 0.0, 0, ""}, At(2.4));
+  EXPECT_EQ(m.Tick(At(2.4), true), RunMonitor::Action::kEnd);
+  EXPECT_EQ(m.failure().rfind("no progress for 2 s: ", 0), 0u) << m.failure();
+  EXPECT_NE(m.failure().find("follower-1: waiting for period 8"), std::string::npos) << m.failure();
+}
+
+// A process that is done lingers for STOP without reporting: that is not silence.
+TEST(RunMonitor, AProcessThatIsDoneMayBeSilent) {
+  RunMonitor m(kN, 100, 30.0, 2.0, At(0));
+  ReportAll(m, AgentState::kReady, -1, 0.1);
+  ASSERT_EQ(m.Tick(At(0.2), true), RunMonitor::Action::kStart);
+  m.OnStatus({0, AgentState::kDone, 100, 100, "", 0.0, 0, ""}, At(0.3));
+  for (double t = 0.5; t < 3.0; t += 0.5)
+    for (int a : {1, 2, 3}) m.OnStatus({a, AgentState::kRunning, 99, 100 + a, "waiting", 0.0, 0, ""}, At(t));
+  for (int a : {1, 2, 3}) m.OnStatus({a, AgentState::kRunning, 100, 100 + a, "", 0.0, 0, ""}, At(3.0));
+  EXPECT_EQ(m.Tick(At(3.0), true), RunMonitor::Action::kWait);
+  EXPECT_EQ(m.failure(), "");
 }
 
 TEST(RunMonitor, InterruptEndsTheRun) {

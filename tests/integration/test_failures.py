@@ -61,7 +61,7 @@ class Failures(unittest.TestCase):
         finally:
             if os.path.exists("/proc/%d" % pids["follower-2"]):
                 os.kill(pids["follower-2"], signal.SIGCONT)
-        self.check_partial(r, ["follower-2", "probably hung"])
+        self.check_partial(r, ["follower-2", "hung or frozen"])
         assert_all_gone(self, pids)
 
     def test_missing_at_start(self):

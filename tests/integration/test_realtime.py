@@ -4,6 +4,7 @@ measures those)."""
 import os
 import signal
 import subprocess
+import time
 import unittest
 
 from ftc_it import BIN, FTC, FtcRun, main, read_file, run, tmpdir
@@ -105,20 +106,43 @@ class Realtime(unittest.TestCase):
         s = r.summary()
         self.assertFalse(s["partial"])
         self.assertIsNotNone(s["settling_time"]["tracking"])
-        readers = [p for p in s["processes"] if "ftc/est/3" in p.get("loop", {}).get("inputs", {})]
-        self.assertGreater(len(readers), 0)
-        for p in readers:
-            self.assertGreater(p["loop"]["inputs"]["ftc/est/3"]["rejected"], 10, p["name"])
-            self.assertIn("rejected a sample on ftc/est/3", read_file(os.path.join(r.out, "logs", p["name"] + ".log")))
+        # Follower 1 reads ftc/est/3: the forged samples come from a writer outside the run, so
+        # they are dropped on arrival (never queued, never checked), and counted.
+        f1 = next(p for p in s["processes"] if p["name"] == "follower-1")
+        self.assertGreater(f1["foreign_samples"], 10, f1)
+        self.assertIn("on ftc/est/3", f1["foreign_first"])
         self.assertRegex(out, r"forged [1-9]\d* samples")
+
+    def test_a_frozen_plant_is_named_within_the_stall_timeout(self):
+        # The plant stopped (SIGSTOP) for the rest of a 6 s run: named within --stall-timeout
+        # (2 s, plus the orchestrator's 50 ms polling), not at the horizon, and the run is partial.
+        r = FtcRun(["--mode", "realtime", "--rate", "500", "--duration", "6", "--stall-timeout", "2"])
+        pids = r.pids()
+        r.wait_running(100)
+        t = time.monotonic()
+        os.kill(pids["plant"], signal.SIGSTOP)
+        try:
+            rc = r.wait(120)
+            took = time.monotonic() - t
+        finally:
+            if os.path.exists("/proc/%d" % pids["plant"]):
+                os.kill(pids["plant"], signal.SIGCONT)
+        self.assertEqual(rc, 3, r.stderr)
+        s = r.summary()
+        self.assertTrue(s["partial"])
+        self.assertIn("plant (pid %d) has sent no status" % pids["plant"], s["partial_reason"])
+        self.assertIn("hung or frozen", s["partial_reason"])
+        self.assertLess(took, 4.5, "named %.1f s after the freeze" % took)
 
     def test_overload_is_reported_not_hidden(self):
         # 20 kHz is far beyond what two cores carry for seven processes: the run must still end,
         # write complete records, and say loudly that its figures describe an overload.
         r = FtcRun(["--mode", "realtime", "--rate", "20000", "--duration", "0.2"])
         rc = r.wait(180)
-        self.assertIn(rc, (0, 3), r.stderr)
+        self.assertEqual(rc, 3, r.stderr)  # an overloaded run is partial: its figures are not the protocol's
         s = r.summary()
+        self.assertTrue(s["partial"])
+        self.assertIn("overloaded", s["partial_reason"])
         self.assertTrue(s["loop"]["overloaded"], s["loop"])
         self.assertGreater(s["loop"]["deadline_overrun_ratio"], 0.05)
         self.assertIn("WARNING: overloaded:", r.stdout)

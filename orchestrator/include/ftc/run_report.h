@@ -47,6 +47,13 @@ struct DistributedFacts {
 /// agents at this rate, and the figures describe an overloaded system, not the protocol.
 constexpr double kOverloadedRatio = 0.05;
 
+/// The process that overran the largest fraction of its periods (real time).
+struct Overrun {
+  double ratio = 0.0;
+  std::string process;
+};
+Overrun WorstOverrun(const DistributedFacts& f);
+
 /// summary (BuildSummary's) with "distributed", "processes" and, in real time, "loop" added.
 nlohmann::json AddDistributedFacts(nlohmann::json summary, const DistributedFacts& f);
 
