@@ -271,3 +271,55 @@ TEST(Bus, FreeDomainStepsOverADomainInUse) {
 
 }  // namespace
 }  // namespace ftc::bus
+
+namespace ftc::bus {
+namespace {
+
+// status_gate.h relies on it: Fast DDS 2.9 writes the low 16 bits of the pid into bytes 4-5
+// of every GUID prefix. If a Fast DDS update changes the layout, this fails first.
+TEST(Bus, GuidCarriesThePid) {
+  Bus a(Options("guid-pid"));
+  auto w = a.MakeWriter<ftc_msgs::Control>("t/guid", Qos::kLockstep);
+  EXPECT_EQ(GuidPid16(w->Id()), static_cast<unsigned>(::getpid()) & 0xffffu) << ToHex(w->Id());
+  const WriterTable t = a.Writers();
+  ASSERT_EQ(t.count("t/guid"), 1u);
+  EXPECT_EQ(t.at("t/guid"), w->Id());
+  a.Shutdown();
+}
+
+TEST(WriterTable, RoundTripsAndRejectsMalformedText) {
+  WriterId id{};
+  for (std::size_t i = 0; i < id.size(); ++i) id[i] = static_cast<std::uint8_t>(17 * i);
+  EXPECT_EQ(ToHex(id), "00112233445566778899aabb.ccddeeff");
+  EXPECT_EQ(ParseWriterId(ToHex(id)), id);
+  const WriterTable t = {{"ftc/est/1", id}, {"ftc/plant/1", WriterId{}}};
+  EXPECT_EQ(ParseWriterTable(FormatWriterTable(t)), t);
+  EXPECT_EQ(ParseWriterTable(""), WriterTable{});
+  for (const char* bad : {"ftc/est/1", "=00112233445566778899aabb.ccddeeff", "ftc/est/1=0011",
+                          "t=00112233445566778899aabbXccddeeff", "t=00112233445566778899aabb.ccddeefg"})
+    EXPECT_FALSE(ParseWriterTable(bad).has_value()) << bad;
+}
+
+// Once a reader knows its topic's writer, queued samples of any other writer go (counted), and
+// later ones never take a slot: a flood of foreign samples leaves the run's sample in place.
+TEST(Reader, ForeignWritersSamplesAreDroppedAndCounted) {
+  WriterId run{};
+  run[0] = 1;
+  WriterId intruder{};
+  intruder[0] = 2;
+  Reader<ftc_msgs::Estimate> r(4);
+  r.Inject(ToMsg(2, 0, LeaderEstimate{0.0, 0.0}, 0), 0, intruder);  // before START: queued
+  r.Inject(ToMsg(2, 0, LeaderEstimate{1.0, 0.0}, 0), 0, run);
+  EXPECT_EQ(r.size(), 2u);
+  r.ExpectWriter(run);
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r.front().sample.xhat(), 1.0);
+  for (int i = 0; i < 1000; ++i) r.Inject(ToMsg(2, 1, LeaderEstimate{9.0, 0.0}, 0), 0, intruder);
+  EXPECT_EQ(r.size(), 1u);
+  EXPECT_EQ(r.dropped(), 0u);
+  EXPECT_EQ(r.foreign(), 1001u);
+  EXPECT_EQ(r.first_foreign(), intruder);
+}
+
+}  // namespace
+}  // namespace ftc::bus
