@@ -45,7 +45,8 @@ std::vector<std::string> OnHost(const HostSpec* h, const std::vector<std::string
 }
 
 std::vector<std::string> Remote(const char* tool, const HostSpec& h, const std::vector<std::string>& rest) {
-  std::vector<std::string> cmd = {tool, "-q", "-o", "BatchMode=yes", "-o", "ConnectTimeout=10"};
+  // Not -q: ssh's own message is the reason a user needs when it fails.
+  std::vector<std::string> cmd = {tool, "-o", "BatchMode=yes", "-o", "ConnectTimeout=10"};
   cmd.insert(cmd.end(), h.ssh_options.begin(), h.ssh_options.end());
   cmd.insert(cmd.end(), rest.begin(), rest.end());
   return cmd;

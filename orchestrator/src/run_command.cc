@@ -2,6 +2,7 @@
 #include "ftc/cli_checks.h"
 
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -67,9 +68,24 @@ double Seconds(Clock::duration d) {
   return std::chrono::duration<double>(d).count();
 }
 
-/// Runs a short command to completion (ssh/scp set-up and collection); returns its exit code.
-int RunQuiet(const std::vector<std::string>& argv) {
-  return std::system(ShellLine(argv).c_str());
+/// A short command run to completion (ssh/scp set-up and collection): its exit code and what
+/// it printed (ssh's own reason when it fails: "Connection timed out", "Permission denied").
+struct Ran {
+  int rc = -1;
+  std::string output;
+};
+Ran RunQuiet(const std::vector<std::string>& argv) {
+  Ran r;
+  std::FILE* p = ::popen((ShellLine(argv) + " 2>&1").c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p) != nullptr) {
+    if (r.output.size() < 2000) r.output += buf;
+  }
+  const int status = ::pclose(p);
+  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  while (!r.output.empty() && (r.output.back() == '\n' || r.output.back() == '\r')) r.output.pop_back();
+  return r;
 }
 
 /// The domain of the run: --domain, the inventory's, or the first free one from a pid-derived
@@ -99,10 +115,12 @@ void PrepareRemoteHosts(const Inventory& inv, const std::string& dir) {
   for (const auto& h : inv.hosts) {
     if (h.launcher != "ssh") continue;
     const std::string rd = h.run_dir.empty() ? dir : h.run_dir;
-    if (RunQuiet(Remote("ssh", h,
-                        {h.ssh, "mkdir -p " + ShellQuote(rd + "/records") + " " + ShellQuote(rd + "/logs")})) != 0 ||
-        RunQuiet(Remote("scp", h, {dir + "/scenario.yaml", h.ssh + ":" + rd + "/scenario.yaml"})) != 0)
-      throw std::runtime_error("cannot prepare " + rd + " on " + h.name + " (" + h.ssh + ") over ssh");
+    Ran r =
+        RunQuiet(Remote("ssh", h, {h.ssh, "mkdir -p " + ShellQuote(rd + "/records") + " " + ShellQuote(rd + "/logs")}));
+    if (r.rc == 0) r = RunQuiet(Remote("scp", h, {dir + "/scenario.yaml", h.ssh + ":" + rd + "/scenario.yaml"}));
+    if (r.rc != 0)
+      throw std::runtime_error("cannot prepare " + rd + " on " + h.name + " (" + h.ssh + ") over ssh (exit " +
+                               std::to_string(r.rc) + "): " + (r.output.empty() ? "no message" : r.output));
   }
 }
 
@@ -110,8 +128,9 @@ void CollectRemoteRecords(const Inventory& inv, const std::string& dir) {
   for (const auto& h : inv.hosts) {
     if (h.launcher != "ssh") continue;
     const std::string rd = h.run_dir.empty() ? dir : h.run_dir;
-    if (RunQuiet(Remote("scp", h, {h.ssh + ":" + rd + "/records/*", dir + "/records/"})) != 0)
-      std::fprintf(stderr, "ftc run: could not collect the records of %s (%s)\n", h.name.c_str(), h.ssh.c_str());
+    if (const Ran r = RunQuiet(Remote("scp", h, {h.ssh + ":" + rd + "/records/*", dir + "/records/"})); r.rc != 0)
+      std::fprintf(stderr, "ftc run: could not collect the records of %s (%s): %s\n", h.name.c_str(), h.ssh.c_str(),
+                   r.output.c_str());
   }
 }
 

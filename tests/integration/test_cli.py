@@ -98,6 +98,21 @@ class Cli(unittest.TestCase):
                 for text in expect:
                     self.assertIn(text, r.stderr, (cmd, path))
 
+    def test_an_unreachable_ssh_host_fails_with_ssh_s_own_reason(self):
+        # Port 1 on loopback: nothing listens, so ssh fails at once; its words reach the user.
+        d = tmpdir("ssh")
+        inv = os.path.join(d, "inv.yaml")
+        with open(inv, "w") as f:
+            f.write("dds: {discovery: peers}\nhosts:\n  h1: {address: 127.0.0.1, launcher: ssh, ssh: nobody@127.0.0.1, "
+                    "ssh_options: [-p, '1']}\nplacement: {default: h1}\n")
+        t = time.monotonic()
+        r = run([FTC, "run", "--hosts", inv, "--duration", "0.01", "--out", os.path.join(d, "out")], timeout=60)
+        self.assertLess(time.monotonic() - t, 15.0)
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("cannot prepare", r.stderr)
+        self.assertIn("over ssh (exit 255): ", r.stderr)
+        self.assertIn("Connection refused", r.stderr)
+
     def test_missing_scenario_file(self):
         r = run([FTC, "simulate", "/nonexistent.yaml"])
         self.assertEqual(r.returncode, 2)
