@@ -1,6 +1,7 @@
 # Integration tests on localhost (ctest label "integration"): every executable's smoke test,
-# lock-step against simulate bit for bit, failures (dead, hung, missing, hostile peers, Ctrl-C),
-# cleanup (no process, no shared-memory segment left) and loopback-only traffic.
+# lock-step against simulate bit for bit, failures (dead, hung, missing, Ctrl-C), hostile peers
+# (forged samples, STOP, status, floods), ftc collect, a full disk (tmpfs), cleanup (no process,
+# no shared-memory segment left) and loopback-only traffic.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
 if(FTC_WITH_DDS)
