@@ -41,7 +41,7 @@ bool LeaderNode::StepLockstep() {
     auto lock = rt_->bus().Lock();
     if (!TakePeriod(*plant_in_, k, &plant)) return false;
   }
-  if (auto bad = Check(plant, 0, PlausibleMagnitudes(scenario_))) return d.Fail(k - 1, "rejected input: " + *bad);
+  if (auto bad = Check(plant, 0, limits_)) return d.Fail(k - 1, "rejected input: " + *bad);
   const PlantState x0 = FromMsg(plant);
   const double u0 = LeaderInput(scenario_, static_cast<double>(k) * scenario_.Period());
   const double rec[kLeaderFields] = {x0.x, x0.v, u0};

@@ -12,15 +12,12 @@
 // with period h (u(k) acts on [t_k, t_{k+1}]), so the two can be compared sample by sample.
 #include <spdlog/spdlog.h>
 
-#include <cerrno>
 #include <chrono>
-#include <cstdio>
-#include <cstring>
 #include <fstream>
-#include <utility>
 
 #include "ftc/dds/nodes.h"
 #include "ftc/metrics.h"
+#include "ftc/run_output.h"
 
 namespace ftc::bus {
 
@@ -44,25 +41,12 @@ double NowMinusUs(std::int64_t source_ns) {
 }
 
 /// Writes loop.json and timeline.csv; returns the first error ("cannot write PATH: reason"),
-/// empty when both were written. A half-written file is removed, never left as a result.
+/// empty when both were written (a half-written file is removed, never left as a result).
 std::string WriteStats(const NodeRuntime& rt, const LoopStats& stats, double rate_hz) {
   const std::string base = rt.options().run_dir + "/records/" + rt.name();
-  for (const auto& [path, text] :
-       {std::pair<std::string, std::string>{base + ".loop.json", stats.ToJson(rate_hz).dump(2) + "\n"},
-        {base + ".timeline.csv", stats.TimelineCsv()}}) {
-    std::FILE* f = std::fopen(path.c_str(), "w");
-    bool ok = f != nullptr && std::fwrite(text.data(), 1, text.size(), f) == text.size() && std::fflush(f) == 0;
-    std::string why = ok ? "" : std::strerror(errno);
-    if (f != nullptr && std::fclose(f) != 0 && ok) {
-      ok = false;
-      why = std::strerror(errno);
-    }
-    if (!ok) {
-      std::remove(path.c_str());
-      return "cannot write " + path + ": " + why;
-    }
-  }
-  return "";
+  std::string error = WriteTextFile(base + ".loop.json", stats.ToJson(rate_hz).dump(2) + "\n");
+  if (error.empty()) error = WriteTextFile(base + ".timeline.csv", stats.TimelineCsv());
+  return error;
 }
 
 /// Ends a loop: writes the statistics, reports the final state, returns the exit code.
@@ -140,13 +124,12 @@ int FollowerNode::RunRealtime() {
   PeriodicClock clock(t0_ns_, h, FollowerPhase(i, scenario_.n()));
   LeaderEstimate own{scenario_.followers[static_cast<std::size_t>(i - 1)].xhat0,
                      scenario_.followers[static_cast<std::size_t>(i - 1)].vhat0};
-  const PlausibleLimits limits = PlausibleMagnitudes(scenario_);
-  RealtimeInput<ftc_msgs::PlantState> plant{plant_in_.get(), PlantTopic(i), i, limits};
-  RealtimeInput<ftc_msgs::LeaderState> leader{leader_in_.get(), kLeaderTopic, 0, limits};
+  RealtimeInput<ftc_msgs::PlantState> plant{plant_in_.get(), PlantTopic(i), i, limits_};
+  RealtimeInput<ftc_msgs::LeaderState> leader{leader_in_.get(), kLeaderTopic, 0, limits_};
   std::vector<RealtimeInput<ftc_msgs::Estimate>> est;
   for (std::size_t n = 0; n < est_in_.size(); ++n) {
     const int j = config_.neighbours[n].j;
-    est.emplace_back(est_in_[n].get(), EstimateTopic(j), j, limits);
+    est.emplace_back(est_in_[n].get(), EstimateTopic(j), j, limits_);
   }
   std::vector<NeighbourEstimate> nb;
   std::string why;
@@ -240,7 +223,7 @@ int LeaderNode::RunRealtime() {
   LoopStats stats;
   stats.SetScheduling(rt_->scheduling().policy, rt_->scheduling().note);
   PeriodicClock clock(t0_ns_, h, kLeaderPhase);
-  RealtimeInput<ftc_msgs::PlantState> plant{plant_in_.get(), PlantTopic(0), 0, PlausibleMagnitudes(scenario_)};
+  RealtimeInput<ftc_msgs::PlantState> plant{plant_in_.get(), PlantTopic(0), 0, limits_};
   plant.held.sample = ToMsg(0, 0, PlantState{scenario_.leader.x0, scenario_.leader.v0}, 0);
   std::string why;
   const auto period_us = h * 1e6;
@@ -290,9 +273,8 @@ int PlantNode::RunRealtime() {
     state[static_cast<std::size_t>(i)] = {scenario_.followers[static_cast<std::size_t>(i - 1)].x0,
                                           scenario_.followers[static_cast<std::size_t>(i - 1)].v0};
   std::vector<RealtimeInput<ftc_msgs::Control>> u;
-  const PlausibleLimits limits = PlausibleMagnitudes(scenario_);
   for (int a = 0; a <= n; ++a)
-    u.emplace_back(control_in_[static_cast<std::size_t>(a)].get(), ControlTopic(a), a, limits);
+    u.emplace_back(control_in_[static_cast<std::size_t>(a)].get(), ControlTopic(a), a, limits_);
   std::vector<double> rec(2 + 2 * na);
   std::string why;
   const auto period_us = h * 1e6;

@@ -71,6 +71,17 @@ struct Fixture {
   std::unique_ptr<Reader<ftc_msgs::AgentStatus>> status;
 };
 
+/// Takes the sample of the driver's period from the fixture's input and moves the period on;
+/// false when it has not arrived (a LockstepDriver step's usual shape).
+bool TakeNext(Fixture& f, LockstepDriver& d, ftc_msgs::Estimate* e) {
+  {
+    auto lock = f.rt.bus().Lock();
+    if (!TakePeriod(*f.in, d.period(), e)) return false;
+  }
+  d.SetPeriod(e->step() + 1);
+  return true;
+}
+
 TEST(LockstepDriver, StepsEveryPeriodOnceInOrderOnDeliveryThreads) {
   Fixture f(10.0);
   ASSERT_GE(f.out->Matched(), 1);
@@ -134,10 +145,7 @@ TEST(LockstepDriver, AMissingInputFailsAfterTheTimeoutNamingIt) {
       f.rt,
       [&] {
         ftc_msgs::Estimate e;
-        auto lock = f.rt.bus().Lock();
-        if (!TakePeriod(*f.in, driver->period(), &e)) return false;
-        driver->SetPeriod(e.step() + 1);
-        return true;
+        return TakeNext(f, *driver, &e);
       },
       [](long long) { return std::string("follower 2's estimate"); });
   driver = &d;
@@ -168,12 +176,8 @@ TEST(LockstepDriver, StopEndsTheRunAndNoPeriodIsSteppedAfter) {
       f.rt,
       [&] {
         ftc_msgs::Estimate e;
-        {
-          auto lock = f.rt.bus().Lock();
-          if (!TakePeriod(*f.in, driver->period(), &e)) return false;
-        }
+        if (!TakeNext(f, *driver, &e)) return false;
         if (stopped.load()) ++steps_after_stop;
-        driver->SetPeriod(e.step() + 1);
         return true;
       },
       [](long long) { return std::string(kTopic); });

@@ -187,19 +187,21 @@ nlohmann::json BuildSummary(const Scenario& s, const Design& d, const RunMetrics
   return j;
 }
 
-void WriteJsonAtomic(const std::string& path, const nlohmann::json& j) {
-  const std::string tmp = path + ".tmp";
-  const std::string text = j.dump(2) + "\n";
-  std::FILE* f = std::fopen(tmp.c_str(), "w");
-  if (f == nullptr) throw std::runtime_error("cannot write " + tmp + ": " + std::strerror(errno));
+std::string WriteTextFile(const std::string& path, const std::string& text) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) return "cannot write " + path + ": " + std::strerror(errno);
   const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size() && std::fflush(f) == 0;
   const int write_errno = errno;
   const bool closed = std::fclose(f) == 0;
-  if (!written || !closed) {
-    const std::string why = std::strerror(written ? errno : write_errno);
-    std::remove(tmp.c_str());  // no half-written file left looking like a result
-    throw std::runtime_error("cannot write " + tmp + ": " + why);
-  }
+  if (written && closed) return "";
+  const std::string why = std::strerror(written ? errno : write_errno);
+  std::remove(path.c_str());  // no half-written file left looking like a result
+  return "cannot write " + path + ": " + why;
+}
+
+void WriteJsonAtomic(const std::string& path, const nlohmann::json& j) {
+  const std::string tmp = path + ".tmp";
+  if (const std::string error = WriteTextFile(tmp, j.dump(2) + "\n"); !error.empty()) throw std::runtime_error(error);
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
     throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + std::strerror(errno));
 }

@@ -40,22 +40,22 @@ int RunCollect(const std::string& dir) {
   const std::string csv = dir + "/trajectory.csv";
   MergeResult merged;
   RunMetrics metrics = MakeRunMetrics(s);
-  std::string metrics_error;
+  std::string write_error;
   {
     TrajectoryWriter writer(csv + ".tmp", s);
     merged = CollectRecords(s, dir, mode, writer);
     writer.Close();
     metrics = writer.metrics();
-    metrics_error = writer.error();
+    write_error = writer.error();
   }
-  if (!metrics_error.empty())
+  if (!write_error.empty())
     std::filesystem::remove(csv + ".tmp");
   else
     std::filesystem::rename(csv + ".tmp", csv);
   RunStatus st;
   st.mode = mode;
   st.periods = merged.periods;
-  if (!metrics_error.empty()) throw std::runtime_error(metrics_error);  // the old files stay as they were
+  if (!write_error.empty()) throw std::runtime_error(write_error);  // the old files stay as they were
   st.completed = merged.problem.empty();
   st.reason = st.completed ? "" : "rebuilt by ftc collect from the records: " + merged.problem;
   nlohmann::json summary = BuildSummary(s, d, metrics, st);

@@ -106,6 +106,14 @@ RunMonitor::Action RunMonitor::Discovering(Clock::time_point now, bool peers_mat
   return Action::kWait;
 }
 
+std::string RunMonitor::WaitingBesides(const AgentView& silent) const {
+  std::string waiting;  // "; follower-1: waiting for ..." for every other agent that said something
+  for (const auto& v : agents_) {
+    if (&v != &silent && !v.message.empty()) waiting += "; " + v.name + ": " + v.message;
+  }
+  return waiting;
+}
+
 RunMonitor::Action RunMonitor::Running(Clock::time_point now) {
   if (std::all_of(agents_.begin(), agents_.end(), [](const AgentView& v) { return v.state == bus::AgentState::kDone; }))
     return Action::kEnd;
@@ -118,13 +126,9 @@ RunMonitor::Action RunMonitor::Running(Clock::time_point now) {
       continue;  // it ended, and lingers for STOP without reporting
     const double silent = Seconds(now - v.last_seen);
     if (silent > stall_timeout_s_) {
-      std::string waiting;  // what the others say they wait for
-      for (const auto& w : agents_) {
-        if (&w != &v && !w.message.empty()) waiting += "; " + w.name + ": " + w.message;
-      }
       Fail(v.name + " (pid " + std::to_string(v.pid) + ") has sent no status for " +
            InWords(std::round(silent * 10.0) / 10.0) + " s (stall timeout " + InWords(stall_timeout_s_) +
-           " s) after period " + std::to_string(v.step) + ": it is hung or frozen" + waiting);
+           " s) after period " + std::to_string(v.step) + ": it is hung or frozen" + WaitingBesides(v));
       return Action::kWait;
     }
   }
@@ -134,13 +138,9 @@ RunMonitor::Action RunMonitor::Running(Clock::time_point now) {
     for (const auto& v : agents_) {
       if (v.last_seen < quiet->last_seen) quiet = &v;
     }
-    std::string waiting;
-    for (const auto& v : agents_) {
-      if (&v != quiet && !v.message.empty()) waiting += "; " + v.name + ": " + v.message;
-    }
     Fail("no progress for " + InWords(stall_timeout_s_) + " s: " + quiet->name + " (pid " + std::to_string(quiet->pid) +
          ") has sent no status for " + InWords(std::round(Seconds(now - quiet->last_seen) * 10.0) / 10.0) +
-         " s after period " + std::to_string(quiet->step) + " and is probably hung" + waiting);
+         " s after period " + std::to_string(quiet->step) + " and is probably hung" + WaitingBesides(*quiet));
   }
   return Action::kWait;
 }

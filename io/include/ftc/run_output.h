@@ -69,6 +69,10 @@ struct RunStatus {
 /// summary.json content.
 nlohmann::json BuildSummary(const Scenario& s, const Design& d, const RunMetrics& m, const RunStatus& st);
 
+/// Writes `text` to `path`. Returns "" when every byte reached the file, else "cannot write
+/// PATH: reason" (e.g. "No space left on device"), and the half-written file is removed.
+std::string WriteTextFile(const std::string& path, const std::string& text);
+
 /// Writes JSON to path atomically (path.tmp + rename). Throws std::runtime_error on failure.
 void WriteJsonAtomic(const std::string& path, const nlohmann::json& j);
 

@@ -75,6 +75,8 @@ class RunMonitor {
   void Fail(std::string why);
   Action Discovering(Clock::time_point now, bool peers_matched);
   Action Running(Clock::time_point now);
+  /// What every agent but `silent` last said it waits for, as "; name: message" parts.
+  [[nodiscard]] std::string WaitingBesides(const AgentView& silent) const;
 
   int n_;
   long long steps_;

@@ -161,7 +161,6 @@ class Ring {
     head_ = (head_ + 1) % slots_.size();
     --size_;
   }
-  void Clear() { head_ = size_ = 0; }
   /// Removes every element for which drop(e) is true, keeping the others in order.
   template <typename Drop>
   void RemoveIf(Drop drop) {
@@ -182,7 +181,7 @@ class Ring {
 };
 
 /// Reader side: samples arrive on a Fast DDS thread and wait in the reader's queue until the
-/// process takes them. Every member below but Matched() and dropped() needs the bus mutex held:
+/// process takes them. Every member below but Matched() needs the bus mutex held:
 /// inside a Bus::WaitUntil predicate (the const ones only) or under Bus::Lock().
 class ReaderBase : public fdds::DataReaderListener {
  public:
@@ -234,8 +233,7 @@ class Reader : public ReaderBase {
   /// Queues a sample as a delivery would (the same writer check), without waking anyone
   /// (tests and tools).
   void Inject(const T& sample, std::int64_t source_ns, const WriterId& writer = {}) {
-    if (!Admit(writer)) return;
-    if (queue_.Push(Received<T>{sample, source_ns, writer})) ++dropped_;
+    Queue(Received<T>{sample, source_ns, writer});
   }
   void ExpectWriter(const WriterId& w) override {
     expect_ = true;
@@ -258,6 +256,12 @@ class Reader : public ReaderBase {
   void on_data_available(fdds::DataReader* reader) override;
 
  private:
+  /// A foreign writer's sample never takes a slot of the ring (a flood cannot push out the
+  /// run's samples); a full ring drops its oldest. Under the bus mutex.
+  void Queue(const Received<T>& r) {
+    if (!Admit(r.writer)) return;
+    if (queue_.Push(r)) ++dropped_;
+  }
   Ring<Received<T>> queue_;
   Received<T> incoming_;  ///< deserialization buffer: the delivering thread's only, outside the mutex
 };
@@ -398,12 +402,7 @@ void Reader<T>::on_data_available(fdds::DataReader* reader) {
     const auto& g = info.sample_identity.writer_guid();
     std::copy(g.guidPrefix.value, g.guidPrefix.value + 12, incoming_.writer.begin());
     std::copy(g.entityId.value, g.entityId.value + 4, incoming_.writer.begin() + 12);
-    bus_->Deliver([&] {
-      // A foreign writer's sample never takes a slot of the ring (a flood cannot push out the
-      // run's samples).
-      if (!Admit(incoming_.writer)) return;
-      if (queue_.Push(incoming_)) ++dropped_;
-    });
+    bus_->Deliver([&] { Queue(incoming_); });
   }
 }
 

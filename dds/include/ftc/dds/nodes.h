@@ -83,7 +83,8 @@ class LeaderNode {
   int RunRealtime();
   bool StepLockstep();  ///< LockstepDriver's step
   Scenario scenario_;
-  std::int64_t t0_ns_ = 0;  ///< common start time (wall clock) announced with START
+  PlausibleLimits limits_ = PlausibleMagnitudes(scenario_);  ///< received values beyond are refused
+  std::int64_t t0_ns_ = 0;                                   ///< common start time (wall clock) announced with START
   int linked_followers_ = 0;
   std::unique_ptr<NodeRuntime> rt_;
   std::unique_ptr<Writer<ftc_msgs::LeaderState>> leader_out_;
