@@ -368,14 +368,15 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
     for (const auto& p : facts.processes) names.push_back(p.name);
     facts.loops = ReadLoopStats(dir, names);
   }
-  if (const Overrun worst = WorstOverrun(facts); worst.ratio > kOverloadedRatio) {
+  if (const Overrun worst = WorstOverrun(facts); worst.Overloaded()) {
     // Not the protocol's figures: the machine did not keep up (issue: such a run looked complete).
     st.completed = false;
     char why[256];
     std::snprintf(why, sizeof why,
-                  "overloaded: %s overran %.1f %% of its periods (more than %.0f %%): this machine did not keep up "
+                  "overloaded: %s overran %.1f %% of its periods (more than %.0f %%, %lld periods): this machine did "
+                  "not keep up "
                   "with %d followers at %g Hz",
-                  worst.process.c_str(), 100.0 * worst.ratio, 100.0 * kOverloadedRatio, n, o.rate_hz);
+                  worst.process.c_str(), 100.0 * worst.ratio, 100.0 * kOverloadedRatio, worst.overruns, n, o.rate_hz);
     st.reason += (st.reason.empty() ? "" : "; ") + std::string(why);
   }
   const nlohmann::json summary = AddDistributedFacts(BuildSummary(s, d, writer.metrics(), st), facts);

@@ -71,8 +71,9 @@ Overrun WorstOverrun(const DistributedFacts& f) {
   Overrun worst;
   for (const auto& p : f.processes) {
     if (!f.loops.contains(p.name)) continue;
-    const double ratio = f.loops[p.name]["deadline_overrun_ratio"].get<double>();
-    if (ratio > worst.ratio) worst = {ratio, p.name};
+    const auto& loop = f.loops[p.name];
+    const double ratio = loop["deadline_overrun_ratio"].get<double>();
+    if (ratio > worst.ratio) worst = {ratio, loop.value("deadline_overruns", 0LL), p.name};
   }
   return worst;
 }
@@ -125,7 +126,7 @@ nlohmann::json AddDistributedFacts(nlohmann::json summary, const DistributedFact
                        {"deadline_overrun_process", overrun_name},
                        {"jitter_p99_us", std::max(0.0, worst_jitter)},
                        {"jitter_p99_process", jitter_name},
-                       {"overloaded", worst_overrun > kOverloadedRatio}};
+                       {"overloaded", WorstOverrun(f).Overloaded()}};
   }
   summary["processes"] = procs;
   // Writers outside the run that tried to take part (their samples were dropped, not used).

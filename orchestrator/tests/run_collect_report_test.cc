@@ -111,8 +111,8 @@ TEST(CollectRecords, RealTimeNeedsThePlantsRecord) {
   EXPECT_NE(m.problem.find("plant.bin"), std::string::npos) << m.problem;
 }
 
-nlohmann::json Loop(double overrun, double p99, const std::string& scheduling) {
-  return {{"deadline_overrun_ratio", overrun}, {"deadline_overruns", 1},
+nlohmann::json Loop(double overrun, double p99, const std::string& scheduling, long long overruns = 80) {
+  return {{"deadline_overrun_ratio", overrun}, {"deadline_overruns", overruns},
           {"scheduling", scheduling},          {"jitter_us", {{"p50", 1.0}, {"p99", p99}, {"max", 2 * p99}}},
           {"compute_us", {{"p99", 3.0}}},      {"inputs", nlohmann::json::object()}};
 }
@@ -139,6 +139,10 @@ TEST(RunReport, NamesTheWorstProcessAndAnOverload) {
   EXPECT_TRUE(sum["processes"][2].contains("loop"));
   f.loops["follower-1"] = Loop(0.04, 20, "fifo");
   EXPECT_FALSE(AddDistributedFacts({}, f)["loop"]["overloaded"].get<bool>());
+  // 8 % of a short run, but only 3 periods: start-up, not an overload.
+  f.loops["follower-1"] = Loop(0.08, 20, "fifo", 3);
+  EXPECT_FALSE(AddDistributedFacts({}, f)["loop"]["overloaded"].get<bool>());
+  EXPECT_FALSE(WorstOverrun(f).Overloaded());
 }
 
 TEST(RunReport, LockstepHasNoLoopSection) {

@@ -46,11 +46,17 @@ struct DistributedFacts {
 /// More than this fraction of periods overran: the machine did not keep up with this many
 /// agents at this rate, and the figures describe an overloaded system, not the protocol.
 constexpr double kOverloadedRatio = 0.05;
+/// ... and at least this many periods overran: a few slow start-up periods of a short run
+/// (3 of 51 at 200 Hz, say) are no evidence of an overload.
+constexpr long long kOverloadedMinOverruns = 10;
 
 /// The process that overran the largest fraction of its periods (real time).
 struct Overrun {
   double ratio = 0.0;
+  long long overruns = 0;
   std::string process;
+  /// Whether these figures describe an overloaded machine rather than the protocol.
+  [[nodiscard]] bool Overloaded() const { return ratio > kOverloadedRatio && overruns >= kOverloadedMinOverruns; }
 };
 Overrun WorstOverrun(const DistributedFacts& f);
 
