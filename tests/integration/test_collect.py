@@ -29,7 +29,11 @@ class Collect(unittest.TestCase):
     def test_restores_a_run_whose_orchestrator_was_killed(self):
         r = FtcRun(["--duration", "2"])
         pids = r.pids()
-        r.wait_running(300)
+        files = [os.path.join(r.out, "records", f)
+                 for f in ["leader.bin"] + ["follower-%d.bin" % i for i in range(1, 6)]]
+        # Every agent, not only the leader, must have recorded 300 periods before the kill:
+        # followers trail the leader by a period or more.
+        wait_for(lambda: min(recorded_periods(f) for f in files) >= 300, 120, "300 periods in every record")
         os.kill(r.proc.pid, signal.SIGKILL)
         r.proc.wait()
         # The agents get SIGTERM when the orchestrator dies (PR_SET_PDEATHSIG) and end.
@@ -40,8 +44,7 @@ class Collect(unittest.TestCase):
         s = r.summary()
         self.assertTrue(s["partial"])
         self.assertIn("rebuilt by ftc collect from the records", s["partial_reason"])
-        files = ["leader.bin"] + ["follower-%d.bin" % i for i in range(1, 6)]
-        in_records = min(recorded_periods(os.path.join(r.out, "records", f)) for f in files)
+        in_records = min(recorded_periods(f) for f in files)
         self.assertGreaterEqual(in_records, 300)
         self.assertEqual(s["periods_recorded"], in_records)
         rows = read_file(os.path.join(r.out, "trajectory.csv")).splitlines()
