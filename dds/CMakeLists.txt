@@ -10,7 +10,8 @@ add_library(ftc_dds
   src/realtime_nodes.cc
 )
 target_include_directories(ftc_dds PUBLIC include)
-target_link_libraries(ftc_dds PUBLIC ftc_msgs ftc_core ftc_config ftc_io spdlog::spdlog Threads::Threads CLI11::CLI11)
+find_package(OpenSSL REQUIRED)  # IdentityGuidPrefix: the identity in a secure GUID (bus.h)
+target_link_libraries(ftc_dds PUBLIC ftc_msgs ftc_core ftc_config ftc_io spdlog::spdlog Threads::Threads CLI11::CLI11 OpenSSL::Crypto)
 ftc_warnings(ftc_dds)
 # Every executable that links ftc_dds answers Fast DDS's gettid calls from a per-thread cache
 # (src/gettid_cache.cc explains why; docs/dds.md has the figures).

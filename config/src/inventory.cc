@@ -1,5 +1,7 @@
 #include "ftc/inventory.h"
 
+#include <filesystem>
+
 #include <arpa/inet.h>
 #include <yaml-cpp/yaml.h>
 
@@ -46,7 +48,8 @@ class InventoryReader {
   Inventory Read(const YAML::Node& root) {
     Inventory inv;
     yaml::FindDuplicateKeys(root, "", path_, &errors);
-    if (!yaml::CheckKeys(root, "(top level)", {"dds", "orchestrator", "hosts", "placement"}, path_, &errors))
+    if (!yaml::CheckKeys(root, "(top level)", {"dds", "orchestrator", "security", "hosts", "placement"}, path_,
+                         &errors))
       return inv;
     if (const auto d = root["dds"]) ReadDds(d, &inv);
     if (const auto o = root["orchestrator"]) {
@@ -55,6 +58,14 @@ class InventoryReader {
         if (!IsIpv4(inv.orchestrator_address))
           Err("orchestrator.address", o["address"], "not an IPv4 address: '" + inv.orchestrator_address + "'");
       }
+    }
+    if (const auto sec = root["security"]) {
+      // Relative to the inventory file, like every path a user writes in it.
+      const std::filesystem::path p = Str(sec, "security");
+      inv.security_dir =
+          p.empty() || p.is_absolute() ? p.string() : (std::filesystem::path(path_).parent_path() / p).string();
+      if (!inv.security_dir.empty() && !std::filesystem::is_directory(inv.security_dir))
+        Err("security", sec, "not a directory: '" + inv.security_dir + "' (make it with `ftc security init`)");
     }
     const auto hosts = root["hosts"];
     if (!hosts || !hosts.IsMap() || hosts.size() == 0) {
@@ -118,8 +129,9 @@ class InventoryReader {
     HostSpec h;
     h.name = name;
     const std::string key = "hosts." + name;
-    if (!yaml::CheckKeys(v, key, {"address", "launcher", "netns", "ssh", "bin_dir", "run_dir", "ssh_options"}, path_,
-                         &errors))
+    if (!yaml::CheckKeys(v, key,
+                         {"address", "launcher", "netns", "ssh", "bin_dir", "run_dir", "ssh_options", "security_dir"},
+                         path_, &errors))
       return h;
     if (!v["address"]) {
       Err(key + ".address", v, "missing");
@@ -134,6 +146,7 @@ class InventoryReader {
     if (v["ssh"]) h.ssh = Str(v["ssh"], key + ".ssh");
     if (v["bin_dir"]) h.bin_dir = Str(v["bin_dir"], key + ".bin_dir");
     if (v["run_dir"]) h.run_dir = Str(v["run_dir"], key + ".run_dir");
+    if (v["security_dir"]) h.security_dir = Str(v["security_dir"], key + ".security_dir");
     if (const auto o = v["ssh_options"]) {
       if (!o.IsSequence()) {
         Err(key + ".ssh_options", o, "expected a list, e.g. [-i, /path/key]");
@@ -148,6 +161,8 @@ class InventoryReader {
     if (h.launcher == "ssh" && h.ssh.empty()) Err(key + ".ssh", v, "launcher ssh needs [user@]host");
     if (h.launcher != "netns" && !h.netns.empty())
       Err(key + ".netns", v["netns"], "only a host with launcher netns takes a namespace");
+    if (h.launcher != "ssh" && !h.security_dir.empty())
+      Err(key + ".security_dir", v["security_dir"], "only a host with launcher ssh has a directory of its own");
     if (h.launcher != "ssh" && (!h.ssh.empty() || !h.ssh_options.empty()))
       Err(key + ".ssh", v["ssh"] ? v["ssh"] : v["ssh_options"], "only a host with launcher ssh takes ssh settings");
     return h;

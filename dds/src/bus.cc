@@ -17,6 +17,13 @@
 #include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 
+#include <openssl/evp.h>
+#include <openssl/pem.h>
+#include <openssl/sha.h>
+#include <openssl/x509.h>
+
+#include <cstdio>
+#include <cstring>
 #include <stdexcept>
 
 namespace ftc::bus {
@@ -62,6 +69,23 @@ std::optional<WriterId> ParseWriterId(const std::string& text) {
 
 unsigned GuidPid16(const WriterId& id) {
   return static_cast<unsigned>(id[4]) | (static_cast<unsigned>(id[5]) << 8);
+}
+
+IdentityPrefix IdentityGuidPrefix(const std::string& cert_pem_path) {
+  std::FILE* f = std::fopen(cert_pem_path.c_str(), "r");
+  if (f == nullptr) throw std::runtime_error(cert_pem_path + ": " + std::strerror(errno));
+  X509* cert = PEM_read_X509(f, nullptr, nullptr, nullptr);
+  std::fclose(f);
+  if (cert == nullptr) throw std::runtime_error(cert_pem_path + ": not a PEM certificate");
+  unsigned char md[SHA256_DIGEST_LENGTH];
+  unsigned int length = 0;
+  const int ok = X509_NAME_digest(X509_get_subject_name(cert), EVP_sha256(), md, &length);
+  X509_free(cert);
+  if (ok == 0 || length != SHA256_DIGEST_LENGTH) throw std::runtime_error(cert_pem_path + ": cannot hash its subject");
+  IdentityPrefix p{};
+  p[0] = static_cast<std::uint8_t>(0x80 | (md[0] >> 1));
+  for (std::size_t i = 1; i < p.size(); ++i) p[i] = static_cast<std::uint8_t>((md[i - 1] << 7) | (md[i] >> 1));
+  return p;
 }
 
 std::string FormatWriterTable(const WriterTable& t) {
@@ -158,7 +182,42 @@ rtps::Locator_t ParseLocator(const std::string& text, std::uint32_t default_port
   return loc;
 }
 
+/// DDS Security 1.1 builtin plugins (sections 9.3 PKI-DH, 9.4 Access-Permissions, 9.5
+/// AES-GCM-GMAC), configured by participant properties as Fast DDS documents them. Each
+/// file is checked here first: Fast DDS's own message for a missing file is only a log line
+/// and a null participant.
+void ApplySecurity(fdds::DomainParticipantQos& qos, const std::string& dir, const std::string& name) {
+  const auto files = SecurityFiles(dir, name);
+  for (const auto& f : files) {
+    if (::access(f.c_str(), R_OK) != 0)
+      throw std::runtime_error("security: " + f + ": " + std::strerror(errno) +
+                               " (make the directory with `ftc security init`)");
+  }
+  auto& p = qos.properties().properties();
+  const std::string pki = "dds.sec.auth.builtin.PKI-DH.";
+  const std::string acl = "dds.sec.access.builtin.Access-Permissions.";
+  p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  p.emplace_back(pki + "identity_ca", "file://" + files[0]);
+  p.emplace_back(pki + "identity_certificate", "file://" + files[1]);
+  p.emplace_back(pki + "private_key", "file://" + files[2]);
+  p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  p.emplace_back(acl + "permissions_ca", "file://" + files[5]);
+  p.emplace_back(acl + "governance", "file://" + files[3]);
+  p.emplace_back(acl + "permissions", "file://" + files[4]);
+  p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 }  // namespace
+
+std::vector<std::string> SecurityFiles(const std::string& dir, const std::string& name) {
+  const std::string separate = dir + "/permissions-ca.cert.pem";
+  return {dir + "/ca.cert.pem",
+          dir + "/" + name + ".cert.pem",
+          dir + "/" + name + ".key.pem",
+          dir + "/governance.p7s",
+          dir + "/" + name + ".permissions.p7s",
+          ::access(separate.c_str(), F_OK) == 0 ? separate : dir + "/ca.cert.pem"};
+}
 
 Bus::Bus(const BusOptions& o) : options_(o) {
   fdds::DomainParticipantQos qos = fdds::PARTICIPANT_QOS_DEFAULT;
@@ -210,11 +269,13 @@ Bus::Bus(const BusOptions& o) : options_(o) {
   } else {
     throw std::runtime_error("unknown discovery mode '" + o.discovery + "' (loopback, multicast, peers, server)");
   }
+  if (!o.security_dir.empty()) ApplySecurity(qos, o.security_dir, o.name);
   participant_ =
       fdds::DomainParticipantFactory::get_instance()->create_participant(static_cast<fdds::DomainId_t>(o.domain), qos);
   if (participant_ == nullptr) {
     throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(o.domain) + " (discovery '" +
-                             o.discovery + "'); see the Fast DDS messages above");
+                             o.discovery + "'" + (o.security_dir.empty() ? "" : ", security " + o.security_dir) +
+                             "); see the Fast DDS messages above");
   }
   fdds::PublisherQos pq = fdds::PUBLISHER_QOS_DEFAULT;
   pq.partition().push_back(o.partition.c_str());

@@ -41,6 +41,8 @@ void AddNodeOptions(CLI::App& app, NodeOptions& o) {
   app.add_option("--stale-after", o.stale_after_s, "real time: sample age that counts as missing [s]")
       ->check(Positive("seconds"));
   app.add_flag("--realtime-priority", o.realtime_priority, "real time: ask for SCHED_FIFO and locked memory");
+  app.add_option("--secure", o.bus.security_dir,
+                 "DDS Security directory from `ftc security init` (authentication, access control, encryption)");
   app.add_option("--control-writer", o.control_writer,
                  "GUID of the orchestrator's run-control writer: START/STOP from any other writer are ignored");
 }

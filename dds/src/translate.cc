@@ -144,6 +144,36 @@ std::string ControlTopic(int agent) {
   return "ftc/control/" + std::to_string(agent);
 }
 
+TopicGrant GrantOf(const Graph& g, int agent) {
+  const int n = g.n;
+  TopicGrant t;
+  if (agent < 0) {
+    t.publish = {kRunControlTopic};
+    t.subscribe = {kStatusTopic};
+    return t;
+  }
+  t.publish = {kStatusTopic};
+  t.subscribe = {kRunControlTopic};
+  if (agent == 0) {
+    t.publish.insert(t.publish.end(), {kLeaderTopic, ControlTopic(0)});
+    t.subscribe.push_back(PlantTopic(0));
+  } else if (agent <= n) {
+    t.publish.insert(t.publish.end(), {EstimateTopic(agent), ControlTopic(agent)});
+    for (const Edge& e : g.edges) {
+      if (e.i == agent) t.subscribe.push_back(EstimateTopic(e.j));
+      if (e.j == agent) t.subscribe.push_back(EstimateTopic(e.i));
+    }
+    t.subscribe.push_back(PlantTopic(agent));
+    if (g.leader_links.at(static_cast<std::size_t>(agent - 1)) > 0.0) t.subscribe.push_back(kLeaderTopic);
+  } else {
+    for (int a = 0; a <= n; ++a) {
+      t.publish.push_back(PlantTopic(a));
+      t.subscribe.push_back(ControlTopic(a));
+    }
+  }
+  return t;
+}
+
 const char* StateName(AgentState s) {
   switch (s) {
     case AgentState::kStarting:

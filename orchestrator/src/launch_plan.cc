@@ -76,6 +76,11 @@ std::string ServerAddress(const Inventory* inv) {
 }
 }  // namespace
 
+std::string SecureDir(const RunOptions& o, const Inventory* inv) {
+  if (!o.secure_dir.empty()) return o.secure_dir;
+  return inv != nullptr ? inv->security_dir : "";
+}
+
 bus::BusOptions OrchestratorBusOptions(const RunOptions& o, const Inventory* inv, int domain,
                                        const std::string& partition, int n) {
   bus::BusOptions bo;
@@ -84,6 +89,7 @@ bus::BusOptions OrchestratorBusOptions(const RunOptions& o, const Inventory* inv
   bo.discovery = inv != nullptr ? inv->discovery : o.discovery;
   bo.max_participants = n + 8;
   bo.name = "orchestrator";
+  bo.security_dir = SecureDir(o, inv);
   if (inv != nullptr) {
     if (!inv->orchestrator_address.empty()) bo.interfaces = {inv->orchestrator_address};
     bo.initial_peers = inv->Addresses();
@@ -130,6 +136,10 @@ LaunchPlan PlanLaunch(const Scenario& s, const RunOptions& o, const Inventory* i
     if (o.heartbeat_period_s > 0.0) c.argv.insert(c.argv.end(), {"--heartbeat-period", Exact(o.heartbeat_period_s)});
     if (o.realtime_priority) c.argv.push_back("--realtime-priority");
     if (!control_writer.empty()) c.argv.insert(c.argv.end(), {"--control-writer", control_writer});
+    if (const std::string sd = SecureDir(o, inv); !sd.empty()) {
+      // An ssh host holds its own copy (ftc security init --inventory: DIR/hosts/HOST/).
+      c.argv.insert(c.argv.end(), {"--secure", ssh && !c.host->security_dir.empty() ? c.host->security_dir : sd});
+    }
     if (c.host != nullptr) {
       c.argv.insert(c.argv.end(), {"--interface", c.host->address});
       if (p.discovery == "peers") {

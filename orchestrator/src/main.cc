@@ -19,6 +19,7 @@
 #ifdef FTC_WITH_DDS
 #include "ftc/collect_command.h"
 #include "ftc/run_command.h"
+#include "ftc/security.h"
 #endif
 
 namespace {
@@ -92,6 +93,12 @@ int main(int argc, char** argv) {
   auto* collect = app.add_subcommand(
       "collect", "rebuild trajectory.csv and summary.json of an `ftc run` from its records (after a crash)");
   collect->add_option("run_dir", collect_dir, "the run directory (records/, scenario.yaml, run.json)")->required();
+  ftc::SecurityInitOptions sec_opts;
+  auto* security = app.add_subcommand("security", "DDS Security for `ftc run --secure` (docs/security.md)");
+  security->require_subcommand(1);
+  auto* sec_init = security->add_subcommand(
+      "init", "create a CA, identities, governance and graph-derived permissions, signed (openssl)");
+  ftc::AddSecurityOptions(sec_init, sec_opts);
   ftc::RunOptions run_opts;
   auto* run = app.add_subcommand("run", "run the scenario as separate processes over DDS (lock-step or real time)");
   run->add_option("scenario", scenario, "scenario file (default: the paper's example)");
@@ -120,6 +127,7 @@ int main(int argc, char** argv) {
     if (report->parsed()) return ftc::RunReport(report_dirs, report_out);
 #ifdef FTC_WITH_DDS
     if (collect->parsed()) return ftc::RunCollect(collect_dir);
+    if (sec_init->parsed()) return ftc::SecurityInit(sec_opts);
 #endif
     if (validate->parsed()) {
       const ftc::Scenario s = ftc::LoadScenarioFile(scenario);

@@ -1,5 +1,7 @@
 #include "ftc/process_group.h"
 
+#include "ftc/launch_plan.h"  // ShellLine
+
 #include <fcntl.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -8,6 +10,7 @@
 #include <cerrno>
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 #include <thread>
@@ -116,6 +119,20 @@ std::string ExecutableDir() {
   std::string path(buf, static_cast<std::size_t>(n));
   const auto slash = path.rfind('/');
   return slash == std::string::npos ? "." : path.substr(0, slash);
+}
+
+Finished RunToCompletion(const std::vector<std::string>& argv) {
+  Finished r;
+  std::FILE* p = ::popen((ShellLine(argv) + " 2>&1").c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p) != nullptr) {
+    if (r.output.size() < 2000) r.output += buf;
+  }
+  const int status = ::pclose(p);
+  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  while (!r.output.empty() && (r.output.back() == '\n' || r.output.back() == '\r')) r.output.pop_back();
+  return r;
 }
 
 }  // namespace ftc

@@ -56,6 +56,9 @@ void AddRunOptions(CLI::App* app, RunOptions& o) {
   app->add_flag(
       "--realtime-priority,!--no-realtime-priority", o.realtime_priority,
       "real time: agents ask for SCHED_FIFO and locked memory (default; refused where not permitted, and said so)");
+  app->add_option("--secure", o.secure_dir,
+                  "DDS Security directory from `ftc security init`: authenticated, access-controlled, encrypted")
+      ->check(CLI::ExistingDirectory);
   app->add_option("--hosts", o.hosts, "inventory file placing the agents on hosts (netns or ssh launchers)")
       ->check(CLI::ExistingFile);
 }
@@ -66,26 +69,6 @@ using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::duration d) {
   return std::chrono::duration<double>(d).count();
-}
-
-/// A short command run to completion (ssh/scp set-up and collection): its exit code and what
-/// it printed (ssh's own reason when it fails: "Connection timed out", "Permission denied").
-struct Ran {
-  int rc = -1;
-  std::string output;
-};
-Ran RunQuiet(const std::vector<std::string>& argv) {
-  Ran r;
-  std::FILE* p = ::popen((ShellLine(argv) + " 2>&1").c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[512];
-  while (std::fgets(buf, sizeof buf, p) != nullptr) {
-    if (r.output.size() < 2000) r.output += buf;
-  }
-  const int status = ::pclose(p);
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  while (!r.output.empty() && (r.output.back() == '\n' || r.output.back() == '\r')) r.output.pop_back();
-  return r;
 }
 
 /// The domain of the run: --domain, the inventory's, or the first free one from a pid-derived
@@ -115,9 +98,9 @@ void PrepareRemoteHosts(const Inventory& inv, const std::string& dir) {
   for (const auto& h : inv.hosts) {
     if (h.launcher != "ssh") continue;
     const std::string rd = h.run_dir.empty() ? dir : h.run_dir;
-    Ran r =
-        RunQuiet(Remote("ssh", h, {h.ssh, "mkdir -p " + ShellQuote(rd + "/records") + " " + ShellQuote(rd + "/logs")}));
-    if (r.rc == 0) r = RunQuiet(Remote("scp", h, {dir + "/scenario.yaml", h.ssh + ":" + rd + "/scenario.yaml"}));
+    Finished r = RunToCompletion(
+        Remote("ssh", h, {h.ssh, "mkdir -p " + ShellQuote(rd + "/records") + " " + ShellQuote(rd + "/logs")}));
+    if (r.rc == 0) r = RunToCompletion(Remote("scp", h, {dir + "/scenario.yaml", h.ssh + ":" + rd + "/scenario.yaml"}));
     if (r.rc != 0)
       throw std::runtime_error("cannot prepare " + rd + " on " + h.name + " (" + h.ssh + ") over ssh (exit " +
                                std::to_string(r.rc) + "): " + (r.output.empty() ? "no message" : r.output));
@@ -128,7 +111,8 @@ void CollectRemoteRecords(const Inventory& inv, const std::string& dir) {
   for (const auto& h : inv.hosts) {
     if (h.launcher != "ssh") continue;
     const std::string rd = h.run_dir.empty() ? dir : h.run_dir;
-    if (const Ran r = RunQuiet(Remote("scp", h, {h.ssh + ":" + rd + "/records/*", dir + "/records/"})); r.rc != 0)
+    if (const Finished r = RunToCompletion(Remote("scp", h, {h.ssh + ":" + rd + "/records/*", dir + "/records/"}));
+        r.rc != 0)
       std::fprintf(stderr, "ftc run: could not collect the records of %s (%s): %s\n", h.name.c_str(), h.ssh.c_str(),
                    r.output.c_str());
   }
@@ -286,6 +270,10 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
     inventory = LoadInventory(o.hosts, n);
     inv = &inventory;
   }
+  if (!SecureDir(o, inv).empty() && inv != nullptr && inv->discovery == "server")
+    throw std::runtime_error(
+        "secure runs do not support discovery 'server' (the discovery server has no identity); "
+        "use discovery 'peers' or 'multicast'");
   // 1. Plan.
   const int domain = ChooseDomain(o, inv, n + 8);
   const std::string partition =
@@ -315,7 +303,11 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   std::vector<long long> launched;
   for (std::size_t a = 0; a < plan.agents.size(); ++a)
     launched.push_back(plan.agents[a].remote ? 0 : static_cast<long long>(group.children()[a].pid));
-  StatusGate gate(launched);
+  std::vector<bus::IdentityPrefix> identities;  // secure: who each agent authenticated as
+  if (const std::string sd = SecureDir(o, inv); !sd.empty()) {
+    for (const auto& p : plan.agents) identities.push_back(bus::IdentityGuidPrefix(sd + "/" + p.name + ".cert.pem"));
+  }
+  StatusGate gate(launched, identities);
   long long seq = 0;
   const Supervised sup = Supervise(monitor, gate, busy, *status, *control, group, s, o, &seq);
   // Stop everyone: the STOP command first (they finish their lingering), then signals.

@@ -2,10 +2,12 @@
 
 #include "ftc/launch_plan.h"
 
+#include <algorithm>
+
 namespace ftc {
 
-StatusGate::StatusGate(std::vector<long long> launched_pids)
-    : launched_(std::move(launched_pids)), pinned_(launched_.size()) {}
+StatusGate::StatusGate(std::vector<long long> launched_pids, std::vector<bus::IdentityPrefix> identities)
+    : launched_(std::move(launched_pids)), identities_(std::move(identities)), pinned_(launched_.size()) {}
 
 bool StatusGate::Admit(long long agent, long long pid, const bus::WriterId& writer) {
   const auto n_agents = static_cast<long long>(launched_.size());
@@ -15,8 +17,13 @@ bool StatusGate::Admit(long long agent, long long pid, const bus::WriterId& writ
     if (pin) {
       ok = *pin == writer;
     } else {
-      const long long launched = launched_[static_cast<std::size_t>(agent)];
-      ok = bus::GuidPid16(writer) == static_cast<unsigned>(pid & 0xffff) && (launched == 0 || pid == launched);
+      const auto a = static_cast<std::size_t>(agent);
+      if (a < identities_.size()) {
+        ok = std::equal(identities_[a].begin(), identities_[a].end(), writer.begin());
+      } else {
+        const long long launched = launched_[a];
+        ok = bus::GuidPid16(writer) == static_cast<unsigned>(pid & 0xffff) && (launched == 0 || pid == launched);
+      }
       if (ok) pin = writer;
     }
   }

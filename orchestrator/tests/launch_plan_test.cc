@@ -52,8 +52,8 @@ Inventory ThreeHosts() {
   Inventory inv;
   inv.discovery = "server";
   inv.server_host = "h1";
-  inv.hosts = {{"h1", "10.0.0.1", "netns", "ftc-h1", "", "", "", {}},
-               {"h2", "10.0.0.2", "ssh", "", "me@h2", "/usr/local/bin", "/var/run/ftc", {"-i", "key"}}};
+  inv.hosts = {{"h1", "10.0.0.1", "netns", "ftc-h1", "", "", "", {}, ""},
+               {"h2", "10.0.0.2", "ssh", "", "me@h2", "/usr/local/bin", "/var/run/ftc", {"-i", "key"}, ""}};
   inv.placement = {{"leader", "h1"}, {"plant", "h1"}};
   inv.default_host = "h2";
   return inv;

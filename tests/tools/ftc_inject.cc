@@ -6,8 +6,12 @@
 //   --forge stop      sends STOP on the run-control topic, again and again;
 //   --forge failed    sends a FAILED status for --agent with --text;
 //   --forge flood     sends --count stale estimates of period 0 as fast as it can.
-// It prints how many samples it wrote. Every one of them must be dropped by the run.
+// With --secure DIR --identity NAME it joins as a DDS Security participant holding NAME's
+// certificate and key from DIR (a stolen identity, or one with rogue permissions).
+// It prints how many samples it wrote and the most readers its writer ever matched. Every
+// sample must be dropped by the run.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -36,7 +40,16 @@ struct Options {
   std::string text = "intruder was here";
   double seconds = 10.0;
   std::string mode = "lockstep";
+  std::string secure;
+  std::string identity = "injector";
 };
+
+int g_max_matched = 0;  ///< the most readers the forging writer matched at any time
+
+template <typename W>
+void Track(const W& writer) {
+  g_max_matched = std::max(g_max_matched, writer->Matched());
+}
 
 bool Running(Clock::time_point end) {
   return Clock::now() < end && !ftc::g_stop_requested.load();
@@ -50,6 +63,7 @@ long long ForgeEstimates(ftc::bus::Bus& bus, const Options& o, Clock::time_point
   const ftc::bus::WriterId own = writer->Id();
   long long forged = 0;
   while (Running(end)) {
+    Track(writer);
     long long k = -1;
     bus.WaitUntil(Clock::now() + std::chrono::milliseconds(100), [&] { return !reader->empty(); });
     {
@@ -76,6 +90,7 @@ long long Flood(ftc::bus::Bus& bus, const Options& o, Clock::time_point end) {
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // matched by then on loopback
   long long sent = 0;
   while (Running(end) && sent < o.count) {
+    Track(writer);
     // Reliable (lock-step) writes block while the readers' histories are full: count only
     // what the middleware took.
     if (writer->Write(ftc::bus::ToMsg(o.agent, 0, ftc::LeaderEstimate{0.0, 0.0}, ftc::bus::WallClockNs()))) ++sent;
@@ -87,6 +102,7 @@ long long ForgeStop(ftc::bus::Bus& bus, Clock::time_point end) {
   auto writer = bus.MakeWriter<ftc_msgs::RunControl>(ftc::bus::kRunControlTopic, Qos::kCommand);
   long long sent = 0;
   while (Running(end)) {
+    Track(writer);
     ftc_msgs::RunControl m;
     m.command(static_cast<unsigned>(ftc::bus::Command::kStop));
     m.seq(1000000 + sent);
@@ -105,6 +121,7 @@ long long ForgeFailed(ftc::bus::Bus& bus, const Options& o, Clock::time_point en
   const long long pid = run["pids"].contains(name) ? run["pids"][name].get<long long>() : 0;
   long long sent = 0;
   while (Running(end)) {
+    Track(writer);
     ftc_msgs::AgentStatus m;
     m.agent(static_cast<std::uint32_t>(o.agent));
     m.state(static_cast<std::uint32_t>(ftc::bus::AgentState::kFailed));
@@ -115,6 +132,19 @@ long long ForgeFailed(ftc::bus::Bus& bus, const Options& o, Clock::time_point en
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   return sent;
+}
+
+int Forge(const ftc::bus::BusOptions& bo, const Options& o) {
+  ftc::bus::Bus bus(bo);
+  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds));
+  long long n = 0;
+  if (o.forge == "estimate") n = ForgeEstimates(bus, o, end);
+  if (o.forge == "flood") n = Flood(bus, o, end);
+  if (o.forge == "stop") n = ForgeStop(bus, end);
+  if (o.forge == "failed") n = ForgeFailed(bus, o, end);
+  std::printf("forged %lld samples, matched at most %d readers\n", n, g_max_matched);
+  bus.Shutdown();
+  return 0;
 }
 
 }  // namespace
@@ -135,6 +165,8 @@ int main(int argc, char** argv) {
   app.add_option("--seconds", o.seconds, "how long to keep forging");
   app.add_option("--mode", o.mode, "QoS of the run: lockstep (reliable) or realtime (best effort)")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--secure", o.secure, "DDS Security directory holding --identity's files");
+  app.add_option("--identity", o.identity, "the identity to join as (with --secure)");
   CLI11_PARSE(app, argc, argv);
   ftc::InstallStopHandlers();  // SIGTERM ends the forging; the count is still printed
   std::ifstream in(o.run_dir + "/run.json");
@@ -142,15 +174,14 @@ int main(int argc, char** argv) {
   ftc::bus::BusOptions bo;
   bo.domain = run["domain"].get<int>();
   bo.partition = o.partition.empty() ? run["partition"].get<std::string>() : o.partition;
-  bo.name = "injector";
-  ftc::bus::Bus bus(bo);
-  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds));
-  long long n = 0;
-  if (o.forge == "estimate") n = ForgeEstimates(bus, o, end);
-  if (o.forge == "flood") n = Flood(bus, o, end);
-  if (o.forge == "stop") n = ForgeStop(bus, end);
-  if (o.forge == "failed") n = ForgeFailed(bus, o, end);
-  std::printf("forged %lld samples\n", n);
-  bus.Shutdown();
-  return 0;
+  bo.name = o.identity;
+  bo.security_dir = o.secure;
+  try {
+    return Forge(bo, o);
+  } catch (const std::exception& e) {
+    // A denied writer (DDS Security access control) lands here: the tests read this line.
+    std::printf("forged 0 samples, matched at most 0 readers\n");
+    std::fprintf(stderr, "ftc-inject: error: %s\n", e.what());
+    return 1;
+  }
 }

@@ -8,6 +8,7 @@
 //     server: {host: h1, port: 11811} # server: start fast-discovery-server on host h1
 //     # server: {address: 10.0.0.9, port: 11811}   # or use an existing one
 //   orchestrator: {address: 10.0.0.1} # the orchestrator's own interface
+//   security: /etc/ftc/keys           # optional: DDS Security (ftc security init), as --secure
 //   hosts:
 //     h1: {address: 10.0.0.1, launcher: netns, netns: ftc-h1}
 //     h2: {address: 10.0.0.2, launcher: ssh, ssh: user@h2, bin_dir: /usr/local/bin, run_dir: /var/lib/ftc/run}
@@ -28,6 +29,7 @@ struct HostSpec {
   std::string bin_dir;                   ///< where ftc-* are on that host (default: beside ftc)
   std::string run_dir;                   ///< ssh: run directory on that host (default: same path)
   std::vector<std::string> ssh_options;  ///< ssh: options for both ssh and scp (-i KEY, -o NAME=VALUE)
+  std::string security_dir;              ///< ssh: the DDS Security directory on that host (default: the same path)
 };
 
 struct Inventory {
@@ -37,6 +39,7 @@ struct Inventory {
   std::string server_address;  ///< or use an existing server at this address
   int server_port = 11811;
   std::string orchestrator_address;
+  std::string security_dir;  ///< `security: DIR`: every run with this inventory is secure (docs/security.md)
   std::vector<HostSpec> hosts;
   std::map<std::string, std::string> placement;  ///< "leader", "plant", "follower-3" -> host
   std::string default_host;

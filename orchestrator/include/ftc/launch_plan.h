@@ -51,6 +51,10 @@ std::vector<std::string> OnHost(const HostSpec* h, const std::vector<std::string
 /// ssh or scp ("tool") with the host's options, then `rest`.
 std::vector<std::string> Remote(const char* tool, const HostSpec& h, const std::vector<std::string>& rest);
 
+/// The DDS Security directory of the run on this machine: --secure, else the inventory's
+/// `security`, else "" (no security).
+std::string SecureDir(const RunOptions& o, const Inventory* inv);
+
 /// The orchestrator's own bus: the run's domain, partition and discovery (n followers).
 bus::BusOptions OrchestratorBusOptions(const RunOptions& o, const Inventory* inv, int domain,
                                        const std::string& partition, int n);

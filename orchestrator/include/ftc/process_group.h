@@ -44,6 +44,16 @@ class ProcessGroup {
   std::vector<ChildProcess> children_;
 };
 
+/// A short command run to completion (ssh/scp set-up and collection, openssl): its exit code
+/// (-1: it could not run or was killed) and what it printed on stdout and stderr, at most
+/// 2000 bytes, trailing newlines removed (ssh's own reason when it fails: "Connection timed
+/// out", "Permission denied").
+struct Finished {
+  int rc = -1;
+  std::string output;
+};
+Finished RunToCompletion(const std::vector<std::string>& argv);
+
 /// Directory of the running executable (/proc/self/exe), to find ftc-leader and the others.
 std::string ExecutableDir();
 

@@ -5,7 +5,8 @@
 // process id the agent reports (Fast DDS 2.9 writes the pid's low 16 bits into every GUID
 // prefix, bus.h GuidPid16) and, for processes it started itself (local, netns), the pid it
 // started. That writer is then pinned: every other writer claiming the agent is rejected and
-// counted. Without DDS Security a writer that forges a GUID at the RTPS level is not caught;
+// counted. In a secure run the GUID prefix names the authenticated identity instead of the
+// pid, and the gate checks that. Without DDS Security a writer that forges a GUID at the RTPS level is not caught;
 // docs/dds.md says what this does and does not stop. Pure, unit-tested.
 
 #include <optional>
@@ -20,7 +21,10 @@ class StatusGate {
  public:
   /// launched_pids[a]: the pid ftc started agent a (0 leader .. N+1 plant) with; 0: unknown
   /// (started over ssh, where the remote pid is not known in advance).
-  explicit StatusGate(std::vector<long long> launched_pids);
+  /// `identities[a]`, in a secure run: agent a's identity GUID prefix (bus::IdentityGuidPrefix
+  /// of its certificate), which then replaces the pid check: the writer of agent a's status
+  /// must be a participant authenticated with a's certificate.
+  explicit StatusGate(std::vector<long long> launched_pids, std::vector<bus::IdentityPrefix> identities = {});
   /// Whether a status sample claiming `agent` and `pid`, written by `writer`, is the agent's.
   bool Admit(long long agent, long long pid, const bus::WriterId& writer);
   [[nodiscard]] long long rejected() const { return rejected_; }
@@ -29,6 +33,7 @@ class StatusGate {
 
  private:
   std::vector<long long> launched_;
+  std::vector<bus::IdentityPrefix> identities_;
   std::vector<std::optional<bus::WriterId>> pinned_;
   long long rejected_ = 0;
   std::string first_rejected_;

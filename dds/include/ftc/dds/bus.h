@@ -69,7 +69,17 @@ struct BusOptions {
   /// piggybacked heartbeats, no NACK suppression) instead of ftc's (docs/dds.md), to measure
   /// the raw DDS ring with Fast DDS's defaults ("ring fdds"). ftc's processes never set it.
   bool fastdds_default_timing = false;
+  /// DDS Security (docs/security.md): a directory made by `ftc security init` holding
+  /// ca.cert.pem, governance.p7s and, for this participant's `name`, NAME.cert.pem,
+  /// NAME.key.pem and NAME.permissions.p7s (SecurityFiles). Empty: no security (the default).
+  std::string security_dir;
 };
+
+/// The files a secure participant called `name` needs from `dir`, in the order the plugins
+/// read them: identity CA, certificate, private key, governance, permissions, and the CA that
+/// signed the last two: permissions-ca.cert.pem when the directory has one (a deployment whose
+/// permissions CA is not its identity CA), else ca.cert.pem.
+std::vector<std::string> SecurityFiles(const std::string& dir, const std::string& name);
 
 constexpr double kLoopbackHeartbeatS = 0.1;
 constexpr double kNetworkHeartbeatS = 0.02;
@@ -92,6 +102,13 @@ std::optional<WriterId> ParseWriterId(const std::string& text);
 /// The low 16 bits of the process id that Fast DDS 2.9 writes into bytes 4-5 of every GUID
 /// prefix (little-endian). Bus.GuidCarriesThePid checks the layout on this Fast DDS.
 unsigned GuidPid16(const WriterId& id);
+/// The first 6 bytes of a secure participant's GUID prefix: DDS Security 1.1, 9.3.3 (PKI-DH)
+/// makes them 47 bits of SHA-256 of the certificate's subject name behind a set top bit (Fast
+/// DDS's adjust_participant_key), and authentication checks a peer's prefix against its
+/// certificate, so in a secure run they name the identity (where the pid was before).
+/// Throws std::runtime_error naming the file when it is no PEM certificate.
+using IdentityPrefix = std::array<std::uint8_t, 6>;
+IdentityPrefix IdentityGuidPrefix(const std::string& cert_pem_path);
 
 /// The writer table of a run: for every topic, the one writer whose samples are the run's.
 /// Text form (READY, START): "topic=GUID;topic=GUID;...".

@@ -6,8 +6,10 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "ftc/agent.h"
+#include "ftc/graph.h"
 #include "ftc/observer.h"
 #include "ftc/scenario.h"
 #include "ftc_msgs.h"
@@ -54,6 +56,21 @@ std::string ControlTopic(int agent);
 inline const char* kLeaderTopic = "ftc/leader";
 inline const char* kRunControlTopic = "ftc/run_control";
 inline const char* kStatusTopic = "ftc/status";
+
+/// The topics one process of a run writes and reads, from the graph: what its DDS Security
+/// permissions allow (docs/security.md) and nothing more. `agent`: 0 the leader, 1..N
+/// follower i, N+1 the plant, -1 the orchestrator.
+///   leader:     writes ftc/leader and its control; reads its plant state and run control.
+///   follower i: writes its estimate and control; reads its neighbours' estimates (the
+///               paper's N_i, Section 2.1), its plant state, ftc/leader when b_i > 0, and run
+///               control.
+///   plant:      writes every agent's plant state; reads every agent's control, run control.
+///   every agent writes ftc/status; only the orchestrator writes run control and reads status.
+struct TopicGrant {
+  std::vector<std::string> publish;
+  std::vector<std::string> subscribe;
+};
+TopicGrant GrantOf(const Graph& g, int agent);
 
 /// Agent status codes of AgentStatus::state.
 enum class AgentState : unsigned { kStarting = 0, kReady = 1, kRunning = 2, kDone = 3, kFailed = 4, kStopped = 5 };
