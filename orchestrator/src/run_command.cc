@@ -132,6 +132,7 @@ void WriteRunJson(const std::string& dir, const LaunchPlan& plan, const RunOptio
   nlohmann::json run{{"domain", plan.domain},
                      {"partition", plan.partition},
                      {"discovery", plan.discovery},
+                     {"secure", !plan.orchestrator_bus.security_dir.empty()},
                      {"mode", o.mode},
                      {"orchestrator_pid", ::getpid()}};
   nlohmann::json pids = nlohmann::json::object();
@@ -274,6 +275,11 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
     throw std::runtime_error(
         "secure runs do not support discovery 'server' (the discovery server has no identity); "
         "use discovery 'peers' or 'multicast'");
+  if (!SecureDir(o, inv).empty() && inv != nullptr && inv->discovery == "multicast")
+    std::fprintf(stderr,
+                 "ftc run: warning: secure runs with multicast discovery often leave a pair of processes "
+                 "unauthenticated with Fast DDS 2.9 (3 of 4 runs in our tests); discovery 'peers' does not "
+                 "(docs/security.md)\n");
   // 1. Plan.
   const int domain = ChooseDomain(o, inv, n + 8);
   const std::string partition =
@@ -346,6 +352,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   facts.partition = partition;
   facts.discovery = plan.discovery;
   facts.hosts = o.hosts;
+  facts.security = SecureDir(o, inv);
   facts.discovery_seconds = monitor.discovery_seconds();
   facts.run_seconds = sup.run_seconds;
   facts.periods = merged.periods;

@@ -84,6 +84,7 @@ nlohmann::json AddDistributedFacts(nlohmann::json summary, const DistributedFact
       {"partition", f.partition},
       {"discovery", f.discovery},
       {"hosts", f.hosts},
+      {"security", f.security.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.security)},
       {"discovery_seconds", f.discovery_seconds},
       {"periods_per_second", f.run_seconds > 0 ? static_cast<double>(f.periods) / f.run_seconds : 0.0}};
   nlohmann::json procs = nlohmann::json::array();

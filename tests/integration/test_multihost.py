@@ -2,10 +2,13 @@
 (created and deleted by this test, also when it fails; traffic stays inside them). The
 paper's example runs in lock-step with the leader and the plant on one host and the followers
 on two others, with (a) multicast discovery, (b) initial peers with multicast blocked, (c) a
-Fast DDS Discovery Server started by the orchestrator, and each run equals `ftc simulate`
-bit for bit."""
+Fast DDS Discovery Server started by the orchestrator, (d) DDS Security, and each run equals
+`ftc simulate` bit for bit. A capture on the switch between the hosts sees a known state value
+in plain text in the insecure run and nowhere in the secure one."""
 import atexit
 import os
+import signal
+import struct
 import subprocess
 import time
 import unittest
@@ -76,8 +79,33 @@ def start_sshd(key_dir):
     return procs
 
 
-def inventory(path, discovery, ssh_dir=None):
+# Every frame on the switch's ports (AF_PACKET, all interfaces of the switch namespace), to a
+# file, until SIGTERM: tcpdump without tcpdump.
+CAPTURE = r"""
+import signal, socket, sys
+s = socket.socket(socket.AF_PACKET, socket.SOCK_RAW, socket.htons(3))
+s.settimeout(0.2)
+stop = []
+signal.signal(signal.SIGTERM, lambda *a: stop.append(1))
+with open(sys.argv[1], "wb") as f:
+    print("capturing", flush=True)
+    while not stop:
+        try:
+            f.write(s.recv(65535))
+        except socket.timeout:
+            pass
+"""
+
+# State values that cross the switch in period 0, as CDR writes them (little-endian doubles):
+# follower 1's initial observer state xhat = -5.81 (its estimate, read by followers 3 and 5 on
+# h3) and its plant position x = -10 (from the plant on h1), from the paper's example.
+KNOWN = [struct.pack("<d", -5.81), struct.pack("<d", -10.0)]
+
+
+def inventory(path, discovery, ssh_dir=None, security=None):
     lines = ["dds:", "  domain: 17", "  discovery: %s" % discovery]
+    if security:
+        lines.append("security: %s" % security)
     if discovery == "server":
         lines += ["  server: {host: h1, port: 11811}"]
     lines += ["orchestrator: {address: %s}" % addr(0), "hosts:"]
@@ -108,10 +136,10 @@ class MultiHost(unittest.TestCase):
         left = sh("ip", "netns", "list").stdout
         assert TAG not in left, "namespaces left behind: " + left
 
-    def run_on_hosts(self, discovery, ssh_dir=None):
+    def run_on_hosts(self, discovery, ssh_dir=None, security=None):
         d = tmpdir("mh-" + discovery)
         inv = os.path.join(d, "inventory.yaml")
-        inventory(inv, discovery, ssh_dir)
+        inventory(inv, discovery, ssh_dir, security)
         out = os.path.join(d, "run")
         t0 = time.time()
         r = subprocess.run(["ip", "netns", "exec", HOSTS[0], FTC, "run", "--duration", "0.02", "--hosts", inv, "--out", out,
@@ -130,6 +158,34 @@ class MultiHost(unittest.TestCase):
 
     def test_a_multicast(self):
         self.run_on_hosts("multicast")
+
+    def captured(self, **kw):
+        """A run (initial peers: secure multicast discovery is unreliable in Fast DDS 2.9, see
+        docs/security.md) with every frame between the hosts captured: (summary, bytes)."""
+        path = os.path.join(tmpdir("mh-capture"), "frames.bin")
+        cap = subprocess.Popen(["ip", "netns", "exec", SW, "python3", "-c", CAPTURE, path], stdout=subprocess.PIPE, text=True)
+        try:
+            self.assertEqual(cap.stdout.readline().strip(), "capturing")
+            s = self.run_on_hosts("peers", **kw)
+        finally:
+            cap.send_signal(signal.SIGTERM)
+            cap.wait(30)
+            cap.stdout.close()
+        with open(path, "rb") as f:
+            return s, f.read()
+
+    def test_d_secure_run_shows_no_plaintext(self):
+        _, plain = self.captured()
+        self.assertTrue(any(k in plain for k in KNOWN), "the capture misses the insecure run's state values")
+        keys = os.path.join(tmpdir("mh-keys"), "keys")
+        r = run([FTC, "security", "init", keys])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        s, secure = self.captured(security=keys)  # the inventory's `security` key turns it on
+        self.assertGreater(len(secure), 100000, "the secure run's traffic was not captured")
+        for k in KNOWN:
+            self.assertNotIn(k, secure, "a state value crossed the network in plain text")
+        self.assertEqual(s["distributed"]["security"], keys)
+        print("capture: %d bytes in the clear, %d secure" % (len(plain), len(secure)))
 
     def test_c_discovery_server(self):
         shm_before = shm_entries()

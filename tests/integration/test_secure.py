@@ -122,6 +122,7 @@ class Secure(unittest.TestCase):
         self.assertEqual(rc, 0, r.stderr)
         s = r.summary()
         self.assertFalse(s["partial"], s["partial_reason"])
+        self.assertEqual(s["distributed"]["security"], self.keys)
         self.assertEqual(read_file(os.path.join(sim, "trajectory.csv")), read_file(os.path.join(r.out, "trajectory.csv")))
         (sent, matched), _ = ended["unauthenticated"]
         self.assertGreater(sent, 0, "the unauthenticated intruder sent nothing: the test would prove nothing")
