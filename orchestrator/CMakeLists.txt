@@ -28,6 +28,6 @@ ftc_warnings(ftc)
 if(FTC_WITH_DDS)
   ftc_test(ftc_orchestrator_test
     SOURCES tests/launch_plan_test.cc tests/run_monitor_test.cc tests/run_collect_report_test.cc
-            tests/process_group_test.cc
+            tests/process_group_test.cc tests/security_test.cc
     LIBS ftc_cli LABELS unit)
 endif()
