@@ -6,7 +6,7 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -DIN=${FTC_PAPER_YAML} -DOUT=${FTC_PAPER_HEADER} -P ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
   DEPENDS ${FTC_PAPER_YAML} ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
   COMMENT "Embedding scenarios/paper-example.yaml")
-add_library(ftc_config src/scenario_yaml.cc src/inventory.cc src/yaml_checks.cc ${FTC_PAPER_HEADER})
+add_library(ftc_config src/scenario_yaml.cc src/inventory.cc src/yaml_checks.cc src/link_spec.cc ${FTC_PAPER_HEADER})
 target_include_directories(ftc_config PUBLIC include PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(ftc_config PUBLIC ftc_core PRIVATE yaml-cpp)
 ftc_warnings(ftc_config)

@@ -5,6 +5,7 @@ add_library(ftc_core
   src/design.cc
   src/gamma.cc
   src/graph.cc
+  src/link_model.cc
   src/metrics.cc
   src/observer.cc
   src/scenario.cc
@@ -26,5 +27,6 @@ ftc_test(ftc_core_test
     tests/resolvent_test.cc
     tests/simulator_test.cc
     tests/late_inputs_test.cc
+    tests/link_model_test.cc
   LIBS ftc_core
   LABELS unit)

@@ -2,6 +2,7 @@
 # nodes built on it. Nothing outside this library and idl/ includes Fast DDS.
 add_library(ftc_dds
   src/bus.cc
+  src/lossy_transport.cc
   src/translate.cc
   src/node_common.cc
   src/follower_node.cc

@@ -128,3 +128,36 @@ TEST(Inventory, TheShippedInventoriesAreValid) {
 }
 }  // namespace
 }  // namespace ftc
+
+// --network SPEC (link_spec.h).
+#include "ftc/link_spec.h"
+
+namespace ftc {
+namespace {
+
+TEST(LinkSpec, ReadsFractionsPercentagesAndSeeds) {
+  EXPECT_DOUBLE_EQ(ParseLinkModel("loss=0.01").loss, 0.01);
+  const LinkModel m = ParseLinkModel("loss=5%,seed=42");
+  EXPECT_DOUBLE_EQ(m.loss, 0.05);
+  EXPECT_EQ(m.seed, 42u);
+  const LinkModel back = ParseLinkModel(FormatLinkModel(m));
+  EXPECT_EQ(back.loss, m.loss);
+  EXPECT_EQ(back.seed, m.seed);
+}
+
+TEST(LinkSpec, NamesEveryBadKeyAtOnce) {
+  try {
+    ParseLinkModel("loss=1.5,seed=-3,delay=20ms");
+    FAIL() << "accepted";
+  } catch (const ScenarioError& e) {
+    ASSERT_EQ(e.errors().size(), 3u);
+    EXPECT_NE(e.errors()[0].find("loss: 1.5 loses every datagram"), std::string::npos) << e.errors()[0];
+    EXPECT_NE(e.errors()[1].find("seed: expected a non-negative integer, got '-3'"), std::string::npos);
+    EXPECT_NE(e.errors()[2].find("unknown key 'delay'"), std::string::npos);
+  }
+  EXPECT_THROW(ParseLinkModel("loss=abc"), ScenarioError);
+  EXPECT_THROW(ParseLinkModel("loss=-0.1"), ScenarioError);
+}
+
+}  // namespace
+}  // namespace ftc

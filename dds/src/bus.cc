@@ -1,5 +1,7 @@
 #include "ftc/dds/bus.h"
 
+#include "ftc/dds/lossy_transport.h"
+
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -23,6 +25,7 @@
 #include <openssl/x509.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 
@@ -150,6 +153,11 @@ std::pair<std::uint64_t, std::string> Bus::Foreign() {
   return {count, first};
 }
 
+std::pair<std::uint64_t, std::uint64_t> Bus::NetworkLosses() const {
+  if (!losses_) return {0, 0};
+  return {losses_->sent.load(), losses_->lost.load()};
+}
+
 int WriterBase::Matched() const {
   fdds::PublicationMatchedStatus st;
   writer_->get_publication_matched_status(st);
@@ -268,6 +276,14 @@ Bus::Bus(const BusOptions& o) : options_(o) {
     ::setenv("ROS_DISCOVERY_SERVER", server.c_str(), 1);
   } else {
     throw std::runtime_error("unknown discovery mode '" + o.discovery + "' (loopback, multicast, peers, server)");
+  }
+  if (!o.network.Lossless()) {
+    // Every datagram of this participant goes through the lossy transport, discovery too.
+    auto lossy = std::make_shared<LossyTransportDescriptor>(udp, o.network, StreamOf(o.name));
+    losses_ = lossy->counters;
+    for (auto& t : qos.transport().user_transports) {
+      if (t == udp) t = lossy;
+    }
   }
   if (!o.security_dir.empty()) ApplySecurity(qos, o.security_dir, o.name);
   participant_ =
@@ -423,10 +439,23 @@ double HeartbeatPeriod(const BusOptions& o) {
   return o.discovery == "loopback" ? kLoopbackHeartbeatS : kNetworkHeartbeatS;
 }
 
+double RepairPeriod(Qos qos, const BusOptions& o) {
+  if (qos != Qos::kLockstep || o.heartbeat_period_s > 0.0) return HeartbeatPeriod(o);
+  // Loopback loses nothing: the long heartbeat costs least. Anywhere a datagram may be lost, a
+  // lost lock-step sample stalls every process until its repair.
+  const bool may_lose = o.discovery != "loopback" || !o.network.Lossless();
+  return may_lose ? kLockstepRepairS : HeartbeatPeriod(o);
+}
+
 fdds::DataWriterQos WriterQos(Qos qos, int instances, const BusOptions& o) {
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
   ApplyCommon(q, qos, instances);
-  if (!o.fastdds_default_timing) TuneReliableWriter(q, HeartbeatPeriod(o));
+  if (!o.fastdds_default_timing) {
+    TuneReliableWriter(q, RepairPeriod(qos, o));
+    // A lock-step NACK is answered at once (Fast DDS waits 5 ms by default): the whole run
+    // waits for that sample.
+    if (qos == Qos::kLockstep) q.reliable_writer_qos().times.nackResponseDelay = Duration_t(0, 0);
+  }
   return q;
 }
 
@@ -447,6 +476,11 @@ fdds::DataReader* Bus::CreateReader(const std::string& topic, const std::string&
     // run's reliable writers send them again, instead of the history dropping the oldest,
     // which a reliable writer would never resend (a lost lock-step sample stalls the run).
     q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+  }
+  if (qos == Qos::kLockstep && !options_.fastdds_default_timing) {
+    // Answer a heartbeat at once (default: within 5 ms), so that a lost sample is asked for again
+    // within a repair period, not a repair period plus 5 ms.
+    q.reliable_reader_qos().times.heartbeatResponseDelay = Duration_t(0, 0);
   }
   fdds::DataReader* r = subscriber_->create_datareader(GetTopic(topic, type), q, listener);
   if (r == nullptr) throw std::runtime_error("cannot create DDS reader on " + topic);

@@ -14,9 +14,25 @@
 #include <cstring>
 #include <thread>
 
+#include "ftc/link_spec.h"
 #include "ftc/scenario_yaml.h"
 
 namespace ftc::bus {
+
+CLI::Validator NetworkSpec() {
+  return CLI::Validator(
+      [](std::string& spec) -> std::string {
+        try {
+          ParseLinkModel(spec);
+          return "";
+        } catch (const ScenarioError& e) {
+          std::string all;
+          for (const auto& m : e.errors()) all += (all.empty() ? "" : "; ") + m;
+          return all;
+        }
+      },
+      "SPEC");
+}
 
 void AddNodeOptions(CLI::App& app, NodeOptions& o) {
   app.add_option("--run-dir", o.run_dir, "run directory (scenario.yaml, records/)")->required();
@@ -41,6 +57,10 @@ void AddNodeOptions(CLI::App& app, NodeOptions& o) {
   app.add_option("--stale-after", o.stale_after_s, "real time: sample age that counts as missing [s]")
       ->check(Positive("seconds"));
   app.add_flag("--realtime-priority", o.realtime_priority, "real time: ask for SCHED_FIFO and locked memory");
+  app.add_option_function<std::string>(
+         "--network", [&o](const std::string& spec) { o.bus.network = ParseLinkModel(spec); },
+         "network model: loss=FRACTION,seed=N (datagrams lost on send; docs/dds.md)")
+      ->check(NetworkSpec());
   app.add_option("--secure", o.bus.security_dir,
                  "DDS Security directory from `ftc security init` (authentication, access control, encryption)");
   app.add_option("--control-writer", o.control_writer,
@@ -311,6 +331,9 @@ int LockstepDriver::Run() {
 }
 
 void NodeRuntime::Finish(AgentState s, long long step, const std::string& message, double linger_s) {
+  if (const auto [sent, lost] = bus_->NetworkLosses(); sent > 0)
+    spdlog::info("{}: the network model lost {} of {} datagrams sent ({:.2f} %)", name_, lost, sent,
+                 100.0 * static_cast<double>(lost) / static_cast<double>(sent));
   Report(s, step, message);
   const auto deadline =
       std::chrono::steady_clock::now() +

@@ -1,5 +1,7 @@
 #include "ftc/launch_plan.h"
 
+#include "ftc/link_spec.h"
+
 #include <cstdio>
 
 namespace ftc {
@@ -90,6 +92,7 @@ bus::BusOptions OrchestratorBusOptions(const RunOptions& o, const Inventory* inv
   bo.max_participants = n + 8;
   bo.name = "orchestrator";
   bo.security_dir = SecureDir(o, inv);
+  if (!o.network.empty()) bo.network = ParseLinkModel(o.network);
   if (inv != nullptr) {
     if (!inv->orchestrator_address.empty()) bo.interfaces = {inv->orchestrator_address};
     bo.initial_peers = inv->Addresses();
@@ -136,6 +139,7 @@ LaunchPlan PlanLaunch(const Scenario& s, const RunOptions& o, const Inventory* i
     if (o.heartbeat_period_s > 0.0) c.argv.insert(c.argv.end(), {"--heartbeat-period", Exact(o.heartbeat_period_s)});
     if (o.realtime_priority) c.argv.push_back("--realtime-priority");
     if (!control_writer.empty()) c.argv.insert(c.argv.end(), {"--control-writer", control_writer});
+    if (!o.network.empty()) c.argv.insert(c.argv.end(), {"--network", o.network});
     if (const std::string sd = SecureDir(o, inv); !sd.empty()) {
       // An ssh host holds its own copy (ftc security init --inventory: DIR/hosts/HOST/).
       c.argv.insert(c.argv.end(), {"--secure", ssh && !c.host->security_dir.empty() ? c.host->security_dir : sd});

@@ -28,6 +28,7 @@ struct RunOptions {
   bool progress = true;           ///< progress line on the terminal
   bool realtime_priority = true;  ///< real time: ask for SCHED_FIFO (granted to root / CAP_SYS_NICE)
   std::string hosts;              ///< inventory file: agents on several hosts (deploy/README.md)
+  std::string network;            ///< link model spec (loss=...,seed=...); empty: the network as it is
   std::string secure_dir;         ///< DDS Security directory (`ftc security init`); empty: the inventory's, or none
 };
 

@@ -39,6 +39,7 @@
 #include <string>
 #include <vector>
 
+#include "ftc/link_model.h"
 #include "ftc_msgsPubSubTypes.h"
 
 namespace ftc::bus {
@@ -73,6 +74,8 @@ struct BusOptions {
   /// ca.cert.pem, governance.p7s and, for this participant's `name`, NAME.cert.pem,
   /// NAME.key.pem and NAME.permissions.p7s (SecurityFiles). Empty: no security (the default).
   std::string security_dir;
+  /// Datagrams lost on send as this model says (lossy_transport.h); lossless by default.
+  LinkModel network;
 };
 
 /// The files a secure participant called `name` needs from `dir`, in the order the plugins
@@ -83,6 +86,9 @@ std::vector<std::string> SecurityFiles(const std::string& dir, const std::string
 
 constexpr double kLoopbackHeartbeatS = 0.1;
 constexpr double kNetworkHeartbeatS = 0.02;
+/// Lock-step data writers' heartbeat [s]: how soon a lost sample is repaired. A writer sends
+/// it only while a sample is unacknowledged, i.e. while a period waits (docs/dds.md, "Loss").
+constexpr double kLockstepRepairS = 0.001;
 
 /// QoS classes of ftc's topics (docs/dds.md explains each choice).
 enum class Qos {
@@ -283,6 +289,8 @@ class Reader : public ReaderBase {
   Received<T> incoming_;  ///< deserialization buffer: the delivering thread's only, outside the mutex
 };
 
+struct LossCounters;
+
 /// One DomainParticipant with its publisher and subscriber.
 class Bus {
  public:
@@ -326,6 +334,9 @@ class Bus {
   /// Samples dropped as foreign by every reader of this bus so far, and the first of them as
   /// "GUID on topic" (empty when none). Takes the bus mutex.
   std::pair<std::uint64_t, std::string> Foreign();
+  /// Datagrams this participant sent and those of them the network model lost ({0, 0} when
+  /// lossless).
+  [[nodiscard]] std::pair<std::uint64_t, std::uint64_t> NetworkLosses() const;
   /// Deletes every entity and the participant (idempotent). Owners of Readers call it before
   /// their readers are destroyed, so no listener outlives its object.
   void Shutdown();
@@ -341,6 +352,7 @@ class Bus {
   void RegisterType(fdds::TopicDataType* type);
 
   BusOptions options_;
+  std::shared_ptr<LossCounters> losses_;  ///< the lossy transport's, when options_.network loses
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;

@@ -24,6 +24,7 @@
 
 namespace CLI {
 class App;
+class Validator;
 }
 
 namespace ftc::bus {
@@ -39,6 +40,9 @@ struct NodeOptions {
   bool realtime_priority = false;  ///< real time: ask for SCHED_FIFO and mlockall
   std::string control_writer;      ///< the orchestrator's run-control writer (GUID); empty: any
 };
+
+/// Checks a --network SPEC (ParseLinkModel): every error, each naming its key.
+CLI::Validator NetworkSpec();
 
 /// Adds the options every agent process takes (--run-dir, --domain, --partition, ...).
 void AddNodeOptions(CLI::App& app, NodeOptions& o);

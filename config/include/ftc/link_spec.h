@@ -1,0 +1,16 @@
+#pragma once
+// `--network SPEC`: a LinkModel from "loss=0.01,seed=7" (keys: loss, a fraction in [0, 1) or a
+// percentage "1%"; seed, a non-negative integer). Every error at once, each naming its key.
+
+#include <string>
+
+#include "ftc/link_model.h"
+
+namespace ftc {
+
+/// Throws ScenarioError listing every bad or unknown key of `spec`.
+LinkModel ParseLinkModel(const std::string& spec);
+/// The spec that ParseLinkModel reads back to the same model ("loss=0.01,seed=7").
+std::string FormatLinkModel(const LinkModel& m);
+
+}  // namespace ftc

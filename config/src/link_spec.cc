@@ -1,0 +1,65 @@
+#include "ftc/link_spec.h"
+
+#include <cerrno>
+#include <cstdlib>
+#include <sstream>
+#include <vector>
+
+#include "ftc/scenario_yaml.h"  // ScenarioError
+
+namespace ftc {
+
+namespace {
+
+bool ParseDouble(const std::string& text, double* out) {
+  if (text.empty()) return false;
+  errno = 0;
+  char* end = nullptr;
+  *out = std::strtod(text.c_str(), &end);
+  return errno == 0 && end == text.c_str() + text.size();
+}
+
+}  // namespace
+
+LinkModel ParseLinkModel(const std::string& spec) {
+  LinkModel m;
+  std::vector<std::string> errors;
+  std::stringstream in(spec);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    const auto eq = item.find('=');
+    const std::string key = item.substr(0, eq);
+    const std::string value = eq == std::string::npos ? "" : item.substr(eq + 1);
+    if (key == "loss") {
+      const bool percent = !value.empty() && value.back() == '%';
+      double v = 0.0;
+      if (!ParseDouble(percent ? value.substr(0, value.size() - 1) : value, &v) || !(v >= 0.0)) {
+        errors.push_back("--network: loss: expected a fraction in [0, 1) or a percentage, got '" + value + "'");
+        continue;
+      }
+      m.loss = percent ? v / 100.0 : v;
+      if (m.loss >= 1.0) errors.push_back("--network: loss: " + value + " loses every datagram; it must be below 1 (100%)");
+    } else if (key == "seed") {
+      char* end = nullptr;
+      errno = 0;
+      const unsigned long long s = std::strtoull(value.c_str(), &end, 10);
+      if (value.empty() || value[0] == '-' || errno != 0 || end != value.c_str() + value.size())
+        errors.push_back("--network: seed: expected a non-negative integer, got '" + value + "'");
+      else
+        m.seed = s;
+    } else {
+      errors.push_back("--network: unknown key '" + key + "' in '" + item + "' (keys: loss, seed)");
+    }
+  }
+  if (!errors.empty()) throw ScenarioError(errors);
+  return m;
+}
+
+std::string FormatLinkModel(const LinkModel& m) {
+  std::ostringstream out;
+  out.precision(17);
+  out << "loss=" << m.loss << ",seed=" << m.seed;
+  return out.str();
+}
+
+}  // namespace ftc
