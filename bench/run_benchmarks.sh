@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Prints ftc's benchmark figures on this machine.
-# Usage: bench/run_benchmarks.sh [sim|lockstep|realtime|security|all]
+# Usage: bench/run_benchmarks.sh [sim|lockstep|loss|realtime|security|all]
 # Everything runs on loopback. Figures of one invocation are measured side by side.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -47,6 +47,11 @@ PY
     printf "%-4s %8s %10s %12s %12s %12s %10s %10s %12s\n" "$n" "$periods" "$ring" "$raw" "$ring2" "$lock" \
       "$(ratio "$lock" "$ring")" "$(ratio "$lock" "$raw")" "$(ratio "$lock" "$ring2")"
   done
+  echo
+fi
+
+if [ "$what" = loss ] || [ "$what" = all ]; then
+  bench/loss_bench.sh "$BIN"
   echo
 fi
 
