@@ -78,6 +78,21 @@ def recorded_periods(path):
     return written if flags & 1 else 0
 
 
+def end_injector(p):
+    """SIGTERM to an ftc-inject process, then its report: (samples forged, most readers its
+    writer matched), (0, -1) when it printed none, and everything it wrote to stdout (Fast DDS
+    logs there too)."""
+    p.send_signal(signal.SIGTERM)
+    try:
+        out, _ = p.communicate(timeout=30)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        out, _ = p.communicate()
+    line = next((l for l in out.splitlines() if l.startswith("forged ")), "")
+    words = line.split()
+    return ((int(words[1]), int(words[6])) if words else (0, -1)), out
+
+
 class FtcRun:
     """`ftc run` started in the background, stopped and reaped by PID whatever happens."""
 

@@ -3,11 +3,10 @@ FAILED status and a flood of stale samples. Each must leave the run unaffected: 
 partial, and in lock-step the very bytes `ftc simulate` writes; and the intrusion must be seen
 (the dropped samples are counted and reported), so a test that injected nothing cannot pass."""
 import os
-import signal
 import subprocess
 import unittest
 
-from ftc_it import BIN, FTC, FtcRun, assert_all_gone, load_json, main, read_file, run, tmpdir
+from ftc_it import BIN, FTC, end_injector, FtcRun, assert_all_gone, load_json, main, read_file, run, tmpdir
 
 SHORT = ["--duration", "0.2"]  # 20001 lock-step periods: several seconds of injection
 
@@ -18,13 +17,7 @@ class Hostile(unittest.TestCase):
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
     def stop(self, inj):
-        inj.send_signal(signal.SIGTERM)
-        try:
-            out, _ = inj.communicate(timeout=30)
-        except subprocess.TimeoutExpired:
-            inj.kill()
-            out, _ = inj.communicate()
-        return int(out.split()[1]) if out.startswith("forged ") else 0
+        return end_injector(inj)[0][0]
 
     def lockstep_unaffected(self, inject_args):
         """A lock-step run with the injector beside it: complete, equal to simulate."""

@@ -10,11 +10,10 @@ for byte while three intruders try to steer it at once:
     against the run's CA), so it matches no reader and the agents log why.
 The capture test (no plaintext on the wire) is in test_multihost.py, between namespaces."""
 import os
-import signal
 import subprocess
 import unittest
 
-from ftc_it import BIN, FTC, FtcRun, assert_all_gone, main, read_file, run, tmpdir
+from ftc_it import BIN, FTC, end_injector, FtcRun, assert_all_gone, main, read_file, run, tmpdir
 
 DURATION = ["--duration", "0.1"]  # 10001 lock-step periods: 10-20 s secure, time to intrude
 
@@ -90,17 +89,8 @@ class Secure(unittest.TestCase):
         return p
 
     def end(self, p):
-        p.send_signal(signal.SIGTERM)
-        try:
-            out, _ = p.communicate(timeout=30)
-        except subprocess.TimeoutExpired:
-            p.kill()
-            out, _ = p.communicate()
-        err = read_file(p.err_path)
-        # Fast DDS logs to stdout too: the injector's own line is the one that starts "forged".
-        line = next((l for l in out.splitlines() if l.startswith("forged ")), "")
-        words = line.split()
-        return (int(words[1]), int(words[6])) if words else (0, -1), err + out
+        report, out = end_injector(p)
+        return report, read_file(p.err_path) + out
 
     def test_secure_run_is_exact_and_intruders_reach_nothing(self):
         sim = os.path.join(self.d, "simulate")
