@@ -38,7 +38,8 @@ LinkModel ParseLinkModel(const std::string& spec) {
         continue;
       }
       m.loss = percent ? v / 100.0 : v;
-      if (m.loss >= 1.0) errors.push_back("--network: loss: " + value + " loses every datagram; it must be below 1 (100%)");
+      if (m.loss >= 1.0)
+        errors.push_back("--network: loss: " + value + " loses every datagram; it must be below 1 (100%)");
     } else if (key == "seed") {
       char* end = nullptr;
       errno = 0;

@@ -25,7 +25,7 @@
 namespace CLI {
 class App;
 class Validator;
-}
+}  // namespace CLI
 
 namespace ftc::bus {
 
