@@ -30,4 +30,5 @@ if(FTC_WITH_DDS)
     SOURCES tests/launch_plan_test.cc tests/run_monitor_test.cc tests/run_collect_report_test.cc
             tests/process_group_test.cc tests/security_test.cc
     LIBS ftc_cli LABELS unit)
+  ftc_test(ftc_security_participant_test SOURCES tests/security_participant_test.cc LIBS ftc_cli LABELS dds)
 endif()
