@@ -25,7 +25,6 @@
 #include <openssl/x509.h>
 
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 
@@ -195,8 +194,8 @@ rtps::Locator_t ParseLocator(const std::string& text, std::uint32_t default_port
 /// file is checked here first: Fast DDS's own message for a missing file is only a log line
 /// and a null participant.
 void ApplySecurity(fdds::DomainParticipantQos& qos, const std::string& dir, const std::string& name) {
-  const auto files = SecurityFiles(dir, name);
-  for (const auto& f : files) {
+  const SecurityFileSet files = SecurityFiles(dir, name);
+  for (const auto& f : files.All()) {
     if (::access(f.c_str(), R_OK) != 0)
       throw std::runtime_error("security: " + f + ": " + std::strerror(errno) +
                                " (make the directory with `ftc security init`)");
@@ -205,19 +204,19 @@ void ApplySecurity(fdds::DomainParticipantQos& qos, const std::string& dir, cons
   const std::string pki = "dds.sec.auth.builtin.PKI-DH.";
   const std::string acl = "dds.sec.access.builtin.Access-Permissions.";
   p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
-  p.emplace_back(pki + "identity_ca", "file://" + files[0]);
-  p.emplace_back(pki + "identity_certificate", "file://" + files[1]);
-  p.emplace_back(pki + "private_key", "file://" + files[2]);
+  p.emplace_back(pki + "identity_ca", "file://" + files.identity_ca);
+  p.emplace_back(pki + "identity_certificate", "file://" + files.certificate);
+  p.emplace_back(pki + "private_key", "file://" + files.private_key);
   p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
-  p.emplace_back(acl + "permissions_ca", "file://" + files[5]);
-  p.emplace_back(acl + "governance", "file://" + files[3]);
-  p.emplace_back(acl + "permissions", "file://" + files[4]);
+  p.emplace_back(acl + "permissions_ca", "file://" + files.permissions_ca);
+  p.emplace_back(acl + "governance", "file://" + files.governance);
+  p.emplace_back(acl + "permissions", "file://" + files.permissions);
   p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
 }
 
 }  // namespace
 
-std::vector<std::string> SecurityFiles(const std::string& dir, const std::string& name) {
+SecurityFileSet SecurityFiles(const std::string& dir, const std::string& name) {
   const std::string separate = dir + "/permissions-ca.cert.pem";
   return {dir + "/ca.cert.pem",
           dir + "/" + name + ".cert.pem",

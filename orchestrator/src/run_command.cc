@@ -2,7 +2,6 @@
 #include "ftc/cli_checks.h"
 
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -274,11 +273,12 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
     inventory = LoadInventory(o.hosts, n);
     inv = &inventory;
   }
-  if (!SecureDir(o, inv).empty() && inv != nullptr && inv->discovery == "server")
+  const std::string secure = SecureDir(o, inv);  // empty: not a secure run
+  if (!secure.empty() && inv != nullptr && inv->discovery == "server")
     throw std::runtime_error(
         "secure runs do not support discovery 'server' (the discovery server has no identity); "
         "use discovery 'peers' or 'multicast'");
-  if (!SecureDir(o, inv).empty() && inv != nullptr && inv->discovery == "multicast")
+  if (!secure.empty() && inv != nullptr && inv->discovery == "multicast")
     std::fprintf(stderr,
                  "ftc run: warning: secure runs with multicast discovery often leave a pair of processes "
                  "unauthenticated with Fast DDS 2.9 (3 of 4 runs in our tests); discovery 'peers' does not "
@@ -313,8 +313,9 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   for (std::size_t a = 0; a < plan.agents.size(); ++a)
     launched.push_back(plan.agents[a].remote ? 0 : static_cast<long long>(group.children()[a].pid));
   std::vector<bus::IdentityPrefix> identities;  // secure: who each agent authenticated as
-  if (const std::string sd = SecureDir(o, inv); !sd.empty()) {
-    for (const auto& p : plan.agents) identities.push_back(bus::IdentityGuidPrefix(sd + "/" + p.name + ".cert.pem"));
+  if (!secure.empty()) {
+    for (const auto& p : plan.agents)
+      identities.push_back(bus::IdentityGuidPrefix(bus::SecurityFiles(secure, p.name).certificate));
   }
   StatusGate gate(launched, identities);
   long long seq = 0;
@@ -355,7 +356,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   facts.partition = partition;
   facts.discovery = plan.discovery;
   facts.hosts = o.hosts;
-  facts.security = SecureDir(o, inv);
+  facts.security = secure;
   facts.discovery_seconds = monitor.discovery_seconds();
   facts.run_seconds = sup.run_seconds;
   facts.periods = merged.periods;

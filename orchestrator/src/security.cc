@@ -9,7 +9,6 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
-#include <set>
 #include <stdexcept>
 
 #include "ftc/inventory.h"
@@ -97,6 +96,11 @@ void MakeIdentity(const std::string& dir, const std::string& id, int days) {
            "-CAcreateserial", "-days", std::to_string(days), "-sha256", "-out", base + ".cert.pem"},
           "certificate of " + id);
   fs::remove(base + ".csr");
+}
+
+void Write(const std::string& path, const std::string& text) {
+  if (const std::string error = WriteTextFile(path, text); !error.empty())
+    throw std::runtime_error("security init: " + error);
 }
 
 void CopyInto(const std::string& from, const std::string& to_dir) {
@@ -188,13 +192,13 @@ int SecurityInit(const SecurityInitOptions& o) {
   const auto now = std::chrono::system_clock::now();
   const std::string not_before = UtcTime(now - std::chrono::hours(24));  // clocks of other hosts may lag
   const std::string not_after = UtcTime(now + std::chrono::hours(24) * o.days);
-  WriteTextFile(dir + "/governance.xml", GovernanceXml());
+  Write(dir + "/governance.xml", GovernanceXml());
   Sign(dir, dir + "/governance.xml", dir + "/governance.p7s");
   const auto ids = SecurityIdentities(n);
   for (const auto& id : ids) {
     MakeIdentity(dir, id, o.days);
     const std::string xml = dir + "/" + id + ".permissions.xml";
-    WriteTextFile(xml, PermissionsXml(id, bus::GrantOf(s.graph, IdentityAgent(id, n)), not_before, not_after));
+    Write(xml, PermissionsXml(id, bus::GrantOf(s.graph, IdentityAgent(id, n)), not_before, not_after));
     Sign(dir, xml, dir + "/" + id + ".permissions.p7s");
   }
   fs::remove(dir + "/ca.cert.srl");

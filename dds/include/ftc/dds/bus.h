@@ -78,11 +78,22 @@ struct BusOptions {
   LinkModel network;
 };
 
-/// The files a secure participant called `name` needs from `dir`, in the order the plugins
-/// read them: identity CA, certificate, private key, governance, permissions, and the CA that
-/// signed the last two: permissions-ca.cert.pem when the directory has one (a deployment whose
-/// permissions CA is not its identity CA), else ca.cert.pem.
-std::vector<std::string> SecurityFiles(const std::string& dir, const std::string& name);
+/// The files a secure participant called `name` needs from a directory made by `ftc security
+/// init`.
+struct SecurityFileSet {
+  std::string identity_ca;     ///< ca.cert.pem: signed every identity
+  std::string certificate;     ///< NAME.cert.pem
+  std::string private_key;     ///< NAME.key.pem
+  std::string governance;      ///< governance.p7s
+  std::string permissions;     ///< NAME.permissions.p7s
+  std::string permissions_ca;  ///< signed the last two: permissions-ca.cert.pem if the directory
+                               ///< has one (a deployment whose permissions CA is not its
+                               ///< identity CA), else ca.cert.pem
+  [[nodiscard]] std::vector<std::string> All() const {
+    return {identity_ca, certificate, private_key, governance, permissions, permissions_ca};
+  }
+};
+SecurityFileSet SecurityFiles(const std::string& dir, const std::string& name);
 
 constexpr double kLoopbackHeartbeatS = 0.1;
 constexpr double kNetworkHeartbeatS = 0.02;
