@@ -19,6 +19,13 @@ void ReportAll(RunMonitor& m, AgentState st, long long step, double t) {
   for (int a = 0; a <= kN + 1; ++a) m.OnStatus({a, st, step, 100 + a, "", 0.0, 0, ""}, At(t));
 }
 
+/// Every process READY at 0.1 s, all matched: the monitor says START at 0.2 s.
+::testing::AssertionResult Started(RunMonitor& m) {
+  ReportAll(m, AgentState::kReady, -1, 0.1);
+  if (m.Tick(At(0.2), true) == RunMonitor::Action::kStart) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "no START with every process ready and matched";
+}
+
 TEST(RunMonitor, StartsOnlyWhenEveryProcessIsReadyAndMatched) {
   RunMonitor m(kN, 10, 30.0, 5.0, At(0));
   EXPECT_EQ(m.Tick(At(0.1), true), RunMonitor::Action::kWait);
@@ -34,8 +41,7 @@ TEST(RunMonitor, StartsOnlyWhenEveryProcessIsReadyAndMatched) {
 
 TEST(RunMonitor, EndsCompleteWhenEveryProcessIsDone) {
   RunMonitor m(kN, 10, 30.0, 5.0, At(0));
-  ReportAll(m, AgentState::kReady, -1, 0.1);
-  ASSERT_EQ(m.Tick(At(0.2), true), RunMonitor::Action::kStart);
+  ASSERT_TRUE(Started(m));
   ReportAll(m, AgentState::kRunning, 5, 0.3);
   EXPECT_EQ(m.min_step(), 5);
   EXPECT_EQ(m.Tick(At(0.4), true), RunMonitor::Action::kWait);
@@ -60,8 +66,7 @@ TEST(RunMonitor, DiscoveryTimeoutNamesWhoIsMissingAndWhy) {
 
 TEST(RunMonitor, AProcessThatDiesNamesItselfWithItsLastPeriod) {
   RunMonitor m(kN, 100, 30.0, 5.0, At(0));
-  ReportAll(m, AgentState::kReady, -1, 0.1);
-  ASSERT_EQ(m.Tick(At(0.2), true), RunMonitor::Action::kStart);
+  ASSERT_TRUE(Started(m));
   m.OnStatus({2, AgentState::kRunning, 41, 102, "", 0.0, 0, ""}, At(0.3));
   m.OnExit(2, 102, "killed by signal 9");
   m.OnExit(1, 101, "exited with code 4");  // a consequence: the first cause is kept
@@ -71,8 +76,7 @@ TEST(RunMonitor, AProcessThatDiesNamesItselfWithItsLastPeriod) {
 
 TEST(RunMonitor, AFailedStatusEndsTheRunWithItsMessage) {
   RunMonitor m(kN, 100, 30.0, 5.0, At(0));
-  ReportAll(m, AgentState::kReady, -1, 0.1);
-  ASSERT_EQ(m.Tick(At(0.2), true), RunMonitor::Action::kStart);
+  ASSERT_TRUE(Started(m));
   m.OnStatus({1, AgentState::kFailed, 7, 101, "rejected input: ftc/est/2: non-finite xhat", 0.0, 0, ""}, At(0.3));
   EXPECT_EQ(m.Tick(At(0.4), true), RunMonitor::Action::kEnd);
   EXPECT_EQ(m.failure(), "follower-1 failed: rejected input: ftc/est/2: non-finite xhat");
@@ -80,8 +84,7 @@ TEST(RunMonitor, AFailedStatusEndsTheRunWithItsMessage) {
 
 TEST(RunMonitor, NoProgressForTheStallTimeoutNamesTheSilentProcess) {
   RunMonitor m(kN, 100, 30.0, 3.0, At(0));
-  ReportAll(m, AgentState::kReady, -1, 0.1);
-  ASSERT_EQ(m.Tick(At(0.2), true), RunMonitor::Action::kStart);
+  ASSERT_TRUE(Started(m));
   ReportAll(m, AgentState::kRunning, 20, 1.0);
   // Everyone but follower-2 keeps saying what it waits for, without progress.
   for (double t = 1.5; t < 4.0; t += 0.5) {
@@ -100,8 +103,7 @@ TEST(RunMonitor, NoProgressForTheStallTimeoutNamesTheSilentProcess) {
 // named once it has been silent for the stall timeout, not when the run ends.
 TEST(RunMonitor, ASilentProcessIsNamedWhileTheOthersGoOn) {
   RunMonitor m(kN, 100000, 30.0, 2.0, At(0));
-  ReportAll(m, AgentState::kReady, -1, 0.1);
-  ASSERT_EQ(m.Tick(At(0.2), true), RunMonitor::Action::kStart);
+  ASSERT_TRUE(Started(m));
   long long k = 0;
   for (double t = 0.25; t < 2.3; t += 0.25) {
     for (int a : {0, 1, 2}) m.OnStatus({a, AgentState::kRunning, k, 100 + a, "", 0.0, 0, ""}, At(t));
@@ -118,8 +120,7 @@ TEST(RunMonitor, ASilentProcessIsNamedWhileTheOthersGoOn) {
 // with what each one waits for.
 TEST(RunMonitor, NoProgressWhileEveryoneReportsIsAStall) {
   RunMonitor m(kN, 100, 30.0, 2.0, At(0));
-  ReportAll(m, AgentState::kReady, -1, 0.1);
-  ASSERT_EQ(m.Tick(At(0.2), true), RunMonitor::Action::kStart);
+  ASSERT_TRUE(Started(m));
   ReportAll(m, AgentState::kRunning, 7, 0.3);
   for (double t = 0.5; t < 2.4; t += 0.5) {
     for (int a = 0; a <= kN + 1; ++a)
@@ -136,8 +137,7 @@ TEST(RunMonitor, NoProgressWhileEveryoneReportsIsAStall) {
 // A process that is done lingers for STOP without reporting: that is not silence.
 TEST(RunMonitor, AProcessThatIsDoneMayBeSilent) {
   RunMonitor m(kN, 100, 30.0, 2.0, At(0));
-  ReportAll(m, AgentState::kReady, -1, 0.1);
-  ASSERT_EQ(m.Tick(At(0.2), true), RunMonitor::Action::kStart);
+  ASSERT_TRUE(Started(m));
   m.OnStatus({0, AgentState::kDone, 100, 100, "", 0.0, 0, ""}, At(0.3));
   for (double t = 0.5; t < 3.0; t += 0.5)
     for (int a : {1, 2, 3}) m.OnStatus({a, AgentState::kRunning, 99, 100 + a, "waiting", 0.0, 0, ""}, At(t));
