@@ -28,5 +28,6 @@ ftc_test(ftc_core_test
     tests/simulator_test.cc
     tests/late_inputs_test.cc
     tests/link_model_test.cc
+    tests/metrics_test.cc
   LIBS ftc_core
   LABELS unit)

@@ -166,7 +166,7 @@ def figures(summary, c, n, out_dir):
 
     # 6. Max error over agents, log scale, with the tolerances: shows chattering.
     fig, a = plt.subplots(figsize=(10, 4.5))
-    maxima = max_errors(c, n)
+    maxima = max_errors(c, n, summary.get("judged_followers"))
     for key in KEYS:
         line, = a.semilogy(t, np.maximum(maxima[key], 1e-16), lw=1, label=LABELS[key])
         a.axhline(summary["tolerance"][key], color=line.get_color(), ls=":", lw=1)
@@ -179,11 +179,14 @@ def figures(summary, c, n, out_dir):
     return files
 
 
-def max_errors(c, n):
-    return {"observer_velocity": np.max([np.abs(c["vhat%d" % i] - c["v0"]) for i in range(1, n + 1)], axis=0),
-            "observer_position": np.max([np.abs(c["xhat%d" % i] - c["x0"]) for i in range(1, n + 1)], axis=0),
+def max_errors(c, n, judged=None):
+    """Max over the judged followers (summary.json's judged_followers when some were lost
+    during the run: the others have no data, nan, after that)."""
+    idx = judged or range(1, n + 1)
+    return {"observer_velocity": np.max([np.abs(c["vhat%d" % i] - c["v0"]) for i in idx], axis=0),
+            "observer_position": np.max([np.abs(c["xhat%d" % i] - c["x0"]) for i in idx], axis=0),
             "tracking": np.max([np.maximum(np.abs(c["x%d" % i] - c["x0"]), np.abs(c["v%d" % i] - c["v0"]))
-                                for i in range(1, n + 1)], axis=0)}
+                                for i in idx], axis=0)}
 
 
 def fmt(v, digits=4):
@@ -236,6 +239,11 @@ def html_report(run_dir, summary, files, out_dir):
     parts.append("<h1>ftc run report</h1><p>%s<br>directory: %s</p>" % (html.escape(title_of(summary)), html.escape(os.path.abspath(run_dir))))
     if summary.get("partial"):
         parts.append("<p class='partial'>PARTIAL RUN: %s</p>" % html.escape(str(summary.get("partial_reason"))))
+    for lost in summary.get("lost", []):
+        parts.append("<p class='partial' id='lost'>The run went on without %s after its period %s: %s. "
+                     "The settling times judge followers %s.</p>" % (
+                         html.escape(lost["name"]), lost["last_period"], html.escape(lost["reason"]),
+                         ", ".join(str(i) for i in summary.get("judged_followers", []))))
     parts.append("<h2>Settling times and slack (Table 1 layout)</h2><table id='slack-table'><tr><th></th><th>settling T [s]</th>"
                  "<th>bound [s]</th><th>slack [s]</th><th>paper's bound [s]</th><th>paper's slack [s]</th>"
                  "<th>paper Table 1 slack</th><th>tolerance</th><th>bound met</th></tr>%s</table>" % table_rows(summary))
@@ -296,7 +304,7 @@ def comparison(runs, out_dir):
     """Overlays the max errors of several runs and tabulates their settling times."""
     fig, ax = plt.subplots(1, 3, figsize=(15, 4.5))
     for run_dir, (summary, c, n) in runs:
-        m = max_errors(c, n)
+        m = max_errors(c, n, summary.get("judged_followers"))
         label = "%s / %s / %s" % (summary["protocol"], summary["mode"], summary.get("scheme", "euler"))
         for a, key in zip(ax, KEYS):
             line, = a.semilogy(c["t"], np.maximum(m[key], 1e-16), lw=1, label=label)

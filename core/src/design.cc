@@ -1,6 +1,7 @@
 #include "ftc/design.h"
 
 #include <cmath>
+#include <limits>
 
 #include "ftc/gamma.h"
 
@@ -21,6 +22,18 @@ bool Design::AllConditionsHold() const {
     if (!c.holds) return false;
   }
   return true;
+}
+
+std::vector<Condition> ObserverGainConditions(const Scenario& s, const Design& d, int n, double lambda) {
+  constexpr double kNever = std::numeric_limits<double>::infinity();  // no gain is enough
+  const double scale = static_cast<double>(n) * d.gamma_rho;
+  const double x_min = lambda > 0.0 ? scale / (lambda * s.observer.deadline_position) : kNever;
+  const double v_min = lambda > 0.0 ? scale / (lambda * s.observer.deadline_velocity) : kNever;
+  // The relative margin forgives the rounding of gains computed as exactly these minima.
+  return {{"kappa_x >= N gamma(rho) / (lambda_min T_c2)", "Theorem 3", d.observer.kappa_x, x_min,
+           d.observer.kappa_x >= x_min * (1.0 - 1e-12)},
+          {"kappa_v >= N gamma(rho) / (lambda_min T_c1)", "Theorem 3", d.observer.kappa_v, v_min,
+           d.observer.kappa_v >= v_min * (1.0 - 1e-12)}};
 }
 
 Design ComputeDesign(const Scenario& s, const GraphModel& g) {
@@ -53,10 +66,7 @@ Design ComputeDesign(const Scenario& s, const GraphModel& g) {
   add("observer k p < 1", th_o, o.rho.k * o.rho.p, 1.0, o.rho.k * o.rho.p < 1.0);
   add("observer k q > 1", th_o, o.rho.k * o.rho.q, 1.0, o.rho.k * o.rho.q > 1.0);
   add("zeta_x >= 0", th_o, o.zeta_x, 0.0, o.zeta_x >= 0.0);
-  add("kappa_x >= N gamma(rho) / (lambda_min T_c2)", th_o, d.observer.kappa_x, d.kappa_x_min,
-      d.observer.kappa_x >= d.kappa_x_min * (1.0 - 1e-12));
-  add("kappa_v >= N gamma(rho) / (lambda_min T_c1)", th_o, d.observer.kappa_v, d.kappa_v_min,
-      d.observer.kappa_v >= d.kappa_v_min * (1.0 - 1e-12));
+  for (Condition& gain : ObserverGainConditions(s, d, g.n, g.lambda_min)) d.conditions.push_back(std::move(gain));
   add("kappa_v zeta_v >= u0max", th_o, d.observer.kappa_v * d.observer.zeta_v, d.u0max,
       d.observer.kappa_v * d.observer.zeta_v >= d.u0max * (1.0 - 1e-12));
   add("lambda_min(M) > 0 (M positive definite)", "lemma in section 2.1", g.lambda_min, 0.0, g.lambda_min > 0.0);

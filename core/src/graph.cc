@@ -118,6 +118,55 @@ GraphModel BuildGraphModel(const Graph& g) {
   return model;
 }
 
+RemainingGraph Remaining(const GraphModel& g, const std::vector<int>& lost) {
+  std::vector<bool> gone(static_cast<std::size_t>(g.n) + 1, false);
+  for (int i : lost) {
+    if (i >= 1 && i <= g.n) gone[static_cast<std::size_t>(i)] = true;
+  }
+  RemainingGraph r;
+  std::vector<bool> reached(gone.size(), false);
+  std::vector<int> frontier;
+  for (int i = 1; i <= g.n; ++i) {
+    if (gone[static_cast<std::size_t>(i)]) continue;
+    r.followers.push_back(i);
+    if (g.b[static_cast<std::size_t>(i - 1)] > 0.0) {
+      reached[static_cast<std::size_t>(i)] = true;
+      frontier.push_back(i);
+    }
+  }
+  while (!frontier.empty()) {
+    const int i = frontier.back();
+    frontier.pop_back();
+    for (const Neighbour& nb : g.neighbours[static_cast<std::size_t>(i - 1)]) {
+      const auto j = static_cast<std::size_t>(nb.j);
+      if (!gone[j] && !reached[j]) {
+        reached[j] = true;
+        frontier.push_back(nb.j);
+      }
+    }
+  }
+  for (int i : r.followers) {
+    if (!reached[static_cast<std::size_t>(i)]) r.cut_off.push_back(i);
+  }
+  if (!r.cut_off.empty() || r.followers.empty()) return r;
+  // M' = Q' + B': the degrees count the remaining edges only, so M' is not a submatrix of M.
+  const auto m = static_cast<Eigen::Index>(r.followers.size());
+  Eigen::MatrixXd mp = Eigen::MatrixXd::Zero(m, m);
+  for (Eigen::Index a = 0; a < m; ++a) {
+    const int i = r.followers[static_cast<std::size_t>(a)];
+    mp(a, a) = g.b[static_cast<std::size_t>(i - 1)];
+    for (Eigen::Index c = 0; c < m; ++c) {
+      const int j = r.followers[static_cast<std::size_t>(c)];
+      const double w = g.adjacency(i - 1, j - 1);
+      if (c == a || w == 0.0) continue;
+      mp(a, c) = -w;
+      mp(a, a) += w;
+    }
+  }
+  r.lambda_min = LambdaMin(mp);
+  return r;
+}
+
 Graph RandomConnectedGraph(int n, int extra_edges, int leader_links, unsigned seed) {
   std::mt19937 rng(seed);
   Graph g;

@@ -6,9 +6,10 @@
 
 namespace ftc {
 
-StepErrors ComputeErrors(const StepRecord& r) {
+StepErrors ComputeErrors(const StepRecord& r, const std::vector<bool>& judged) {
   StepErrors e;
   for (int i = 0; i < r.n; ++i) {
+    if (!r.Present(i) || (!judged.empty() && !judged[static_cast<std::size_t>(i)])) continue;
     e.observer_velocity = std::max(e.observer_velocity, std::fabs(r.vhat[i] - r.v0));
     e.observer_position = std::max(e.observer_position, std::fabs(r.xhat[i] - r.x0));
     e.position = std::max(e.position, std::fabs(r.x[i] - r.x0));
@@ -29,6 +30,7 @@ std::optional<std::string> FindDivergence(const StepRecord& r) {
   if (bad(r.v0)) return report("leader", "v", r.v0);
   if (bad(r.u0)) return report("leader", "u", r.u0);
   for (int i = 0; i < r.n; ++i) {
+    if (!r.Present(i)) continue;
     const std::string agent = "follower " + std::to_string(i + 1);
     if (bad(r.x[i])) return report(agent, "x", r.x[i]);
     if (bad(r.v[i])) return report(agent, "v", r.v[i]);
@@ -39,8 +41,15 @@ std::optional<std::string> FindDivergence(const StepRecord& r) {
   return std::nullopt;
 }
 
+void RunMetrics::JudgeOnly(const std::vector<int>& followers, int n) {
+  judged_.assign(static_cast<std::size_t>(n), false);
+  for (int i : followers) {
+    if (i >= 1 && i <= n) judged_[static_cast<std::size_t>(i - 1)] = true;
+  }
+}
+
 void RunMetrics::Add(const StepRecord& r) {
-  const StepErrors e = ComputeErrors(r);
+  const StepErrors e = ComputeErrors(r, judged_);
   velocity_.Add(r.k, e.observer_velocity);
   position_.Add(r.k, e.observer_position);
   tracking_.Add(r.k, e.tracking);

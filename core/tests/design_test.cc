@@ -79,5 +79,22 @@ TEST(Design, Bounds) {
   EXPECT_NEAR(d.schedule.g2.t0, d.schedule.g1.WindowEnd(), 1e-15);  // t0' = t0 + eta_1 T_c1
 }
 
+// Theorem 3's gain conditions on what remains of the paper's graph without follower 4
+// (N' = 4, lambda' = (3 - sqrt 5) / 2, graph_test.cc): kappa_v >= N' gamma(rho) / (lambda' T_c1).
+TEST(Design, ObserverGainConditionsOnARemainingGraph) {
+  const Scenario s = PaperExample();
+  const Design d = ComputeDesign(s, BuildGraphModel(s.graph));
+  const double lambda = (3.0 - std::sqrt(5.0)) / 2.0;
+  const auto c = ObserverGainConditions(s, d, 4, lambda);
+  ASSERT_EQ(c.size(), 2U);
+  EXPECT_DOUBLE_EQ(c[1].rhs, 4.0 * d.gamma_rho / (lambda * s.observer.deadline_velocity));
+  EXPECT_DOUBLE_EQ(c[0].rhs, 4.0 * d.gamma_rho / (lambda * s.observer.deadline_position));
+  EXPECT_TRUE(c[0].holds && c[1].holds);  // fewer followers, larger lambda: the old gains suffice
+  // The scenario's own graph: exactly ComputeDesign's minima, which the theorem's gains meet.
+  EXPECT_DOUBLE_EQ(ObserverGainConditions(s, d, 5, d.lambda_min)[1].rhs, d.kappa_v_min);
+  // A follower cut off (lambda 0): no gain is enough.
+  for (const auto& cond : ObserverGainConditions(s, d, 4, 0.0)) EXPECT_FALSE(cond.holds);
+}
+
 }  // namespace
 }  // namespace ftc

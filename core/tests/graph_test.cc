@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "ftc/scenario.h"
 
 namespace ftc {
@@ -77,6 +79,40 @@ TEST(Graph, NegativeLeaderLinkIsAnError) {
   g.n = 1;
   g.leader_links = {-1.0};
   EXPECT_TRUE(AnyContains(ValidateGraph(g), "leader link b_1 must be finite and >= 0"));
+}
+
+
+// The paper's graph (edges 1-3, 1-4, 1-5, 2-5; b1 = b2 = 1) as followers leave a run
+// (ftc run --on-agent-loss continue).
+TEST(RemainingGraph, WithoutFollower4EveryOtherStillHearsTheLeader) {
+  const RemainingGraph r = Remaining(BuildGraphModel(PaperExample().graph), {4});
+  EXPECT_EQ(r.followers, (std::vector<int>{1, 2, 3, 5}));
+  EXPECT_TRUE(r.cut_off.empty());
+  // M' over 1, 2, 3, 5 = [[3,0,-1,-1],[0,2,0,-1],[-1,0,1,0],[-1,-1,0,2]] (follower 1 loses a
+  // degree with edge 1-4). By hand, det(M' - l I) = (l - 1)(l - 4)(l^2 - 3 l + 1): the smallest
+  // root is (3 - sqrt 5) / 2 = 0.381966 (checked by bisection on the cofactor determinant).
+  // The tolerance is Eigen's eigensolver rounding.
+  EXPECT_NEAR(r.lambda_min, (3.0 - std::sqrt(5.0)) / 2.0, 1e-12);
+}
+
+TEST(RemainingGraph, WithoutFollower1Follower3IsCutOff) {
+  const RemainingGraph r = Remaining(BuildGraphModel(PaperExample().graph), {1});
+  EXPECT_EQ(r.cut_off, (std::vector<int>{3, 4}));  // 3 and 4 hear the others through 1 only
+  EXPECT_EQ(r.lambda_min, 0.0);
+}
+
+TEST(RemainingGraph, AFollowerWithItsOwnLeaderLinkStaysReachable) {
+  // Without 5, follower 2 still hears the leader itself (b2 = 1); 1, 3, 4 through 1.
+  EXPECT_TRUE(Remaining(BuildGraphModel(PaperExample().graph), {5}).cut_off.empty());
+  // Without 1 and 2 nobody hears the leader.
+  EXPECT_EQ(Remaining(BuildGraphModel(PaperExample().graph), {1, 2}).cut_off, (std::vector<int>{3, 4, 5}));
+}
+
+TEST(RemainingGraph, NothingLostIsTheWholeGraph) {
+  const GraphModel g = BuildGraphModel(PaperExample().graph);
+  const RemainingGraph r = Remaining(g, {});
+  EXPECT_EQ(r.followers.size(), 5U);
+  EXPECT_NEAR(r.lambda_min, g.lambda_min, 1e-12);
 }
 
 }  // namespace

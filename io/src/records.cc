@@ -4,11 +4,13 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstddef>
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 
 #include "ftc/metrics.h"
@@ -138,11 +140,17 @@ RecordFile ReadRecordFile(const std::string& path) {
 }
 
 MergeResult MergeRecords(const Scenario& s, const RecordFile& leader, const std::vector<RecordFile>& followers,
-                         StepSink& sink, const RecordFile* plant) {
+                         StepSink& sink, const RecordFile* plant, const std::vector<int>& lost) {
   MergeResult m;
   const int n = s.n();
   const double h = s.Period();
   std::vector<double> x(n), v(n), xh(n), vh(n), u(n);
+  std::vector<char> may_end(static_cast<std::size_t>(n), 0);
+  for (int i : lost) {
+    if (i >= 1 && i <= n) may_end[static_cast<std::size_t>(i - 1)] = 1;
+  }
+  std::unique_ptr<bool[]> present(new bool[static_cast<std::size_t>(n)]);
+  std::fill(present.get(), present.get() + n, true);
   const long long expected = s.Steps() + 1;
   for (long long k = 0; k < expected; ++k) {
     const auto kk = static_cast<std::size_t>(k);
@@ -152,6 +160,10 @@ MergeResult MergeRecords(const Scenario& s, const RecordFile& leader, const std:
     }
     for (int i = 0; i < n; ++i) {
       const RecordFile& f = followers[static_cast<std::size_t>(i)];
+      if (may_end[static_cast<std::size_t>(i)] && (!present[i] || kk >= f.k.size() || f.k[kk] != k)) {
+        present[i] = false;  // lost: absent from here to the end
+        continue;
+      }
       if (kk >= f.k.size() || f.k[kk] != k) {
         m.problem = "follower " + std::to_string(i + 1) + " recorded periods 0.." +
                     std::to_string(static_cast<long long>(f.k.size()) - 1);
@@ -166,7 +178,7 @@ MergeResult MergeRecords(const Scenario& s, const RecordFile& leader, const std:
     }
     const double* l = &leader.values[kk * kLeaderFields];
     StepRecord rec{k,       static_cast<double>(k) * h, l[0], l[1], l[2], n, x.data(), v.data(), xh.data(), vh.data(),
-                   u.data()};
+                   u.data(), lost.empty() ? nullptr : present.get()};
     if (plant != nullptr) {
       if (kk >= plant->k.size() || plant->k[kk] != k) {
         m.problem = "the plant recorded periods 0.." + std::to_string(static_cast<long long>(plant->k.size()) - 1);

@@ -73,7 +73,12 @@ void TrajectoryWriter::OnStep(const StepRecord& r) {
   AppendNumber(line_, r.v0);
   const double* groups[5] = {r.x, r.v, r.xhat, r.vhat, r.u};
   for (const double* g : groups) {
-    for (int i = 0; i < n_; ++i) AppendNumber(line_, g[i]);
+    for (int i = 0; i < n_; ++i) {
+      if (r.Present(i))
+        AppendNumber(line_, g[i]);
+      else
+        line_ += ",nan";  // a lost follower: no data (numpy and pandas read it as missing)
+    }
   }
   line_.push_back('\n');
   Put(line_);  // flushed: a crash keeps every row already written

@@ -20,8 +20,10 @@ class CollectSink : public StepSink {
     ks.push_back(r.k);
     xhat2.push_back(r.xhat[1]);
     x0.push_back(r.x0);
+    present2.push_back(r.Present(1));
   }
   std::vector<long long> ks;
+  std::vector<bool> present2;
   std::vector<double> xhat2;
   std::vector<double> x0;
 };
@@ -85,6 +87,27 @@ TEST(Records, MissingPeriodsStopTheMergeAndNameTheAgent) {
   const MergeResult m = MergeRecords(Small(), ReadRecordFile(dir + "/leader.bin"), Followers(dir), sink);
   EXPECT_EQ(m.periods, 3);
   EXPECT_NE(m.problem.find("follower 2 recorded periods 0..2"), std::string::npos) << m.problem;
+}
+
+// --on-agent-loss continue: follower 2 was lost after period 2; the merge goes on without it.
+TEST(Records, ALostFollowerMayEndEarlyAndIsAbsentAfterwards) {
+  const std::string dir = Dir() + "/lost";
+  std::filesystem::create_directories(dir);
+  WriteRun(dir, 5, 3);
+  CollectSink sink;
+  const MergeResult m = MergeRecords(Small(), ReadRecordFile(dir + "/leader.bin"), Followers(dir), sink, nullptr, {2});
+  EXPECT_EQ(m.periods, 5);
+  EXPECT_TRUE(m.problem.empty()) << m.problem;
+  EXPECT_EQ(sink.present2, (std::vector<bool>{true, true, true, false, false}));
+  EXPECT_EQ(sink.xhat2[2], 22.1);  // its own record while it lasted
+  // Another follower that ends early is still a problem, lost list or not.
+  const std::string dir1 = Dir() + "/lost1";
+  std::filesystem::create_directories(dir1);
+  WriteRun(dir1, 5, 3);
+  CollectSink sink1;
+  const MergeResult m1 = MergeRecords(Small(), ReadRecordFile(dir1 + "/leader.bin"), Followers(dir1), sink1, nullptr, {4});
+  EXPECT_EQ(m1.periods, 3);
+  EXPECT_NE(m1.problem.find("follower 2 recorded periods 0..2"), std::string::npos) << m1.problem;
 }
 
 TEST(Records, TruncatedLastRecordIsIgnored) {

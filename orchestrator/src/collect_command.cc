@@ -1,5 +1,6 @@
 #include "ftc/collect_command.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -15,16 +16,27 @@
 namespace ftc {
 
 namespace {
-/// The run's mode, from run.json (written when the processes were started).
-std::string RunMode(const std::string& dir) {
+/// What run.json says (written when the processes were started, and on every loss).
+struct RunFacts {
+  std::string mode;
+  std::vector<int> lost;  ///< followers the run went on without (--on-agent-loss continue)
+};
+
+RunFacts ReadRunJson(const std::string& dir, int n) {
   const std::string path = dir + "/run.json";
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot read it: is " + dir + " the directory of an `ftc run`?");
   try {
     const auto run = nlohmann::json::parse(in);
-    const std::string mode = run.at("mode").get<std::string>();
-    if (mode != "lockstep" && mode != "realtime") throw std::runtime_error("mode '" + mode + "'");
-    return mode;
+    RunFacts f;
+    f.mode = run.at("mode").get<std::string>();
+    if (f.mode != "lockstep" && f.mode != "realtime") throw std::runtime_error("mode '" + f.mode + "'");
+    for (const auto& l : run.value("lost", nlohmann::json::array())) {
+      const int i = l.at("follower").get<int>();
+      if (i < 1 || i > n) throw std::runtime_error("lost follower " + std::to_string(i) + " outside 1.." + std::to_string(n));
+      f.lost.push_back(i);
+    }
+    return f;
   } catch (const std::exception& e) {
     throw std::runtime_error(path + ": not the run.json of an `ftc run` (" + e.what() + ")");
   }
@@ -33,8 +45,9 @@ std::string RunMode(const std::string& dir) {
 
 int RunCollect(const std::string& dir) {
   if (!std::filesystem::is_directory(dir)) throw std::runtime_error(dir + ": not a directory");
-  const std::string mode = RunMode(dir);
   const Scenario s = LoadScenarioFile(dir + "/scenario.yaml");  // the run's own, period included
+  const RunFacts run = ReadRunJson(dir, s.n());
+  const std::string& mode = run.mode;
   const Design d = ComputeDesign(s, BuildGraphModel(s.graph));
   // Written beside, then renamed: an interrupted collect leaves the old files as they were.
   const std::string csv = dir + "/trajectory.csv";
@@ -43,7 +56,7 @@ int RunCollect(const std::string& dir) {
   std::string write_error;
   {
     TrajectoryWriter writer(csv + ".tmp", s);
-    merged = CollectRecords(s, dir, mode, writer);
+    merged = CollectRecords(s, dir, mode, writer, run.lost);
     writer.Close();
     metrics = writer.metrics();
     write_error = writer.error();
@@ -60,6 +73,14 @@ int RunCollect(const std::string& dir) {
   st.reason = st.completed ? "" : "rebuilt by ftc collect from the records: " + merged.problem;
   nlohmann::json summary = BuildSummary(s, d, metrics, st);
   summary["collected"] = {{"by", "ftc collect"}, {"records", dir + "/records"}};
+  if (!run.lost.empty()) {
+    summary["lost_followers"] = run.lost;  // run.json's list; the reasons are in the run's own summary and logs
+    std::vector<int> judged;
+    for (int i = 1; i <= s.n(); ++i) {
+      if (std::find(run.lost.begin(), run.lost.end(), i) == run.lost.end()) judged.push_back(i);
+    }
+    summary["judged_followers"] = judged;
+  }
   WriteJsonAtomic(dir + "/summary.json", summary);
   std::printf("%s", FormatSettlingTable(summary).c_str());
   std::printf("ftc collect: %lld of %lld periods from %s/records; wrote %s and summary.json\n", merged.periods,

@@ -141,6 +141,12 @@ int main(int argc, char** argv) {
       return 0;
     }
 #ifdef FTC_WITH_DDS
+    if (run->parsed() && run_opts.on_agent_loss == "continue" && run_opts.mode != "realtime") {
+      std::fprintf(stderr,
+                   "ftc run: --on-agent-loss continue needs --mode realtime: in lock-step every follower waits "
+                   "for its neighbours' samples of every period, so the run cannot go on without one\n");
+      return kExitInvalid;
+    }
     if (run->parsed() && run_opts.mode == "realtime" && !ov.scheme) {
       // Forward Euler diverges within milliseconds at loop rates (docs/sampled-data.md).
       ov.scheme = "implicit";

@@ -98,6 +98,12 @@ bool ProcessGroup::WaitAll(double timeout_s) {
   return !AnyRunning();
 }
 
+void ProcessGroup::Terminate(std::size_t index) {
+  if (index >= children_.size() || !children_[index].running) return;
+  ::kill(children_[index].pid, SIGTERM);
+  ::kill(children_[index].pid, SIGCONT);
+}
+
 void ProcessGroup::TerminateAll(double grace_s, int first) {
   Reap();
   for (auto& c : children_) {

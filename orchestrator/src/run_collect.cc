@@ -1,11 +1,12 @@
 #include "ftc/run_collect.h"
 
+#include <algorithm>
 #include <fstream>
 
 namespace ftc {
 
 MergeResult CollectRecords(const Scenario& s, const std::string& dir, const std::string& mode,
-                           TrajectoryWriter& writer) {
+                           TrajectoryWriter& writer, const std::vector<int>& lost) {
   const std::string rec = dir + "/records/";
   const RecordFile leader = ReadRecordFile(rec + "leader.bin");
   std::vector<RecordFile> followers;
@@ -20,7 +21,14 @@ MergeResult CollectRecords(const Scenario& s, const std::string& dir, const std:
   }
   if (merged.problem.empty() && realtime) merged.problem = plant.error;
   if (!merged.problem.empty()) return merged;
-  return MergeRecords(s, leader, followers, writer, realtime ? &plant : nullptr);
+  if (!lost.empty()) {
+    std::vector<int> judged;
+    for (int i = 1; i <= s.n(); ++i) {
+      if (std::find(lost.begin(), lost.end(), i) == lost.end()) judged.push_back(i);
+    }
+    writer.JudgeOnly(judged);
+  }
+  return MergeRecords(s, leader, followers, writer, realtime ? &plant : nullptr, lost);
 }
 
 nlohmann::json ReadLoopStats(const std::string& dir, const std::vector<std::string>& names) {

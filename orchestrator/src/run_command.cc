@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <thread>
 
@@ -61,6 +62,10 @@ void AddRunOptions(CLI::App* app, RunOptions& o) {
   app->add_option("--secure", o.secure_dir,
                   "DDS Security directory from `ftc security init`: authenticated, access-controlled, encrypted")
       ->check(CLI::ExistingDirectory);
+  app->add_option("--on-agent-loss", o.on_agent_loss,
+                  "a follower that dies, fails or goes silent: stop the run (default), or continue without it "
+                  "while every other follower still has a path to the leader (real time only)")
+      ->check(CLI::IsMember({"stop", "continue"}));
   app->add_option("--hosts", o.hosts, "inventory file placing the agents on hosts (netns or ssh launchers)")
       ->check(CLI::ExistingFile);
 }
@@ -130,7 +135,10 @@ void StartDiscoveryServer(const PlannedProcess& p, const std::string& dir, Proce
                              "; see " + dir + "/logs/discovery-server.log");
 }
 
-void WriteRunJson(const std::string& dir, const LaunchPlan& plan, const RunOptions& o, ProcessGroup& group) {
+/// run.json: what tools that join a running run need, and the followers lost so far (`ftc
+/// collect` reads them after a crash). Rewritten atomically on every loss.
+void WriteRunJson(const std::string& dir, const LaunchPlan& plan, const RunOptions& o, ProcessGroup& group,
+                  const std::vector<LostAgent>& lost = {}) {
   nlohmann::json run{{"domain", plan.domain},
                      {"partition", plan.partition},
                      {"discovery", plan.discovery},
@@ -140,7 +148,26 @@ void WriteRunJson(const std::string& dir, const LaunchPlan& plan, const RunOptio
   nlohmann::json pids = nlohmann::json::object();
   for (const auto& c : group.children()) pids[c.name] = c.pid;
   run["pids"] = pids;
-  WriteJsonAtomic(dir + "/run.json", run);  // for tools that join a running run
+  run["lost"] = LostJson(lost, static_cast<int>(group.children().size()) - 2);
+  WriteJsonAtomic(dir + "/run.json", run);
+}
+
+/// Ends the process of each follower lost since the last call, says so, and records it.
+void HandleLosses(const RunMonitor& monitor, std::size_t* handled, ProcessGroup& group, const std::string& dir,
+                  const LaunchPlan& plan, const RunOptions& o) {
+  const auto& lost = monitor.lost();
+  if (*handled == lost.size()) return;
+  for (; *handled < lost.size(); ++*handled) {
+    const LostAgent& l = lost[*handled];
+    group.Terminate(static_cast<std::size_t>(l.agent));  // frozen or lingering: the run is over for it
+    std::fprintf(stderr, "ftc run: going on without %s (--on-agent-loss continue): %s\n",
+                 monitor.agents()[static_cast<std::size_t>(l.agent)].name.c_str(), l.reason.c_str());
+  }
+  try {
+    WriteRunJson(dir, plan, o, group, lost);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ftc run: %s\n", e.what());  // the summary still lists them
+  }
 }
 
 /// Adds an agent's writers (its READY) to the run's table; a malformed list, or a topic that
@@ -168,7 +195,7 @@ struct Supervised {
 };
 Supervised Supervise(RunMonitor& monitor, StatusGate& gate, bus::Bus& bus, bus::Reader<ftc_msgs::AgentStatus>& status,
                      bus::Writer<ftc_msgs::RunControl>& control, ProcessGroup& group, const Scenario& s,
-                     const RunOptions& o, long long* seq) {
+                     const RunOptions& o, long long* seq, const std::function<void()>& after_tick) {
   const int n = s.n();
   bus::WriterTable table;  // every agent's writers, from their READY: what START tells them
   Clock::time_point t_start{};
@@ -198,6 +225,7 @@ Supervised Supervise(RunMonitor& monitor, StatusGate& gate, bus::Bus& bus, bus::
     if (g_stop_requested.load()) monitor.OnInterrupt();
     const bool matched = control.Matched() >= n + 2 && status.Matched() >= n + 2;
     const RunMonitor::Action a = monitor.Tick(Clock::now(), matched);
+    after_tick();
     if (a == RunMonitor::Action::kEnd) break;
     if (a == RunMonitor::Action::kStart) {
       ftc_msgs::RunControl m;
@@ -309,6 +337,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
                "ftc run: %d processes (leader, %d followers, plant) on domain %d, partition %s; logs in %s/logs\n",
                n + 2, n, domain, partition.c_str(), dir.c_str());
   RunMonitor monitor(n, s.Steps(), o.discovery_timeout_s, o.stall_timeout_s, t_launch);
+  if (o.on_agent_loss == "continue") monitor.ContinueWithout(g);
   std::vector<long long> launched;
   for (std::size_t a = 0; a < plan.agents.size(); ++a)
     launched.push_back(plan.agents[a].remote ? 0 : static_cast<long long>(group.children()[a].pid));
@@ -319,7 +348,9 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   }
   StatusGate gate(launched, identities);
   long long seq = 0;
-  const Supervised sup = Supervise(monitor, gate, busy, *status, *control, group, s, o, &seq);
+  std::size_t losses_handled = 0;
+  const Supervised sup = Supervise(monitor, gate, busy, *status, *control, group, s, o, &seq,
+                                   [&] { HandleLosses(monitor, &losses_handled, group, dir, plan, o); });
   // Stop everyone: the STOP command first (they finish their lingering), then signals.
   ftc_msgs::RunControl stop;
   stop.command(static_cast<unsigned>(bus::Command::kStop));
@@ -335,7 +366,9 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   // 3. Collect.
   if (inv != nullptr) CollectRemoteRecords(*inv, dir);
   TrajectoryWriter writer(dir + "/trajectory.csv", s);
-  const MergeResult merged = CollectRecords(s, dir, o.mode, writer);
+  std::vector<int> lost;
+  for (const LostAgent& l : monitor.lost()) lost.push_back(l.agent);
+  const MergeResult merged = CollectRecords(s, dir, o.mode, writer, lost);
   writer.Close();
   if (!writer.error().empty()) std::fprintf(stderr, "ftc run: %s\n", writer.error().c_str());
   // 4. Report.
@@ -364,6 +397,12 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   facts.realtime_priority = o.realtime_priority;
   facts.followers = n;
   facts.processes = FactsOf(monitor, group, inv);
+  facts.lost = monitor.lost();
+  if (!lost.empty()) {
+    facts.remaining = Remaining(g, lost);
+    facts.remaining_conditions = ObserverGainConditions(s, d, static_cast<int>(facts.remaining->followers.size()),
+                                                        facts.remaining->lambda_min);
+  }
   facts.foreign_status = gate.rejected();
   facts.foreign_status_from = gate.first_rejected();
   if (o.mode == "realtime") {

@@ -37,9 +37,31 @@ void RunMonitor::Fail(std::string why) {
   if (failure_.empty()) failure_ = std::move(why);  // the first cause, not its consequences
 }
 
+void RunMonitor::LoseOrFail(int agent, std::string why) {
+  AgentView& v = agents_[static_cast<std::size_t>(agent)];
+  if (v.lost) return;
+  if (!survivable_ || phase_ != Phase::kRunning || agent < 1 || agent > n_) {
+    Fail(std::move(why));
+    return;
+  }
+  std::vector<int> gone{agent};
+  for (const auto& l : lost_) gone.push_back(l.agent);
+  const RemainingGraph rest = Remaining(*survivable_, gone);
+  if (rest.followers.empty() || !rest.cut_off.empty()) {
+    std::string who;
+    for (int i : rest.cut_off) who += (who.empty() ? "" : ", ") + AgentName(i, n_);
+    Fail(why + "; the run cannot go on without it (--on-agent-loss continue): " +
+         (who.empty() ? std::string("no follower is left") : who + " would have no path to the leader"));
+    return;
+  }
+  v.lost = true;
+  lost_.push_back({agent, v.step, std::move(why)});
+}
+
 void RunMonitor::OnStatus(const StatusReport& r, Clock::time_point now) {
   if (r.agent < 0 || r.agent > n_ + 1) return;
   AgentView& v = agents_[static_cast<std::size_t>(r.agent)];
+  if (v.lost) return;  // the run went on without it: a frozen process that thaws does not return
   if (r.step != v.step) last_change_ = now;
   v.state = r.state;
   v.step = r.step;
@@ -50,14 +72,14 @@ void RunMonitor::OnStatus(const StatusReport& r, Clock::time_point now) {
   v.foreign_from = PrintableText(r.foreign_from, 100);
   v.seen = true;
   v.last_seen = now;
-  if (r.state == bus::AgentState::kFailed) Fail(v.name + " failed: " + v.message);
+  if (r.state == bus::AgentState::kFailed) LoseOrFail(r.agent, v.name + " failed: " + v.message);
 }
 
 void RunMonitor::OnExit(int agent, long long pid, const std::string& how) {
   if (agent < 0 || agent > n_ + 1) return;
   const AgentView& v = agents_[static_cast<std::size_t>(agent)];
-  if (v.state == bus::AgentState::kDone) return;  // it finished, then exited: as it should
-  Fail(v.name + " (pid " + std::to_string(pid) + ") " + how + " after reporting period " + std::to_string(v.step) +
+  if (v.state == bus::AgentState::kDone || v.lost) return;  // it finished, then exited: as it should
+  LoseOrFail(agent, v.name + " (pid " + std::to_string(pid) + ") " + how + " after reporting period " + std::to_string(v.step) +
        (v.message.empty() ? "" : "; its last status: " + v.message) + "; see logs/" + v.name + ".log");
 }
 
@@ -67,7 +89,9 @@ void RunMonitor::OnInterrupt() {
 
 long long RunMonitor::min_step() const {
   long long m = steps_;
-  for (const auto& v : agents_) m = std::min(m, v.step);
+  for (const auto& v : agents_) {
+    if (!v.lost) m = std::min(m, v.step);
+  }
   return m;
 }
 
@@ -109,34 +133,36 @@ RunMonitor::Action RunMonitor::Discovering(Clock::time_point now, bool peers_mat
 std::string RunMonitor::WaitingBesides(const AgentView& silent) const {
   std::string waiting;  // "; follower-1: waiting for ..." for every other agent that said something
   for (const auto& v : agents_) {
-    if (&v != &silent && !v.message.empty()) waiting += "; " + v.name + ": " + v.message;
+    if (&v != &silent && !v.lost && !v.message.empty()) waiting += "; " + v.name + ": " + v.message;
   }
   return waiting;
 }
 
 RunMonitor::Action RunMonitor::Running(Clock::time_point now) {
-  if (std::all_of(agents_.begin(), agents_.end(), [](const AgentView& v) { return v.state == bus::AgentState::kDone; }))
+  if (std::all_of(agents_.begin(), agents_.end(),
+                  [](const AgentView& v) { return v.lost || v.state == bus::AgentState::kDone; }))
     return Action::kEnd;
   // Each process on its own: a running one reports at least every second (its progress, or
   // what it waits for), so one silent for the stall timeout is hung or frozen, whatever the
   // others do (in real time the others go on without it).
-  for (const auto& v : agents_) {
-    if (v.state == bus::AgentState::kDone || v.state == bus::AgentState::kFailed ||
+  for (std::size_t a = 0; a < agents_.size(); ++a) {
+    const AgentView& v = agents_[a];
+    if (v.lost || v.state == bus::AgentState::kDone || v.state == bus::AgentState::kFailed ||
         v.state == bus::AgentState::kStopped)
       continue;  // it ended, and lingers for STOP without reporting
     const double silent = Seconds(now - v.last_seen);
     if (silent > stall_timeout_s_) {
-      Fail(v.name + " (pid " + std::to_string(v.pid) + ") has sent no status for " +
+      LoseOrFail(static_cast<int>(a), v.name + " (pid " + std::to_string(v.pid) + ") has sent no status for " +
            InWords(std::round(silent * 10.0) / 10.0) + " s (stall timeout " + InWords(stall_timeout_s_) +
            " s) after period " + std::to_string(v.step) + ": it is hung or frozen" + WaitingBesides(v));
-      return Action::kWait;
+      if (!failure_.empty()) return Action::kWait;
     }
   }
   if (Seconds(now - last_change_) > stall_timeout_s_) {
     // Waiting processes report what they wait for every second; a hung one reports nothing.
-    const AgentView* quiet = &agents_[0];
+    const AgentView* quiet = &agents_[0];  // the leader is never lost
     for (const auto& v : agents_) {
-      if (v.last_seen < quiet->last_seen) quiet = &v;
+      if (!v.lost && v.last_seen < quiet->last_seen) quiet = &v;
     }
     Fail("no progress for " + InWords(stall_timeout_s_) + " s: " + quiet->name + " (pid " + std::to_string(quiet->pid) +
          ") has sent no status for " + InWords(std::round(Seconds(now - quiet->last_seen) * 10.0) / 10.0) +

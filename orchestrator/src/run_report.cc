@@ -67,16 +67,60 @@ std::string SchedulingLine(const nlohmann::json& summary, bool asked) {
 
 }  // namespace
 
+namespace {
+/// Whether the run went on without process `name` (its loop figures describe its end, not the run).
+bool WasLost(const DistributedFacts& f, const std::string& name) {
+  for (const auto& l : f.lost) {
+    if (AgentName(l.agent, f.followers) == name) return true;
+  }
+  return false;
+}
+}  // namespace
+
 Overrun WorstOverrun(const DistributedFacts& f) {
   Overrun worst;
   for (const auto& p : f.processes) {
-    if (!f.loops.contains(p.name)) continue;
+    if (!f.loops.contains(p.name) || WasLost(f, p.name)) continue;
     const auto& loop = f.loops[p.name];
     const double ratio = loop["deadline_overrun_ratio"].get<double>();
     if (ratio > worst.ratio) worst = {ratio, loop.value("deadline_overruns", 0LL), p.name};
   }
   return worst;
 }
+
+nlohmann::json LostJson(const std::vector<LostAgent>& lost, int n) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& l : lost) {
+    out.push_back({{"name", AgentName(l.agent, n)},
+                   {"follower", l.agent},
+                   {"last_period", l.step},
+                   {"reason", l.reason}});
+  }
+  return out;
+}
+
+namespace {
+/// summary.json's "lost", "judged_followers" and "remaining_graph" of a run that went on without
+/// some followers (--on-agent-loss continue); nothing when none was lost.
+void AddLosses(nlohmann::json& summary, const DistributedFacts& f) {
+  if (f.lost.empty() || !f.remaining) return;
+  summary["lost"] = LostJson(f.lost, f.followers);
+  summary["judged_followers"] = f.remaining->followers;
+  nlohmann::json conditions = nlohmann::json::array();
+  bool holds = true;
+  for (const auto& c : f.remaining_conditions) {
+    conditions.push_back({{"name", c.name}, {"theorem", c.theorem}, {"lhs", c.lhs}, {"rhs", c.rhs}, {"holds", c.holds}});
+    holds = holds && c.holds;
+  }
+  summary["remaining_graph"] = {{"followers", f.remaining->followers},
+                                {"lambda_min", f.remaining->lambda_min},
+                                {"theorem3_gain_conditions", conditions},
+                                {"theorem3_gain_conditions_hold", holds},
+                                {"note",
+                                 "settling times, bounds_met and the steady state judge the followers that remained, "
+                                 "over the whole run"}};
+}
+}  // namespace
 
 nlohmann::json AddDistributedFacts(nlohmann::json summary, const DistributedFacts& f) {
   summary["distributed"] = {
@@ -101,6 +145,7 @@ nlohmann::json AddDistributedFacts(nlohmann::json summary, const DistributedFact
                         {"log", "logs/" + p.name + ".log"}};
     if (p.foreign > 0) j["foreign_first"] = p.foreign_from;
     if (f.loops.contains(p.name)) j["loop"] = f.loops[p.name];
+    if (WasLost(f, p.name)) j["lost"] = true;
     procs.push_back(j);
   }
   if (f.mode == "realtime") {
@@ -110,7 +155,7 @@ nlohmann::json AddDistributedFacts(nlohmann::json summary, const DistributedFact
     std::string overrun_name;
     std::string jitter_name;
     for (const auto& p : procs) {
-      if (!p.contains("loop")) continue;
+      if (!p.contains("loop") || p.contains("lost")) continue;
       const double ratio = p["loop"]["deadline_overrun_ratio"].get<double>();
       const double jitter = p["loop"]["jitter_us"]["p99"].get<double>();
       if (ratio > worst_overrun) {
@@ -130,6 +175,7 @@ nlohmann::json AddDistributedFacts(nlohmann::json summary, const DistributedFact
                        {"overloaded", WorstOverrun(f).Overloaded()}};
   }
   summary["processes"] = procs;
+  AddLosses(summary, f);
   // Writers outside the run that tried to take part (their samples were dropped, not used).
   long long foreign = f.foreign_status;
   for (const auto& p : f.processes) foreign += p.foreign;
@@ -154,6 +200,19 @@ std::string FormatRunReport(const nlohmann::json& summary, const DistributedFact
         "steady state (t >= %.3f s): max |x - x0| = %.3g, |v - v0| = %.3g, |xhat - x0| = %.3g, |vhat - v0| = %.3g\n",
         ss["from"].get<double>(), ss["position"].get<double>(), ss["velocity"].get<double>(),
         ss["position_estimate"].get<double>(), ss["velocity_estimate"].get<double>());
+  }
+  for (const auto& l : f.lost)
+    out += Format("WARNING: the run went on without %s after its period %lld: %s\n",
+                  AgentName(l.agent, f.followers).c_str(), l.step, l.reason.c_str());
+  if (!f.lost.empty() && f.remaining) {
+    std::string judged;
+    for (int i : f.remaining->followers) judged += (judged.empty() ? "" : ", ") + std::to_string(i);
+    out += Format("the settling times above judge followers %s (lambda_min of their graph %.4g; Theorem 3's gain "
+                  "conditions %s there)\n",
+                  judged.c_str(), f.remaining->lambda_min,
+                  summary.value("remaining_graph", nlohmann::json::object()).value("theorem3_gain_conditions_hold", false)
+                      ? "hold"
+                      : "do NOT hold");
   }
   for (const auto& p : f.processes) {
     if (p.foreign > 0)

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "ftc/scenario.h"
+
 namespace ftc {
 namespace {
 
@@ -159,6 +161,109 @@ TEST(RunMonitor, ReportsOfUnknownAgentsAreIgnored) {
   m.OnStatus({-1, AgentState::kFailed, 1, 1, "intruder", 0.0, 0, ""}, At(0.1));
   EXPECT_EQ(m.Tick(At(0.2), false), RunMonitor::Action::kWait);
   EXPECT_EQ(m.failure(), "");
+}
+
+// --on-agent-loss continue, on the paper's graph (edges 1-3, 1-4, 1-5, 2-5; b1 = b2 = 1).
+constexpr int kPaperN = 5;
+void ReportPaper(RunMonitor& m, AgentState st, long long step, double t) {
+  for (int a = 0; a <= kPaperN + 1; ++a) m.OnStatus({a, st, step, 100 + a, "", 0.0, 0, ""}, At(t));
+}
+RunMonitor PaperMonitorRunning() {
+  RunMonitor m(kPaperN, 100, 30.0, 2.0, At(0));
+  m.ContinueWithout(BuildGraphModel(PaperExample().graph));
+  ReportPaper(m, AgentState::kReady, -1, 0.1);
+  EXPECT_EQ(m.Tick(At(0.2), true), RunMonitor::Action::kStart);
+  return m;
+}
+
+TEST(RunMonitorContinue, AFollowerThatDiesIsLostAndTheRunGoesOnToItsEnd) {
+  RunMonitor m = PaperMonitorRunning();
+  ReportPaper(m, AgentState::kRunning, 40, 0.3);
+  m.OnExit(4, 104, "killed by signal 9");
+  EXPECT_EQ(m.Tick(At(0.4), true), RunMonitor::Action::kWait);
+  EXPECT_EQ(m.failure(), "");
+  ASSERT_EQ(m.lost().size(), 1U);
+  EXPECT_EQ(m.lost()[0].agent, 4);
+  EXPECT_EQ(m.lost()[0].step, 40);
+  EXPECT_EQ(m.lost()[0].reason, "follower-4 (pid 104) killed by signal 9 after reporting period 40; see logs/follower-4.log");
+  // A lost follower does not hold the run's progress back, nor its end, nor come back.
+  for (int a : {0, 1, 2, 3, 5, 6}) m.OnStatus({a, AgentState::kRunning, 90, 100 + a, "", 0.0, 0, ""}, At(1.0));
+  EXPECT_EQ(m.min_step(), 90);
+  m.OnStatus({4, AgentState::kRunning, 41, 104, "", 0.0, 0, ""}, At(1.1));
+  EXPECT_EQ(m.min_step(), 90);
+  for (int a : {0, 1, 2, 3, 5, 6}) m.OnStatus({a, AgentState::kRunning, 95, 100 + a, "", 0.0, 0, ""}, At(3.0));
+  EXPECT_EQ(m.Tick(At(3.5), true), RunMonitor::Action::kWait);  // 4 silent since 1.1 s, but lost: no stall
+  EXPECT_EQ(m.failure(), "");
+  for (int a : {0, 1, 2, 3, 5, 6}) m.OnStatus({a, AgentState::kDone, 100, 100 + a, "", 0.0, 0, ""}, At(3.6));
+  EXPECT_EQ(m.Tick(At(3.7), true), RunMonitor::Action::kEnd);
+  EXPECT_EQ(m.failure(), "");
+}
+
+TEST(RunMonitorContinue, AFrozenFollowerIsLostAfterTheStallTimeout) {
+  RunMonitor m = PaperMonitorRunning();
+  ReportPaper(m, AgentState::kRunning, 10, 0.3);
+  for (int a : {0, 1, 2, 3, 5, 6}) m.OnStatus({a, AgentState::kRunning, 60, 100 + a, "", 0.0, 0, ""}, At(2.2));
+  EXPECT_EQ(m.Tick(At(2.2), true), RunMonitor::Action::kWait);
+  EXPECT_TRUE(m.lost().empty());  // 1.9 s of silence: within the 2 s stall timeout
+  EXPECT_EQ(m.Tick(At(2.4), true), RunMonitor::Action::kWait);
+  ASSERT_EQ(m.lost().size(), 1U);
+  EXPECT_EQ(m.lost()[0].agent, 4);
+  EXPECT_NE(m.lost()[0].reason.find("follower-4 (pid 104) has sent no status for 2.1 s"), std::string::npos)
+      << m.lost()[0].reason;
+  EXPECT_EQ(m.failure(), "");
+}
+
+TEST(RunMonitorContinue, LosingAFollowerOthersDependOnStopsTheRunAndSaysWho) {
+  RunMonitor m = PaperMonitorRunning();
+  ReportPaper(m, AgentState::kRunning, 40, 0.3);
+  m.OnExit(1, 101, "killed by signal 9");
+  EXPECT_EQ(m.Tick(At(0.4), true), RunMonitor::Action::kEnd);
+  EXPECT_EQ(m.failure(),
+            "follower-1 (pid 101) killed by signal 9 after reporting period 40; see logs/follower-1.log; the run "
+            "cannot go on without it (--on-agent-loss continue): follower-3, follower-4 would have no path to the "
+            "leader");
+}
+
+TEST(RunMonitorContinue, LossesAccumulate) {
+  RunMonitor m = PaperMonitorRunning();
+  ReportPaper(m, AgentState::kRunning, 40, 0.3);
+  m.OnStatus({4, AgentState::kFailed, 41, 104, "diverged", 0.0, 0, ""}, At(0.3));
+  EXPECT_EQ(m.Tick(At(0.4), true), RunMonitor::Action::kWait);
+  m.OnExit(5, 105, "killed by signal 9");  // without 4 and 5, follower 2 still hears the leader
+  EXPECT_EQ(m.Tick(At(0.5), true), RunMonitor::Action::kWait);
+  EXPECT_EQ(m.lost().size(), 2U);
+  m.OnExit(2, 102, "killed by signal 9");  // 1 and 3 remain, 1 hears the leader
+  EXPECT_EQ(m.Tick(At(0.6), true), RunMonitor::Action::kWait);
+  m.OnExit(1, 101, "killed by signal 9");  // now 3 is alone
+  EXPECT_EQ(m.Tick(At(0.7), true), RunMonitor::Action::kEnd);
+  EXPECT_NE(m.failure().find("follower-3 would have no path to the leader"), std::string::npos) << m.failure();
+}
+
+TEST(RunMonitorContinue, TheLeaderAndThePlantAreNeverLost) {
+  for (int agent : {0, kPaperN + 1}) {
+    RunMonitor m = PaperMonitorRunning();
+    ReportPaper(m, AgentState::kRunning, 40, 0.3);
+    m.OnExit(agent, 100 + agent, "killed by signal 9");
+    EXPECT_EQ(m.Tick(At(0.4), true), RunMonitor::Action::kEnd) << agent;
+    EXPECT_TRUE(m.lost().empty());
+  }
+}
+
+TEST(RunMonitorContinue, BeforeTheStartEveryDeathEndsTheRun) {
+  RunMonitor m(kPaperN, 100, 30.0, 2.0, At(0));
+  m.ContinueWithout(BuildGraphModel(PaperExample().graph));
+  m.OnExit(4, 104, "exited with code 1");
+  EXPECT_EQ(m.Tick(At(0.1), true), RunMonitor::Action::kEnd);
+  EXPECT_TRUE(m.lost().empty());
+}
+
+TEST(RunMonitorContinue, WithoutItAFollowerThatDiesEndsTheRun) {
+  RunMonitor m(kPaperN, 100, 30.0, 2.0, At(0));  // --on-agent-loss stop, the default
+  ReportPaper(m, AgentState::kReady, -1, 0.1);
+  ASSERT_EQ(m.Tick(At(0.2), true), RunMonitor::Action::kStart);
+  m.OnExit(4, 104, "killed by signal 9");
+  EXPECT_EQ(m.Tick(At(0.3), true), RunMonitor::Action::kEnd);
+  EXPECT_TRUE(m.lost().empty());
 }
 
 }  // namespace

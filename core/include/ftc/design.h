@@ -74,4 +74,11 @@ struct Design {
 /// Computes gains, conditions and bounds for the scenario's protocol. Pure.
 Design ComputeDesign(const Scenario& s, const GraphModel& g);
 
+/// Theorem 3's two gain conditions, kappa_x >= n gamma(rho) / (lambda T_c2) and
+/// kappa_v >= n gamma(rho) / (lambda T_c1), for the observer gains of `d` on a graph of `n`
+/// followers with lambda_min(M) = `lambda`: on the scenario's graph (ComputeDesign), or on what
+/// remains of it when followers leave a run, where they say whether the observer's fixed-time
+/// guarantee still holds for the others. lambda <= 0 (a follower cut off) fails both.
+std::vector<Condition> ObserverGainConditions(const Scenario& s, const Design& d, int n, double lambda);
+
 }  // namespace ftc

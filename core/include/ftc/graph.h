@@ -59,6 +59,18 @@ GraphModel BuildGraphModel(const Graph& g);
 /// eigenvalues is not relied upon).
 double LambdaMin(const Eigen::MatrixXd& symmetric);
 
+/// What remains of the graph when the followers `lost` (1..N) leave a run: the remaining
+/// followers, those of them that no path avoiding the lost ones connects to a follower with
+/// b_i > 0 (Section 2.1's reachability condition on the remaining graph), and lambda_min of
+/// M' = Q' + B' over the remaining followers, Q' the Laplacian of the edges between them
+/// (0 when one is cut off: M' is then singular).
+struct RemainingGraph {
+  std::vector<int> followers;  ///< remaining, ascending
+  std::vector<int> cut_off;    ///< remaining, without a path to the leader, ascending
+  double lambda_min = 0.0;
+};
+RemainingGraph Remaining(const GraphModel& g, const std::vector<int>& lost);
+
 /// A random connected graph on n followers: a random spanning tree plus extra_edges random
 /// edges, leader linked to `leader_links` followers. Deterministic for a seed. For benchmarks
 /// and property tests.

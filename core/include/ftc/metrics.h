@@ -11,6 +11,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace ftc {
 
@@ -27,6 +28,10 @@ struct StepRecord {
   const double* xhat = nullptr;
   const double* vhat = nullptr;
   const double* u = nullptr;
+  /// Whether follower i+1 has data this period; null: every one. A follower the run went on
+  /// without (ftc run --on-agent-loss continue) has none after its last recorded period.
+  const bool* present = nullptr;
+  [[nodiscard]] bool Present(int i) const { return present == nullptr || present[i]; }
 };
 
 struct StepErrors {
@@ -37,7 +42,8 @@ struct StepErrors {
   double velocity = 0.0;  ///< max_i |v_i - v0|
 };
 
-StepErrors ComputeErrors(const StepRecord& r);
+/// The errors over the followers present and judged (`judged`, index i-1; empty: all).
+StepErrors ComputeErrors(const StepRecord& r, const std::vector<bool>& judged = {});
 
 /// Non-finite or exploding (|value| > kDivergenceLimit) state or input, named with the agent
 /// and the time; empty when the record is sane.
@@ -78,6 +84,8 @@ class RunMetrics {
   RunMetrics(double tol_velocity, double tol_position, double tol_tracking, double steady_from)
       : velocity_(tol_velocity), position_(tol_position), tracking_(tol_tracking), steady_from_(steady_from) {}
   void Add(const StepRecord& r);
+  /// Judges only these followers (1..N), over the whole run: the others were lost during it.
+  void JudgeOnly(const std::vector<int>& followers, int n);
   [[nodiscard]] const SettlingMeter& observer_velocity() const { return velocity_; }
   [[nodiscard]] const SettlingMeter& observer_position() const { return position_; }
   [[nodiscard]] const SettlingMeter& tracking() const { return tracking_; }
@@ -92,6 +100,7 @@ class RunMetrics {
   double steady_from_;
   SteadyState steady_;
   long long periods_ = 0;
+  std::vector<bool> judged_;  ///< index i-1; empty: every follower
 };
 
 }  // namespace ftc

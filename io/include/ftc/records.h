@@ -74,7 +74,9 @@ struct MergeResult {
 /// Merges the leader's and every follower's records period by period into `sink`, stopping at
 /// the first period some agent lacks, or at the first non-finite value (reported).
 /// With `plant` (real time), positions and velocities come from the plant's true states.
+/// A follower in `lost` (1..N: the run went on without it) may end early: from its first
+/// missing period on it is absent (StepRecord::present), and the merge goes on.
 MergeResult MergeRecords(const Scenario& s, const RecordFile& leader, const std::vector<RecordFile>& followers,
-                         StepSink& sink, const RecordFile* plant = nullptr);
+                         StepSink& sink, const RecordFile* plant = nullptr, const std::vector<int>& lost = {});
 
 }  // namespace ftc

@@ -34,6 +34,8 @@ class TrajectoryWriter : public StepSink {
 
   void OnStep(const StepRecord& r) override;
   [[nodiscard]] const RunMetrics& metrics() const { return metrics_; }
+  /// Before the first row: the metrics judge only these followers (the others were lost).
+  void JudgeOnly(const std::vector<int>& followers) { metrics_.JudgeOnly(followers, n_); }
   [[nodiscard]] long long rows() const { return rows_; }
   [[nodiscard]] long long last_period() const { return last_k_; }
   /// The first write error, naming the file and the reason ("No space left on device"); empty

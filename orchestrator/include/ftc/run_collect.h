@@ -16,9 +16,10 @@ namespace ftc {
 
 /// Merges <dir>/records/{leader,follower-i}.bin (and plant.bin in real time, whose plant
 /// states are the trajectory there) into `writer`. A missing or damaged record file is the
-/// result's problem, naming the file, never an exception.
+/// result's problem, naming the file, never an exception. The followers in `lost` (1..N: the
+/// run went on without them) may have ended early, and the metrics judge the others only.
 MergeResult CollectRecords(const Scenario& s, const std::string& dir, const std::string& mode,
-                           TrajectoryWriter& writer);
+                           TrajectoryWriter& writer, const std::vector<int>& lost = {});
 
 /// The loop statistics of each named process (<dir>/records/NAME.loop.json), by name; a
 /// process without a readable file is left out.

@@ -7,10 +7,12 @@
 // with synthetic times (orchestrator/tests/run_monitor_test.cc).
 
 #include <chrono>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "ftc/dds/translate.h"
+#include "ftc/graph.h"
 
 namespace ftc {
 
@@ -38,6 +40,14 @@ struct AgentView {
   std::chrono::steady_clock::time_point last_seen{};
   long long foreign = 0;
   std::string foreign_from;
+  bool lost = false;  ///< the run goes on without it (--on-agent-loss continue)
+};
+
+/// A follower the run went on without (--on-agent-loss continue).
+struct LostAgent {
+  int agent = 0;        ///< 1..N
+  long long step = -1;  ///< the last period it reported
+  std::string reason;   ///< why: it died, failed or went silent
 };
 
 class RunMonitor {
@@ -56,6 +66,11 @@ class RunMonitor {
   void OnExit(int agent, long long pid, const std::string& how);
   /// SIGINT/SIGTERM.
   void OnInterrupt();
+  /// --on-agent-loss continue: once running, a follower that dies, fails or goes silent is
+  /// lost, not the end of the run, as long as every other follower still has a path to the
+  /// leader in `g` without the lost ones (RemainingGraph). The leader and the plant are never
+  /// lost: without them there is no run.
+  void ContinueWithout(const GraphModel& g) { survivable_ = g; }
   /// Something else that ends the run (the first cause is kept).
   void Abort(std::string why) { Fail(std::move(why)); }
   /// Decides at `now`; `peers_matched`: the orchestrator's run-control writer and status reader
@@ -68,11 +83,15 @@ class RunMonitor {
   [[nodiscard]] const std::vector<AgentView>& agents() const { return agents_; }
   /// Seconds from the launch to every process READY (0 before).
   [[nodiscard]] double discovery_seconds() const { return discovery_seconds_; }
-  /// The last period every agent reported (the run's progress), -1 before any.
+  /// The last period every agent that is not lost reported (the run's progress), -1 before any.
   [[nodiscard]] long long min_step() const;
+  /// The followers lost so far, in the order they were lost.
+  [[nodiscard]] const std::vector<LostAgent>& lost() const { return lost_; }
 
  private:
   void Fail(std::string why);
+  /// Loses agent `agent` for `why` when ContinueWithout allows it, or fails the run.
+  void LoseOrFail(int agent, std::string why);
   Action Discovering(Clock::time_point now, bool peers_matched);
   Action Running(Clock::time_point now);
   /// What every agent but `silent` last said it waits for, as "; name: message" parts.
@@ -88,6 +107,8 @@ class RunMonitor {
   std::string failure_;
   std::vector<AgentView> agents_;
   double discovery_seconds_ = 0.0;
+  std::optional<GraphModel> survivable_;
+  std::vector<LostAgent> lost_;
 };
 
 }  // namespace ftc

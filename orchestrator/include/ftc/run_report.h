@@ -5,8 +5,14 @@
 // prints. Pure: JSON and plain values in, JSON and text out.
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "ftc/design.h"
+#include "ftc/graph.h"
+#include "ftc/launch_plan.h"
+#include "ftc/run_monitor.h"
 
 namespace ftc {
 
@@ -42,7 +48,13 @@ struct DistributedFacts {
   nlohmann::json loops = nlohmann::json::object();  ///< ReadLoopStats: name -> loop.json
   long long foreign_status = 0;                     ///< status samples the orchestrator rejected (StatusGate)
   std::string foreign_status_from;                  ///< the first of them
+  std::vector<LostAgent> lost;                      ///< followers the run went on without
+  std::optional<RemainingGraph> remaining;          ///< the graph without them
+  std::vector<Condition> remaining_conditions;      ///< Theorem 3's gain conditions on it
 };
+
+/// summary.json's "lost" (and run.json's): [{"name", "follower", "last_period", "reason"}].
+nlohmann::json LostJson(const std::vector<LostAgent>& lost, int n);
 
 /// More than this fraction of periods overran: the machine did not keep up with this many
 /// agents at this rate, and the figures describe an overloaded system, not the protocol.
