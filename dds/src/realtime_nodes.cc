@@ -68,13 +68,17 @@ int EndLoop(NodeRuntime& rt, const LoopStats& stats, double h, AgentState state,
 }
 
 /// Decides and accounts one input for period k, and returns whether the period may use it.
-/// Missing (not used at all): nothing valid held, or the sample is older than --stale-after.
+/// Missing (not used at all): nothing valid held, or the sample is older than --stale-after,
+/// by its send stamp or by its period (a sample of period m is (k - m) h old at t_k, however
+/// recently it was sent: a sender that fell behind, say a frozen process that thaws, sends
+/// fresh samples of old periods, which carried to t_k would be a guess over seconds).
 /// Late: the sample used is of an earlier period (it is carried to t_k). On time otherwise.
 template <typename T>
-bool Account(LoopStats& stats, const RealtimeInput<T>& in, long long k, double stale_us) {
+bool Account(LoopStats& stats, const RealtimeInput<T>& in, long long k, double h, double stale_us) {
   using S = LoopStats::InputStatus;
   const double age = in.held.valid ? NowMinusUs(in.held.source_ns) : 0.0;
-  if (!in.held.valid || age > stale_us) {
+  const double lag_us = in.held.valid ? static_cast<double>(k - in.held.sample.step()) * h * 1e6 : 0.0;
+  if (!in.held.valid || age > stale_us || lag_us > stale_us) {
     stats.Input(in.topic, 0.0, S::kMissing, in.rejected);
     return false;
   }
@@ -154,8 +158,8 @@ int FollowerNode::RunRealtime() {
       if (leader_in_) leader.Take(k);
       for (auto& e : est) e.Take(k);
     }
-    const bool plant_ok = Account(stats, plant, k, stale_us);
-    const bool leader_ok = leader_in_ && Account(stats, leader, k, stale_us);
+    const bool plant_ok = Account(stats, plant, k, h, stale_us);
+    const bool leader_ok = leader_in_ && Account(stats, leader, k, h, stale_us);
     // A sample of an earlier period m < k (this period's did not come in time) is carried to
     // t_k along the double integrator: the leader's with the acceleration seen over its last
     // two samples, a neighbour's estimate with that acceleration clamped to |a| <= u0max
@@ -166,7 +170,7 @@ int FollowerNode::RunRealtime() {
     nb.clear();
     for (std::size_t n = 0; n < est.size(); ++n) {
       // A neighbour never heard from, or not for --stale-after, is left out of the sums.
-      if (!Account(stats, est[n], k, stale_us)) continue;
+      if (!Account(stats, est[n], k, h, stale_us)) continue;
       const auto& e = est[n].held.sample;
       const double a = LateAcceleration(LateInput::kNeighbourEstimate, Acceleration(est[n], h), config_.u0max);
       const PlantState p = PredictHeld({e.xhat(), e.vhat()}, a, lag(e.step()));
@@ -235,7 +239,7 @@ int LeaderNode::RunRealtime() {
       auto lock = rt_->bus().Lock();
       plant.Take(k);
     }
-    Account(stats, plant, k, stale_us);
+    Account(stats, plant, k, h, stale_us);
     // The leader's state of period k: the plant's, or, if that came late, the plant's last one
     // carried to t_k with the leader's own input (the leader has no disturbance, so this is
     // what the plant integrates, bit for bit, when it had every u_0 in time). Sending the old
@@ -297,7 +301,7 @@ int PlantNode::RunRealtime() {
       }
       const double t = static_cast<double>(k - 1) * h;
       for (std::size_t a = 0; a < na; ++a) {
-        const double ua = Account(stats, u[a], k - 1, stale_us) ? u[a].held.sample.u() : 0.0;
+        const double ua = Account(stats, u[a], k - 1, h, stale_us) ? u[a].held.sample.u() : 0.0;
         const Signal* disturbance = a == 0 ? nullptr : &scenario_.followers[a - 1].disturbance;
         state[a] = PlantAdvance(state[a], ua, disturbance, t, h, substeps);
       }

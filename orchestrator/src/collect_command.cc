@@ -22,7 +22,7 @@ struct RunFacts {
   std::vector<int> lost;  ///< followers the run went on without (--on-agent-loss continue)
 };
 
-RunFacts ReadRunJson(const std::string& dir, int n) {
+RunFacts ReadRunJson(const std::string& dir) {
   const std::string path = dir + "/run.json";
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot read it: is " + dir + " the directory of an `ftc run`?");
@@ -32,9 +32,7 @@ RunFacts ReadRunJson(const std::string& dir, int n) {
     f.mode = run.at("mode").get<std::string>();
     if (f.mode != "lockstep" && f.mode != "realtime") throw std::runtime_error("mode '" + f.mode + "'");
     for (const auto& l : run.value("lost", nlohmann::json::array())) {
-      const int i = l.at("follower").get<int>();
-      if (i < 1 || i > n) throw std::runtime_error("lost follower " + std::to_string(i) + " outside 1.." + std::to_string(n));
-      f.lost.push_back(i);
+      f.lost.push_back(l.at("follower").get<int>());
     }
     return f;
   } catch (const std::exception& e) {
@@ -45,9 +43,14 @@ RunFacts ReadRunJson(const std::string& dir, int n) {
 
 int RunCollect(const std::string& dir) {
   if (!std::filesystem::is_directory(dir)) throw std::runtime_error(dir + ": not a directory");
-  const Scenario s = LoadScenarioFile(dir + "/scenario.yaml");  // the run's own, period included
-  const RunFacts run = ReadRunJson(dir, s.n());
+  const RunFacts run = ReadRunJson(dir);
   const std::string& mode = run.mode;
+  const Scenario s = LoadScenarioFile(dir + "/scenario.yaml");  // the run's own, period included
+  for (int i : run.lost) {
+    if (i < 1 || i > s.n())
+      throw std::runtime_error(dir + "/run.json: lost follower " + std::to_string(i) + " is not one of 1.." +
+                               std::to_string(s.n()));
+  }
   const Design d = ComputeDesign(s, BuildGraphModel(s.graph));
   // Written beside, then renamed: an interrupted collect leaves the old files as they were.
   const std::string csv = dir + "/trajectory.csv";

@@ -98,10 +98,10 @@ bool ProcessGroup::WaitAll(double timeout_s) {
   return !AnyRunning();
 }
 
-void ProcessGroup::Terminate(std::size_t index) {
+void ProcessGroup::Signal(std::size_t index, int sig) {
   if (index >= children_.size() || !children_[index].running) return;
-  ::kill(children_[index].pid, SIGTERM);
-  ::kill(children_[index].pid, SIGCONT);
+  ::kill(children_[index].pid, sig);
+  if (sig != SIGKILL) ::kill(children_[index].pid, SIGCONT);
 }
 
 void ProcessGroup::TerminateAll(double grace_s, int first) {

@@ -159,7 +159,11 @@ void HandleLosses(const RunMonitor& monitor, std::size_t* handled, ProcessGroup&
   if (*handled == lost.size()) return;
   for (; *handled < lost.size(); ++*handled) {
     const LostAgent& l = lost[*handled];
-    group.Terminate(static_cast<std::size_t>(l.agent));  // frozen or lingering: the run is over for it
+    // SIGKILL, not SIGTERM: a frozen process must not run again, not even to send one more
+    // sample of a period long past (its records are kept: they are written as it goes). An
+    // ssh client gets SIGTERM, which ends the remote session.
+    const auto a = static_cast<std::size_t>(l.agent);
+    group.Signal(a, plan.agents[a].remote ? SIGTERM : SIGKILL);
     std::fprintf(stderr, "ftc run: going on without %s (--on-agent-loss continue): %s\n",
                  monitor.agents()[static_cast<std::size_t>(l.agent)].name.c_str(), l.reason.c_str());
   }

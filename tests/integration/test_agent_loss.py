@@ -18,9 +18,13 @@ RATE = 500
 LOSE_AT = 500  # periods: t = 1 s
 ARGS = ["--mode", "realtime", "--rate", str(RATE), "--duration", "4", "--tolerance", "1e-2",
         "--on-agent-loss", "continue"]
-# The tolerance: 1e-2, as issue 13's real-time targets; at 500 Hz the sampled controller's
-# steady chattering of |v - v0| is a few 1e-3 (docs/sampled-data.md), above the default 1e-3.
-TOL = 1e-2
+# The settling tolerance: 1e-2, as issue 13's real-time targets; at 500 Hz the sampled
+# controller's steady chattering of |v - v0| is a few 1e-3 (docs/sampled-data.md), above the
+# default 1e-3. From t = 3 s the four that remain measured max(|x - x0|, |v - v0|) 0.0049-0.0057
+# in three runs; the check allows 2e-2 for a loaded machine (one run under a parallel build
+# reached 0.0101). A follower cut off from the leader, or fed a wrong estimate, is off by
+# tenths within a second.
+TOL = 2e-2
 
 
 def rows(run_dir):

@@ -34,9 +34,9 @@ class ProcessGroup {
   std::vector<std::size_t> Reap();
   /// `first` (SIGTERM by default) to every running child, then SIGKILL after `grace_s`; reaps all.
   void TerminateAll(double grace_s, int first = 15);
-  /// SIGTERM (and SIGCONT, for a frozen one) to child `index` if it runs; Reap or
-  /// TerminateAll collects it.
-  void Terminate(std::size_t index);
+  /// `sig` to child `index` if it runs (and SIGCONT after it, for a frozen one, unless it is
+  /// SIGKILL); Reap or TerminateAll collects it.
+  void Signal(std::size_t index, int sig);
   /// Waits up to timeout_s for every child to exit by itself.
   bool WaitAll(double timeout_s);
 
