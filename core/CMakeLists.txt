@@ -7,6 +7,8 @@ add_library(ftc_core
   src/graph.cc
   src/link_model.cc
   src/metrics.cc
+  src/networked_simulator.cc
+  src/realtime_step.cc
   src/observer.cc
   src/scenario.cc
   src/signal.cc
@@ -29,5 +31,6 @@ ftc_test(ftc_core_test
     tests/late_inputs_test.cc
     tests/link_model_test.cc
     tests/metrics_test.cc
+    tests/networked_simulator_test.cc
   LIBS ftc_core
   LABELS unit)

@@ -1,6 +1,7 @@
 #include "ftc/link_spec.h"
 
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <sstream>
 #include <vector>
@@ -17,6 +18,28 @@ bool ParseDouble(const std::string& text, double* out) {
   char* end = nullptr;
   *out = std::strtod(text.c_str(), &end);
   return errno == 0 && end == text.c_str() + text.size();
+}
+
+/// A duration: "20ms", "500us", "0.02s" or "0.02" (seconds); false if it is none, or negative.
+bool ParseDuration(const std::string& text, double* seconds) {
+  struct Unit {
+    const char* suffix;
+    double scale;
+  };
+  for (const Unit u : {Unit{"ms", 1e-3}, Unit{"us", 1e-6}, Unit{"s", 1.0}}) {
+    const std::string suffix = u.suffix;
+    if (text.size() > suffix.size() && text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0) {
+      double v = 0.0;
+      if (!ParseDouble(text.substr(0, text.size() - suffix.size()), &v) || !(v >= 0.0) || !std::isfinite(v))
+        return false;
+      *seconds = v * u.scale;
+      return true;
+    }
+  }
+  double v = 0.0;
+  if (!ParseDouble(text, &v) || !(v >= 0.0) || !std::isfinite(v)) return false;
+  *seconds = v;
+  return true;
 }
 
 }  // namespace
@@ -48,10 +71,21 @@ LinkModel ParseLinkModel(const std::string& spec) {
         errors.push_back("--network: seed: expected a non-negative integer, got '" + value + "'");
       else
         m.seed = s;
+    } else if (key == "delay" || key == "jitter") {
+      double v = 0.0;
+      if (!ParseDuration(value, &v)) {
+        errors.push_back("--network: " + key + ": expected a duration >= 0 such as 20ms, 500us or 0.02 (s), got '" +
+                         value + "'");
+        continue;
+      }
+      (key == "delay" ? m.delay_s : m.jitter_s) = v;
     } else {
-      errors.push_back("--network: unknown key '" + key + "' in '" + item + "' (keys: loss, seed)");
+      errors.push_back("--network: unknown key '" + key + "' in '" + item + "' (keys: loss, delay, jitter, seed)");
     }
   }
+  if (m.jitter_s > m.delay_s)
+    errors.push_back("--network: jitter exceeds delay (" + FormatLinkModel(m) +
+                     "): a datagram is delayed by delay +- jitter, uniform, and never by less than 0");
   if (!errors.empty()) throw ScenarioError(errors);
   return m;
 }
@@ -60,6 +94,7 @@ std::string FormatLinkModel(const LinkModel& m) {
   std::ostringstream out;
   out.precision(17);
   out << "loss=" << m.loss << ",seed=" << m.seed;
+  if (!m.Delayless()) out << ",delay=" << m.delay_s << ",jitter=" << m.jitter_s;
   return out.str();
 }
 

@@ -145,16 +145,32 @@ TEST(LinkSpec, ReadsFractionsPercentagesAndSeeds) {
   EXPECT_EQ(back.seed, m.seed);
 }
 
+TEST(LinkSpec, ReadsDelaysInTheirUnits) {
+  const LinkModel m = ParseLinkModel("delay=20ms,jitter=10ms,loss=5%");
+  EXPECT_DOUBLE_EQ(m.delay_s, 0.020);
+  EXPECT_DOUBLE_EQ(m.jitter_s, 0.010);
+  EXPECT_DOUBLE_EQ(ParseLinkModel("delay=500us").delay_s, 500e-6);
+  EXPECT_DOUBLE_EQ(ParseLinkModel("delay=0.25").delay_s, 0.25);
+  EXPECT_DOUBLE_EQ(ParseLinkModel("delay=1.5s").delay_s, 1.5);
+  const LinkModel back = ParseLinkModel(FormatLinkModel(m));
+  EXPECT_EQ(back.delay_s, m.delay_s);
+  EXPECT_EQ(back.jitter_s, m.jitter_s);
+  EXPECT_EQ(back.loss, m.loss);
+}
+
 TEST(LinkSpec, NamesEveryBadKeyAtOnce) {
   try {
-    ParseLinkModel("loss=1.5,seed=-3,delay=20ms");
+    ParseLinkModel("loss=1.5,seed=-3,delay=20 ms,latency=3");
     FAIL() << "accepted";
   } catch (const ScenarioError& e) {
-    ASSERT_EQ(e.errors().size(), 3u);
+    ASSERT_EQ(e.errors().size(), 4u);
     EXPECT_NE(e.errors()[0].find("loss: 1.5 loses every datagram"), std::string::npos) << e.errors()[0];
     EXPECT_NE(e.errors()[1].find("seed: expected a non-negative integer, got '-3'"), std::string::npos);
-    EXPECT_NE(e.errors()[2].find("unknown key 'delay'"), std::string::npos);
+    EXPECT_NE(e.errors()[2].find("delay: expected a duration >= 0 such as 20ms"), std::string::npos) << e.errors()[2];
+    EXPECT_NE(e.errors()[3].find("unknown key 'latency'"), std::string::npos);
   }
+  EXPECT_THROW(ParseLinkModel("delay=1ms,jitter=2ms"), ScenarioError);  // would be negative
+  EXPECT_THROW(ParseLinkModel("delay=-1ms"), ScenarioError);
   EXPECT_THROW(ParseLinkModel("loss=abc"), ScenarioError);
   EXPECT_THROW(ParseLinkModel("loss=-0.1"), ScenarioError);
 }

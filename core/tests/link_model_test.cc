@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace ftc {
@@ -50,6 +51,48 @@ TEST(LinkModel, SameSeedSameDrawsOtherSeedOrStreamOthers) {
 TEST(LinkModel, LosslessLosesNothing) {
   const LinkModel m;
   for (std::uint64_t i = 0; i < 1000; ++i) EXPECT_FALSE(Lost(m, 0, i));
+}
+
+// Delay = delay +- jitter, uniform: within the range, with the uniform law's mean d and variance
+// j^2 / 3 (each within five standard errors over 200000 draws), independent of the loss draw.
+TEST(LinkModel, DelaysAreUniformAroundTheMeanAndIndependentOfLoss) {
+  const LinkModel m{0.5, 3, 0.020, 0.010};
+  const int n = 200000;
+  double sum = 0.0;
+  double sum2 = 0.0;
+  double lo = 1.0;
+  double hi = 0.0;
+  double sum_lost = 0.0;
+  int lost = 0;
+  for (int i = 0; i < n; ++i) {
+    const double d = Delay(m, 9, static_cast<std::uint64_t>(i));
+    sum += d;
+    sum2 += d * d;
+    lo = std::min(lo, d);
+    hi = std::max(hi, d);
+    if (Lost(m, 9, static_cast<std::uint64_t>(i))) {
+      sum_lost += d;
+      ++lost;
+    }
+  }
+  const double mean = sum / n;
+  const double var = sum2 / n - mean * mean;
+  const double j2 = 0.010 * 0.010;
+  EXPECT_GE(lo, 0.010);
+  EXPECT_LT(hi, 0.030);
+  EXPECT_NEAR(mean, 0.020, 5 * std::sqrt(j2 / 3 / n));
+  // var of the sample variance of a uniform: (mu4 - sigma^4) / n, mu4 = j^4 / 5, sigma^2 = j^2 / 3.
+  EXPECT_NEAR(var, j2 / 3, 5 * std::sqrt((j2 * j2 / 5 - j2 * j2 / 9) / n));
+  // The datagrams lost have the same mean delay as all: the draws do not depend on each other.
+  EXPECT_NEAR(sum_lost / lost, 0.020, 5 * std::sqrt(j2 / 3 / lost));
+}
+
+TEST(LinkModel, NoJitterIsAFixedDelay) {
+  const LinkModel m{0.0, 1, 0.001, 0.0};
+  for (std::uint64_t i = 0; i < 100; ++i) EXPECT_EQ(Delay(m, 0, i), 0.001);
+  EXPECT_TRUE(m.Lossless());
+  EXPECT_FALSE(m.Ideal());
+  EXPECT_TRUE(LinkModel{}.Ideal());
 }
 
 }  // namespace

@@ -20,18 +20,7 @@
 namespace ftc::bus {
 
 CLI::Validator NetworkSpec() {
-  return CLI::Validator(
-      [](std::string& spec) -> std::string {
-        try {
-          ParseLinkModel(spec);
-          return "";
-        } catch (const ScenarioError& e) {
-          std::string all;
-          for (const auto& m : e.errors()) all += (all.empty() ? "" : "; ") + m;
-          return all;
-        }
-      },
-      "SPEC");
+  return NetworkModel();
 }
 
 void AddNodeOptions(CLI::App& app, NodeOptions& o) {

@@ -3,13 +3,8 @@
 // window) for the samples of the current period, then uses the newest sample it has of each
 // input (held when nothing new came: zero-order hold) and records loop statistics.
 //
-// Schedule of period k, in fractions of h after t_k = t0 + k h (docs/processes.md):
-//   plant       wakes 0.00, waits for every u_a(k-1) until 0.20, integrates [t_{k-1}, t_k], sends x(k)
-//   leader      wakes 0.10, waits for x_0(k) until 0.50, sends its state of period k and u_0(k)
-//   follower i  wakes 0.25 + 0.35 (i-1)/(N-1), waits for x_i(k), the leader and its neighbours
-//               until 0.85, sends u_i(k) and its estimate of period k+1
-// When every sample is on time this is exactly the sampled-data semantics of `ftc simulate`
-// with period h (u(k) acts on [t_k, t_{k+1}]), so the two can be compared sample by sample.
+// The schedule of a period (who wakes when, waits how long) and a follower's period are core's
+// (core/realtime_step.h), shared with `ftc simulate --network`, which predicts these loops.
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -17,24 +12,19 @@
 
 #include "ftc/dds/nodes.h"
 #include "ftc/metrics.h"
+#include "ftc/realtime_step.h"
 #include "ftc/run_output.h"
 
 namespace ftc::bus {
 
 namespace {
 
-constexpr double kPlantPhase = 0.0;
-constexpr double kPlantWindow = 0.2;
-constexpr double kLeaderPhase = 0.1;
-constexpr double kLeaderWindow = 0.5;
-constexpr double kFollowerFirst = 0.25;  ///< follower 1 wakes here, follower N at kFollowerLast
-constexpr double kFollowerLast = 0.6;
-constexpr double kFollowerWindow = 0.85;
-
-/// Followers wake one after another, not all at once on two cores.
-double FollowerPhase(int i, int n) {
-  return n <= 1 ? kFollowerFirst : kFollowerFirst + (kFollowerLast - kFollowerFirst) * (i - 1) / (n - 1);
-}
+using realtime::FollowerPhase;
+using realtime::kFollowerWindow;
+using realtime::kLeaderPhase;
+using realtime::kLeaderWindow;
+using realtime::kPlantPhase;
+using realtime::kPlantWindow;
 
 double NowMinusUs(std::int64_t source_ns) {
   return static_cast<double>(WallClockNs() - source_ns) * 1e-3;
@@ -97,6 +87,17 @@ inline double Velocity(const ftc_msgs::Estimate& m) {
   return m.vhat();
 }
 
+/// The (x, v) of an input: a plant's or the leader's state, an estimate's (xhat, vhat).
+inline PlantState Value(const ftc_msgs::PlantState& m) {
+  return {m.x(), m.v()};
+}
+inline PlantState Value(const ftc_msgs::LeaderState& m) {
+  return {m.x(), m.v()};
+}
+inline PlantState Value(const ftc_msgs::Estimate& m) {
+  return {m.xhat(), m.vhat()};
+}
+
 /// The acceleration of an input over its last two samples (0 with fewer). core's
 /// LateAcceleration decides which late inputs are carried with it (only the leader's).
 template <typename T>
@@ -104,6 +105,18 @@ double Acceleration(const RealtimeInput<T>& in, double h) {
   if (!in.previous.valid) return 0.0;
   const auto periods = static_cast<double>(in.held.sample.step() - in.previous.sample.step());
   return (Velocity(in.held.sample) - Velocity(in.previous.sample)) / (periods * h);
+}
+
+/// What core's real-time step needs of an input: usable, its period, its value and acceleration.
+template <typename T>
+realtime::HeldInput ToHeld(const RealtimeInput<T>& in, bool usable, double h) {
+  realtime::HeldInput out;
+  out.usable = usable;
+  if (!usable) return out;
+  out.step = in.held.sample.step();
+  out.value = Value(in.held.sample);
+  out.acceleration = Acceleration(in, h);
+  return out;
 }
 
 /// Waits until fresh() (under the bus lock) or the end of the input window; returns the wait in us.
@@ -136,6 +149,7 @@ int FollowerNode::RunRealtime() {
     est.emplace_back(est_in_[n].get(), EstimateTopic(j), j, limits_);
   }
   std::vector<NeighbourEstimate> nb;
+  std::vector<realtime::HeldInput> est_held(est.size());
   std::string why;
   const auto period_us = h * 1e6;
   // The estimate of period 0 is the initial condition, sent one period before period 0 (where
@@ -158,44 +172,20 @@ int FollowerNode::RunRealtime() {
       if (leader_in_) leader.Take(k);
       for (auto& e : est) e.Take(k);
     }
-    const bool plant_ok = Account(stats, plant, k, h, stale_us);
-    const bool leader_ok = leader_in_ && Account(stats, leader, k, h, stale_us);
-    // A sample of an earlier period m < k (this period's did not come in time) is carried to
-    // t_k along the double integrator: the leader's with the acceleration seen over its last
-    // two samples, a neighbour's estimate with that acceleration clamped to |a| <= u0max
-    // (LateAcceleration: unclamped, it diverges when inputs stay late), the own plant sample
-    // with the controls this follower applied since (CarryOwnPlant). On time, the samples are
-    // used as they are, bit for bit.
-    auto lag = [&](long long m) { return static_cast<double>(k - m) * h; };
-    nb.clear();
-    for (std::size_t n = 0; n < est.size(); ++n) {
-      // A neighbour never heard from, or not for --stale-after, is left out of the sums.
-      if (!Account(stats, est[n], k, h, stale_us)) continue;
-      const auto& e = est[n].held.sample;
-      const double a = LateAcceleration(LateInput::kNeighbourEstimate, Acceleration(est[n], h), config_.u0max);
-      const PlantState p = PredictHeld({e.xhat(), e.vhat()}, a, lag(e.step()));
-      nb.push_back({config_.neighbours[n].weight, p.x, p.v});
-    }
-    FollowerInput in;
-    in.own = own;
-    in.neighbours = nb.data();
-    in.neighbour_count = nb.size();
-    if (leader_ok)
-      in.leader = PredictHeld(FromMsg(leader.held.sample),
-                              LateAcceleration(LateInput::kLeader, Acceleration(leader, h), config_.u0max),
-                              lag(leader.held.sample.step()));
-    FollowerConfig cfg = config_;
-    if (!leader_ok) cfg.b = 0.0;
+    // Which inputs the period may use (Account), and how late ones are carried to t_k:
+    // RealtimeFollowerStep (core/realtime_step.h), the step `ftc simulate --network` runs too.
+    const realtime::HeldInput plant_in = ToHeld(plant, Account(stats, plant, k, h, stale_us), h);
+    const realtime::HeldInput leader_held = leader_in_ ? ToHeld(leader, Account(stats, leader, k, h, stale_us), h)
+                                                       : realtime::HeldInput{};
+    for (std::size_t n = 0; n < est.size(); ++n) est_held[n] = ToHeld(est[n], Account(stats, est[n], k, h, stale_us), h);
+    const realtime::FollowerPeriod p =
+        realtime::RealtimeFollowerStep(config_, own, plant_in, leader_in_ ? &leader_held : nullptr, est_held.data(),
+                                       applied_u.data(), k, h, substeps, nb);
+    const LeaderEstimate next = p.next;
+    const double u = p.u;
     const double t = static_cast<double>(k) * h;
-    const LeaderEstimate next = FollowerObserve(cfg, in, t, h);
-    double u = 0.0;
-    if (plant_ok) {
-      const long long m = plant.held.sample.step();
-      in.plant = CarryOwnPlant(FromMsg(plant.held.sample), &applied_u[static_cast<std::size_t>(m)], m, k, h, substeps);
-      u = FollowerControl(cfg, in, next, t, h);
-    }
     applied_u[static_cast<std::size_t>(k)] = u;
-    const double rec[kFollowerFields] = {in.plant.x, in.plant.v, own.xhat, own.vhat, u};
+    const double rec[kFollowerFields] = {p.plant.x, p.plant.v, own.xhat, own.vhat, u};
     if (!record_->Append(k, rec))
       return EndLoop(*rt_, stats, h, AgentState::kFailed, k,
                      "recording period " + std::to_string(k) + ": " + record_->error());

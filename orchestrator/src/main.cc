@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "ftc/cli_checks.h"
 #include "ftc/cli_common.h"
 #include "ftc/design.h"
 #include "ftc/graph.h"
@@ -67,6 +68,18 @@ int main(int argc, char** argv) {
   sim->add_option("--out", out, "output directory");
   sim->add_flag("--quiet", quiet, "print nothing on success");
   AddOverrides(sim, ov);
+  ftc::NetworkOptions sim_net;
+  double sim_rate = 0.0;
+  auto* sim_network =
+      sim->add_option("--network", sim_net.model,
+                      "predict a real-time run over this network: loss=F,delay=D,jitter=J,seed=N (docs/dds.md)")
+          ->check(ftc::NetworkModel());
+  sim->add_option("--rate", sim_rate, "with --network: the loop rate [Hz] of the real-time run (period 1/rate)")
+      ->check(CLI::Range(1.0, 100000.0))
+      ->needs(sim_network);
+  sim->add_option("--stale-after", sim_net.stale_after_s, "with --network: as ftc run's --stale-after [s]")
+      ->check(ftc::Positive("seconds"))
+      ->needs(sim_network);
 
   auto* design = app.add_subcommand("design", "print gains, theorem conditions and bounds");
   design->add_option("scenario", scenario, "scenario file (default: the paper's example)");
@@ -140,6 +153,10 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
+    if (sim->parsed() && !sim_net.model.empty() && !ov.scheme) {
+      ov.scheme = "implicit";  // as ftc run --mode realtime: forward Euler diverges at loop rates
+      if (!quiet) std::fprintf(stderr, "ftc simulate: --network uses --scheme implicit unless --scheme is given\n");
+    }
 #ifdef FTC_WITH_DDS
     if (run->parsed() && run_opts.on_agent_loss == "continue" && run_opts.mode != "realtime") {
       std::fprintf(stderr,
@@ -165,7 +182,10 @@ int main(int argc, char** argv) {
     }
     if (sim->parsed()) {
       std::string dir;
-      const int rc = ftc::RunSimulate(s, out, quiet, &dir);
+      ftc::Scenario sn = s;
+      if (sim_rate > 0.0) sn.simulation.period = 1.0 / sim_rate;
+      if (auto errors = ftc::ValidateScenario(sn); !errors.empty()) throw ftc::ScenarioError(errors);
+      const int rc = ftc::RunSimulate(sn, out, quiet, &dir, sim_net);
       return with_report ? std::max(rc, ftc::RunReport({dir}, "")) : rc;
     }
 #ifdef FTC_WITH_DDS

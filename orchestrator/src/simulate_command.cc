@@ -6,20 +6,35 @@
 #include "ftc/cli_common.h"
 #include "ftc/design.h"
 #include "ftc/graph.h"
+#include "ftc/link_spec.h"
+#include "ftc/networked_simulator.h"
 #include "ftc/run_output.h"
 #include "ftc/simulator.h"
 
 namespace ftc {
 
-int RunSimulate(const Scenario& s, const std::string& out_dir_flag, bool quiet, std::string* used_dir) {
+int RunSimulate(const Scenario& s, const std::string& out_dir_flag, bool quiet, std::string* used_dir,
+                const NetworkOptions& net) {
   const GraphModel g = BuildGraphModel(s.graph);
   const Design d = ComputeDesign(s, g);
-  const std::string dir = PrepareOutputDir(out_dir_flag, "simulate", s);
+  const bool networked = !net.model.empty();
+  const std::string dir = PrepareOutputDir(out_dir_flag, networked ? "simulate-network" : "simulate", s);
   if (used_dir != nullptr) *used_dir = dir;
   WriteJsonAtomic(dir + "/summary.json", PartialPlaceholder("simulate"));
   TrajectoryWriter writer(dir + "/trajectory.csv", s);
   const auto start = std::chrono::steady_clock::now();
-  const SimulationResult r = Simulate(s, d, g, writer, [] { return g_stop_requested.load(); });
+  auto stop = [] { return g_stop_requested.load(); };
+  SimulationResult r;
+  NetworkTally tally;
+  LinkModel model;
+  if (networked) {
+    model = ParseLinkModel(net.model);
+    const NetworkedResult nr = SimulateNetworked(s, d, g, model, net.stale_after_s, writer, stop);
+    r = nr.run;
+    tally = nr.tally;
+  } else {
+    r = Simulate(s, d, g, writer, stop);
+  }
   writer.Close();
   if (!writer.error().empty()) std::fprintf(stderr, "ftc simulate: %s\n", writer.error().c_str());
   RunStatus st;
@@ -28,10 +43,26 @@ int RunSimulate(const Scenario& s, const std::string& out_dir_flag, bool quiet, 
   st.reason = r.stop_reason.empty() ? writer.error() : r.stop_reason;
   st.periods = r.periods;
   st.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const auto summary = BuildSummary(s, d, writer.metrics(), st);
+  auto summary = BuildSummary(s, d, writer.metrics(), st);
+  if (networked) {
+    summary["network"] = {{"model", FormatLinkModel(model)},
+                          {"stale_after", net.stale_after_s},
+                          {"schedule", "ftc run --mode realtime's (core/realtime_step.h), zero compute time"},
+                          {"samples_sent", tally.sent},
+                          {"samples_lost", tally.lost},
+                          {"inputs_late", tally.late},
+                          {"inputs_missing", tally.missing}};
+  }
   WriteJsonAtomic(dir + "/summary.json", summary);
   if (!quiet) {
     std::printf("%s", FormatSettlingTable(summary).c_str());
+    if (networked) {
+      const SteadyState& ss = writer.metrics().steady();
+      std::printf("network %s: %lld of %lld samples lost; %lld inputs late (carried to t_k), %lld missing\n",
+                  FormatLinkModel(model).c_str(), tally.lost, tally.sent, tally.late, tally.missing);
+      std::printf("steady state (t >= %.3f s): max |x - x0| = %.3g, |v - v0| = %.3g, |xhat - x0| = %.3g, |vhat - v0| = %.3g\n",
+                  writer.metrics().steady_from(), ss.position, ss.velocity, ss.position_estimate, ss.velocity_estimate);
+    }
     std::printf("wrote %s/trajectory.csv (%lld rows) and %s/summary.json in %.2f s\n", dir.c_str(), writer.rows(),
                 dir.c_str(), st.wall_seconds);
   }

@@ -1,6 +1,7 @@
 #pragma once
-// `--network SPEC`: a LinkModel from "loss=0.01,seed=7" (keys: loss, a fraction in [0, 1) or a
-// percentage "1%"; seed, a non-negative integer). Every error at once, each naming its key.
+// `--network SPEC`: a LinkModel from "loss=0.05,delay=20ms,jitter=10ms,seed=7" (keys: loss, a
+// fraction in [0, 1) or a percentage "1%"; delay and jitter, durations "20ms", "500us" or
+// seconds, jitter <= delay; seed, a non-negative integer). Every error at once, each naming its key.
 
 #include <string>
 
@@ -10,7 +11,7 @@ namespace ftc {
 
 /// Throws ScenarioError listing every bad or unknown key of `spec`.
 LinkModel ParseLinkModel(const std::string& spec);
-/// The spec that ParseLinkModel reads back to the same model ("loss=0.01,seed=7").
+/// The spec that ParseLinkModel reads back to the same model ("loss=0.01,seed=7[,delay=..,jitter=..]").
 std::string FormatLinkModel(const LinkModel& m);
 
 }  // namespace ftc

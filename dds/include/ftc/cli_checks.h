@@ -6,6 +6,9 @@
 #include <cmath>
 #include <string>
 
+#include "ftc/link_spec.h"
+#include "ftc/scenario_yaml.h"  // ScenarioError
+
 namespace ftc {
 
 /// A finite number > 0; `unit` names what it counts ("seconds").
@@ -18,6 +21,22 @@ inline CLI::Validator Positive(const std::string& unit) {
         return {};
       },
       "SECONDS>0");
+}
+
+/// A link model spec for --network (ParseLinkModel): every error of it, each naming its key.
+inline CLI::Validator NetworkModel() {
+  return CLI::Validator(
+      [](std::string& spec) -> std::string {
+        try {
+          ParseLinkModel(spec);
+          return "";
+        } catch (const ScenarioError& e) {
+          std::string all;
+          for (const auto& m : e.errors()) all += (all.empty() ? "" : "; ") + m;
+          return all;
+        }
+      },
+      "SPEC");
 }
 
 }  // namespace ftc

@@ -1,0 +1,50 @@
+#pragma once
+// `ftc simulate --network MODEL`: what a network (LinkModel: loss, delay +- jitter) does to a
+// real-time run, predicted in one process. It runs the real-time schedule of `ftc run --mode
+// realtime` (core/realtime_step.h) as discrete events with zero compute time: every process
+// wakes at its phase, waits for its inputs of the period until its window ends, takes the
+// newest sample of each that has arrived, and sends at that instant; every sample on every
+// link (sender -> receiver) is lost or delayed by its own draw of the model. A follower's
+// period is RealtimeFollowerStep, the step the real-time processes run; the leader carries a
+// late plant sample with AdvanceLeader; the plant integrates each agent under the newest
+// control it holds (u = 0 when it is missing). Deterministic for a seed.
+//
+// With an ideal model (no loss, no delay) every sample is on time and this is `Simulate` with
+// period h, bit for bit (NetworkedSimulator.IdealNetworkIsTheSampledDataSimulation).
+//
+// Not modelled: compute time, OS scheduling and clock offsets; a neighbour's estimate of
+// period k+1 that arrives while a follower still waits for period k ends its wait in the
+// processes, and here only if the neighbour ran earlier in the period (followers are taken in
+// index order, the order of their phases).
+
+#include <functional>
+
+#include "ftc/design.h"
+#include "ftc/graph.h"
+#include "ftc/link_model.h"
+#include "ftc/metrics.h"
+#include "ftc/scenario.h"
+#include "ftc/simulator.h"
+
+namespace ftc {
+
+/// Counts of what the network did, summed over every link.
+struct NetworkTally {
+  long long sent = 0;     ///< samples sent, per link
+  long long lost = 0;     ///< of them lost
+  long long late = 0;     ///< inputs a period used from an earlier period (carried to t_k)
+  long long missing = 0;  ///< inputs a period had none of, or only older than stale_after_s
+};
+
+struct NetworkedResult {
+  SimulationResult run;
+  NetworkTally tally;
+};
+
+/// Runs the scenario's real-time schedule at period h = s.Period() over `net`. `stale_after_s`:
+/// ftc run's --stale-after. Records go to `sink` as in `Simulate`, with the plant's true states.
+NetworkedResult SimulateNetworked(const Scenario& s, const Design& d, const GraphModel& g, const LinkModel& net,
+                                  double stale_after_s, StepSink& sink,
+                                  const std::function<bool()>& should_stop = {});
+
+}  // namespace ftc

@@ -1,0 +1,67 @@
+#pragma once
+// The real-time schedule and a real-time follower's period, shared by the real-time processes
+// (dds/src/realtime_nodes.cc) and their prediction, `ftc simulate --network`
+// (networked_simulator.h): one step, two drivers (docs/processes.md, "Real time").
+//
+// Schedule of period k, in fractions of h after t_k = t0 + k h:
+//   plant       wakes 0.00, waits for every u_a(k-1) until 0.20, integrates [t_{k-1}, t_k], sends x(k)
+//   leader      wakes 0.10, waits for x_0(k) until 0.50, sends its state of period k and u_0(k)
+//   follower i  wakes 0.25 + 0.35 (i-1)/(N-1), waits for x_i(k), the leader and its neighbours
+//               until 0.85, sends u_i(k) and its estimate of period k+1
+// When every sample is on time this is exactly the sampled-data semantics of `ftc simulate`
+// with period h (u(k) acts on [t_k, t_{k+1}]).
+
+#include <vector>
+
+#include "ftc/agent.h"
+
+namespace ftc::realtime {
+
+constexpr double kPlantPhase = 0.0;
+constexpr double kPlantWindow = 0.2;
+constexpr double kLeaderPhase = 0.1;
+constexpr double kLeaderWindow = 0.5;
+constexpr double kFollowerFirst = 0.25;  ///< follower 1 wakes here, follower N at kFollowerLast
+constexpr double kFollowerLast = 0.6;
+constexpr double kFollowerWindow = 0.85;
+
+/// Follower i's wake phase: followers wake one after another, not all at once on two cores.
+inline double FollowerPhase(int i, int n) {
+  return n <= 1 ? kFollowerFirst : kFollowerFirst + (kFollowerLast - kFollowerFirst) * (i - 1) / (n - 1);
+}
+
+/// Whether period k may use a held sample of period m, sent `sent_age_s` ago: not older than
+/// --stale-after (`stale_s`) by its send stamp, nor by its period ((k - m) h: a sender that fell
+/// behind sends fresh samples of old periods). A missing input is left out (docs/processes.md).
+inline bool Usable(bool held, double sent_age_s, long long k, long long m, double h, double stale_s) {
+  return held && sent_age_s <= stale_s && static_cast<double>(k - m) * h <= stale_s;
+}
+
+/// One input of a real-time follower as period k sees it: the newest sample of period <= k it
+/// holds, and the acceleration observed over its last two samples (0 with fewer).
+struct HeldInput {
+  bool usable = false;  ///< held, and Usable
+  long long step = 0;   ///< its period m
+  PlantState value;     ///< (x, v) of a plant or leader sample, (xhat, vhat) of an estimate
+  double acceleration = 0.0;
+};
+
+struct FollowerPeriod {
+  LeaderEstimate next;  ///< (xh, vh)^{k+1}
+  double u = 0.0;       ///< u^k (0 without a usable plant sample)
+  PlantState plant;     ///< the plant sample used, carried to t_k ({0, 0} without one)
+};
+
+/// Follower i's period k in real time. A sample of an earlier period m < k is carried to t_k
+/// along the double integrator (PredictHeld): the leader's with its observed acceleration, a
+/// neighbour's estimate with it clamped to |a| <= u0max (LateAcceleration), the own plant
+/// sample with the controls this follower applied since, applied_u[m..k-1] (CarryOwnPlant).
+/// A neighbour that is not usable is left out of the sums; without a usable leader sample the
+/// period runs with b_i = 0; without a usable plant sample u = 0. On time, the samples are
+/// used as they are, bit for bit. `leader` is null when b_i = 0; `neighbours` follows
+/// c.neighbours; `scratch` is reused storage.
+FollowerPeriod RealtimeFollowerStep(const FollowerConfig& c, const LeaderEstimate& own, const HeldInput& plant,
+                                    const HeldInput* leader, const HeldInput* neighbours, const double* applied_u,
+                                    long long k, double h, int substeps, std::vector<NeighbourEstimate>& scratch);
+
+}  // namespace ftc::realtime

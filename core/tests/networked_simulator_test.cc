@@ -1,0 +1,88 @@
+// ftc simulate --network: the real-time schedule over a modelled network, in one process.
+#include "ftc/networked_simulator.h"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "ftc/simulator.h"
+
+namespace ftc {
+namespace {
+
+/// Every record's numbers, to compare two runs bit for bit.
+class Capture : public StepSink {
+ public:
+  void OnStep(const StepRecord& r) override {
+    values.insert(values.end(), {r.t, r.x0, r.v0, r.u0});
+    for (int i = 0; i < r.n; ++i) values.insert(values.end(), {r.x[i], r.v[i], r.xhat[i], r.vhat[i], r.u[i]});
+    last_tracking = ComputeErrors(r).tracking;
+  }
+  std::vector<double> values;
+  double last_tracking = 0.0;
+};
+
+Scenario AtRate(double hz, double duration) {
+  Scenario s = PaperExample();
+  s.simulation.period = 1.0 / hz;
+  s.simulation.scheme = Scheme::kImplicit;  // as ftc run --mode realtime
+  s.simulation.duration = duration;
+  return s;
+}
+
+TEST(NetworkedSimulator, IdealNetworkIsTheSampledDataSimulation) {
+  const Scenario s = AtRate(1000, 1.5);
+  const GraphModel g = BuildGraphModel(s.graph);
+  const Design d = ComputeDesign(s, g);
+  Capture a;
+  Capture b;
+  ASSERT_TRUE(Simulate(s, d, g, a).completed);
+  const NetworkedResult r = SimulateNetworked(s, d, g, LinkModel{}, 0.05, b);
+  ASSERT_TRUE(r.run.completed);
+  EXPECT_EQ(a.values, b.values);  // bit for bit: every sample on time
+  EXPECT_EQ(r.tally.lost, 0);
+  EXPECT_EQ(r.tally.late, 0);
+  EXPECT_EQ(r.tally.missing, 0);
+}
+
+TEST(NetworkedSimulator, LossIsCountedAndSeeded) {
+  const Scenario s = AtRate(1000, 0.5);
+  const GraphModel g = BuildGraphModel(s.graph);
+  const Design d = ComputeDesign(s, g);
+  Capture a;
+  Capture b;
+  Capture c;
+  const NetworkedResult ra = SimulateNetworked(s, d, g, LinkModel{0.1, 7}, 0.05, a);
+  const NetworkedResult rb = SimulateNetworked(s, d, g, LinkModel{0.1, 7}, 0.05, b);
+  const NetworkedResult rc = SimulateNetworked(s, d, g, LinkModel{0.1, 8}, 0.05, c);
+  ASSERT_TRUE(ra.run.completed);
+  EXPECT_EQ(a.values, b.values);  // same seed, same run
+  EXPECT_NE(a.values, c.values);
+  // Periods 0..500. Every period: the plant's N + 1 = 6 states and the leader's state to its
+  // 2 linked followers; every period but the last: u0, the 5 followers' controls and their
+  // estimates to each neighbour (2 |E| = 8); and the 8 estimates of period 0, sent before it.
+  EXPECT_EQ(ra.tally.sent, (6 + 2) * 501 + (1 + 5 + 8) * 500 + 8);
+  const double p = static_cast<double>(ra.tally.lost) / static_cast<double>(ra.tally.sent);
+  EXPECT_NEAR(p, 0.1, 0.02);  // 5 binomial sigmas of 11000 draws: 0.014
+  EXPECT_GT(ra.tally.late, 0);
+}
+
+TEST(NetworkedSimulator, ADelayOfAPeriodMakesInputsLateNotMissing) {
+  const Scenario s = AtRate(1000, 0.3);
+  const GraphModel g = BuildGraphModel(s.graph);
+  const Design d = ComputeDesign(s, g);
+  Capture a;
+  const NetworkedResult r = SimulateNetworked(s, d, g, LinkModel{0.0, 1, 0.0015, 0.0}, 0.05, a);
+  ASSERT_TRUE(r.run.completed);
+  EXPECT_EQ(r.tally.lost, 0);
+  EXPECT_GT(r.tally.late, r.tally.sent / 2);  // 1.5 periods: nearly every input is a period late
+  // Missing only in the first two periods, before anything arrived (12 inputs a period).
+  EXPECT_LT(r.tally.missing, 30);
+  // The same delay beyond --stale-after (2 ms with 1 ms): every input is missing.
+  Capture b;
+  const NetworkedResult r2 = SimulateNetworked(s, d, g, LinkModel{0.0, 1, 0.0015, 0.0}, 0.001, b);
+  EXPECT_GT(r2.tally.missing, r2.tally.sent / 2);
+}
+
+}  // namespace
+}  // namespace ftc
