@@ -152,6 +152,10 @@ std::pair<std::uint64_t, std::string> Bus::Foreign() {
   return {count, first};
 }
 
+std::uint64_t Bus::NetworkDelayed() const {
+  return losses_ ? losses_->delayed.load() : 0;
+}
+
 std::pair<std::uint64_t, std::uint64_t> Bus::NetworkLosses() const {
   if (!losses_) return {0, 0};
   return {losses_->sent.load(), losses_->lost.load()};
@@ -276,10 +280,14 @@ Bus::Bus(const BusOptions& o) : options_(o) {
   } else {
     throw std::runtime_error("unknown discovery mode '" + o.discovery + "' (loopback, multicast, peers, server)");
   }
-  if (!o.network.Lossless()) {
+  if (!o.network.Ideal()) {
     // Every datagram of this participant goes through the lossy transport, discovery too.
     auto lossy = std::make_shared<LossyTransportDescriptor>(udp, o.network, StreamOf(o.name));
     losses_ = lossy->counters;
+    if (!o.network.Delayless()) {
+      lossy->delays = std::make_shared<DelayLine>();
+      delays_ = lossy->delays;
+    }
     for (auto& t : qos.transport().user_transports) {
       if (t == udp) t = lossy;
     }
@@ -308,6 +316,8 @@ Bus::~Bus() {
 
 void Bus::Shutdown() {
   if (participant_ == nullptr) return;
+  // The delay line holds the participant's sender resources: it stops before they go.
+  if (delays_) delays_->Stop();
   for (auto* r : readers_) r->set_listener(nullptr);
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);

@@ -1,12 +1,29 @@
 #include "ftc/dds/lossy_transport.h"
 
+#include <fastdds/rtps/common/LocatorList.hpp>
+
+#include <condition_variable>
+#include <mutex>
+#include <queue>
 #include <string>
+#include <thread>
+#include <vector>
 
 namespace ftc::bus {
 
 namespace fr = eprosima::fastdds::rtps;
 
 namespace {
+
+/// Sends one datagram to one destination through the wrapped transport.
+bool SendOne(eprosima::fastrtps::rtps::SenderResource* low, const eprosima::fastrtps::rtps::octet* data,
+             std::uint32_t size, const eprosima::fastrtps::rtps::Locator_t& to,
+             const std::chrono::steady_clock::time_point& timeout) {
+  const std::vector<eprosima::fastrtps::rtps::Locator_t> one{to};
+  eprosima::fastrtps::rtps::Locators b(one.begin());
+  eprosima::fastrtps::rtps::Locators e(one.end());
+  return low->send(data, size, &b, &e, timeout);
+}
 
 class LossyTransport : public fr::ChainingTransport {
  public:
@@ -15,15 +32,30 @@ class LossyTransport : public fr::ChainingTransport {
 
   fr::TransportDescriptorInterface* get_configuration() override { return &descriptor_; }
 
+  /// Each destination on its own: lost, delayed (queued on the delay line) or sent now.
   bool send(eprosima::fastrtps::rtps::SenderResource* low, const eprosima::fastrtps::rtps::octet* buffer,
             std::uint32_t size, fr::LocatorsIterator* begin, fr::LocatorsIterator* end,
             const std::chrono::steady_clock::time_point& timeout) override {
-    const std::uint64_t index = counters_->sent.fetch_add(1, std::memory_order_relaxed);
-    if (Lost(descriptor_.model, descriptor_.stream, index)) {
-      counters_->lost.fetch_add(1, std::memory_order_relaxed);
-      return true;  // gone on the wire: the sender cannot tell
+    bool ok = true;
+    for (fr::LocatorsIterator& it = *begin; it != *end; ++it) {
+      const eprosima::fastrtps::rtps::Locator_t& to = *it;
+      const std::uint64_t index = counters_->sent.fetch_add(1, std::memory_order_relaxed);
+      if (Lost(descriptor_.model, descriptor_.stream, index)) {
+        counters_->lost.fetch_add(1, std::memory_order_relaxed);
+        continue;  // gone on the wire: the sender cannot tell
+      }
+      const double delay = Delay(descriptor_.model, descriptor_.stream, index);
+      if (delay > 0.0 && descriptor_.delays) {
+        const auto due = std::chrono::steady_clock::now() +
+                         std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(delay));
+        if (descriptor_.delays->Push(due, low, buffer, size, to)) {
+          counters_->delayed.fetch_add(1, std::memory_order_relaxed);
+          continue;
+        }
+      }
+      ok = SendOne(low, buffer, size, to, timeout) && ok;
     }
-    return low->send(buffer, size, begin, end, timeout);
+    return ok;
   }
 
   void receive(fr::TransportReceiverInterface* next, const eprosima::fastrtps::rtps::octet* buffer, std::uint32_t size,
@@ -38,6 +70,73 @@ class LossyTransport : public fr::ChainingTransport {
 };
 
 }  // namespace
+
+struct DelayLine::Impl {
+  struct Datagram {
+    std::chrono::steady_clock::time_point due;
+    eprosima::fastrtps::rtps::SenderResource* low = nullptr;
+    std::vector<eprosima::fastrtps::rtps::octet> data;
+    eprosima::fastrtps::rtps::Locator_t to;
+    bool operator<(const Datagram& o) const { return due > o.due; }  // the earliest on top
+  };
+  std::mutex mutex;
+  std::condition_variable wake;
+  std::priority_queue<Datagram> queue;
+  bool stopped = false;
+  std::thread thread;
+
+  void Run() {
+    std::unique_lock<std::mutex> lock(mutex);
+    while (!stopped) {
+      if (queue.empty()) {
+        wake.wait(lock);
+        continue;
+      }
+      const auto due = queue.top().due;
+      if (std::chrono::steady_clock::now() < due) {
+        wake.wait_until(lock, due);
+        continue;
+      }
+      Datagram d = queue.top();
+      queue.pop();
+      lock.unlock();  // the send may take a while; Push goes on meanwhile
+      SendOne(d.low, d.data.data(), static_cast<std::uint32_t>(d.data.size()), d.to,
+              std::chrono::steady_clock::now() + std::chrono::milliseconds(10));
+      lock.lock();
+    }
+  }
+};
+
+DelayLine::DelayLine() : impl_(std::make_unique<Impl>()) {
+  impl_->thread = std::thread([this] { impl_->Run(); });
+}
+
+DelayLine::~DelayLine() {
+  Stop();
+}
+
+bool DelayLine::Push(std::chrono::steady_clock::time_point due, eprosima::fastrtps::rtps::SenderResource* low,
+                     const eprosima::fastrtps::rtps::octet* data, std::uint32_t size,
+                     const eprosima::fastrtps::rtps::Locator_t& destination) {
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    if (impl_->stopped) return false;
+    impl_->queue.push({due, low, std::vector<eprosima::fastrtps::rtps::octet>(data, data + size), destination});
+  }
+  impl_->wake.notify_one();
+  return true;
+}
+
+void DelayLine::Stop() {
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    if (impl_->stopped && !impl_->thread.joinable()) return;
+    impl_->stopped = true;
+    while (!impl_->queue.empty()) impl_->queue.pop();  // in flight when the process ends: lost
+  }
+  impl_->wake.notify_one();
+  if (impl_->thread.joinable()) impl_->thread.join();
+}
 
 fr::TransportInterface* LossyTransportDescriptor::create_transport() const {
   return new LossyTransport(*this);

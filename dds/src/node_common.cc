@@ -321,8 +321,8 @@ int LockstepDriver::Run() {
 
 void NodeRuntime::Finish(AgentState s, long long step, const std::string& message, double linger_s) {
   if (const auto [sent, lost] = bus_->NetworkLosses(); sent > 0)
-    spdlog::info("{}: the network model lost {} of {} datagrams sent ({:.2f} %)", name_, lost, sent,
-                 100.0 * static_cast<double>(lost) / static_cast<double>(sent));
+    spdlog::info("{}: the network model lost {} of {} datagrams sent ({:.2f} %) and delayed {}", name_, lost, sent,
+                 100.0 * static_cast<double>(lost) / static_cast<double>(sent), bus_->NetworkDelayed());
   Report(s, step, message);
   const auto deadline =
       std::chrono::steady_clock::now() +

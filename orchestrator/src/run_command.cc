@@ -57,7 +57,7 @@ void AddRunOptions(CLI::App* app, RunOptions& o) {
       "--realtime-priority,!--no-realtime-priority", o.realtime_priority,
       "real time: agents ask for SCHED_FIFO and locked memory (default; refused where not permitted, and said so)");
   app->add_option("--network", o.network,
-                  "lose datagrams on send as this model says: loss=FRACTION[,seed=N] (every process; docs/dds.md)")
+                  "lose and delay datagrams on send as this model says: loss=F,delay=D,jitter=J,seed=N (every process; docs/dds.md)")
       ->check(bus::NetworkSpec());
   app->add_option("--secure", o.secure_dir,
                   "DDS Security directory from `ftc security init`: authenticated, access-controlled, encrypted")

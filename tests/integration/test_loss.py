@@ -2,6 +2,7 @@
 dds/include/ftc/dds/lossy_transport.h): reliable topics repair every lost sample, so the run
 completes and equals `ftc simulate` byte for byte, and each process logs how many datagrams the
 model lost (so a test that lost nothing cannot pass)."""
+import json
 import os
 import re
 import unittest
@@ -28,10 +29,43 @@ class Loss(unittest.TestCase):
             self.assertAlmostEqual(lost / sent, 0.1, delta=5 * (0.09 / sent) ** 0.5 + 1e-9, msg=name)
 
     def test_a_bad_network_spec_names_each_key(self):
-        r = run([FTC, "run", "--network", "loss=2,jitter=1", "--out", os.path.join(tmpdir("loss-bad"), "x")])
+        r = run([FTC, "run", "--network", "loss=2,latency=1", "--out", os.path.join(tmpdir("loss-bad"), "x")])
         self.assertEqual(r.returncode, 2)
         self.assertIn("loss: 2 loses every datagram", r.stderr)
-        self.assertIn("unknown key 'jitter'", r.stderr)
+        self.assertIn("unknown key 'latency'", r.stderr)
+        r = run([FTC, "simulate", "--network", "delay=1ms,jitter=2ms", "--quiet"])
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("jitter exceeds delay", r.stderr)
+        r = run([FTC, "simulate", "--rate", "100", "--quiet"])  # --rate belongs to --network
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("--network", r.stderr)
+
+    def test_real_time_samples_arrive_no_sooner_than_the_delay(self):
+        # A fixed 3 ms delay (3 periods at 1 kHz) on every datagram: every sample a follower
+        # uses is at least 3 ms old (its age runs from the sender's stamp), where on plain
+        # loopback the median age is a fraction of a millisecond; and the run still completes.
+        out = os.path.join(tmpdir("delay"), "run")
+        r = run([FTC, "run", "--mode", "realtime", "--duration", "0.5", "--network", "delay=3ms", "--out", out,
+                 "--no-progress"], timeout=300)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(os.path.join(out, "records", "follower-1.loop.json")) as f:
+            inputs = json.load(f)["inputs"]
+        for topic in ("ftc/leader", "ftc/est/3", "ftc/plant/1"):
+            self.assertGreaterEqual(inputs[topic]["age_us"]["p50"], 3000.0, topic)
+            self.assertGreater(inputs[topic]["stale"], 400, topic)  # carried from an earlier period
+        m = re.search(r"delayed (\d+)", read_file(os.path.join(out, "logs", "follower-1.log")))
+        self.assertIsNotNone(m)
+        self.assertGreater(int(m.group(1)), 1000)
+
+    def test_simulate_predicts_the_same_schedule_over_the_network(self):
+        out = os.path.join(tmpdir("simnet"), "sim")
+        r = run([FTC, "simulate", "--network", "delay=3ms", "--rate", "1000", "--duration", "0.5", "--out", out,
+                 "--quiet"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(os.path.join(out, "summary.json")) as f:
+            net = json.load(f)["network"]
+        self.assertEqual(net["samples_lost"], 0)
+        self.assertGreater(net["inputs_late"], net["samples_sent"] // 2)
 
 
 if __name__ == "__main__":

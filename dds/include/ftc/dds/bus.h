@@ -301,6 +301,7 @@ class Reader : public ReaderBase {
 };
 
 struct LossCounters;
+class DelayLine;
 
 /// One DomainParticipant with its publisher and subscriber.
 class Bus {
@@ -348,6 +349,8 @@ class Bus {
   /// Datagrams this participant sent and those of them the network model lost ({0, 0} when
   /// lossless).
   [[nodiscard]] std::pair<std::uint64_t, std::uint64_t> NetworkLosses() const;
+  /// Datagrams (per destination) the network model delayed.
+  [[nodiscard]] std::uint64_t NetworkDelayed() const;
   /// Deletes every entity and the participant (idempotent). Owners of Readers call it before
   /// their readers are destroyed, so no listener outlives its object.
   void Shutdown();
@@ -364,6 +367,7 @@ class Bus {
 
   BusOptions options_;
   std::shared_ptr<LossCounters> losses_;  ///< the lossy transport's, when options_.network loses
+  std::shared_ptr<DelayLine> delays_;     ///< its delay line, when options_.network delays
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
