@@ -81,7 +81,6 @@ TEST(Graph, NegativeLeaderLinkIsAnError) {
   EXPECT_TRUE(AnyContains(ValidateGraph(g), "leader link b_1 must be finite and >= 0"));
 }
 
-
 // The paper's graph (edges 1-3, 1-4, 1-5, 2-5; b1 = b2 = 1) as followers leave a run
 // (ftc run --on-agent-loss continue).
 TEST(RemainingGraph, WithoutFollower4EveryOtherStillHearsTheLeader) {

@@ -60,7 +60,7 @@ TEST(Metrics, SettlingJudgesOnlyTheFollowersThatRemained) {
   EXPECT_FALSE(all.tracking().Time(0.1).has_value());
   ASSERT_TRUE(judged.tracking().Time(0.1).has_value());
   EXPECT_NEAR(*judged.tracking().Time(0.1), 0.3, 1e-15);  // (k_last + 1) h = 3 * 0.1
-  EXPECT_EQ(judged.steady().position, 1.0);                // steady_from 0: includes k < 3
+  EXPECT_EQ(judged.steady().position, 1.0);               // steady_from 0: includes k < 3
 }
 
 }  // namespace

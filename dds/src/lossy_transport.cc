@@ -46,8 +46,9 @@ class LossyTransport : public fr::ChainingTransport {
       }
       const double delay = Delay(descriptor_.model, descriptor_.stream, index);
       if (delay > 0.0 && descriptor_.delays) {
-        const auto due = std::chrono::steady_clock::now() +
-                         std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(delay));
+        const auto due =
+            std::chrono::steady_clock::now() +
+            std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(delay));
         if (descriptor_.delays->Push(due, low, buffer, size, to)) {
           counters_->delayed.fetch_add(1, std::memory_order_relaxed);
           continue;

@@ -175,9 +175,10 @@ int FollowerNode::RunRealtime() {
     // Which inputs the period may use (Account), and how late ones are carried to t_k:
     // RealtimeFollowerStep (core/realtime_step.h), the step `ftc simulate --network` runs too.
     const realtime::HeldInput plant_in = ToHeld(plant, Account(stats, plant, k, h, stale_us), h);
-    const realtime::HeldInput leader_held = leader_in_ ? ToHeld(leader, Account(stats, leader, k, h, stale_us), h)
-                                                       : realtime::HeldInput{};
-    for (std::size_t n = 0; n < est.size(); ++n) est_held[n] = ToHeld(est[n], Account(stats, est[n], k, h, stale_us), h);
+    const realtime::HeldInput leader_held =
+        leader_in_ ? ToHeld(leader, Account(stats, leader, k, h, stale_us), h) : realtime::HeldInput{};
+    for (std::size_t n = 0; n < est.size(); ++n)
+      est_held[n] = ToHeld(est[n], Account(stats, est[n], k, h, stale_us), h);
     const realtime::FollowerPeriod p =
         realtime::RealtimeFollowerStep(config_, own, plant_in, leader_in_ ? &leader_held : nullptr, est_held.data(),
                                        applied_u.data(), k, h, substeps, nb);

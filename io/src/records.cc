@@ -177,8 +177,12 @@ MergeResult MergeRecords(const Scenario& s, const RecordFile& leader, const std:
       u[i] = r[4];
     }
     const double* l = &leader.values[kk * kLeaderFields];
-    StepRecord rec{k,       static_cast<double>(k) * h, l[0], l[1], l[2], n, x.data(), v.data(), xh.data(), vh.data(),
-                   u.data(), lost.empty() ? nullptr : present.get()};
+    StepRecord rec{k,         static_cast<double>(k) * h,
+                   l[0],      l[1],
+                   l[2],      n,
+                   x.data(),  v.data(),
+                   xh.data(), vh.data(),
+                   u.data(),  lost.empty() ? nullptr : present.get()};
     if (plant != nullptr) {
       if (kk >= plant->k.size() || plant->k[kk] != k) {
         m.problem = "the plant recorded periods 0.." + std::to_string(static_cast<long long>(plant->k.size()) - 1);

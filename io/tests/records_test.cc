@@ -105,7 +105,8 @@ TEST(Records, ALostFollowerMayEndEarlyAndIsAbsentAfterwards) {
   std::filesystem::create_directories(dir1);
   WriteRun(dir1, 5, 3);
   CollectSink sink1;
-  const MergeResult m1 = MergeRecords(Small(), ReadRecordFile(dir1 + "/leader.bin"), Followers(dir1), sink1, nullptr, {4});
+  const MergeResult m1 =
+      MergeRecords(Small(), ReadRecordFile(dir1 + "/leader.bin"), Followers(dir1), sink1, nullptr, {4});
   EXPECT_EQ(m1.periods, 3);
   EXPECT_NE(m1.problem.find("follower 2 recorded periods 0..2"), std::string::npos) << m1.problem;
 }

@@ -5,8 +5,8 @@
 
 namespace ftc {
 
-MergeResult CollectRecords(const Scenario& s, const std::string& dir, const std::string& mode,
-                           TrajectoryWriter& writer, const std::vector<int>& lost) {
+MergeResult CollectRecords(const Scenario& s, const std::string& dir, const std::string& mode, TrajectoryWriter& writer,
+                           const std::vector<int>& lost) {
   const std::string rec = dir + "/records/";
   const RecordFile leader = ReadRecordFile(rec + "leader.bin");
   std::vector<RecordFile> followers;

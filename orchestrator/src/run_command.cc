@@ -57,7 +57,8 @@ void AddRunOptions(CLI::App* app, RunOptions& o) {
       "--realtime-priority,!--no-realtime-priority", o.realtime_priority,
       "real time: agents ask for SCHED_FIFO and locked memory (default; refused where not permitted, and said so)");
   app->add_option("--network", o.network,
-                  "lose and delay datagrams on send as this model says: loss=F,delay=D,jitter=J,seed=N (every process; docs/dds.md)")
+                  "lose and delay datagrams on send as this model says: loss=F,delay=D,jitter=J,seed=N (every process; "
+                  "docs/dds.md)")
       ->check(bus::NetworkSpec());
   app->add_option("--secure", o.secure_dir,
                   "DDS Security directory from `ftc security init`: authenticated, access-controlled, encrypted")
@@ -404,8 +405,8 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   facts.lost = monitor.lost();
   if (!lost.empty()) {
     facts.remaining = Remaining(g, lost);
-    facts.remaining_conditions = ObserverGainConditions(s, d, static_cast<int>(facts.remaining->followers.size()),
-                                                        facts.remaining->lambda_min);
+    facts.remaining_conditions =
+        ObserverGainConditions(s, d, static_cast<int>(facts.remaining->followers.size()), facts.remaining->lambda_min);
   }
   facts.foreign_status = gate.rejected();
   facts.foreign_status_from = gate.first_rejected();

@@ -79,8 +79,9 @@ void RunMonitor::OnExit(int agent, long long pid, const std::string& how) {
   if (agent < 0 || agent > n_ + 1) return;
   const AgentView& v = agents_[static_cast<std::size_t>(agent)];
   if (v.state == bus::AgentState::kDone || v.lost) return;  // it finished, then exited: as it should
-  LoseOrFail(agent, v.name + " (pid " + std::to_string(pid) + ") " + how + " after reporting period " + std::to_string(v.step) +
-       (v.message.empty() ? "" : "; its last status: " + v.message) + "; see logs/" + v.name + ".log");
+  LoseOrFail(agent, v.name + " (pid " + std::to_string(pid) + ") " + how + " after reporting period " +
+                        std::to_string(v.step) + (v.message.empty() ? "" : "; its last status: " + v.message) +
+                        "; see logs/" + v.name + ".log");
 }
 
 void RunMonitor::OnInterrupt() {
@@ -153,8 +154,9 @@ RunMonitor::Action RunMonitor::Running(Clock::time_point now) {
     const double silent = Seconds(now - v.last_seen);
     if (silent > stall_timeout_s_) {
       LoseOrFail(static_cast<int>(a), v.name + " (pid " + std::to_string(v.pid) + ") has sent no status for " +
-           InWords(std::round(silent * 10.0) / 10.0) + " s (stall timeout " + InWords(stall_timeout_s_) +
-           " s) after period " + std::to_string(v.step) + ": it is hung or frozen" + WaitingBesides(v));
+                                          InWords(std::round(silent * 10.0) / 10.0) + " s (stall timeout " +
+                                          InWords(stall_timeout_s_) + " s) after period " + std::to_string(v.step) +
+                                          ": it is hung or frozen" + WaitingBesides(v));
       if (!failure_.empty()) return Action::kWait;
     }
   }

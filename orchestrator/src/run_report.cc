@@ -91,10 +91,8 @@ Overrun WorstOverrun(const DistributedFacts& f) {
 nlohmann::json LostJson(const std::vector<LostAgent>& lost, int n) {
   nlohmann::json out = nlohmann::json::array();
   for (const auto& l : lost) {
-    out.push_back({{"name", AgentName(l.agent, n)},
-                   {"follower", l.agent},
-                   {"last_period", l.step},
-                   {"reason", l.reason}});
+    out.push_back(
+        {{"name", AgentName(l.agent, n)}, {"follower", l.agent}, {"last_period", l.step}, {"reason", l.reason}});
   }
   return out;
 }
@@ -109,7 +107,8 @@ void AddLosses(nlohmann::json& summary, const DistributedFacts& f) {
   nlohmann::json conditions = nlohmann::json::array();
   bool holds = true;
   for (const auto& c : f.remaining_conditions) {
-    conditions.push_back({{"name", c.name}, {"theorem", c.theorem}, {"lhs", c.lhs}, {"rhs", c.rhs}, {"holds", c.holds}});
+    conditions.push_back(
+        {{"name", c.name}, {"theorem", c.theorem}, {"lhs", c.lhs}, {"rhs", c.rhs}, {"holds", c.holds}});
     holds = holds && c.holds;
   }
   summary["remaining_graph"] = {{"followers", f.remaining->followers},
@@ -207,12 +206,13 @@ std::string FormatRunReport(const nlohmann::json& summary, const DistributedFact
   if (!f.lost.empty() && f.remaining) {
     std::string judged;
     for (int i : f.remaining->followers) judged += (judged.empty() ? "" : ", ") + std::to_string(i);
-    out += Format("the settling times above judge followers %s (lambda_min of their graph %.4g; Theorem 3's gain "
-                  "conditions %s there)\n",
-                  judged.c_str(), f.remaining->lambda_min,
-                  summary.value("remaining_graph", nlohmann::json::object()).value("theorem3_gain_conditions_hold", false)
-                      ? "hold"
-                      : "do NOT hold");
+    out += Format(
+        "the settling times above judge followers %s (lambda_min of their graph %.4g; Theorem 3's gain "
+        "conditions %s there)\n",
+        judged.c_str(), f.remaining->lambda_min,
+        summary.value("remaining_graph", nlohmann::json::object()).value("theorem3_gain_conditions_hold", false)
+            ? "hold"
+            : "do NOT hold");
   }
   for (const auto& p : f.processes) {
     if (p.foreign > 0)

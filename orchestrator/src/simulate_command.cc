@@ -60,8 +60,9 @@ int RunSimulate(const Scenario& s, const std::string& out_dir_flag, bool quiet, 
       const SteadyState& ss = writer.metrics().steady();
       std::printf("network %s: %lld of %lld samples lost; %lld inputs late (carried to t_k), %lld missing\n",
                   FormatLinkModel(model).c_str(), tally.lost, tally.sent, tally.late, tally.missing);
-      std::printf("steady state (t >= %.3f s): max |x - x0| = %.3g, |v - v0| = %.3g, |xhat - x0| = %.3g, |vhat - v0| = %.3g\n",
-                  writer.metrics().steady_from(), ss.position, ss.velocity, ss.position_estimate, ss.velocity_estimate);
+      std::printf(
+          "steady state (t >= %.3f s): max |x - x0| = %.3g, |v - v0| = %.3g, |xhat - x0| = %.3g, |vhat - v0| = %.3g\n",
+          writer.metrics().steady_from(), ss.position, ss.velocity, ss.position_estimate, ss.velocity_estimate);
     }
     std::printf("wrote %s/trajectory.csv (%lld rows) and %s/summary.json in %.2f s\n", dir.c_str(), writer.rows(),
                 dir.c_str(), st.wall_seconds);

@@ -185,7 +185,8 @@ TEST(RunMonitorContinue, AFollowerThatDiesIsLostAndTheRunGoesOnToItsEnd) {
   ASSERT_EQ(m.lost().size(), 1U);
   EXPECT_EQ(m.lost()[0].agent, 4);
   EXPECT_EQ(m.lost()[0].step, 40);
-  EXPECT_EQ(m.lost()[0].reason, "follower-4 (pid 104) killed by signal 9 after reporting period 40; see logs/follower-4.log");
+  EXPECT_EQ(m.lost()[0].reason,
+            "follower-4 (pid 104) killed by signal 9 after reporting period 40; see logs/follower-4.log");
   // A lost follower does not hold the run's progress back, nor its end, nor come back.
   for (int a : {0, 1, 2, 3, 5, 6}) m.OnStatus({a, AgentState::kRunning, 90, 100 + a, "", 0.0, 0, ""}, At(1.0));
   EXPECT_EQ(m.min_step(), 90);

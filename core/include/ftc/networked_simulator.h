@@ -44,7 +44,6 @@ struct NetworkedResult {
 /// Runs the scenario's real-time schedule at period h = s.Period() over `net`. `stale_after_s`:
 /// ftc run's --stale-after. Records go to `sink` as in `Simulate`, with the plant's true states.
 NetworkedResult SimulateNetworked(const Scenario& s, const Design& d, const GraphModel& g, const LinkModel& net,
-                                  double stale_after_s, StepSink& sink,
-                                  const std::function<bool()>& should_stop = {});
+                                  double stale_after_s, StepSink& sink, const std::function<bool()>& should_stop = {});
 
 }  // namespace ftc

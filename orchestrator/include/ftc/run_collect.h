@@ -18,8 +18,8 @@ namespace ftc {
 /// states are the trajectory there) into `writer`. A missing or damaged record file is the
 /// result's problem, naming the file, never an exception. The followers in `lost` (1..N: the
 /// run went on without them) may have ended early, and the metrics judge the others only.
-MergeResult CollectRecords(const Scenario& s, const std::string& dir, const std::string& mode,
-                           TrajectoryWriter& writer, const std::vector<int>& lost = {});
+MergeResult CollectRecords(const Scenario& s, const std::string& dir, const std::string& mode, TrajectoryWriter& writer,
+                           const std::vector<int>& lost = {});
 
 /// The loop statistics of each named process (<dir>/records/NAME.loop.json), by name; a
 /// process without a readable file is left out.

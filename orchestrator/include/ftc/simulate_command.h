@@ -7,8 +7,8 @@ namespace ftc {
 
 /// `ftc simulate --network`: predict a real-time run over a modelled network.
 struct NetworkOptions {
-  std::string model;             ///< link model spec (ParseLinkModel); empty: the sampled-data simulation
-  double stale_after_s = 0.05;   ///< as ftc run's --stale-after
+  std::string model;            ///< link model spec (ParseLinkModel); empty: the sampled-data simulation
+  double stale_after_s = 0.05;  ///< as ftc run's --stale-after
 };
 
 /// `ftc simulate`: in-process run, writes trajectory.csv and summary.json. Returns the exit
