@@ -115,14 +115,15 @@ class Network {
 }  // namespace
 
 NetworkedResult SimulateNetworked(const Scenario& s, const Design& d, const GraphModel& g, const LinkModel& net,
-                                  double stale_after_s, StepSink& sink, const std::function<bool()>& should_stop) {
+                                  const RealtimeOptions& o, StepSink& sink, const std::function<bool()>& should_stop) {
   namespace rt = realtime;
   const int n = g.n;
   const auto nn = static_cast<std::size_t>(n);
   const double h = s.Period();
   const int substeps = s.SubSteps();
   const long long steps = s.Steps();
-  Network network(net, h, stale_after_s);
+  const int lead = std::max(0, o.control_lead);
+  Network network(net, h, o.stale_after_s);
   std::vector<FollowerConfig> configs;
   for (int i = 1; i <= n; ++i) configs.push_back(MakeFollowerConfig(s, d, g, i));
   // Links, by receiver: the plant's controls (from agent a), the leader's plant sample, each
@@ -160,7 +161,8 @@ NetworkedResult SimulateNetworked(const Scenario& s, const Design& d, const Grap
     own[i] = {s.followers[i].xhat0, s.followers[i].vhat0};
     send_estimate(i, 0, own[i], (-1.0 + rt::FollowerPhase(static_cast<int>(i) + 1, n)) * h);
   }
-  std::vector<std::vector<double>> applied_u(nn, std::vector<double>(static_cast<std::size_t>(steps) + 1, 0.0));
+  // u_i(m) the plant applies over [t_m, t_{m+1}] as follower i planned it, m <= k + D.
+  std::vector<std::vector<double>> applied_u(nn, std::vector<double>(static_cast<std::size_t>(steps + lead) + 1, 0.0));
   std::vector<double> x(nn), v(nn), xh(nn), vh(nn), u(nn);
   std::vector<rt::HeldInput> held_est;
   std::vector<NeighbourEstimate> scratch;
@@ -193,7 +195,9 @@ NetworkedResult SimulateNetworked(const Scenario& s, const Design& d, const Grap
     for (std::size_t i = 0; i < nn; ++i) {
       if (configs[i].b > 0.0) network.Send(leader_in[i], {k, lt, 0.0, x0, 0.0});
     }
-    if (k < steps) network.Send(control[0], {k, lt, 0.0, {}, u0});
+    // u0 is known ahead: it goes out D periods early, and the first D at period 0.
+    for (long long m = k == 0 ? 0 : k + lead; m <= k + lead && m < steps; ++m)
+      network.Send(control[0], {m, lt, 0.0, {}, LeaderInput(s, static_cast<double>(m) * h)});
     // The followers, in the order of their phases.
     for (std::size_t i = 0; i < nn; ++i) {
       const FollowerConfig& c = configs[i];
@@ -211,15 +215,13 @@ NetworkedResult SimulateNetworked(const Scenario& s, const Design& d, const Grap
       held_est.clear();
       for (const Link& e : est_in[i]) held_est.push_back(network.Held(e, k, ft));
       const rt::FollowerPeriod out = rt::RealtimeFollowerStep(c, own[i], p, linked ? &l : nullptr, held_est.data(),
-                                                              applied_u[i].data(), k, h, substeps, scratch);
-      applied_u[i][static_cast<std::size_t>(k)] = out.u;
+                                                              applied_u[i].data(), k, h, substeps, scratch, lead);
+      applied_u[i][static_cast<std::size_t>(k + lead)] = out.u;
       xh[i] = own[i].xhat;
       vh[i] = own[i].vhat;
-      u[i] = out.u;
-      if (k < steps) {
-        network.Send(control[i + 1], {k, ft, 0.0, {}, out.u});
-        send_estimate(i, k + 1, out.next, ft);
-      }
+      u[i] = applied_u[i][static_cast<std::size_t>(k)];
+      if (k + lead < steps) network.Send(control[i + 1], {k + lead, ft, 0.0, {}, out.u});
+      if (k < steps) send_estimate(i, k + 1, out.next, ft);
       own[i] = out.next;
     }
     for (std::size_t i = 0; i < nn; ++i) {

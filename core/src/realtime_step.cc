@@ -4,7 +4,8 @@ namespace ftc::realtime {
 
 FollowerPeriod RealtimeFollowerStep(const FollowerConfig& c, const LeaderEstimate& own, const HeldInput& plant,
                                     const HeldInput* leader, const HeldInput* neighbours, const double* applied_u,
-                                    long long k, double h, int substeps, std::vector<NeighbourEstimate>& scratch) {
+                                    long long k, double h, int substeps, std::vector<NeighbourEstimate>& scratch,
+                                    int lead) {
   auto lag = [&](long long m) { return static_cast<double>(k - m) * h; };
   scratch.clear();
   for (std::size_t n = 0; n < c.neighbours.size(); ++n) {
@@ -32,11 +33,25 @@ FollowerPeriod RealtimeFollowerStep(const FollowerConfig& c, const LeaderEstimat
   const double t = static_cast<double>(k) * h;
   FollowerPeriod out;
   out.next = FollowerObserve(*cfg, in, t, h);
-  if (plant.usable) {
-    in.plant = CarryOwnPlant(plant.value, &applied_u[plant.step], plant.step, k, h, substeps);
-    out.u = FollowerControl(*cfg, in, out.next, t, h);
-  }
+  if (!plant.usable) return out;
+  in.plant = CarryOwnPlant(plant.value, &applied_u[plant.step], plant.step, k, h, substeps);
   out.plant = in.plant;
+  if (lead <= 0) {
+    out.u = FollowerControl(*cfg, in, out.next, t, h);
+    return out;
+  }
+  // u(k + D) from the state the plant will have at t_{k+D} and the estimate carried there.
+  const long long j = k + lead;
+  in.plant = CarryOwnPlant(in.plant, &applied_u[k], k, j, h, substeps);
+  // The estimate is carried with its velocity only: its change from period to period is mostly
+  // the observer's chattering (vhat moves by up to kappa_v zeta_v h), which carried D periods
+  // ahead would drive the sliding-mode law into its bounds. Measured with ftc simulate
+  // --network, 1 kHz, 1 ms +- 0.5 ms, D = 2, seeds 1-5: steady |v - v0| 0.0053-0.014 this way,
+  // 0.0051-0.025 with the clamped observed acceleration.
+  const PlantState at_j = PredictHeld({out.next.xhat, out.next.vhat}, 0.0, static_cast<double>(lead - 1) * h);
+  const PlantState after_j = PredictHeld({out.next.xhat, out.next.vhat}, 0.0, static_cast<double>(lead) * h);
+  in.own = {at_j.x, at_j.v};
+  out.u = FollowerControl(*cfg, in, {after_j.x, after_j.v}, static_cast<double>(j) * h, h);
   return out;
 }
 

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <vector>
 
 #include "ftc/simulator.h"
@@ -37,7 +38,7 @@ TEST(NetworkedSimulator, IdealNetworkIsTheSampledDataSimulation) {
   Capture a;
   Capture b;
   ASSERT_TRUE(Simulate(s, d, g, a).completed);
-  const NetworkedResult r = SimulateNetworked(s, d, g, LinkModel{}, 0.05, b);
+  const NetworkedResult r = SimulateNetworked(s, d, g, LinkModel{}, {}, b);
   ASSERT_TRUE(r.run.completed);
   EXPECT_EQ(a.values, b.values);  // bit for bit: every sample on time
   EXPECT_EQ(r.tally.lost, 0);
@@ -52,9 +53,9 @@ TEST(NetworkedSimulator, LossIsCountedAndSeeded) {
   Capture a;
   Capture b;
   Capture c;
-  const NetworkedResult ra = SimulateNetworked(s, d, g, LinkModel{0.1, 7}, 0.05, a);
-  const NetworkedResult rb = SimulateNetworked(s, d, g, LinkModel{0.1, 7}, 0.05, b);
-  const NetworkedResult rc = SimulateNetworked(s, d, g, LinkModel{0.1, 8}, 0.05, c);
+  const NetworkedResult ra = SimulateNetworked(s, d, g, LinkModel{0.1, 7}, {}, a);
+  const NetworkedResult rb = SimulateNetworked(s, d, g, LinkModel{0.1, 7}, {}, b);
+  const NetworkedResult rc = SimulateNetworked(s, d, g, LinkModel{0.1, 8}, {}, c);
   ASSERT_TRUE(ra.run.completed);
   EXPECT_EQ(a.values, b.values);  // same seed, same run
   EXPECT_NE(a.values, c.values);
@@ -72,7 +73,7 @@ TEST(NetworkedSimulator, ADelayOfAPeriodMakesInputsLateNotMissing) {
   const GraphModel g = BuildGraphModel(s.graph);
   const Design d = ComputeDesign(s, g);
   Capture a;
-  const NetworkedResult r = SimulateNetworked(s, d, g, LinkModel{0.0, 1, 0.0015, 0.0}, 0.05, a);
+  const NetworkedResult r = SimulateNetworked(s, d, g, LinkModel{0.0, 1, 0.0015, 0.0}, {}, a);
   ASSERT_TRUE(r.run.completed);
   EXPECT_EQ(r.tally.lost, 0);
   EXPECT_GT(r.tally.late, r.tally.sent / 2);  // 1.5 periods: nearly every input is a period late
@@ -80,8 +81,37 @@ TEST(NetworkedSimulator, ADelayOfAPeriodMakesInputsLateNotMissing) {
   EXPECT_LT(r.tally.missing, 30);
   // The same delay beyond --stale-after (2 ms with 1 ms): every input is missing.
   Capture b;
-  const NetworkedResult r2 = SimulateNetworked(s, d, g, LinkModel{0.0, 1, 0.0015, 0.0}, 0.001, b);
+  const NetworkedResult r2 = SimulateNetworked(s, d, g, LinkModel{0.0, 1, 0.0015, 0.0}, {0.001, 0}, b);
   EXPECT_GT(r2.tally.missing, r2.tally.sent / 2);
+}
+
+/// Steady max |v_i - v0| over the last sixth of a run (as summary.json's steady state).
+class Steady : public StepSink {
+ public:
+  explicit Steady(double from) : from_(from) {}
+  void OnStep(const StepRecord& r) override {
+    if (r.t >= from_) velocity = std::max(velocity, ComputeErrors(r).velocity);
+  }
+  double velocity = 0.0;
+
+ private:
+  double from_;
+};
+
+// --control-lead: with a one-way delay of 1 ms +- 0.5 ms at 1 kHz, a control computed at the end
+// of period k reaches the plant after it integrated [t_k, t_{k+1}]; computed two periods ahead
+// it arrives in time. Lead 2 at least halves the steady velocity error here (seed 1: 0.024 ->
+// 0.0055), and on an ideal network lead 0 is the sampled-data simulation (test above).
+TEST(NetworkedSimulator, AControlLeadOfTwoPeriodsHalvesTheErrorOfAOnePeriodDelay) {
+  const Scenario s = AtRate(1000, 3.0);
+  const GraphModel g = BuildGraphModel(s.graph);
+  const Design d = ComputeDesign(s, g);
+  const LinkModel net{0.0, 1, 0.001, 0.0005};
+  Steady lead0(2.5);
+  Steady lead2(2.5);
+  ASSERT_TRUE(SimulateNetworked(s, d, g, net, {0.05, 0}, lead0).run.completed);
+  ASSERT_TRUE(SimulateNetworked(s, d, g, net, {0.05, 2}, lead2).run.completed);
+  EXPECT_LT(lead2.velocity, 0.5 * lead0.velocity) << lead2.velocity << " vs " << lead0.velocity;
 }
 
 }  // namespace

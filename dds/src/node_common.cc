@@ -45,6 +45,8 @@ void AddNodeOptions(CLI::App& app, NodeOptions& o) {
   app.add_option("--rate", o.rate_hz, "real time: loop rate [Hz]")->check(CLI::Range(1.0, 100000.0));
   app.add_option("--stale-after", o.stale_after_s, "real time: sample age that counts as missing [s]")
       ->check(Positive("seconds"));
+  app.add_option("--control-lead", o.control_lead, "real time: compute each control this many periods ahead")
+      ->check(CLI::Range(0, 6));
   app.add_flag("--realtime-priority", o.realtime_priority, "real time: ask for SCHED_FIFO and locked memory");
   app.add_option_function<std::string>(
          "--network", [&o](const std::string& spec) { o.bus.network = ParseLinkModel(spec); },

@@ -135,7 +135,8 @@ int FollowerNode::RunRealtime() {
   const int i = config_.index;
   const int substeps = scenario_.SubSteps();
   const double stale_us = rt_->options().stale_after_s * 1e6;
-  std::vector<double> applied_u(static_cast<std::size_t>(steps) + 1, 0.0);  ///< u(k) by period, for CarryOwnPlant
+  const int lead = rt_->options().control_lead;  ///< D: u(k + D) is computed at period k
+  std::vector<double> applied_u(static_cast<std::size_t>(steps + lead) + 1, 0.0);  ///< u(m) by period, as planned
   LoopStats stats;
   stats.SetScheduling(rt_->scheduling().policy, rt_->scheduling().note);
   PeriodicClock clock(t0_ns_, h, FollowerPhase(i, scenario_.n()));
@@ -181,16 +182,16 @@ int FollowerNode::RunRealtime() {
       est_held[n] = ToHeld(est[n], Account(stats, est[n], k, h, stale_us), h);
     const realtime::FollowerPeriod p =
         realtime::RealtimeFollowerStep(config_, own, plant_in, leader_in_ ? &leader_held : nullptr, est_held.data(),
-                                       applied_u.data(), k, h, substeps, nb);
+                                       applied_u.data(), k, h, substeps, nb, lead);
     const LeaderEstimate next = p.next;
-    const double u = p.u;
+    applied_u[static_cast<std::size_t>(k + lead)] = p.u;
+    const double u = applied_u[static_cast<std::size_t>(k)];  // the control of [t_k, t_{k+1}]
     const double t = static_cast<double>(k) * h;
-    applied_u[static_cast<std::size_t>(k)] = u;
     const double rec[kFollowerFields] = {p.plant.x, p.plant.v, own.xhat, own.vhat, u};
     if (!record_->Append(k, rec))
       return EndLoop(*rt_, stats, h, AgentState::kFailed, k,
                      "recording period " + std::to_string(k) + ": " + record_->error());
-    for (double v : {u, next.xhat, next.vhat}) {
+    for (double v : {p.u, next.xhat, next.vhat}) {
       if (!std::isfinite(v) || std::fabs(v) > kDivergenceLimit) {
         return EndLoop(*rt_, stats, h, AgentState::kFailed, k,
                        "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) + ")");
@@ -198,11 +199,9 @@ int FollowerNode::RunRealtime() {
     }
     const std::int64_t stamp = WallClockNs();
     // The control first: the plant integrates with it at the next period's start.
-    if (k < steps) {
-      if (!control_out_->Write(ToControlMsg(i, k, u, stamp), &why) ||
-          !est_out_->Write(ToMsg(i, k + 1, next, stamp), &why))
-        spdlog::warn("follower {}: period {}: {}", i, k, why);
-    }
+    if ((k + lead < steps && !control_out_->Write(ToControlMsg(i, k + lead, p.u, stamp), &why)) ||
+        (k < steps && !est_out_->Write(ToMsg(i, k + 1, next, stamp), &why)))
+      spdlog::warn("follower {}: period {}: {}", i, k, why);
     const double done = clock.SinceDeadlineUs(k);
     stats.Period(late, wait, done - late - wait, done > period_us);
     own = next;
@@ -215,6 +214,7 @@ int LeaderNode::RunRealtime() {
   const double h = scenario_.Period();
   const long long steps = scenario_.Steps();
   const double stale_us = rt_->options().stale_after_s * 1e6;
+  const int lead = rt_->options().control_lead;  ///< D: u0(k + D) goes out at period k
   LoopStats stats;
   stats.SetScheduling(rt_->scheduling().policy, rt_->scheduling().note);
   PeriodicClock clock(t0_ns_, h, kLeaderPhase);
@@ -242,9 +242,13 @@ int LeaderNode::RunRealtime() {
       return EndLoop(*rt_, stats, h, AgentState::kFailed, k,
                      "recording period " + std::to_string(k) + ": " + record_->error());
     const std::int64_t stamp = WallClockNs();
-    if (!leader_out_->Write(ToLeaderMsg(k, x0, stamp), &why) ||
-        (k < steps && !control_out_->Write(ToControlMsg(0, k, u0, stamp), &why)))
-      spdlog::warn("leader: period {}: {}", k, why);
+    if (!leader_out_->Write(ToLeaderMsg(k, x0, stamp), &why)) spdlog::warn("leader: period {}: {}", k, why);
+    // u0 is known ahead: with --control-lead D it goes out D periods early (the first D at
+    // period 0), so the plant has it when it integrates that period.
+    for (long long m = k == 0 ? 0 : k + lead; m <= k + lead && m < steps; ++m) {
+      if (!control_out_->Write(ToControlMsg(0, m, LeaderInput(scenario_, static_cast<double>(m) * h), stamp), &why))
+        spdlog::warn("leader: period {}: {}", k, why);
+    }
     const double done = clock.SinceDeadlineUs(k);
     stats.Period(late, wait, done - late - wait, done > period_us);
     rt_->Progress(k);

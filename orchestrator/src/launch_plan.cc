@@ -65,7 +65,7 @@ std::vector<std::string> AgentArgv(const std::string& exe, const std::string& ru
           // A lock-step agent gives up on a missing input well after the orchestrator would
           // have named the hung process (stall timeout), so the orchestrator's message wins.
           "--input-timeout", Exact(2.0 * o.stall_timeout_s + 5.0), "--rate", Exact(o.rate_hz), "--stale-after",
-          Exact(o.stale_after_s)};
+          Exact(o.stale_after_s), "--control-lead", std::to_string(o.control_lead)};
 }
 
 }  // namespace

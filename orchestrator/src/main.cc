@@ -80,6 +80,9 @@ int main(int argc, char** argv) {
   sim->add_option("--stale-after", sim_net.stale_after_s, "with --network: as ftc run's --stale-after [s]")
       ->check(ftc::Positive("seconds"))
       ->needs(sim_network);
+  sim->add_option("--control-lead", sim_net.control_lead, "with --network: as ftc run's --control-lead [periods]")
+      ->check(CLI::Range(0, 6))
+      ->needs(sim_network);
 
   auto* design = app.add_subcommand("design", "print gains, theorem conditions and bounds");
   design->add_option("scenario", scenario, "scenario file (default: the paper's example)");
@@ -158,6 +161,10 @@ int main(int argc, char** argv) {
       if (!quiet) std::fprintf(stderr, "ftc simulate: --network uses --scheme implicit unless --scheme is given\n");
     }
 #ifdef FTC_WITH_DDS
+    if (run->parsed() && run_opts.control_lead > 0 && run_opts.mode != "realtime") {
+      std::fprintf(stderr, "ftc run: --control-lead needs --mode realtime: lock-step has no network delay to lead\n");
+      return kExitInvalid;
+    }
     if (run->parsed() && run_opts.on_agent_loss == "continue" && run_opts.mode != "realtime") {
       std::fprintf(stderr,
                    "ftc run: --on-agent-loss continue needs --mode realtime: in lock-step every follower waits "

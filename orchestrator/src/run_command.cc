@@ -63,6 +63,10 @@ void AddRunOptions(CLI::App* app, RunOptions& o) {
   app->add_option("--secure", o.secure_dir,
                   "DDS Security directory from `ftc security init`: authenticated, access-controlled, encrypted")
       ->check(CLI::ExistingDirectory);
+  app->add_option("--control-lead", o.control_lead,
+                  "real time: compute each control this many periods ahead of the period it acts in, so that it "
+                  "reaches the plant in time over a network with a delay up to about (N + 0.35) periods (default 0)")
+      ->check(CLI::Range(0, 6));
   app->add_option("--on-agent-loss", o.on_agent_loss,
                   "a follower that dies, fails or goes silent: stop the run (default), or continue without it "
                   "while every other follower still has a path to the leader (real time only)")

@@ -29,7 +29,7 @@ int RunSimulate(const Scenario& s, const std::string& out_dir_flag, bool quiet, 
   LinkModel model;
   if (networked) {
     model = ParseLinkModel(net.model);
-    const NetworkedResult nr = SimulateNetworked(s, d, g, model, net.stale_after_s, writer, stop);
+    const NetworkedResult nr = SimulateNetworked(s, d, g, model, {net.stale_after_s, net.control_lead}, writer, stop);
     r = nr.run;
     tally = nr.tally;
   } else {
@@ -47,6 +47,7 @@ int RunSimulate(const Scenario& s, const std::string& out_dir_flag, bool quiet, 
   if (networked) {
     summary["network"] = {{"model", FormatLinkModel(model)},
                           {"stale_after", net.stale_after_s},
+                          {"control_lead", net.control_lead},
                           {"schedule", "ftc run --mode realtime's (core/realtime_step.h), zero compute time"},
                           {"samples_sent", tally.sent},
                           {"samples_lost", tally.lost},

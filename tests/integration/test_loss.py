@@ -57,6 +57,24 @@ class Loss(unittest.TestCase):
         self.assertIsNotNone(m)
         self.assertGreater(int(m.group(1)), 1000)
 
+    def test_a_control_lead_gets_controls_to_the_plant_in_time(self):
+        # 1 ms +- 0.5 ms at 1 kHz: a control sent at the end of period k reaches the plant after
+        # it integrated [t_k, t_{k+1}], so the plant mostly applies an older one ("stale" in its
+        # loop.json); computed two periods ahead (--control-lead 2) nearly every one is there.
+        stale = {}
+        for lead in (0, 2):
+            out = os.path.join(tmpdir("lead"), "run")
+            r = run([FTC, "run", "--mode", "realtime", "--duration", "0.5", "--network", "delay=1ms,jitter=0.5ms",
+                     "--control-lead", str(lead), "--out", out, "--no-progress"], timeout=300)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            with open(os.path.join(out, "records", "plant.loop.json")) as f:
+                stale[lead] = json.load(f)["inputs"]["ftc/control/3"]["stale"]
+        self.assertGreater(stale[0], 250, stale)  # of 500 periods
+        self.assertLess(stale[2], 50, stale)
+        r = run([FTC, "run", "--control-lead", "2", "--duration", "0.01"])
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("--control-lead needs --mode realtime", r.stderr)
+
     def test_simulate_predicts_the_same_schedule_over_the_network(self):
         out = os.path.join(tmpdir("simnet"), "sim")
         r = run([FTC, "simulate", "--network", "delay=3ms", "--rate", "1000", "--duration", "0.5", "--out", out,

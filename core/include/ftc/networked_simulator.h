@@ -41,9 +41,16 @@ struct NetworkedResult {
   NetworkTally tally;
 };
 
-/// Runs the scenario's real-time schedule at period h = s.Period() over `net`. `stale_after_s`:
-/// ftc run's --stale-after. Records go to `sink` as in `Simulate`, with the plant's true states.
+/// ftc run's real-time options that shape the schedule.
+struct RealtimeOptions {
+  double stale_after_s = 0.05;  ///< --stale-after
+  int control_lead = 0;         ///< --control-lead D: controls computed D periods ahead (realtime_step.h)
+};
+
+/// Runs the scenario's real-time schedule at period h = s.Period() over `net`. Records go to
+/// `sink` as in `Simulate`, with the plant's true states and the controls it applied.
 NetworkedResult SimulateNetworked(const Scenario& s, const Design& d, const GraphModel& g, const LinkModel& net,
-                                  double stale_after_s, StepSink& sink, const std::function<bool()>& should_stop = {});
+                                  const RealtimeOptions& o, StepSink& sink,
+                                  const std::function<bool()>& should_stop = {});
 
 }  // namespace ftc

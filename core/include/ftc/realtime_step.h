@@ -48,7 +48,7 @@ struct HeldInput {
 
 struct FollowerPeriod {
   LeaderEstimate next;  ///< (xh, vh)^{k+1}
-  double u = 0.0;       ///< u^k (0 without a usable plant sample)
+  double u = 0.0;       ///< u^{k+D} (0 without a usable plant sample)
   PlantState plant;     ///< the plant sample used, carried to t_k ({0, 0} without one)
 };
 
@@ -60,8 +60,17 @@ struct FollowerPeriod {
 /// period runs with b_i = 0; without a usable plant sample u = 0. On time, the samples are
 /// used as they are, bit for bit. `leader` is null when b_i = 0; `neighbours` follows
 /// c.neighbours; `scratch` is reused storage.
+///
+/// Control lead D = `lead` >= 0 (ftc run --control-lead): the control computed at period k is
+/// u(k + D), the one the plant applies over [t_{k+D}, t_{k+D+1}], so that it reaches the plant
+/// in time over a network whose one-way delay is up to about (D + 0.35) h. It is computed from
+/// the plant sample carried to t_{k+D} with the controls already planned, applied_u[m..k+D-1],
+/// and the new estimate carried D - 1 and D periods ahead with its velocity (PredictHeld with
+/// a = 0). D = 0 is u(k) as above, bit for bit.
+/// applied_u must hold k + D + 1 entries.
 FollowerPeriod RealtimeFollowerStep(const FollowerConfig& c, const LeaderEstimate& own, const HeldInput& plant,
                                     const HeldInput* leader, const HeldInput* neighbours, const double* applied_u,
-                                    long long k, double h, int substeps, std::vector<NeighbourEstimate>& scratch);
+                                    long long k, double h, int substeps, std::vector<NeighbourEstimate>& scratch,
+                                    int lead = 0);
 
 }  // namespace ftc::realtime

@@ -31,6 +31,7 @@ struct RunOptions {
   std::string network;            ///< link model spec (loss=...,seed=...); empty: the network as it is
   std::string secure_dir;         ///< DDS Security directory (`ftc security init`); empty: the inventory's, or none
   std::string on_agent_loss = "stop";  ///< stop | continue (real time: go on without a lost follower)
+  int control_lead = 0;                ///< real time: controls computed this many periods ahead
 };
 
 void AddRunOptions(CLI::App* app, RunOptions& o);

@@ -9,6 +9,7 @@ namespace ftc {
 struct NetworkOptions {
   std::string model;            ///< link model spec (ParseLinkModel); empty: the sampled-data simulation
   double stale_after_s = 0.05;  ///< as ftc run's --stale-after
+  int control_lead = 0;         ///< as ftc run's --control-lead
 };
 
 /// `ftc simulate`: in-process run, writes trajectory.csv and summary.json. Returns the exit

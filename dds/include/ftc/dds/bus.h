@@ -428,8 +428,9 @@ std::unique_ptr<Writer<T>> Bus::MakeWriter(const std::string& topic, Qos qos, in
 template <typename T>
 std::unique_ptr<Reader<T>> Bus::MakeReader(const std::string& topic, Qos qos, int expected_instances) {
   RegisterType(new typename TypeOf<T>::PubSub());
-  // Real time keeps a few: a sample of the next period may arrive before this one is used.
-  auto r = std::make_unique<Reader<T>>(qos == Qos::kRealtime ? 4 : (qos == Qos::kStatus ? 4096 : 256));
+  // Real time keeps a few: a sample of the next period may arrive before this one is used, and
+  // with --control-lead D (at most 6) the plant holds the controls of D + 1 periods.
+  auto r = std::make_unique<Reader<T>>(qos == Qos::kRealtime ? 8 : (qos == Qos::kStatus ? 4096 : 256));
   r->bus_ = this;
   r->topic_ = topic;
   reader_list_.push_back(r.get());

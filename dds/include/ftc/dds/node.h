@@ -37,6 +37,7 @@ struct NodeOptions {
   double input_timeout_s = 30.0;   ///< lock-step: fail when an input is missing this long
   double rate_hz = 1000.0;         ///< real time: loop rate
   double stale_after_s = 0.05;     ///< real time: a sample older than this counts as missing
+  int control_lead = 0;            ///< real time: controls computed this many periods ahead (realtime_step.h)
   bool realtime_priority = false;  ///< real time: ask for SCHED_FIFO and mlockall
   std::string control_writer;      ///< the orchestrator's run-control writer (GUID); empty: any
 };
