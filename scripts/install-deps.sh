@@ -8,7 +8,7 @@ PACKAGES=(
   libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless libssl-dev openssl
-  iproute2 procps openssh-server openssh-client python3 python3-matplotlib python3-numpy chromium
+  iproute2 nftables procps openssh-server openssh-client python3 python3-matplotlib python3-numpy chromium
 )
 missing=()
 for p in "${PACKAGES[@]}"; do
