@@ -9,6 +9,7 @@
 
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <cstdlib>
 #include <cerrno>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -464,6 +465,10 @@ fdds::DataWriterQos WriterQos(Qos qos, int instances, const BusOptions& o) {
     // A lock-step NACK is answered at once (Fast DDS waits 5 ms by default): the whole run
     // waits for that sample.
     if (qos == Qos::kLockstep) q.reliable_writer_qos().times.nackResponseDelay = Duration_t(0, 0);
+    if (qos == Qos::kLockstep && std::getenv("FTC_NOPOSACK") != nullptr) {
+      q.reliable_writer_qos().disable_positive_acks.enabled = true;
+      q.reliable_writer_qos().disable_positive_acks.duration = Duration_t(0, 100'000'000);
+    }
   }
   return q;
 }
@@ -490,6 +495,7 @@ fdds::DataReader* Bus::CreateReader(const std::string& topic, const std::string&
     // Answer a heartbeat at once (default: within 5 ms), so that a lost sample is asked for again
     // within a repair period, not a repair period plus 5 ms.
     q.reliable_reader_qos().times.heartbeatResponseDelay = Duration_t(0, 0);
+    if (std::getenv("FTC_NOPOSACK") != nullptr) q.reliable_reader_qos().disable_positive_ACKs.enabled = true;
   }
   fdds::DataReader* r = subscriber_->create_datareader(GetTopic(topic, type), q, listener);
   if (r == nullptr) throw std::runtime_error("cannot create DDS reader on " + topic);

@@ -97,9 +97,12 @@ with open(sys.argv[1], "wb") as f:
 """
 
 # State values that cross the switch in period 0, as CDR writes them (little-endian doubles):
-# follower 1's initial observer state xhat = -5.81 (its estimate, read by followers 3 and 5 on
-# h3) and its plant position x = -10 (from the plant on h1), from the paper's example.
-KNOWN = [struct.pack("<d", -5.81), struct.pack("<d", -10.0)]
+# follower 1's initial observer state (xhat, vhat) = (-5.81, 5.57), its estimate read by
+# followers 3 and 5 on h3, from the paper's example. Only values with a full mantissa: the
+# plant position -10.0 is 00 00 00 00 00 00 24 c0, which the secure run's own 8-byte
+# big-endian counters (the AES-GCM initialization-vector suffix) reach at message 9408, so it
+# once "crossed in plain text" as a counter (CI, session 7).
+KNOWN = [struct.pack("<d", -5.81), struct.pack("<d", 5.57)]
 
 
 def inventory(path, discovery, ssh_dir=None, security=None):
