@@ -9,8 +9,8 @@
 
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
-#include <cstdlib>
 #include <cerrno>
+#include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
@@ -449,12 +449,26 @@ double HeartbeatPeriod(const BusOptions& o) {
   return o.discovery == "loopback" ? kLoopbackHeartbeatS : kNetworkHeartbeatS;
 }
 
+/// Whether datagrams may be lost: anywhere but plain loopback, or with a lossy model.
+bool MayLose(const BusOptions& o) {
+  return o.discovery != "loopback" || !o.network.Lossless();
+}
+
 double RepairPeriod(Qos qos, const BusOptions& o) {
   if (qos != Qos::kLockstep || o.heartbeat_period_s > 0.0) return HeartbeatPeriod(o);
   // Loopback loses nothing: the long heartbeat costs least. Anywhere a datagram may be lost, a
   // lost lock-step sample stalls every process until its repair.
-  const bool may_lose = o.discovery != "loopback" || !o.network.Lossless();
-  return may_lose ? kLockstepRepairS : HeartbeatPeriod(o);
+  return MayLose(o) ? kLockstepRepairS : HeartbeatPeriod(o);
+}
+
+/// Lock-step where datagrams may be lost: readers do not acknowledge what they received, only
+/// ask for what they miss (DisablePositiveACKs, writer and reader alike; every process of a run
+/// has the same options). Each 1 ms repair heartbeat then costs one datagram, not one plus an
+/// ACKNACK from every reader: bench/loss_bench.sh, 3 alternated rounds, 1 % loss 1013-1283 ->
+/// 1176-1493 periods/s, 10 % 499-543 -> 528-553 (session 7). A sample counts as acknowledged
+/// 100 ms after it was sent, far beyond any repair (KEEP_LAST 32 keeps it anyway).
+bool NoPositiveAcks(Qos qos, const BusOptions& o) {
+  return qos == Qos::kLockstep && !o.fastdds_default_timing && MayLose(o);
 }
 
 fdds::DataWriterQos WriterQos(Qos qos, int instances, const BusOptions& o) {
@@ -465,7 +479,7 @@ fdds::DataWriterQos WriterQos(Qos qos, int instances, const BusOptions& o) {
     // A lock-step NACK is answered at once (Fast DDS waits 5 ms by default): the whole run
     // waits for that sample.
     if (qos == Qos::kLockstep) q.reliable_writer_qos().times.nackResponseDelay = Duration_t(0, 0);
-    if (qos == Qos::kLockstep && std::getenv("FTC_NOPOSACK") != nullptr) {
+    if (NoPositiveAcks(qos, o)) {
       q.reliable_writer_qos().disable_positive_acks.enabled = true;
       q.reliable_writer_qos().disable_positive_acks.duration = Duration_t(0, 100'000'000);
     }
@@ -495,7 +509,7 @@ fdds::DataReader* Bus::CreateReader(const std::string& topic, const std::string&
     // Answer a heartbeat at once (default: within 5 ms), so that a lost sample is asked for again
     // within a repair period, not a repair period plus 5 ms.
     q.reliable_reader_qos().times.heartbeatResponseDelay = Duration_t(0, 0);
-    if (std::getenv("FTC_NOPOSACK") != nullptr) q.reliable_reader_qos().disable_positive_ACKs.enabled = true;
+    if (NoPositiveAcks(qos, options_)) q.reliable_reader_qos().disable_positive_ACKs.enabled = true;
   }
   fdds::DataReader* r = subscriber_->create_datareader(GetTopic(topic, type), q, listener);
   if (r == nullptr) throw std::runtime_error("cannot create DDS reader on " + topic);
