@@ -28,11 +28,23 @@ class CollectSink : public StepSink {
   std::vector<double> x0;
 };
 
-std::string Dir() {
-  const auto d = std::filesystem::temp_directory_path() / ("ftc_records_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(d);
-  return d.string();
+std::filesystem::path DirPath() {
+  return std::filesystem::temp_directory_path() / ("ftc_records_" + std::to_string(::getpid()));
 }
+
+std::string Dir() {
+  std::filesystem::create_directories(DirPath());
+  return DirPath().string();
+}
+
+/// The scratch directory goes when the test binary ends (a forked child ends with _exit or a
+/// signal, so only the parent removes it).
+const struct RemoveAtExit {
+  ~RemoveAtExit() {
+    std::error_code ec;
+    std::filesystem::remove_all(DirPath(), ec);
+  }
+} kRemoveAtExit;
 
 Scenario Small() {
   Scenario s = PaperExample();

@@ -12,11 +12,22 @@
 namespace ftc {
 namespace {
 
-std::string TempDir() {
-  const auto dir = std::filesystem::temp_directory_path() / ("ftc_io_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir.string();
+std::filesystem::path TempPath() {
+  return std::filesystem::temp_directory_path() / ("ftc_io_test_" + std::to_string(::getpid()));
 }
+
+std::string TempDir() {
+  std::filesystem::create_directories(TempPath());
+  return TempPath().string();
+}
+
+/// The scratch directory goes when the test binary ends.
+const struct RemoveAtExit {
+  ~RemoveAtExit() {
+    std::error_code ec;
+    std::filesystem::remove_all(TempPath(), ec);
+  }
+} kRemoveAtExit;
 
 std::vector<std::string> Lines(const std::string& path) {
   std::ifstream in(path);
