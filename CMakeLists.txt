@@ -38,6 +38,7 @@ find_package(spdlog REQUIRED)
 find_package(GTest REQUIRED)
 find_package(Threads REQUIRED)
 
+include(GNUInstallDirs)
 enable_testing()
 include(GoogleTest)
 
@@ -49,6 +50,16 @@ function(ftc_test name)
   ftc_warnings(${name})
   gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
 endfunction()
+
+# ftc_version.h: the version and git commit, regenerated at every build (`--version` of every
+# executable, and what agents report at discovery).
+add_custom_target(ftc_version_header
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/ftc_version.h
+          -DVERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/git_version.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/ftc_version.h)
+add_library(ftc_version INTERFACE)
+target_include_directories(ftc_version INTERFACE $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>)
+add_dependencies(ftc_version ftc_version_header)
 
 add_subdirectory(core)
 add_subdirectory(config)
@@ -63,3 +74,4 @@ endif()
 add_subdirectory(orchestrator)
 add_subdirectory(tests)
 add_subdirectory(bench)
+include(cmake/ftc_install.cmake)

@@ -15,7 +15,11 @@ add_library(ftc_core
   src/simulator.cc
   src/time_varying_gain.cc
 )
-target_include_directories(ftc_core PUBLIC include)
+target_include_directories(ftc_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# Installed and exported as ftc::core (cmake/ftc_install.cmake): find_package(ftc) downstream.
+set_target_properties(ftc_core PROPERTIES EXPORT_NAME core POSITION_INDEPENDENT_CODE ON)
+add_library(ftc::core ALIAS ftc_core)
 target_link_libraries(ftc_core PUBLIC Eigen3::Eigen)
 ftc_warnings(ftc_core)
 

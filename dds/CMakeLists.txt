@@ -12,7 +12,7 @@ add_library(ftc_dds
 )
 target_include_directories(ftc_dds PUBLIC include)
 find_package(OpenSSL REQUIRED)  # IdentityGuidPrefix: the identity in a secure GUID (bus.h)
-target_link_libraries(ftc_dds PUBLIC ftc_msgs ftc_core ftc_config ftc_io spdlog::spdlog Threads::Threads CLI11::CLI11 OpenSSL::Crypto)
+target_link_libraries(ftc_dds PUBLIC ftc_msgs ftc_core ftc_config ftc_io spdlog::spdlog Threads::Threads CLI11::CLI11 OpenSSL::Crypto PRIVATE ftc_version)
 ftc_warnings(ftc_dds)
 # Every executable that links ftc_dds answers Fast DDS's gettid calls from a per-thread cache
 # (src/gettid_cache.cc explains why; docs/dds.md has the figures).

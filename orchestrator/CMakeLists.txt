@@ -1,20 +1,15 @@
 # ftc: the command line and orchestrator.
 add_library(ftc_cli src/cli_common.cc src/simulate_command.cc src/report_command.cc)
 target_include_directories(ftc_cli PUBLIC include)
-target_link_libraries(ftc_cli PUBLIC ftc_core ftc_config ftc_io)
+target_link_libraries(ftc_cli PUBLIC ftc_core ftc_config ftc_io PRIVATE ftc_version)
 ftc_warnings(ftc_cli)
-target_compile_definitions(ftc_cli PRIVATE FTC_REPORT_SCRIPT_PATH="${PROJECT_SOURCE_DIR}/report/ftc_report.py")
-
-# ftc_version.h: the version and git commit, regenerated at every build (`ftc --version`).
-add_custom_target(ftc_version_header
-  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/ftc_version.h
-          -DVERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/git_version.cmake
-  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/ftc_version.h)
+# The report script sits where it is installed, relative to the executables (bin/../share/ftc),
+# in the build tree as in an install prefix: ftc never names the source checkout.
+configure_file(${PROJECT_SOURCE_DIR}/report/ftc_report.py ${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/ftc/ftc_report.py COPYONLY)
+target_compile_definitions(ftc_cli PRIVATE FTC_DATADIR_FROM_BIN="../${CMAKE_INSTALL_DATADIR}/ftc")
 
 add_executable(ftc src/main.cc)
-add_dependencies(ftc ftc_version_header)
-target_include_directories(ftc PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(ftc PRIVATE ftc_cli CLI11::CLI11)
+target_link_libraries(ftc PRIVATE ftc_cli ftc_version CLI11::CLI11)
 if(FTC_WITH_DDS)
   target_sources(ftc_cli PRIVATE src/run_command.cc src/process_group.cc src/launch_plan.cc src/run_monitor.cc
                                  src/run_collect.cc src/run_report.cc src/status_gate.cc src/collect_command.cc src/security.cc)

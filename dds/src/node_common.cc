@@ -16,6 +16,7 @@
 
 #include "ftc/link_spec.h"
 #include "ftc/scenario_yaml.h"
+#include "ftc_version.h"
 
 namespace ftc::bus {
 
@@ -24,6 +25,8 @@ CLI::Validator NetworkSpec() {
 }
 
 void AddNodeOptions(CLI::App& app, NodeOptions& o) {
+  const std::string& about = app.get_description();  // "ftc-leader: ..."
+  app.set_version_flag("--version", about.substr(0, about.find(':')) + " " + FTC_BUILD_VERSION);
   app.add_option("--run-dir", o.run_dir, "run directory (scenario.yaml, records/)")->required();
   app.add_option("--mode", o.mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--domain", o.bus.domain, "DDS domain id")->check(CLI::Range(0, 232));
@@ -105,6 +108,7 @@ void NodeRuntime::Report(AgentState s, long long step, const std::string& messag
     WriterTable mine = bus_->Writers();
     mine.erase(kStatusTopic);
     m.writers(FormatWriterTable(mine));
+    m.version(FTC_BUILD_VERSION);
   }
   {
     const auto [count, from] = bus_->Foreign();

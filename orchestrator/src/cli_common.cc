@@ -1,5 +1,7 @@
 #include "ftc/cli_common.h"
 
+#include <unistd.h>
+
 #include <ctime>
 #include <filesystem>
 #include <stdexcept>
@@ -61,6 +63,19 @@ std::string PrepareOutputDir(const std::string& dir, const std::string& mode, co
   std::filesystem::create_directories(out, ec);
   if (ec) throw std::runtime_error("--out: cannot create directory " + out + ": " + ec.message());
   return out;
+}
+
+std::string ExecutableDir() {
+  char buf[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return ".";
+  std::string path(buf, static_cast<std::size_t>(n));
+  const auto slash = path.rfind('/');
+  return slash == std::string::npos ? "." : path.substr(0, slash);
+}
+
+std::string DataDir() {
+  return std::filesystem::weakly_canonical(ExecutableDir() + "/" + FTC_DATADIR_FROM_BIN).string();
 }
 
 }  // namespace ftc

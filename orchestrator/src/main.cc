@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
   CLI::App app{"ftc: fixed-time leader-follower consensus (Trujillo et al., Nonlinear Dynamics 2020)"};
   app.require_subcommand(1);
   app.footer(ftc::kExitCodesHelp);
-  app.set_version_flag("--version", std::string("ftc ") + FTC_VERSION + " (git " + FTC_GIT_COMMIT + ")");
+  app.set_version_flag("--version", std::string("ftc ") + FTC_BUILD_VERSION);
   std::string scenario;
   std::string out;
   bool quiet = false;

@@ -118,15 +118,6 @@ void ProcessGroup::TerminateAll(double grace_s, int first) {
   WaitAll(5.0);
 }
 
-std::string ExecutableDir() {
-  char buf[4096];
-  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) return ".";
-  std::string path(buf, static_cast<std::size_t>(n));
-  const auto slash = path.rfind('/');
-  return slash == std::string::npos ? "." : path.substr(0, slash);
-}
-
 Finished RunToCompletion(const std::vector<std::string>& argv) {
   Finished r;
   std::FILE* p = ::popen((ShellLine(argv) + " 2>&1").c_str(), "r");

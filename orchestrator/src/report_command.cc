@@ -1,5 +1,7 @@
 #include "ftc/report_command.h"
 
+#include "ftc/cli_common.h"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -12,7 +14,7 @@ int RunReport(const std::vector<std::string>& dirs, const std::string& out) {
   const char* py = std::getenv("FTC_PYTHON");
   const char* script = std::getenv("FTC_REPORT_SCRIPT");
   std::vector<std::string> args = {py != nullptr ? py : "/usr/bin/python3",
-                                   script != nullptr ? script : FTC_REPORT_SCRIPT_PATH};
+                                   script != nullptr ? script : DataDir() + "/ftc_report.py"};
   for (const auto& d : dirs) args.push_back(d);
   if (!out.empty()) {
     args.push_back("--out");

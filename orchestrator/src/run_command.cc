@@ -31,6 +31,7 @@
 #include "ftc/run_report.h"
 #include "ftc/scenario_yaml.h"
 #include "ftc/status_gate.h"
+#include "ftc_version.h"
 
 namespace ftc {
 
@@ -222,9 +223,9 @@ Supervised Supervise(RunMonitor& monitor, StatusGate& gate, bus::Bus& bus, bus::
         const auto state = static_cast<bus::AgentState>(m.state());
         if (state == bus::AgentState::kReady && !AddWriters(m.writers(), AgentName(agent, n), &table, &monitor))
           continue;
-        monitor.OnStatus(
-            {agent, state, m.step(), m.pid(), m.message(), m.clock_offset_s(), m.foreign(), m.foreign_from()},
-            Clock::now());
+        monitor.OnStatus({agent, state, m.step(), m.pid(), m.message(), m.clock_offset_s(), m.foreign(),
+                          m.foreign_from(), m.version()},
+                         Clock::now());
       }
     }
     for (std::size_t idx : group.Reap()) {
@@ -347,6 +348,9 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
                n + 2, n, domain, partition.c_str(), dir.c_str());
   RunMonitor monitor(n, s.Steps(), o.discovery_timeout_s, o.stall_timeout_s, t_launch);
   if (o.on_agent_loss == "continue") monitor.ContinueWithout(g);
+  std::vector<std::string> hosts;
+  for (const auto& p : plan.agents) hosts.push_back(p.host != nullptr ? p.host->name : "this machine");
+  monitor.ExpectVersion(FTC_BUILD_VERSION, hosts);
   std::vector<long long> launched;
   for (std::size_t a = 0; a < plan.agents.size(); ++a)
     launched.push_back(plan.agents[a].remote ? 0 : static_cast<long long>(group.children()[a].pid));

@@ -70,6 +70,7 @@ void RunMonitor::OnStatus(const StatusReport& r, Clock::time_point now) {
   v.clock_offset_s = r.clock_offset_s;
   v.foreign = r.foreign;
   v.foreign_from = PrintableText(r.foreign_from, 100);
+  if (r.state == bus::AgentState::kReady) v.version = PrintableText(r.version, 100);
   v.seen = true;
   v.last_seen = now;
   if (r.state == bus::AgentState::kFailed) LoseOrFail(r.agent, v.name + " failed: " + v.message);
@@ -108,11 +109,33 @@ RunMonitor::Action RunMonitor::Tick(Clock::time_point now, bool peers_matched) {
   return Action::kWait;
 }
 
+void RunMonitor::ExpectVersion(std::string version, const std::vector<std::string>& hosts) {
+  expected_version_ = std::move(version);
+  for (std::size_t a = 0; a < agents_.size() && a < hosts.size(); ++a) agents_[a].host = hosts[a];
+}
+
+std::string RunMonitor::MixedVersions() const {
+  if (expected_version_.empty()) return "";
+  std::string differ;
+  for (const auto& v : agents_) {
+    if (v.version == expected_version_) continue;
+    differ += (differ.empty() ? "" : ", ") + v.name + " on " + (v.host.empty() ? "this machine" : v.host) + " runs " +
+              (v.version.empty() ? "a build that reports no version" : "ftc " + v.version);
+  }
+  if (differ.empty()) return "";
+  return "mixed versions: this orchestrator is ftc " + expected_version_ + ", but " + differ +
+         " (install the same build on every host)";
+}
+
 RunMonitor::Action RunMonitor::Discovering(Clock::time_point now, bool peers_matched) {
   const bool all_ready = peers_matched && std::all_of(agents_.begin(), agents_.end(), [](const AgentView& v) {
                            return v.state == bus::AgentState::kReady;
                          });
   if (all_ready) {
+    if (const std::string mixed = MixedVersions(); !mixed.empty()) {
+      Fail(mixed);
+      return Action::kEnd;
+    }
     discovery_seconds_ = Seconds(now - launched_);
     phase_ = Phase::kRunning;
     last_change_ = now;

@@ -18,7 +18,7 @@ Clock::time_point At(double s) {
 }
 
 void ReportAll(RunMonitor& m, AgentState st, long long step, double t) {
-  for (int a = 0; a <= kN + 1; ++a) m.OnStatus({a, st, step, 100 + a, "", 0.0, 0, ""}, At(t));
+  for (int a = 0; a <= kN + 1; ++a) m.OnStatus({a, st, step, 100 + a, "", 0.0, 0, "", ""}, At(t));
 }
 
 /// Every process READY at 0.1 s, all matched: the monitor says START at 0.2 s.
@@ -31,9 +31,9 @@ void ReportAll(RunMonitor& m, AgentState st, long long step, double t) {
 TEST(RunMonitor, StartsOnlyWhenEveryProcessIsReadyAndMatched) {
   RunMonitor m(kN, 10, 30.0, 5.0, At(0));
   EXPECT_EQ(m.Tick(At(0.1), true), RunMonitor::Action::kWait);
-  for (int a = 0; a <= kN; ++a) m.OnStatus({a, AgentState::kReady, -1, 100 + a, "", 0.0, 0, ""}, At(0.2));
+  for (int a = 0; a <= kN; ++a) m.OnStatus({a, AgentState::kReady, -1, 100 + a, "", 0.0, 0, "", ""}, At(0.2));
   EXPECT_EQ(m.Tick(At(0.3), true), RunMonitor::Action::kWait);  // the plant is not ready yet
-  m.OnStatus({kN + 1, AgentState::kReady, -1, 103, "", 0.0, 0, ""}, At(0.4));
+  m.OnStatus({kN + 1, AgentState::kReady, -1, 103, "", 0.0, 0, "", ""}, At(0.4));
   EXPECT_EQ(m.Tick(At(0.5), false), RunMonitor::Action::kWait);  // the orchestrator's own readers not matched
   EXPECT_EQ(m.Tick(At(0.6), true), RunMonitor::Action::kStart);
   EXPECT_DOUBLE_EQ(m.discovery_seconds(), 0.6);
@@ -56,8 +56,8 @@ TEST(RunMonitor, EndsCompleteWhenEveryProcessIsDone) {
 
 TEST(RunMonitor, DiscoveryTimeoutNamesWhoIsMissingAndWhy) {
   RunMonitor m(kN, 10, 10.0, 5.0, At(0));
-  m.OnStatus({0, AgentState::kReady, -1, 100, "", 0.0, 0, ""}, At(1));
-  m.OnStatus({1, AgentState::kStarting, -1, 101, "waiting for ftc/est/2 (0/1)", 0.0, 0, ""}, At(1));
+  m.OnStatus({0, AgentState::kReady, -1, 100, "", 0.0, 0, "", ""}, At(1));
+  m.OnStatus({1, AgentState::kStarting, -1, 101, "waiting for ftc/est/2 (0/1)", 0.0, 0, "", ""}, At(1));
   EXPECT_EQ(m.Tick(At(14.9), true), RunMonitor::Action::kWait);  // the agents' own 10 s, plus 5 s for their word
   EXPECT_EQ(m.Tick(At(15.1), true), RunMonitor::Action::kEnd);
   EXPECT_NE(m.failure().find("discovery did not complete within 10 s"), std::string::npos) << m.failure();
@@ -69,7 +69,7 @@ TEST(RunMonitor, DiscoveryTimeoutNamesWhoIsMissingAndWhy) {
 TEST(RunMonitor, AProcessThatDiesNamesItselfWithItsLastPeriod) {
   RunMonitor m(kN, 100, 30.0, 5.0, At(0));
   ASSERT_TRUE(Started(m));
-  m.OnStatus({2, AgentState::kRunning, 41, 102, "", 0.0, 0, ""}, At(0.3));
+  m.OnStatus({2, AgentState::kRunning, 41, 102, "", 0.0, 0, "", ""}, At(0.3));
   m.OnExit(2, 102, "killed by signal 9");
   m.OnExit(1, 101, "exited with code 4");  // a consequence: the first cause is kept
   EXPECT_EQ(m.Tick(At(0.4), true), RunMonitor::Action::kEnd);
@@ -79,7 +79,7 @@ TEST(RunMonitor, AProcessThatDiesNamesItselfWithItsLastPeriod) {
 TEST(RunMonitor, AFailedStatusEndsTheRunWithItsMessage) {
   RunMonitor m(kN, 100, 30.0, 5.0, At(0));
   ASSERT_TRUE(Started(m));
-  m.OnStatus({1, AgentState::kFailed, 7, 101, "rejected input: ftc/est/2: non-finite xhat", 0.0, 0, ""}, At(0.3));
+  m.OnStatus({1, AgentState::kFailed, 7, 101, "rejected input: ftc/est/2: non-finite xhat", 0.0, 0, "", ""}, At(0.3));
   EXPECT_EQ(m.Tick(At(0.4), true), RunMonitor::Action::kEnd);
   EXPECT_EQ(m.failure(), "follower-1 failed: rejected input: ftc/est/2: non-finite xhat");
 }
@@ -91,7 +91,7 @@ TEST(RunMonitor, NoProgressForTheStallTimeoutNamesTheSilentProcess) {
   // Everyone but follower-2 keeps saying what it waits for, without progress.
   for (double t = 1.5; t < 4.0; t += 0.5) {
     for (int a : {0, 1, 3})
-      m.OnStatus({a, AgentState::kRunning, 20, 100 + a, "waiting for follower 2", 0.0, 0, ""}, At(t));
+      m.OnStatus({a, AgentState::kRunning, 20, 100 + a, "waiting for follower 2", 0.0, 0, "", ""}, At(t));
     EXPECT_EQ(m.Tick(At(t), true), RunMonitor::Action::kWait) << t;
   }
   EXPECT_EQ(m.Tick(At(4.1), true), RunMonitor::Action::kEnd);
@@ -108,8 +108,8 @@ TEST(RunMonitor, ASilentProcessIsNamedWhileTheOthersGoOn) {
   ASSERT_TRUE(Started(m));
   long long k = 0;
   for (double t = 0.25; t < 2.3; t += 0.25) {
-    for (int a : {0, 1, 2}) m.OnStatus({a, AgentState::kRunning, k, 100 + a, "", 0.0, 0, ""}, At(t));
-    if (t < 0.3) m.OnStatus({3, AgentState::kRunning, k, 103, "", 0.0, 0, ""}, At(t));  // then frozen
+    for (int a : {0, 1, 2}) m.OnStatus({a, AgentState::kRunning, k, 100 + a, "", 0.0, 0, "", ""}, At(t));
+    if (t < 0.3) m.OnStatus({3, AgentState::kRunning, k, 103, "", 0.0, 0, "", ""}, At(t));  // then frozen
     k += 250;
     EXPECT_EQ(m.Tick(At(t), true), RunMonitor::Action::kWait) << t;
   }
@@ -126,11 +126,11 @@ TEST(RunMonitor, NoProgressWhileEveryoneReportsIsAStall) {
   ReportAll(m, AgentState::kRunning, 7, 0.3);
   for (double t = 0.5; t < 2.4; t += 0.5) {
     for (int a = 0; a <= kN + 1; ++a)
-      m.OnStatus({a, AgentState::kRunning, 7, 100 + a, "waiting for period 8", 0.0, 0, ""}, At(t));
+      m.OnStatus({a, AgentState::kRunning, 7, 100 + a, "waiting for period 8", 0.0, 0, "", ""}, At(t));
     EXPECT_EQ(m.Tick(At(t), true), RunMonitor::Action::kWait) << t;
   }
   for (int a = 0; a <= kN + 1; ++a)
-    m.OnStatus({a, AgentState::kRunning, 7, 100 + a, "waiting for period 8", 0.0, 0, ""}, At(2.4));
+    m.OnStatus({a, AgentState::kRunning, 7, 100 + a, "waiting for period 8", 0.0, 0, "", ""}, At(2.4));
   EXPECT_EQ(m.Tick(At(2.4), true), RunMonitor::Action::kEnd);
   EXPECT_EQ(m.failure().rfind("no progress for 2 s: ", 0), 0u) << m.failure();
   EXPECT_NE(m.failure().find("follower-1: waiting for period 8"), std::string::npos) << m.failure();
@@ -140,10 +140,10 @@ TEST(RunMonitor, NoProgressWhileEveryoneReportsIsAStall) {
 TEST(RunMonitor, AProcessThatIsDoneMayBeSilent) {
   RunMonitor m(kN, 100, 30.0, 2.0, At(0));
   ASSERT_TRUE(Started(m));
-  m.OnStatus({0, AgentState::kDone, 100, 100, "", 0.0, 0, ""}, At(0.3));
+  m.OnStatus({0, AgentState::kDone, 100, 100, "", 0.0, 0, "", ""}, At(0.3));
   for (double t = 0.5; t < 3.0; t += 0.5)
-    for (int a : {1, 2, 3}) m.OnStatus({a, AgentState::kRunning, 99, 100 + a, "waiting", 0.0, 0, ""}, At(t));
-  for (int a : {1, 2, 3}) m.OnStatus({a, AgentState::kRunning, 100, 100 + a, "", 0.0, 0, ""}, At(3.0));
+    for (int a : {1, 2, 3}) m.OnStatus({a, AgentState::kRunning, 99, 100 + a, "waiting", 0.0, 0, "", ""}, At(t));
+  for (int a : {1, 2, 3}) m.OnStatus({a, AgentState::kRunning, 100, 100 + a, "", 0.0, 0, "", ""}, At(3.0));
   EXPECT_EQ(m.Tick(At(3.0), true), RunMonitor::Action::kWait);
   EXPECT_EQ(m.failure(), "");
 }
@@ -157,8 +157,8 @@ TEST(RunMonitor, InterruptEndsTheRun) {
 
 TEST(RunMonitor, ReportsOfUnknownAgentsAreIgnored) {
   RunMonitor m(kN, 100, 30.0, 3.0, At(0));
-  m.OnStatus({kN + 2, AgentState::kFailed, 1, 1, "intruder", 0.0, 0, ""}, At(0.1));
-  m.OnStatus({-1, AgentState::kFailed, 1, 1, "intruder", 0.0, 0, ""}, At(0.1));
+  m.OnStatus({kN + 2, AgentState::kFailed, 1, 1, "intruder", 0.0, 0, "", ""}, At(0.1));
+  m.OnStatus({-1, AgentState::kFailed, 1, 1, "intruder", 0.0, 0, "", ""}, At(0.1));
   EXPECT_EQ(m.Tick(At(0.2), false), RunMonitor::Action::kWait);
   EXPECT_EQ(m.failure(), "");
 }
@@ -166,7 +166,7 @@ TEST(RunMonitor, ReportsOfUnknownAgentsAreIgnored) {
 // --on-agent-loss continue, on the paper's graph (edges 1-3, 1-4, 1-5, 2-5; b1 = b2 = 1).
 constexpr int kPaperN = 5;
 void ReportPaper(RunMonitor& m, AgentState st, long long step, double t) {
-  for (int a = 0; a <= kPaperN + 1; ++a) m.OnStatus({a, st, step, 100 + a, "", 0.0, 0, ""}, At(t));
+  for (int a = 0; a <= kPaperN + 1; ++a) m.OnStatus({a, st, step, 100 + a, "", 0.0, 0, "", ""}, At(t));
 }
 RunMonitor PaperMonitorRunning() {
   RunMonitor m(kPaperN, 100, 30.0, 2.0, At(0));
@@ -188,14 +188,14 @@ TEST(RunMonitorContinue, AFollowerThatDiesIsLostAndTheRunGoesOnToItsEnd) {
   EXPECT_EQ(m.lost()[0].reason,
             "follower-4 (pid 104) killed by signal 9 after reporting period 40; see logs/follower-4.log");
   // A lost follower does not hold the run's progress back, nor its end, nor come back.
-  for (int a : {0, 1, 2, 3, 5, 6}) m.OnStatus({a, AgentState::kRunning, 90, 100 + a, "", 0.0, 0, ""}, At(1.0));
+  for (int a : {0, 1, 2, 3, 5, 6}) m.OnStatus({a, AgentState::kRunning, 90, 100 + a, "", 0.0, 0, "", ""}, At(1.0));
   EXPECT_EQ(m.min_step(), 90);
-  m.OnStatus({4, AgentState::kRunning, 41, 104, "", 0.0, 0, ""}, At(1.1));
+  m.OnStatus({4, AgentState::kRunning, 41, 104, "", 0.0, 0, "", ""}, At(1.1));
   EXPECT_EQ(m.min_step(), 90);
-  for (int a : {0, 1, 2, 3, 5, 6}) m.OnStatus({a, AgentState::kRunning, 95, 100 + a, "", 0.0, 0, ""}, At(3.0));
+  for (int a : {0, 1, 2, 3, 5, 6}) m.OnStatus({a, AgentState::kRunning, 95, 100 + a, "", 0.0, 0, "", ""}, At(3.0));
   EXPECT_EQ(m.Tick(At(3.5), true), RunMonitor::Action::kWait);  // 4 silent since 1.1 s, but lost: no stall
   EXPECT_EQ(m.failure(), "");
-  for (int a : {0, 1, 2, 3, 5, 6}) m.OnStatus({a, AgentState::kDone, 100, 100 + a, "", 0.0, 0, ""}, At(3.6));
+  for (int a : {0, 1, 2, 3, 5, 6}) m.OnStatus({a, AgentState::kDone, 100, 100 + a, "", 0.0, 0, "", ""}, At(3.6));
   EXPECT_EQ(m.Tick(At(3.7), true), RunMonitor::Action::kEnd);
   EXPECT_EQ(m.failure(), "");
 }
@@ -203,7 +203,7 @@ TEST(RunMonitorContinue, AFollowerThatDiesIsLostAndTheRunGoesOnToItsEnd) {
 TEST(RunMonitorContinue, AFrozenFollowerIsLostAfterTheStallTimeout) {
   RunMonitor m = PaperMonitorRunning();
   ReportPaper(m, AgentState::kRunning, 10, 0.3);
-  for (int a : {0, 1, 2, 3, 5, 6}) m.OnStatus({a, AgentState::kRunning, 60, 100 + a, "", 0.0, 0, ""}, At(2.2));
+  for (int a : {0, 1, 2, 3, 5, 6}) m.OnStatus({a, AgentState::kRunning, 60, 100 + a, "", 0.0, 0, "", ""}, At(2.2));
   EXPECT_EQ(m.Tick(At(2.2), true), RunMonitor::Action::kWait);
   EXPECT_TRUE(m.lost().empty());  // 1.9 s of silence: within the 2 s stall timeout
   EXPECT_EQ(m.Tick(At(2.4), true), RunMonitor::Action::kWait);
@@ -228,7 +228,7 @@ TEST(RunMonitorContinue, LosingAFollowerOthersDependOnStopsTheRunAndSaysWho) {
 TEST(RunMonitorContinue, LossesAccumulate) {
   RunMonitor m = PaperMonitorRunning();
   ReportPaper(m, AgentState::kRunning, 40, 0.3);
-  m.OnStatus({4, AgentState::kFailed, 41, 104, "diverged", 0.0, 0, ""}, At(0.3));
+  m.OnStatus({4, AgentState::kFailed, 41, 104, "diverged", 0.0, 0, "", ""}, At(0.3));
   EXPECT_EQ(m.Tick(At(0.4), true), RunMonitor::Action::kWait);
   m.OnExit(5, 105, "killed by signal 9");  // without 4 and 5, follower 2 still hears the leader
   EXPECT_EQ(m.Tick(At(0.5), true), RunMonitor::Action::kWait);
@@ -265,6 +265,28 @@ TEST(RunMonitorContinue, WithoutItAFollowerThatDiesEndsTheRun) {
   m.OnExit(4, 104, "killed by signal 9");
   EXPECT_EQ(m.Tick(At(0.3), true), RunMonitor::Action::kEnd);
   EXPECT_TRUE(m.lost().empty());
+}
+
+/// A topology with one agent of another build never starts: the failure names every such
+/// agent, its host and its build, and what the orchestrator runs.
+TEST(RunMonitor, RefusesAMixedVersionTopology) {
+  const std::vector<std::string> hosts = {"alpha", "alpha", "beta", "gamma"};
+  RunMonitor same(kN, 10, 30.0, 5.0, At(0));
+  same.ExpectVersion("0.2.0 (git aaaa)", hosts);
+  for (int a = 0; a <= kN + 1; ++a)
+    same.OnStatus({a, AgentState::kReady, -1, 100 + a, "", 0.0, 0, "", "0.2.0 (git aaaa)"}, At(0.1));
+  EXPECT_EQ(same.Tick(At(0.2), true), RunMonitor::Action::kStart);
+
+  RunMonitor mixed(kN, 10, 30.0, 5.0, At(0));
+  mixed.ExpectVersion("0.2.0 (git aaaa)", hosts);
+  for (int a = 0; a <= kN + 1; ++a) {
+    const std::string v = a == 2 ? "0.1.0 (git bbbb)" : (a == 3 ? "" : "0.2.0 (git aaaa)");
+    mixed.OnStatus({a, AgentState::kReady, -1, 100 + a, "", 0.0, 0, "", v}, At(0.1));
+  }
+  EXPECT_EQ(mixed.Tick(At(0.2), true), RunMonitor::Action::kEnd);
+  EXPECT_EQ(mixed.failure(),
+            "mixed versions: this orchestrator is ftc 0.2.0 (git aaaa), but follower-2 on beta runs ftc 0.1.0 (git "
+            "bbbb), plant on gamma runs a build that reports no version (install the same build on every host)");
 }
 
 }  // namespace

@@ -37,4 +37,11 @@ Scenario LoadWithOverrides(const std::string& path, const Overrides& o);
 /// Creates dir (and parents); default name when empty. Throws std::runtime_error.
 std::string PrepareOutputDir(const std::string& dir, const std::string& mode, const Scenario& s);
 
+/// Directory of the running executable (/proc/self/exe), to find ftc-leader and the others.
+std::string ExecutableDir();
+
+/// ftc's data directory (the report script, the scenarios): PREFIX/share/ftc beside
+/// PREFIX/bin, the same layout in the build tree and in an install prefix or the .deb.
+std::string DataDir();
+
 }  // namespace ftc

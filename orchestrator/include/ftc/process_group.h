@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "ftc/cli_common.h"  // ExecutableDir
+
 namespace ftc {
 
 struct ChildProcess {
@@ -56,8 +58,5 @@ struct Finished {
   std::string output;
 };
 Finished RunToCompletion(const std::vector<std::string>& argv);
-
-/// Directory of the running executable (/proc/self/exe), to find ftc-leader and the others.
-std::string ExecutableDir();
 
 }  // namespace ftc

@@ -26,6 +26,7 @@ struct StatusReport {
   double clock_offset_s = 0.0;
   long long foreign = 0;     ///< samples the agent dropped as foreign so far
   std::string foreign_from;  ///< the first of them, "GUID on topic"
+  std::string version;       ///< READY: the agent's build (BuildVersion())
 };
 
 /// What the supervisor knows of one agent.
@@ -40,7 +41,9 @@ struct AgentView {
   std::chrono::steady_clock::time_point last_seen{};
   long long foreign = 0;
   std::string foreign_from;
-  bool lost = false;  ///< the run goes on without it (--on-agent-loss continue)
+  bool lost = false;    ///< the run goes on without it (--on-agent-loss continue)
+  std::string version;  ///< its build, from READY
+  std::string host;     ///< where it runs, for messages ("this machine" without an inventory)
 };
 
 /// A follower the run went on without (--on-agent-loss continue).
@@ -73,6 +76,10 @@ class RunMonitor {
   void ContinueWithout(const GraphModel& g) { survivable_ = g; }
   /// Something else that ends the run (the first cause is kept).
   void Abort(std::string why) { Fail(std::move(why)); }
+  /// Every agent must run this build: START waits for every READY, and a READY from another
+  /// build fails the run, naming each such agent, its host and its build. hosts[a] names agent
+  /// a's host.
+  void ExpectVersion(std::string version, const std::vector<std::string>& hosts);
   /// Decides at `now`; `peers_matched`: the orchestrator's run-control writer and status reader
   /// matched every process. kStart once, when every process is READY; kEnd when the run is
   /// over (failure() is empty when it completed).
@@ -96,6 +103,8 @@ class RunMonitor {
   Action Running(Clock::time_point now);
   /// What every agent but `silent` last said it waits for, as "; name: message" parts.
   [[nodiscard]] std::string WaitingBesides(const AgentView& silent) const;
+  /// "" when every agent runs expected_version_ (or none is expected), else what differs.
+  [[nodiscard]] std::string MixedVersions() const;
 
   int n_;
   long long steps_;
@@ -109,6 +118,7 @@ class RunMonitor {
   double discovery_seconds_ = 0.0;
   std::optional<GraphModel> survivable_;
   std::vector<LostAgent> lost_;
+  std::string expected_version_;
 };
 
 }  // namespace ftc
