@@ -25,6 +25,8 @@
 #include <openssl/sha.h>
 #include <openssl/x509.h>
 
+#include <spdlog/spdlog.h>
+
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
@@ -231,8 +233,92 @@ SecurityFileSet SecurityFiles(const std::string& dir, const std::string& name) {
           ::access(separate.c_str(), F_OK) == 0 ? separate : dir + "/ca.cert.pem"};
 }
 
+namespace {
+
+/// Whether the XML profile (FASTRTPS_DEFAULT_PROFILES_FILE) chose the participant's transports:
+/// ftc then leaves transports, whitelist and locators to it (docs/dds.md, "XML profiles").
+bool ProfileSetsTransports(const fdds::DomainParticipantQos& qos) {
+  return !qos.transport().user_transports.empty() || !qos.transport().use_builtin_transports;
+}
+
+/// Whether the profile chose a discovery protocol other than SIMPLE (a Discovery Server client,
+/// say): ftc then sets no discovery locators.
+bool ProfileSetsDiscovery(const fdds::DomainParticipantQos& qos) {
+  return qos.wire_protocol().builtin.discovery_config.discoveryProtocol != rtps::DiscoveryProtocol_t::SIMPLE;
+}
+
+/// ftc's transport and discovery for `o.discovery` (BusOptions), on `udp`.
+void ApplyDiscovery(fdds::DomainParticipantQos& qos, const BusOptions& o,
+                    const std::shared_ptr<eprosima::fastdds::rtps::UDPv4TransportDescriptor>& udp) {
+  auto& builtin = qos.wire_protocol().builtin;
+  // Fast DDS sends to a peer on one of this host's own addresses through 127.0.0.1 (its
+  // localhost optimisation), e.g. a discovery server to the clients beside it: a whitelist
+  // must then include loopback, or those datagrams are never received.
+  std::vector<std::string> interfaces = o.interfaces;
+  if (!interfaces.empty() && std::find(interfaces.begin(), interfaces.end(), "127.0.0.1") == interfaces.end())
+    interfaces.push_back("127.0.0.1");
+  qos.transport().use_builtin_transports = false;
+  qos.transport().user_transports.push_back(udp);
+  if (o.discovery == "loopback") {
+    // Loopback only: nothing leaves 127.0.0.1, no multicast at all (docs/dds.md).
+    udp->interfaceWhiteList = {"127.0.0.1"};
+    builtin.initialPeersList.push_back(ParseLocator("127.0.0.1", 0));
+    builtin.metatrafficUnicastLocatorList.push_back(ParseLocator("127.0.0.1", 0));
+    builtin.metatrafficMulticastLocatorList.clear();
+    qos.wire_protocol().default_unicast_locator_list.push_back(ParseLocator("127.0.0.1", 0));
+    return;
+  }
+  for (const auto& i : interfaces) udp->interfaceWhiteList.push_back(i);
+  if (o.discovery == "peers") {
+    if (o.initial_peers.empty()) throw std::runtime_error("discovery 'peers' needs at least one initial peer");
+    for (const auto& p : o.initial_peers) builtin.initialPeersList.push_back(ParseLocator(p, 0));
+    const std::string self = o.interfaces.empty() ? "0.0.0.0" : o.interfaces.front();
+    builtin.metatrafficUnicastLocatorList.push_back(ParseLocator(self, 0));
+    builtin.metatrafficMulticastLocatorList.clear();
+  } else if (o.discovery == "server") {
+    if (o.discovery_server.empty()) throw std::runtime_error("discovery 'server' needs the server's ADDR:PORT");
+    // Fast DDS 2.9 turns a SIMPLE participant into a client of the servers named in
+    // ROS_DISCOVERY_SERVER (server id 0 first).
+    std::string server = o.discovery_server;
+    if (server.find(':') == std::string::npos) server += ":11811";
+    ::setenv("ROS_DISCOVERY_SERVER", server.c_str(), 1);
+  } else if (o.discovery != "multicast") {
+    throw std::runtime_error("unknown discovery mode '" + o.discovery + "' (loopback, multicast, peers, server)");
+  }
+}
+
+}  // namespace
+
+std::string ProfilesFile() {
+  const char* file = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE");
+  return file != nullptr ? file : "DEFAULT_FASTRTPS_PROFILES.xml";
+}
+
+fdds::DomainParticipantQos ProfileParticipantQos() {
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  // FASTRTPS_DEFAULT_PROFILES_FILE, or DEFAULT_FASTRTPS_PROFILES.xml in the working directory:
+  // its default participant profile is where every ftc participant starts.
+  // Fast DDS only logs a profile file it cannot parse and goes on with its defaults: ftc loads
+  // the file first, to say so and stop.
+  if (const char* file = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE"); file != nullptr && *file != '\0') {
+    if (::access(file, R_OK) != 0)
+      throw std::runtime_error(std::string("FASTRTPS_DEFAULT_PROFILES_FILE=") + file + ": " + std::strerror(errno));
+    if (factory->load_XML_profiles_file(file) != ReturnCode::RETCODE_OK)
+      throw std::runtime_error(std::string("FASTRTPS_DEFAULT_PROFILES_FILE=") + file +
+                               ": not a valid Fast DDS XML profile file (the Fast DDS messages above say where)");
+  }
+  if (factory->load_profiles() != ReturnCode::RETCODE_OK)
+    throw std::runtime_error("cannot load the Fast DDS XML profiles " + ProfilesFile() +
+                             " (FASTRTPS_DEFAULT_PROFILES_FILE); see the Fast DDS messages above");
+  fdds::DomainParticipantQos qos;
+  factory->get_default_participant_qos(qos);
+  return qos;
+}
+
 Bus::Bus(const BusOptions& o) : options_(o) {
-  fdds::DomainParticipantQos qos = fdds::PARTICIPANT_QOS_DEFAULT;
+  // Fast DDS's defaults as the XML profile has them; ftc's own settings on top (docs/dds.md
+  // lists them): the name, the lease, and, unless the profile chose them, transport and discovery.
+  fdds::DomainParticipantQos qos = ProfileParticipantQos();
   qos.name(o.name);
   auto& builtin = qos.wire_protocol().builtin;
   // A dead peer is noticed after the participant lease (default 20 s): 3 s, announced every 0.5 s.
@@ -240,46 +326,18 @@ Bus::Bus(const BusOptions& o) : options_(o) {
   builtin.discovery_config.leaseDuration_announcementperiod = Duration_t(0, 500000000);
   auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
   udp->maxInitialPeersRange = static_cast<std::uint32_t>(o.max_participants);
-  // Fast DDS sends to a peer on one of this host's own addresses through 127.0.0.1 (its
-  // localhost optimisation), e.g. a discovery server to the clients beside it: a whitelist
-  // must then include loopback, or those datagrams are never received.
-  std::vector<std::string> interfaces = o.interfaces;
-  if (!interfaces.empty() && std::find(interfaces.begin(), interfaces.end(), "127.0.0.1") == interfaces.end())
-    interfaces.push_back("127.0.0.1");
-  if (o.discovery == "loopback") {
-    // Loopback only: nothing leaves 127.0.0.1, no multicast at all (docs/dds.md).
-    qos.transport().use_builtin_transports = false;
-    udp->interfaceWhiteList = {"127.0.0.1"};
-    qos.transport().user_transports.push_back(udp);
-    builtin.initialPeersList.push_back(ParseLocator("127.0.0.1", 0));
-    builtin.metatrafficUnicastLocatorList.push_back(ParseLocator("127.0.0.1", 0));
-    builtin.metatrafficMulticastLocatorList.clear();
-    qos.wire_protocol().default_unicast_locator_list.push_back(ParseLocator("127.0.0.1", 0));
-  } else if (o.discovery == "multicast") {
-    qos.transport().use_builtin_transports = false;
-    for (const auto& i : interfaces) udp->interfaceWhiteList.push_back(i);
-    qos.transport().user_transports.push_back(udp);
-  } else if (o.discovery == "peers") {
-    if (o.initial_peers.empty()) throw std::runtime_error("discovery 'peers' needs at least one initial peer");
-    qos.transport().use_builtin_transports = false;
-    for (const auto& i : interfaces) udp->interfaceWhiteList.push_back(i);
-    qos.transport().user_transports.push_back(udp);
-    for (const auto& p : o.initial_peers) builtin.initialPeersList.push_back(ParseLocator(p, 0));
-    const std::string self = o.interfaces.empty() ? "0.0.0.0" : o.interfaces.front();
-    builtin.metatrafficUnicastLocatorList.push_back(ParseLocator(self, 0));
-    builtin.metatrafficMulticastLocatorList.clear();
-  } else if (o.discovery == "server") {
-    if (o.discovery_server.empty()) throw std::runtime_error("discovery 'server' needs the server's ADDR:PORT");
-    qos.transport().use_builtin_transports = false;
-    for (const auto& i : interfaces) udp->interfaceWhiteList.push_back(i);
-    qos.transport().user_transports.push_back(udp);
-    // Fast DDS 2.9 turns a SIMPLE participant into a client of the servers named in
-    // ROS_DISCOVERY_SERVER (server id 0 first).
-    std::string server = o.discovery_server;
-    if (server.find(':') == std::string::npos) server += ":11811";
-    ::setenv("ROS_DISCOVERY_SERVER", server.c_str(), 1);
+  if (ProfileSetsTransports(qos) || ProfileSetsDiscovery(qos)) {
+    profile_transports_ = true;
+    if (!o.network.Ideal())
+      throw std::runtime_error("--network models ftc's own UDP transport, but the XML profile (" + ProfilesFile() +
+                               ") sets the transports or the discovery protocol");
+    if (!o.interfaces.empty() || o.discovery != "loopback")
+      spdlog::warn(
+          "{}: the XML profile {} chooses transports and discovery: --discovery {} and --interface are not "
+          "applied",
+          o.name, ProfilesFile(), o.discovery);
   } else {
-    throw std::runtime_error("unknown discovery mode '" + o.discovery + "' (loopback, multicast, peers, server)");
+    ApplyDiscovery(qos, o, udp);
   }
   if (!o.network.Ideal()) {
     // Every datagram of this participant goes through the lossy transport, discovery too.
@@ -301,10 +359,10 @@ Bus::Bus(const BusOptions& o) : options_(o) {
                              o.discovery + "'" + (o.security_dir.empty() ? "" : ", security " + o.security_dir) +
                              "); see the Fast DDS messages above");
   }
-  fdds::PublisherQos pq = fdds::PUBLISHER_QOS_DEFAULT;
+  fdds::PublisherQos pq = participant_->get_default_publisher_qos();
   pq.partition().push_back(o.partition.c_str());
   publisher_ = participant_->create_publisher(pq);
-  fdds::SubscriberQos sq = fdds::SUBSCRIBER_QOS_DEFAULT;
+  fdds::SubscriberQos sq = participant_->get_default_subscriber_qos();
   sq.partition().push_back(o.partition.c_str());
   subscriber_ = participant_->create_subscriber(sq);
   if (publisher_ == nullptr || subscriber_ == nullptr)
@@ -344,7 +402,7 @@ fdds::Topic* Bus::GetTopic(const std::string& name, const std::string& type_name
   for (auto* t : topics_) {
     if (t->get_name() == name) return t;
   }
-  fdds::Topic* t = participant_->create_topic(name, type_name, fdds::TOPIC_QOS_DEFAULT);
+  fdds::Topic* t = participant_->create_topic(name, type_name, participant_->get_default_topic_qos());
   if (t == nullptr) throw std::runtime_error("cannot create DDS topic " + name);
   topics_.push_back(t);
   return t;
@@ -471,8 +529,7 @@ bool NoPositiveAcks(Qos qos, const BusOptions& o) {
   return qos == Qos::kLockstep && !o.fastdds_default_timing && MayLose(o);
 }
 
-fdds::DataWriterQos WriterQos(Qos qos, int instances, const BusOptions& o) {
-  fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
+fdds::DataWriterQos WriterQos(Qos qos, int instances, const BusOptions& o, fdds::DataWriterQos q) {
   ApplyCommon(q, qos, instances);
   if (!o.fastdds_default_timing) {
     TuneReliableWriter(q, RepairPeriod(qos, o));
@@ -488,7 +545,8 @@ fdds::DataWriterQos WriterQos(Qos qos, int instances, const BusOptions& o) {
 }
 
 fdds::DataWriter* Bus::CreateWriter(const std::string& topic, const std::string& type, Qos qos, int instances) {
-  fdds::DataWriter* w = publisher_->create_datawriter(GetTopic(topic, type), WriterQos(qos, instances, options_));
+  fdds::DataWriter* w = publisher_->create_datawriter(
+      GetTopic(topic, type), WriterQos(qos, instances, options_, publisher_->get_default_datawriter_qos()));
   if (w == nullptr) throw std::runtime_error("cannot create DDS writer on " + topic);
   writers_.push_back(w);
   return w;
@@ -496,7 +554,7 @@ fdds::DataWriter* Bus::CreateWriter(const std::string& topic, const std::string&
 
 fdds::DataReader* Bus::CreateReader(const std::string& topic, const std::string& type, Qos qos, int instances,
                                     fdds::DataReaderListener* listener) {
-  fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
+  fdds::DataReaderQos q = subscriber_->get_default_datareader_qos();  // the XML profile's
   ApplyCommon(q, qos, instances);
   if (qos == Qos::kLockstep || qos == Qos::kCommand) {
     // KEEP_ALL on the reliable readers: when a flood (a foreign writer's, say) fills the

@@ -308,6 +308,9 @@ class Bus {
  public:
   /// Throws std::runtime_error with the middleware's complaint when the participant cannot be created.
   explicit Bus(const BusOptions& options);
+  /// Whether the XML profile chose this participant's transports and discovery, so that ftc
+  /// applied neither its loopback confinement nor --interface (docs/dds.md, "XML profiles").
+  [[nodiscard]] bool ProfileTransports() const { return profile_transports_; }
   ~Bus();
   Bus(const Bus&) = delete;
   Bus& operator=(const Bus&) = delete;
@@ -367,6 +370,7 @@ class Bus {
 
   BusOptions options_;
   std::shared_ptr<LossCounters> losses_;  ///< the lossy transport's, when options_.network loses
+  bool profile_transports_ = false;       ///< the XML profile chose transports and discovery
   std::shared_ptr<DelayLine> delays_;     ///< its delay line, when options_.network delays
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
@@ -388,8 +392,17 @@ class Bus {
 
 /// The heartbeat period reliable writers of a bus with these options use [s].
 double HeartbeatPeriod(const BusOptions& o);
-/// The QoS of a writer of class `qos` on a bus with options `o` (instances: keyed topics).
-fdds::DataWriterQos WriterQos(Qos qos, int instances, const BusOptions& o);
+/// The QoS of a writer of class `qos` on a bus with options `o` (instances: keyed topics): ftc's
+/// settings on top of `base` (the XML profile's default writer QoS, in Bus::CreateWriter).
+fdds::DataWriterQos WriterQos(Qos qos, int instances, const BusOptions& o,
+                              fdds::DataWriterQos base = fdds::DATAWRITER_QOS_DEFAULT);
+
+/// The default participant QoS of the Fast DDS XML profiles (FASTRTPS_DEFAULT_PROFILES_FILE, or
+/// DEFAULT_FASTRTPS_PROFILES.xml in the working directory), where every ftc participant starts.
+/// Throws std::runtime_error when the profile file cannot be loaded.
+fdds::DomainParticipantQos ProfileParticipantQos();
+/// The XML profile file Fast DDS reads: $FASTRTPS_DEFAULT_PROFILES_FILE, or its default name.
+std::string ProfilesFile();
 
 /// Whether the metatraffic ports of participants 0..participants-1 of `domain` on 127.0.0.1 are
 /// free (Fast DDS's default port mapping: 7400 + 250 domain + 10 + 2 id). A run already on the
