@@ -5,14 +5,17 @@
 #include <CLI/CLI.hpp>
 
 #include "ftc/dds/nodes.h"
+#include "ftc/logging.h"
 
 int main(int argc, char** argv) {
+  ftc::InitLogging("ftc-follower");
   CLI::App app{"ftc-follower: one follower agent process"};
   ftc::bus::NodeOptions options;
   int index = 0;
   ftc::bus::AddNodeOptions(app, options);
   app.add_option("--agent", index, "follower index i, 1..N")->required()->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
+  ftc::ApplyLogOptions(options.log);
   ftc::InstallStopHandlers();
   try {
     const ftc::Scenario scenario = ftc::bus::LoadRunScenario(options);

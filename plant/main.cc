@@ -5,12 +5,15 @@
 #include <CLI/CLI.hpp>
 
 #include "ftc/dds/nodes.h"
+#include "ftc/logging.h"
 
 int main(int argc, char** argv) {
+  ftc::InitLogging("ftc-plant");
   CLI::App app{"ftc-plant: the plant simulator process"};
   ftc::bus::NodeOptions options;
   ftc::bus::AddNodeOptions(app, options);
   CLI11_PARSE(app, argc, argv);
+  ftc::ApplyLogOptions(options.log);
   ftc::InstallStopHandlers();
   try {
     ftc::bus::PlantNode node(options, ftc::bus::LoadRunScenario(options));

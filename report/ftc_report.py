@@ -21,10 +21,16 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+# Readable when a figure is scaled to a paper's column: nothing below 9 pt.
+plt.rcParams.update({"font.size": 10, "legend.fontsize": 9, "axes.titlesize": 11, "axes.labelsize": 10,
+                     "xtick.labelsize": 9, "ytick.labelsize": 9, "pdf.fonttype": 42, "svg.fonttype": "none"})
+FORMATS = ("png", "svg", "pdf")  # PDF for LaTeX (\includegraphics), fonts embedded as TrueType
+
 KEYS = ("observer_velocity", "observer_position", "tracking")
 LABELS = {"observer_velocity": "observer velocity error |v̂ − v0|",
           "observer_position": "observer position error |x̂ − x0|",
           "tracking": "tracking error max(|x − x0|, |v − v0|)"}
+UNITS = {"observer_velocity": "m/s", "observer_position": "m", "tracking": "m and m/s"}
 TABLE1 = {"autonomous": (0.08709, 0.8744, 0.743), "non-autonomous": (0.0023, 0.0016, 0.1154)}
 
 
@@ -51,9 +57,9 @@ def kappa_hat(g, t):
 
 
 def save(fig, out_dir, name, files):
-    for ext in ("png", "svg"):
+    for ext in FORMATS:
         p = os.path.join(out_dir, "%s.%s" % (name, ext))
-        fig.savefig(p, dpi=110 if ext == "png" else None, bbox_inches="tight")
+        fig.savefig(p, dpi=130 if ext == "png" else None, bbox_inches="tight")
     plt.close(fig)
     files.append(name)
 
@@ -88,7 +94,7 @@ def figures(summary, c, n, out_dir):
         ax[0].set_title(heading + " — " + title)
         for a in ax:
             a.grid(alpha=0.3)
-            a.legend(ncol=min(6, n + 1), fontsize=8, loc="best")
+            a.legend(ncol=min(6, n + 1), loc="best")
         save(fig, out_dir, name, files)
 
     # 1. Leader states estimation (paper Figs. obs_auto_1 / pre_obs_state).
@@ -115,14 +121,15 @@ def figures(summary, c, n, out_dir):
         a.grid(alpha=0.3)
     for a in ax[1]:
         a.set_xlabel("t [s]")
-    ax[0][0].legend(fontsize=8, ncol=2)
-    fig.suptitle(title)
+    ax[0][0].legend(ncol=2)
+    fig.suptitle("Signed errors per agent — " + title)
     save(fig, out_dir, "errors", files)
 
-    # 4. Zoomed convergence with each UBST dotted and each settling time marked.
-    fig, ax = plt.subplots(1, 3, figsize=(15, 4.5))
-    series = {"observer_velocity": lambda i: c["vhat%d" % i] - c["v0"],
-              "observer_position": lambda i: c["xhat%d" % i] - c["x0"],
+    # 4. Zoomed convergence: each agent's absolute error on log axes (the titles' |.|), the
+    # tolerance dashed, each UBST dotted and each settling time marked.
+    fig, ax = plt.subplots(1, 3, figsize=(15, 4.8))
+    series = {"observer_velocity": lambda i: np.abs(c["vhat%d" % i] - c["v0"]),
+              "observer_position": lambda i: np.abs(c["xhat%d" % i] - c["x0"]),
               "tracking": lambda i: np.maximum(np.abs(c["x%d" % i] - c["x0"]), np.abs(c["v%d" % i] - c["v0"]))}
     for a, key in zip(ax, KEYS):
         bound = summary["bound"][key]
@@ -131,36 +138,58 @@ def figures(summary, c, n, out_dir):
         tmax = min(t[-1], 1.25 * max(bound, settle or 0.0, bound_paper))
         sel = t <= tmax
         for i in range(1, n + 1):
-            a.plot(t[sel], series[key](i)[sel], color=colors[i - 1], lw=1, label="agent %d" % i)
+            a.semilogy(t[sel], np.maximum(series[key](i)[sel], 1e-16), color=colors[i - 1], lw=1,
+                       label="agent %d" % i)
+        a.axhline(summary["tolerance"][key], color="k", ls="--", lw=0.8, label="tolerance %g" % summary["tolerance"][key])
         a.axvline(bound, color="k", ls=":", lw=1.5, label="UBST %.4g s" % bound)
         if abs(bound_paper - bound) > 1e-12:
             a.axvline(bound_paper, color="gray", ls=":", lw=1.2, label="paper's UBST %.4g s" % bound_paper)
         if settle is not None:
             a.axvline(settle, color="r", ls="--", lw=1, label="settled %.4g s" % settle)
-        a.set_title(LABELS[key], fontsize=10)
+        a.set_title(LABELS[key])
         a.set_xlabel("t [s]")
-        a.grid(alpha=0.3)
-        a.legend(fontsize=7)
-    ax[0].set_ylabel("error")
-    fig.suptitle("Convergence (tolerances: %s) — %s" % (", ".join("%g" % summary["tolerance"][k] for k in KEYS), title))
+        a.set_ylabel("[%s] (log)" % UNITS[key])
+        a.grid(alpha=0.3, which="both")
+        a.legend(fontsize=9, ncol=2 if n > 3 else 1)
+    fig.suptitle("Convergence — " + title)
     save(fig, out_dir, "convergence", files)
 
     # 5. Control inputs, and the time-varying gains for the non-autonomous protocol.
     gains = summary.get("gains", {})
     tv = "rho1" in gains
-    fig, ax = plt.subplots(2 if tv else 1, 1, figsize=(10, 7 if tv else 4.5), sharex=True, squeeze=False)
+    rows = 3 if tv else 2
+    fig, ax = plt.subplots(rows, 1, figsize=(10, 3.4 * rows), sharex=True, squeeze=False)
+    # The sliding mode switches u every period (chattering), so the sampled u is a band; its
+    # moving mean over a window (the equivalent control) shows what the plant integrates.
+    window = max(1, int(round(0.02 / max(t[1] - t[0], 1e-12)))) if len(t) > 1 else 1
+    kernel = np.ones(window) / window
     for i in range(1, n + 1):
         ax[0][0].plot(t, c["u%d" % i], color=colors[i - 1], lw=0.8, label="u%d" % i)
-    ax[0][0].set_ylabel("control u [m/s²]")
+        u = np.nan_to_num(c["u%d" % i])
+        ax[1][0].plot(t, np.convolve(u, kernel, mode="same"), color=colors[i - 1], lw=1, label="u%d" % i)
+    # The first periods' controls are 10^4 times the steady ones (eq. (34) at the initial errors):
+    # a symlog axis, linear within the steady range |u| <= 2 max zeta_i, keeps both readable.
+    zetas = gains.get("zeta_i") or [1.0]
+    linthresh = max(1.0, 2.0 * max(abs(z) for z in zetas))
+    ax[0][0].set_yscale("symlog", linthresh=linthresh)
+    ax[0][0].axhspan(-linthresh, linthresh, color="0.92", zorder=0)
+    ax[0][0].set_ylabel("u [m/s²] (symlog)")
+    ax[0][0].text(0.99, 0.03, "linear within ±%g (shaded)" % linthresh, transform=ax[0][0].transAxes, ha="right",
+                  fontsize=9, color="0.3")
     ax[0][0].set_title("Control inputs — " + title)
-    ax[0][0].legend(fontsize=8, ncol=min(6, n))
+    ax[0][0].legend(ncol=min(6, n))
     ax[0][0].grid(alpha=0.3)
+    ax[1][0].set_yscale("symlog", linthresh=linthresh)
+    ax[1][0].set_ylabel("mean u [m/s²] (symlog)")
+    ax[1][0].set_title("Moving mean of the sampled u over %d rows (%g s): close to the equivalent control u0 − Δ_i once "
+                       "tracking" % (window, window * (t[1] - t[0]) if len(t) > 1 else 0))
+    ax[1][0].grid(alpha=0.3)
     if tv:
         for name, style in (("rho1", "-"), ("rho2", "--"), ("rho3", "-.")):
-            ax[1][0].plot(t, kappa_hat(gains[name], t), style, lw=1.5, label="%s(t)" % name.replace("rho", "ϱ"))
-        ax[1][0].set_ylabel("time-varying gain")
-        ax[1][0].grid(alpha=0.3)
-        ax[1][0].legend()
+            ax[2][0].plot(t, kappa_hat(gains[name], t), style, lw=1.5, label="%s(t)" % name.replace("rho", "ϱ"))
+        ax[2][0].set_ylabel("time-varying gain ϱ(t)")
+        ax[2][0].grid(alpha=0.3)
+        ax[2][0].legend()
     ax[-1][0].set_xlabel("t [s]")
     save(fig, out_dir, "control", files)
 
@@ -171,10 +200,10 @@ def figures(summary, c, n, out_dir):
         line, = a.semilogy(t, np.maximum(maxima[key], 1e-16), lw=1, label=LABELS[key])
         a.axhline(summary["tolerance"][key], color=line.get_color(), ls=":", lw=1)
     a.set_xlabel("t [s]")
-    a.set_ylabel("max over agents (log)")
+    a.set_ylabel("max over agents [m or m/s] (log)")
     a.set_title("Max error over agents; dotted: tolerance — " + title)
     a.grid(alpha=0.3, which="both")
-    a.legend(fontsize=8)
+    a.legend()
     save(fig, out_dir, "max_error", files)
     return files
 
@@ -190,12 +219,15 @@ def max_errors(c, n, judged=None):
 
 
 def fmt(v, digits=4):
+    """Numbers at `digits` significant digits (1.2e-07, not 0.000000), booleans as yes / NO."""
     if v is None:
         return "not settled"
     if isinstance(v, bool):
         return "yes" if v else "NO"
-    if isinstance(v, (int, float)):
-        return "%.*f" % (digits, v) if abs(v) < 1e4 else "%.4g" % v
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        return "%.*g" % (digits, v)
     return html.escape(str(v))
 
 
@@ -206,16 +238,30 @@ def img_tag(path, name):
         name, name, data, name)
 
 
+def settling(summary, key):
+    """The settling time, or, when the horizon ended before the bound, that it was not reached by then."""
+    if summary["settling_time"][key] is None and summary["bounds_met"][key] is None:
+        return "not reached by t = %g s" % summary["duration"]
+    return fmt(summary["settling_time"][key])
+
+
+def met(summary, key):
+    """yes / NO, or undetermined when the horizon ended before the bound (summary.json: null)."""
+    if summary["bounds_met"][key] is None:
+        return "undetermined: the horizon ends before the bound"
+    return fmt(summary["bounds_met"][key])
+
+
 def table_rows(summary):
     rows = []
     paper = TABLE1.get(summary["protocol"]) if summary.get("scenario") == "paper-example" else None
     for idx, key in enumerate(KEYS):
         rows.append("<tr><th>%s</th><td class='settling'>%s</td><td class='bound'>%s</td><td class='slack'>%s</td>"
                     "<td>%s</td><td>%s</td><td>%s</td><td>%s</td><td>%s</td></tr>" % (
-                        LABELS[key], fmt(summary["settling_time"][key]), fmt(summary["bound"][key]),
+                        LABELS[key], settling(summary, key), fmt(summary["bound"][key]),
                         fmt(summary["slack"][key]), fmt(summary["bound_paper"][key]), fmt(summary["slack_paper"][key]),
                         fmt(paper[idx]) if paper else "—", fmt(summary["tolerance"][key], 6),
-                        fmt(summary["bounds_met"][key])))
+                        met(summary, key)))
     return "\n".join(rows)
 
 
@@ -310,11 +356,12 @@ def comparison(runs, out_dir):
             line, = a.semilogy(c["t"], np.maximum(m[key], 1e-16), lw=1, label=label)
             a.axvline(summary["bound"][key], color=line.get_color(), ls=":", lw=1)
     for a, key in zip(ax, KEYS):
-        a.set_title(LABELS[key], fontsize=10)
+        a.set_title(LABELS[key])
         a.set_xlabel("t [s]")
+        a.set_ylabel("max over agents [%s] (log)" % UNITS[key])
         a.grid(alpha=0.3, which="both")
-        a.legend(fontsize=7)
-    ax[0].set_ylabel("max over agents (log); dotted: each run's UBST")
+        a.legend()
+    fig.suptitle("Max error over agents; dotted: each run's UBST")
     files = []
     save(fig, out_dir, "compare", files)
     rows = []
@@ -335,7 +382,9 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("dirs", nargs="+")
     ap.add_argument("--out", help="comparison output directory")
+    ap.add_argument("--quiet", action="store_true", help="print nothing on success")
     args = ap.parse_args()
+    say = (lambda *a: None) if args.quiet else print
     runs = []
     for d in args.dirs:
         for f in ("summary.json", "trajectory.csv"):
@@ -351,12 +400,12 @@ def main():
         files = figures(summary, cols, n, out_dir)
         with open(os.path.join(d, "report.html"), "w") as f:
             f.write(html_report(d, summary, files, out_dir))
-        print("wrote %s/report.html and %d figures (PNG + SVG) in %s" % (d, len(files), out_dir))
+        say("wrote %s/report.html and %d figures (PNG, SVG, PDF) in %s" % (d, len(files), out_dir))
         runs.append((d, (summary, cols, n)))
     if len(runs) > 1:
         out = args.out or os.path.join(args.dirs[0], "report")
         os.makedirs(out, exist_ok=True)
-        print("wrote %s" % comparison(runs, out))
+        say("wrote %s" % comparison(runs, out))
     return 0
 
 

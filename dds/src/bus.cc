@@ -116,12 +116,18 @@ std::optional<WriterTable> ParseWriterTable(const std::string& text) {
   return t;
 }
 
-WriterId WriterBase::Id() const {
+namespace {
+WriterId WriterIdOf(const fdds::DataWriter* w) {
   WriterId id{};
-  const auto g = writer_->guid();
+  const auto g = w->guid();
   std::copy(g.guidPrefix.value, g.guidPrefix.value + 12, id.begin());
   std::copy(g.entityId.value, g.entityId.value + 4, id.begin() + 12);
   return id;
+}
+}  // namespace
+
+WriterId WriterBase::Id() const {
+  return WriterIdOf(writer_);
 }
 
 WriterTable Bus::Writers() const {
@@ -359,6 +365,8 @@ Bus::Bus(const BusOptions& o) : options_(o) {
                              o.discovery + "'" + (o.security_dir.empty() ? "" : ", security " + o.security_dir) +
                              "); see the Fast DDS messages above");
   }
+  spdlog::debug("{}: participant on domain {}, partition {}, transports and discovery {}", o.name, o.domain,
+                o.partition, profile_transports_ ? "from the XML profile " + ProfilesFile() : "'" + o.discovery + "'");
   fdds::PublisherQos pq = participant_->get_default_publisher_qos();
   pq.partition().push_back(o.partition.c_str());
   publisher_ = participant_->create_publisher(pq);
@@ -548,6 +556,7 @@ fdds::DataWriter* Bus::CreateWriter(const std::string& topic, const std::string&
   fdds::DataWriter* w = publisher_->create_datawriter(
       GetTopic(topic, type), WriterQos(qos, instances, options_, publisher_->get_default_datawriter_qos()));
   if (w == nullptr) throw std::runtime_error("cannot create DDS writer on " + topic);
+  spdlog::debug("{}: writer on {} ({})", options_.name, topic, ToHex(WriterIdOf(w)));
   writers_.push_back(w);
   return w;
 }
@@ -571,6 +580,7 @@ fdds::DataReader* Bus::CreateReader(const std::string& topic, const std::string&
   }
   fdds::DataReader* r = subscriber_->create_datareader(GetTopic(topic, type), q, listener);
   if (r == nullptr) throw std::runtime_error("cannot create DDS reader on " + topic);
+  spdlog::debug("{}: reader on {}", options_.name, topic);
   readers_.push_back(r);
   return r;
 }

@@ -27,6 +27,7 @@ CLI::Validator NetworkSpec() {
 void AddNodeOptions(CLI::App& app, NodeOptions& o) {
   const std::string& about = app.get_description();  // "ftc-leader: ..."
   app.set_version_flag("--version", about.substr(0, about.find(':')) + " " + FTC_BUILD_VERSION);
+  AddLogOptions(app, o.log);
   app.add_option("--run-dir", o.run_dir, "run directory (scenario.yaml, records/)")->required();
   app.add_option("--mode", o.mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--domain", o.bus.domain, "DDS domain id")->check(CLI::Range(0, 232));

@@ -135,12 +135,28 @@ nlohmann::json BuildSummary(const Scenario& s, const Design& d, const RunMetrics
   j["slack_paper"] = {{"observer_velocity", slack(tv, d.bound_paper.observer_velocity)},
                       {"observer_position", slack(tp, d.bound_paper.observer_position)},
                       {"tracking", slack(tt, d.bound_paper.tracking)}};
-  auto met = [](const std::optional<double>& t, double b) { return t.has_value() && *t <= b; };
+  // true: settled within the bound; false: settled after it, or still unsettled at a horizon that
+  // reaches the bound; null: unsettled, but the horizon ended before the bound (undetermined).
+  const double horizon = s.simulation.duration;
+  auto met = [horizon](const std::optional<double>& t, double b) {
+    if (t) return json(*t <= b);
+    return horizon < b ? json(nullptr) : json(false);
+  };
+  auto all = [](const json& v) {
+    bool undetermined = false;
+    for (const char* k : {"observer_velocity", "observer_position", "tracking"}) {
+      if (v[k].is_null()) {
+        undetermined = true;
+      } else if (!v[k].get<bool>()) {
+        return json(false);
+      }
+    }
+    return undetermined ? json(nullptr) : json(true);
+  };
   j["bounds_met"] = {{"observer_velocity", met(tv, d.bound.observer_velocity)},
                      {"observer_position", met(tp, d.bound.observer_position)},
                      {"tracking", met(tt, d.bound.tracking)}};
-  j["bounds_met"]["all"] = j["bounds_met"]["observer_velocity"].get<bool>() &&
-                           j["bounds_met"]["observer_position"].get<bool>() && j["bounds_met"]["tracking"].get<bool>();
+  j["bounds_met"]["all"] = all(j["bounds_met"]);
   j["bounds_met_paper"] = {{"observer_velocity", met(tv, d.bound_paper.observer_velocity)},
                            {"observer_position", met(tp, d.bound_paper.observer_position)},
                            {"tracking", met(tt, d.bound_paper.tracking)}};
@@ -224,6 +240,33 @@ std::string Num(const nlohmann::json& v, int prec = 4) {
   std::snprintf(buf, sizeof buf, "%.*f", prec, v.get<double>());
   return buf;
 }
+
+/// The settling time, "not settled", or "not by T s" when the horizon T ended before the bound.
+std::string Settling(const nlohmann::json& j, const char* key) {
+  if (!j["settling_time"][key].is_null() || !j["bounds_met"][key].is_null()) return Num(j["settling_time"][key]);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "not by %g s", j["duration"].get<double>());
+  return buf;
+}
+
+/// "yes", "NO", or, when the horizon ended before a bound that was not reached, "undetermined:
+/// s(e) not reached by t = 0.05 s; bound 2.41 s".
+std::string BoundsVerdict(const nlohmann::json& j) {
+  const auto& all = j["bounds_met"]["all"];
+  if (!all.is_null()) return all.get<bool>() ? "yes" : "NO";
+  std::string why;
+  const char* keys[3] = {"observer_velocity", "observer_position", "tracking"};
+  const char* names[3] = {"s(v~)", "s(x~)", "s(e)"};
+  for (int r = 0; r < 3; ++r) {
+    if (!j["bounds_met"][keys[r]].is_null()) continue;
+    char part[160];
+    std::snprintf(part, sizeof part, "%s not reached by t = %g s; bound %.2f s", names[r], j["duration"].get<double>(),
+                  j["bound"][keys[r]].get<double>());
+    why += (why.empty() ? "" : ", ") + std::string(part);
+  }
+  return "undetermined: " + why + " (the horizon ends before the bound: run longer)";
+}
+
 }  // namespace
 
 std::string FormatSettlingTable(const nlohmann::json& j) {
@@ -241,10 +284,9 @@ std::string FormatSettlingTable(const nlohmann::json& j) {
   const double table1_non[3] = {0.0023, 0.0016, 0.1154};
   for (int r = 0; r < 3; ++r) {
     char line[256];
-    std::snprintf(line, sizeof line, "%s   %14s   %9s   %9s   %11s   %11s", labels[r],
-                  Num(j["settling_time"][keys[r]]).c_str(), Num(j["bound"][keys[r]]).c_str(),
-                  Num(j["slack"][keys[r]]).c_str(), Num(j["bound_paper"][keys[r]]).c_str(),
-                  Num(j["slack_paper"][keys[r]]).c_str());
+    std::snprintf(line, sizeof line, "%s   %14s   %9s   %9s   %11s   %11s", labels[r], Settling(j, keys[r]).c_str(),
+                  Num(j["bound"][keys[r]]).c_str(), Num(j["slack"][keys[r]]).c_str(),
+                  Num(j["bound_paper"][keys[r]]).c_str(), Num(j["slack_paper"][keys[r]]).c_str());
     o << line;
     if (paper) {
       char p[32];
@@ -253,7 +295,7 @@ std::string FormatSettlingTable(const nlohmann::json& j) {
     }
     o << "   tol " << j["tolerance"][keys[r]].get<double>() << "\n";
   }
-  o << "bounds met (corrected): " << (j["bounds_met"]["all"].get<bool>() ? "yes" : "NO")
+  o << "bounds met (corrected): " << BoundsVerdict(j)
     << "   theorem conditions hold: " << (j["conditions_hold"].get<bool>() ? "yes" : "NO") << "\n";
   if (j["partial"].get<bool>()) o << "PARTIAL RUN: " << j["partial_reason"].get<std::string>() << "\n";
   return o.str();

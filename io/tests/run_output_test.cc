@@ -85,6 +85,35 @@ TEST(Summary, NamesEveryRequiredField) {
   EXPECT_NEAR(j["gains"]["kappa_v"].get<double>(), 859.37, 0.01);
 }
 
+/// A horizon shorter than a bound that was not reached says so: bounds_met is null there (not
+/// false), and the table names the bound and the horizon; once the horizon passes a bound, an
+/// unsettled error is a failure.
+TEST(Summary, AHorizonShorterThanTheBoundIsUndeterminedNotAFailure) {
+  Scenario s = PaperExample();
+  s.simulation.duration = 0.05;  // below every bound: 0.1, 1.0 and 2.414 s
+  const Design d = ComputeDesign(s, BuildGraphModel(s.graph));
+  RunStatus st;
+  st.mode = "simulate";
+  st.completed = true;
+  RunMetrics m = MakeRunMetrics(s);
+  auto j = BuildSummary(s, d, m, st);
+  EXPECT_TRUE(j["bounds_met"]["tracking"].is_null());
+  EXPECT_TRUE(j["bounds_met"]["all"].is_null());
+  const std::string table = FormatSettlingTable(j);
+  EXPECT_NE(table.find("bounds met (corrected): undetermined: s(v~) not reached by t = 0.05 s; bound 0.10 s"),
+            std::string::npos)
+      << table;
+  EXPECT_NE(table.find("s(e) not reached by t = 0.05 s; bound 2.41 s"), std::string::npos) << table;
+  EXPECT_NE(table.find("not by 0.05 s"), std::string::npos) << table;
+
+  s.simulation.duration = 0.5;  // past the velocity bound of 0.1 s, not the others
+  j = BuildSummary(s, d, MakeRunMetrics(s), st);
+  EXPECT_FALSE(j["bounds_met"]["observer_velocity"].get<bool>());
+  EXPECT_TRUE(j["bounds_met"]["observer_position"].is_null());
+  EXPECT_FALSE(j["bounds_met"]["all"].get<bool>());
+  EXPECT_NE(FormatSettlingTable(j).find("bounds met (corrected): NO"), std::string::npos);
+}
+
 TEST(Summary, AtomicWriteReplacesThePlaceholder) {
   const std::string path = TempDir() + "/summary.json";
   WriteJsonAtomic(path, PartialPlaceholder("simulate"));

@@ -1,5 +1,7 @@
 #include "ftc/collect_command.h"
 
+#include "ftc/logging.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -41,7 +43,7 @@ RunFacts ReadRunJson(const std::string& dir) {
 }
 }  // namespace
 
-int RunCollect(const std::string& dir) {
+int RunCollect(const std::string& dir, bool quiet) {
   if (!std::filesystem::is_directory(dir)) throw std::runtime_error(dir + ": not a directory");
   const RunFacts run = ReadRunJson(dir);
   const std::string& mode = run.mode;
@@ -85,11 +87,13 @@ int RunCollect(const std::string& dir) {
     summary["judged_followers"] = judged;
   }
   WriteJsonAtomic(dir + "/summary.json", summary);
-  std::printf("%s", FormatSettlingTable(summary).c_str());
-  std::printf("ftc collect: %lld of %lld periods from %s/records; wrote %s and summary.json\n", merged.periods,
-              s.Steps() + 1, dir.c_str(), csv.c_str());
+  if (!quiet) {
+    std::printf("%s", FormatSettlingTable(summary).c_str());
+    std::printf("ftc collect: %lld of %lld periods from %s/records; wrote %s and summary.json\n", merged.periods,
+                s.Steps() + 1, dir.c_str(), csv.c_str());
+  }
   if (!st.completed) {
-    std::fprintf(stderr, "ftc collect: partial: %s\n", merged.problem.c_str());
+    Logf(Level::kWarn, "ftc collect: partial: %s\n", merged.problem.c_str());
     return kExitPartial;
   }
   return kExitOk;

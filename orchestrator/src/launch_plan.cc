@@ -138,6 +138,7 @@ LaunchPlan PlanLaunch(const Scenario& s, const RunOptions& o, const Inventory* i
     if (a >= 1 && a <= n) c.argv.insert(c.argv.end(), {"--agent", std::to_string(a)});
     if (o.heartbeat_period_s > 0.0) c.argv.insert(c.argv.end(), {"--heartbeat-period", Exact(o.heartbeat_period_s)});
     if (o.realtime_priority) c.argv.push_back("--realtime-priority");
+    if (!o.log_level.empty()) c.argv.insert(c.argv.end(), {"--log-level", o.log_level});
     if (!control_writer.empty()) c.argv.insert(c.argv.end(), {"--control-writer", control_writer});
     if (!o.network.empty()) c.argv.insert(c.argv.end(), {"--network", o.network});
     if (const std::string sd = SecureDir(o, inv); !sd.empty()) {

@@ -1,12 +1,14 @@
 // ftc: the orchestrator and command line. Subcommands: simulate, design, validate, scenario,
 // report, run. Exit codes: kExitCodes below (also in `ftc --help` and the README).
 #include <CLI/CLI.hpp>
+
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <exception>
 #include <string>
 #include <vector>
+#include "ftc/logging.h"
 
 #include "ftc/cli_checks.h"
 #include "ftc/cli_common.h"
@@ -28,6 +30,8 @@ namespace {
 using ftc::kExitError;
 using ftc::kExitInvalid;
 using ftc::kExitOk;
+using ftc::Level;
+using ftc::Logf;
 
 /// The subcommand argv names, when it names one that does not exist (CLI11 alone says only
 /// "A subcommand is required").
@@ -51,22 +55,33 @@ void AddOverrides(CLI::App* app, ftc::Overrides& o) {
   app->add_option("--steady-from", o.steady_from, "start of the steady-state window [s]");
 }
 
+/// --log-level and --quiet on every command that runs (`ftc security` only groups `init`).
+void AddLogOptionsToEveryCommand(CLI::App& app, ftc::LogOptions& log) {
+  for (auto* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+    if (sub->get_subcommands([](const CLI::App*) { return true; }).empty()) {
+      ftc::AddLogOptions(*sub, log);
+    } else {
+      AddLogOptionsToEveryCommand(*sub, log);
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  ftc::InitLogging("ftc");
   CLI::App app{"ftc: fixed-time leader-follower consensus (Trujillo et al., Nonlinear Dynamics 2020)"};
   app.require_subcommand(1);
   app.footer(ftc::kExitCodesHelp);
   app.set_version_flag("--version", std::string("ftc ") + FTC_BUILD_VERSION);
   std::string scenario;
   std::string out;
-  bool quiet = false;
+  ftc::LogOptions log;
   ftc::Overrides ov;
 
   auto* sim = app.add_subcommand("simulate", "run the scenario in one process; write trajectory.csv, summary.json");
   sim->add_option("scenario", scenario, "scenario file (default: the paper's example, embedded)");
   sim->add_option("--out", out, "output directory");
-  sim->add_flag("--quiet", quiet, "print nothing on success");
   AddOverrides(sim, ov);
   ftc::NetworkOptions sim_net;
   double sim_rate = 0.0;
@@ -124,11 +139,12 @@ int main(int argc, char** argv) {
   run->add_flag("--report", with_report, "render the report when the run ends");
 #endif
 
+  AddLogOptionsToEveryCommand(app, log);
   if (const std::string unknown = UnknownSubcommand(argc, argv, app); !unknown.empty()) {
     std::string names;
     for (const auto* sub : app.get_subcommands([](const CLI::App*) { return true; }))
       names += (names.empty() ? "" : ", ") + sub->get_name();
-    std::fprintf(stderr, "ftc: unknown command '%s' (commands: %s; see ftc --help)\n", unknown.c_str(), names.c_str());
+    Logf(Level::kError, "ftc: unknown command '%s' (commands: %s; see ftc --help)\n", unknown.c_str(), names.c_str());
     return kExitInvalid;
   }
   try {
@@ -138,17 +154,21 @@ int main(int argc, char** argv) {
     return rc == 0 ? kExitOk : kExitInvalid;
   }
 
+  ftc::ApplyLogOptions(log);
+  const bool quiet = log.quiet;
   try {
     ftc::InstallStopHandlers();
-    if (report->parsed()) return ftc::RunReport(report_dirs, report_out);
+    if (report->parsed()) return ftc::RunReport(report_dirs, report_out, quiet);
 #ifdef FTC_WITH_DDS
-    if (collect->parsed()) return ftc::RunCollect(collect_dir);
+    if (collect->parsed()) return ftc::RunCollect(collect_dir, quiet);
+    sec_opts.quiet = quiet;
     if (sec_init->parsed()) return ftc::SecurityInit(sec_opts);
 #endif
     if (validate->parsed()) {
       const ftc::Scenario s = ftc::LoadScenarioFile(scenario);
       const ftc::GraphModel g = ftc::BuildGraphModel(s.graph);
       const ftc::Design d = ftc::ComputeDesign(s, g);
+      if (quiet) return 0;
       std::printf("%s: valid (N = %d, protocol %s, %lld periods of %g s)\n", scenario.c_str(), s.n(),
                   ftc::ProtocolName(s.protocol).c_str(), s.Steps(), s.Period());
       if (!d.AllConditionsHold()) {
@@ -158,23 +178,23 @@ int main(int argc, char** argv) {
     }
     if (sim->parsed() && !sim_net.model.empty() && !ov.scheme) {
       ov.scheme = "implicit";  // as ftc run --mode realtime: forward Euler diverges at loop rates
-      if (!quiet) std::fprintf(stderr, "ftc simulate: --network uses --scheme implicit unless --scheme is given\n");
+      if (!quiet) Logf(Level::kInfo, "ftc simulate: --network uses --scheme implicit unless --scheme is given\n");
     }
 #ifdef FTC_WITH_DDS
     if (run->parsed() && run_opts.control_lead > 0 && run_opts.mode != "realtime") {
-      std::fprintf(stderr, "ftc run: --control-lead needs --mode realtime: lock-step has no network delay to lead\n");
+      Logf(Level::kError, "ftc run: --control-lead needs --mode realtime: lock-step has no network delay to lead\n");
       return kExitInvalid;
     }
     if (run->parsed() && run_opts.on_agent_loss == "continue" && run_opts.mode != "realtime") {
-      std::fprintf(stderr,
-                   "ftc run: --on-agent-loss continue needs --mode realtime: in lock-step every follower waits "
-                   "for its neighbours' samples of every period, so the run cannot go on without one\n");
+      Logf(Level::kError,
+           "ftc run: --on-agent-loss continue needs --mode realtime: in lock-step every follower waits "
+           "for its neighbours' samples of every period, so the run cannot go on without one\n");
       return kExitInvalid;
     }
     if (run->parsed() && run_opts.mode == "realtime" && !ov.scheme) {
       // Forward Euler diverges within milliseconds at loop rates (docs/sampled-data.md).
       ov.scheme = "implicit";
-      std::fprintf(stderr, "ftc run: real time uses --scheme implicit unless --scheme is given\n");
+      Logf(Level::kInfo, "ftc run: real time uses --scheme implicit unless --scheme is given\n");
     }
 #endif
     const ftc::Scenario s = ftc::LoadWithOverrides(scenario, ov);
@@ -193,21 +213,23 @@ int main(int argc, char** argv) {
       if (sim_rate > 0.0) sn.simulation.period = 1.0 / sim_rate;
       if (auto errors = ftc::ValidateScenario(sn); !errors.empty()) throw ftc::ScenarioError(errors);
       const int rc = ftc::RunSimulate(sn, out, quiet, &dir, sim_net);
-      return with_report ? std::max(rc, ftc::RunReport({dir}, "")) : rc;
+      return with_report ? std::max(rc, ftc::RunReport({dir}, "", quiet)) : rc;
     }
 #ifdef FTC_WITH_DDS
     if (run->parsed()) {
       std::string dir;
+      run_opts.quiet = quiet;
+      if (!log.level.empty() || quiet) run_opts.log_level = ftc::LogLevelName();
+      if (quiet) run_opts.progress = false;
       const int rc = ftc::RunDistributed(s, out, run_opts, &dir);
-      return with_report ? std::max(rc, ftc::RunReport({dir}, "")) : rc;
+      return with_report ? std::max(rc, ftc::RunReport({dir}, "", quiet)) : rc;
     }
 #endif
   } catch (const ftc::ScenarioError& e) {
-    std::fprintf(stderr, "ftc: invalid scenario:\n");
-    for (const auto& m : e.errors()) std::fprintf(stderr, "  %s\n", m.c_str());
+    for (const auto& m : e.errors()) Logf(Level::kError, "ftc: invalid scenario: %s", m.c_str());
     return kExitInvalid;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "ftc: error: %s\n", e.what());
+    Logf(Level::kError, "ftc: error: %s\n", e.what());
     return kExitError;
   }
   return kExitOk;

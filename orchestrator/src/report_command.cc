@@ -1,5 +1,7 @@
 #include "ftc/report_command.h"
 
+#include "ftc/logging.h"
+
 #include "ftc/cli_common.h"
 
 #include <sys/wait.h>
@@ -10,12 +12,13 @@
 
 namespace ftc {
 
-int RunReport(const std::vector<std::string>& dirs, const std::string& out) {
+int RunReport(const std::vector<std::string>& dirs, const std::string& out, bool quiet) {
   const char* py = std::getenv("FTC_PYTHON");
   const char* script = std::getenv("FTC_REPORT_SCRIPT");
   std::vector<std::string> args = {py != nullptr ? py : "/usr/bin/python3",
                                    script != nullptr ? script : DataDir() + "/ftc_report.py"};
   for (const auto& d : dirs) args.push_back(d);
+  if (quiet) args.push_back("--quiet");
   if (!out.empty()) {
     args.push_back("--out");
     args.push_back(out);
@@ -27,7 +30,7 @@ int RunReport(const std::vector<std::string>& dirs, const std::string& out) {
   if (pid < 0) return 1;
   if (pid == 0) {
     ::execv(argv[0], argv.data());
-    std::fprintf(stderr, "ftc report: cannot run %s (install python3-matplotlib, or set FTC_PYTHON)\n", argv[0]);
+    Logf(Level::kError, "ftc report: cannot run %s (install python3-matplotlib, or set FTC_PYTHON)\n", argv[0]);
     ::_exit(127);
   }
   int status = 0;

@@ -1,5 +1,7 @@
 #include "ftc/run_command.h"
+
 #include "ftc/cli_checks.h"
+#include "ftc/logging.h"
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -91,10 +93,10 @@ int ChooseDomain(const RunOptions& o, const Inventory* inv, int max_participants
     return bus::FreeDomain(1 + static_cast<int>(::getpid() % 200), max_participants);
   const int domain = o.domain >= 0 ? o.domain : inv->domain;
   if (!bus::DomainPortsFree(domain, max_participants))
-    std::fprintf(stderr,
-                 "ftc run: warning: DDS domain %d is in use on this host (another run?): discovery may be slow or "
-                 "fail; leave out --domain to get a free one\n",
-                 domain);
+    Logf(Level::kWarn,
+         "ftc run: warning: DDS domain %d is in use on this host (another run?): discovery may be slow or "
+         "fail; leave out --domain to get a free one\n",
+         domain);
   return domain;
 }
 
@@ -126,8 +128,8 @@ void CollectRemoteRecords(const Inventory& inv, const std::string& dir) {
     const std::string rd = h.run_dir.empty() ? dir : h.run_dir;
     if (const Finished r = RunToCompletion(Remote("scp", h, {h.ssh + ":" + rd + "/records/*", dir + "/records/"}));
         r.rc != 0)
-      std::fprintf(stderr, "ftc run: could not collect the records of %s (%s): %s\n", h.name.c_str(), h.ssh.c_str(),
-                   r.output.c_str());
+      Logf(Level::kError, "ftc run: could not collect the records of %s (%s): %s\n", h.name.c_str(), h.ssh.c_str(),
+           r.output.c_str());
   }
 }
 
@@ -170,13 +172,13 @@ void HandleLosses(const RunMonitor& monitor, std::size_t* handled, ProcessGroup&
     // ssh client gets SIGTERM, which ends the remote session.
     const auto a = static_cast<std::size_t>(l.agent);
     group.Signal(a, plan.agents[a].remote ? SIGTERM : SIGKILL);
-    std::fprintf(stderr, "ftc run: going on without %s (--on-agent-loss continue): %s\n",
-                 monitor.agents()[static_cast<std::size_t>(l.agent)].name.c_str(), l.reason.c_str());
+    Logf(Level::kWarn, "ftc run: going on without %s (--on-agent-loss continue): %s\n",
+         monitor.agents()[static_cast<std::size_t>(l.agent)].name.c_str(), l.reason.c_str());
   }
   try {
     WriteRunJson(dir, plan, o, group, lost);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "ftc run: %s\n", e.what());  // the summary still lists them
+    Logf(Level::kError, "ftc run: %s\n", e.what());  // the summary still lists them
   }
 }
 
@@ -211,7 +213,7 @@ Supervised Supervise(RunMonitor& monitor, StatusGate& gate, bus::Bus& bus, bus::
   Clock::time_point t_start{};
   auto last_print = Clock::now();
   long long progress_step = -2;
-  const bool tty = o.progress && ::isatty(STDERR_FILENO);
+  const bool tty = o.progress && InfoEnabled() && ::isatty(STDERR_FILENO);
   for (;;) {
     bus.WaitUntil(Clock::now() + std::chrono::milliseconds(50), [&] { return !status.empty(); });
     {
@@ -244,13 +246,14 @@ Supervised Supervise(RunMonitor& monitor, StatusGate& gate, bus::Bus& bus, bus::
       m.seq(++*seq);
       m.writers(bus::FormatWriterTable(table));
       control.Write(m);
+      Logf(Level::kDebug, "START: writers %s", m.writers().c_str());
       t_start = Clock::now();
-      std::fprintf(stderr, "ftc run: every process matched its peers after %.2f s; started\n",
-                   monitor.discovery_seconds());
+      Logf(Level::kInfo, "ftc run: every process matched its peers after %.2f s; started\n",
+           monitor.discovery_seconds());
       continue;
     }
     const long long min_step = monitor.min_step();
-    if (monitor.phase() == RunMonitor::Phase::kRunning && o.progress &&
+    if (monitor.phase() == RunMonitor::Phase::kRunning && o.progress && InfoEnabled() &&
         Clock::now() - last_print > std::chrono::milliseconds(500) && min_step != progress_step) {
       const double wall = Seconds(Clock::now() - t_start);
       std::fprintf(stderr, "%s[%s] t = %.3f / %.3f s   %.0f periods/s%s", tty ? "\r" : "", o.mode.c_str(),
@@ -317,10 +320,10 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
         "secure runs do not support discovery 'server' (the discovery server has no identity); "
         "use discovery 'peers' or 'multicast'");
   if (!secure.empty() && inv != nullptr && inv->discovery == "multicast")
-    std::fprintf(stderr,
-                 "ftc run: warning: secure runs with multicast discovery often leave a pair of processes "
-                 "unauthenticated with Fast DDS 2.9 (3 of 4 runs in our tests); discovery 'peers' does not "
-                 "(docs/security.md)\n");
+    Logf(Level::kWarn,
+         "ftc run: warning: secure runs with multicast discovery often leave a pair of processes "
+         "unauthenticated with Fast DDS 2.9 (3 of 4 runs in our tests); discovery 'peers' does not "
+         "(docs/security.md)\n");
   // 1. Plan.
   const int domain = ChooseDomain(o, inv, n + 8);
   const std::string partition =
@@ -341,11 +344,14 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   if (inv != nullptr) PrepareRemoteHosts(*inv, dir);
   ProcessGroup group;
   const auto t_launch = Clock::now();
-  for (const auto& p : plan.agents) group.Start(ToChild(p));
+  for (const auto& p : plan.agents) {
+    Logf(Level::kDebug, "starting %s: %s", p.name.c_str(), ShellLine(p.argv).c_str());
+    group.Start(ToChild(p));
+  }
   WriteRunJson(dir, plan, o, group);
-  std::fprintf(stderr,
-               "ftc run: %d processes (leader, %d followers, plant) on domain %d, partition %s; logs in %s/logs\n",
-               n + 2, n, domain, partition.c_str(), dir.c_str());
+  Logf(Level::kInfo,
+       "ftc run: %d processes (leader, %d followers, plant) on domain %d, partition %s; logs in %s/logs\n", n + 2, n,
+       domain, partition.c_str(), dir.c_str());
   RunMonitor monitor(n, s.Steps(), o.discovery_timeout_s, o.stall_timeout_s, t_launch);
   if (o.on_agent_loss == "continue") monitor.ContinueWithout(g);
   std::vector<std::string> hosts;
@@ -371,7 +377,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   control->Write(stop);
   // After a failure the others are waiting and end within milliseconds of STOP; the one that
   // failed may be hung or frozen, and gets its signals after 1 s.
-  if (!monitor.failure().empty()) std::fprintf(stderr, "ftc run: stopping: %s\n", monitor.failure().c_str());
+  if (!monitor.failure().empty()) Logf(Level::kWarn, "ftc run: stopping: %s\n", monitor.failure().c_str());
   if (!group.WaitAll(monitor.failure().empty() ? 10.0 : 1.0)) group.TerminateAll(3.0);
   group.Reap();
   infra.TerminateAll(3.0, SIGINT);  // fast-discovery-server removes its /dev/shm segments on SIGINT only
@@ -383,7 +389,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   for (const LostAgent& l : monitor.lost()) lost.push_back(l.agent);
   const MergeResult merged = CollectRecords(s, dir, o.mode, writer, lost);
   writer.Close();
-  if (!writer.error().empty()) std::fprintf(stderr, "ftc run: %s\n", writer.error().c_str());
+  if (!writer.error().empty()) Logf(Level::kError, "ftc run: %s\n", writer.error().c_str());
   // 4. Report.
   RunStatus st;
   st.mode = o.mode;
@@ -440,9 +446,9 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   } catch (const std::exception& e) {
     throw std::runtime_error(e.what() + keep);
   }
-  std::printf("%s", FormatRunReport(summary, facts, dir).c_str());
+  if (!o.quiet) std::printf("%s", FormatRunReport(summary, facts, dir).c_str());
   if (!st.completed) {
-    std::fprintf(stderr, "ftc run: stopped early: %s\n", st.reason.c_str());
+    Logf(Level::kError, "ftc run: stopped early: %s\n", st.reason.c_str());
     return kExitPartial;
   }
   return kExitOk;

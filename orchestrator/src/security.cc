@@ -203,6 +203,7 @@ int SecurityInit(const SecurityInitOptions& o) {
   }
   fs::remove(dir + "/ca.cert.srl");
   if (inv) WriteHostBundles(dir, *inv, ids);
+  if (o.quiet) return 0;
   std::printf("%s: a CA, %zu identities (%s ... orchestrator), governance and permissions for N = %d; valid %d days\n",
               dir.c_str(), ids.size(), ids.front().c_str(), n, o.days);
   std::printf("run with: ftc run%s --secure %s\n", o.scenario.empty() ? "" : (" " + o.scenario).c_str(), dir.c_str());

@@ -1,5 +1,7 @@
 #include "ftc/simulate_command.h"
 
+#include "ftc/logging.h"
+
 #include <chrono>
 #include <cstdio>
 
@@ -36,7 +38,7 @@ int RunSimulate(const Scenario& s, const std::string& out_dir_flag, bool quiet, 
     r = Simulate(s, d, g, writer, stop);
   }
   writer.Close();
-  if (!writer.error().empty()) std::fprintf(stderr, "ftc simulate: %s\n", writer.error().c_str());
+  if (!writer.error().empty()) Logf(Level::kError, "ftc simulate: %s\n", writer.error().c_str());
   RunStatus st;
   st.mode = "simulate";
   st.completed = r.completed && writer.error().empty();
@@ -69,7 +71,7 @@ int RunSimulate(const Scenario& s, const std::string& out_dir_flag, bool quiet, 
                 dir.c_str(), st.wall_seconds);
   }
   if (!st.completed) {
-    std::fprintf(stderr, "ftc simulate: %s\n", st.reason.c_str());
+    Logf(Level::kError, "ftc simulate: %s\n", st.reason.c_str());
     return kExitPartial;
   }
   return kExitOk;

@@ -22,9 +22,37 @@ def tmpdir(prefix):
     return tempfile.mkdtemp(prefix="ftc-it-" + prefix + "-")
 
 
+SCHEMA = os.path.join(os.path.dirname(__file__), "..", "..", "docs", "summary.schema.json")
+_validator = None
+
+
+def validate_summary(summary, path="summary.json"):
+    """Checks a summary against docs/summary.schema.json (jsonschema, Debian's python3-jsonschema);
+    raises AssertionError naming the file and the key."""
+    global _validator
+    if _validator is None:
+        import jsonschema
+        with open(SCHEMA) as f:
+            schema = json.load(f)
+        _validator = jsonschema.Draft202012Validator(schema)
+    # The schema is oneOf(placeholder, result): report the errors of the branch the file meant.
+    branch = "placeholder" if set(summary) <= {"mode", "partial", "partial_reason"} else "result"
+    one = {k: v for k, v in _validator.schema.items() if k != "oneOf"}
+    one["$ref"] = "#/$defs/" + branch
+    errors = sorted(_validator.evolve(schema=one).iter_errors(summary), key=lambda e: list(e.absolute_path))
+    if errors:
+        raise AssertionError("%s does not match docs/summary.schema.json: %s" % (path, "; ".join(
+            "%s: %s" % ("/".join(str(p) for p in e.absolute_path) or "(top)", e.message[:300]) for e in errors[:5])))
+    assert _validator.is_valid(summary), path
+
+
 def load_json(path):
+    """Reads a JSON file; every summary.json read by a test is checked against the schema."""
     with open(path) as f:
-        return json.load(f)
+        data = json.load(f)
+    if os.path.basename(path) == "summary.json":
+        validate_summary(data, path)
+    return data
 
 
 def read_file(path):

@@ -7,7 +7,7 @@ import os
 import re
 import unittest
 
-from ftc_it import FTC, main, read_file, run, tmpdir
+from ftc_it import FTC, load_json, main, read_file, run, tmpdir
 
 DURATION = ["--duration", "0.03"]  # 3001 periods
 
@@ -80,8 +80,7 @@ class Loss(unittest.TestCase):
         r = run([FTC, "simulate", "--network", "delay=3ms", "--rate", "1000", "--duration", "0.5", "--out", out,
                  "--quiet"])
         self.assertEqual(r.returncode, 0, r.stderr)
-        with open(os.path.join(out, "summary.json")) as f:
-            net = json.load(f)["network"]
+        net = load_json(os.path.join(out, "summary.json"))["network"]
         self.assertEqual(net["samples_lost"], 0)
         self.assertGreater(net["inputs_late"], net["samples_sent"] // 2)
 

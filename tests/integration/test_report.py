@@ -1,5 +1,5 @@
 """`ftc simulate --report` and `ftc report`: every figure exists as a valid PNG of sensible
-size and as SVG, report.html names every figure, its table equals summary.json, it renders in
+size, as SVG and as PDF, report.html names every figure, its table equals summary.json, it renders in
 headless Chromium with every image loaded, and a comparison overlays several runs."""
 import os
 import re
@@ -22,8 +22,12 @@ def png_size(path):
     return struct.unpack(">II", head[16:24])
 
 
-def fmt(v):
-    return "not settled" if v is None else "%.4f" % v
+def close(cell, v, digits=4):
+    """A table cell equals summary value v at `digits` significant digits: printed with %.4g,
+    the rounding error is at most half a unit of the 4th digit, 5e-4 relative."""
+    if v is None:
+        return cell == "not settled"
+    return abs(float(cell) - v) <= 0.5 * 10 ** (1 - digits) * abs(v) + 1e-300
 
 
 class Report(unittest.TestCase):
@@ -42,6 +46,8 @@ class Report(unittest.TestCase):
             self.assertGreater(os.path.getsize(png), 20000, name)
             root = ET.parse(os.path.join(self.out, "report", name + ".svg")).getroot()
             self.assertTrue(root.tag.endswith("svg"), name)
+            with open(os.path.join(self.out, "report", name + ".pdf"), "rb") as f:
+                self.assertEqual(f.read(5), b"%PDF-", name)  # for LaTeX
 
     def test_html_names_every_figure_and_matches_the_summary(self):
         page = read_file(os.path.join(self.out, "report.html"))
@@ -54,10 +60,23 @@ class Report(unittest.TestCase):
         bounds = re.findall(r"<td class='bound'>([^<]*)</td>", table)
         slacks = re.findall(r"<td class='slack'>([^<]*)</td>", table)
         keys = ("observer_velocity", "observer_position", "tracking")
-        self.assertEqual(settling, [fmt(s["settling_time"][k]) for k in keys])
-        self.assertEqual(bounds, [fmt(s["bound"][k]) for k in keys])
-        self.assertEqual(slacks, [fmt(s["slack"][k]) for k in keys])
+        for cells, key in ((settling, "settling_time"), (bounds, "bound"), (slacks, "slack")):
+            self.assertEqual(len(cells), 3, key)
+            for cell, k in zip(cells, keys):
+                self.assertTrue(close(cell, s[key][k]), "%s %s: %s in the page, %r in summary.json" % (
+                    key, k, cell, s[key][k]))
+        # The steady state at significant digits: an error of order 1e-7 is not printed as 0.000000.
+        steady = page[page.index("id='steady-table'"):page.index("</table>", page.index("id='steady-table'"))]
+        cells = re.findall(r"<td>([^<]*)</td>", steady)
+        for cell, k in zip(cells, ("position", "velocity", "position_estimate", "velocity_estimate")):
+            self.assertTrue(close(cell, s["steady_state"][k], 6), "steady %s: %s vs %r" % (k, cell, s["steady_state"][k]))
+            self.assertNotRegex(cell, r"^0\.0+$")
         self.assertIn("ϱ", read_file(os.path.join(self.out, "report", "control.svg")))  # the time-varying gains
+        # Axes say their units and scales (SVG keeps text as text: svg.fonttype none).
+        convergence = read_file(os.path.join(self.out, "report", "convergence.svg"))
+        for label in ("observer velocity error |v̂ − v0|", "[m/s] (log)", "[m] (log)", "tolerance"):
+            self.assertIn(label, convergence)
+        self.assertIn("symlog", read_file(os.path.join(self.out, "report", "control.svg")))
 
     @unittest.skipUnless(shutil.which("chromium"), "Debian's chromium is not installed")
     def test_renders_in_headless_chromium(self):

@@ -12,6 +12,6 @@ namespace ftc {
 /// Returns kExitOk when every period was recorded, kExitPartial when the results are partial.
 /// Throws std::runtime_error (a missing or unreadable scenario.yaml or run.json) or
 /// ScenarioError.
-int RunCollect(const std::string& dir);
+int RunCollect(const std::string& dir, bool quiet = false);
 
 }  // namespace ftc

@@ -26,6 +26,10 @@ struct RunOptions {
   double stall_timeout_s = 20.0;  ///< no agent progresses this long => hung, stop the run
   std::string bin_dir;            ///< where ftc-leader/-follower/-plant are; default: beside ftc
   bool progress = true;           ///< progress line on the terminal
+  bool quiet = false;             ///< --quiet: no results on stdout (summary.json has them)
+  /// The agents' --log-level: set when ftc's own was given (--log-level, --quiet); else they
+  /// inherit SPDLOG_LEVEL from the environment (a local or netns launch) or log at info.
+  std::string log_level;
   bool realtime_priority = true;  ///< real time: ask for SCHED_FIFO (granted to root / CAP_SYS_NICE)
   std::string hosts;              ///< inventory file: agents on several hosts (deploy/README.md)
   std::string network;            ///< link model spec (loss=...,seed=...); empty: the network as it is

@@ -44,6 +44,7 @@ std::string PermissionsXml(const std::string& identity, const bus::TopicGrant& g
                            const std::string& not_after);
 
 struct SecurityInitOptions {
+  bool quiet = false;     ///< --quiet: print nothing on success
   std::string dir;        ///< created (mode 700); must not hold a CA already
   std::string scenario;   ///< the topology whose graph the permissions follow
   std::string inventory;  ///< optional: also a bundle per host in DIR/hosts/HOST/

@@ -19,6 +19,7 @@
 
 #include "ftc/dds/bus.h"
 #include "ftc/dds/translate.h"
+#include "ftc/logging.h"
 #include "ftc/scenario.h"
 #include "ftc/stop_signal.h"
 
@@ -33,6 +34,7 @@ struct NodeOptions {
   std::string run_dir;            ///< holds scenario.yaml; records/ and logs/ are written here
   std::string mode = "lockstep";  ///< lockstep | realtime
   BusOptions bus;
+  LogOptions log;  ///< --log-level, --quiet (ftc/logging.h)
   double discovery_timeout_s = 30.0;
   double input_timeout_s = 30.0;   ///< lock-step: fail when an input is missing this long
   double rate_hz = 1000.0;         ///< real time: loop rate

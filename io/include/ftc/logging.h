@@ -1,0 +1,46 @@
+#pragma once
+// One logging setup for every ftc executable, on spdlog: the same line format everywhere,
+// "[2026-12-15 11:09:15.057] [ftc-leader] [info] message", on stderr. Results (tables, the
+// files written) go to stdout and are not log lines.
+//
+// The level: --log-level if given, else SPDLOG_LEVEL (spdlog's syntax, e.g. "debug" or
+// "warn,ftc=debug"), else info. --quiet is --log-level warn, and also suppresses results.
+
+#include <string>
+
+namespace CLI {
+class App;
+}  // namespace CLI
+
+namespace ftc {
+
+struct LogOptions {
+  std::string level;  ///< trace | debug | info | warn | error | critical | off; empty: SPDLOG_LEVEL or info
+  bool quiet = false;
+};
+
+/// The levels --log-level accepts.
+inline const char* kLogLevels[] = {"trace", "debug", "info", "warn", "error", "critical", "off"};
+
+/// Adds --log-level and --quiet to `app`.
+void AddLogOptions(CLI::App& app, LogOptions& o);
+
+/// Makes `program` the default logger's name, with the common pattern and a stderr sink, at
+/// SPDLOG_LEVEL's level (or info). Call first in main.
+void InitLogging(const std::string& program);
+
+/// Applies the parsed options over SPDLOG_LEVEL: --log-level wins, --quiet means warn.
+void ApplyLogOptions(const LogOptions& o);
+
+/// The level in force, as --log-level spells it ("info", ...): what ftc run hands its agents.
+std::string LogLevelName();
+
+/// printf-style lines through the default logger (a trailing newline is dropped), for the
+/// orchestrator's messages, which format numbers printf's way.
+enum class Level { kDebug, kInfo, kWarn, kError };
+void Logf(Level level, const char* format, ...) __attribute__((format(printf, 2, 3)));
+
+/// Whether info lines are printed (the orchestrator's progress line follows it).
+bool InfoEnabled();
+
+}  // namespace ftc
