@@ -132,6 +132,7 @@ LaunchPlan PlanLaunch(const Scenario& s, const RunOptions& o, const Inventory* i
     const std::string host_bin = c.host != nullptr && !c.host->bin_dir.empty() ? c.host->bin_dir : bin;
     c.executable = host_bin + "/" + (a == 0 ? "ftc-leader" : (a == n + 1 ? "ftc-plant" : "ftc-follower"));
     c.remote = ssh;
+    c.external = a == n + 1 && o.plant == "external";
     c.log_path = dir + "/logs/" + c.name + ".log";
     const std::string run_dir = ssh && !c.host->run_dir.empty() ? c.host->run_dir : dir;
     c.argv = AgentArgv(c.executable, run_dir, o, p);

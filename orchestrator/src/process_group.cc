@@ -18,6 +18,7 @@
 namespace ftc {
 
 std::string ChildProcess::ExitDescription() const {
+  if (external) return "external (not started by ftc)";
   if (running) return "running";
   if (signal != 0) return std::string("killed by signal ") + std::to_string(signal) + " (" + strsignal(signal) + ")";
   return "exited with code " + std::to_string(exit_code);
@@ -25,6 +26,13 @@ std::string ChildProcess::ExitDescription() const {
 
 ProcessGroup::~ProcessGroup() {
   TerminateAll(2.0);
+}
+
+void ProcessGroup::AddExternal(ChildProcess child) {
+  child.external = true;
+  child.running = false;
+  child.pid = 0;
+  children_.push_back(std::move(child));
 }
 
 void ProcessGroup::Start(ChildProcess child) {

@@ -74,6 +74,10 @@ void AddRunOptions(CLI::App* app, RunOptions& o) {
                   "a follower that dies, fails or goes silent: stop the run (default), or continue without it "
                   "while every other follower still has a path to the leader (real time only)")
       ->check(CLI::IsMember({"stop", "continue"}));
+  app->add_option("--plant", o.plant,
+                  "builtin: ftc starts ftc-plant; external: everything but the plant, which another program provides "
+                  "(a robot driver, a HIL bridge; docs/plant-contract.md); ftc waits --discovery-timeout for it")
+      ->check(CLI::IsMember({"builtin", "external"}));
   app->add_option("--hosts", o.hosts, "inventory file placing the agents on hosts (netns or ssh launchers)")
       ->check(CLI::ExistingFile);
 }
@@ -154,8 +158,14 @@ void WriteRunJson(const std::string& dir, const LaunchPlan& plan, const RunOptio
                      {"mode", o.mode},
                      {"orchestrator_pid", ::getpid()}};
   nlohmann::json pids = nlohmann::json::object();
-  for (const auto& c : group.children()) pids[c.name] = c.pid;
+  for (const auto& c : group.children()) {
+    if (!c.external) pids[c.name] = c.pid;
+  }
   run["pids"] = pids;
+  for (const auto& p : plan.agents) {
+    // What a stand-in needs to take part: the coordinates of the run (docs/plant-contract.md).
+    if (p.external) run["external"][p.name] = {{"argv", p.argv}};
+  }
   run["lost"] = LostJson(lost, static_cast<int>(group.children().size()) - 2);
   WriteJsonAtomic(dir + "/run.json", run);
 }
@@ -337,7 +347,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   const LaunchPlan plan = PlanLaunch(s, o, inv, dir, o.bin_dir.empty() ? ExecutableDir() : o.bin_dir, domain, partition,
                                      bus::ToHex(control->Id()));
   for (const auto& p : plan.agents) {
-    if (!p.remote && ::access(p.executable.c_str(), X_OK) != 0)
+    if (!p.remote && !p.external && ::access(p.executable.c_str(), X_OK) != 0)
       throw std::runtime_error("cannot find the agent executable " + p.executable + " (--bin-dir)");
   }
   // 2. Start and supervise.
@@ -345,6 +355,14 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   ProcessGroup group;
   const auto t_launch = Clock::now();
   for (const auto& p : plan.agents) {
+    if (p.external) {
+      group.AddExternal(ToChild(p));
+      Logf(Level::kInfo,
+           "ftc run: waiting up to %g s for an external plant on domain %d, partition %s (docs/plant-contract.md); "
+           "ftc-plant stands in for one as: %s",
+           o.discovery_timeout_s, domain, partition.c_str(), ShellLine(p.argv).c_str());
+      continue;
+    }
     Logf(Level::kDebug, "starting %s: %s", p.name.c_str(), ShellLine(p.argv).c_str());
     group.Start(ToChild(p));
   }
@@ -359,7 +377,8 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   monitor.ExpectVersion(FTC_BUILD_VERSION, hosts);
   std::vector<long long> launched;
   for (std::size_t a = 0; a < plan.agents.size(); ++a)
-    launched.push_back(plan.agents[a].remote ? 0 : static_cast<long long>(group.children()[a].pid));
+    launched.push_back(
+        plan.agents[a].remote || plan.agents[a].external ? 0 : static_cast<long long>(group.children()[a].pid));
   std::vector<bus::IdentityPrefix> identities;  // secure: who each agent authenticated as
   if (!secure.empty()) {
     for (const auto& p : plan.agents)

@@ -23,6 +23,7 @@ struct PlannedProcess {
   std::string log_path;
   std::string executable;          ///< the agent executable (checked locally unless `remote`)
   bool remote = false;             ///< started over ssh: the executable is on another machine
+  bool external = false;           ///< not started by ftc (--plant external): argv is how ftc-plant would stand in
   const HostSpec* host = nullptr;  ///< where it runs (nullptr: this machine, no inventory)
 };
 

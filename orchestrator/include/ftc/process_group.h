@@ -18,8 +18,9 @@ struct ChildProcess {
   std::string log_path;
   pid_t pid = -1;
   bool running = false;
-  int exit_code = -1;  ///< when exited normally
-  int signal = 0;      ///< when killed by a signal
+  bool external = false;  ///< another program plays this part (--plant external): never started
+  int exit_code = -1;     ///< when exited normally
+  int signal = 0;         ///< when killed by a signal
   [[nodiscard]] std::string ExitDescription() const;
 };
 
@@ -32,6 +33,9 @@ class ProcessGroup {
 
   /// Starts a child. Throws std::runtime_error naming the child on failure.
   void Start(ChildProcess child);
+  /// Holds the place of a process that another program provides (--plant external), so that
+  /// children()[a] stays agent a; it is never started, signalled or reaped.
+  void AddExternal(ChildProcess child);
   /// Reaps children that exited; returns the indices that exited in this call.
   std::vector<std::size_t> Reap();
   /// `first` (SIGTERM by default) to every running child, then SIGKILL after `grace_s`; reaps all.

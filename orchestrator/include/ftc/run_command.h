@@ -35,7 +35,10 @@ struct RunOptions {
   std::string network;            ///< link model spec (loss=...,seed=...); empty: the network as it is
   std::string secure_dir;         ///< DDS Security directory (`ftc security init`); empty: the inventory's, or none
   std::string on_agent_loss = "stop";  ///< stop | continue (real time: go on without a lost follower)
-  int control_lead = 0;                ///< real time: controls computed this many periods ahead
+  /// builtin: ftc starts ftc-plant; external: a plant ftc does not start (a robot driver, a HIL
+  /// bridge) takes its place and must match within --discovery-timeout (docs/plant-contract.md).
+  std::string plant = "builtin";
+  int control_lead = 0;  ///< real time: controls computed this many periods ahead
 };
 
 void AddRunOptions(CLI::App* app, RunOptions& o);
