@@ -103,7 +103,12 @@ class InventoryReader {
   }
 
   void ReadDds(const YAML::Node& d, Inventory* inv) {
-    if (!yaml::CheckKeys(d, "dds", {"domain", "discovery", "server"}, path_, &errors)) return;
+    if (!yaml::CheckKeys(d, "dds", {"domain", "discovery", "server", "naming"}, path_, &errors)) return;
+    if (d["naming"]) {
+      inv->naming = Str(d["naming"], "dds.naming");
+      if (inv->naming != "ftc" && inv->naming != "ros2")
+        Err("dds.naming", d["naming"], "must be ftc or ros2, got '" + inv->naming + "'");
+    }
     if (d["domain"]) inv->domain = Int(d["domain"], "dds.domain", 0, 232);
     if (d["discovery"]) {
       inv->discovery = Str(d["discovery"], "dds.discovery");

@@ -367,11 +367,12 @@ Bus::Bus(const BusOptions& o) : options_(o) {
   }
   spdlog::debug("{}: participant on domain {}, partition {}, transports and discovery {}", o.name, o.domain,
                 o.partition, profile_transports_ ? "from the XML profile " + ProfilesFile() : "'" + o.discovery + "'");
+  // ROS 2 uses no partition: a run is then told apart by its writers alone (START's table).
   fdds::PublisherQos pq = participant_->get_default_publisher_qos();
-  pq.partition().push_back(o.partition.c_str());
+  if (o.naming != "ros2") pq.partition().push_back(o.partition.c_str());
   publisher_ = participant_->create_publisher(pq);
   fdds::SubscriberQos sq = participant_->get_default_subscriber_qos();
-  sq.partition().push_back(o.partition.c_str());
+  if (o.naming != "ros2") sq.partition().push_back(o.partition.c_str());
   subscriber_ = participant_->create_subscriber(sq);
   if (publisher_ == nullptr || subscriber_ == nullptr)
     throw std::runtime_error("cannot create DDS publisher/subscriber");
@@ -401,16 +402,30 @@ ReaderBase::~ReaderBase() {
   if (bus_ != nullptr && bus_->participant_ != nullptr && reader_ != nullptr) reader_->set_listener(nullptr);
 }
 
+std::string DdsTopicName(const std::string& topic, const std::string& naming) {
+  return naming == "ros2" ? "rt/" + topic : topic;
+}
+
+std::string DdsTypeName(const std::string& type, const std::string& naming) {
+  if (naming != "ros2") return type;
+  const auto sep = type.rfind("::");
+  if (sep == std::string::npos) return type;
+  return type.substr(0, sep) + "::msg::dds_::" + type.substr(sep + 2) + "_";
+}
+
 void Bus::RegisterType(fdds::TopicDataType* type) {
+  type->setName(DdsTypeName(type->getName(), options_.naming).c_str());
   fdds::TypeSupport ts(type);
   if (participant_->find_type(ts.get_type_name()).empty()) ts.register_type(participant_);
 }
 
-fdds::Topic* Bus::GetTopic(const std::string& name, const std::string& type_name) {
+fdds::Topic* Bus::GetTopic(const std::string& ftc_name, const std::string& ftc_type) {
+  const std::string name = DdsTopicName(ftc_name, options_.naming);
   for (auto* t : topics_) {
     if (t->get_name() == name) return t;
   }
-  fdds::Topic* t = participant_->create_topic(name, type_name, participant_->get_default_topic_qos());
+  fdds::Topic* t =
+      participant_->create_topic(name, DdsTypeName(ftc_type, options_.naming), participant_->get_default_topic_qos());
   if (t == nullptr) throw std::runtime_error("cannot create DDS topic " + name);
   topics_.push_back(t);
   return t;

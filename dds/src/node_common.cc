@@ -56,6 +56,8 @@ void AddNodeOptions(CLI::App& app, NodeOptions& o) {
          "--network", [&o](const std::string& spec) { o.bus.network = ParseLinkModel(spec); },
          "network model: loss=FRACTION,seed=N (datagrams lost on send; docs/dds.md)")
       ->check(NetworkSpec());
+  app.add_option("--naming", o.bus.naming, "ftc | ros2: DDS topic and type names (ROS 2's: rt/ftc/..., no partition)")
+      ->check(CLI::IsMember({"ftc", "ros2"}));
   app.add_option("--secure", o.bus.security_dir,
                  "DDS Security directory from `ftc security init` (authentication, access control, encryption)");
   app.add_option("--control-writer", o.control_writer,

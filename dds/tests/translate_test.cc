@@ -1,5 +1,7 @@
 #include "ftc/dds/translate.h"
 
+#include "ftc/dds/bus.h"  // DdsTopicName, DdsTypeName
+
 #include <gtest/gtest.h>
 
 #include <limits>
@@ -66,4 +68,16 @@ TEST(Translate, OneTopicPerPublishingAgent) {
 }
 
 }  // namespace
+
+// ROS 2's conventions (design article "Topic and Service name mapping to DDS"; rosidl's
+// dds_ type names), written out by hand: rt/ before a topic, pkg::msg::dds_::Name_ for a type.
+TEST(Naming, Ros2TopicAndTypeNames) {
+  EXPECT_EQ(DdsTopicName("ftc/leader", "ros2"), "rt/ftc/leader");
+  EXPECT_EQ(DdsTopicName("ftc/est/3", "ros2"), "rt/ftc/est/3");
+  EXPECT_EQ(DdsTopicName("ftc/leader", "ftc"), "ftc/leader");
+  EXPECT_EQ(DdsTypeName("ftc_msgs::LeaderState", "ros2"), "ftc_msgs::msg::dds_::LeaderState_");
+  EXPECT_EQ(DdsTypeName("ftc_msgs::AgentStatus", "ros2"), "ftc_msgs::msg::dds_::AgentStatus_");
+  EXPECT_EQ(DdsTypeName("ftc_msgs::Estimate", "ftc"), "ftc_msgs::Estimate");
+}
+
 }  // namespace ftc::bus

@@ -83,6 +83,27 @@ std::string SecureDir(const RunOptions& o, const Inventory* inv) {
   return inv != nullptr ? inv->security_dir : "";
 }
 
+int RosDomain(const char* ros_domain_id) {
+  if (ros_domain_id == nullptr || *ros_domain_id == '\0') return 0;
+  const std::string text = ros_domain_id;
+  std::size_t used = 0;
+  int d = -1;
+  try {
+    d = std::stoi(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || d < 0 || d > 232)
+    throw std::invalid_argument("ROS_DOMAIN_ID='" + text + "' is not a DDS domain id in 0..232");
+  return d;
+}
+
+std::string Naming(const RunOptions& o, const Inventory* inv) {
+  if (!o.naming.empty()) return o.naming;
+  if (inv != nullptr && !inv->naming.empty()) return inv->naming;
+  return "ftc";
+}
+
 bus::BusOptions OrchestratorBusOptions(const RunOptions& o, const Inventory* inv, int domain,
                                        const std::string& partition, int n) {
   bus::BusOptions bo;
@@ -91,6 +112,7 @@ bus::BusOptions OrchestratorBusOptions(const RunOptions& o, const Inventory* inv
   bo.discovery = inv != nullptr ? inv->discovery : o.discovery;
   bo.max_participants = n + 8;
   bo.name = "orchestrator";
+  bo.naming = Naming(o, inv);
   bo.security_dir = SecureDir(o, inv);
   if (!o.network.empty()) bo.network = ParseLinkModel(o.network);
   if (inv != nullptr) {
@@ -140,6 +162,7 @@ LaunchPlan PlanLaunch(const Scenario& s, const RunOptions& o, const Inventory* i
     if (o.heartbeat_period_s > 0.0) c.argv.insert(c.argv.end(), {"--heartbeat-period", Exact(o.heartbeat_period_s)});
     if (o.realtime_priority) c.argv.push_back("--realtime-priority");
     if (!o.log_level.empty()) c.argv.insert(c.argv.end(), {"--log-level", o.log_level});
+    if (Naming(o, inv) != "ftc") c.argv.insert(c.argv.end(), {"--naming", Naming(o, inv)});
     if (!control_writer.empty()) c.argv.insert(c.argv.end(), {"--control-writer", control_writer});
     if (!o.network.empty()) c.argv.insert(c.argv.end(), {"--network", o.network});
     if (const std::string sd = SecureDir(o, inv); !sd.empty()) {

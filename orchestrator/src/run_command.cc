@@ -74,6 +74,10 @@ void AddRunOptions(CLI::App* app, RunOptions& o) {
                   "a follower that dies, fails or goes silent: stop the run (default), or continue without it "
                   "while every other follower still has a path to the leader (real time only)")
       ->check(CLI::IsMember({"stop", "continue"}));
+  app->add_option("--naming", o.naming,
+                  "ftc | ros2: ROS 2's DDS names (topics rt/ftc/..., types ftc_msgs::msg::dds_::T_, the domain from "
+                  "ROS_DOMAIN_ID, no partition), so that ros2 topic echo and rosbag2 see the run (docs/ros2.md)")
+      ->check(CLI::IsMember({"ftc", "ros2"}));
   app->add_option("--plant", o.plant,
                   "builtin: ftc starts ftc-plant; external: everything but the plant, which another program provides "
                   "(a robot driver, a HIL bridge; docs/plant-contract.md); ftc waits --discovery-timeout for it")
@@ -93,9 +97,12 @@ double Seconds(Clock::duration d) {
 /// The domain of the run: --domain, the inventory's, or the first free one from a pid-derived
 /// start (two runs on one domain share its ports: the second discovers slowly or not at all).
 int ChooseDomain(const RunOptions& o, const Inventory* inv, int max_participants) {
-  if (o.domain < 0 && !(inv != nullptr && inv->domain >= 0))
-    return bus::FreeDomain(1 + static_cast<int>(::getpid() % 200), max_participants);
-  const int domain = o.domain >= 0 ? o.domain : inv->domain;
+  const bool given = o.domain >= 0 || (inv != nullptr && inv->domain >= 0);
+  const bool ros2 = Naming(o, inv) == "ros2";
+  if (!given && !ros2) return bus::FreeDomain(1 + static_cast<int>(::getpid() % 200), max_participants);
+  const int domain = o.domain >= 0
+                         ? o.domain
+                         : (inv != nullptr && inv->domain >= 0 ? inv->domain : RosDomain(std::getenv("ROS_DOMAIN_ID")));
   if (!bus::DomainPortsFree(domain, max_participants))
     Logf(Level::kWarn,
          "ftc run: warning: DDS domain %d is in use on this host (another run?): discovery may be slow or "
@@ -325,6 +332,9 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
     inv = &inventory;
   }
   const std::string secure = SecureDir(o, inv);  // empty: not a secure run
+  if (!secure.empty() && Naming(o, inv) == "ros2")
+    throw std::runtime_error(
+        "secure runs do not support --naming ros2 (the permissions name ftc's topics and the run's partition)");
   if (!secure.empty() && inv != nullptr && inv->discovery == "server")
     throw std::runtime_error(
         "secure runs do not support discovery 'server' (the discovery server has no identity); "

@@ -106,5 +106,20 @@ TEST(LaunchPlan, ShellQuotingSurvivesQuotesSpacesAndDollars) {
   EXPECT_EQ(ShellWords(ShellLine(words)), expected);
 }
 
+TEST(RosDomain, ReadsRosDomainIdAndNamesABadOne) {
+  EXPECT_EQ(RosDomain(nullptr), 0);  // ROS 2's default
+  EXPECT_EQ(RosDomain(""), 0);
+  EXPECT_EQ(RosDomain("42"), 42);
+  EXPECT_EQ(RosDomain("232"), 232);
+  for (const char* bad : {"seven", "-1", "233", "4x"}) {
+    try {
+      RosDomain(bad);
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("ROS_DOMAIN_ID='") + bad + "'"), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace ftc

@@ -35,6 +35,7 @@ struct HostSpec {
 struct Inventory {
   int domain = -1;
   std::string discovery = "multicast";
+  std::string naming;          ///< `dds.naming`: ftc | ros2 (empty: not given)
   std::string server_host;     ///< start the discovery server on this host
   std::string server_address;  ///< or use an existing server at this address
   int server_port = 11811;

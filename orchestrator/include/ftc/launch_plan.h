@@ -38,6 +38,11 @@ struct LaunchPlan {
   bus::BusOptions orchestrator_bus;
 };
 
+/// ROS 2's domain from the value of ROS_DOMAIN_ID (nullptr or empty: 0, ROS 2's default).
+/// Throws std::invalid_argument naming the variable when it is no integer in 0..232.
+int RosDomain(const char* ros_domain_id);
+/// The run's DDS naming: --naming, else the inventory's dds.naming, else "ftc".
+std::string Naming(const RunOptions& o, const Inventory* inv);
 /// "leader" (0), "follower-i" (1..n), "plant" (n+1).
 std::string AgentName(int agent, int n);
 /// A double as a command-line argument, every digit kept (std::to_string rounds 1e-7 to 0).

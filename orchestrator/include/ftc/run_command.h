@@ -38,6 +38,9 @@ struct RunOptions {
   /// builtin: ftc starts ftc-plant; external: a plant ftc does not start (a robot driver, a HIL
   /// bridge) takes its place and must match within --discovery-timeout (docs/plant-contract.md).
   std::string plant = "builtin";
+  /// ftc | ros2 (BusOptions::naming); ros2 also takes the domain from ROS_DOMAIN_ID (default 0)
+  /// unless --domain or the inventory gives one. Empty: the inventory's `dds.naming`, else ftc.
+  std::string naming;
   int control_lead = 0;  ///< real time: controls computed this many periods ahead
 };
 

@@ -76,7 +76,17 @@ struct BusOptions {
   std::string security_dir;
   /// Datagrams lost on send as this model says (lossy_transport.h); lossless by default.
   LinkModel network;
+  /// "ftc": topics ftc/..., types ftc_msgs::T, the run's partition. "ros2": ROS 2's DDS
+  /// conventions (DdsTopicName, DdsTypeName) and no partition, so that ROS 2 tools see the run.
+  std::string naming = "ftc";
 };
+
+/// The DDS topic name of ftc's topic `topic` ("ftc/leader"): itself, or under ROS 2 naming
+/// "rt/ftc/leader" (ROS 2's prefix of topics that carry messages; `ros2 topic echo /ftc/leader`).
+std::string DdsTopicName(const std::string& topic, const std::string& naming);
+/// The DDS type name of ftc's IDL type `type` ("ftc_msgs::Estimate"): itself, or under ROS 2
+/// naming "ftc_msgs::msg::dds_::Estimate_" (rosidl's name of the message ftc_msgs/msg/Estimate).
+std::string DdsTypeName(const std::string& type, const std::string& naming);
 
 /// The files a secure participant called `name` needs from a directory made by `ftc security
 /// init`.

@@ -1,0 +1,83 @@
+"""`ftc run --naming ros2` (issue 14): a plain Fast DDS participant that knows only ROS 2's
+names (ftc-ros2-probe: topic rt/ftc/leader, type ftc_msgs::msg::dds_::LeaderState_, the domain of
+ROS_DOMAIN_ID, no partition) receives the leader's states, and they equal trajectory.csv's x0, v0;
+with ftc's own naming it receives nothing. ros2/ftc_msgs/msg/*.msg declare the IDL's fields."""
+import os
+import re
+import shutil
+import subprocess
+import unittest
+
+from ftc_it import BIN, FTC, main, read_file, run, tmpdir
+
+PROBE = os.path.join(BIN, "ftc-ros2-probe")
+ROOT = os.path.join(os.path.dirname(__file__), "..", "..")
+DOMAIN = str(150 + os.getpid() % 60)
+
+
+class Ros2Naming(unittest.TestCase):
+    def setUp(self):
+        self.dir = tmpdir("ros2")
+
+    def tearDown(self):
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+    def run_with_probe(self, naming, count, timeout):
+        env = dict(os.environ, ROS_DOMAIN_ID=DOMAIN)
+        probe = subprocess.Popen([PROBE, "--count", str(count), "--timeout", str(timeout)], env=env,
+                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        out = os.path.join(self.dir, naming)
+        args = [FTC, "run", "--mode", "lockstep", "--duration", "0.3", "--out", out, "--no-progress", "--quiet"]
+        if naming == "ros2":
+            args += ["--naming", "ros2"]
+        else:
+            args += ["--domain", DOMAIN]
+        r = run(args, env=env)
+        stdout, stderr = probe.communicate(timeout=timeout + 30)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        return out, probe.returncode, stdout
+
+    def test_a_ros2_named_participant_sees_the_leader(self):
+        out, rc, stdout = self.run_with_probe("ros2", 1000000, 60)
+        self.assertEqual(rc, 0, stdout[-500:])
+        rows = {}
+        for line in read_file(os.path.join(out, "trajectory.csv")).splitlines()[1:]:
+            f = line.split(",")
+            rows[round(float(f[0]) * 1e5)] = (f[1], f[2])  # t = k h, h = 1e-5 s: row k -> x0, v0
+        matched = 0
+        for line in stdout.splitlines():
+            if line.startswith("received"):
+                continue
+            step, x, v = line.split()
+            if int(step) in rows:
+                self.assertEqual((float(x), float(v)), tuple(float(c) for c in rows[int(step)]), step)
+                matched += 1
+        self.assertGreater(matched, 5, "no sampled period among the probe's samples")
+        summary = read_file(os.path.join(out, "summary.json"))
+        self.assertRegex(summary, r'"domain":\s*%s\b' % DOMAIN)  # from ROS_DOMAIN_ID
+
+    def test_ftc_naming_is_invisible_to_ros2_names(self):
+        _, rc, stdout = self.run_with_probe("ftc", 1, 8)
+        self.assertEqual(rc, 3, stdout)
+        self.assertIn("received 0", stdout)
+
+    def test_the_ros2_messages_declare_the_idl_fields(self):
+        idl = read_file(os.path.join(ROOT, "idl", "ftc_msgs.idl"))
+        types = {"unsigned long": "uint32", "long long": "int64", "double": "float64", "string": "string"}
+        for name in ("Estimate", "LeaderState", "PlantState", "Control", "RunControl"):
+            body = re.search(r"struct %s\s*\{(.*?)\};" % name, idl, re.S).group(1)
+            want = [(types[m.group(1)], m.group(2)) for m in
+                    re.finditer(r"^\s*(unsigned long|long long|double|string)\s+(\w+);", body, re.M)]
+            msg = read_file(os.path.join(ROOT, "ros2", "ftc_msgs", "msg", name + ".msg"))
+            got = [tuple(l.split("#")[0].split()) for l in msg.splitlines() if l.split("#")[0].strip()]
+            self.assertEqual(got, want, name)
+
+    def test_a_bad_ros_domain_id_is_an_error_naming_it(self):
+        r = run([FTC, "run", "--naming", "ros2", "--duration", "0.01", "--out", os.path.join(self.dir, "bad")],
+                env=dict(os.environ, ROS_DOMAIN_ID="seven"))
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("ROS_DOMAIN_ID='seven'", r.stderr)
+
+
+if __name__ == "__main__":
+    main()
