@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Prints ftc's benchmark figures on this machine.
-# Usage: bench/run_benchmarks.sh [sim|lockstep|loss|realtime|security|all]
+# Usage: bench/run_benchmarks.sh [sim|lockstep|loss|profiles|realtime|security|all]
 # Everything runs on loopback. Figures of one invocation are measured side by side.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -52,6 +52,11 @@ fi
 
 if [ "$what" = loss ] || [ "$what" = all ]; then
   bench/loss_bench.sh "$BIN"
+  echo
+fi
+
+if [ "$what" = profiles ] || [ "$what" = all ]; then
+  bench/profile_bench.sh "$BIN"
   echo
 fi
 

@@ -8,7 +8,10 @@
 #include "ftc/logging.h"
 
 int main(int argc, char** argv) {
-  ftc::InitLogging("ftc-follower");
+  if (const std::string bad = ftc::InitLogging("ftc-follower"); !bad.empty()) {
+    spdlog::error("ftc-follower: {}", bad);
+    return 2;
+  }
   CLI::App app{"ftc-follower: one follower agent process"};
   ftc::bus::NodeOptions options;
   int index = 0;

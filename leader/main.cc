@@ -8,7 +8,10 @@
 #include "ftc/logging.h"
 
 int main(int argc, char** argv) {
-  ftc::InitLogging("ftc-leader");
+  if (const std::string bad = ftc::InitLogging("ftc-leader"); !bad.empty()) {
+    spdlog::error("ftc-leader: {}", bad);
+    return 2;
+  }
   CLI::App app{"ftc-leader: the leader agent process"};
   ftc::bus::NodeOptions options;
   ftc::bus::AddNodeOptions(app, options);

@@ -8,7 +8,10 @@
 #include "ftc/logging.h"
 
 int main(int argc, char** argv) {
-  ftc::InitLogging("ftc-plant");
+  if (const std::string bad = ftc::InitLogging("ftc-plant"); !bad.empty()) {
+    spdlog::error("ftc-plant: {}", bad);
+    return 2;
+  }
   CLI::App app{"ftc-plant: the plant simulator process"};
   ftc::bus::NodeOptions options;
   ftc::bus::AddNodeOptions(app, options);

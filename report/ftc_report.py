@@ -162,6 +162,7 @@ def figures(summary, c, n, out_dir):
     # The sliding mode switches u every period (chattering), so the sampled u is a band; its
     # moving mean over a window (the equivalent control) shows what the plant integrates.
     window = max(1, int(round(0.02 / max(t[1] - t[0], 1e-12)))) if len(t) > 1 else 1
+    window = min(window, len(t))  # a run shorter than the window: the mean of all its rows
     kernel = np.ones(window) / window
     for i in range(1, n + 1):
         ax[0][0].plot(t, c["u%d" % i], color=colors[i - 1], lw=0.8, label="u%d" % i)

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdarg>
 #include <cstdio>
+#include <cstdlib>
 #include <string_view>
 
 namespace ftc {
@@ -23,12 +24,33 @@ void AddLogOptions(CLI::App& app, LogOptions& o) {
   app.add_flag("--quiet", o.quiet, "warnings and errors only: no progress, no results on stdout");
 }
 
-void InitLogging(const std::string& program) {
+std::string CheckSpdlogLevel(const std::string& value) {
+  std::size_t at = 0;
+  while (at <= value.size()) {
+    std::size_t end = value.find(',', at);
+    if (end == std::string::npos) end = value.size();
+    std::string entry = value.substr(at, end - at);
+    if (const auto eq = entry.find('='); eq != std::string::npos) entry = entry.substr(eq + 1);
+    const bool known = entry == "warning" || entry == "err" ||
+                       std::find(std::begin(kLogLevels), std::end(kLogLevels), entry) != std::end(kLogLevels);
+    if (!known)
+      return "SPDLOG_LEVEL='" + value + "': unknown level '" + entry +
+             "' (trace, debug, info, warn, error, critical, off; or NAME=LEVEL, comma-separated)";
+    at = end + 1;
+  }
+  return "";
+}
+
+std::string InitLogging(const std::string& program) {
   auto logger = spdlog::stderr_color_mt(program);
   logger->set_pattern(kPattern);
   spdlog::set_default_logger(logger);
   spdlog::set_level(spdlog::level::info);
-  spdlog::cfg::load_env_levels();  // SPDLOG_LEVEL
+  const char* env = std::getenv("SPDLOG_LEVEL");
+  if (env == nullptr || *env == '\0') return "";
+  if (std::string problem = CheckSpdlogLevel(env); !problem.empty()) return problem;
+  spdlog::cfg::load_env_levels();
+  return "";
 }
 
 void ApplyLogOptions(const LogOptions& o) {

@@ -69,7 +69,10 @@ void AddLogOptionsToEveryCommand(CLI::App& app, ftc::LogOptions& log) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  ftc::InitLogging("ftc");
+  if (const std::string bad = ftc::InitLogging("ftc"); !bad.empty()) {
+    Logf(Level::kError, "ftc: %s", bad.c_str());
+    return kExitInvalid;
+  }
   CLI::App app{"ftc: fixed-time leader-follower consensus (Trujillo et al., Nonlinear Dynamics 2020)"};
   app.require_subcommand(1);
   app.footer(ftc::kExitCodesHelp);

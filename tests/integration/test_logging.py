@@ -81,6 +81,11 @@ class Logging(unittest.TestCase):
         r = run([FTC, "simulate", "--log-level", "loud"])
         self.assertEqual(r.returncode, 2)
         self.assertIn("--log-level", r.stderr)
+        # spdlog alone would take an unknown level as "off" and print nothing at all.
+        for exe in ("ftc", "ftc-leader", "ftc-follower", "ftc-plant"):
+            r = run([os.path.join(os.path.dirname(FTC), exe), "--help"], env=dict(os.environ, SPDLOG_LEVEL="info,ftc=loud"))
+            self.assertEqual(r.returncode, 2, exe)
+            self.assertIn("SPDLOG_LEVEL='info,ftc=loud': unknown level 'loud'", r.stderr, exe)
 
 
 if __name__ == "__main__":

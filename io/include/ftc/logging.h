@@ -26,8 +26,12 @@ inline const char* kLogLevels[] = {"trace", "debug", "info", "warn", "error", "c
 void AddLogOptions(CLI::App& app, LogOptions& o);
 
 /// Makes `program` the default logger's name, with the common pattern and a stderr sink, at
-/// SPDLOG_LEVEL's level (or info). Call first in main.
-void InitLogging(const std::string& program);
+/// SPDLOG_LEVEL's level (or info). Call first in main. Returns what is wrong with SPDLOG_LEVEL
+/// ("" when it is absent or valid; spdlog alone would turn an unknown level into "off").
+std::string InitLogging(const std::string& program);
+
+/// What is wrong with an SPDLOG_LEVEL value ("debug", "warn,ftc-leader=debug"), "" if nothing.
+std::string CheckSpdlogLevel(const std::string& value);
 
 /// Applies the parsed options over SPDLOG_LEVEL: --log-level wins, --quiet means warn.
 void ApplyLogOptions(const LogOptions& o);
