@@ -6,14 +6,15 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <optional>
 #include <string>
 #include <vector>
-#include "ftc/logging.h"
 
 #include "ftc/cli_checks.h"
 #include "ftc/cli_common.h"
 #include "ftc/design.h"
 #include "ftc/graph.h"
+#include "ftc/logging.h"
 #include "ftc/report_command.h"
 #include "ftc/run_output.h"
 #include "ftc/scenario_yaml.h"
@@ -66,6 +67,195 @@ void AddLogOptionsToEveryCommand(CLI::App& app, ftc::LogOptions& log) {
   }
 }
 
+/// Every subcommand's values, filled in by CLI11, and which subcommand was given.
+struct CommandLine {
+  std::string scenario;
+  std::string out;
+  ftc::LogOptions log;
+  ftc::Overrides ov;
+  ftc::NetworkOptions sim_net;
+  double sim_rate = 0.0;
+  bool with_report = false;
+  std::vector<std::string> report_dirs;
+  std::string report_out;
+  CLI::App* sim = nullptr;
+  CLI::App* design = nullptr;
+  CLI::App* validate = nullptr;
+  CLI::App* report = nullptr;
+  CLI::App* dump = nullptr;
+#ifdef FTC_WITH_DDS
+  std::string collect_dir;
+  ftc::SecurityInitOptions sec_opts;
+  ftc::RunOptions run_opts;
+  CLI::App* collect = nullptr;
+  CLI::App* sec_init = nullptr;
+  CLI::App* run = nullptr;
+#endif
+};
+
+void AddSimulate(CLI::App& app, CommandLine& c) {
+  c.sim = app.add_subcommand("simulate", "run the scenario in one process; write trajectory.csv, summary.json");
+  c.sim->add_option("scenario", c.scenario, "scenario file (default: the paper's example, embedded)");
+  c.sim->add_option("--out", c.out, "output directory");
+  AddOverrides(c.sim, c.ov);
+  auto* network =
+      c.sim
+          ->add_option("--network", c.sim_net.model,
+                       "predict a real-time run over this network: loss=F,delay=D,jitter=J,seed=N (docs/dds.md)")
+          ->check(ftc::NetworkModel());
+  c.sim->add_option("--rate", c.sim_rate, "with --network: the loop rate [Hz] of the real-time run (period 1/rate)")
+      ->check(CLI::Range(1.0, 100000.0))
+      ->needs(network);
+  c.sim->add_option("--stale-after", c.sim_net.stale_after_s, "with --network: as ftc run's --stale-after [s]")
+      ->check(ftc::Positive("seconds"))
+      ->needs(network);
+  c.sim->add_option("--control-lead", c.sim_net.control_lead, "with --network: as ftc run's --control-lead [periods]")
+      ->check(CLI::Range(0, 6))
+      ->needs(network);
+  c.sim->add_flag("--report", c.with_report, "render the report when the run ends");
+}
+
+void AddScenarioCommands(CLI::App& app, CommandLine& c) {
+  c.design = app.add_subcommand("design", "print gains, theorem conditions and bounds");
+  c.design->add_option("scenario", c.scenario, "scenario file (default: the paper's example)");
+  AddOverrides(c.design, c.ov);
+  c.validate = app.add_subcommand("validate", "check a scenario file and report every error");
+  c.validate->add_option("scenario", c.scenario, "scenario file")->required();
+  c.dump = app.add_subcommand("scenario", "print the effective scenario as YAML (defaults filled in)");
+  c.dump->add_option("scenario", c.scenario, "scenario file (default: the paper's example)");
+  AddOverrides(c.dump, c.ov);
+  c.report = app.add_subcommand("report",
+                                "figures (PNG, SVG, PDF) and report.html from run directories; several: a comparison");
+  c.report->add_option("dirs", c.report_dirs, "run directories (trajectory.csv + summary.json)")->required();
+  c.report->add_option("--out", c.report_out, "comparison output directory");
+}
+
+#ifdef FTC_WITH_DDS
+void AddDistributedCommands(CLI::App& app, CommandLine& c) {
+  c.collect = app.add_subcommand(
+      "collect", "rebuild trajectory.csv and summary.json of an `ftc run` from its records (after a crash)");
+  c.collect->add_option("run_dir", c.collect_dir, "the run directory (records/, scenario.yaml, run.json)")->required();
+  auto* security = app.add_subcommand("security", "DDS Security for `ftc run --secure` (docs/security.md)");
+  security->require_subcommand(1);
+  c.sec_init = security->add_subcommand(
+      "init", "create a CA, identities, governance and graph-derived permissions, signed (openssl)");
+  ftc::AddSecurityOptions(c.sec_init, c.sec_opts);
+  c.run = app.add_subcommand("run", "run the scenario as separate processes over DDS (lock-step or real time)");
+  c.run->add_option("scenario", c.scenario, "scenario file (default: the paper's example)");
+  c.run->add_option("--out", c.out, "output directory");
+  AddOverrides(c.run, c.ov);
+  ftc::AddRunOptions(c.run, c.run_opts);
+  c.run->add_flag("--report", c.with_report, "render the report when the run ends");
+}
+
+/// Options of `ftc run` that only make sense together; "" when they fit.
+std::string RunConflict(const ftc::RunOptions& o) {
+  if (o.control_lead > 0 && o.mode != "realtime")
+    return "ftc run: --control-lead needs --mode realtime: lock-step has no network delay to lead";
+  if (o.on_agent_loss == "continue" && o.mode != "realtime")
+    return "ftc run: --on-agent-loss continue needs --mode realtime: in lock-step every follower waits for its "
+           "neighbours' samples of every period, so the run cannot go on without one";
+  return "";
+}
+
+int Run(CommandLine& c, const ftc::Scenario& s) {
+  std::string dir;
+  const bool quiet = c.log.quiet;
+  c.run_opts.quiet = quiet;
+  if (!c.log.level.empty() || quiet) c.run_opts.log_level = ftc::LogLevelName();
+  if (quiet) c.run_opts.progress = false;
+  const int rc = ftc::RunDistributed(s, c.out, c.run_opts, &dir);
+  return c.with_report ? std::max(rc, ftc::RunReport({dir}, "", quiet)) : rc;
+}
+#endif
+
+int Validate(const CommandLine& c) {
+  const ftc::Scenario s = ftc::LoadScenarioFile(c.scenario);
+  const ftc::Design d = ftc::ComputeDesign(s, ftc::BuildGraphModel(s.graph));
+  if (c.log.quiet) return kExitOk;
+  std::printf("%s: valid (N = %d, protocol %s, %lld periods of %g s)\n", c.scenario.c_str(), s.n(),
+              ftc::ProtocolName(s.protocol).c_str(), s.Steps(), s.Period());
+  if (!d.AllConditionsHold())
+    std::printf("note: some theorem conditions do not hold (see `ftc design %s`)\n", c.scenario.c_str());
+  return kExitOk;
+}
+
+int Simulate(const CommandLine& c, const ftc::Scenario& s) {
+  std::string dir;
+  ftc::Scenario sn = s;
+  if (c.sim_rate > 0.0) sn.simulation.period = 1.0 / c.sim_rate;
+  if (auto errors = ftc::ValidateScenario(sn); !errors.empty()) throw ftc::ScenarioError(errors);
+  const int rc = ftc::RunSimulate(sn, c.out, c.log.quiet, &dir, c.sim_net);
+  return c.with_report ? std::max(rc, ftc::RunReport({dir}, "", c.log.quiet)) : rc;
+}
+
+/// The scheme a loop-rate command uses unless --scheme is given: forward Euler diverges within
+/// milliseconds at loop rates (docs/sampled-data.md).
+void DefaultToImplicit(CommandLine& c) {
+  if (c.ov.scheme) return;
+  if (c.sim->parsed() && !c.sim_net.model.empty()) {
+    c.ov.scheme = "implicit";
+    Logf(Level::kInfo, "ftc simulate: --network uses --scheme implicit unless --scheme is given");
+  }
+#ifdef FTC_WITH_DDS
+  if (c.run->parsed() && c.run_opts.mode == "realtime") {
+    c.ov.scheme = "implicit";
+    Logf(Level::kInfo, "ftc run: real time uses --scheme implicit unless --scheme is given");
+  }
+#endif
+}
+
+/// Runs the subcommand that was given. Throws ScenarioError and std::exception (main reports them).
+int Dispatch(CommandLine& c) {
+  const bool quiet = c.log.quiet;
+  if (c.report->parsed()) return ftc::RunReport(c.report_dirs, c.report_out, quiet);
+  if (c.validate->parsed()) return Validate(c);
+#ifdef FTC_WITH_DDS
+  if (c.collect->parsed()) return ftc::RunCollect(c.collect_dir, quiet);
+  c.sec_opts.quiet = quiet;
+  if (c.sec_init->parsed()) return ftc::SecurityInit(c.sec_opts);
+  if (c.run->parsed()) {
+    if (const std::string conflict = RunConflict(c.run_opts); !conflict.empty()) {
+      Logf(Level::kError, "%s", conflict.c_str());
+      return kExitInvalid;
+    }
+  }
+#endif
+  DefaultToImplicit(c);
+  const ftc::Scenario s = ftc::LoadWithOverrides(c.scenario, c.ov);
+  if (c.design->parsed()) {
+    std::printf("%s", ftc::FormatDesign(s, ftc::ComputeDesign(s, ftc::BuildGraphModel(s.graph))).c_str());
+    return kExitOk;
+  }
+  if (c.dump->parsed()) {
+    std::printf("%s", ftc::ScenarioToYaml(s).c_str());
+    return kExitOk;
+  }
+  if (c.sim->parsed()) return Simulate(c, s);
+#ifdef FTC_WITH_DDS
+  if (c.run->parsed()) return Run(c, s);
+#endif
+  return kExitOk;
+}
+
+/// Parses argv; nullopt to go on, else the exit code (help, version, or an error, printed).
+std::optional<int> Parse(CLI::App& app, int argc, char** argv) {
+  if (const std::string unknown = UnknownSubcommand(argc, argv, app); !unknown.empty()) {
+    std::string names;
+    for (const auto* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    Logf(Level::kError, "ftc: unknown command '%s' (commands: %s; see ftc --help)", unknown.c_str(), names.c_str());
+    return kExitInvalid;
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);  // prints help/version (rc 0) or the error
+    return rc == 0 ? kExitOk : kExitInvalid;
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -77,163 +267,23 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.footer(ftc::kExitCodesHelp);
   app.set_version_flag("--version", std::string("ftc ") + FTC_BUILD_VERSION);
-  std::string scenario;
-  std::string out;
-  ftc::LogOptions log;
-  ftc::Overrides ov;
-
-  auto* sim = app.add_subcommand("simulate", "run the scenario in one process; write trajectory.csv, summary.json");
-  sim->add_option("scenario", scenario, "scenario file (default: the paper's example, embedded)");
-  sim->add_option("--out", out, "output directory");
-  AddOverrides(sim, ov);
-  ftc::NetworkOptions sim_net;
-  double sim_rate = 0.0;
-  auto* sim_network =
-      sim->add_option("--network", sim_net.model,
-                      "predict a real-time run over this network: loss=F,delay=D,jitter=J,seed=N (docs/dds.md)")
-          ->check(ftc::NetworkModel());
-  sim->add_option("--rate", sim_rate, "with --network: the loop rate [Hz] of the real-time run (period 1/rate)")
-      ->check(CLI::Range(1.0, 100000.0))
-      ->needs(sim_network);
-  sim->add_option("--stale-after", sim_net.stale_after_s, "with --network: as ftc run's --stale-after [s]")
-      ->check(ftc::Positive("seconds"))
-      ->needs(sim_network);
-  sim->add_option("--control-lead", sim_net.control_lead, "with --network: as ftc run's --control-lead [periods]")
-      ->check(CLI::Range(0, 6))
-      ->needs(sim_network);
-
-  auto* design = app.add_subcommand("design", "print gains, theorem conditions and bounds");
-  design->add_option("scenario", scenario, "scenario file (default: the paper's example)");
-  AddOverrides(design, ov);
-
-  auto* validate = app.add_subcommand("validate", "check a scenario file and report every error");
-  validate->add_option("scenario", scenario, "scenario file")->required();
-
-  std::vector<std::string> report_dirs;
-  std::string report_out;
-  auto* report =
-      app.add_subcommand("report", "figures (PNG, SVG) and report.html from run directories; several: a comparison");
-  report->add_option("dirs", report_dirs, "run directories (trajectory.csv + summary.json)")->required();
-  report->add_option("--out", report_out, "comparison output directory");
-  bool with_report = false;
-  sim->add_flag("--report", with_report, "render the report when the run ends");
-
-  auto* dump = app.add_subcommand("scenario", "print the effective scenario as YAML (defaults filled in)");
-  dump->add_option("scenario", scenario, "scenario file (default: the paper's example)");
-  AddOverrides(dump, ov);
-
+  CommandLine c;
+  AddSimulate(app, c);
+  AddScenarioCommands(app, c);
 #ifdef FTC_WITH_DDS
-  std::string collect_dir;
-  auto* collect = app.add_subcommand(
-      "collect", "rebuild trajectory.csv and summary.json of an `ftc run` from its records (after a crash)");
-  collect->add_option("run_dir", collect_dir, "the run directory (records/, scenario.yaml, run.json)")->required();
-  ftc::SecurityInitOptions sec_opts;
-  auto* security = app.add_subcommand("security", "DDS Security for `ftc run --secure` (docs/security.md)");
-  security->require_subcommand(1);
-  auto* sec_init = security->add_subcommand(
-      "init", "create a CA, identities, governance and graph-derived permissions, signed (openssl)");
-  ftc::AddSecurityOptions(sec_init, sec_opts);
-  ftc::RunOptions run_opts;
-  auto* run = app.add_subcommand("run", "run the scenario as separate processes over DDS (lock-step or real time)");
-  run->add_option("scenario", scenario, "scenario file (default: the paper's example)");
-  run->add_option("--out", out, "output directory");
-  AddOverrides(run, ov);
-  ftc::AddRunOptions(run, run_opts);
-  run->add_flag("--report", with_report, "render the report when the run ends");
+  AddDistributedCommands(app, c);
 #endif
-
-  AddLogOptionsToEveryCommand(app, log);
-  if (const std::string unknown = UnknownSubcommand(argc, argv, app); !unknown.empty()) {
-    std::string names;
-    for (const auto* sub : app.get_subcommands([](const CLI::App*) { return true; }))
-      names += (names.empty() ? "" : ", ") + sub->get_name();
-    Logf(Level::kError, "ftc: unknown command '%s' (commands: %s; see ftc --help)\n", unknown.c_str(), names.c_str());
-    return kExitInvalid;
-  }
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);  // prints help/version (rc 0) or the error
-    return rc == 0 ? kExitOk : kExitInvalid;
-  }
-
-  ftc::ApplyLogOptions(log);
-  const bool quiet = log.quiet;
+  AddLogOptionsToEveryCommand(app, c.log);
+  if (const auto rc = Parse(app, argc, argv)) return *rc;
+  ftc::ApplyLogOptions(c.log);
   try {
     ftc::InstallStopHandlers();
-    if (report->parsed()) return ftc::RunReport(report_dirs, report_out, quiet);
-#ifdef FTC_WITH_DDS
-    if (collect->parsed()) return ftc::RunCollect(collect_dir, quiet);
-    sec_opts.quiet = quiet;
-    if (sec_init->parsed()) return ftc::SecurityInit(sec_opts);
-#endif
-    if (validate->parsed()) {
-      const ftc::Scenario s = ftc::LoadScenarioFile(scenario);
-      const ftc::GraphModel g = ftc::BuildGraphModel(s.graph);
-      const ftc::Design d = ftc::ComputeDesign(s, g);
-      if (quiet) return 0;
-      std::printf("%s: valid (N = %d, protocol %s, %lld periods of %g s)\n", scenario.c_str(), s.n(),
-                  ftc::ProtocolName(s.protocol).c_str(), s.Steps(), s.Period());
-      if (!d.AllConditionsHold()) {
-        std::printf("note: some theorem conditions do not hold (see `ftc design %s`)\n", scenario.c_str());
-      }
-      return 0;
-    }
-    if (sim->parsed() && !sim_net.model.empty() && !ov.scheme) {
-      ov.scheme = "implicit";  // as ftc run --mode realtime: forward Euler diverges at loop rates
-      if (!quiet) Logf(Level::kInfo, "ftc simulate: --network uses --scheme implicit unless --scheme is given\n");
-    }
-#ifdef FTC_WITH_DDS
-    if (run->parsed() && run_opts.control_lead > 0 && run_opts.mode != "realtime") {
-      Logf(Level::kError, "ftc run: --control-lead needs --mode realtime: lock-step has no network delay to lead\n");
-      return kExitInvalid;
-    }
-    if (run->parsed() && run_opts.on_agent_loss == "continue" && run_opts.mode != "realtime") {
-      Logf(Level::kError,
-           "ftc run: --on-agent-loss continue needs --mode realtime: in lock-step every follower waits "
-           "for its neighbours' samples of every period, so the run cannot go on without one\n");
-      return kExitInvalid;
-    }
-    if (run->parsed() && run_opts.mode == "realtime" && !ov.scheme) {
-      // Forward Euler diverges within milliseconds at loop rates (docs/sampled-data.md).
-      ov.scheme = "implicit";
-      Logf(Level::kInfo, "ftc run: real time uses --scheme implicit unless --scheme is given\n");
-    }
-#endif
-    const ftc::Scenario s = ftc::LoadWithOverrides(scenario, ov);
-    if (design->parsed()) {
-      const ftc::GraphModel g = ftc::BuildGraphModel(s.graph);
-      std::printf("%s", ftc::FormatDesign(s, ftc::ComputeDesign(s, g)).c_str());
-      return 0;
-    }
-    if (dump->parsed()) {
-      std::printf("%s", ftc::ScenarioToYaml(s).c_str());
-      return 0;
-    }
-    if (sim->parsed()) {
-      std::string dir;
-      ftc::Scenario sn = s;
-      if (sim_rate > 0.0) sn.simulation.period = 1.0 / sim_rate;
-      if (auto errors = ftc::ValidateScenario(sn); !errors.empty()) throw ftc::ScenarioError(errors);
-      const int rc = ftc::RunSimulate(sn, out, quiet, &dir, sim_net);
-      return with_report ? std::max(rc, ftc::RunReport({dir}, "", quiet)) : rc;
-    }
-#ifdef FTC_WITH_DDS
-    if (run->parsed()) {
-      std::string dir;
-      run_opts.quiet = quiet;
-      if (!log.level.empty() || quiet) run_opts.log_level = ftc::LogLevelName();
-      if (quiet) run_opts.progress = false;
-      const int rc = ftc::RunDistributed(s, out, run_opts, &dir);
-      return with_report ? std::max(rc, ftc::RunReport({dir}, "", quiet)) : rc;
-    }
-#endif
+    return Dispatch(c);
   } catch (const ftc::ScenarioError& e) {
     for (const auto& m : e.errors()) Logf(Level::kError, "ftc: invalid scenario: %s", m.c_str());
     return kExitInvalid;
   } catch (const std::exception& e) {
-    Logf(Level::kError, "ftc: error: %s\n", e.what());
+    Logf(Level::kError, "ftc: error: %s", e.what());
     return kExitError;
   }
-  return kExitOk;
 }
