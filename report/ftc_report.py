@@ -293,13 +293,13 @@ def html_report(run_dir, summary, files, out_dir):
                          ", ".join(str(i) for i in summary.get("judged_followers", []))))
     parts.append("<h2>Settling times and slack (Table 1 layout)</h2><table id='slack-table'><tr><th></th><th>settling T [s]</th>"
                  "<th>bound [s]</th><th>slack [s]</th><th>paper's bound [s]</th><th>paper's slack [s]</th>"
-                 "<th>paper Table 1 slack</th><th>tolerance</th><th>bound met</th></tr>%s</table>" % table_rows(summary))
+                 "<th>paper Table 1 slack [s]</th><th>tolerance [m, m/s]</th><th>bound met</th></tr>%s</table>" % table_rows(summary))
     parts.append("<p>Bounds: <b>bound</b> is what the construction delivers (docs/paper-notes.md items 5, 6); "
                  "<b>paper's bound</b> is the theorems' statement.</p>")
     ss = summary.get("steady_state", {})
     if ss:
-        parts.append("<h2>Steady state (t ≥ %s s)</h2><table id='steady-table'><tr><th>max |x − x0|</th><th>max |v − v0|</th>"
-                     "<th>max |x̂ − x0|</th><th>max |v̂ − v0|</th></tr><tr><td>%s</td><td>%s</td><td>%s</td><td>%s</td></tr></table>"
+        parts.append("<h2>Steady state (t ≥ %s s)</h2><table id='steady-table'><tr><th>max |x − x0| [m]</th>"
+                     "<th>max |v − v0| [m/s]</th><th>max |x̂ − x0| [m]</th><th>max |v̂ − v0| [m/s]</th></tr><tr><td>%s</td><td>%s</td><td>%s</td><td>%s</td></tr></table>"
                      % (fmt(ss["from"]), fmt(ss["position"], 6), fmt(ss["velocity"], 6), fmt(ss["position_estimate"], 6),
                         fmt(ss["velocity_estimate"], 6)))
     g = summary.get("gains", {})

@@ -100,7 +100,7 @@ class Network {
     in.step = l.held.m;
     in.value = l.held.value;
     if (l.previous_valid)
-      in.acceleration = (l.held.value.v - l.previous.value.v) / (static_cast<double>(l.held.m - l.previous.m) * h_);
+      in.acceleration = realtime::ObservedAcceleration(l.held.value.v, l.held.m, l.previous.value.v, l.previous.m, h_);
     return in;
   }
   [[nodiscard]] const NetworkTally& tally() const { return tally_; }
@@ -196,7 +196,8 @@ NetworkedResult SimulateNetworked(const Scenario& s, const Design& d, const Grap
       if (configs[i].b > 0.0) network.Send(leader_in[i], {k, lt, 0.0, x0, 0.0});
     }
     // u0 is known ahead: it goes out D periods early, and the first D at period 0.
-    for (long long m = k == 0 ? 0 : k + lead; m <= k + lead && m < steps; ++m)
+    const rt::PeriodRange ahead = rt::LeaderInputPeriods(k, lead, steps);
+    for (long long m = ahead.first; m <= ahead.last; ++m)
       network.Send(control[0], {m, lt, 0.0, {}, LeaderInput(s, static_cast<double>(m) * h)});
     // The followers, in the order of their phases.
     for (std::size_t i = 0; i < nn; ++i) {

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "ftc/realtime_step.h"
 #include "ftc/simulator.h"
 
 namespace ftc {
@@ -112,6 +113,30 @@ TEST(NetworkedSimulator, AControlLeadOfTwoPeriodsHalvesTheErrorOfAOnePeriodDelay
   ASSERT_TRUE(SimulateNetworked(s, d, g, net, {0.05, 0}, lead0).run.completed);
   ASSERT_TRUE(SimulateNetworked(s, d, g, net, {0.05, 2}, lead2).run.completed);
   EXPECT_LT(lead2.velocity, 0.5 * lead0.velocity) << lead2.velocity << " vs " << lead0.velocity;
+}
+
+/// The leader's u0 schedule under a control lead D (realtime_step.h): at period 0 it sends
+/// u0(0..D), after that u0(k + D) alone, and nothing past the last period.
+TEST(LeaderInputPeriods, SendsEachPeriodOnceDPeriodsAhead) {
+  const long long steps = 10;
+  for (int lead : {0, 2, 5}) {
+    std::vector<int> sent(static_cast<std::size_t>(steps), 0);
+    for (long long k = 0; k < steps; ++k) {
+      const auto r = realtime::LeaderInputPeriods(k, lead, steps);
+      for (long long m = r.first; m <= r.last; ++m) ++sent[static_cast<std::size_t>(m)];
+      if (r.first <= r.last) {
+        EXPECT_EQ(r.last, std::min(k + lead, steps - 1));
+      }
+    }
+    for (long long m = 0; m < steps; ++m)
+      EXPECT_EQ(sent[static_cast<std::size_t>(m)], 1) << "lead " << lead << " m " << m;
+  }
+  EXPECT_EQ(realtime::LeaderInputPeriods(0, 2, steps).last, 2);
+  EXPECT_EQ(realtime::LeaderInputPeriods(4, 2, steps).first, 6);
+}
+
+TEST(ObservedAcceleration, IsTheVelocityChangeOverTheSamplesPeriods) {
+  EXPECT_DOUBLE_EQ(realtime::ObservedAcceleration(3.0, 7, 1.0, 5, 0.01), 100.0);  // 2 m/s over 2 periods of 10 ms
 }
 
 }  // namespace

@@ -103,8 +103,8 @@ inline PlantState Value(const ftc_msgs::Estimate& m) {
 template <typename T>
 double Acceleration(const RealtimeInput<T>& in, double h) {
   if (!in.previous.valid) return 0.0;
-  const auto periods = static_cast<double>(in.held.sample.step() - in.previous.sample.step());
-  return (Velocity(in.held.sample) - Velocity(in.previous.sample)) / (periods * h);
+  return realtime::ObservedAcceleration(Velocity(in.held.sample), in.held.sample.step(), Velocity(in.previous.sample),
+                                        in.previous.sample.step(), h);
 }
 
 /// What core's real-time step needs of an input: usable, its period, its value and acceleration.
@@ -245,7 +245,8 @@ int LeaderNode::RunRealtime() {
     if (!leader_out_->Write(ToLeaderMsg(k, x0, stamp), &why)) spdlog::warn("leader: period {}: {}", k, why);
     // u0 is known ahead: with --control-lead D it goes out D periods early (the first D at
     // period 0), so the plant has it when it integrates that period.
-    for (long long m = k == 0 ? 0 : k + lead; m <= k + lead && m < steps; ++m) {
+    const realtime::PeriodRange ahead = realtime::LeaderInputPeriods(k, lead, steps);
+    for (long long m = ahead.first; m <= ahead.last; ++m) {
       if (!control_out_->Write(ToControlMsg(0, m, LeaderInput(scenario_, static_cast<double>(m) * h), stamp), &why))
         spdlog::warn("leader: period {}: {}", k, why);
     }

@@ -82,7 +82,10 @@ class Report(unittest.TestCase):
     def test_renders_in_headless_chromium(self):
         profile = tempfile.mkdtemp(prefix="ftc-chromium-")
         try:
-            r = subprocess.run(["chromium", "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+            # In a network namespace of its own (root: CI): chromium's background services
+            # otherwise send a few dozen packets on the external interface even with the flags below.
+            isolated = ["unshare", "--net", "--"] if os.geteuid() == 0 and shutil.which("unshare") else []
+            r = subprocess.run(isolated + ["chromium", "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                                 "--disable-background-networking", "--disable-component-update", "--disable-sync",
                                 "--user-data-dir=" + profile, "--virtual-time-budget=10000", "--dump-dom",
                                 "file://" + os.path.abspath(os.path.join(self.out, "report.html"))],

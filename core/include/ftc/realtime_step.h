@@ -11,6 +11,7 @@
 // When every sample is on time this is exactly the sampled-data semantics of `ftc simulate`
 // with period h (u(k) acts on [t_k, t_{k+1}]).
 
+#include <algorithm>
 #include <vector>
 
 #include "ftc/agent.h"
@@ -45,6 +46,24 @@ struct HeldInput {
   PlantState value;     ///< (x, v) of a plant or leader sample, (xhat, vhat) of an estimate
   double acceleration = 0.0;
 };
+
+/// The acceleration an input shows over its last two samples: velocity v_prev at period m_prev,
+/// v at period m > m_prev (HeldInput::acceleration; both drivers compute it here, so the
+/// prediction of `ftc simulate --network` is the real-time run's, bit for bit).
+inline double ObservedAcceleration(double v, long long m, double v_prev, long long m_prev, double h) {
+  return (v - v_prev) / (static_cast<double>(m - m_prev) * h);
+}
+
+/// The periods whose leader input u0(m) goes out at period k with control lead D = `lead`:
+/// [k + D, k + D] (u0 is known ahead, so it reaches the plant in time), and at k = 0 also the
+/// first D, [0, D]. Cut at the last period steps - 1. Empty when first > last.
+struct PeriodRange {
+  long long first = 0;
+  long long last = -1;
+};
+inline PeriodRange LeaderInputPeriods(long long k, int lead, long long steps) {
+  return {k == 0 ? 0 : k + lead, std::min(k + lead, steps - 1)};
+}
 
 struct FollowerPeriod {
   LeaderEstimate next;  ///< (xh, vh)^{k+1}
