@@ -1,6 +1,8 @@
 """Helpers for ftc's integration tests: run the binaries, read run directories, check cleanup."""
+import atexit
 import json
 import os
+import shutil
 import signal
 import struct
 import subprocess
@@ -18,8 +20,25 @@ def run(args, timeout=600, **kw):
     return subprocess.run(args, capture_output=True, text=True, timeout=timeout, **kw)
 
 
+_made = []
+
+
+def _remove_made():
+    """At the end of a test file's process: every directory tmpdir() made goes (FTC_KEEP_TMP=1
+    keeps them, to look at a failure)."""
+    if os.environ.get("FTC_KEEP_TMP") == "1":
+        return
+    for d in _made:
+        shutil.rmtree(d, ignore_errors=True)
+
+
+atexit.register(_remove_made)
+
+
 def tmpdir(prefix):
-    return tempfile.mkdtemp(prefix="ftc-it-" + prefix + "-")
+    d = tempfile.mkdtemp(prefix="ftc-it-" + prefix + "-")
+    _made.append(d)
+    return d
 
 
 SCHEMA = os.path.join(os.path.dirname(__file__), "..", "..", "docs", "summary.schema.json")
