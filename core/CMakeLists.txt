@@ -1,6 +1,7 @@
 # ftc_core: the paper's math. Eigen only: no DDS, no logging, no parsing.
 add_library(ftc_core
   src/agent.cc
+  src/batch.cc
   src/controller.cc
   src/design.cc
   src/gamma.cc
@@ -20,7 +21,11 @@ target_include_directories(ftc_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOU
 # Installed and exported as ftc::core (cmake/ftc_install.cmake): find_package(ftc) downstream.
 set_target_properties(ftc_core PROPERTIES EXPORT_NAME core POSITION_INDEPENDENT_CODE ON)
 add_library(ftc::core ALIAS ftc_core)
-target_link_libraries(ftc_core PUBLIC Eigen3::Eigen)
+find_package(Threads REQUIRED)
+target_link_libraries(ftc_core PUBLIC Eigen3::Eigen Threads::Threads)
+# The batched engine's lane loops: vectorised (sqrt without errno), never fused multiply-adds,
+# so that every lane rounds as the scalar laws do (core/include/ftc/batch.h).
+set_source_files_properties(src/batch.cc PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-ffp-contract=off")
 ftc_warnings(ftc_core)
 
 ftc_test(ftc_core_test
@@ -36,5 +41,6 @@ ftc_test(ftc_core_test
     tests/link_model_test.cc
     tests/metrics_test.cc
     tests/networked_simulator_test.cc
+    tests/batch_test.cc
   LIBS ftc_core
   LABELS unit)

@@ -140,7 +140,7 @@ void ReadSignal(Reader& r, const YAML::Node& n, const std::string& path, Signal*
     if (r.Number(n, path, &v)) *s = Signal::Constant(v);
     return;
   }
-  if (!r.Map(n, path, {"type", "value", "amplitude", "omega", "phase", "offset", "segments"})) return;
+  if (!r.Map(n, path, {"type", "value", "amplitude", "omega", "phase", "offset", "quadrature", "segments"})) return;
   std::string type;
   if (!n["type"].IsDefined()) {
     r.Error(path + ".type", n, "missing (one of: constant, sine, cosine, piecewise)");
@@ -157,6 +157,7 @@ void ReadSignal(Reader& r, const YAML::Node& n, const std::string& path, Signal*
     r.OptNumber(n, path, "omega", &out.omega);
     r.OptNumber(n, path, "phase", &out.phase);
     r.OptNumber(n, path, "offset", &out.offset);
+    r.OptNumber(n, path, "quadrature", &out.quadrature);
   } else if (type == "piecewise") {
     out.kind = Signal::Kind::kPiecewise;
     const YAML::Node seg = n["segments"];
@@ -466,6 +467,7 @@ void EmitSignal(YAML::Emitter& e, const Signal& s) {
     case Signal::Kind::kCosine:
       e << YAML::Key << "amplitude" << YAML::Value << s.amplitude << YAML::Key << "omega" << YAML::Value << s.omega
         << YAML::Key << "phase" << YAML::Value << s.phase << YAML::Key << "offset" << YAML::Value << s.offset;
+      if (s.quadrature != 0.0) e << YAML::Key << "quadrature" << YAML::Value << s.quadrature;
       break;
     case Signal::Kind::kPiecewise:
       e << YAML::Key << "segments" << YAML::Value << YAML::BeginSeq;

@@ -33,10 +33,16 @@ double Evaluate(const Signal& s, double t) {
   switch (s.kind) {
     case Signal::Kind::kConstant:
       return s.value;
-    case Signal::Kind::kSine:
-      return s.offset + s.amplitude * std::sin(s.omega * t + s.phase);
-    case Signal::Kind::kCosine:
-      return s.offset + s.amplitude * std::cos(s.omega * t + s.phase);
+    case Signal::Kind::kSine: {
+      const double th = s.omega * t + s.phase;
+      if (s.quadrature == 0.0) return s.offset + s.amplitude * std::sin(th);
+      return s.offset + (s.amplitude * std::sin(th) + s.quadrature * std::cos(th));
+    }
+    case Signal::Kind::kCosine: {
+      const double th = s.omega * t + s.phase;
+      if (s.quadrature == 0.0) return s.offset + s.amplitude * std::cos(th);
+      return s.offset + (s.amplitude * std::cos(th) + s.quadrature * std::sin(th));
+    }
     case Signal::Kind::kPiecewise: {
       const auto it = std::upper_bound(s.breaks.begin(), s.breaks.end(), t);
       const auto m = static_cast<std::size_t>(it - s.breaks.begin());
@@ -52,7 +58,7 @@ double SupAbs(const Signal& s) {
       return std::fabs(s.value);
     case Signal::Kind::kSine:
     case Signal::Kind::kCosine:
-      return s.omega == 0.0 ? std::fabs(Evaluate(s, 0.0)) : std::fabs(s.offset) + std::fabs(s.amplitude);
+      return s.omega == 0.0 ? std::fabs(Evaluate(s, 0.0)) : std::fabs(s.offset) + std::hypot(s.amplitude, s.quadrature);
     case Signal::Kind::kPiecewise: {
       double m = 0.0;
       for (double v : s.values) m = std::max(m, std::fabs(v));
@@ -95,6 +101,7 @@ std::vector<std::string> ValidateSignal(const Signal& s, const std::string& wher
       finite(s.omega, "omega");
       finite(s.phase, "phase");
       finite(s.offset, "offset");
+      finite(s.quadrature, "quadrature");
       break;
     case Signal::Kind::kPiecewise:
       if (s.values.empty()) errors.push_back(where + ".segments: a piecewise signal needs at least one segment");

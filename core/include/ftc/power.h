@@ -16,10 +16,12 @@ namespace ftc {
 /// An exponent with a fast path for the values the paper uses.
 class Exponent {
  public:
+  enum class Kind { kZero, kHalf, kOne, kThreeHalves, kTwo, kThree, kGeneric };
   Exponent() = default;
   explicit Exponent(double value) : value_(value), kind_(Classify(value)) {}
 
   [[nodiscard]] double value() const { return value_; }
+  [[nodiscard]] Kind kind() const { return kind_; }
 
   /// a^value for a >= 0.
   [[nodiscard]] double Apply(double a) const {
@@ -43,7 +45,6 @@ class Exponent {
   }
 
  private:
-  enum class Kind { kZero, kHalf, kOne, kThreeHalves, kTwo, kThree, kGeneric };
   static Kind Classify(double v) {
     if (v == 0.0) return Kind::kZero;
     if (v == 0.5) return Kind::kHalf;
@@ -83,6 +84,11 @@ class Psi {
   explicit Psi(const PqkParams& r) : alpha_(r.alpha), beta_(r.beta), p_(r.p), q_(r.q), k_(r.k) {}
   [[nodiscard]] double operator()(double a) const { return k_.Apply(alpha_ * p_.Apply(a) + beta_ * q_.Apply(a)); }
   [[nodiscard]] PqkParams params() const { return {alpha_, beta_, p_.value(), q_.value(), k_.value()}; }
+  [[nodiscard]] double alpha() const { return alpha_; }
+  [[nodiscard]] double beta() const { return beta_; }
+  [[nodiscard]] const Exponent& p() const { return p_; }
+  [[nodiscard]] const Exponent& q() const { return q_; }
+  [[nodiscard]] const Exponent& k() const { return k_; }
 
  private:
   double alpha_ = 1.0;

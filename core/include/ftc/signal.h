@@ -2,8 +2,11 @@
 // Time signals: the leader input u0(t) and the followers' disturbances Delta_i(t).
 //
 //   constant:   s(t) = value
-//   sine:       s(t) = offset + amplitude sin(omega t + phase)
-//   cosine:     s(t) = offset + amplitude cos(omega t + phase)    (paper: u0 = 4 cos(2t))
+//   sine:       s(t) = offset + amplitude sin(omega t + phase) [+ quadrature cos(omega t + phase)]
+//   cosine:     s(t) = offset + amplitude cos(omega t + phase) [+ quadrature sin(omega t + phase)]
+//               (paper: u0 = 4 cos(2t)). The quadrature term, 0 by default, lets a sinusoid of
+//               any amplitude and phase be written over the same angle omega t + phase: what
+//               `ftc verify` draws and writes back (A sin(th + psi) = A cos psi sin th + A sin psi cos th).
 //   piecewise:  s(t) = values[m] for breaks[m-1] <= t < breaks[m]  (piecewise constant;
 //               the last value holds after the last break)
 //
@@ -22,6 +25,7 @@ struct Signal {
   double omega = 0.0;      ///< rad/s
   double phase = 0.0;      ///< rad
   double offset = 0.0;
+  double quadrature = 0.0;     ///< sine / cosine: amplitude of the term in quadrature
   std::vector<double> breaks;  ///< piecewise: increasing switch times, size values.size() - 1
   std::vector<double> values;  ///< piecewise
 
