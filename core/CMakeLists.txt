@@ -15,6 +15,7 @@ add_library(ftc_core
   src/signal.cc
   src/simulator.cc
   src/time_varying_gain.cc
+  src/verify.cc
 )
 target_include_directories(ftc_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -42,5 +43,6 @@ ftc_test(ftc_core_test
     tests/metrics_test.cc
     tests/networked_simulator_test.cc
     tests/batch_test.cc
+    tests/verify_test.cc
   LIBS ftc_core
   LABELS unit)

@@ -1,5 +1,5 @@
 # ftc: the command line and orchestrator.
-add_library(ftc_cli src/cli_common.cc src/simulate_command.cc src/report_command.cc)
+add_library(ftc_cli src/cli_common.cc src/simulate_command.cc src/report_command.cc src/verify_command.cc)
 target_include_directories(ftc_cli PUBLIC include)
 target_link_libraries(ftc_cli PUBLIC ftc_core ftc_config ftc_io PRIVATE ftc_version)
 ftc_warnings(ftc_cli)

@@ -63,9 +63,9 @@ struct Block {
   long long exceed_v[kBlock] = {}, exceed_x[kBlock] = {}, exceed_e[kBlock] = {};
 };
 
-void LoadBlock(const Problem& p, const std::vector<LaneStart>& lanes, std::size_t first, Block& b) {
+void LoadBlock(const Problem& p, const std::vector<LaneStart>& lanes, std::size_t first, std::size_t width, Block& b) {
   const int n = p.n;
-  b.lanes = static_cast<int>(std::min<std::size_t>(kBlock, lanes.size() - first));
+  b.lanes = static_cast<int>(std::min<std::size_t>(width, lanes.size() - first));
   for (auto* a : {&b.x, &b.v, &b.xh, &b.vh, &b.xh_next, &b.vh_next, &b.u, &b.amp, &b.quad}) {
     a->assign(static_cast<std::size_t>(n) * kBlock, 0.0);
   }
@@ -105,6 +105,22 @@ void LoadBlock(const Problem& p, const std::vector<LaneStart>& lanes, std::size_
       return;
     case Exponent::Kind::kHalf:
       FTC_LANES out[l] = std::sqrt(a[l]);
+      return;
+    case Exponent::Kind::kThreeQuarters:
+      FTC_LANES {
+        const double r = std::sqrt(a[l]);
+        out[l] = r * std::sqrt(r);
+      }
+      return;
+    case Exponent::Kind::kFour:
+      FTC_LANES {
+        const double a2 = a[l] * a[l];
+        out[l] = a2 * a2;
+      }
+      return;
+    case Exponent::Kind::kOneThird:
+    case Exponent::Kind::kFourThirds:
+      for (int l = 0; l < kBlock; ++l) out[l] = e.Apply(a[l]);
       return;
     case Exponent::Kind::kOne:
       FTC_LANES out[l] = a[l];
@@ -432,13 +448,20 @@ std::vector<LaneResult> SimulateBatch(const Scenario& s, const Design& d, const 
   }
   std::vector<LaneResult> results(lanes.size());
   if (lanes.empty() || g.n == 0) return results;
-  const std::size_t blocks = (lanes.size() + kBlock - 1) / kBlock;
+  // Forward Euler steps whole blocks of kBlock lanes (the vector loops pad a short one); the
+  // implicit scheme steps lane by lane, so short blocks spread a few lanes over every thread.
+  const std::size_t threads_wanted = static_cast<std::size_t>(std::max(1, options.threads));
+  std::size_t width = kBlock;
+  if (s.simulation.scheme == Scheme::kImplicit) {
+    width = std::clamp<std::size_t>((lanes.size() + 4 * threads_wanted - 1) / (4 * threads_wanted), 1, kBlock);
+  }
+  const std::size_t blocks = (lanes.size() + width - 1) / width;
   std::atomic<std::size_t> next{0};
   auto worker = [&] {
     Block b;
     for (std::size_t blk = next++; blk < blocks; blk = next++) {
-      const std::size_t first = blk * kBlock;
-      LoadBlock(p, lanes, first, b);
+      const std::size_t first = blk * width;
+      LoadBlock(p, lanes, first, width, b);
       RunBlock(p, b);
       for (int l = 0; l < b.lanes; ++l) {
         LaneResult& r = results[first + static_cast<std::size_t>(l)];

@@ -15,11 +15,14 @@ double Phi(const ControllerGains& c, double ex) {
 double PhiPrime(const ControllerGains& c, double ex) {
   return c.alpha1 + 3.0 * c.beta1 * ex * ex;
 }
+/// Psi'(a) = k Psi(a) / (alpha a^p + beta a^q) (alpha p a^(p-1) + beta q a^(q-1)).
 double PsiPrime(const Psi& psi, double a) {
-  const PqkParams r = psi.params();
-  const double inner = r.alpha * std::pow(a, r.p) + r.beta * std::pow(a, r.q);
+  const double p = psi.p().value();
+  const double q = psi.q().value();
+  const double inner = psi.alpha() * psi.p().Apply(a) + psi.beta() * psi.q().Apply(a);
   if (inner <= 0.0) return 0.0;
-  return r.k * psi(a) / inner * (r.alpha * r.p * std::pow(a, r.p - 1.0) + r.beta * r.q * std::pow(a, r.q - 1.0));
+  return psi.k().value() * psi(a) / inner *
+         (psi.alpha() * p * Exponent(p - 1.0).Apply(a) + psi.beta() * q * Exponent(q - 1.0).Apply(a));
 }
 }  // namespace
 

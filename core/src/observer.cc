@@ -45,35 +45,37 @@ double Resolvent(const Psi& psi, double r, double c_psi, double c_zeta) {
   const Exponent inv_kp(1.0 / kp);           // a = s^(1/(kp))
   const Exponent n_exp((pr.q - pr.p) / kp);  // n
   const Exponent k_exp(pr.k);
-  // g(s) = s^(1/(kp)) + c_psi s (alpha + beta s^n)^k - R, increasing, g(0) = -R.
-  auto g_of = [&](double s) {
-    return inv_kp.Apply(s) + c_psi * s * k_exp.Apply(pr.alpha + pr.beta * n_exp.Apply(s)) - big_r;
-  };
-  auto dg_of = [&](double s) {
-    const double inner = pr.alpha + pr.beta * n_exp.Apply(s);
-    const double n = n_exp.value();
-    const double d_inner = pr.beta * n * (s > 0.0 ? n_exp.Apply(s) / s : 0.0);
-    const double da = (1.0 / kp) * (s > 0.0 ? inv_kp.Apply(s) / s : 0.0);
-    return da + c_psi * (k_exp.Apply(inner) + s * pr.k * k_exp.Apply(inner) / inner * d_inner);
+  // g(s) = s^(1/(kp)) + c_psi s (alpha + beta s^n)^k - R, increasing, g(0) = -R; g and g'
+  // from one evaluation of the powers (a = s^(1/(kp)) costs a cube root for the paper's kp = 3/4).
+  const double n = n_exp.value();
+  auto g_and_dg = [&](double s, double* dg) {
+    const double a = inv_kp.Apply(s);
+    const double ns = n_exp.Apply(s);
+    const double inner = pr.alpha + pr.beta * ns;
+    const double kin = k_exp.Apply(inner);
+    const double d_inner = pr.beta * n * (s > 0.0 ? ns / s : 0.0);
+    const double da = (1.0 / kp) * (s > 0.0 ? a / s : 0.0);
+    *dg = da + c_psi * (kin + s * pr.k * kin / inner * d_inner);
+    return a + c_psi * s * kin - big_r;
   };
   // Each term of g alone reaches R at its own bound, so g(s0) >= 0 (doc 2.2).
-  double s0 = std::pow(big_r, kp);
+  double s0 = Exponent(kp).Apply(big_r);
   if (c_psi > 0.0) {
-    s0 = std::fmin(s0, big_r / (c_psi * std::pow(pr.alpha, pr.k)));
-    s0 = std::fmin(s0, std::pow(big_r / (c_psi * std::pow(pr.beta, pr.k)), 1.0 / (1.0 + n_exp.value() * pr.k)));
+    s0 = std::fmin(s0, big_r / (c_psi * k_exp.Apply(pr.alpha)));
+    s0 = std::fmin(s0, Exponent(1.0 / (1.0 + n_exp.value() * pr.k)).Apply(big_r / (c_psi * k_exp.Apply(pr.beta))));
   }
   double lo = 0.0;
   double hi = s0;
   double s = s0;
   const double tol = 1e-14 * big_r;
   for (int it = 0; it < 200; ++it) {
-    const double gv = g_of(s);
+    double dg = 0.0;
+    const double gv = g_and_dg(s, &dg);
     if (std::fabs(gv) <= tol) break;
     if (gv > 0.0)
       hi = s;
     else
       lo = s;
-    const double dg = dg_of(s);
     double next = (dg > 0.0 && std::isfinite(dg)) ? s - gv / dg : 0.5 * (lo + hi);
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);  // safeguard: bisect
     if (next == s || hi - lo <= std::numeric_limits<double>::epsilon() * hi) {

@@ -19,6 +19,7 @@
 #include "ftc/run_output.h"
 #include "ftc/scenario_yaml.h"
 #include "ftc/simulate_command.h"
+#include "ftc/verify_command.h"
 #include "ftc_version.h"
 #ifdef FTC_WITH_DDS
 #include "ftc/collect_command.h"
@@ -83,6 +84,10 @@ struct CommandLine {
   CLI::App* validate = nullptr;
   CLI::App* report = nullptr;
   CLI::App* dump = nullptr;
+  ftc::VerifyOptions verify_opts;
+  std::string verify_shard;
+  std::vector<std::string> verify_merge;
+  CLI::App* verify = nullptr;
 #ifdef FTC_WITH_DDS
   std::string collect_dir;
   ftc::SecurityInitOptions sec_opts;
@@ -113,6 +118,27 @@ void AddSimulate(CLI::App& app, CommandLine& c) {
       ->check(CLI::Range(0, 6))
       ->needs(network);
   c.sim->add_flag("--report", c.with_report, "render the report when the run ends");
+}
+
+void AddVerify(CLI::App& app, CommandLine& c) {
+  ftc::VerifyOptions& o = c.verify_opts;
+  c.verify = app.add_subcommand(
+      "verify", "settling times against the bounds over many random starts (Monte-Carlo, docs/verify.md)");
+  c.verify->add_option("scenario", c.scenario, "scenario file (default: the paper's example)");
+  c.verify->add_option("--samples", o.samples, "samples per protocol")->check(CLI::Range(1ULL, 100000000ULL));
+  c.verify->add_option("--seed", o.dist.seed, "seed of the sampling (counter-based: samples do not depend on threads)");
+  c.verify->add_option("--threads", o.threads, "worker threads (default: every core)")->check(CLI::Range(1, 1024));
+  c.verify->add_option("--min-magnitude", o.dist.min_magnitude, "smallest |initial state| drawn")
+      ->check(ftc::Positive("magnitude"));
+  c.verify->add_option("--max-magnitude", o.dist.max_magnitude, "largest |initial state| drawn")
+      ->check(ftc::Positive("magnitude"));
+  c.verify->add_option("--explain", o.explain, "exceeding samples per protocol and settling time to rerun finer")
+      ->check(CLI::Range(0, 100));
+  c.verify->add_option("--shard", c.verify_shard, "i/n: run only the i-th of n equal parts of the samples");
+  c.verify->add_option("--merge", c.verify_merge, "combine the outputs of the shards in these directories");
+  c.verify->add_option("--out", o.out, "output directory");
+  AddOverrides(c.verify, c.ov);
+  c.verify->get_option("--protocol")->description("autonomous | non-autonomous | both (default both)");
 }
 
 void AddScenarioCommands(CLI::App& app, CommandLine& c) {
@@ -180,6 +206,33 @@ int Validate(const CommandLine& c) {
   return kExitOk;
 }
 
+int Verify(CommandLine& c) {
+  ftc::VerifyOptions& o = c.verify_opts;
+  o.quiet = c.log.quiet;
+  if (!(o.dist.min_magnitude <= o.dist.max_magnitude)) {
+    Logf(Level::kError, "ftc verify: --min-magnitude %g is above --max-magnitude %g", o.dist.min_magnitude,
+         o.dist.max_magnitude);
+    return kExitInvalid;
+  }
+  if (!c.verify_merge.empty()) return ftc::RunVerifyMerge(c.verify_merge, o);
+  if (!c.verify_shard.empty()) {
+    if (const std::string err = ftc::ParseShard(c.verify_shard, &o.shard_index, &o.shard_count); !err.empty()) {
+      Logf(Level::kError, "ftc verify: %s", err.c_str());
+      return kExitInvalid;
+    }
+  }
+  if (c.ov.protocol) {
+    o.protocol = *c.ov.protocol;
+    c.ov.protocol.reset();
+    if (o.protocol != "autonomous" && o.protocol != "non-autonomous" && o.protocol != "both") {
+      Logf(Level::kError, "ftc verify: --protocol must be autonomous, non-autonomous or both, not '%s'",
+           o.protocol.c_str());
+      return kExitInvalid;
+    }
+  }
+  return ftc::RunVerify(ftc::LoadWithOverrides(c.scenario, c.ov), o);
+}
+
 int Simulate(const CommandLine& c, const ftc::Scenario& s) {
   std::string dir;
   ftc::Scenario sn = s;
@@ -210,6 +263,7 @@ int Dispatch(CommandLine& c) {
   const bool quiet = c.log.quiet;
   if (c.report->parsed()) return ftc::RunReport(c.report_dirs, c.report_out, quiet);
   if (c.validate->parsed()) return Validate(c);
+  if (c.verify->parsed()) return Verify(c);
 #ifdef FTC_WITH_DDS
   if (c.collect->parsed()) return ftc::RunCollect(c.collect_dir, quiet);
   c.sec_opts.quiet = quiet;
@@ -270,6 +324,7 @@ int main(int argc, char** argv) {
   CommandLine c;
   AddSimulate(app, c);
   AddScenarioCommands(app, c);
+  AddVerify(app, c);
 #ifdef FTC_WITH_DDS
   AddDistributedCommands(app, c);
 #endif

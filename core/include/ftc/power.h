@@ -4,8 +4,9 @@
 //   [a]^r = |a|^r sign(a)                         (paper, Definition "barpow")
 //   Psi(a) = (alpha a^p + beta a^q)^k,  a >= 0     (eq. (2), observer and controller)
 //
-// The exponents of the paper's example are 0.5, 1, 1.5, 2 and 3. Those are evaluated with
-// sqrt and products instead of std::pow: the same function runs in every driver (in-process
+// The exponents of the paper's example are 0.5, 1, 1.5, 2 and 3; its resolvents (observer.cc)
+// add 1/3, 3/4, 4/3 and 4. Those are evaluated with sqrt, cbrt and products instead of std::pow
+// (several times faster): the same function runs in every driver (in-process
 // simulator, lock-step, real time), so results stay bit-identical across them, and the
 // simulator meets its throughput target.
 
@@ -16,7 +17,19 @@ namespace ftc {
 /// An exponent with a fast path for the values the paper uses.
 class Exponent {
  public:
-  enum class Kind { kZero, kHalf, kOne, kThreeHalves, kTwo, kThree, kGeneric };
+  enum class Kind {
+    kZero,
+    kOneThird,
+    kHalf,
+    kThreeQuarters,
+    kOne,
+    kFourThirds,
+    kThreeHalves,
+    kTwo,
+    kThree,
+    kFour,
+    kGeneric
+  };
   Exponent() = default;
   explicit Exponent(double value) : value_(value), kind_(Classify(value)) {}
 
@@ -28,16 +41,28 @@ class Exponent {
     switch (kind_) {
       case Kind::kZero:
         return 1.0;
+      case Kind::kOneThird:
+        return std::cbrt(a);
       case Kind::kHalf:
         return std::sqrt(a);
+      case Kind::kThreeQuarters: {
+        const double r = std::sqrt(a);
+        return r * std::sqrt(r);
+      }
       case Kind::kOne:
         return a;
+      case Kind::kFourThirds:
+        return a * std::cbrt(a);
       case Kind::kThreeHalves:
         return a * std::sqrt(a);
       case Kind::kTwo:
         return a * a;
       case Kind::kThree:
         return a * a * a;
+      case Kind::kFour: {
+        const double a2 = a * a;
+        return a2 * a2;
+      }
       case Kind::kGeneric:
         break;
     }
@@ -47,11 +72,15 @@ class Exponent {
  private:
   static Kind Classify(double v) {
     if (v == 0.0) return Kind::kZero;
+    if (v == 1.0 / 3.0) return Kind::kOneThird;
     if (v == 0.5) return Kind::kHalf;
+    if (v == 0.75) return Kind::kThreeQuarters;
     if (v == 1.0) return Kind::kOne;
+    if (v == 4.0 / 3.0) return Kind::kFourThirds;
     if (v == 1.5) return Kind::kThreeHalves;
     if (v == 2.0) return Kind::kTwo;
     if (v == 3.0) return Kind::kThree;
+    if (v == 4.0) return Kind::kFour;
     return Kind::kGeneric;
   }
   double value_ = 1.0;
