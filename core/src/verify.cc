@@ -145,7 +145,11 @@ std::vector<SampleOutcome> RunSamples(const Scenario& s, const Design& d, const 
   return out;
 }
 
-MetricStats Summarize(const std::vector<SampleOutcome>& outcomes, Metric m, double bound) {
+bool Exceeds(const std::optional<double>& settling, double bound, double horizon) {
+  return settling ? *settling > bound : horizon >= bound;
+}
+
+MetricStats Summarize(const std::vector<SampleOutcome>& outcomes, Metric m, double bound, double horizon) {
   MetricStats st;
   st.bound = bound;
   constexpr double kNever = std::numeric_limits<double>::infinity();
@@ -161,7 +165,7 @@ MetricStats Summarize(const std::vector<SampleOutcome>& outcomes, Metric m, doub
     } else {
       ++st.not_settled;
     }
-    if (v > bound) ++st.exceeded;
+    if (Exceeds(t, bound, horizon)) ++st.exceeded;
     if (v > worst) {
       worst = v;
       st.argmax = o.index;

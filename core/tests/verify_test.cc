@@ -93,7 +93,7 @@ TEST(Verify, SummaryRanksUnsettledSamplesAboveEveryBound) {
     o[static_cast<std::size_t>(j)].index = 100 + static_cast<std::uint64_t>(j);
     o[static_cast<std::size_t>(j)].result.tracking = 0.1 * (j + 1);  // 0.1 .. 1.0
   }
-  MetricStats st = Summarize(o, Metric::kTracking, 0.95);
+  MetricStats st = Summarize(o, Metric::kTracking, 0.95, 3.0);
   ASSERT_TRUE(st.worst.has_value());
   EXPECT_DOUBLE_EQ(*st.worst, 1.0);
   EXPECT_EQ(st.argmax, 109u);
@@ -102,12 +102,14 @@ TEST(Verify, SummaryRanksUnsettledSamplesAboveEveryBound) {
   EXPECT_DOUBLE_EQ(*st.p99, 1.0);
   EXPECT_EQ(st.exceeded, 1);
   o[3].result.tracking.reset();  // sample 103 never settled
-  st = Summarize(o, Metric::kTracking, 0.95);
+  st = Summarize(o, Metric::kTracking, 0.95, 3.0);
   EXPECT_FALSE(st.worst.has_value());
   EXPECT_FALSE(st.p99.has_value());
   EXPECT_EQ(st.argmax, 103u);
   EXPECT_EQ(st.not_settled, 1);
   EXPECT_EQ(st.exceeded, 2);
+  // A horizon shorter than the bound cannot tell whether an unsettled sample exceeds it.
+  EXPECT_EQ(Summarize(o, Metric::kTracking, 0.95, 0.9).exceeded, 1);
 }
 
 }  // namespace

@@ -67,6 +67,12 @@ std::string Num(double v) {
   return b;
 }
 
+std::string Short(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
 std::string Opt(const std::optional<double>& v) {
   return v ? Num(*v) : "";
 }
@@ -175,14 +181,18 @@ json Explain(const VerifyRun& v, const ProtocolRun& r, Metric m, const std::vect
     const std::optional<double> t = SettlingOf(o.result, m);
     std::optional<double> tf;
     if (again[k].diverged_period < 0) tf = SettlingOf(again[k], m);
+    char fdt[32];
+    std::snprintf(fdt, sizeof fdt, "%.6g", fine.simulation.dt);
     std::string why;
     if (tf && *tf <= bound) {
-      why = "discretisation: with the implicit scheme at dt = " + Num(fine.simulation.dt) + " s it settles at " +
-            Num(*tf) + " s, within the bound";
+      why = std::string("discretisation: with the implicit scheme at dt = ") + fdt + " s it settles at " + Short(*tf) +
+            " s, within the bound";
+    } else if (tf) {
+      why = std::string("a violation of the bound: with the implicit scheme at dt = ") + fdt +
+            " s it still settles after it, at " + Short(*tf) + " s";
     } else {
-      why = "not removed by the implicit scheme at dt = " + Num(fine.simulation.dt) + " s (settling " +
-            (tf ? Num(*tf) + " s" : std::string("not reached")) +
-            "): a violation of the bound, or a tolerance below what the sampled laws reach";
+      why = std::string("not settled with the implicit scheme at dt = ") + fdt +
+            " s either: a violation of the bound, or a tolerance below what the sampled laws reach";
     }
     list.push_back({{"protocol", ProtocolName(r.scenario.protocol)},
                     {"metric", MetricName(m)},
@@ -227,7 +237,8 @@ json WriteResults(const VerifyRun& v, const VerifyOptions& o, const std::string&
       diverged += s.result.diverged_period >= 0 ? 1 : 0;
     }
     for (Metric m : kMetrics) {
-      const MetricStats st = Summarize(r.outcomes, m, BoundOf(r.design.bound, m));
+      const double horizon = r.scenario.simulation.duration;
+      const MetricStats st = Summarize(r.outcomes, m, BoundOf(r.design.bound, m), horizon);
       std::string file;
       const auto it = std::find_if(r.outcomes.begin(), r.outcomes.end(),
                                    [&](const SampleOutcome& s) { return s.index == st.argmax; });
@@ -240,7 +251,7 @@ json WriteResults(const VerifyRun& v, const VerifyOptions& o, const std::string&
       std::vector<const SampleOutcome*> worst;
       for (const SampleOutcome& s : r.outcomes) {
         const auto t = SettlingOf(s.result, m);
-        if ((!t || *t > st.bound) && static_cast<int>(worst.size()) < o.explain) worst.push_back(&s);
+        if (Exceeds(t, st.bound, horizon) && static_cast<int>(worst.size()) < o.explain) worst.push_back(&s);
       }
       for (auto& e : Explain(v, r, m, worst, dir)) exceedances.push_back(e);
     }

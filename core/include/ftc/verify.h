@@ -70,9 +70,13 @@ struct MetricStats {
   std::uint64_t argmax = 0;  ///< the sample index of the worst (the first, if tied)
   long long settled = 0;
   long long not_settled = 0;  ///< includes diverged
-  long long exceeded = 0;     ///< settled after the bound, or not at all
+  long long exceeded = 0;     ///< Exceeds(): after the bound, or not by a horizon past it
 };
 
-MetricStats Summarize(const std::vector<SampleOutcome>& outcomes, Metric m, double bound);
+/// Whether a settling time exceeds the bound: settled after it, or not settled by a horizon
+/// that reaches past it (a horizon shorter than the bound cannot tell).
+bool Exceeds(const std::optional<double>& settling, double bound, double horizon);
+
+MetricStats Summarize(const std::vector<SampleOutcome>& outcomes, Metric m, double bound, double horizon);
 
 }  // namespace ftc

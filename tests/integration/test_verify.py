@@ -1,0 +1,125 @@
+"""`ftc verify` (issue 15): Monte-Carlo settling times against the bounds. The argmax start
+replays with `ftc simulate` to the same settling time; shards merged equal one run; the thread
+count changes nothing; an exceedance gets its own scenario and an explanation; bad flags are
+refused naming the flag. Short horizons keep it quick: the statistics themselves are checked by
+the core tests (core/tests/verify_test.cc)."""
+import json
+import os
+import shutil
+import unittest
+
+from ftc_it import FTC, load_json, main, run, tmpdir
+
+METRICS = ("observer_velocity", "observer_position", "tracking")
+TIMING = ("wall_s", "threads", "agent_steps_per_second")
+# 0.3 s: the observer settles (bounds 0.1 s and 1 s), magnitudes to 3e3 make some Euler lanes
+# diverge, so that the implicit rerun is exercised too.
+COMMON = ["--duration", "0.3", "--max-magnitude", "3e3", "--quiet"]
+
+
+def verify(args, out):
+    return run([FTC, "verify"] + COMMON + args + ["--out", out])
+
+
+def without_timing(j):
+    return {k: v for k, v in j.items() if k not in TIMING}
+
+
+class Verify(unittest.TestCase):
+    def setUp(self):
+        self.dir = tmpdir("verify")
+
+    def tearDown(self):
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+    def test_the_argmax_replays_with_simulate_to_the_same_settling_time(self):
+        out = os.path.join(self.dir, "v")
+        r = verify(["--samples", "24", "--protocol", "autonomous", "--explain", "0"], out)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        j = load_json(os.path.join(out, "verify.json"))
+        self.assertEqual(j["samples"], 24)
+        auto = j["protocols"]["autonomous"]
+        self.assertGreater(auto["implicit_reruns"], 0, "no Euler lane diverged: the rerun is not exercised")
+        self.assertGreater(j["agent_steps_per_second"], 0)
+        replayed = 0
+        for m in METRICS:
+            st = auto[m]
+            self.assertIn("worst_over_bound", st)
+            if st["worst"] is None:
+                continue
+            sim = os.path.join(self.dir, "sim-" + m)
+            r = run([FTC, "simulate", os.path.join(out, st["argmax"]), "--out", sim, "--quiet"])
+            self.assertEqual(r.returncode, 0, r.stderr)
+            s = load_json(os.path.join(sim, "summary.json"))
+            self.assertEqual(s["settling_time"][m], st["worst"], m)  # bit for bit: the lane is Simulate
+            replayed += 1
+        self.assertGreaterEqual(replayed, 2)
+        with open(os.path.join(out, "samples.csv")) as f:
+            rows = f.read().splitlines()
+        self.assertEqual(len(rows), 1 + 24)
+        self.assertTrue(any(",implicit," in row for row in rows))
+
+    def test_shards_merged_and_any_thread_count_equal_one_run(self):
+        args = ["--samples", "30", "--seed", "5", "--explain", "0"]
+        one = os.path.join(self.dir, "one")
+        self.assertEqual(verify(args + ["--threads", "1"], one).returncode, 0)
+        shards = []
+        for i in range(3):
+            d = os.path.join(self.dir, "shard%d" % i)
+            r = verify(args + ["--threads", "2", "--shard", "%d/3" % i], d)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertTrue(load_json(os.path.join(d, "verify.json"))["partial"])
+            shards.append(d)
+        merged = os.path.join(self.dir, "merged")
+        r = run([FTC, "verify", "--quiet", "--explain", "0", "--merge"] + shards + ["--out", merged])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        for name in sorted(os.listdir(one)):
+            if name == "verify.json":
+                continue
+            with open(os.path.join(one, name), "rb") as a, open(os.path.join(merged, name), "rb") as b:
+                self.assertTrue(a.read() == b.read(), name + " differs between one run and the merged shards")
+        a = without_timing(load_json(os.path.join(one, "verify.json")))
+        b = without_timing(load_json(os.path.join(merged, "verify.json")))
+        self.assertEqual(a, b)
+        self.assertFalse(b["partial"])
+        # A missing shard is named.
+        r = run([FTC, "verify", "--quiet", "--merge"] + shards[:2] + ["--out", os.path.join(self.dir, "m2")])
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("missing shards 2/3", r.stderr)
+
+    def test_an_exceedance_gets_a_scenario_and_an_explanation(self):
+        # The non-autonomous observer's velocity bound, t0 + eta_1 T_c1 = 0.09704 s, is exceeded
+        # from starts of 1e3 and more (docs/verify.md); the finer rerun says whether the step is
+        # to blame.
+        out = os.path.join(self.dir, "x")
+        r = run([FTC, "verify", "--duration", "0.3", "--samples", "2", "--protocol", "non-autonomous",
+                 "--min-magnitude", "1e3", "--max-magnitude", "1e4", "--explain", "1", "--out", out])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        j = load_json(os.path.join(out, "verify.json"))
+        ex = [e for e in j["exceedances"] if e["metric"] == "observer_velocity"]
+        self.assertEqual(len(ex), 1, j["exceedances"])
+        e = ex[0]
+        self.assertGreater(e["settling"], e["bound"])
+        self.assertIn(e["explanation"].split(":")[0], ("discretisation", "a violation of the bound"))
+        self.assertIn("exceeded: non-autonomous observer_velocity", r.stdout)
+        sim = os.path.join(self.dir, "sim")
+        r = run([FTC, "simulate", os.path.join(out, e["file"]), "--out", sim, "--quiet"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(load_json(os.path.join(sim, "summary.json"))["settling_time"]["observer_velocity"],
+                         e["settling"])
+
+    def test_bad_flags_are_refused_naming_the_flag(self):
+        out = os.path.join(self.dir, "bad")
+        for args, words in ((["--shard", "3/3"], "--shard"), (["--shard", "x"], "--shard"),
+                            (["--min-magnitude", "1e4"], "--min-magnitude"),
+                            (["--protocol", "both-ways"], "--protocol"), (["--samples", "0"], "--samples")):
+            r = verify(args, out)
+            self.assertEqual(r.returncode, 2, (args, r.stderr))
+            self.assertIn(words, r.stderr, args)
+        r = run([FTC, "verify", "--merge", self.dir, "--out", out])
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("verify.json", r.stderr)
+
+
+if __name__ == "__main__":
+    main()
