@@ -2,6 +2,7 @@
 add_library(ftc_core
   src/agent.cc
   src/batch.cc
+  src/batch_implicit.cc
   src/controller.cc
   src/design.cc
   src/gamma.cc
@@ -24,9 +25,10 @@ set_target_properties(ftc_core PROPERTIES EXPORT_NAME core POSITION_INDEPENDENT_
 add_library(ftc::core ALIAS ftc_core)
 find_package(Threads REQUIRED)
 target_link_libraries(ftc_core PUBLIC Eigen3::Eigen Threads::Threads)
-# The batched engine's lane loops: vectorised (sqrt without errno), never fused multiply-adds,
+# The batched engine's lane loops: vectorised (sqrt without errno; selects may evaluate both
+# sides: no trap handlers, IEEE results unchanged), never fused multiply-adds,
 # so that every lane rounds as the scalar laws do (core/include/ftc/batch.h).
-set_source_files_properties(src/batch.cc PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-ffp-contract=off")
+set_source_files_properties(src/batch.cc src/batch_implicit.cc PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math;-ffp-contract=off")
 ftc_warnings(ftc_core)
 
 ftc_test(ftc_core_test

@@ -1,5 +1,7 @@
 #include "ftc/batch.h"
 
+#include "batch_lanes.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -14,21 +16,15 @@
 
 namespace ftc {
 
+using batch::Block;
+using batch::kBlock;
+using batch::LocalSumsLanes;
+using batch::Problem;
+using batch::PsiLanes;
+using batch::SignOf;
+using batch::StepImplicitLanes;
+
 namespace {
-
-constexpr int kBlock = 64;  ///< lanes stepped together: a block's state stays in L1
-
-/// The lane-independent part of the problem.
-struct Problem {
-  const Scenario* s = nullptr;
-  int n = 0;
-  double h = 0.0;
-  int substeps = 1;
-  long long steps = 0;
-  std::vector<FollowerConfig> configs;
-  std::vector<double> degree;  ///< D_i = sum_j a_ij + b_i, summed in ComputeLocalSums's order
-  double tol_v = 0.0, tol_x = 0.0, tol_e = 0.0;
-};
 
 /// Delta_i(tau) = off + (A prim + Q sec) for every lane: the shared part.
 struct SharedDisturbance {
@@ -52,16 +48,6 @@ SharedDisturbance Shared(const Signal& sig, double tau) {
   }
   return {};
 }
-
-/// State of one block of lanes, agent-major: value[i * kBlock + l].
-struct Block {
-  int lanes = 0;
-  std::vector<double> x, v, xh, vh, xh_next, vh_next, u, amp, quad;
-  std::vector<NeighbourEstimate> nb;  ///< scratch of the implicit scheme
-  double x0[kBlock] = {}, v0[kBlock] = {};
-  long long diverged[kBlock] = {};
-  long long exceed_v[kBlock] = {}, exceed_x[kBlock] = {}, exceed_e[kBlock] = {};
-};
 
 void LoadBlock(const Problem& p, const std::vector<LaneStart>& lanes, std::size_t first, std::size_t width, Block& b) {
   const int n = p.n;
@@ -89,87 +75,11 @@ void LoadBlock(const Problem& p, const std::vector<LaneStart>& lanes, std::size_
   }
 }
 
-// ---- Vector kernels: loops over the lanes of a block, inlined into each target clone. ----
-
-#define FTC_LANES _Pragma("GCC ivdep") for (int l = 0; l < kBlock; ++l)
-
-[[gnu::always_inline]] inline double SignOf(double a) {
-  return (a > 0.0) ? 1.0 : ((a < 0.0) ? -1.0 : 0.0);
-}
-
-/// out = a^e (Exponent::Apply, lane by lane).
-[[gnu::always_inline]] inline void PowLanes(const Exponent& e, const double* a, double* out) {
-  switch (e.kind()) {
-    case Exponent::Kind::kZero:
-      FTC_LANES out[l] = 1.0;
-      return;
-    case Exponent::Kind::kHalf:
-      FTC_LANES out[l] = std::sqrt(a[l]);
-      return;
-    case Exponent::Kind::kThreeQuarters:
-      FTC_LANES {
-        const double r = std::sqrt(a[l]);
-        out[l] = r * std::sqrt(r);
-      }
-      return;
-    case Exponent::Kind::kFour:
-      FTC_LANES {
-        const double a2 = a[l] * a[l];
-        out[l] = a2 * a2;
-      }
-      return;
-    case Exponent::Kind::kOneThird:
-    case Exponent::Kind::kFourThirds:
-      for (int l = 0; l < kBlock; ++l) out[l] = e.Apply(a[l]);
-      return;
-    case Exponent::Kind::kOne:
-      FTC_LANES out[l] = a[l];
-      return;
-    case Exponent::Kind::kThreeHalves:
-      FTC_LANES out[l] = a[l] * std::sqrt(a[l]);
-      return;
-    case Exponent::Kind::kTwo:
-      FTC_LANES out[l] = a[l] * a[l];
-      return;
-    case Exponent::Kind::kThree:
-      FTC_LANES out[l] = a[l] * a[l] * a[l];
-      return;
-    case Exponent::Kind::kGeneric: {
-      const double r = e.value();
-      for (int l = 0; l < kBlock; ++l) out[l] = std::pow(a[l], r);
-      return;
-    }
-  }
-}
-
-/// out = Psi(a) = (alpha a^p + beta a^q)^k (power.h), lane by lane; tmp is scratch.
-[[gnu::always_inline]] inline void PsiLanes(const Psi& psi, const double* a, double* out, double* tmp) {
-  PowLanes(psi.p(), a, out);
-  PowLanes(psi.q(), a, tmp);
-  const double alpha = psi.alpha();
-  const double beta = psi.beta();
-  FTC_LANES tmp[l] = alpha * out[l] + beta * tmp[l];
-  PowLanes(psi.k(), tmp, out);
-}
-
 /// Observer, scheme A (ObserverStepEuler of observer.cc) for follower i.
 [[gnu::always_inline]] inline void ObserveEulerLanes(const Problem& p, const FollowerConfig& c, std::size_t i, Block& b,
                                                      const GainSample& rho) {
   double sx[kBlock], sv[kBlock], e1[kBlock], e2[kBlock], a1[kBlock], a2[kBlock], p1[kBlock], p2[kBlock], tmp[kBlock];
-  FTC_LANES sx[l] = 0.0;
-  FTC_LANES sv[l] = 0.0;
-  for (const Neighbour& m : c.neighbours) {
-    const double w = m.weight;
-    const double* xj = &b.xh[static_cast<std::size_t>(m.j - 1) * kBlock];
-    const double* vj = &b.vh[static_cast<std::size_t>(m.j - 1) * kBlock];
-    FTC_LANES sx[l] += w * xj[l];
-    FTC_LANES sv[l] += w * vj[l];
-  }
-  if (c.b > 0.0) {
-    const double bi = c.b;
-    FTC_LANES sx[l] += bi * b.x0[l];
-    FTC_LANES sv[l] += bi * b.v0[l];
-  }
+  LocalSumsLanes(c, b, sx, sv);
   const double d = p.degree[i];
   const double* xh = &b.xh[i * kBlock];
   const double* vh = &b.vh[i * kBlock];
@@ -221,30 +131,6 @@ void LoadBlock(const Problem& p, const std::vector<LaneStart>& lanes, std::size_
     const double r3sq = r3 * r3;
     const double gain = rho.rho3_dot / r3;
     FTC_LANES u[l] = r3sq * tmp[l] + gain * ev[l];
-  }
-}
-
-/// One follower's period, implicit scheme: the scalar FollowerStep of agent.cc, lane by lane.
-void StepImplicitLanes(const Problem& p, const FollowerConfig& c, std::size_t i, Block& b, double t) {
-  const std::size_t count = c.neighbours.size();
-  b.nb.resize(std::max<std::size_t>(count, 1));
-  NeighbourEstimate* nb = b.nb.data();
-  for (int l = 0; l < b.lanes; ++l) {
-    for (std::size_t m = 0; m < count; ++m) {
-      const auto j = static_cast<std::size_t>(c.neighbours[m].j - 1) * kBlock + static_cast<std::size_t>(l);
-      nb[m] = {c.neighbours[m].weight, b.xh[j], b.vh[j]};
-    }
-    const std::size_t at = i * kBlock + static_cast<std::size_t>(l);
-    FollowerInput in;
-    in.plant = {b.x[at], b.v[at]};
-    in.own = {b.xh[at], b.vh[at]};
-    in.neighbours = nb;
-    in.neighbour_count = count;
-    in.leader = {b.x0[l], b.v0[l]};
-    const FollowerOutput out = FollowerStep(c, in, t, p.h);
-    b.xh_next[at] = out.next.xhat;
-    b.vh_next[at] = out.next.vhat;
-    b.u[at] = out.u;
   }
 }
 
@@ -333,7 +219,7 @@ void RunBlock(const Problem& p, Block& b) {
       const FollowerConfig& c = p.configs[static_cast<std::size_t>(i)];
       const auto ii = static_cast<std::size_t>(i);
       if (implicit) {
-        StepImplicitLanes(p, c, ii, b, t);
+        StepImplicitLanes(p, c, ii, b, t, rho);
         continue;
       }
       ObserveEulerLanes(p, c, ii, b, rho);
@@ -448,12 +334,13 @@ std::vector<LaneResult> SimulateBatch(const Scenario& s, const Design& d, const 
   }
   std::vector<LaneResult> results(lanes.size());
   if (lanes.empty() || g.n == 0) return results;
-  // Forward Euler steps whole blocks of kBlock lanes (the vector loops pad a short one); the
-  // implicit scheme steps lane by lane, so short blocks spread a few lanes over every thread.
+  // Blocks of kBlock lanes; the implicit scheme's Newton iterations run only over the groups of
+  // 8 lanes a block holds, so a few lanes are spread over every thread in short blocks.
   const std::size_t threads_wanted = static_cast<std::size_t>(std::max(1, options.threads));
   std::size_t width = kBlock;
   if (s.simulation.scheme == Scheme::kImplicit) {
-    width = std::clamp<std::size_t>((lanes.size() + 4 * threads_wanted - 1) / (4 * threads_wanted), 1, kBlock);
+    const std::size_t share = (lanes.size() + 4 * threads_wanted - 1) / (4 * threads_wanted);
+    width = std::clamp<std::size_t>((share + 7) / 8 * 8, 8, kBlock);
   }
   const std::size_t blocks = (lanes.size() + width - 1) / width;
   std::atomic<std::size_t> next{0};

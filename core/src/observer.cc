@@ -1,6 +1,7 @@
 #include "ftc/observer.h"
 
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 
 namespace ftc {
@@ -37,54 +38,56 @@ LeaderEstimate ObserverStepEuler(const ObserverGains& g, const LocalSums& s, con
 }
 
 double Resolvent(const Psi& psi, double r, double c_psi, double c_zeta) {
+  return Resolvent(PlanResolvent(psi), r, c_psi, c_zeta);
+}
+
+double Resolvent(const ResolventPlan& p, double r, double c_psi, double c_zeta) {
   const double abs_r = std::fabs(r);
   if (abs_r <= c_zeta) return 0.0;  // set-valued branch: 0 in r - c_psi Psi(0) Sgn(0)
   const double big_r = abs_r - c_zeta;
-  const PqkParams pr = psi.params();
-  const double kp = pr.k * pr.p;
-  const Exponent inv_kp(1.0 / kp);           // a = s^(1/(kp))
-  const Exponent n_exp((pr.q - pr.p) / kp);  // n
-  const Exponent k_exp(pr.k);
-  // g(s) = s^(1/(kp)) + c_psi s (alpha + beta s^n)^k - R, increasing, g(0) = -R; g and g'
-  // from one evaluation of the powers (a = s^(1/(kp)) costs a cube root for the paper's kp = 3/4).
-  const double n = n_exp.value();
-  auto g_and_dg = [&](double s, double* dg) {
-    const double a = inv_kp.Apply(s);
-    const double ns = n_exp.Apply(s);
-    const double inner = pr.alpha + pr.beta * ns;
-    const double kin = k_exp.Apply(inner);
-    const double d_inner = pr.beta * n * (s > 0.0 ? ns / s : 0.0);
-    const double da = (1.0 / kp) * (s > 0.0 ? a / s : 0.0);
-    *dg = da + c_psi * (kin + s * pr.k * kin / inner * d_inner);
-    return a + c_psi * s * kin - big_r;
+  // G(t) = t^A + c_psi t^m (alpha + beta t^M)^k - R, increasing, G(0) = -R; G and G' from
+  // one evaluation of the powers.
+  auto g_and_dg = [&](double t, double* dg) {
+    const double ta = p.t_a.Apply(t);
+    const double tm = p.t_m.Apply(t);
+    const double tbm = p.t_big_m.Apply(t);
+    const double inner = p.alpha + p.beta * tbm;
+    const double kin = p.k_exp.Apply(inner);
+    const double inv_t = t > 0.0 ? 1.0 / t : 0.0;
+    *dg = p.big_a * ta * inv_t +
+          c_psi * (p.m * tm * inv_t * kin + tm * p.k * kin / inner * (p.beta * p.big_m * tbm * inv_t));
+    return ta + c_psi * tm * kin - big_r;
   };
-  // Each term of g alone reaches R at its own bound, so g(s0) >= 0 (doc 2.2).
-  double s0 = Exponent(kp).Apply(big_r);
+  // Each term of g alone reaches R at its own bound, so g(s0) >= 0 (doc 2.2); t0 = s0^(1/m),
+  // widened by a few ulps against the rounding of the root (an upper bound is all it needs).
+  double s0 = p.kp_exp.Apply(big_r);
   if (c_psi > 0.0) {
-    s0 = std::fmin(s0, big_r / (c_psi * k_exp.Apply(pr.alpha)));
-    s0 = std::fmin(s0, Exponent(1.0 / (1.0 + n_exp.value() * pr.k)).Apply(big_r / (c_psi * k_exp.Apply(pr.beta))));
+    s0 = std::fmin(s0, big_r / (c_psi * p.k_exp.Apply(p.alpha)));
+    s0 = std::fmin(s0, p.cap_exp.Apply(big_r / (c_psi * p.k_exp.Apply(p.beta))));
   }
+  const double t0 =
+      p.m == 3.0 ? CbrtUpper(s0) : p.s_to_t.Apply(s0) * (1.0 + 4.0 * std::numeric_limits<double>::epsilon());
   double lo = 0.0;
-  double hi = s0;
-  double s = s0;
+  double hi = t0;
+  double t = t0;
   const double tol = 1e-14 * big_r;
   for (int it = 0; it < 200; ++it) {
     double dg = 0.0;
-    const double gv = g_and_dg(s, &dg);
+    const double gv = g_and_dg(t, &dg);
     if (std::fabs(gv) <= tol) break;
     if (gv > 0.0)
-      hi = s;
+      hi = t;
     else
-      lo = s;
-    double next = (dg > 0.0 && std::isfinite(dg)) ? s - gv / dg : 0.5 * (lo + hi);
+      lo = t;
+    double next = (dg > 0.0 && std::isfinite(dg)) ? t - gv / dg : 0.5 * (lo + hi);
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);  // safeguard: bisect
-    if (next == s || hi - lo <= std::numeric_limits<double>::epsilon() * hi) {
-      s = next;
+    if (next == t || hi - lo <= std::numeric_limits<double>::epsilon() * hi) {
+      t = next;
       break;
     }
-    s = next;
+    t = next;
   }
-  return Sign(r) * inv_kp.Apply(s);
+  return Sign(r) * p.t_a.Apply(t);
 }
 
 LeaderEstimate ObserverStepImplicit(const ObserverGains& g, const LocalSums& s, const LeaderEstimate& own, double rho1,
