@@ -63,7 +63,7 @@ double Resolvent(const ResolventPlan& p, double r, double c_psi, double c_zeta) 
   double s0 = p.kp_exp.Apply(big_r);
   if (c_psi > 0.0) {
     s0 = std::fmin(s0, big_r / (c_psi * p.k_exp.Apply(p.alpha)));
-    s0 = std::fmin(s0, p.cap_exp.Apply(big_r / (c_psi * p.k_exp.Apply(p.beta))));
+    s0 = std::fmin(s0, UpperPow(p.cap_exp, big_r / (c_psi * p.k_exp.Apply(p.beta))));
   }
   const double t0 =
       p.m == 3.0 ? CbrtUpper(s0) : p.s_to_t.Apply(s0) * (1.0 + 4.0 * std::numeric_limits<double>::epsilon());

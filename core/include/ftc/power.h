@@ -143,6 +143,11 @@ inline double CbrtUpper(double x) {
   return y * (1.0 + 16.0 * std::numeric_limits<double>::epsilon());
 }
 
+/// a^e, or an upper bound of it within 1e-14 when e = 1/3 (CbrtUpper): for brackets.
+inline double UpperPow(const Exponent& e, double a) {
+  return e.kind() == Exponent::Kind::kOneThird ? CbrtUpper(a) : e.Apply(a);
+}
+
 /// Parameters rho = [alpha, beta, p, q, k] of eq. (2).
 struct PqkParams {
   double alpha = 1.0;
