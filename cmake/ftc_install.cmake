@@ -12,7 +12,7 @@ if(FTC_WITH_DDS)
   list(APPEND FTC_EXECUTABLES ftc-leader ftc-follower ftc-plant)
 endif()
 install(TARGETS ${FTC_EXECUTABLES} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
-install(FILES ${PROJECT_SOURCE_DIR}/report/ftc_report.py DESTINATION ${CMAKE_INSTALL_DATADIR}/ftc COMPONENT runtime)
+install(FILES ${PROJECT_SOURCE_DIR}/report/ftc_report.py ${PROJECT_SOURCE_DIR}/report/ftc_verify_report.py DESTINATION ${CMAKE_INSTALL_DATADIR}/ftc COMPONENT runtime)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ftc/scenarios
         COMPONENT runtime FILES_MATCHING PATTERN "*.yaml")
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/deploy/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ftc/deploy COMPONENT runtime)

@@ -6,6 +6,7 @@ ftc_warnings(ftc_cli)
 # The report script sits where it is installed, relative to the executables (bin/../share/ftc),
 # in the build tree as in an install prefix: ftc never names the source checkout.
 configure_file(${PROJECT_SOURCE_DIR}/report/ftc_report.py ${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/ftc/ftc_report.py COPYONLY)
+configure_file(${PROJECT_SOURCE_DIR}/report/ftc_verify_report.py ${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/ftc/ftc_verify_report.py COPYONLY)
 target_compile_definitions(ftc_cli PRIVATE FTC_DATADIR_FROM_BIN="../${CMAKE_INSTALL_DATADIR}/ftc")
 
 add_executable(ftc src/main.cc)

@@ -137,6 +137,7 @@ void AddVerify(CLI::App& app, CommandLine& c) {
   c.verify->add_option("--shard", c.verify_shard, "i/n: run only the i-th of n equal parts of the samples");
   c.verify->add_option("--merge", c.verify_merge, "combine the outputs of the shards in these directories");
   c.verify->add_option("--out", o.out, "output directory");
+  c.verify->add_flag("--report", c.with_report, "render the figures and report.html when it ends");
   AddOverrides(c.verify, c.ov);
   c.verify->get_option("--protocol")->description("autonomous | non-autonomous | both (default both)");
 }
@@ -214,7 +215,11 @@ int Verify(CommandLine& c) {
          o.dist.max_magnitude);
     return kExitInvalid;
   }
-  if (!c.verify_merge.empty()) return ftc::RunVerifyMerge(c.verify_merge, o);
+  std::string dir;
+  const auto with_report = [&](int rc) {
+    return (c.with_report && rc == kExitOk) ? std::max(rc, ftc::RunReport({dir}, "", c.log.quiet)) : rc;
+  };
+  if (!c.verify_merge.empty()) return with_report(ftc::RunVerifyMerge(c.verify_merge, o, &dir));
   if (!c.verify_shard.empty()) {
     if (const std::string err = ftc::ParseShard(c.verify_shard, &o.shard_index, &o.shard_count); !err.empty()) {
       Logf(Level::kError, "ftc verify: %s", err.c_str());
@@ -230,7 +235,7 @@ int Verify(CommandLine& c) {
       return kExitInvalid;
     }
   }
-  return ftc::RunVerify(ftc::LoadWithOverrides(c.scenario, c.ov), o);
+  return with_report(ftc::RunVerify(ftc::LoadWithOverrides(c.scenario, c.ov), o, &dir));
 }
 
 int Simulate(const CommandLine& c, const ftc::Scenario& s) {

@@ -15,11 +15,15 @@ namespace ftc {
 int RunReport(const std::vector<std::string>& dirs, const std::string& out, bool quiet) {
   const char* py = std::getenv("FTC_PYTHON");
   const char* script = std::getenv("FTC_REPORT_SCRIPT");
-  std::vector<std::string> args = {py != nullptr ? py : "/usr/bin/python3",
-                                   script != nullptr ? script : DataDir() + "/ftc_report.py"};
+  // An `ftc verify` directory has its own figures (settling time against magnitude, histograms).
+  const bool verify = dirs.size() == 1 && ::access((dirs[0] + "/verify.json").c_str(), R_OK) == 0;
+  std::vector<std::string> args = {py != nullptr ? py : "/usr/bin/python3", script != nullptr && !verify ? script
+                                                                            : verify
+                                                                                ? DataDir() + "/ftc_verify_report.py"
+                                                                                : DataDir() + "/ftc_report.py"};
   for (const auto& d : dirs) args.push_back(d);
   if (quiet) args.push_back("--quiet");
-  if (!out.empty()) {
+  if (!out.empty() && !verify) {
     args.push_back("--out");
     args.push_back(out);
   }

@@ -315,8 +315,9 @@ void PrintSummary(const json& j, const std::string& dir) {
               j["threads"].get<int>(), j["wall_s"].get<double>(), dir.c_str());
 }
 
-int WriteAll(const VerifyRun& v, const VerifyOptions& o) {
+int WriteAll(const VerifyRun& v, const VerifyOptions& o, std::string* used_dir) {
   const std::string dir = PrepareOutputDir(o.out, "verify", v.base);
+  if (used_dir != nullptr) *used_dir = dir;
   WriteOrThrow(dir + "/scenario.yaml", ScenarioToYaml(v.base));
   WriteOrThrow(dir + "/samples.csv", SamplesCsv(v));
   const json j = WriteResults(v, o, dir);
@@ -337,7 +338,7 @@ std::string ParseShard(const std::string& text, int* index, int* count) {
   return "";
 }
 
-int RunVerify(const Scenario& s, const VerifyOptions& o) {
+int RunVerify(const Scenario& s, const VerifyOptions& o, std::string* used_dir) {
   VerifyRun v;
   v.base = s;
   v.dist = o.dist;
@@ -361,10 +362,10 @@ int RunVerify(const Scenario& s, const VerifyOptions& o) {
     }
   }
   v.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return WriteAll(v, o);
+  return WriteAll(v, o, used_dir);
 }
 
-int RunVerifyMerge(const std::vector<std::string>& dirs, const VerifyOptions& o) {
+int RunVerifyMerge(const std::vector<std::string>& dirs, const VerifyOptions& o, std::string* used_dir) {
   VerifyRun v;
   std::string scenario_text;
   std::set<int> shards;
@@ -418,7 +419,7 @@ int RunVerifyMerge(const std::vector<std::string>& dirs, const VerifyOptions& o)
   }
   v.count = v.samples;
   if (o.threads > 0) v.threads = o.threads;
-  return WriteAll(v, o);
+  return WriteAll(v, o, used_dir);
 }
 
 }  // namespace ftc

@@ -34,8 +34,14 @@ class Verify(unittest.TestCase):
 
     def test_the_argmax_replays_with_simulate_to_the_same_settling_time(self):
         out = os.path.join(self.dir, "v")
-        r = verify(["--samples", "24", "--protocol", "autonomous", "--explain", "0"], out)
+        r = verify(["--samples", "24", "--protocol", "autonomous", "--explain", "0", "--report"], out)
         self.assertEqual(r.returncode, 0, r.stderr)
+        for f in ("report.html", "settling_vs_magnitude.png", "settling_vs_magnitude.pdf", "histograms.svg"):
+            self.assertGreater(os.path.getsize(os.path.join(out, f)), 1000, f)
+        with open(os.path.join(out, "report.html")) as f:
+            page = f.read()
+        self.assertIn("argmax-autonomous-tracking.yaml", page)
+        self.assertIn("settling_vs_magnitude.png", page)
         j = load_json(os.path.join(out, "verify.json"))
         self.assertEqual(j["samples"], 24)
         auto = j["protocols"]["autonomous"]

@@ -31,10 +31,10 @@ struct VerifyOptions {
 std::string ParseShard(const std::string& text, int* index, int* count);
 
 /// Runs the samples of the options' shard; writes the outputs. Returns the exit code.
-int RunVerify(const Scenario& s, const VerifyOptions& o);
+int RunVerify(const Scenario& s, const VerifyOptions& o, std::string* used_dir = nullptr);
 
 /// `ftc verify --merge DIR...`: combines the shards' samples into the outputs of one run
 /// (identical to it, except the timing fields).
-int RunVerifyMerge(const std::vector<std::string>& dirs, const VerifyOptions& o);
+int RunVerifyMerge(const std::vector<std::string>& dirs, const VerifyOptions& o, std::string* used_dir = nullptr);
 
 }  // namespace ftc
