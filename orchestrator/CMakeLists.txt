@@ -1,7 +1,9 @@
 # ftc: the command line and orchestrator.
-add_library(ftc_cli src/cli_common.cc src/simulate_command.cc src/report_command.cc src/verify_command.cc)
+find_package(NLopt REQUIRED)
+add_library(ftc_cli src/cli_common.cc src/simulate_command.cc src/report_command.cc src/verify_command.cc
+                    src/verify_search.cc)
 target_include_directories(ftc_cli PUBLIC include)
-target_link_libraries(ftc_cli PUBLIC ftc_core ftc_config ftc_io PRIVATE ftc_version)
+target_link_libraries(ftc_cli PUBLIC ftc_core ftc_config ftc_io PRIVATE ftc_version NLopt::nlopt)
 ftc_warnings(ftc_cli)
 # The report script sits where it is installed, relative to the executables (bin/../share/ftc),
 # in the build tree as in an install prefix: ftc never names the source checkout.

@@ -134,6 +134,10 @@ void AddVerify(CLI::App& app, CommandLine& c) {
       ->check(ftc::Positive("magnitude"));
   c.verify->add_option("--explain", o.explain, "exceeding samples per protocol and settling time to rerun finer")
       ->check(CLI::Range(0, 100));
+  c.verify
+      ->add_option("--search", o.search_evals,
+                   "then search for the worst start with NLopt (CRS2, Subplex) in this many runs per settling time")
+      ->check(CLI::Range(10, 100000));
   c.verify->add_option("--shard", c.verify_shard, "i/n: run only the i-th of n equal parts of the samples");
   c.verify->add_option("--merge", c.verify_merge, "combine the outputs of the shards in these directories");
   c.verify->add_option("--out", o.out, "output directory");

@@ -17,6 +17,7 @@
 #include "ftc/logging.h"
 #include "ftc/run_output.h"
 #include "ftc/scenario_yaml.h"
+#include "ftc/verify_search.h"
 #include "ftc_version.h"
 
 namespace ftc {
@@ -209,6 +210,31 @@ json Explain(const VerifyRun& v, const ProtocolRun& r, Metric m, const std::vect
   return list;
 }
 
+/// --search from the Monte-Carlo's worst sample (verify_search.h); writes search-P-M.yaml.
+json SearchFrom(const VerifyRun& v, const ProtocolRun& r, Metric m, const MetricStats& st, const VerifyOptions& o,
+                const std::string& dir) {
+  const LaneStart from = DrawSample(r.scenario, r.design, v.dist, st.argmax);
+  const SearchResult sr =
+      SearchWorst(r.scenario, r.design, r.graph, v.dist, m, from, o.search_evals, v.dist.seed + st.argmax);
+  Scenario found = LaneScenario(r.scenario, sr.start);
+  found.simulation.scheme = sr.scheme;
+  found.name = r.scenario.name + "-" + ProtocolName(r.scenario.protocol) + "-search-" + MetricName(m);
+  const std::string file = "search-" + FileStem(r, m) + ".yaml";
+  WriteOrThrow(dir + "/" + file, ScenarioToYaml(found));
+  const double bound = BoundOf(r.design.bound, m);
+  return {{"worst", sr.settled ? json(sr.worst) : json(nullptr)},
+          {"worst_over_bound", sr.settled ? json(sr.worst / bound) : json(nullptr)},
+          {"exceeds",
+           Exceeds(sr.settled ? std::optional<double>(sr.worst) : std::nullopt, bound, r.scenario.simulation.duration)},
+          {"monte_carlo_worst", JsonOpt(st.worst)},
+          {"start_sample", st.argmax},
+          {"evaluations", sr.evaluations},
+          {"scheme", SchemeName(sr.scheme)},
+          {"magnitude", StartMagnitude(sr.start)},
+          {"file", file},
+          {"method", "NLopt GN_CRS2_LM (3/4 of the runs) then LN_SBPLX, over sign(z) 10^(lo + (hi - lo)|z|)"}};
+}
+
 json StatsJson(const MetricStats& st, const std::string& argmax_file) {
   json j = {{"worst", JsonOpt(st.worst)},
             {"bound", st.bound},
@@ -247,6 +273,8 @@ json WriteResults(const VerifyRun& v, const VerifyOptions& o, const std::string&
         WriteOrThrow(dir + "/" + file, ScenarioToYaml(SampleScenario(v, r, *it)));
       }
       pj[MetricName(m)] = StatsJson(st, file);
+      if (whole && o.search_evals > 0 && it != r.outcomes.end())
+        pj[MetricName(m)]["search"] = SearchFrom(v, r, m, st, o, dir);
       if (!whole || o.explain <= 0) continue;
       std::vector<const SampleOutcome*> worst;
       for (const SampleOutcome& s : r.outcomes) {
@@ -303,6 +331,15 @@ void PrintSummary(const json& j, const std::string& dir) {
       std::printf("%-16s %-18s %12s %10.4g %10s %10s %10s %8lld\n", p.c_str(), MetricName(m).c_str(),
                   cell(st["worst"]).c_str(), st["bound"].get<double>(), cell(st["worst_over_bound"]).c_str(),
                   cell(st["p50"]).c_str(), cell(st["p99"]).c_str(), st["exceeded"].get<long long>());
+    }
+  }
+  for (const auto& [p, pj] : j["protocols"].items()) {
+    for (Metric m : kMetrics) {
+      if (!pj[MetricName(m)].contains("search")) continue;
+      const json& sj = pj[MetricName(m)]["search"];
+      std::printf("search: %s %s: worst %s s after %d runs (Monte-Carlo %s s), %s\n", p.c_str(), MetricName(m).c_str(),
+                  cell(sj["worst"]).c_str(), sj["evaluations"].get<int>(), cell(sj["monte_carlo_worst"]).c_str(),
+                  sj["file"].get<std::string>().c_str());
     }
   }
   for (const auto& e : j["exceedances"]) {

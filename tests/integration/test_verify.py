@@ -114,6 +114,21 @@ class Verify(unittest.TestCase):
         self.assertEqual(load_json(os.path.join(sim, "summary.json"))["settling_time"]["observer_velocity"],
                          e["settling"])
 
+    def test_the_search_finds_no_less_than_the_monte_carlo_and_replays(self):
+        out = os.path.join(self.dir, "s")
+        r = run([FTC, "verify", "--duration", "0.3", "--max-magnitude", "1e2", "--samples", "8", "--protocol",
+                 "autonomous", "--explain", "0", "--search", "20", "--out", out])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("search: autonomous observer_velocity", r.stdout)
+        st = load_json(os.path.join(out, "verify.json"))["protocols"]["autonomous"]["observer_velocity"]
+        s = st["search"]
+        self.assertGreaterEqual(s["worst"], st["worst"])  # it starts from the Monte-Carlo's worst
+        self.assertLessEqual(s["evaluations"], 21)
+        sim = os.path.join(self.dir, "sim")
+        r = run([FTC, "simulate", os.path.join(out, s["file"]), "--out", sim, "--quiet"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(load_json(os.path.join(sim, "summary.json"))["settling_time"]["observer_velocity"], s["worst"])
+
     def test_bad_flags_are_refused_naming_the_flag(self):
         out = os.path.join(self.dir, "bad")
         for args, words in ((["--shard", "3/3"], "--shard"), (["--shard", "x"], "--shard"),

@@ -24,6 +24,7 @@ struct VerifyOptions {
   std::string protocol = "both";         ///< autonomous | non-autonomous | both
   int shard_index = 0, shard_count = 1;  ///< --shard i/n: samples [i N / n, (i + 1) N / n)
   int explain = 3;                       ///< exceeding samples per protocol and metric to explain (rerun finer)
+  int search_evals = 0;                  ///< --search: runs per protocol and settling time (0: no search)
   bool quiet = false;
 };
 
