@@ -28,56 +28,11 @@ constexpr double kTiny = std::numeric_limits<double>::min();
   return std::fabs(a) <= std::numeric_limits<double>::max();
 }
 
-/// out = a^e (Exponent::Apply) over lanes g0 .. g0 + kGroup.
 [[gnu::always_inline]] inline void PowGroup(const Exponent& e, const double* a, double* out, int g0) {
-  switch (e.kind()) {
-    case Exponent::Kind::kZero:
-      FTC_GROUP out[l] = 1.0;
-      return;
-    case Exponent::Kind::kHalf:
-      FTC_GROUP out[l] = std::sqrt(a[l]);
-      return;
-    case Exponent::Kind::kThreeQuarters:
-      FTC_GROUP {
-        const double r = std::sqrt(a[l]);
-        out[l] = r * std::sqrt(r);
-      }
-      return;
-    case Exponent::Kind::kOne:
-      FTC_GROUP out[l] = a[l];
-      return;
-    case Exponent::Kind::kThreeHalves:
-      FTC_GROUP out[l] = a[l] * std::sqrt(a[l]);
-      return;
-    case Exponent::Kind::kTwo:
-      FTC_GROUP out[l] = a[l] * a[l];
-      return;
-    case Exponent::Kind::kThree:
-      FTC_GROUP out[l] = a[l] * a[l] * a[l];
-      return;
-    case Exponent::Kind::kFour:
-      FTC_GROUP {
-        const double a2 = a[l] * a[l];
-        out[l] = a2 * a2;
-      }
-      return;
-    case Exponent::Kind::kInteger:
-    case Exponent::Kind::kOneThird:
-    case Exponent::Kind::kFourThirds:
-    case Exponent::Kind::kGeneric:
-      for (int l = g0; l < g0 + kGroup; ++l) out[l] = e.Apply(a[l]);
-      return;
-  }
+  PowRange<kGroup>(e, a, out, g0);
 }
-
-/// out = Psi(a) (power.h) over a group; tmp is scratch.
 [[gnu::always_inline]] inline void PsiGroup(const Psi& psi, const double* a, double* out, double* tmp, int g0) {
-  PowGroup(psi.p(), a, out, g0);
-  PowGroup(psi.q(), a, tmp, g0);
-  const double alpha = psi.alpha();
-  const double beta = psi.beta();
-  FTC_GROUP tmp[l] = alpha * out[l] + beta * tmp[l];
-  PowGroup(psi.k(), tmp, out, g0);
+  PsiRange<kGroup>(psi, a, out, tmp, g0);
 }
 
 /// w = Resolvent(plan, r, c_psi, c_zeta) for every lane (observer.cc), c_psi and c_zeta

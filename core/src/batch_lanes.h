@@ -43,62 +43,67 @@ struct Block {
   return (a > 0.0) ? 1.0 : ((a < 0.0) ? -1.0 : 0.0);
 }
 
-/// out = a^e (Exponent::Apply, lane by lane).
-[[gnu::always_inline]] inline void PowLanes(const Exponent& e, const double* a, double* out) {
+/// out = a^e (Exponent::Apply) for lanes [g0, g0 + N): a whole block (N = kBlock) or a group.
+template <int N>
+[[gnu::always_inline]] inline void PowRange(const Exponent& e, const double* a, double* out, int g0) {
+#define FTC_RANGE _Pragma("GCC ivdep") for (int l = g0; l < g0 + N; ++l)
   switch (e.kind()) {
     case Exponent::Kind::kZero:
-      FTC_LANES out[l] = 1.0;
+      FTC_RANGE out[l] = 1.0;
       return;
     case Exponent::Kind::kHalf:
-      FTC_LANES out[l] = std::sqrt(a[l]);
+      FTC_RANGE out[l] = std::sqrt(a[l]);
       return;
     case Exponent::Kind::kThreeQuarters:
-      FTC_LANES {
+      FTC_RANGE {
         const double r = std::sqrt(a[l]);
         out[l] = r * std::sqrt(r);
       }
       return;
+    case Exponent::Kind::kOne:
+      FTC_RANGE out[l] = a[l];
+      return;
+    case Exponent::Kind::kThreeHalves:
+      FTC_RANGE out[l] = a[l] * std::sqrt(a[l]);
+      return;
+    case Exponent::Kind::kTwo:
+      FTC_RANGE out[l] = a[l] * a[l];
+      return;
+    case Exponent::Kind::kThree:
+      FTC_RANGE out[l] = a[l] * a[l] * a[l];
+      return;
     case Exponent::Kind::kFour:
-      FTC_LANES {
+      FTC_RANGE {
         const double a2 = a[l] * a[l];
         out[l] = a2 * a2;
       }
       return;
     case Exponent::Kind::kInteger:
-      FTC_LANES out[l] = e.Apply(a[l]);
-      return;
     case Exponent::Kind::kOneThird:
     case Exponent::Kind::kFourThirds:
-      for (int l = 0; l < kBlock; ++l) out[l] = e.Apply(a[l]);
+    case Exponent::Kind::kGeneric:
+      for (int l = g0; l < g0 + N; ++l) out[l] = e.Apply(a[l]);
       return;
-    case Exponent::Kind::kOne:
-      FTC_LANES out[l] = a[l];
-      return;
-    case Exponent::Kind::kThreeHalves:
-      FTC_LANES out[l] = a[l] * std::sqrt(a[l]);
-      return;
-    case Exponent::Kind::kTwo:
-      FTC_LANES out[l] = a[l] * a[l];
-      return;
-    case Exponent::Kind::kThree:
-      FTC_LANES out[l] = a[l] * a[l] * a[l];
-      return;
-    case Exponent::Kind::kGeneric: {
-      const double r = e.value();
-      for (int l = 0; l < kBlock; ++l) out[l] = std::pow(a[l], r);
-      return;
-    }
   }
+#undef FTC_RANGE
 }
 
-/// out = Psi(a) = (alpha a^p + beta a^q)^k (power.h), lane by lane; tmp is scratch.
-[[gnu::always_inline]] inline void PsiLanes(const Psi& psi, const double* a, double* out, double* tmp) {
-  PowLanes(psi.p(), a, out);
-  PowLanes(psi.q(), a, tmp);
+/// out = Psi(a) = (alpha a^p + beta a^q)^k (power.h) for lanes [g0, g0 + N); tmp is scratch.
+template <int N>
+[[gnu::always_inline]] inline void PsiRange(const Psi& psi, const double* a, double* out, double* tmp, int g0) {
+  PowRange<N>(psi.p(), a, out, g0);
+  PowRange<N>(psi.q(), a, tmp, g0);
   const double alpha = psi.alpha();
   const double beta = psi.beta();
-  FTC_LANES tmp[l] = alpha * out[l] + beta * tmp[l];
-  PowLanes(psi.k(), tmp, out);
+  _Pragma("GCC ivdep") for (int l = g0; l < g0 + N; ++l) tmp[l] = alpha * out[l] + beta * tmp[l];
+  PowRange<N>(psi.k(), tmp, out, g0);
+}
+
+[[gnu::always_inline]] inline void PowLanes(const Exponent& e, const double* a, double* out) {
+  PowRange<kBlock>(e, a, out, 0);
+}
+[[gnu::always_inline]] inline void PsiLanes(const Psi& psi, const double* a, double* out, double* tmp) {
+  PsiRange<kBlock>(psi, a, out, tmp, 0);
 }
 
 /// D, Sx, Sv of observer.h for follower i (ComputeLocalSums): the neighbours in ascending j,
