@@ -6,7 +6,7 @@ if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 PACKAGES=(
   build-essential cmake git pkg-config clang-format dpkg-dev
   libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
-  libgtest-dev libgmock-dev libnlopt-dev libnlopt-cxx-dev
+  libgtest-dev libgmock-dev libnlopt-dev libnlopt-cxx-dev libopenmpi-dev openmpi-bin
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless libssl-dev openssl
   iproute2 nftables procps openssh-server openssh-client python3 python3-matplotlib python3-numpy python3-jsonschema chromium
 )

@@ -17,6 +17,7 @@
 #include "ftc/logging.h"
 #include "ftc/run_output.h"
 #include "ftc/scenario_yaml.h"
+#include "ftc/verify_mpi.h"
 #include "ftc/verify_search.h"
 #include "ftc_version.h"
 
@@ -376,27 +377,38 @@ std::string ParseShard(const std::string& text, int* index, int* count) {
 }
 
 int RunVerify(const Scenario& s, const VerifyOptions& o, std::string* used_dir) {
+  const VerifyRanks ranks;  // under mpirun: rank r runs part r of the samples, rank 0 writes
+  if (ranks.size() > 1 && o.shard_count > 1) {
+    Logf(Level::kError, "ftc verify: --shard with mpirun: the ranks already split the samples");
+    return kExitInvalid;
+  }
+  const int part = ranks.size() > 1 ? ranks.rank() : o.shard_index;
+  const int parts = ranks.size() > 1 ? ranks.size() : o.shard_count;
   VerifyRun v;
   v.base = s;
   v.dist = o.dist;
   v.samples = o.samples;
   v.shard_index = o.shard_index;
   v.shard_count = o.shard_count;
-  v.first = o.samples * static_cast<std::uint64_t>(o.shard_index) / static_cast<std::uint64_t>(o.shard_count);
-  v.count =
-      o.samples * static_cast<std::uint64_t>(o.shard_index + 1) / static_cast<std::uint64_t>(o.shard_count) - v.first;
+  v.first = o.samples * static_cast<std::uint64_t>(part) / static_cast<std::uint64_t>(parts);
+  v.count = o.samples * static_cast<std::uint64_t>(part + 1) / static_cast<std::uint64_t>(parts) - v.first;
   v.threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const auto t0 = std::chrono::steady_clock::now();
   for (Protocol p : Protocols(o.protocol)) {
     ProtocolRun r = Prepare(s, p);
     long long steps = 0;
-    r.outcomes = RunSamples(r.scenario, r.design, r.graph, v.dist, v.first, v.count, v.threads, &steps);
-    v.agent_steps += steps;
+    r.outcomes = ranks.Gather(RunSamples(r.scenario, r.design, r.graph, v.dist, v.first, v.count, v.threads, &steps));
+    v.agent_steps += ranks.Sum(steps);
     v.runs.push_back(std::move(r));
     if (g_stop_requested.load()) {
       Logf(Level::kError, "ftc verify: stopped by signal; nothing written");
       return kExitPartial;
     }
+  }
+  if (ranks.size() > 1) {
+    if (ranks.rank() != 0) return kExitOk;  // rank 0 writes the whole run
+    v.first = 0;
+    v.count = v.samples;
   }
   v.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return WriteAll(v, o, used_dir);
