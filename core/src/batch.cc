@@ -207,7 +207,7 @@ void LoadBlock(const Problem& p, const std::vector<LaneStart>& lanes, std::size_
 #if defined(__x86_64__) && !defined(FTC_NO_TARGET_CLONES)
 __attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
-void RunBlock(const Problem& p, Block& b) {
+void RunBlock(const Problem& p, Block& b, const std::atomic<bool>* stop) {
   const Scenario& s = *p.s;
   const bool implicit = s.simulation.scheme == Scheme::kImplicit;
   const double start = s.controller.start;
@@ -232,6 +232,7 @@ void RunBlock(const Problem& p, Block& b) {
     }
     MeasureLanes(p, b, k, u0);
     if (k == p.steps) break;
+    if ((k & 1023) == 0 && stop != nullptr && stop->load(std::memory_order_relaxed)) break;
     bool any_alive = false;
     for (int l = 0; l < b.lanes; ++l) any_alive = any_alive || b.diverged[l] < 0;
     if (!any_alive) break;
@@ -349,7 +350,7 @@ std::vector<LaneResult> SimulateBatch(const Scenario& s, const Design& d, const 
     for (std::size_t blk = next++; blk < blocks; blk = next++) {
       const std::size_t first = blk * width;
       LoadBlock(p, lanes, first, width, b);
-      RunBlock(p, b);
+      RunBlock(p, b, options.stop);
       for (int l = 0; l < b.lanes; ++l) {
         LaneResult& r = results[first + static_cast<std::size_t>(l)];
         r.end = StoreLane(p, b, l, lanes[first + static_cast<std::size_t>(l)]);

@@ -104,12 +104,13 @@ double BoundOf(const SettlingBounds& b, Metric m) {
 
 std::vector<SampleOutcome> RunSamples(const Scenario& s, const Design& d, const GraphModel& g,
                                       const SampleDistribution& dist, std::uint64_t first, std::uint64_t count,
-                                      int threads, long long* agent_steps) {
+                                      int threads, long long* agent_steps, const std::atomic<bool>* stop) {
   std::vector<LaneStart> lanes;
   lanes.reserve(count);
   for (std::uint64_t j = 0; j < count; ++j) lanes.push_back(DrawSample(s, d, dist, first + j));
   BatchOptions o;
   o.threads = threads;
+  o.stop = stop;
   const std::vector<LaneResult> primary = SimulateBatch(s, d, g, lanes, o);
   const long long full = s.Steps() + 1;
   long long steps = 0;

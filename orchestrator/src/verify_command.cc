@@ -397,7 +397,8 @@ int RunVerify(const Scenario& s, const VerifyOptions& o, std::string* used_dir) 
   for (Protocol p : Protocols(o.protocol)) {
     ProtocolRun r = Prepare(s, p);
     long long steps = 0;
-    r.outcomes = ranks.Gather(RunSamples(r.scenario, r.design, r.graph, v.dist, v.first, v.count, v.threads, &steps));
+    r.outcomes = ranks.Gather(
+        RunSamples(r.scenario, r.design, r.graph, v.dist, v.first, v.count, v.threads, &steps, &g_stop_requested));
     v.agent_steps += ranks.Sum(steps);
     v.runs.push_back(std::move(r));
     if (g_stop_requested.load()) {

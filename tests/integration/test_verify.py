@@ -3,9 +3,11 @@ replays with `ftc simulate` to the same settling time; shards merged equal one r
 count changes nothing; an exceedance gets its own scenario and an explanation; bad flags are
 refused naming the flag. Short horizons keep it quick: the statistics themselves are checked by
 the core tests (core/tests/verify_test.cc)."""
-import json
 import os
 import shutil
+import signal
+import subprocess
+import time
 import unittest
 
 from ftc_it import FTC, load_json, main, run, tmpdir
@@ -128,6 +130,24 @@ class Verify(unittest.TestCase):
         r = run([FTC, "simulate", os.path.join(out, s["file"]), "--out", sim, "--quiet"])
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertEqual(load_json(os.path.join(sim, "summary.json"))["settling_time"]["observer_velocity"], s["worst"])
+
+    def test_ctrl_c_ends_a_long_run_at_once_saying_nothing_was_written(self):
+        out = os.path.join(self.dir, "int")
+        p = subprocess.Popen([FTC, "verify", "--samples", "100000", "--out", out], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)
+        try:
+            time.sleep(1.5)
+            t0 = time.monotonic()
+            p.send_signal(signal.SIGINT)
+            _, err = p.communicate(timeout=30)
+            self.assertLess(time.monotonic() - t0, 10.0)
+        finally:
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+        self.assertEqual(p.returncode, 3, err)
+        self.assertIn("stopped by signal; nothing written", err)
+        self.assertFalse(os.path.exists(os.path.join(out, "verify.json")))
 
     def test_bad_flags_are_refused_naming_the_flag(self):
         out = os.path.join(self.dir, "bad")

@@ -17,6 +17,7 @@
 // shift psi give A = R cos psi, Q = R sin psi, so sin/cos(th) are evaluated once per period for
 // the whole batch. A constant disturbance takes a per-lane value; a piecewise one is shared.
 
+#include <atomic>
 #include <optional>
 #include <vector>
 
@@ -58,6 +59,9 @@ struct LaneResult {
 
 struct BatchOptions {
   int threads = 1;  ///< worker threads (>= 1); lanes are split in blocks, results do not depend on it
+  /// Polled every 1024 periods of every block (may be null): when it reads true the run ends
+  /// early and the results are not to be used (the caller reports the stop).
+  const std::atomic<bool>* stop = nullptr;
 };
 
 /// Runs every lane over the scenario's horizon with its scheme, period and sub-steps.

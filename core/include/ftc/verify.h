@@ -59,7 +59,7 @@ struct SampleOutcome {
 /// period, horizon, tolerances) with `threads` threads.
 std::vector<SampleOutcome> RunSamples(const Scenario& s, const Design& d, const GraphModel& g,
                                       const SampleDistribution& dist, std::uint64_t first, std::uint64_t count,
-                                      int threads, long long* agent_steps);
+                                      int threads, long long* agent_steps, const std::atomic<bool>* stop = nullptr);
 
 /// Statistics of one settling time over the outcomes. A sample that did not settle (or that
 /// diverged under both schemes) ranks above every settled one: the quantiles that fall on it,
