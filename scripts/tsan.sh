@@ -3,8 +3,8 @@
 #  1. the gate's own check: a race planted on a Fast DDS delivery thread must be reported,
 #     with its frame above Fast DDS's (tests/tsan.supp suppresses no race, only named Fast DDS
 #     functions' lock bookkeeping that this TSan cannot see; the file says why);
-#  2. the bus test, a 7-process lock-step run and a 7-process real-time run must report no
-#     data race, and nothing at all that tests/tsan.supp does not name.
+#  2. the bus test, a 7-process lock-step run, a 7-process real-time run and a 2-thread
+#     `ftc verify` must report no data race, and nothing at all that tests/tsan.supp does not name.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=build-tsan BUILD_TYPE=Debug scripts/build.sh -DFTC_SANITIZE=thread
@@ -29,6 +29,9 @@ build-tsan/bin/ftc run --duration 0.003 --out "$logs/run" --no-progress --discov
 # Real time too: listeners evaluate the loops' predicates on Fast DDS's threads.
 build-tsan/bin/ftc run --mode realtime --rate 200 --duration 0.3 --out "$logs/run-rt" --no-progress \
   --discovery-timeout 60 >"$logs/run-rt.out" 2>&1 || { cat "$logs/run-rt.out"; exit 1; }
+# ftc verify's batched engine: its worker threads share the block counter and the results.
+build-tsan/bin/ftc verify --samples 40 --duration 0.05 --max-magnitude 3e3 --threads 2 --explain 0 \
+  --out "$logs/verify" --quiet >"$logs/verify.out" 2>&1 || { cat "$logs/verify.out"; exit 1; }
 races=$(cat "$logs"/tsan* 2>/dev/null | grep -c "WARNING: ThreadSanitizer: data race" || true)
 reports=$(cat "$logs"/tsan* 2>/dev/null | grep -c "WARNING: ThreadSanitizer" || true)
 echo "tsan: $races data races, $reports reports in all (logs in $logs)"
