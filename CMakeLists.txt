@@ -24,6 +24,12 @@ add_compile_options(-ffp-contract=off)
 if(FTC_SANITIZE)
   add_compile_options(-fsanitize=${FTC_SANITIZE} -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${FTC_SANITIZE})
+  if(FTC_SANITIZE MATCHES "thread")
+    # The batched engine's target_clones dispatch through an ifunc resolver, which runs before
+    # ThreadSanitizer is set up and crashes it: under TSan the engine is built for the baseline
+    # ISA only (the same code and bits, without the AVX clones).
+    add_compile_definitions(FTC_NO_TARGET_CLONES)
+  endif()
 endif()
 
 function(ftc_warnings target)
