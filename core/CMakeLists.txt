@@ -34,6 +34,7 @@ ftc_warnings(ftc_core)
 ftc_test(ftc_core_test
   SOURCES
     tests/gamma_test.cc
+    tests/power_test.cc
     tests/graph_test.cc
     tests/laws_test.cc
     tests/time_varying_gain_test.cc

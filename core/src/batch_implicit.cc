@@ -1,9 +1,10 @@
 // The implicit scheme of the batched engine (batch.h): observer B* and controller C-ff
 // (docs/sampled-data.md) over a block of lanes. Each Newton iteration of the scalar code
-// (Resolvent in observer.cc, ControlImplicit in controller.cc) becomes one pass over a group
-// of kGroup lanes (only the groups that hold real lanes: a short block is not padded here): a lane whose iteration has
-// stopped keeps its value (a select), the others take the same step the scalar loop takes, so every lane ends with the
-// scalar result's bits. Compiled like batch.cc: -O3 -fno-math-errno -ffp-contract=off.
+// (Resolvent in observer.cc, ControlImplicit in controller.cc) becomes one pass over a group of
+// lanes (only the groups that hold real lanes: a short block is not padded here). The
+// formulas are implicit_kernels.h's, which the scalar code calls too: a lane whose iteration
+// has stopped keeps its value (a select), the others take the scalar loop's step, so every lane
+// ends with the scalar result's bits. Compiled like batch.cc: -O3 -fno-math-errno -ffp-contract=off.
 
 #include <algorithm>
 #include <cmath>
@@ -13,89 +14,119 @@
 #include "batch_lanes.h"
 #include "ftc/controller.h"
 #include "ftc/resolvent.h"
+#include "implicit_kernels.h"
 
 namespace ftc::batch {
 
 namespace {
 
-constexpr int kGroup = 8;  ///< lanes whose Newton iterations run together (one AVX-512 vector)
-constexpr double kEps = std::numeric_limits<double>::epsilon();
-constexpr double kTiny = std::numeric_limits<double>::min();
+// Lanes whose Newton iterations run together. A wide group holds four AVX-512 vectors, whose
+// independent dependency chains the core overlaps (8 lanes: 9.1e6, 32: 1.95e7 agent-steps/s on
+// one core, bench/batch_bench.cc); a block's last lanes go in narrow groups, so that a short
+// batch (verify's explanations) computes few lanes it does not hold.
+constexpr int kWide = 32;
+constexpr int kNarrow = 8;
 
-#define FTC_GROUP _Pragma("GCC ivdep") for (int l = g0; l < g0 + kGroup; ++l)
+#define FTC_GROUP _Pragma("GCC ivdep") _Pragma("GCC unroll 1") for (int l = g0; l < g0 + G; ++l)
 
-[[gnu::always_inline]] inline bool Finite(double a) {
-  return std::fabs(a) <= std::numeric_limits<double>::max();
-}
-
+template <int G>
 [[gnu::always_inline]] inline void PowGroup(const Exponent& e, const double* a, double* out, int g0) {
-  PowRange<kGroup>(e, a, out, g0);
+  PowRange<G>(e, a, out, g0);
 }
+template <int G>
 [[gnu::always_inline]] inline void PsiGroup(const Psi& psi, const double* a, double* out, double* tmp, int g0) {
-  PsiRange<kGroup>(psi, a, out, tmp, g0);
+  PsiRange<G>(psi, a, out, tmp, g0);
 }
 
-/// w = Resolvent(plan, r, c_psi, c_zeta) for every lane (observer.cc), c_psi and c_zeta
-/// shared by the lanes.
+/// out = CbrtUpper(a) (power.h) for the group's lanes: the iteration for every lane, 0 for
+/// a <= 0, and libm's cbrt from 1e300 on (a lane that has diverged), as CbrtUpper does.
+template <int G>
+[[gnu::always_inline]] inline void CbrtUpperGroup(const double* a, double* out, int g0) {
+  std::int64_t huge = 0;
+  FTC_GROUP {
+    huge += static_cast<std::int64_t>(!(a[l] < 1e300) & (a[l] > 0.0));
+    out[l] = a[l] > 0.0 ? CbrtUpperIteration(a[l]) : 0.0;
+  }
+  if (huge == 0) return;
+  for (int l = g0; l < g0 + G; ++l) {
+    if (!(a[l] < 1e300)) out[l] = CbrtUpper(a[l]);
+  }
+}
+
+/// out = UpperPow(e, a) (power.h) for the group's lanes.
+template <int G>
+[[gnu::always_inline]] inline void UpperPowGroup(const Exponent& e, const double* a, double* out, int g0) {
+  if (e.kind() == Exponent::Kind::kOneThird) {
+    CbrtUpperGroup<G>(a, out, g0);
+  } else {
+    PowGroup<G>(e, a, out, g0);
+  }
+}
+
+/// w = Resolvent(plan, r, c_psi, c_zeta) (observer.cc) for the G lanes from r and w; k_alpha = alpha^k,
+/// k_beta = beta^k. Its arrays hold G lanes: the stack of the three inlined resolvents stays in L1.
+template <int G>
+[[gnu::always_inline]] inline void ResolventGroup(const ResolventPlan& p, const double* r, double c_psi, double c_zeta,
+                                                  double k_alpha, double k_beta, double* w) {
+  constexpr int g0 = 0;
+  double t[G], lo[G], hi[G], big_r[G], tol[G], r_kp[G], lin[G], cap_in[G], cap[G];
+  std::int64_t active[G];  // 0 or 1: the width of a double, so that the loops vectorise
+  std::int64_t live = 0;
+  FTC_GROUP {
+    const double abs_r = std::fabs(r[l]);
+    active[l] = static_cast<std::int64_t>(!(abs_r <= c_zeta));
+    live += active[l];
+    big_r[l] = active[l] != 0 ? abs_r - c_zeta : 0.0;
+    lin[l] = big_r[l] / (c_psi * k_alpha);
+    cap_in[l] = big_r[l] / (c_psi * k_beta);
+  }
+  if (live == 0) {
+    FTC_GROUP w[l] = 0.0;
+    return;
+  }
+  PowGroup<G>(p.kp_exp, big_r, r_kp, g0);
+  UpperPowGroup<G>(p.cap_exp, cap_in, cap, g0);
+  FTC_GROUP lo[l] = implicit::ResolventS0(r_kp[l], c_psi, lin[l], cap[l]);  // s0, then t0 = s0^(1/m) from above
+  if (p.m == 3.0) {
+    CbrtUpperGroup<G>(lo, t, g0);
+  } else {
+    PowGroup<G>(p.s_to_t, lo, t, g0);
+    FTC_GROUP t[l] *= 1.0 + 4.0 * implicit::kEps;
+  }
+  FTC_GROUP {
+    lo[l] = 0.0;
+    hi[l] = t[l];
+    tol[l] = 1e-14 * big_r[l];
+  }
+  for (int it = 0; it < 200 && live > 0; ++it) {
+    double ta[G], tm[G], tbm[G], inner[G], kin[G];
+    PowGroup<G>(p.t_a, t, ta, g0);
+    PowGroup<G>(p.t_m, t, tm, g0);
+    PowGroup<G>(p.t_big_m, t, tbm, g0);
+    FTC_GROUP inner[l] = p.alpha + p.beta * tbm[l];
+    PowGroup<G>(p.k_exp, inner, kin, g0);
+    live = 0;
+    FTC_GROUP {
+      double dg = 0.0;
+      const double gv = implicit::ResolventG(p, c_psi, big_r[l], t[l], ta[l], tm[l], tbm[l], inner[l], kin[l], dg);
+      const bool go = implicit::ResolventStep(active[l] != 0, gv, dg, tol[l], t[l], lo[l], hi[l]);
+      active[l] = static_cast<std::int64_t>(go);
+      live += active[l];
+    }
+  }
+  double ta[G];
+  PowGroup<G>(p.t_a, t, ta, g0);
+  FTC_GROUP w[l] = !(std::fabs(r[l]) <= c_zeta) ? Sign(r[l]) * ta[l] : 0.0;
+}
+
+/// w = Resolvent(plan, r, c_psi, c_zeta) for the block's lanes, c_psi and c_zeta shared by them.
 [[gnu::always_inline]] inline void ResolventLanes(const ResolventPlan& p, const double* r, double c_psi, double c_zeta,
                                                   double* w, int lanes) {
-  for (int g0 = 0; g0 < lanes; g0 += kGroup) {
-    double t[kBlock], lo[kBlock], hi[kBlock], big_r[kBlock], tol[kBlock];
-    std::int64_t active[kBlock];  // 0 or 1: the width of a double, so that the loops vectorise
-    std::int64_t live = 0;
-    for (int l = g0; l < g0 + kGroup; ++l) {
-      const double abs_r = std::fabs(r[l]);
-      active[l] = !(abs_r <= c_zeta) ? 1 : 0;
-      big_r[l] = abs_r - c_zeta;
-      if (!active[l]) {
-        t[l] = lo[l] = hi[l] = tol[l] = 0.0;
-        continue;
-      }
-      ++live;
-      double s0 = p.kp_exp.Apply(big_r[l]);
-      if (c_psi > 0.0) {
-        s0 = std::fmin(s0, big_r[l] / (c_psi * p.k_exp.Apply(p.alpha)));
-        s0 = std::fmin(s0, UpperPow(p.cap_exp, big_r[l] / (c_psi * p.k_exp.Apply(p.beta))));
-      }
-      const double t0 = p.m == 3.0 ? CbrtUpper(s0) : p.s_to_t.Apply(s0) * (1.0 + 4.0 * kEps);
-      lo[l] = 0.0;
-      hi[l] = t0;
-      t[l] = t0;
-      tol[l] = 1e-14 * big_r[l];
-    }
-    for (int it = 0; it < 200 && live > 0; ++it) {
-      double ta[kBlock], tm[kBlock], tbm[kBlock], inner_a[kBlock], kin_a[kBlock];
-      PowGroup(p.t_a, t, ta, g0);
-      PowGroup(p.t_m, t, tm, g0);
-      PowGroup(p.t_big_m, t, tbm, g0);
-      FTC_GROUP inner_a[l] = p.alpha + p.beta * tbm[l];
-      PowGroup(p.k_exp, inner_a, kin_a, g0);
-      live = 0;
-      FTC_GROUP {
-        const double inner = inner_a[l];
-        const double kin = kin_a[l];
-        const double inv_t = t[l] > 0.0 ? 1.0 / t[l] : 0.0;
-        const double dg =
-            p.big_a * ta[l] * inv_t +
-            c_psi * (p.m * tm[l] * inv_t * kin + tm[l] * p.k * kin / inner * (p.beta * p.big_m * tbm[l] * inv_t));
-        const double gv = ta[l] + c_psi * tm[l] * kin - big_r[l];
-        const bool step = (active[l] != 0) & !(std::fabs(gv) <= tol[l]);
-        const double h2 = (step & (gv > 0.0)) ? t[l] : hi[l];
-        const double l2 = (step & !(gv > 0.0)) ? t[l] : lo[l];
-        double next = ((dg > 0.0) & Finite(dg)) ? t[l] - gv / dg : 0.5 * (l2 + h2);
-        next = !((next > l2) & (next < h2)) ? 0.5 * (l2 + h2) : next;
-        const bool stop = (next == t[l]) | (h2 - l2 <= kEps * h2);
-        hi[l] = h2;
-        lo[l] = l2;
-        t[l] = step ? next : t[l];
-        active[l] = static_cast<std::int64_t>(step & !stop);
-        live += active[l];
-      }
-    }
-    double ta[kBlock];
-    PowGroup(p.t_a, t, ta, g0);
-    FTC_GROUP w[l] = !(std::fabs(r[l]) <= c_zeta) ? SignOf(r[l]) * ta[l] : 0.0;
-  }
+  const double k_alpha = p.k_exp.Apply(p.alpha);
+  const double k_beta = p.k_exp.Apply(p.beta);
+  int g0 = 0;
+  for (; g0 + kWide <= lanes; g0 += kWide) ResolventGroup<kWide>(p, r + g0, c_psi, c_zeta, k_alpha, k_beta, w + g0);
+  for (; g0 < lanes; g0 += kNarrow) ResolventGroup<kNarrow>(p, r + g0, c_psi, c_zeta, k_alpha, k_beta, w + g0);
 }
 
 /// Observer B* (ObserverStepImplicit of observer.cc) for follower i: the new estimates.
@@ -124,13 +155,6 @@ constexpr double kTiny = std::numeric_limits<double>::min();
   FTC_LANES xn[l] = xh[l] + h * vn[l] + (r[l] - w[l]) / d;
 }
 
-[[gnu::always_inline]] inline double PhiOf(const ControllerGains& c, double ex) {
-  return c.alpha1 * ex + c.beta1 * ex * ex * ex;
-}
-[[gnu::always_inline]] inline double PhiPrimeOf(const ControllerGains& c, double ex) {
-  return c.alpha1 + 3.0 * c.beta1 * ex * ex;
-}
-
 /// Controller C-ff (ControlImplicit of controller.cc) for follower i, after the observer.
 [[gnu::always_inline]] inline void ControlImplicitLanes(const Problem& p, const FollowerConfig& c, std::size_t i,
                                                         Block& b, const GainSample& gs) {
@@ -150,93 +174,71 @@ constexpr double kTiny = std::numeric_limits<double>::min();
   const double a = rho3 * rho3;
   const double kap = 0.5 * h * rho3;
   const double root_c1_half = std::sqrt(0.5 * k.c1);
+  const double alpha1 = k.alpha1;
+  const double beta1 = k.beta1;
   FTC_LANES {
     ex[l] = x[l] - xh[l];
     ev[l] = v[l] - vh[l];
     px[l] = x[l] + h * v[l] - xn[l];
     pv[l] = v[l] - vn[l];
     bb[l] = (rho3_dot / rho3) * ev[l];
-    b0[l] = 0.5 * k.c1 * PhiPrimeOf(k, ex[l]) + k.zeta;
+    b0[l] = 0.5 * k.c1 * implicit::PhiPrime(k, ex[l]) + k.zeta;
     e0[l] = px[l] - 0.5 * h * pv[l];
   }
   // 1. The control that puts the end state on sigma = 0.
   ResolventLanes(PlanResolvent(k.surface), e0, kap * root_c1_half, 0.0, z, b.lanes);
   FTC_LANES {
     const double az = std::fabs(z[l]);
-    const double y = -SignOf(z[l]) * root_c1_half * std::sqrt(k.alpha1 * az + k.beta1 * az * az * az);
+    const double y = -Sign(z[l]) * root_c1_half * std::sqrt(alpha1 * az + beta1 * az * az * az);
     ustar[l] = (rho3 * y - pv[l]) / h;
     nustar[l] = (ustar[l] - bb[l]) / a;
     u[l] = ustar[l];  // 2. on the surface: the nominal equivalent control
   }
   // 3. Off the surface: J(t) = t - B0 - G2 Psi2(|s+(a sg t + b)|) = 0 on (B0, |nu*|).
-  for (int g0 = 0; g0 < b.lanes; g0 += kGroup) {
+  const Psi& psi2 = k.psi2;
+  const Exponent pm1(psi2.p().value() - 1.0);
+  const Exponent qm1(psi2.q().value() - 1.0);
+  const double alpha2 = psi2.alpha(), beta2 = psi2.beta(), k2 = psi2.k().value();
+  const double alpha_p = alpha2 * psi2.p().value(), beta_q = beta2 * psi2.q().value();
+  // Rarely entered (off the surface, a lane at a time): narrow groups.
+  constexpr int G = kNarrow;
+  for (int g0 = 0; g0 < b.lanes; g0 += G) {
     std::int64_t active[kBlock];  // 0 or 1: the width of a double, so that the loops vectorise
     double t[kBlock], lo[kBlock], hi[kBlock], sg[kBlock], prev[kBlock], sig0[kBlock], p2[kBlock], tmp[kBlock];
     std::int64_t live = 0;
     FTC_GROUP {
-      active[l] = !(std::fabs(nustar[l]) <= b0[l]) ? 1 : 0;
+      active[l] = static_cast<std::int64_t>(!(std::fabs(nustar[l]) <= b0[l]));
       live += active[l];
-      sg[l] = SignOf(nustar[l]);
+    }
+    if (live == 0) continue;
+    FTC_GROUP {
+      sg[l] = Sign(nustar[l]);
       lo[l] = b0[l];
       hi[l] = std::fabs(nustar[l]);
       prev[l] = std::numeric_limits<double>::infinity();
-      // |SlidingVariable(e_x, e_v / rho3)|
-      const double es = ev[l] / rho3;
-      const double y = es * std::fabs(es) + k.c1 * PhiOf(k, ex[l]);
-      sig0[l] = std::fabs(es + SignOf(y) * std::sqrt(std::fabs(y)));
+      sig0[l] = std::fabs(SlidingVariable(k, ex[l], ev[l] / rho3));
     }
-    if (live == 0) continue;
-    PsiGroup(k.psi2, sig0, p2, tmp, g0);
+    PsiGroup<G>(psi2, sig0, p2, tmp, g0);
     FTC_GROUP {
       const double t0 = b0[l] + k.g2 * p2[l];
-      t[l] = !(t0 > lo[l] && t0 < hi[l]) ? 0.5 * (lo[l] + hi[l]) : t0;
+      t[l] = !((t0 > lo[l]) & (t0 < hi[l])) ? 0.5 * (lo[l] + hi[l]) : t0;
     }
-    const Psi& psi2 = k.psi2;
-    const Exponent pm1(psi2.p().value() - 1.0);
-    const Exponent qm1(psi2.q().value() - 1.0);
-    const double alpha2 = psi2.alpha(), beta2 = psi2.beta(), k2 = psi2.k().value();
-    const double alpha_p = alpha2 * psi2.p().value(), beta_q = beta2 * psi2.q().value();
     for (int it = 0; it < 200 && live > 0; ++it) {
-      double sp[kBlock], dsdu[kBlock], asp[kBlock], ps[kBlock], pp[kBlock], qq[kBlock], pm[kBlock], qm[kBlock];
-      FTC_GROUP {
-        const double uu = a * sg[l] * t[l] + bb[l];
-        const double exp_ = px[l] + 0.5 * h * h * uu;
-        const double et = (pv[l] + h * uu) / rho3;
-        const double yy = et * std::fabs(et) + k.c1 * PhiOf(k, exp_);
-        const double big_s = std::sqrt(std::fabs(yy));
-        // std::fmax(big_s, DBL_MIN) as a select (the same value, NaN included), which vectorises
-        const double s_safe = !(big_s >= kTiny) ? kTiny : big_s;
-        dsdu[l] =
-            (h / rho3) * (1.0 + std::fabs(et) / s_safe) + 0.5 * h * h * k.c1 * PhiPrimeOf(k, exp_) / (2.0 * s_safe);
-        sp[l] = et + SignOf(yy) * big_s;
-        asp[l] = std::fabs(sp[l]);
-      }
-      PsiGroup(psi2, asp, ps, tmp, g0);
-      // PsiPrime of controller.cc: k Psi(a) / inner (alpha p a^(p-1) + beta q a^(q-1))
-      PowGroup(psi2.p(), asp, pp, g0);
-      PowGroup(psi2.q(), asp, qq, g0);
-      PowGroup(pm1, asp, pm, g0);
-      PowGroup(qm1, asp, qm, g0);
+      double sp[kBlock], dsdu[kBlock], ps[kBlock], pp[kBlock], qq[kBlock], pm[kBlock], qm[kBlock];
+      FTC_GROUP sp[l] = std::fabs(implicit::SPlus(k, px[l], pv[l], rho3, h, a * sg[l] * t[l] + bb[l], dsdu[l]));
+      PsiGroup<G>(psi2, sp, ps, tmp, g0);
+      PowGroup<G>(psi2.p(), sp, pp, g0);
+      PowGroup<G>(psi2.q(), sp, qq, g0);
+      PowGroup<G>(pm1, sp, pm, g0);
+      PowGroup<G>(qm1, sp, qm, g0);
       live = 0;
       FTC_GROUP {
         const double j = t[l] - b0[l] - k.g2 * ps[l];
-        const bool step = (active[l] != 0) & !(std::fabs(j) <= 1e-12 * (1.0 + t[l]));
-        const double l2 = (step & (j < 0.0)) ? t[l] : lo[l];
-        const double h2 = (step & !(j < 0.0)) ? t[l] : hi[l];
-        const double inner = alpha2 * pp[l] + beta2 * qq[l];
-        const double ratio = k2 * ps[l] / inner;
-        const double sum = alpha_p * pm[l] + beta_q * qm[l];
-        const double pprime = inner <= 0.0 ? 0.0 : ratio * sum;
+        const double pprime =
+            implicit::PsiPrimeOf(k2, ps[l], alpha2 * pp[l] + beta2 * qq[l], alpha_p * pm[l] + beta_q * qm[l]);
         const double dj = 1.0 + k.g2 * pprime * a * dsdu[l];
-        double next = t[l] - j / dj;
-        const bool bisect = !((next > l2) & (next < h2)) | (std::fabs(j) > 0.5 * prev[l]) | !Finite(next);
-        next = bisect ? 0.5 * (l2 + h2) : next;
-        const bool stop = (next == t[l]) | (h2 - l2 <= 4.0 * kEps * h2);
-        prev[l] = step ? std::fabs(j) : prev[l];
-        lo[l] = l2;
-        hi[l] = h2;
-        t[l] = step ? next : t[l];
-        active[l] = static_cast<std::int64_t>(step & !stop);
+        const bool go = implicit::CffStep(active[l] != 0, j, dj, t[l], lo[l], hi[l], prev[l]);
+        active[l] = static_cast<std::int64_t>(go);
         live += active[l];
       }
     }

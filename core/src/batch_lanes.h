@@ -46,7 +46,7 @@ struct Block {
 /// out = a^e (Exponent::Apply) for lanes [g0, g0 + N): a whole block (N = kBlock) or a group.
 template <int N>
 [[gnu::always_inline]] inline void PowRange(const Exponent& e, const double* a, double* out, int g0) {
-#define FTC_RANGE _Pragma("GCC ivdep") for (int l = g0; l < g0 + N; ++l)
+#define FTC_RANGE _Pragma("GCC ivdep") _Pragma("GCC unroll 1") for (int l = g0; l < g0 + N; ++l)
   switch (e.kind()) {
     case Exponent::Kind::kZero:
       FTC_RANGE out[l] = 1.0;
@@ -78,7 +78,10 @@ template <int N>
         out[l] = a2 * a2;
       }
       return;
-    case Exponent::Kind::kInteger:
+    case Exponent::Kind::kInteger:  // Apply's products, in its order (out may not alias a)
+      FTC_RANGE out[l] = a[l];
+      for (int m = 1; m < e.integer(); ++m) FTC_RANGE out[l] *= a[l];
+      return;
     case Exponent::Kind::kOneThird:
     case Exponent::Kind::kFourThirds:
     case Exponent::Kind::kGeneric:

@@ -5,24 +5,21 @@
 
 #include "ftc/gamma.h"
 #include "ftc/resolvent.h"
+#include "implicit_kernels.h"
 
 namespace ftc {
 
+using implicit::Phi;
+using implicit::PhiPrime;
+
 namespace {
-double Phi(const ControllerGains& c, double ex) {
-  return c.alpha1 * ex + c.beta1 * ex * ex * ex;
-}
-double PhiPrime(const ControllerGains& c, double ex) {
-  return c.alpha1 + 3.0 * c.beta1 * ex * ex;
-}
-/// Psi'(a) = k Psi(a) / (alpha a^p + beta a^q) (alpha p a^(p-1) + beta q a^(q-1)).
+/// Psi'(a) (implicit_kernels.h, PsiPrimeOf).
 double PsiPrime(const Psi& psi, double a) {
   const double p = psi.p().value();
   const double q = psi.q().value();
   const double inner = psi.alpha() * psi.p().Apply(a) + psi.beta() * psi.q().Apply(a);
-  if (inner <= 0.0) return 0.0;
-  return psi.k().value() * psi(a) / inner *
-         (psi.alpha() * p * Exponent(p - 1.0).Apply(a) + psi.beta() * q * Exponent(q - 1.0).Apply(a));
+  const double sum = psi.alpha() * p * Exponent(p - 1.0).Apply(a) + psi.beta() * q * Exponent(q - 1.0).Apply(a);
+  return implicit::PsiPrimeOf(psi.k().value(), psi(a), inner, sum);
 }
 }  // namespace
 
@@ -73,17 +70,6 @@ double ControlImplicit(const ControllerGains& c, double px, double pv, double ex
   if (std::fabs(nu_star) <= b0) return u_star;
   // 3. Off the surface: J(t) = t - B0 - G2 Psi2(|s+(a sg t + b)|) = 0 on (B0, |nu*|).
   const double sg = Sign(nu_star);
-  auto s_plus = [&](double u, double* dsdu) {
-    const double exp_ = px + 0.5 * h * h * u;
-    const double et = (pv + h * u) / rho3;
-    const double yy = et * std::fabs(et) + c.c1 * Phi(c, exp_);
-    const double big_s = std::sqrt(std::fabs(yy));
-    if (dsdu != nullptr) {
-      const double s_safe = std::fmax(big_s, std::numeric_limits<double>::min());
-      *dsdu = (h / rho3) * (1.0 + std::fabs(et) / s_safe) + 0.5 * h * h * c.c1 * PhiPrime(c, exp_) / (2.0 * s_safe);
-    }
-    return et + Sign(yy) * big_s;
-  };
   double lo = b0;
   double hi = std::fabs(nu_star);
   double t = b0 + c.g2 * c.psi2(std::fabs(SlidingVariable(c, ex, ev / rho3)));
@@ -91,22 +77,10 @@ double ControlImplicit(const ControllerGains& c, double px, double pv, double ex
   double prev_abs_j = std::numeric_limits<double>::infinity();
   for (int it = 0; it < 200; ++it) {
     double dsdu = 0.0;
-    const double sp = s_plus(a * sg * t + b, &dsdu);
+    const double sp = implicit::SPlus(c, px, pv, rho3, h, a * sg * t + b, dsdu);
     const double j = t - b0 - c.g2 * c.psi2(std::fabs(sp));
-    if (std::fabs(j) <= 1e-12 * (1.0 + t)) break;
-    if (j < 0.0)
-      lo = t;
-    else
-      hi = t;
     const double dj = 1.0 + c.g2 * PsiPrime(c.psi2, std::fabs(sp)) * a * dsdu;
-    double next = t - j / dj;
-    if (!(next > lo && next < hi) || std::fabs(j) > 0.5 * prev_abs_j || !std::isfinite(next)) next = 0.5 * (lo + hi);
-    prev_abs_j = std::fabs(j);
-    if (next == t || hi - lo <= 4.0 * std::numeric_limits<double>::epsilon() * hi) {
-      t = next;
-      break;
-    }
-    t = next;
+    if (!implicit::CffStep(true, j, dj, t, lo, hi, prev_abs_j)) break;
   }
   return a * sg * t + b;
 }

@@ -4,6 +4,8 @@
 #include <initializer_list>
 #include <limits>
 
+#include "implicit_kernels.h"
+
 namespace ftc {
 
 LocalSums ComputeLocalSums(const NeighbourEstimate* neighbours, std::size_t count, double b, double x0, double v0) {
@@ -45,47 +47,22 @@ double Resolvent(const ResolventPlan& p, double r, double c_psi, double c_zeta) 
   const double abs_r = std::fabs(r);
   if (abs_r <= c_zeta) return 0.0;  // set-valued branch: 0 in r - c_psi Psi(0) Sgn(0)
   const double big_r = abs_r - c_zeta;
-  // G(t) = t^A + c_psi t^m (alpha + beta t^M)^k - R, increasing, G(0) = -R; G and G' from
-  // one evaluation of the powers.
-  auto g_and_dg = [&](double t, double* dg) {
-    const double ta = p.t_a.Apply(t);
-    const double tm = p.t_m.Apply(t);
-    const double tbm = p.t_big_m.Apply(t);
-    const double inner = p.alpha + p.beta * tbm;
-    const double kin = p.k_exp.Apply(inner);
-    const double inv_t = t > 0.0 ? 1.0 / t : 0.0;
-    *dg = p.big_a * ta * inv_t +
-          c_psi * (p.m * tm * inv_t * kin + tm * p.k * kin / inner * (p.beta * p.big_m * tbm * inv_t));
-    return ta + c_psi * tm * kin - big_r;
-  };
-  // Each term of g alone reaches R at its own bound, so g(s0) >= 0 (doc 2.2); t0 = s0^(1/m),
-  // widened by a few ulps against the rounding of the root (an upper bound is all it needs).
-  double s0 = p.kp_exp.Apply(big_r);
-  if (c_psi > 0.0) {
-    s0 = std::fmin(s0, big_r / (c_psi * p.k_exp.Apply(p.alpha)));
-    s0 = std::fmin(s0, UpperPow(p.cap_exp, big_r / (c_psi * p.k_exp.Apply(p.beta))));
-  }
-  const double t0 =
-      p.m == 3.0 ? CbrtUpper(s0) : p.s_to_t.Apply(s0) * (1.0 + 4.0 * std::numeric_limits<double>::epsilon());
+  // The bracket [0, t0] with G(t0) >= 0 (implicit_kernels.h), t0 = s0^(1/m) widened by a few
+  // ulps against the rounding of the root (an upper bound is all it needs).
+  const double s0 = implicit::ResolventS0(p.kp_exp.Apply(big_r), c_psi, big_r / (c_psi * p.k_exp.Apply(p.alpha)),
+                                          UpperPow(p.cap_exp, big_r / (c_psi * p.k_exp.Apply(p.beta))));
+  const double t0 = p.m == 3.0 ? CbrtUpper(s0) : p.s_to_t.Apply(s0) * (1.0 + 4.0 * implicit::kEps);
   double lo = 0.0;
   double hi = t0;
   double t = t0;
   const double tol = 1e-14 * big_r;
   for (int it = 0; it < 200; ++it) {
+    const double tbm = p.t_big_m.Apply(t);
+    const double inner = p.alpha + p.beta * tbm;
     double dg = 0.0;
-    const double gv = g_and_dg(t, &dg);
-    if (std::fabs(gv) <= tol) break;
-    if (gv > 0.0)
-      hi = t;
-    else
-      lo = t;
-    double next = (dg > 0.0 && std::isfinite(dg)) ? t - gv / dg : 0.5 * (lo + hi);
-    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);  // safeguard: bisect
-    if (next == t || hi - lo <= std::numeric_limits<double>::epsilon() * hi) {
-      t = next;
-      break;
-    }
-    t = next;
+    const double gv =
+        implicit::ResolventG(p, c_psi, big_r, t, p.t_a.Apply(t), p.t_m.Apply(t), tbm, inner, p.k_exp.Apply(inner), dg);
+    if (!implicit::ResolventStep(true, gv, dg, tol, t, lo, hi)) break;
   }
   return Sign(r) * p.t_a.Apply(t);
 }

@@ -40,6 +40,8 @@ class Exponent {
 
   [[nodiscard]] double value() const { return value_; }
   [[nodiscard]] Kind kind() const { return kind_; }
+  /// The exponent of a kInteger (5 to 16), else 0.
+  [[nodiscard]] int integer() const { return integer_; }
   [[nodiscard]] bool Fast() const { return kind_ != Kind::kGeneric; }
   /// Square roots and products only (no cube root): what vectorises.
   [[nodiscard]] bool SqrtAndProducts() const {
@@ -104,9 +106,10 @@ class Exponent {
   int integer_ = 0;
 };
 
-/// sign(a) with sign(0) = 0 (single-valued, as in the explicit laws).
+/// sign(a) with sign(0) = 0 (single-valued, as in the explicit laws); 0 for NaN. Written
+/// without branches, so that it vectorises in the batched engine's lane loops.
 inline double Sign(double a) {
-  return (a > 0.0) ? 1.0 : ((a < 0.0) ? -1.0 : 0.0);
+  return static_cast<double>(static_cast<int>(a > 0.0) - static_cast<int>(a < 0.0));
 }
 
 /// [a]^r = |a|^r sign(a).
@@ -127,20 +130,46 @@ struct ResolventPlan {
   Exponent k_exp, kp_exp, s_to_t, cap_exp;   ///< ^k, ^(kp), ^(1/m), ^(1/(1 + n k))
 };
 
-/// A cube root from above, without libm: for the resolvent's initial bracket only (an upper
-/// bound of the root is all it needs). The bit pattern divided by 3 starts within a few
-/// per cent; three Newton steps y <- (2y + x/y^2)/3, each >= cbrt(x) by the AM-GM inequality,
-/// reach about 1e-15; the result is widened by 16 ulp against rounding.
-inline double CbrtUpper(double x) {
-  if (!(x > 0.0)) return 0.0;
-  if (!(x < 1e300)) return std::cbrt(x);
+/// floor(n / 3) with shifts and adds only, so that a lane loop vectorises it (a 64-bit integer
+/// division does not). Hacker's Delight, section 10-18 ("divu3"), widened to 64 bits: q
+/// approximates n (1/4 + 1/16)(1 + 1/16)(1 + 1/256)(1 + 2^-16)(1 + 2^-32) = n/3 (1 - 2^-64) from
+/// below, and the remainder r = n - 3q (below 32) corrects it exactly (power_test.cc checks it).
+[[gnu::always_inline]] inline std::uint64_t DivideBy3(std::uint64_t n) {
+  std::uint64_t q = (n >> 2) + (n >> 4);
+  q += q >> 4;
+  q += q >> 8;
+  q += q >> 16;
+  q += q >> 32;
+  const std::uint64_t r = n - ((q << 1) + q);
+  return q + ((((r << 3) + (r << 1)) + r) >> 5);
+}
+
+/// CbrtUpper's iteration for 0 < x < 1e300, without branches (the batched engine inlines it
+/// into lane loops). The bit pattern divided by 3 starts within a few per cent; three Newton
+/// steps y <- (2y + x/y^2)/3, each >= cbrt(x) by the AM-GM inequality, come within 1.02e-12
+/// (power_test.cc); the result is widened by 16 ulp against rounding.
+[[gnu::always_inline]] inline double CbrtUpperIteration(double x) {
   std::uint64_t bits;
   std::memcpy(&bits, &x, sizeof bits);
-  bits = bits / 3 + 0x2A9F7893782DA1CEULL;
+  bits = DivideBy3(bits) + 0x2A9F7893782DA1CEULL;
   double y;
   std::memcpy(&y, &bits, sizeof y);
   for (int i = 0; i < 3; ++i) y = (2.0 * y + x / (y * y)) / 3.0;
   return y * (1.0 + 16.0 * std::numeric_limits<double>::epsilon());
+}
+
+/// A cube root from above, without libm: for the resolvent's initial bracket only (an upper
+/// bound of the root is all it needs). 0 for x <= 0; libm's cbrt from 1e300 on.
+inline double CbrtUpper(double x) {
+  if (!(x > 0.0)) return 0.0;
+  if (!(x < 1e300)) return std::cbrt(x);
+  return CbrtUpperIteration(x);
+}
+
+/// min(a, b) as a select, which vectorises (std::fmin is a libm call in a lane loop). Equals
+/// std::fmin for every a, b that are not NaN, and for b NaN; for a NaN it returns a.
+[[gnu::always_inline]] inline double MinOf(double a, double b) {
+  return b < a ? b : a;
 }
 
 /// a^e, or an upper bound of it within 1e-14 when e = 1/3 (CbrtUpper): for brackets.
