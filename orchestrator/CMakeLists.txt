@@ -1,7 +1,7 @@
 # ftc: the command line and orchestrator.
 find_package(NLopt REQUIRED)
 add_library(ftc_cli src/cli_common.cc src/simulate_command.cc src/report_command.cc src/verify_command.cc
-                    src/verify_search.cc)
+                    src/verify_csv.cc src/verify_results.cc src/verify_search.cc)
 # mpirun -n K ftc verify (docs/verify.md): on when Debian's OpenMPI is there, or force with
 # -DFTC_WITH_MPI=ON/OFF. Only the ftc executable links MPI (ftc_verify_ranks), not ftc_cli:
 # the unit tests that link ftc_cli run without an MPI runtime.

@@ -102,23 +102,20 @@ double BoundOf(const SettlingBounds& b, Metric m) {
   return 0.0;
 }
 
-std::vector<SampleOutcome> RunSamples(const Scenario& s, const Design& d, const GraphModel& g,
-                                      const SampleDistribution& dist, std::uint64_t first, std::uint64_t count,
-                                      int threads, long long* agent_steps, const std::atomic<bool>* stop) {
-  std::vector<LaneStart> lanes;
-  lanes.reserve(count);
-  for (std::uint64_t j = 0; j < count; ++j) lanes.push_back(DrawSample(s, d, dist, first + j));
+std::vector<SampleOutcome> RunLanes(const Scenario& s, const Design& d, const GraphModel& g,
+                                    const std::vector<LaneStart>& lanes, int threads, long long* agent_steps,
+                                    const std::atomic<bool>* stop) {
   BatchOptions o;
   o.threads = threads;
   o.stop = stop;
   const std::vector<LaneResult> primary = SimulateBatch(s, d, g, lanes, o);
   const long long full = s.Steps() + 1;
   long long steps = 0;
-  std::vector<SampleOutcome> out(count);
+  std::vector<SampleOutcome> out(lanes.size());
   std::vector<LaneStart> again;
   std::vector<std::size_t> again_at;
-  for (std::size_t j = 0; j < count; ++j) {
-    out[j].index = first + j;
+  for (std::size_t j = 0; j < lanes.size(); ++j) {
+    out[j].index = j;
     out[j].magnitude = StartMagnitude(lanes[j]);
     out[j].scheme = s.simulation.scheme;
     out[j].result = primary[j];
@@ -143,6 +140,17 @@ std::vector<SampleOutcome> RunSamples(const Scenario& s, const Design& d, const 
     }
   }
   if (agent_steps != nullptr) *agent_steps = steps;
+  return out;
+}
+
+std::vector<SampleOutcome> RunSamples(const Scenario& s, const Design& d, const GraphModel& g,
+                                      const SampleDistribution& dist, std::uint64_t first, std::uint64_t count,
+                                      int threads, long long* agent_steps, const std::atomic<bool>* stop) {
+  std::vector<LaneStart> lanes;
+  lanes.reserve(count);
+  for (std::uint64_t j = 0; j < count; ++j) lanes.push_back(DrawSample(s, d, dist, first + j));
+  std::vector<SampleOutcome> out = RunLanes(s, d, g, lanes, threads, agent_steps, stop);
+  for (std::uint64_t j = 0; j < count; ++j) out[j].index = first + j;
   return out;
 }
 

@@ -87,6 +87,7 @@ struct CommandLine {
   ftc::VerifyOptions verify_opts;
   std::string verify_shard;
   std::vector<std::string> verify_merge;
+  std::string verify_resume;
   CLI::App* verify = nullptr;
 #ifdef FTC_WITH_DDS
   std::string collect_dir;
@@ -141,6 +142,8 @@ void AddVerify(CLI::App& app, CommandLine& c) {
   c.verify->add_option("--shard", c.verify_shard, "i/n: run only the i-th of n equal parts of the samples");
   c.verify->add_option("--merge", c.verify_merge, "combine the outputs of the shards in these directories");
   c.verify->add_option("--out", o.out, "output directory");
+  c.verify->add_option("--resume", c.verify_resume,
+                       "continue the stopped run in this directory (its checkpoint.json) to its whole outputs");
   c.verify->add_flag("--report", c.with_report, "render the figures and report.html when it ends");
   AddOverrides(c.verify, c.ov);
   c.verify->get_option("--protocol")->description("autonomous | non-autonomous | both (default both)");
@@ -224,6 +227,23 @@ int Verify(CommandLine& c) {
     return (c.with_report && rc == kExitOk) ? std::max(rc, ftc::RunReport({dir}, "", c.log.quiet)) : rc;
   };
   if (!c.verify_merge.empty()) return with_report(ftc::RunVerifyMerge(c.verify_merge, o, &dir));
+  if (!c.verify_resume.empty()) {
+    std::string given;  // the run's own options, which --resume reads from its checkpoint
+    for (const CLI::Option* opt : c.verify->get_options()) {
+      const std::string name = opt->get_name();
+      if (opt->count() > 0 && name != "--resume" && name != "--threads" && name != "--report" && name != "--quiet" &&
+          name != "--log-level")
+        given += (given.empty() ? "" : ", ") + name;
+    }
+    if (!given.empty()) {
+      Logf(Level::kError,
+           "ftc verify --resume: %s belong to the stopped run and are read from %s/checkpoint.json; drop them "
+           "(only --threads, --report, --quiet and --log-level may be given)",
+           given.c_str(), c.verify_resume.c_str());
+      return kExitInvalid;
+    }
+    return with_report(ftc::RunVerifyResume(c.verify_resume, o, &dir));
+  }
   if (!c.verify_shard.empty()) {
     if (const std::string err = ftc::ParseShard(c.verify_shard, &o.shard_index, &o.shard_count); !err.empty()) {
       Logf(Level::kError, "ftc verify: %s", err.c_str());

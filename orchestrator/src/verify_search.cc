@@ -51,19 +51,13 @@ std::vector<double> EncodeStart(const LaneStart& l, double lo, double hi) {
   return z;
 }
 
-/// The settling time of metric m from `lane` on scenario s (Euler, then implicit on
-/// divergence, as RunSamples does); the horizon when it does not settle.
+/// The settling time of metric m from `lane` on scenario s (RunLanes: Euler, then implicit on
+/// divergence); the horizon when it does not settle.
 double SettlingTime(const Scenario& s, const Design& d, const GraphModel& g, const LaneStart& lane, Metric m,
                     Scheme* used, bool* settled) {
-  std::vector<LaneResult> r = SimulateBatch(s, d, g, {lane});
-  *used = s.simulation.scheme;
-  if (r[0].diverged_period >= 0 && s.simulation.scheme == Scheme::kEuler) {
-    Scenario si = s;
-    si.simulation.scheme = Scheme::kImplicit;
-    r = SimulateBatch(si, d, g, {lane});
-    *used = Scheme::kImplicit;
-  }
-  const std::optional<double> t = r[0].diverged_period >= 0 ? std::nullopt : SettlingOf(r[0], m);
+  const SampleOutcome o = RunLanes(s, d, g, {lane}, 1, nullptr)[0];
+  *used = o.scheme;
+  const std::optional<double> t = o.result.diverged_period >= 0 ? std::nullopt : SettlingOf(o.result, m);
   *settled = t.has_value();
   return t.value_or(s.simulation.duration);
 }

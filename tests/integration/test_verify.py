@@ -1,7 +1,8 @@
 """`ftc verify` (issue 15): Monte-Carlo settling times against the bounds. The argmax start
 replays with `ftc simulate` to the same settling time; shards merged equal one run; the thread
 count changes nothing; an exceedance gets its own scenario and an explanation; bad flags are
-refused naming the flag. Short horizons keep it quick: the statistics themselves are checked by
+refused naming the flag; a stopped run keeps its finished chunks and resumes to the outputs of
+one run. Short horizons keep it quick: the statistics themselves are checked by
 the core tests (core/tests/verify_test.cc)."""
 import os
 import shutil
@@ -131,23 +132,62 @@ class Verify(unittest.TestCase):
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertEqual(load_json(os.path.join(sim, "summary.json"))["settling_time"]["observer_velocity"], s["worst"])
 
-    def test_ctrl_c_ends_a_long_run_at_once_saying_nothing_was_written(self):
-        out = os.path.join(self.dir, "int")
-        p = subprocess.Popen([FTC, "verify", "--samples", "100000", "--out", out], stdout=subprocess.PIPE,
+    def test_a_stopped_run_keeps_its_chunks_and_resumes_to_one_run(self):
+        # 600 samples per protocol on 1 thread: chunks of 512, so the run is stopped after its
+        # first chunk and resumed with the rest; a torn last line (a crash while writing it) is
+        # dropped on resume. The outputs equal one uninterrupted run's.
+        args = ["--samples", "600", "--seed", "7", "--explain", "0", "--threads", "1"]
+        one = os.path.join(self.dir, "one")
+        self.assertEqual(verify(args, one).returncode, 0)
+        out = os.path.join(self.dir, "stopped")
+        csv = os.path.join(out, "samples.csv")
+        p = subprocess.Popen([FTC, "verify"] + COMMON + args + ["--out", out], stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, text=True)
         try:
-            time.sleep(1.5)
+            deadline = time.monotonic() + 60
+            while time.monotonic() < deadline and p.poll() is None:
+                if os.path.exists(csv) and sum(1 for _ in open(csv)) > 1:
+                    break
+                time.sleep(0.05)
             t0 = time.monotonic()
             p.send_signal(signal.SIGINT)
             _, err = p.communicate(timeout=30)
-            self.assertLess(time.monotonic() - t0, 10.0)
+            self.assertLess(time.monotonic() - t0, 10.0)  # the chunk in progress is abandoned at once
         finally:
             if p.poll() is None:
                 p.kill()
                 p.wait()
         self.assertEqual(p.returncode, 3, err)
-        self.assertIn("stopped by signal; nothing written", err)
-        self.assertFalse(os.path.exists(os.path.join(out, "verify.json")))
+        self.assertIn("continue with: ftc verify --resume", err)
+        j = load_json(os.path.join(out, "verify.json"))
+        self.assertTrue(j["partial"] and j["stopped"])
+        done = j["protocols"]["autonomous"]["completed"]
+        self.assertEqual(done, 512)
+        with open(csv) as f:
+            self.assertEqual(len(f.read().splitlines()), 1 + done)
+        self.assertTrue(os.path.exists(os.path.join(out, "checkpoint.json")))
+        with open(csv, "a") as f:
+            f.write("autonomous,512,3.5")  # torn: no newline
+        # A resumed run takes the stopped run's options, and refuses others.
+        r = run([FTC, "verify", "--resume", out, "--samples", "5", "--seed", "2"])
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("--samples, --seed", r.stderr)
+        r = run([FTC, "verify", "--resume", out, "--threads", "2", "--quiet"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertFalse(os.path.exists(os.path.join(out, "checkpoint.json")))
+        for name in sorted(os.listdir(one)):
+            if name == "verify.json":
+                continue
+            with open(os.path.join(one, name), "rb") as a, open(os.path.join(out, name), "rb") as b:
+                self.assertTrue(a.read() == b.read(), name + " differs between one run and the resumed run")
+        # agent_steps too: the abandoned chunk's steps are not counted.
+        a = without_timing(load_json(os.path.join(one, "verify.json")))
+        b = without_timing(load_json(os.path.join(out, "verify.json")))
+        self.assertEqual(a, b)
+        # Nothing to resume in a finished run's directory.
+        r = run([FTC, "verify", "--resume", one])
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("checkpoint.json", r.stderr)
 
     def test_bad_flags_are_refused_naming_the_flag(self):
         out = os.path.join(self.dir, "bad")

@@ -55,8 +55,15 @@ struct SampleOutcome {
   LaneResult result;
 };
 
-/// Runs samples [first, first + count) of the distribution on scenario s (its protocol, scheme,
-/// period, horizon, tolerances) with `threads` threads.
+/// Runs the lanes on scenario s (its protocol, scheme, period, horizon, tolerances) with
+/// `threads` threads: each with s's scheme, and a lane that diverges under forward Euler again
+/// with the implicit scheme (docs/verify.md). Outcome j is lane j's (index j, its magnitude);
+/// agent_steps (when given) counts the steps run, reruns included.
+std::vector<SampleOutcome> RunLanes(const Scenario& s, const Design& d, const GraphModel& g,
+                                    const std::vector<LaneStart>& lanes, int threads, long long* agent_steps,
+                                    const std::atomic<bool>* stop = nullptr);
+
+/// RunLanes on samples [first, first + count) of the distribution (DrawSample), indexed so.
 std::vector<SampleOutcome> RunSamples(const Scenario& s, const Design& d, const GraphModel& g,
                                       const SampleDistribution& dist, std::uint64_t first, std::uint64_t count,
                                       int threads, long long* agent_steps, const std::atomic<bool>* stop = nullptr);

@@ -5,7 +5,8 @@
 // Outputs in DIR: verify.json (per protocol and settling time: worst, bound, worst/bound,
 // quantiles, the argmax's replayable scenario), samples.csv (every sample), scenario.yaml (the
 // scenario verified), argmax-PROTOCOL-METRIC.yaml, and exceed-PROTOCOL-METRIC-J.yaml for the
-// samples that exceeded a bound, each explained in verify.json.
+// samples that exceeded a bound, each explained in verify.json. While it runs, samples.csv grows
+// a chunk at a time and checkpoint.json holds what `--resume DIR` needs to continue it.
 
 #include <cstdint>
 #include <string>
@@ -33,6 +34,11 @@ std::string ParseShard(const std::string& text, int* index, int* count);
 
 /// Runs the samples of the options' shard; writes the outputs. Returns the exit code.
 int RunVerify(const Scenario& s, const VerifyOptions& o, std::string* used_dir = nullptr);
+
+/// `ftc verify --resume DIR`: continues a run that a signal or a crash stopped, from its
+/// checkpoint.json, scenario.yaml and samples.csv, to the outputs of one uninterrupted run (but
+/// for the timing fields). Of the options only threads and quiet apply; the rest are the run's.
+int RunVerifyResume(const std::string& dir, const VerifyOptions& o, std::string* used_dir = nullptr);
 
 /// `ftc verify --merge DIR...`: combines the shards' samples into the outputs of one run
 /// (identical to it, except the timing fields).
