@@ -9,6 +9,7 @@
 
 #include "ftc/agent.h"
 #include "ftc/metrics.h"
+#include "ftc/simulator.h"
 
 // This file is compiled with -O3 -fno-math-errno -ffp-contract=off (core/CMakeLists.txt): the
 // lane loops vectorise (sqrt without errno), and no multiply-add is fused, so every lane
@@ -314,6 +315,55 @@ Scenario LaneScenario(const Scenario& s, const LaneStart& lane) {
   return out;
 }
 
+namespace {
+
+/// A lane's result from Simulate (the scalar loop `ftc simulate` runs): the settling meters
+/// of RunMetrics and the last record.
+class LaneSink : public StepSink {
+ public:
+  explicit LaneSink(const Problem& p) : metrics_(p.tol_v, p.tol_x, p.tol_e, 0.0) {}
+  void OnStep(const StepRecord& r) override {
+    metrics_.Add(r);
+    last_.leader_x = r.x0;
+    last_.leader_v = r.v0;
+    last_.x.assign(r.x, r.x + r.n);
+    last_.v.assign(r.v, r.v + r.n);
+    last_.xhat.assign(r.xhat, r.xhat + r.n);
+    last_.vhat.assign(r.vhat, r.vhat + r.n);
+  }
+  [[nodiscard]] const RunMetrics& metrics() const { return metrics_; }
+  [[nodiscard]] const LaneStart& last() const { return last_; }
+
+ private:
+  RunMetrics metrics_;
+  LaneStart last_;
+};
+
+/// One lane alone: Simulate is several times faster than a block that holds one lane (a lane
+/// does not fill the vector width), and its result is the lane's, bit for bit
+/// (core/tests/batch_test.cc). A lane that diverges is flagged at the period Simulate stops at.
+LaneResult SimulateLane(const Problem& p, const Design& d, const GraphModel& g, const LaneStart& lane,
+                        const std::atomic<bool>* stop) {
+  const Scenario s = LaneScenario(*p.s, lane);
+  LaneSink sink(p);
+  const SimulationResult r = Simulate(s, d, g, sink, [stop] { return stop != nullptr && stop->load(); });
+  LaneResult out;
+  out.end = sink.last();
+  out.end.amplitude = lane.amplitude;
+  out.end.quadrature = lane.quadrature;
+  if (!r.completed) {
+    out.diverged_period = r.periods;  // records 0..k-1 were delivered
+    return out;
+  }
+  const double h = p.h;
+  out.observer_velocity = sink.metrics().observer_velocity().Time(h);
+  out.observer_position = sink.metrics().observer_position().Time(h);
+  out.tracking = sink.metrics().tracking().Time(h);
+  return out;
+}
+
+}  // namespace
+
 std::vector<LaneResult> SimulateBatch(const Scenario& s, const Design& d, const GraphModel& g,
                                       const std::vector<LaneStart>& lanes, const BatchOptions& options) {
   Problem p;
@@ -335,6 +385,10 @@ std::vector<LaneResult> SimulateBatch(const Scenario& s, const Design& d, const 
   }
   std::vector<LaneResult> results(lanes.size());
   if (lanes.empty() || g.n == 0) return results;
+  if (lanes.size() == 1) {
+    results[0] = SimulateLane(p, d, g, lanes[0], options.stop);
+    return results;
+  }
   // Blocks of kBlock lanes; the implicit scheme's Newton iterations run only over the groups of
   // 8 lanes a block holds, so a few lanes are spread over every thread in short blocks.
   const std::size_t threads_wanted = static_cast<std::size_t>(std::max(1, options.threads));

@@ -28,6 +28,19 @@ def without_timing(j):
     return {k: v for k, v in j.items() if k not in TIMING}
 
 
+def assert_same_outputs(test, one, other, what):
+    """Every file of run `one` is byte-identical in `other`, and verify.json equal but for timing."""
+    for name in sorted(os.listdir(one)):
+        if name == "verify.json":
+            continue
+        with open(os.path.join(one, name), "rb") as a, open(os.path.join(other, name), "rb") as b:
+            test.assertTrue(a.read() == b.read(), name + " differs between one run and " + what)
+    a = without_timing(load_json(os.path.join(one, "verify.json")))
+    b = without_timing(load_json(os.path.join(other, "verify.json")))
+    test.assertEqual(a, b)
+    return b
+
+
 class Verify(unittest.TestCase):
     def setUp(self):
         self.dir = tmpdir("verify")
@@ -82,14 +95,7 @@ class Verify(unittest.TestCase):
         merged = os.path.join(self.dir, "merged")
         r = run([FTC, "verify", "--quiet", "--explain", "0", "--merge"] + shards + ["--out", merged])
         self.assertEqual(r.returncode, 0, r.stderr)
-        for name in sorted(os.listdir(one)):
-            if name == "verify.json":
-                continue
-            with open(os.path.join(one, name), "rb") as a, open(os.path.join(merged, name), "rb") as b:
-                self.assertTrue(a.read() == b.read(), name + " differs between one run and the merged shards")
-        a = without_timing(load_json(os.path.join(one, "verify.json")))
-        b = without_timing(load_json(os.path.join(merged, "verify.json")))
-        self.assertEqual(a, b)
+        b = assert_same_outputs(self, one, merged, "the merged shards")
         self.assertFalse(b["partial"])
         # A missing shard is named.
         r = run([FTC, "verify", "--quiet", "--merge"] + shards[:2] + ["--out", os.path.join(self.dir, "m2")])
@@ -175,15 +181,8 @@ class Verify(unittest.TestCase):
         r = run([FTC, "verify", "--resume", out, "--threads", "2", "--quiet"])
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertFalse(os.path.exists(os.path.join(out, "checkpoint.json")))
-        for name in sorted(os.listdir(one)):
-            if name == "verify.json":
-                continue
-            with open(os.path.join(one, name), "rb") as a, open(os.path.join(out, name), "rb") as b:
-                self.assertTrue(a.read() == b.read(), name + " differs between one run and the resumed run")
         # agent_steps too: the abandoned chunk's steps are not counted.
-        a = without_timing(load_json(os.path.join(one, "verify.json")))
-        b = without_timing(load_json(os.path.join(out, "verify.json")))
-        self.assertEqual(a, b)
+        assert_same_outputs(self, one, out, "the resumed run")
         # Nothing to resume in a finished run's directory.
         r = run([FTC, "verify", "--resume", one])
         self.assertEqual(r.returncode, 1)

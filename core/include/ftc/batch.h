@@ -65,7 +65,8 @@ struct BatchOptions {
 };
 
 /// Runs every lane over the scenario's horizon with its scheme, period and sub-steps.
-/// Pure: the result of lane l depends only on (s, d, g, lanes[l]).
+/// Pure: the result of lane l depends only on (s, d, g, lanes[l]). A single lane runs on
+/// Simulate itself (faster than a block holding one lane; the same bits).
 std::vector<LaneResult> SimulateBatch(const Scenario& s, const Design& d, const GraphModel& g,
                                       const std::vector<LaneStart>& lanes, const BatchOptions& options = {});
 
