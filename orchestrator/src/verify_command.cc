@@ -14,6 +14,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+#include <type_traits>
 
 #include "ftc/cli_common.h"
 #include "ftc/logging.h"
@@ -222,19 +223,27 @@ int RunVerify(const Scenario& s, const VerifyOptions& o, std::string* used_dir) 
 int RunVerifyResume(const std::string& dir, const VerifyOptions& cli, std::string* used_dir) {
   const json cp = ReadJsonFile(dir + "/checkpoint.json", "the checkpoint of a stopped ftc verify run");
   VerifyOptions o = cli;
-  try {
-    o.dist.seed = cp.at("seed").get<std::uint64_t>();
-    o.dist.min_magnitude = cp.at("min_magnitude").get<double>();
-    o.dist.max_magnitude = cp.at("max_magnitude").get<double>();
-    o.samples = cp.at("samples").get<std::uint64_t>();
-    o.shard_index = cp.at("shard_index").get<int>();
-    o.shard_count = cp.at("shard_count").get<int>();
-    o.protocol = cp.at("protocol").get<std::string>();
-    o.explain = cp.at("explain").get<int>();
-    o.search_evals = cp.at("search").get<int>();
-  } catch (const json::exception& e) {
-    throw std::runtime_error(dir + "/checkpoint.json: " + e.what());
-  }
+  const auto field = [&](const char* key, auto& value) {
+    try {
+      value = cp.at(key).get<std::remove_reference_t<decltype(value)>>();
+    } catch (const json::exception&) {
+      throw std::runtime_error(dir + "/checkpoint.json: '" + key + "' is missing or of the wrong type");
+    }
+  };
+  field("seed", o.dist.seed);
+  field("min_magnitude", o.dist.min_magnitude);
+  field("max_magnitude", o.dist.max_magnitude);
+  field("samples", o.samples);
+  field("shard_index", o.shard_index);
+  field("shard_count", o.shard_count);
+  field("protocol", o.protocol);
+  field("explain", o.explain);
+  field("search", o.search_evals);
+  if (o.samples < 1 || o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count ||
+      !(o.dist.min_magnitude > 0.0 && o.dist.min_magnitude <= o.dist.max_magnitude))
+    throw std::runtime_error(dir + "/checkpoint.json: samples, shard or magnitudes out of range");
+  if (o.protocol != "autonomous" && o.protocol != "non-autonomous" && o.protocol != "both")
+    throw std::runtime_error(dir + "/checkpoint.json: 'protocol' is '" + o.protocol + "'");
   std::ifstream sf(dir + "/scenario.yaml");
   const std::string text((std::istreambuf_iterator<char>(sf)), std::istreambuf_iterator<char>());
   if (text.empty()) throw std::runtime_error("cannot read " + dir + "/scenario.yaml (the scenario of the stopped run)");
