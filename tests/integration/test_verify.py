@@ -199,6 +199,14 @@ class Verify(unittest.TestCase):
         r = run([FTC, "verify", "--merge", self.dir, "--out", out])
         self.assertEqual(r.returncode, 1)
         self.assertIn("verify.json", r.stderr)
+        # A damaged checkpoint is refused naming the key.
+        bad = os.path.join(self.dir, "badcp")
+        os.makedirs(bad)
+        with open(os.path.join(bad, "checkpoint.json"), "w") as f:
+            f.write('{"seed": "x"}')
+        r = run([FTC, "verify", "--resume", bad])
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("checkpoint.json: 'seed'", r.stderr)
 
 
 if __name__ == "__main__":
