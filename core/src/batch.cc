@@ -390,7 +390,8 @@ std::vector<LaneResult> SimulateBatch(const Scenario& s, const Design& d, const 
     return results;
   }
   // Blocks of kBlock lanes; the implicit scheme's Newton iterations run only over the groups of
-  // 8 lanes a block holds, so a few lanes are spread over every thread in short blocks.
+  // lanes a block holds (batch_implicit.cc), so a few lanes are spread over every thread in
+  // short blocks (a multiple of 8).
   const std::size_t threads_wanted = static_cast<std::size_t>(std::max(1, options.threads));
   std::size_t width = kBlock;
   if (s.simulation.scheme == Scheme::kImplicit) {
