@@ -41,6 +41,8 @@ if [ "$reports" -ne 0 ]; then
   # Each report's first frame above the sanitizer's interceptor, to add a named suppression
   # (a Fast DDS function) or fix ftc.
   cat "$logs"/tsan* | grep -A3 "WARNING: ThreadSanitizer" | grep -E "^\s+#1 " | sed 's/ (.*//' | sort | uniq -c >&2
+  # The head of every report, so that a CI log alone says what kind each one is.
+  cat "$logs"/tsan* | grep -A12 "WARNING: ThreadSanitizer" >&2
   exit 1
 fi
 rm -rf "$logs"
