@@ -277,9 +277,14 @@ Scenario ParseRoot(Reader& r, const YAML::Node& root) {
     s.graph = Graph{};
     s.graph.n = static_cast<int>(s.followers.size());
     s.graph.leader_links.assign(s.followers.size(), 0.0);
-    if (!r.Map(g, "graph", {"edges", "leader_links"})) {
+    if (!r.Map(g, "graph", {"edges", "leader_links", "directed"})) {
       r.graph_unread = true;
     } else {
+      if (const YAML::Node d = g["directed"]; d.IsDefined() && !d.IsNull()) {
+        if (!d.IsScalar() || !YAML::convert<bool>::decode(d, s.graph.directed))
+          r.Error("graph.directed", d,
+                  "expected true or false, got '" + (d.IsScalar() ? d.Scalar() : "a collection") + "'");
+      }
       const YAML::Node e = g["edges"];
       if (e.IsDefined() && !e.IsNull()) {
         if (!e.IsSequence()) {
@@ -516,7 +521,9 @@ std::string ScenarioToYaml(const Scenario& s) {
     e << YAML::EndMap;
   }
   e << YAML::EndSeq;
-  e << YAML::Key << "graph" << YAML::Value << YAML::BeginMap << YAML::Key << "edges" << YAML::Value << YAML::BeginSeq;
+  e << YAML::Key << "graph" << YAML::Value << YAML::BeginMap;
+  if (s.graph.directed) e << YAML::Key << "directed" << YAML::Value << true;
+  e << YAML::Key << "edges" << YAML::Value << YAML::BeginSeq;
   for (const auto& ed : s.graph.edges) e << YAML::Flow << YAML::BeginSeq << ed.i << ed.j << ed.weight << YAML::EndSeq;
   e << YAML::EndSeq << YAML::Key << "leader_links" << YAML::Value << YAML::BeginMap;
   for (int i = 0; i < s.graph.n; ++i) {

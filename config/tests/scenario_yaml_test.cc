@@ -127,6 +127,20 @@ TEST(ScenarioYaml, BadGraphsAreRejectedWithTheEdge) {
   EXPECT_NE(e.find("must give both"), std::string::npos) << e;
 }
 
+TEST(ScenarioYaml, DirectedGraphsAreReadCheckedAndWrittenBack) {
+  const std::string base = "followers:\n  - {x: 0, v: 0, xhat: 0, vhat: 0}\n  - {x: 1, v: 0, xhat: 0, vhat: 0}\n";
+  // [1, 2]: 1 hears 2; the leader reaches 2, so both are reached.
+  const Scenario s = ParseScenario(base + "graph:\n  directed: true\n  edges: [[1, 2]]\n  leader_links: {2: 1}\n", "d");
+  EXPECT_TRUE(s.graph.directed);
+  EXPECT_TRUE(ParseScenario(ScenarioToYaml(s), "roundtrip").graph.directed);
+  EXPECT_FALSE(ParseScenario(ScenarioToYaml(DefaultScenario()), "roundtrip").graph.directed);
+  // The other way round, 1 is out of the leader's reach: named, with the direction explained.
+  std::string e = ErrorsOf(base + "graph:\n  directed: true\n  edges: [[2, 1]]\n  leader_links: {2: 1}\n");
+  EXPECT_NE(e.find("follower 1 is not reachable from the leader (no directed path"), std::string::npos) << e;
+  e = ErrorsOf(base + "graph:\n  directed: maybe\n  edges: [[1, 2]]\n  leader_links: {2: 1}\n");
+  EXPECT_NE(e.find("graph.directed: expected true or false, got 'maybe' (line 5)"), std::string::npos) << e;
+}
+
 TEST(ScenarioYaml, SignalsAreParsedAndChecked) {
   const Scenario s = ParseScenario(
       "leader:\n  input: {type: piecewise, segments: [{value: 1, until: 0.5}, {value: -1}]}\n  u_max: 1\n", "t");

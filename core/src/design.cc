@@ -39,6 +39,7 @@ std::vector<Condition> ObserverGainConditions(const Scenario& s, const Design& d
 Design ComputeDesign(const Scenario& s, const GraphModel& g) {
   Design d;
   d.n = g.n;
+  d.directed = g.directed;
   d.lambda_min = g.lambda_min;
   d.gamma_rho = GammaRho(s.observer.rho);
   d.gamma1 = Gamma1(s.controller.alpha1, s.controller.beta1);
@@ -69,7 +70,20 @@ Design ComputeDesign(const Scenario& s, const GraphModel& g) {
   for (Condition& gain : ObserverGainConditions(s, d, g.n, g.lambda_min)) d.conditions.push_back(std::move(gain));
   add("kappa_v zeta_v >= u0max", th_o, d.observer.kappa_v * d.observer.zeta_v, d.u0max,
       d.observer.kappa_v * d.observer.zeta_v >= d.u0max * (1.0 - 1e-12));
-  add("lambda_min(M) > 0 (M positive definite)", "lemma in section 2.1", g.lambda_min, 0.0, g.lambda_min > 0.0);
+  if (g.directed) {
+    // Theorem 3's proof needs a symmetric M; a directed graph's is not (graph.h). The gains
+    // above used lambda_P in place of lambda_min(M): a heuristic, so the bounds are targets.
+    d.not_guaranteed =
+        "the graph is directed: Theorems 3 (Section 4.1) and 5 (Section 5) need M = Q + B symmetric, so no bound is "
+        "guaranteed; the "
+        "observer gains use lambda_P = lambda_min(PM + M'P) / (2 lambda_max P) in place of lambda_min(M), a "
+        "heuristic (docs/directed-graphs.md)";
+    add("M symmetric (undirected graph)", "Theorem 3", 0.0, 0.0, false);
+    add("lambda_P > 0 (directed: P M + M'P positive definite)", "heuristic, graph.h", g.lambda_min, 0.0,
+        g.lambda_min > 0.0);
+  } else {
+    add("lambda_min(M) > 0 (M positive definite)", "lemma in section 2.1", g.lambda_min, 0.0, g.lambda_min > 0.0);
+  }
   add("controller k' p' < 1", th_c, c.rho2.k * c.rho2.p, 1.0, c.rho2.k * c.rho2.p < 1.0);
   add("controller k' q' > 1", th_c, c.rho2.k * c.rho2.q, 1.0, c.rho2.k * c.rho2.q > 1.0);
   add("leader |u0(t)| <= u0max", "problem statement", SupAbs(s.leader.input), d.u0max,

@@ -42,13 +42,18 @@ std::vector<std::string> ValidateGraph(const Graph& g) {
       errors.push_back(w.str());
       continue;
     }
-    const auto key = std::minmax(ed.i, ed.j);
-    if (!seen.insert({key.first, key.second}).second) {
-      errors.push_back(where.str() + ": duplicate edge (the graph is undirected; give each edge once)");
+    // Undirected: {i, j} once. Directed: [i, j] (i hears j) once; [j, i] is another edge.
+    const std::pair<int, int> key =
+        g.directed ? std::make_pair(ed.i, ed.j) : std::make_pair(std::min(ed.i, ed.j), std::max(ed.i, ed.j));
+    if (!seen.insert(key).second) {
+      errors.push_back(where.str() + (g.directed ? ": duplicate edge (follower " + std::to_string(ed.i) +
+                                                       " already hears " + std::to_string(ed.j) + ")"
+                                                 : ": duplicate edge (the graph is undirected; give each edge once)"));
       continue;
     }
-    adj[ed.i].push_back(ed.j);
+    // adj[j]: who information reaches from j (i hears j), the direction of reachability.
     adj[ed.j].push_back(ed.i);
+    if (!g.directed) adj[ed.i].push_back(ed.j);
   }
   std::vector<int> frontier;
   std::vector<bool> reached(g.n + 1, false);
@@ -78,7 +83,13 @@ std::vector<std::string> ValidateGraph(const Graph& g) {
     }
   }
   for (int i = 1; i <= g.n; ++i) {
-    if (!reached[i]) {
+    if (reached[i]) continue;
+    if (g.directed) {
+      errors.push_back("graph.edges: follower " + std::to_string(i) +
+                       " is not reachable from the leader (no directed path leader -> ... -> " + std::to_string(i) +
+                       "; an edge [i, j] means i hears j): the graph has no directed spanning tree rooted at the "
+                       "leader, and M = Q + B is singular");
+    } else {
       errors.push_back("graph.edges: follower " + std::to_string(i) +
                        " is not reachable from the leader (no path of edges to a follower with b_i > 0); "
                        "M = Q + B would not be positive definite");
@@ -92,6 +103,28 @@ double LambdaMin(const Eigen::MatrixXd& symmetric) {
   return solver.eigenvalues().minCoeff();
 }
 
+double LambdaP(const Eigen::MatrixXd& m) {
+  const Eigen::Index n = m.rows();
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(m);
+  if (!std::isfinite(lu.determinant()) || lu.determinant() == 0.0) return 0.0;
+  const Eigen::VectorXd ones = Eigen::VectorXd::Ones(n);
+  const Eigen::VectorXd q = lu.solve(ones);              // M q = 1
+  const Eigen::VectorXd p = lu.transpose().solve(ones);  // M^T p = 1
+  if (q.minCoeff() <= 0.0 || p.minCoeff() <= 0.0) return 0.0;
+  const Eigen::VectorXd diag = p.cwiseQuotient(q);
+  const Eigen::MatrixXd pm = diag.asDiagonal() * m;
+  return LambdaMin(pm + pm.transpose()) / (2.0 * diag.maxCoeff());
+}
+
+namespace {
+
+/// lambda_min(M) of a symmetric M; lambda_P of a directed graph's M.
+double DesignLambda(const Eigen::MatrixXd& m, bool directed) {
+  return directed ? LambdaP(m) : LambdaMin(m);
+}
+
+}  // namespace
+
 GraphModel BuildGraphModel(const Graph& g) {
   const auto errors = ValidateGraph(g);
   if (!errors.empty()) throw std::invalid_argument(errors.front());
@@ -100,8 +133,9 @@ GraphModel BuildGraphModel(const Graph& g) {
   model.adjacency = Eigen::MatrixXd::Zero(g.n, g.n);
   for (const Edge& e : g.edges) {
     model.adjacency(e.i - 1, e.j - 1) = e.weight;
-    model.adjacency(e.j - 1, e.i - 1) = e.weight;
+    if (!g.directed) model.adjacency(e.j - 1, e.i - 1) = e.weight;
   }
+  model.directed = g.directed;
   const Eigen::VectorXd degree = model.adjacency.rowwise().sum();
   model.laplacian = Eigen::MatrixXd(degree.asDiagonal()) - model.adjacency;
   model.b = g.leader_links;
@@ -109,12 +143,18 @@ GraphModel BuildGraphModel(const Graph& g) {
   for (int i = 0; i < g.n; ++i) bvec(i) = g.leader_links[i];
   model.m = model.laplacian + Eigen::MatrixXd(bvec.asDiagonal());
   model.neighbours.assign(g.n, {});
+  model.listeners.assign(g.n, {});
   for (int i = 0; i < g.n; ++i) {
     for (int j = 0; j < g.n; ++j) {
       if (model.adjacency(i, j) > 0.0) model.neighbours[i].push_back({j + 1, model.adjacency(i, j)});
+      if (model.adjacency(j, i) > 0.0) model.listeners[i].push_back({j + 1, model.adjacency(j, i)});
     }
   }
-  model.lambda_min = LambdaMin(model.m);
+  model.lambda_min = DesignLambda(model.m, g.directed);
+  if (g.directed) {
+    model.min_real_eigenvalue = Eigen::EigenSolver<Eigen::MatrixXd>(model.m, false).eigenvalues().real().minCoeff();
+    model.lambda_symmetric_part = LambdaMin(0.5 * (model.m + model.m.transpose()));
+  }
   return model;
 }
 
@@ -137,7 +177,7 @@ RemainingGraph Remaining(const GraphModel& g, const std::vector<int>& lost) {
   while (!frontier.empty()) {
     const int i = frontier.back();
     frontier.pop_back();
-    for (const Neighbour& nb : g.neighbours[static_cast<std::size_t>(i - 1)]) {
+    for (const Neighbour& nb : g.listeners[static_cast<std::size_t>(i - 1)]) {  // information flows to them
       const auto j = static_cast<std::size_t>(nb.j);
       if (!gone[j] && !reached[j]) {
         reached[j] = true;
@@ -163,7 +203,7 @@ RemainingGraph Remaining(const GraphModel& g, const std::vector<int>& lost) {
       mp(a, a) += w;
     }
   }
-  r.lambda_min = LambdaMin(mp);
+  r.lambda_min = DesignLambda(mp, g.directed);
   return r;
 }
 

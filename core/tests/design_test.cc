@@ -29,6 +29,28 @@ TEST(Design, TheoremGainsForThePaperExample) {
   EXPECT_TRUE(d.gains_from_theorem);
 }
 
+TEST(Design, ADirectedGraphIsNeverGuaranteed) {
+  // Two followers, 2 hears 1, 1 hears the leader: lambda_P = (5 - sqrt 10) / 8 (graph_test.cc,
+  // by hand). The gains use it where the paper uses lambda_min(M), and no bound is guaranteed.
+  Scenario s = PaperExample();
+  s.followers.resize(2);
+  s.graph.n = 2;
+  s.graph.directed = true;
+  s.graph.edges = {{2, 1, 1.0}};
+  s.graph.leader_links = {1.0, 0.0};
+  const Design d = ComputeDesign(s, BuildGraphModel(s.graph));
+  const double lambda_p = (5.0 - std::sqrt(10.0)) / 8.0;
+  EXPECT_TRUE(d.directed);
+  EXPECT_NEAR(d.observer.kappa_v, 2.0 * d.gamma_rho / (lambda_p * s.observer.deadline_velocity), 1e-9);
+  EXPECT_NE(d.not_guaranteed.find("directed"), std::string::npos);
+  EXPECT_FALSE(d.AllConditionsHold());
+  const Condition* sym = Find(d, "M symmetric (undirected graph)");
+  ASSERT_NE(sym, nullptr);
+  EXPECT_FALSE(sym->holds);
+  // The undirected paper example says nothing of the kind.
+  EXPECT_TRUE(ComputeDesign(PaperExample(), BuildGraphModel(PaperExample().graph)).not_guaranteed.empty());
+}
+
 TEST(Design, PrintedGainsViolateTheTheorem) {
   Scenario s = PaperExample();
   s.observer.kappa_x = 3.53;

@@ -15,6 +15,7 @@ FollowerNode::FollowerNode(const NodeOptions& o, const Scenario& s, int index) :
   const GraphModel g = BuildGraphModel(s.graph);
   const Design d = ComputeDesign(s, g);
   config_ = MakeFollowerConfig(s, d, g, index);
+  listeners_ = static_cast<int>(g.listeners[static_cast<std::size_t>(index - 1)].size());
   const bool rt = o.mode == "realtime";
   const Qos data = rt ? Qos::kRealtime : Qos::kLockstep;
   rt_ = std::make_unique<NodeRuntime>(o, index, "follower-" + std::to_string(index), s.n() + 1);
@@ -39,8 +40,8 @@ FollowerNode::~FollowerNode() {
 
 int FollowerNode::Run() {
   std::vector<Expectation> e;
-  e.push_back({"estimate readers on " + EstimateTopic(config_.index), [this] { return est_out_->Matched(); },
-               static_cast<int>(config_.neighbours.size())});
+  e.push_back(
+      {"estimate readers on " + EstimateTopic(config_.index), [this] { return est_out_->Matched(); }, listeners_});
   e.push_back({"the plant reading " + ControlTopic(config_.index), [this] { return control_out_->Matched(); }, 1});
   for (std::size_t n = 0; n < est_in_.size(); ++n) {
     Reader<ftc_msgs::Estimate>* r = est_in_[n].get();

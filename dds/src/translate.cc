@@ -159,9 +159,9 @@ TopicGrant GrantOf(const Graph& g, int agent) {
     t.subscribe.push_back(PlantTopic(0));
   } else if (agent <= n) {
     t.publish.insert(t.publish.end(), {EstimateTopic(agent), ControlTopic(agent)});
-    for (const Edge& e : g.edges) {
+    for (const Edge& e : g.edges) {  // directed: [i, j] means i hears j, so only i reads est/j
       if (e.i == agent) t.subscribe.push_back(EstimateTopic(e.j));
-      if (e.j == agent) t.subscribe.push_back(EstimateTopic(e.i));
+      if (e.j == agent && !g.directed) t.subscribe.push_back(EstimateTopic(e.i));
     }
     t.subscribe.push_back(PlantTopic(agent));
     if (g.leader_links.at(static_cast<std::size_t>(agent - 1)) > 0.0) t.subscribe.push_back(kLeaderTopic);

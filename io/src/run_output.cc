@@ -126,7 +126,10 @@ nlohmann::json BuildSummary(const Scenario& s, const Design& d, const RunMetrics
   j["settling_time"] = {
       {"observer_velocity", OptTime(tv)}, {"observer_position", OptTime(tp)}, {"tracking", OptTime(tt)}};
   j["bound"] = Bounds(d.bound);
-  j["bound"]["kind"] = "corrected: what the construction delivers (docs/paper-notes.md items 5, 6)";
+  j["bound"]["kind"] = d.not_guaranteed.empty()
+                           ? "corrected: what the construction delivers (docs/paper-notes.md items 5, 6)"
+                           : "target, not guaranteed: the corrected bounds' formulas on heuristic gains "
+                             "(bounds_met_reason)";
   j["bound_paper"] = Bounds(d.bound_paper);
   auto slack = [](const std::optional<double>& t, double b) { return t ? json(b - *t) : json(nullptr); };
   j["slack"] = {{"observer_velocity", slack(tv, d.bound.observer_velocity)},
@@ -138,7 +141,9 @@ nlohmann::json BuildSummary(const Scenario& s, const Design& d, const RunMetrics
   // true: settled within the bound; false: settled after it, or still unsettled at a horizon that
   // reaches the bound; null: unsettled, but the horizon ended before the bound (undetermined).
   const double horizon = s.simulation.duration;
-  auto met = [horizon](const std::optional<double>& t, double b) {
+  const bool guaranteed = d.not_guaranteed.empty();
+  auto met = [horizon, guaranteed](const std::optional<double>& t, double b) {
+    if (!guaranteed) return json(nullptr);  // no theorem gives a bound to meet (bounds_met_reason)
     if (t) return json(*t <= b);
     return horizon < b ? json(nullptr) : json(false);
   };
@@ -160,6 +165,7 @@ nlohmann::json BuildSummary(const Scenario& s, const Design& d, const RunMetrics
   j["bounds_met_paper"] = {{"observer_velocity", met(tv, d.bound_paper.observer_velocity)},
                            {"observer_position", met(tp, d.bound_paper.observer_position)},
                            {"tracking", met(tt, d.bound_paper.tracking)}};
+  j["bounds_met_reason"] = guaranteed ? json(nullptr) : json(d.not_guaranteed);
   const SteadyState& ss = m.steady();
   j["steady_state"] = {{"from", m.steady_from()},
                        {"position", ss.position},
@@ -169,6 +175,7 @@ nlohmann::json BuildSummary(const Scenario& s, const Design& d, const RunMetrics
                        {"periods", ss.samples}};
   json gains;
   gains["lambda_min"] = d.lambda_min;
+  gains["lambda_from"] = d.directed ? "lambda_P (directed graph: a heuristic)" : "lambda_min(M)";
   gains["gamma_rho"] = d.gamma_rho;
   gains["gamma1"] = d.gamma1;
   gains["gamma2"] = d.gamma2;
@@ -252,6 +259,8 @@ std::string Settling(const nlohmann::json& j, const char* key) {
 /// "yes", "NO", or, when the horizon ended before a bound that was not reached, "undetermined:
 /// s(e) not reached by t = 0.05 s; bound 2.41 s".
 std::string BoundsVerdict(const nlohmann::json& j) {
+  if (j.contains("bounds_met_reason") && j["bounds_met_reason"].is_string())
+    return "not judged: " + j["bounds_met_reason"].get<std::string>();
   const auto& all = j["bounds_met"]["all"];
   if (!all.is_null()) return all.get<bool>() ? "yes" : "NO";
   std::string why;
@@ -301,12 +310,18 @@ std::string FormatSettlingTable(const nlohmann::json& j) {
   return o.str();
 }
 
-std::string FormatDesign(const Scenario& s, const Design& d) {
+std::string FormatDesign(const Scenario& s, const Design& d, const GraphModel& graph) {
   std::ostringstream o;
   o.precision(6);
   o << "Scenario " << s.name << ": N = " << d.n << " followers, protocol " << ProtocolName(s.protocol) << "\n";
-  o << "lambda_min(M) = " << d.lambda_min << "   gamma(rho) = " << d.gamma_rho << "   gamma1 = " << d.gamma1
-    << "   gamma2 = " << d.gamma2 << "\n";
+  if (graph.directed) {
+    o << "directed graph: min Re eig(M) = " << graph.min_real_eigenvalue
+      << "   lambda_min((M + M')/2) = " << graph.lambda_symmetric_part << "\n";
+    o << "lambda_P (used in place of lambda_min(M)) = " << d.lambda_min;
+  } else {
+    o << "lambda_min(M) = " << d.lambda_min;
+  }
+  o << "   gamma(rho) = " << d.gamma_rho << "   gamma1 = " << d.gamma1 << "   gamma2 = " << d.gamma2 << "\n";
   o << "u0max = " << d.u0max << "\n\nObserver gains ("
     << (d.gains_from_theorem ? "from the theorem" : "given explicitly") << "):\n";
   o << "  kappa_x = " << d.observer.kappa_x << "   (theorem: >= " << d.kappa_x_min << ")\n";
@@ -343,7 +358,12 @@ std::string FormatDesign(const Scenario& s, const Design& d) {
   std::snprintf(line, sizeof line, "  tracking                     %10.4f          %10.4f\n", d.bound_paper.tracking,
                 d.bound.tracking);
   o << line;
-  if (!d.AllConditionsHold()) o << "\nWARNING: some theorem conditions do not hold; the bounds are not guaranteed.\n";
+  if (!d.not_guaranteed.empty()) {
+    o << "\nNOT GUARANTEED: " << d.not_guaranteed << ". The bounds above are targets; measure them with "
+      << "`ftc verify`.\n";
+  } else if (!d.AllConditionsHold()) {
+    o << "\nWARNING: some theorem conditions do not hold; the bounds are not guaranteed.\n";
+  }
   return o.str();
 }
 

@@ -307,7 +307,8 @@ int Dispatch(CommandLine& c) {
   DefaultToImplicit(c);
   const ftc::Scenario s = ftc::LoadWithOverrides(c.scenario, c.ov);
   if (c.design->parsed()) {
-    std::printf("%s", ftc::FormatDesign(s, ftc::ComputeDesign(s, ftc::BuildGraphModel(s.graph))).c_str());
+    const ftc::GraphModel g = ftc::BuildGraphModel(s.graph);
+    std::printf("%s", ftc::FormatDesign(s, ftc::ComputeDesign(s, g), g).c_str());
     return kExitOk;
   }
   if (c.dump->parsed()) {

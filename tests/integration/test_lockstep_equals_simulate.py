@@ -5,7 +5,7 @@ import os
 import re
 import unittest
 
-from ftc_it import FTC, FtcRun, load_json, main, read_file, run, tmpdir
+from ftc_it import FTC, SCENARIOS, FtcRun, load_json, main, read_file, run, tmpdir
 
 WEIGHTED = """
 name: weighted-4
@@ -79,6 +79,25 @@ class LockstepEqualsSimulate(unittest.TestCase):
             m = re.search(r"subscribes to (.*)$", log, re.M)
             self.assertIsNotNone(m, log)
             self.assertEqual(m.group(1).strip(), topics)
+
+    def test_directed_graph(self):
+        # scenarios/directed-example.yaml: [i, j] = i hears j. Edges [3,1] [4,3] [5,4] [5,2] [1,5],
+        # b1 = b2 = 1: each follower subscribes to the estimates of those it hears, not to those
+        # that hear it, and the run is still simulate's, bit for bit.
+        lock = self.compare([os.path.join(SCENARIOS, "directed-example.yaml"), "--duration", "0.03"])
+        expected = {1: "ftc/est/5 ftc/plant/1 ftc/leader", 2: "ftc/plant/2 ftc/leader", 3: "ftc/est/1 ftc/plant/3",
+                    4: "ftc/est/3 ftc/plant/4", 5: "ftc/est/2 ftc/est/4 ftc/plant/5"}
+        for i, topics in expected.items():
+            log = read_file(os.path.join(lock.out, "logs", "follower-%d.log" % i))
+            m = re.search(r"subscribes to (.*)$", log, re.M)
+            self.assertIsNotNone(m, log)
+            self.assertEqual(m.group(1).strip(), topics)
+        s = lock.summary()
+        # No theorem covers a directed graph: bounds_met is null with the reason, whatever the run did.
+        self.assertEqual(s["bounds_met"], {"observer_velocity": None, "observer_position": None, "tracking": None,
+                                           "all": None})
+        self.assertIn("directed", s["bounds_met_reason"])
+        self.assertFalse(s["conditions_hold"])
 
     def test_non_autonomous_paper_example(self):
         self.compare(["--protocol", "non-autonomous", "--duration", "0.03"])

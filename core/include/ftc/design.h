@@ -53,7 +53,8 @@ struct SettlingBounds {
 
 struct Design {
   int n = 0;
-  double lambda_min = 0.0;
+  bool directed = false;    ///< the graph's edges are one-way (graph.h)
+  double lambda_min = 0.0;  ///< lambda_min(M), or lambda_P when directed
   double gamma_rho = 0.0;
   double gamma1 = 0.0;
   double gamma2 = 0.0;
@@ -68,6 +69,10 @@ struct Design {
   std::vector<Condition> conditions;
   SettlingBounds bound;        ///< what the math delivers (reported and checked)
   SettlingBounds bound_paper;  ///< as the paper's theorems state them
+  /// Why no theorem covers this scenario, so that its bounds are targets, not guarantees, and a
+  /// run's bounds_met is null (empty: the paper's theorems apply, given their conditions).
+  /// Set for directed graphs (graph.h): the gains come from lambda_P.
+  std::string not_guaranteed;
   [[nodiscard]] bool AllConditionsHold() const;
 };
 

@@ -85,6 +85,6 @@ nlohmann::json PartialPlaceholder(const std::string& mode);
 std::string FormatSettlingTable(const nlohmann::json& summary);
 
 /// Gains, theorem conditions and bounds as text (`ftc design`).
-std::string FormatDesign(const Scenario& s, const Design& d);
+std::string FormatDesign(const Scenario& s, const Design& d, const GraphModel& g);
 
 }  // namespace ftc

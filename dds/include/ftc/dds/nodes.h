@@ -3,8 +3,8 @@
 // core's per-agent step (ftc/agent.h) in lock-step or in a real-time loop.
 //
 //   leader   (agent 0):   reads plant/0; publishes leader (to followers with b_i > 0) and control/0
-//   follower (agent i):   reads plant/i, est/j for its neighbours j, leader if b_i > 0;
-//                         publishes est/i (to its neighbours) and control/i (to the plant)
+//   follower (agent i):   reads plant/i, est/j for its neighbours j (those it hears), leader if b_i > 0;
+//                         publishes est/i (to the followers that hear it) and control/i (to the plant)
 //   plant    (agent N+1): reads control/0..N; publishes plant/0..N
 
 #include <atomic>
@@ -61,6 +61,7 @@ class FollowerNode {
   PlausibleLimits limits_ = PlausibleMagnitudes(scenario_);  ///< received values beyond are refused
   std::int64_t t0_ns_ = 0;                                   ///< common start time (wall clock) announced with START
   FollowerConfig config_;
+  int listeners_ = 0;  ///< followers that hear this one: the readers of its estimate topic
   std::unique_ptr<NodeRuntime> rt_;
   std::unique_ptr<Writer<ftc_msgs::Estimate>> est_out_;
   std::unique_ptr<Writer<ftc_msgs::Control>> control_out_;
