@@ -84,8 +84,10 @@ json Explain(const VerifyRun& v, const ProtocolRun& r, Metric m, const std::vect
       why = std::string("discretisation: with the implicit scheme at dt = ") + fdt + " s it settles at " + Short(*tf) +
             " s, within the bound";
     } else if (tf) {
-      why = std::string("a violation of the bound: with the implicit scheme at dt = ") + fdt +
-            " s it still settles after it, at " + Short(*tf) + " s";
+      // A directed graph has no theorem behind its bound (design.h): late is late, not a violation.
+      why = std::string(r.design.not_guaranteed.empty() ? "a violation of the bound"
+                                                        : "later than the (not guaranteed) target") +
+            ": with the implicit scheme at dt = " + fdt + " s it still settles after it, at " + Short(*tf) + " s";
     } else {
       why = std::string("not settled with the implicit scheme at dt = ") + fdt +
             " s either: a violation of the bound, or a tolerance below what the sampled laws reach";
@@ -184,6 +186,9 @@ json WriteResults(const VerifyRun& v, const VerifyOptions& o, const std::string&
         pj[MetricName(m)]["search"] = SearchFrom(v, r, m, st, o, dir);
       for (auto& e : Explain(v, r, m, worst[mi], finer, dir)) exceedances.push_back(e);
     }
+    // Whether a theorem stands behind the bounds (not for a directed graph: design.h).
+    pj["bounds_guaranteed"] = r.design.not_guaranteed.empty();
+    pj["not_guaranteed"] = r.design.not_guaranteed.empty() ? json(nullptr) : json(r.design.not_guaranteed);
     pj["completed"] = r.outcomes.size();
     pj["implicit_reruns"] = reruns;
     pj["diverged"] = diverged;
@@ -249,6 +254,11 @@ void PrintSummary(const json& j, const std::string& dir) {
     std::printf("exceeded: %s %s sample %llu (%s): %s\n", e["protocol"].get<std::string>().c_str(),
                 e["metric"].get<std::string>().c_str(), e["sample"].get<unsigned long long>(),
                 e["file"].get<std::string>().c_str(), e["explanation"].get<std::string>().c_str());
+  }
+  for (const auto& [p, pj] : j["protocols"].items()) {
+    if (pj.value("bounds_guaranteed", true)) continue;
+    std::printf("NOT GUARANTEED (%s): %s; the bounds above are targets\n", p.c_str(),
+                pj["not_guaranteed"].get<std::string>().c_str());
   }
   std::string done;  // a stopped run: how far each protocol got
   if (j.value("stopped", false)) {

@@ -39,6 +39,18 @@ TEST(Grant, FollowersReadTheirNeighboursOnlyAndTheLeaderWhenLinked) {
   EXPECT_EQ(orch.subscribe, (std::vector<std::string>{"ftc/status"}));
 }
 
+TEST(Grant, OnADirectedGraphAFollowerReadsOnlyWhomItHears) {
+  // [3, 1]: 3 hears 1, so 3 may read ftc/est/1 and 1 may not read ftc/est/3.
+  Graph g;
+  g.n = 3;
+  g.directed = true;
+  g.edges = {{3, 1, 1.0}, {2, 3, 1.0}};
+  g.leader_links = {1.0, 0.0, 0.0};
+  EXPECT_EQ(bus::GrantOf(g, 3).subscribe, (std::vector<std::string>{"ftc/run_control", "ftc/est/1", "ftc/plant/3"}));
+  EXPECT_EQ(bus::GrantOf(g, 1).subscribe, (std::vector<std::string>{"ftc/run_control", "ftc/plant/1", "ftc/leader"}));
+  EXPECT_EQ(bus::GrantOf(g, 2).subscribe, (std::vector<std::string>{"ftc/run_control", "ftc/est/3", "ftc/plant/2"}));
+}
+
 TEST(Grant, EveryDataTopicReadIsWrittenByExactlyOneIdentity) {
   const Graph g = PaperExample().graph;
   std::map<std::string, int> writers;
