@@ -133,6 +133,68 @@ class Reader {
   std::string source_;
 };
 
+/// graph.edges (or graph.schedule[p].edges) at `path`: a list of [i, j] or [i, j, weight].
+void ReadEdges(Reader& r, const YAML::Node& e, const std::string& path, std::vector<Edge>* edges) {
+  if (!e.IsDefined() || e.IsNull()) return;
+  if (!e.IsSequence()) {
+    r.Error(path, e, "expected a list of [i, j] or [i, j, weight]");
+    return;
+  }
+  for (std::size_t m = 0; m < e.size(); ++m) {
+    const std::string ep = path + "[" + std::to_string(m + 1) + "]";
+    r.Line(ep, e[m]);
+    if (!e[m].IsSequence() || (e[m].size() != 2 && e[m].size() != 3)) {
+      r.Error(ep, e[m], "expected [i, j] or [i, j, weight]");
+      continue;
+    }
+    Edge ed;
+    r.Int(e[m][0], ep + "[1]", &ed.i);
+    r.Int(e[m][1], ep + "[2]", &ed.j);
+    if (e[m].size() == 3) r.Number(e[m][2], ep + "[3]", &ed.weight);
+    edges->push_back(ed);
+  }
+}
+
+/// graph.leader_links (or a schedule entry's) at `path`: {i: b_i}. False when it is no mapping.
+bool ReadLeaderLinks(Reader& r, const YAML::Node& b, const YAML::Node& parent, const std::string& path, int n,
+                     std::vector<double>* links) {
+  links->assign(static_cast<std::size_t>(n), 0.0);
+  if (!b.IsDefined() || !b.IsMap()) {
+    r.Error(path, b.IsDefined() ? b : parent, "expected a mapping follower -> b_i, e.g. {1: 1.0}");
+    return false;
+  }
+  for (const auto& kv : b) {
+    int i = 0;
+    const std::string bp = path + "." + kv.first.Scalar();
+    r.Line(bp, kv.first);
+    if (!r.Int(kv.first, bp, &i)) continue;
+    if (i < 1 || i > n) {
+      r.Error(bp, kv.first, "follower index out of range 1.." + std::to_string(n));
+      continue;
+    }
+    r.Number(kv.second, bp, &(*links)[static_cast<std::size_t>(i - 1)]);
+  }
+  return true;
+}
+
+/// graph.schedule: a list of {from: t, edges: [...], leader_links: {...}} (graph.h, GraphPhase).
+void ReadSchedule(Reader& r, const YAML::Node& sch, Graph* g) {
+  if (!sch.IsSequence()) {
+    r.Error("graph.schedule", sch, "expected a list of {from: t, edges: [...], leader_links: {...}}");
+    return;
+  }
+  for (std::size_t p = 0; p < sch.size(); ++p) {
+    const std::string at = "graph.schedule[" + std::to_string(p + 1) + "]";
+    r.Line(at, sch[p]);
+    if (!r.Map(sch[p], at, {"from", "edges", "leader_links"})) continue;
+    GraphPhase phase;
+    r.ReqNumber(sch[p], at, "from", &phase.from);
+    ReadEdges(r, sch[p]["edges"], at + ".edges", &phase.edges);
+    ReadLeaderLinks(r, sch[p]["leader_links"], sch[p], at + ".leader_links", g->n, &phase.leader_links);
+    g->schedule.push_back(std::move(phase));
+  }
+}
+
 void ReadSignal(Reader& r, const YAML::Node& n, const std::string& path, Signal* s) {
   if (!n.IsDefined() || n.IsNull()) return;
   if (n.IsScalar()) {  // a bare number is a constant signal
@@ -277,7 +339,7 @@ Scenario ParseRoot(Reader& r, const YAML::Node& root) {
     s.graph = Graph{};
     s.graph.n = static_cast<int>(s.followers.size());
     s.graph.leader_links.assign(s.followers.size(), 0.0);
-    if (!r.Map(g, "graph", {"edges", "leader_links", "directed"})) {
+    if (!r.Map(g, "graph", {"edges", "leader_links", "directed", "schedule"})) {
       r.graph_unread = true;
     } else {
       if (const YAML::Node d = g["directed"]; d.IsDefined() && !d.IsNull()) {
@@ -285,43 +347,10 @@ Scenario ParseRoot(Reader& r, const YAML::Node& root) {
           r.Error("graph.directed", d,
                   "expected true or false, got '" + (d.IsScalar() ? d.Scalar() : "a collection") + "'");
       }
-      const YAML::Node e = g["edges"];
-      if (e.IsDefined() && !e.IsNull()) {
-        if (!e.IsSequence()) {
-          r.Error("graph.edges", e, "expected a list of [i, j] or [i, j, weight]");
-        } else {
-          for (std::size_t m = 0; m < e.size(); ++m) {
-            const std::string ep = "graph.edges[" + std::to_string(m + 1) + "]";
-            r.Line(ep, e[m]);
-            if (!e[m].IsSequence() || (e[m].size() != 2 && e[m].size() != 3)) {
-              r.Error(ep, e[m], "expected [i, j] or [i, j, weight]");
-              continue;
-            }
-            Edge ed;
-            r.Int(e[m][0], ep + "[1]", &ed.i);
-            r.Int(e[m][1], ep + "[2]", &ed.j);
-            if (e[m].size() == 3) r.Number(e[m][2], ep + "[3]", &ed.weight);
-            s.graph.edges.push_back(ed);
-          }
-        }
-      }
-      const YAML::Node b = g["leader_links"];
-      if (!b.IsDefined() || !b.IsMap()) {
-        r.Error("graph.leader_links", b.IsDefined() ? b : g, "expected a mapping follower -> b_i, e.g. {1: 1.0}");
+      ReadEdges(r, g["edges"], "graph.edges", &s.graph.edges);
+      if (!ReadLeaderLinks(r, g["leader_links"], g, "graph.leader_links", s.graph.n, &s.graph.leader_links))
         r.links_unread = true;
-      } else {
-        for (const auto& kv : b) {
-          int i = 0;
-          const std::string bp = "graph.leader_links." + kv.first.Scalar();
-          r.Line(bp, kv.first);
-          if (!r.Int(kv.first, bp, &i)) continue;
-          if (i < 1 || i > s.graph.n) {
-            r.Error(bp, kv.first, "follower index out of range 1.." + std::to_string(s.graph.n));
-            continue;
-          }
-          r.Number(kv.second, bp, &s.graph.leader_links[i - 1]);
-        }
-      }
+      if (const YAML::Node sch = g["schedule"]; sch.IsDefined() && !sch.IsNull()) ReadSchedule(r, sch, &s.graph);
     }
   }
   if (const YAML::Node o = root["observer"]; o.IsDefined()) {
@@ -529,7 +558,23 @@ std::string ScenarioToYaml(const Scenario& s) {
   for (int i = 0; i < s.graph.n; ++i) {
     if (s.graph.leader_links[i] != 0.0) e << YAML::Key << (i + 1) << YAML::Value << s.graph.leader_links[i];
   }
-  e << YAML::EndMap << YAML::EndMap;
+  e << YAML::EndMap;
+  if (!s.graph.schedule.empty()) {
+    e << YAML::Key << "schedule" << YAML::Value << YAML::BeginSeq;
+    for (const GraphPhase& p : s.graph.schedule) {
+      e << YAML::BeginMap;
+      KV(e, "from", p.from);
+      e << YAML::Key << "edges" << YAML::Value << YAML::BeginSeq;
+      for (const auto& ed : p.edges) e << YAML::Flow << YAML::BeginSeq << ed.i << ed.j << ed.weight << YAML::EndSeq;
+      e << YAML::EndSeq << YAML::Key << "leader_links" << YAML::Value << YAML::BeginMap;
+      for (int i = 0; i < s.graph.n; ++i) {
+        if (p.leader_links[i] != 0.0) e << YAML::Key << (i + 1) << YAML::Value << p.leader_links[i];
+      }
+      e << YAML::EndMap << YAML::EndMap;
+    }
+    e << YAML::EndSeq;
+  }
+  e << YAML::EndMap;
   const ObserverSpec& o = s.observer;
   e << YAML::Key << "observer" << YAML::Value << YAML::BeginMap;
   KV(e, "alpha", o.rho.alpha);

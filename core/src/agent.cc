@@ -1,5 +1,9 @@
 #include "ftc/agent.h"
 
+#include <algorithm>
+#include <cmath>
+#include <set>
+
 namespace ftc {
 
 FollowerConfig MakeFollowerConfig(const Scenario& s, const Design& d, const GraphModel& g, int i) {
@@ -14,6 +18,45 @@ FollowerConfig MakeFollowerConfig(const Scenario& s, const Design& d, const Grap
   c.controller_start = s.controller.start;
   c.u0max = d.u0max;
   return c;
+}
+
+long long SwitchPeriod(double from, double h) {
+  return static_cast<long long>(std::ceil(from / h - 1e-9));
+}
+
+FollowerPlan MakeFollowerPlan(const Scenario& s, const Design& d, int i) {
+  const std::vector<GraphModel> models = BuildScheduleModels(s.graph);
+  std::vector<int> all;  // the union of i's neighbours over the phases, ascending
+  for (const GraphModel& g : models)
+    for (const Neighbour& m : g.neighbours[static_cast<std::size_t>(i - 1)]) all.push_back(m.j);
+  std::sort(all.begin(), all.end());
+  all.erase(std::unique(all.begin(), all.end()), all.end());
+  FollowerPlan plan;
+  for (std::size_t p = 0; p < models.size(); ++p) {
+    FollowerConfig c = MakeFollowerConfig(s, d, models[p], i);
+    c.neighbours.clear();
+    for (int j : all) c.neighbours.push_back({j, models[p].adjacency(i - 1, j - 1)});
+    plan.phases.push_back(std::move(c));
+    plan.first_period.push_back(p == 0 ? 0 : SwitchPeriod(s.graph.schedule[p - 1].from, s.Period()));
+  }
+  return plan;
+}
+
+int ListenersOverSchedule(const Graph& g, int j) {
+  std::set<int> who;
+  for (const GraphModel& m : BuildScheduleModels(g))
+    for (const Neighbour& l : m.listeners[static_cast<std::size_t>(j - 1)]) who.insert(l.j);
+  return static_cast<int>(who.size());
+}
+
+int LeaderLinksOverSchedule(const Graph& g) {
+  int linked = 0;
+  for (int i = 0; i < g.n; ++i) {
+    bool any = g.leader_links[static_cast<std::size_t>(i)] > 0.0;
+    for (const GraphPhase& p : g.schedule) any = any || p.leader_links[static_cast<std::size_t>(i)] > 0.0;
+    linked += any ? 1 : 0;
+  }
+  return linked;
 }
 
 LeaderEstimate FollowerObserve(const FollowerConfig& c, const FollowerInput& in, double t, double h) {

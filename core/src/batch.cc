@@ -389,6 +389,21 @@ std::vector<LaneResult> SimulateBatch(const Scenario& s, const Design& d, const 
     results[0] = SimulateLane(p, d, g, lanes[0], options.stop);
     return results;
   }
+  if (!s.graph.schedule.empty()) {
+    // A switching graph: the blocks' lanes hold one graph, so each lane runs on Simulate (the
+    // same bits, at the scalar simulator's speed), lanes shared out over the threads.
+    std::atomic<std::size_t> next_lane{0};
+    auto lane_worker = [&] {
+      for (std::size_t l = next_lane++; l < lanes.size(); l = next_lane++)
+        results[l] = SimulateLane(p, d, g, lanes[l], options.stop);
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < std::min<int>(options.threads, static_cast<int>(lanes.size())); ++t)
+      pool.emplace_back(lane_worker);
+    lane_worker();
+    for (std::thread& t : pool) t.join();
+    return results;
+  }
   // Blocks of kBlock lanes; the implicit scheme's Newton iterations run only over the groups of
   // lanes a block holds (batch_implicit.cc), so a few lanes are spread over every thread in
   // short blocks (a multiple of 8).

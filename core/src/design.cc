@@ -1,8 +1,10 @@
 #include "ftc/design.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
+#include "ftc/agent.h"
 #include "ftc/gamma.h"
 
 namespace ftc {
@@ -36,11 +38,55 @@ std::vector<Condition> ObserverGainConditions(const Scenario& s, const Design& d
            d.observer.kappa_v >= v_min * (1.0 - 1e-12)}};
 }
 
+namespace {
+
+/// The bounds of a switching schedule (graph.h). The paper proves nothing for switching graphs;
+/// what carries over is this. After the last switch, at t_s, the graph is fixed, and the state
+/// at t_s is just an initial condition: Theorem 3's observer bounds are uniform in the initial
+/// condition, and its gain conditions hold on that graph (the gains use the smallest lambda),
+/// so the estimates are exact by t_s + T_c1 (velocity) and t_s + T_c1 + T_c2 (position). From
+/// then on Theorem 4's sliding-mode controller runs on exact estimates, so the tracking error
+/// settles within That_c2 + sqrt(2) That_c1 (paper: That_c1 + That_c2) of
+/// max(T'_o, t_s + T_c1 + T_c2). Nothing is claimed before t_s. Theorem 5's time-varying
+/// gains are tied to windows that start at t0 and T'_o, not at t_s: the non-autonomous protocol
+/// keeps no guarantee under switching.
+void SwitchedBounds(const Scenario& s, Design* d) {
+  const double h = s.Period();
+  const double ts = static_cast<double>(SwitchPeriod(s.graph.schedule.back().from, h)) * h;
+  d->last_switch = ts;
+  if (s.protocol == Protocol::kNonAutonomous) {
+    if (d->not_guaranteed.empty())
+      d->not_guaranteed =
+          "the graph switches (graph.schedule) and the protocol is non-autonomous: Theorem 5's time-varying gains "
+          "run on windows fixed from t0, so no bound is guaranteed after a switch (docs/switching.md)";
+    return;
+  }
+  const ObserverSpec& o = s.observer;
+  const ControllerSpec& c = s.controller;
+  const double observed = ts + o.deadline_velocity + o.deadline_position;
+  const double from = std::max(c.start, observed);
+  d->bound = {ts + o.deadline_velocity, observed, from + c.that_c2 + std::sqrt(2.0) * c.that_c1};
+  d->bound_paper = {ts + o.deadline_velocity, observed, from + c.that_c1 + c.that_c2};
+}
+
+}  // namespace
+
 Design ComputeDesign(const Scenario& s, const GraphModel& g) {
   Design d;
   d.n = g.n;
   d.directed = g.directed;
-  d.lambda_min = g.lambda_min;
+  // Switching (graph.schedule): the gains are designed on the smallest lambda over the phases,
+  // so that Theorem 3's gain conditions hold on every graph the run meets.
+  double lambda = g.lambda_min;
+  if (!s.graph.schedule.empty()) {
+    for (const GraphModel& m : BuildScheduleModels(s.graph)) {
+      lambda = std::min(lambda, m.lambda_min);
+      d.phase_lambda.push_back(m.lambda_min);
+      const std::size_t p = d.phase_first_period.size();
+      d.phase_first_period.push_back(p == 0 ? 0 : SwitchPeriod(s.graph.schedule[p - 1].from, s.Period()));
+    }
+  }
+  d.lambda_min = lambda;
   d.gamma_rho = GammaRho(s.observer.rho);
   d.gamma1 = Gamma1(s.controller.alpha1, s.controller.beta1);
   d.gamma2 = Gamma2(s.controller.rho2);
@@ -48,8 +94,8 @@ Design ComputeDesign(const Scenario& s, const GraphModel& g) {
   for (const auto& f : s.followers) d.delta.push_back(f.delta.value_or(SupAbs(f.disturbance)));
 
   const double n = static_cast<double>(g.n);
-  d.kappa_v_min = n * d.gamma_rho / (g.lambda_min * s.observer.deadline_velocity);
-  d.kappa_x_min = n * d.gamma_rho / (g.lambda_min * s.observer.deadline_position);
+  d.kappa_v_min = n * d.gamma_rho / (lambda * s.observer.deadline_velocity);
+  d.kappa_x_min = n * d.gamma_rho / (lambda * s.observer.deadline_position);
   d.gains_from_theorem = !s.observer.kappa_x && !s.observer.kappa_v && !s.observer.zeta_v;
   d.observer.psi = Psi(s.observer.rho);
   d.observer.kappa_x = s.observer.kappa_x.value_or(d.kappa_x_min);
@@ -67,7 +113,7 @@ Design ComputeDesign(const Scenario& s, const GraphModel& g) {
   add("observer k p < 1", th_o, o.rho.k * o.rho.p, 1.0, o.rho.k * o.rho.p < 1.0);
   add("observer k q > 1", th_o, o.rho.k * o.rho.q, 1.0, o.rho.k * o.rho.q > 1.0);
   add("zeta_x >= 0", th_o, o.zeta_x, 0.0, o.zeta_x >= 0.0);
-  for (Condition& gain : ObserverGainConditions(s, d, g.n, g.lambda_min)) d.conditions.push_back(std::move(gain));
+  for (Condition& gain : ObserverGainConditions(s, d, g.n, lambda)) d.conditions.push_back(std::move(gain));
   add("kappa_v zeta_v >= u0max", th_o, d.observer.kappa_v * d.observer.zeta_v, d.u0max,
       d.observer.kappa_v * d.observer.zeta_v >= d.u0max * (1.0 - 1e-12));
   if (g.directed) {
@@ -79,10 +125,9 @@ Design ComputeDesign(const Scenario& s, const GraphModel& g) {
         "observer gains use lambda_P = lambda_min(PM + M'P) / (2 lambda_max P) in place of lambda_min(M), a "
         "heuristic (docs/directed-graphs.md)";
     add("M symmetric (undirected graph)", "Theorem 3", 0.0, 0.0, false);
-    add("lambda_P > 0 (directed: P M + M'P positive definite)", "heuristic, graph.h", g.lambda_min, 0.0,
-        g.lambda_min > 0.0);
+    add("lambda_P > 0 (directed: P M + M'P positive definite)", "heuristic, graph.h", lambda, 0.0, lambda > 0.0);
   } else {
-    add("lambda_min(M) > 0 (M positive definite)", "lemma in section 2.1", g.lambda_min, 0.0, g.lambda_min > 0.0);
+    add("lambda_min(M) > 0 (M positive definite)", "lemma in section 2.1", lambda, 0.0, lambda > 0.0);
   }
   add("controller k' p' < 1", th_c, c.rho2.k * c.rho2.p, 1.0, c.rho2.k * c.rho2.p < 1.0);
   add("controller k' q' > 1", th_c, c.rho2.k * c.rho2.q, 1.0, c.rho2.k * c.rho2.q > 1.0);
@@ -121,6 +166,7 @@ Design ComputeDesign(const Scenario& s, const GraphModel& g) {
     d.bound.tracking = t_start + eta3 * (c.that_c2 + root2 * c.that_c1);
     add("T_c3 > 0", "Theorem 5", tc3, 0.0, tc3 > 0.0);
   }
+  if (!s.graph.schedule.empty()) SwitchedBounds(s, &d);
   return d;
 }
 

@@ -10,7 +10,48 @@
 
 namespace ftc {
 
+Graph PhaseGraph(const Graph& g, std::size_t p) {
+  Graph out;
+  out.n = g.n;
+  out.directed = g.directed;
+  if (p == 0) {
+    out.edges = g.edges;
+    out.leader_links = g.leader_links;
+  } else {
+    out.edges = g.schedule.at(p - 1).edges;
+    out.leader_links = g.schedule.at(p - 1).leader_links;
+  }
+  return out;
+}
+
+namespace {
+std::vector<std::string> ValidateOneGraph(const Graph& g);
+}  // namespace
+
 std::vector<std::string> ValidateGraph(const Graph& g) {
+  std::vector<std::string> errors = ValidateOneGraph(PhaseGraph(g, 0));
+  for (std::size_t p = 1; p <= g.schedule.size() && g.n >= 1; ++p) {
+    const std::string at = "graph.schedule[" + std::to_string(p) + "]";
+    const double from = g.schedule[p - 1].from;
+    const double before = p == 1 ? 0.0 : g.schedule[p - 2].from;
+    if (!std::isfinite(from) || from <= before) {
+      std::ostringstream w;
+      w << at << ".from: must be finite and after " << (p == 1 ? "0" : "the previous entry's from") << " (got " << from
+        << ")";
+      errors.push_back(w.str());
+    }
+    // The same checks as the graph of t = 0, their paths moved under the schedule entry.
+    for (std::string e : ValidateOneGraph(PhaseGraph(g, p))) {
+      if (e.rfind("graph", 0) == 0) e = at + e.substr(5);
+      errors.push_back(e);
+    }
+  }
+  return errors;
+}
+
+namespace {
+
+std::vector<std::string> ValidateOneGraph(const Graph& g) {
   std::vector<std::string> errors;
   if (g.n < 1) {
     errors.push_back("graph: there must be at least one follower (N = " + std::to_string(g.n) + ")");
@@ -98,6 +139,8 @@ std::vector<std::string> ValidateGraph(const Graph& g) {
   return errors;
 }
 
+}  // namespace
+
 double LambdaMin(const Eigen::MatrixXd& symmetric) {
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(symmetric, Eigen::EigenvaluesOnly);
   return solver.eigenvalues().minCoeff();
@@ -156,6 +199,14 @@ GraphModel BuildGraphModel(const Graph& g) {
     model.lambda_symmetric_part = LambdaMin(0.5 * (model.m + model.m.transpose()));
   }
   return model;
+}
+
+std::vector<GraphModel> BuildScheduleModels(const Graph& g) {
+  const auto errors = ValidateGraph(g);
+  if (!errors.empty()) throw std::invalid_argument(errors.front());
+  std::vector<GraphModel> models;
+  for (std::size_t p = 0; p <= g.schedule.size(); ++p) models.push_back(BuildGraphModel(PhaseGraph(g, p)));
+  return models;
 }
 
 RemainingGraph Remaining(const GraphModel& g, const std::vector<int>& lost) {

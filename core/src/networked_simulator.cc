@@ -124,8 +124,8 @@ NetworkedResult SimulateNetworked(const Scenario& s, const Design& d, const Grap
   const long long steps = s.Steps();
   const int lead = std::max(0, o.control_lead);
   Network network(net, h, o.stale_after_s);
-  std::vector<FollowerConfig> configs;
-  for (int i = 1; i <= n; ++i) configs.push_back(MakeFollowerConfig(s, d, g, i));
+  std::vector<FollowerPlan> plans;  // per follower, its configuration per phase of the schedule
+  for (int i = 1; i <= n; ++i) plans.push_back(MakeFollowerPlan(s, d, i));
   // Links, by receiver: the plant's controls (from agent a), the leader's plant sample, each
   // follower's plant sample, leader sample and neighbours' estimates (in its neighbour order).
   std::vector<Link> control(nn + 1);
@@ -138,7 +138,7 @@ NetworkedResult SimulateNetworked(const Scenario& s, const Design& d, const Grap
     const auto ii = static_cast<std::size_t>(i - 1);
     plant_in[ii].stream = StreamOf(n + 1, i, kPlantSample);
     leader_in[ii].stream = StreamOf(0, i, kLeaderSample);
-    for (const Neighbour& m : configs[ii].neighbours) {
+    for (const Neighbour& m : plans[ii].Union()) {
       est_in[ii].emplace_back();
       est_in[ii].back().stream = StreamOf(m.j, i, kEstimate);
     }
@@ -146,8 +146,8 @@ NetworkedResult SimulateNetworked(const Scenario& s, const Design& d, const Grap
   // Where follower j's estimate goes: (receiver i, its slot) for every i that has j as neighbour.
   std::vector<std::vector<std::pair<std::size_t, std::size_t>>> readers_of(nn);
   for (std::size_t i = 0; i < nn; ++i) {
-    for (std::size_t slot = 0; slot < configs[i].neighbours.size(); ++slot)
-      readers_of[static_cast<std::size_t>(configs[i].neighbours[slot].j - 1)].push_back({i, slot});
+    for (std::size_t slot = 0; slot < plans[i].Union().size(); ++slot)
+      readers_of[static_cast<std::size_t>(plans[i].Union()[slot].j - 1)].push_back({i, slot});
   }
   auto send_estimate = [&](std::size_t j, long long m, LeaderEstimate e, double at) {
     for (const auto& [i, slot] : readers_of[j]) network.Send(est_in[i][slot], {m, at, 0.0, {e.xhat, e.vhat}, 0.0});
@@ -193,7 +193,7 @@ NetworkedResult SimulateNetworked(const Scenario& s, const Design& d, const Grap
                                                   : AdvanceLeader(s, {s.leader.x0, s.leader.v0}, 0, k);
     const double u0 = LeaderInput(s, tk);
     for (std::size_t i = 0; i < nn; ++i) {
-      if (configs[i].b > 0.0) network.Send(leader_in[i], {k, lt, 0.0, x0, 0.0});
+      if (plans[i].HearsLeader()) network.Send(leader_in[i], {k, lt, 0.0, x0, 0.0});
     }
     // u0 is known ahead: it goes out D periods early, and the first D at period 0.
     const rt::PeriodRange ahead = rt::LeaderInputPeriods(k, lead, steps);
@@ -201,8 +201,8 @@ NetworkedResult SimulateNetworked(const Scenario& s, const Design& d, const Grap
       network.Send(control[0], {m, lt, 0.0, {}, LeaderInput(s, static_cast<double>(m) * h)});
     // The followers, in the order of their phases.
     for (std::size_t i = 0; i < nn; ++i) {
-      const FollowerConfig& c = configs[i];
-      const bool linked = c.b > 0.0;
+      const FollowerConfig& c = plans[i].At(k);
+      const bool linked = plans[i].HearsLeader();
       double fresh = plant_in[i].FreshAt(k);
       if (linked) fresh = std::max(fresh, leader_in[i].FreshAt(k));
       for (const Link& e : est_in[i]) fresh = std::max(fresh, e.FreshAt(k));

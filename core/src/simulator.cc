@@ -12,9 +12,11 @@ SimulationResult Simulate(const Scenario& s, const Design& d, const GraphModel& 
   const double h = s.Period();
   const int substeps = s.SubSteps();
   const long long steps = s.Steps();
-  std::vector<FollowerConfig> configs;
-  configs.reserve(n);
-  for (int i = 1; i <= n; ++i) configs.push_back(MakeFollowerConfig(s, d, g, i));
+  // One plan per follower: the configuration of each phase of the graph's schedule (one phase
+  // without a schedule), in force from its first period on.
+  std::vector<FollowerPlan> plans;
+  plans.reserve(n);
+  for (int i = 1; i <= n; ++i) plans.push_back(MakeFollowerPlan(s, d, i));
   std::vector<double> x(n), v(n), xh(n), vh(n), u(n), xh_next(n), vh_next(n);
   for (int i = 0; i < n; ++i) {
     x[i] = s.followers[i].x0;
@@ -29,7 +31,7 @@ SimulationResult Simulate(const Scenario& s, const Design& d, const GraphModel& 
     const double t = static_cast<double>(k) * h;
     const double u0 = LeaderInput(s, t);
     for (int i = 0; i < n; ++i) {
-      const FollowerConfig& c = configs[i];
+      const FollowerConfig& c = plans[i].At(k);
       nb.clear();
       for (const Neighbour& m : c.neighbours) nb.push_back({m.weight, xh[m.j - 1], vh[m.j - 1]});
       FollowerInput in;

@@ -14,8 +14,9 @@ namespace ftc::bus {
 FollowerNode::FollowerNode(const NodeOptions& o, const Scenario& s, int index) : scenario_(s) {
   const GraphModel g = BuildGraphModel(s.graph);
   const Design d = ComputeDesign(s, g);
-  config_ = MakeFollowerConfig(s, d, g, index);
-  listeners_ = static_cast<int>(g.listeners[static_cast<std::size_t>(index - 1)].size());
+  plan_ = MakeFollowerPlan(s, d, index);
+  config_ = plan_.phases.front();  // its neighbours: the union over the schedule, read throughout
+  listeners_ = ListenersOverSchedule(s.graph, index);
   const bool rt = o.mode == "realtime";
   const Qos data = rt ? Qos::kRealtime : Qos::kLockstep;
   rt_ = std::make_unique<NodeRuntime>(o, index, "follower-" + std::to_string(index), s.n() + 1);
@@ -24,7 +25,7 @@ FollowerNode::FollowerNode(const NodeOptions& o, const Scenario& s, int index) :
   for (const Neighbour& m : config_.neighbours)
     est_in_.push_back(rt_->bus().MakeReader<ftc_msgs::Estimate>(EstimateTopic(m.j), data));
   plant_in_ = rt_->bus().MakeReader<ftc_msgs::PlantState>(PlantTopic(index), data);
-  if (config_.b > 0.0) leader_in_ = rt_->bus().MakeReader<ftc_msgs::LeaderState>(kLeaderTopic, data);
+  if (plan_.HearsLeader()) leader_in_ = rt_->bus().MakeReader<ftc_msgs::LeaderState>(kLeaderTopic, data);
   std::string topics;
   for (const Neighbour& m : config_.neighbours) topics += EstimateTopic(m.j) + " ";
   topics += PlantTopic(index) + (leader_in_ ? std::string(" ") + kLeaderTopic : "");
@@ -78,9 +79,10 @@ bool FollowerNode::StepLockstep() {
     spdlog::error("follower {}: rejected input: {}", i, *bad);
     return d.Fail(k - 1, "rejected input: " + *bad);
   }
+  const FollowerConfig& c = plan_.At(k);  // the graph in force at t_k (graph.schedule)
   for (std::size_t n = 0; n < r.est.size(); ++n) {
     const LeaderEstimate e = FromMsg(r.est[n]);
-    r.nb[n] = {config_.neighbours[n].weight, e.xhat, e.vhat};
+    r.nb[n] = {c.neighbours[n].weight, e.xhat, e.vhat};
   }
   FollowerInput in;
   in.own = r.own;
@@ -89,14 +91,14 @@ bool FollowerNode::StepLockstep() {
   if (leader_in_) in.leader = FromMsg(r.leader);
   in.plant = FromMsg(r.plant);
   const double t = static_cast<double>(k) * h;
-  const LeaderEstimate next = FollowerObserve(config_, in, t, h);
+  const LeaderEstimate next = FollowerObserve(c, in, t, h);
   auto diverged = [&](double v) { return !std::isfinite(v) || std::fabs(v) > kDivergenceLimit; };
   if (diverged(next.xhat) || diverged(next.vhat)) {
     // Never sent to the neighbours: they would reject it and blame this follower's topic.
     return d.Fail(k, "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) +
                          "): the estimate became " + std::to_string(next.xhat) + ", " + std::to_string(next.vhat));
   }
-  const double u = FollowerControl(config_, in, next, t, h);
+  const double u = FollowerControl(c, in, next, t, h);
   const double rec[kFollowerFields] = {in.plant.x, in.plant.v, r.own.xhat, r.own.vhat, u};
   if (!record_->Append(k, rec)) return d.Fail(k, "recording period " + std::to_string(k) + ": " + record_->error());
   if (diverged(u)) {

@@ -7,7 +7,7 @@
 namespace ftc::bus {
 
 LeaderNode::LeaderNode(const NodeOptions& o, const Scenario& s) : scenario_(s) {
-  for (double b : s.graph.leader_links) linked_followers_ += b > 0.0 ? 1 : 0;
+  linked_followers_ = LeaderLinksOverSchedule(s.graph);  // b_i > 0 in some phase of the schedule
   const Qos data = o.mode == "realtime" ? Qos::kRealtime : Qos::kLockstep;
   rt_ = std::make_unique<NodeRuntime>(o, 0, "leader", s.n() + 1);
   leader_out_ = rt_->bus().MakeWriter<ftc_msgs::LeaderState>(kLeaderTopic, data);

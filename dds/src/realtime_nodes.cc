@@ -181,7 +181,7 @@ int FollowerNode::RunRealtime() {
     for (std::size_t n = 0; n < est.size(); ++n)
       est_held[n] = ToHeld(est[n], Account(stats, est[n], k, h, stale_us), h);
     const realtime::FollowerPeriod p =
-        realtime::RealtimeFollowerStep(config_, own, plant_in, leader_in_ ? &leader_held : nullptr, est_held.data(),
+        realtime::RealtimeFollowerStep(plan_.At(k), own, plant_in, leader_in_ ? &leader_held : nullptr, est_held.data(),
                                        applied_u.data(), k, h, substeps, nb, lead);
     const LeaderEstimate next = p.next;
     applied_u[static_cast<std::size_t>(k + lead)] = p.u;

@@ -1,5 +1,7 @@
 #include "ftc/dds/translate.h"
 
+#include <algorithm>
+
 #include <cmath>
 #include <sstream>
 
@@ -159,12 +161,22 @@ TopicGrant GrantOf(const Graph& g, int agent) {
     t.subscribe.push_back(PlantTopic(0));
   } else if (agent <= n) {
     t.publish.insert(t.publish.end(), {EstimateTopic(agent), ControlTopic(agent)});
-    for (const Edge& e : g.edges) {  // directed: [i, j] means i hears j, so only i reads est/j
-      if (e.i == agent) t.subscribe.push_back(EstimateTopic(e.j));
-      if (e.j == agent && !g.directed) t.subscribe.push_back(EstimateTopic(e.i));
+    // Every phase of a switching schedule: a follower reads the union of its neighbours.
+    std::vector<std::string> heard;
+    bool leader = false;
+    for (std::size_t p = 0; p <= g.schedule.size(); ++p) {
+      const Graph phase = PhaseGraph(g, p);
+      for (const Edge& e : phase.edges) {  // directed: [i, j] means i hears j, so only i reads est/j
+        if (e.i == agent) heard.push_back(EstimateTopic(e.j));
+        if (e.j == agent && !g.directed) heard.push_back(EstimateTopic(e.i));
+      }
+      leader = leader || phase.leader_links.at(static_cast<std::size_t>(agent - 1)) > 0.0;
+    }
+    for (const std::string& topic : heard) {  // once each, in the order first met
+      if (std::find(t.subscribe.begin(), t.subscribe.end(), topic) == t.subscribe.end()) t.subscribe.push_back(topic);
     }
     t.subscribe.push_back(PlantTopic(agent));
-    if (g.leader_links.at(static_cast<std::size_t>(agent - 1)) > 0.0) t.subscribe.push_back(kLeaderTopic);
+    if (leader) t.subscribe.push_back(kLeaderTopic);
   } else {
     for (int a = 0; a <= n; ++a) {
       t.publish.push_back(PlantTopic(a));

@@ -126,10 +126,20 @@ nlohmann::json BuildSummary(const Scenario& s, const Design& d, const RunMetrics
   j["settling_time"] = {
       {"observer_velocity", OptTime(tv)}, {"observer_position", OptTime(tp)}, {"tracking", OptTime(tt)}};
   j["bound"] = Bounds(d.bound);
-  j["bound"]["kind"] = d.not_guaranteed.empty()
-                           ? "corrected: what the construction delivers (docs/paper-notes.md items 5, 6)"
-                           : "target, not guaranteed: the corrected bounds' formulas on heuristic gains "
-                             "(bounds_met_reason)";
+  if (!d.not_guaranteed.empty()) {
+    j["bound"]["kind"] = "target, not guaranteed (bounds_met_reason)";
+  } else if (d.last_switch) {
+    j["bound"]["kind"] = "corrected, counted from the last graph switch at t = " + std::to_string(*d.last_switch) +
+                         " s (docs/switching.md)";
+  } else {
+    j["bound"]["kind"] = "corrected: what the construction delivers (docs/paper-notes.md items 5, 6)";
+  }
+  json switches = json::array();  // graph.schedule: when each graph took over
+  for (std::size_t p = 1; p < d.phase_first_period.size(); ++p) {
+    const long long k = d.phase_first_period[p];
+    switches.push_back({{"period", k}, {"t", static_cast<double>(k) * s.Period()}, {"lambda_min", d.phase_lambda[p]}});
+  }
+  j["graph_switches"] = switches;
   j["bound_paper"] = Bounds(d.bound_paper);
   auto slack = [](const std::optional<double>& t, double b) { return t ? json(b - *t) : json(nullptr); };
   j["slack"] = {{"observer_velocity", slack(tv, d.bound.observer_velocity)},
@@ -322,6 +332,13 @@ std::string FormatDesign(const Scenario& s, const Design& d, const GraphModel& g
     o << "lambda_min(M) = " << d.lambda_min;
   }
   o << "   gamma(rho) = " << d.gamma_rho << "   gamma1 = " << d.gamma1 << "   gamma2 = " << d.gamma2 << "\n";
+  if (!d.phase_lambda.empty()) {
+    o << "graph schedule: " << d.phase_lambda.size() << " graphs; lambda per graph:";
+    for (std::size_t p = 0; p < d.phase_lambda.size(); ++p)
+      o << " " << d.phase_lambda[p] << " (from period " << d.phase_first_period[p] << ")";
+    o << "\n  the gains use the smallest; the bounds count from the last switch, t = " << d.last_switch.value_or(0.0)
+      << " s (docs/switching.md)\n";
+  }
   o << "u0max = " << d.u0max << "\n\nObserver gains ("
     << (d.gains_from_theorem ? "from the theorem" : "given explicitly") << "):\n";
   o << "  kappa_x = " << d.observer.kappa_x << "   (theorem: >= " << d.kappa_x_min << ")\n";

@@ -37,6 +37,27 @@ simulation:
   sample_period: 1.0e-3
 """
 
+# Three graphs in 0.03 s (graph.schedule): the paper's, a path heard by 3 only from 0.01 s, a
+# star around 5 from 0.02 s. Follower 2 hears 1 only in the second, 4 hears the leader in none.
+SWITCHING = """
+name: switching-3
+graph:
+  edges: [[1, 3], [1, 4], [1, 5], [2, 5]]
+  leader_links: {1: 1.0, 2: 1.0}
+  schedule:
+    - {from: 0.01, edges: [[1, 2], [2, 3], [3, 4], [4, 5]], leader_links: {3: 1.0}}
+    - {from: 0.02, edges: [[5, 1], [5, 2], [5, 3], [5, 4]], leader_links: {5: 1.0, 1: 1.0}}
+followers:
+  - {x: -10.0, v: 0.0, xhat: -5.81, vhat: 5.57, disturbance: {type: sine, amplitude: 1.0, omega: 40.0, phase: 0.1}}
+  - {x: -5.0, v: 0.0, xhat: -7.82, vhat: -6.42, disturbance: {type: sine, amplitude: 1.0, omega: 40.0, phase: 0.2}}
+  - {x: 0.0, v: 0.0, xhat: 4.57, vhat: 4.91, disturbance: {type: sine, amplitude: 1.0, omega: 40.0, phase: 0.3}}
+  - {x: 5.0, v: 0.0, xhat: 9.22, vhat: 8.39, disturbance: {type: sine, amplitude: 1.0, omega: 40.0, phase: 0.4}}
+  - {x: 10.0, v: 0.0, xhat: 5.94, vhat: -7.87, disturbance: {type: sine, amplitude: 1.0, omega: 40.0, phase: 0.5}}
+simulation:
+  duration: 0.03
+  sample_period: 1.0e-4
+"""
+
 
 class LockstepEqualsSimulate(unittest.TestCase):
     def compare(self, args, scenario_text=None, n=5):
@@ -98,6 +119,22 @@ class LockstepEqualsSimulate(unittest.TestCase):
                                            "all": None})
         self.assertIn("directed", s["bounds_met_reason"])
         self.assertFalse(s["conditions_hold"])
+
+    def test_switching_schedule_of_three_graphs(self):
+        lock = self.compare([], SWITCHING)
+        # Each follower reads the union of its neighbours over the three graphs.
+        expected = {1: "ftc/est/2 ftc/est/3 ftc/est/4 ftc/est/5 ftc/plant/1 ftc/leader",
+                    2: "ftc/est/1 ftc/est/3 ftc/est/5 ftc/plant/2 ftc/leader",
+                    4: "ftc/est/1 ftc/est/3 ftc/est/5 ftc/plant/4"}
+        for i, topics in expected.items():
+            log = read_file(os.path.join(lock.out, "logs", "follower-%d.log" % i))
+            m = re.search(r"subscribes to (.*)$", log, re.M)
+            self.assertIsNotNone(m, log)
+            self.assertEqual(m.group(1).strip(), topics)
+        s = lock.summary()
+        self.assertEqual([w["period"] for w in s["graph_switches"]], [1000, 2000])
+        # The bounds count from the last switch (docs/switching.md): 0.02 + T_c1 = 0.12 s.
+        self.assertAlmostEqual(s["bound"]["observer_velocity"], 0.12, places=12)
 
     def test_non_autonomous_paper_example(self):
         self.compare(["--protocol", "non-autonomous", "--duration", "0.03"])

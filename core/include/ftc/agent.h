@@ -43,6 +43,41 @@ struct FollowerConfig {
 
 FollowerConfig MakeFollowerConfig(const Scenario& s, const Design& d, const GraphModel& g, int i);
 
+/// The first period of a graph that takes over at `from` seconds (graph.schedule): the first
+/// k with t_k = k h >= from (a from within 1e-9 periods of a period boundary is that period).
+/// Every process computes it from the scenario alone, so all switch at the same period.
+long long SwitchPeriod(double from, double h);
+
+/// Follower i over a switching schedule (graph.h, GraphPhase): one FollowerConfig per phase,
+/// each listing the union of i's neighbours over the schedule (ascending j) with the weights of
+/// that phase, 0 where the edge is absent (0 a_ij adds exactly nothing to the observer's sums,
+/// observer.h), and that phase's b_i. A driver reads the union once and steps period k with
+/// At(k). Without a schedule there is one phase, MakeFollowerConfig's.
+struct FollowerPlan {
+  std::vector<long long> first_period;  ///< per phase, ascending, first_period[0] = 0
+  std::vector<FollowerConfig> phases;
+  /// The configuration in force at period k.
+  [[nodiscard]] const FollowerConfig& At(long long k) const {
+    std::size_t p = 0;
+    while (p + 1 < first_period.size() && first_period[p + 1] <= k) ++p;
+    return phases[p];
+  }
+  /// Neighbours over the whole schedule (every phase lists the same j, in the same order).
+  [[nodiscard]] const std::vector<Neighbour>& Union() const { return phases.front().neighbours; }
+  /// Whether i hears the leader in some phase (b_i > 0): it must read the leader's topic.
+  [[nodiscard]] bool HearsLeader() const {
+    return std::any_of(phases.begin(), phases.end(), [](const FollowerConfig& c) { return c.b > 0.0; });
+  }
+};
+
+/// Follower i's plan for the scenario's schedule (s.graph.schedule; none: one phase).
+FollowerPlan MakeFollowerPlan(const Scenario& s, const Design& d, int i);
+
+/// The followers that hear follower j in some phase (readers of its estimate topic).
+int ListenersOverSchedule(const Graph& g, int j);
+/// The followers with b_i > 0 in some phase (readers of the leader's topic).
+int LeaderLinksOverSchedule(const Graph& g);
+
 struct FollowerInput {
   PlantState plant;                               ///< own (x_i, v_i)(t_k)
   LeaderEstimate own;                             ///< own (xh_i, vh_i)^k

@@ -16,6 +16,7 @@
 //   tracking before T'_o + eta_3 T_c3 (paper, T_c3 = That_c1 + That_c2) or
 //   T'_o + eta_3 (That_c2 + sqrt(2) That_c1) (corrected, paper-notes item 6).
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -73,6 +74,13 @@ struct Design {
   /// run's bounds_met is null (empty: the paper's theorems apply, given their conditions).
   /// Set for directed graphs (graph.h): the gains come from lambda_P.
   std::string not_guaranteed;
+  /// The time of the last graph switch (graph.schedule), from which the bounds are counted
+  /// (design.cc, SwitchedBounds); nullopt without a schedule.
+  std::optional<double> last_switch;
+  /// Per phase of the schedule (phase 0 first): lambda_min(M) (lambda_P when directed), and
+  /// the period it takes over; empty without a schedule.
+  std::vector<double> phase_lambda;
+  std::vector<long long> phase_first_period;
   [[nodiscard]] bool AllConditionsHold() const;
 };
 

@@ -40,13 +40,28 @@ struct Neighbour {
   double weight = 1.0;
 };
 
+/// A graph that takes over at time `from` (`graph.schedule`, beyond the paper): piecewise-
+/// constant switching topologies. It holds from period SwitchPeriod(from, h) (agent.h) on,
+/// until the next one takes over.
+struct GraphPhase {
+  double from = 0.0;                 ///< s, > 0, increasing along the schedule
+  std::vector<Edge> edges;           ///< as Graph::edges
+  std::vector<double> leader_links;  ///< b_i, size N
+};
+
 /// The graph as the user gives it: N followers, undirected edges, leader links b_i.
 struct Graph {
   int n = 0;                         ///< number of followers N
   std::vector<Edge> edges;           ///< follower edges: undirected, or [i, j] = i hears j
   std::vector<double> leader_links;  ///< b_i, size N, index i-1
   bool directed = false;             ///< edges are one-way (beyond the paper, see above)
+  /// Switches: edges and leader_links above hold from t = 0, schedule[p] from schedule[p].from.
+  std::vector<GraphPhase> schedule;
 };
+
+/// Phase p of a graph's schedule as a graph of its own (no schedule): p = 0 is the graph of
+/// t = 0, p >= 1 is schedule[p - 1]. Precondition p <= g.schedule.size().
+Graph PhaseGraph(const Graph& g, std::size_t p);
 
 /// The validated graph with everything derived from it. Value type.
 struct GraphModel {
@@ -69,12 +84,18 @@ struct GraphModel {
 /// Validates and derives. Errors name the offending edge or follower; empty on success.
 /// Checks: N >= 1, indices in 1..N, no self-loops, no duplicate edge, finite weights > 0,
 /// b_i finite >= 0, every follower reachable from the leader (=> M positive definite; directed:
-/// along edges from the heard to the hearer, => M a nonsingular M-matrix).
+/// along edges from the heard to the hearer, => M a nonsingular M-matrix). With a schedule,
+/// every phase is checked the same way (errors name "graph.schedule[p]..."), and the times
+/// must be finite, > 0 and increasing.
 std::vector<std::string> ValidateGraph(const Graph& g);
 
-/// Builds the model. Precondition: ValidateGraph(g) is empty (throws std::invalid_argument
+/// Builds the model of the graph of t = 0 (the schedule is validated, not modelled: see
+/// BuildScheduleModels). Precondition: ValidateGraph(g) is empty (throws std::invalid_argument
 /// with the first error otherwise).
 GraphModel BuildGraphModel(const Graph& g);
+
+/// The model of every phase, 0 (the graph of t = 0) first. Same precondition.
+std::vector<GraphModel> BuildScheduleModels(const Graph& g);
 
 /// lambda_min of a symmetric matrix (SelfAdjointEigenSolver, minCoeff: the order of the
 /// eigenvalues is not relied upon).

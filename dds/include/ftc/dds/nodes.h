@@ -60,8 +60,9 @@ class FollowerNode {
   Scenario scenario_;
   PlausibleLimits limits_ = PlausibleMagnitudes(scenario_);  ///< received values beyond are refused
   std::int64_t t0_ns_ = 0;                                   ///< common start time (wall clock) announced with START
-  FollowerConfig config_;
-  int listeners_ = 0;  ///< followers that hear this one: the readers of its estimate topic
+  FollowerPlan plan_;      ///< its configuration per phase of the graph's schedule (one without)
+  FollowerConfig config_;  ///< phase 0's: its neighbours are the union that the node reads
+  int listeners_ = 0;      ///< followers that hear this one: the readers of its estimate topic
   std::unique_ptr<NodeRuntime> rt_;
   std::unique_ptr<Writer<ftc_msgs::Estimate>> est_out_;
   std::unique_ptr<Writer<ftc_msgs::Control>> control_out_;
