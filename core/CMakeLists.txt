@@ -36,6 +36,7 @@ ftc_test(ftc_core_test
     tests/gamma_test.cc
     tests/power_test.cc
     tests/graph_test.cc
+    tests/switching_test.cc
     tests/laws_test.cc
     tests/time_varying_gain_test.cc
     tests/design_test.cc

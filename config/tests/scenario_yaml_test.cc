@@ -141,6 +141,38 @@ TEST(ScenarioYaml, DirectedGraphsAreReadCheckedAndWrittenBack) {
   EXPECT_NE(e.find("graph.directed: expected true or false, got 'maybe' (line 5)"), std::string::npos) << e;
 }
 
+TEST(ScenarioYaml, ASwitchingScheduleIsReadCheckedAndWrittenBack) {
+  const std::string base =
+      "followers:\n  - {x: 0, v: 0, xhat: 0, vhat: 0}\n  - {x: 1, v: 0, xhat: 0, vhat: 0}\n"
+      "graph:\n  edges: [[1, 2]]\n  leader_links: {1: 1}\n  schedule:\n";
+  const Scenario s = ParseScenario(base +
+                                       "    - {from: 0.5, edges: [[1, 2, 3.0]], leader_links: {2: 1}}\n"
+                                       "    - {from: 1.0, edges: [], leader_links: {1: 1, 2: 2}}\n",
+                                   "s");
+  ASSERT_EQ(s.graph.schedule.size(), 2U);
+  EXPECT_EQ(s.graph.schedule[0].from, 0.5);
+  EXPECT_EQ(s.graph.schedule[0].edges[0].weight, 3.0);
+  EXPECT_EQ(s.graph.schedule[1].leader_links, (std::vector<double>{1.0, 2.0}));
+  const Scenario back = ParseScenario(ScenarioToYaml(s), "roundtrip");
+  ASSERT_EQ(back.graph.schedule.size(), 2U);
+  EXPECT_EQ(back.graph.schedule[1].from, 1.0);
+  EXPECT_EQ(back.graph.schedule[0].leader_links, s.graph.schedule[0].leader_links);
+  EXPECT_TRUE(back.graph.schedule[1].edges.empty());
+  // Every phase is checked like the first graph, its errors named under the entry, with lines.
+  const std::string e = ErrorsOf(base +
+                                 "    - {from: 0.5, edges: [[1, 2]], leader_links: {2: 1}, colour: red}\n"
+                                 "    - {from: 0.4, edges: [[1, 1]], leader_links: {2: 1}}\n"
+                                 "    - {edges: [], leader_links: {2: 1}}\n");
+  EXPECT_NE(e.find("graph.schedule[1].colour: unknown key"), std::string::npos) << e;
+  EXPECT_NE(e.find("graph.schedule[2].from: must be finite and after the previous entry's from (got 0.4) (line 9)"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("graph.schedule[2].edges[1]: edge 1 (1-1): self-loop on follower 1 (line 9)"), std::string::npos)
+      << e;
+  EXPECT_NE(e.find("graph.schedule[3].from: missing (required)"), std::string::npos) << e;
+  EXPECT_NE(e.find("graph.schedule[3].edges: follower 1 is not reachable from the leader"), std::string::npos) << e;
+}
+
 TEST(ScenarioYaml, SignalsAreParsedAndChecked) {
   const Scenario s = ParseScenario(
       "leader:\n  input: {type: piecewise, segments: [{value: 1, until: 0.5}, {value: -1}]}\n  u_max: 1\n", "t");
