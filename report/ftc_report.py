@@ -74,6 +74,14 @@ def title_of(summary):
                                                   summary.get("scheme", "euler"), summary.get("period", summary["dt"]))
 
 
+def mark_switches(a, summary, tmax=None):
+    """Graph switches (graph.schedule) as thin vertical lines, labelled once."""
+    for idx, w in enumerate(summary.get("graph_switches", [])):
+        if tmax is None or w["t"] <= tmax:
+            a.axvline(w["t"], color="tab:purple", ls="-.", lw=0.9, alpha=0.8,
+                      label="graph switch" if idx == 0 else None)
+
+
 def figures(summary, c, n, out_dir):
     files = []
     t = c["t"]
@@ -93,6 +101,7 @@ def figures(summary, c, n, out_dir):
         ax[1].set_xlabel("t [s]")
         ax[0].set_title(heading + " — " + title)
         for a in ax:
+            mark_switches(a, summary)
             a.grid(alpha=0.3)
             a.legend(ncol=min(6, n + 1), loc="best")
         save(fig, out_dir, name, files)
@@ -118,6 +127,7 @@ def figures(summary, c, n, out_dir):
     ax[0][0].set_title("Observation errors")
     ax[0][1].set_title("Tracking errors")
     for a in ax.flat:
+        mark_switches(a, summary)
         a.grid(alpha=0.3)
     for a in ax[1]:
         a.set_xlabel("t [s]")
@@ -146,6 +156,7 @@ def figures(summary, c, n, out_dir):
             a.axvline(bound_paper, color="gray", ls=":", lw=1.2, label="paper's UBST %.4g s" % bound_paper)
         if settle is not None:
             a.axvline(settle, color="r", ls="--", lw=1, label="settled %.4g s" % settle)
+        mark_switches(a, summary, tmax)
         a.set_title(LABELS[key])
         a.set_xlabel("t [s]")
         a.set_ylabel("[%s] (log)" % UNITS[key])
@@ -248,6 +259,8 @@ def settling(summary, key):
 
 def met(summary, key):
     """yes / NO, or undetermined when the horizon ended before the bound (summary.json: null)."""
+    if summary.get("bounds_met_reason"):
+        return "not judged: no theorem covers this scenario"
     if summary["bounds_met"][key] is None:
         return "undetermined: the horizon ends before the bound"
     return fmt(summary["bounds_met"][key])
@@ -296,6 +309,13 @@ def html_report(run_dir, summary, files, out_dir):
                  "<th>paper Table 1 slack [s]</th><th>tolerance [m, m/s]</th><th>bound met</th></tr>%s</table>" % table_rows(summary))
     parts.append("<p>Bounds: <b>bound</b> is what the construction delivers (docs/paper-notes.md items 5, 6); "
                  "<b>paper's bound</b> is the theorems' statement.</p>")
+    if summary.get("bounds_met_reason"):
+        parts.append("<p class='partial' id='not-guaranteed'>NOT GUARANTEED: %s.</p>"
+                     % html.escape(summary["bounds_met_reason"]))
+    if summary.get("graph_switches"):
+        parts.append("<p id='switches'>The graph switched at t = %s s (graph.schedule; dash-dotted lines in the "
+                     "figures). %s</p>" % (", ".join("%.6g" % w["t"] for w in summary["graph_switches"]),
+                                           html.escape(summary["bound"].get("kind", ""))))
     ss = summary.get("steady_state", {})
     if ss:
         parts.append("<h2>Steady state (t ≥ %s s)</h2><table id='steady-table'><tr><th>max |x − x0| [m]</th>"

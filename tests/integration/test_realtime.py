@@ -7,7 +7,7 @@ import subprocess
 import time
 import unittest
 
-from ftc_it import BIN, FTC, FtcRun, main, read_file, run, tmpdir
+from ftc_it import BIN, FTC, SCENARIOS, FtcRun, main, read_file, run, tmpdir
 
 
 class Realtime(unittest.TestCase):
@@ -54,6 +54,23 @@ class Realtime(unittest.TestCase):
         self.assertIn("jitter p50", r.stdout)
         # What the processes were granted is said once for the run (root in CI: FIFO).
         self.assertRegex(r.stdout, r"scheduling: SCHED_FIFO (for all 7 processes|refused for \d+ of 7 processes)")
+
+    def test_a_switching_schedule_converges_at_1khz(self):
+        # scenarios/switching-example.yaml: three graphs, switches at 0.05 s and 0.5 s. The real-time
+        # followers switch at the same periods (from the scenario alone) and still converge.
+        # Tolerance 1e-2: at 1 kHz the sampled laws chatter near 2e-3 m/s (docs/dds.md).
+        r = FtcRun([os.path.join(SCENARIOS, "switching-example.yaml"), "--mode", "realtime", "--rate", "1000",
+                    "--duration", "2", "--tolerance", "1e-2"])
+        rc = r.wait(180)
+        self.assertEqual(rc, 0, r.stderr)
+        s = r.summary()
+        self.assertFalse(s["partial"], s.get("partial_reason"))
+        self.assertEqual([w["period"] for w in s["graph_switches"]], [50, 500])
+        self.assertIsNotNone(s["settling_time"]["tracking"])
+        self.assertLess(s["settling_time"]["tracking"], 1.9)
+        self.assertLess(s["steady_state"]["velocity"], 0.05)
+        log = read_file(os.path.join(r.out, "logs", "follower-2.log"))
+        self.assertIn("subscribes to ftc/est/1 ftc/est/3 ftc/est/5 ftc/plant/2 ftc/leader", log)
 
     def test_on_time_samples_give_simulate_exactly(self):
         # Each period uses the samples of that period (a neighbour's estimate of the next period

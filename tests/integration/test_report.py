@@ -10,7 +10,7 @@ import tempfile
 import unittest
 import xml.etree.ElementTree as ET
 
-from ftc_it import FTC, load_json, main, read_file, run, tmpdir
+from ftc_it import FTC, SCENARIOS, load_json, main, read_file, run, tmpdir
 
 FIGURES = ("estimates", "trajectories", "errors", "convergence", "control", "max_error")
 
@@ -109,6 +109,25 @@ class Report(unittest.TestCase):
         self.assertIn("non-autonomous", page)
         self.assertIn("autonomous", page)
         png_size(os.path.join(cmp_dir, "compare.png"))
+
+    def test_switches_and_unguaranteed_bounds_are_shown(self):
+        # A switching run names its switch times (and draws them); a directed one says that no
+        # theorem covers it, in place of a yes/NO verdict.
+        sw = tmpdir("report-switch")
+        r = run([FTC, "simulate", os.path.join(SCENARIOS, "switching-example.yaml"), "--duration", "0.6",
+                 "--report", "--out", sw, "--quiet"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        page = read_file(os.path.join(sw, "report.html"))
+        self.assertIn("id='switches'>The graph switched at t = 0.05, 0.5 s", page)
+        self.assertNotIn("NOT GUARANTEED", page)
+        di = tmpdir("report-directed")
+        r = run([FTC, "simulate", os.path.join(SCENARIOS, "directed-example.yaml"), "--duration", "0.2",
+                 "--report", "--out", di, "--quiet"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        page = read_file(os.path.join(di, "report.html"))
+        self.assertIn("id='not-guaranteed'>NOT GUARANTEED: the graph is directed", page)
+        self.assertIn("not judged: no theorem covers this scenario", page)
+        self.assertNotIn("id='switches'", page)
 
     def test_not_a_run_directory(self):
         r = run([FTC, "report", tmpdir("empty")])
