@@ -40,6 +40,12 @@ FollowerNode::~FollowerNode() {
 }
 
 int FollowerNode::Run() {
+  if (rt_->options().mode != "realtime" && rt_->options().mute_to_s > rt_->options().mute_from_s) {
+    rt_->Report(AgentState::kFailed, -1, "--mute-estimate needs --mode realtime");
+    spdlog::error("follower {}: --mute-estimate needs --mode realtime (lock-step would wait for the estimate)",
+                  config_.index);
+    return kExitFailed;
+  }
   std::vector<Expectation> e;
   e.push_back(
       {"estimate readers on " + EstimateTopic(config_.index), [this] { return est_out_->Matched(); }, listeners_});

@@ -10,8 +10,10 @@
 
 #include <CLI/CLI.hpp>
 #include <cerrno>
+#include <cmath>
 #include <csignal>
 #include <cstring>
+#include <stdexcept>
 #include <thread>
 
 #include "ftc/link_spec.h"
@@ -22,6 +24,56 @@ namespace ftc::bus {
 
 CLI::Validator NetworkSpec() {
   return NetworkModel();
+}
+
+std::optional<MuteWindow> ParseMute(const std::string& text, bool with_agent) {
+  if (text.empty()) return std::nullopt;
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  for (std::size_t c = text.find(':'); c != std::string::npos; c = text.find(':', start = c + 1))
+    parts.push_back(text.substr(start, c - start));
+  parts.push_back(text.substr(start));
+  const std::size_t want = with_agent ? 3 : 2;
+  const std::string form = with_agent ? "I:FROM:TO" : "FROM:TO";
+  if (parts.size() != want) throw std::invalid_argument("'" + text + "' is not " + form);
+  auto number = [&](const std::string& p, const char* what) {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(p, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != p.size() || p.empty() || !std::isfinite(v))
+      throw std::invalid_argument(std::string(what) + " '" + p + "' in '" + text + "' is not a number (" + form + ")");
+    return v;
+  };
+  MuteWindow w;
+  std::size_t at = 0;
+  if (with_agent) {
+    const double i = number(parts[at++], "I");
+    if (i != std::floor(i) || i < 1 || i > kMaxFollowers)
+      throw std::invalid_argument("I '" + parts[0] + "' in '" + text + "' is not a follower index");
+    w.agent = static_cast<int>(i);
+  }
+  w.from_s = number(parts[at++], "FROM");
+  w.to_s = number(parts[at], "TO");
+  if (w.from_s < 0.0 || !(w.from_s < w.to_s))
+    throw std::invalid_argument("'" + text + "': FROM must be >= 0 and below TO (" + form + ", seconds)");
+  return w;
+}
+
+CLI::Validator MuteSpec(bool with_agent) {
+  return CLI::Validator(
+      [with_agent](const std::string& text) {
+        try {
+          ParseMute(text, with_agent);
+        } catch (const std::invalid_argument& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      },
+      with_agent ? "I:FROM:TO" : "FROM:TO");
 }
 
 void AddNodeOptions(CLI::App& app, NodeOptions& o) {
@@ -60,6 +112,15 @@ void AddNodeOptions(CLI::App& app, NodeOptions& o) {
       ->check(CLI::IsMember({"ftc", "ros2"}));
   app.add_option("--secure", o.bus.security_dir,
                  "DDS Security directory from `ftc security init` (authentication, access control, encryption)");
+  app.add_option_function<std::string>(
+         "--mute-estimate",
+         [&o](const std::string& text) {
+           const auto w = ParseMute(text, false);
+           o.mute_from_s = w->from_s;
+           o.mute_to_s = w->to_s;
+         },
+         "follower, real time, fault injection: send no estimate over [FROM, TO) s")
+      ->check(MuteSpec(false));
   app.add_option("--control-writer", o.control_writer,
                  "GUID of the orchestrator's run-control writer: START/STOP from any other writer are ignored");
 }

@@ -151,6 +151,12 @@ int FollowerNode::RunRealtime() {
   }
   std::vector<NeighbourEstimate> nb;
   std::vector<realtime::HeldInput> est_held(est.size());
+  bool isolated = false;  ///< no usable leader sample and no usable neighbour estimate (said once)
+  const NodeOptions& opt = rt_->options();
+  auto muted = [&](long long k) {  // ftc run --mute-estimate: fault injection
+    const double t = static_cast<double>(k) * h;
+    return t >= opt.mute_from_s && t < opt.mute_to_s;
+  };
   std::string why;
   const auto period_us = h * 1e6;
   // The estimate of period 0 is the initial condition, sent one period before period 0 (where
@@ -180,8 +186,24 @@ int FollowerNode::RunRealtime() {
         leader_in_ ? ToHeld(leader, Account(stats, leader, k, h, stale_us), h) : realtime::HeldInput{};
     for (std::size_t n = 0; n < est.size(); ++n)
       est_held[n] = ToHeld(est[n], Account(stats, est[n], k, h, stale_us), h);
+    // The graph in force at t_k (graph.schedule), without the links whose samples are missing
+    // (older than --stale-after): RealtimeFollowerStep leaves them out of the sums.
+    const FollowerConfig& c = plan_.At(k);
+    bool heard = leader_in_ && leader_held.usable && c.b > 0.0;
+    for (std::size_t n = 0; n < est.size() && !heard; ++n) heard = est_held[n].usable && c.neighbours[n].weight > 0.0;
+    if (stats.Isolated(!heard)) {
+      spdlog::warn(
+          "follower {}: cut off from the leader at t = {:.3f} s (period {}): no usable sample from the leader or any "
+          "neighbour; its estimate is held (velocity kept, position predicted) until one comes back",
+          i, static_cast<double>(k) * h, k);
+      isolated = true;
+    } else if (isolated && heard) {
+      spdlog::info("follower {}: hears the leader's state again at t = {:.3f} s (period {})", i,
+                   static_cast<double>(k) * h, k);
+      isolated = false;
+    }
     const realtime::FollowerPeriod p =
-        realtime::RealtimeFollowerStep(plan_.At(k), own, plant_in, leader_in_ ? &leader_held : nullptr, est_held.data(),
+        realtime::RealtimeFollowerStep(c, own, plant_in, leader_in_ ? &leader_held : nullptr, est_held.data(),
                                        applied_u.data(), k, h, substeps, nb, lead);
     const LeaderEstimate next = p.next;
     applied_u[static_cast<std::size_t>(k + lead)] = p.u;
@@ -200,7 +222,7 @@ int FollowerNode::RunRealtime() {
     const std::int64_t stamp = WallClockNs();
     // The control first: the plant integrates with it at the next period's start.
     if ((k + lead < steps && !control_out_->Write(ToControlMsg(i, k + lead, p.u, stamp), &why)) ||
-        (k < steps && !est_out_->Write(ToMsg(i, k + 1, next, stamp), &why)))
+        (k < steps && !muted(k) && !est_out_->Write(ToMsg(i, k + 1, next, stamp), &why)))
       spdlog::warn("follower {}: period {}: {}", i, k, why);
     const double done = clock.SinceDeadlineUs(k);
     stats.Period(late, wait, done - late - wait, done > period_us);

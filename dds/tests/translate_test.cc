@@ -1,6 +1,7 @@
 #include "ftc/dds/translate.h"
 
-#include "ftc/dds/bus.h"  // DdsTopicName, DdsTypeName
+#include "ftc/dds/bus.h"   // DdsTopicName, DdsTypeName
+#include "ftc/dds/node.h"  // ParseMute
 
 #include <gtest/gtest.h>
 
@@ -71,6 +72,29 @@ TEST(Translate, OneTopicPerPublishingAgent) {
 
 // ROS 2's conventions (design article "Topic and Service name mapping to DDS"; rosidl's
 // dds_ type names), written out by hand: rt/ before a topic, pkg::msg::dds_::Name_ for a type.
+TEST(MuteWindow, ParsesAndNamesWhatIsWrong) {
+  const auto w = ParseMute("2:1.0:1.5", true);
+  ASSERT_TRUE(w);
+  EXPECT_EQ(w->agent, 2);
+  EXPECT_EQ(w->from_s, 1.0);
+  EXPECT_EQ(w->to_s, 1.5);
+  EXPECT_EQ(ParseMute("0.5:2", false)->to_s, 2.0);
+  EXPECT_FALSE(ParseMute("", true));
+  auto error = [](const std::string& text, bool with_agent) {
+    try {
+      ParseMute(text, with_agent);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error("2:1.0", true), "'2:1.0' is not I:FROM:TO");
+  EXPECT_EQ(error("x:1:2", true), "I 'x' in 'x:1:2' is not a number (I:FROM:TO)");
+  EXPECT_EQ(error("0:1:2", true), "I '0' in '0:1:2' is not a follower index");
+  EXPECT_EQ(error("1.5:1", false), "'1.5:1': FROM must be >= 0 and below TO (FROM:TO, seconds)");
+  EXPECT_EQ(error("1:nan", false), "TO 'nan' in '1:nan' is not a number (FROM:TO)");
+}
+
 TEST(Naming, Ros2TopicAndTypeNames) {
   EXPECT_EQ(DdsTopicName("ftc/leader", "ros2"), "rt/ftc/leader");
   EXPECT_EQ(DdsTopicName("ftc/est/3", "ros2"), "rt/ftc/est/3");

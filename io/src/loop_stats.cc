@@ -25,6 +25,26 @@ namespace {
 nlohmann::json Json(const Percentiles& p) {
   return {{"p50", p.p50}, {"p99", p.p99}, {"max", p.max}, {"count", p.count}};
 }
+
+/// The most outages a loop.json lists per input (the count says how many there were).
+constexpr std::size_t kMaxOutagesListed = 64;
+
+/// Outages as [[from, to], ...], to = null when the input never came back; the longest first
+/// when there are more than fit.
+nlohmann::json Outages(std::vector<std::pair<long long, long long>> runs, long long periods) {
+  auto length = [periods](const std::pair<long long, long long>& r) {
+    return (r.second < 0 ? periods : r.second) - r.first;
+  };
+  if (runs.size() > kMaxOutagesListed) {
+    std::stable_sort(runs.begin(), runs.end(), [&](const auto& a, const auto& b) { return length(a) > length(b); });
+    runs.resize(kMaxOutagesListed);
+    std::sort(runs.begin(), runs.end());
+  }
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& r : runs)
+    out.push_back({r.first, r.second < 0 ? nlohmann::json(nullptr) : nlohmann::json(r.second)});
+  return out;
+}
 }  // namespace
 
 nlohmann::json LoopStats::ToJson(double rate_hz) const {
@@ -42,9 +62,12 @@ nlohmann::json LoopStats::ToJson(double rate_hz) const {
     in[name] = {{"age_us", Json(ComputePercentiles(c.age_us))},
                 {"stale", c.stale},
                 {"missing", c.missing},
-                {"rejected", c.rejected}};
+                {"rejected", c.rejected},
+                {"outage_count", c.outages.size()},
+                {"outages", Outages(c.outages, periods)}};
   }
   j["inputs"] = in;
+  if (!isolated_.empty()) j["isolated"] = Outages(isolated_, periods);
   if (!scheduling_.empty()) j["scheduling"] = scheduling_;
   if (!note_.empty()) j["note"] = note_;
   return j;

@@ -199,5 +199,22 @@ TEST(LoopStats, LateIsStaleMissingIsNotAndSchedulingIsAField) {
   EXPECT_EQ(j["note"], "SCHED_FIFO refused (Operation not permitted)");
 }
 
+TEST(LoopStats, OutagesAreRunsOfMissingPeriodsAndIsolationIsSaidOnce) {
+  // Periods 0..9 of one input: on time, missing over 2..4 and from 8 to the end.
+  LoopStats s;
+  const bool missing[10] = {false, false, true, true, true, false, false, false, true, true};
+  int said = 0;
+  for (bool m : missing) {
+    s.Input("ftc/est/2", 10.0, m ? LoopStats::InputStatus::kMissing : LoopStats::InputStatus::kOnTime);
+    said += s.Isolated(m) ? 1 : 0;
+    s.Period(1.0, 1.0, 1.0, false);
+  }
+  const auto j = s.ToJson(1000.0);
+  EXPECT_EQ(j["inputs"]["ftc/est/2"]["outage_count"], 2);
+  EXPECT_EQ(j["inputs"]["ftc/est/2"]["outages"], nlohmann::json::parse("[[2, 5], [8, null]]"));
+  EXPECT_EQ(j["isolated"], nlohmann::json::parse("[[2, 5], [8, null]]"));
+  EXPECT_EQ(said, 2);  // once per run, at its first period
+}
+
 }  // namespace
 }  // namespace ftc

@@ -1,5 +1,6 @@
 #include "ftc/launch_plan.h"
 
+#include "ftc/dds/node.h"
 #include "ftc/link_spec.h"
 
 #include <cstdio>
@@ -159,6 +160,8 @@ LaunchPlan PlanLaunch(const Scenario& s, const RunOptions& o, const Inventory* i
     const std::string run_dir = ssh && !c.host->run_dir.empty() ? c.host->run_dir : dir;
     c.argv = AgentArgv(c.executable, run_dir, o, p);
     if (a >= 1 && a <= n) c.argv.insert(c.argv.end(), {"--agent", std::to_string(a)});
+    if (const auto mute = bus::ParseMute(o.mute_estimate, true); mute && mute->agent == a)
+      c.argv.insert(c.argv.end(), {"--mute-estimate", Exact(mute->from_s) + ":" + Exact(mute->to_s)});
     if (o.heartbeat_period_s > 0.0) c.argv.insert(c.argv.end(), {"--heartbeat-period", Exact(o.heartbeat_period_s)});
     if (o.realtime_priority) c.argv.push_back("--realtime-priority");
     if (!o.log_level.empty()) c.argv.insert(c.argv.end(), {"--log-level", o.log_level});

@@ -186,6 +186,9 @@ void AddDistributedCommands(CLI::App& app, CommandLine& c) {
 std::string RunConflict(const ftc::RunOptions& o) {
   if (o.control_lead > 0 && o.mode != "realtime")
     return "ftc run: --control-lead needs --mode realtime: lock-step has no network delay to lead";
+  if (!o.mute_estimate.empty() && o.mode != "realtime")
+    return "ftc run: --mute-estimate needs --mode realtime: in lock-step the muted follower's neighbours would "
+           "wait for its estimate until the stall timeout";
   if (o.on_agent_loss == "continue" && o.mode != "realtime")
     return "ftc run: --on-agent-loss continue needs --mode realtime: in lock-step every follower waits for its "
            "neighbours' samples of every period, so the run cannot go on without one";

@@ -70,6 +70,10 @@ void AddRunOptions(CLI::App* app, RunOptions& o) {
                   "real time: compute each control this many periods ahead of the period it acts in, so that it "
                   "reaches the plant in time over a network with a delay up to about (N + 0.35) periods (default 0)")
       ->check(CLI::Range(0, 6));
+  app->add_option("--mute-estimate", o.mute_estimate,
+                  "fault injection (real time): I:FROM:TO makes follower I send no estimate over [FROM, TO) s, "
+                  "cutting every link from I; the run reports when each link dropped and came back")
+      ->check(bus::MuteSpec(true));
   app->add_option("--on-agent-loss", o.on_agent_loss,
                   "a follower that dies, fails or goes silent: stop the run (default), or continue without it "
                   "while every other follower still has a path to the leader (real time only)")

@@ -121,6 +121,78 @@ void AddLosses(nlohmann::json& summary, const DistributedFacts& f) {
 }
 }  // namespace
 
+namespace {
+
+/// Every outage of every process's inputs (loop.json), in the order they began: when a link
+/// was absent (the period ran without it, realtime_step.h) and when it came back.
+nlohmann::json LinkOutages(const nlohmann::json& procs, double rate_hz) {
+  struct Row {
+    long long from;
+    nlohmann::json j;
+  };
+  std::vector<Row> rows;
+  const double h = rate_hz > 0.0 ? 1.0 / rate_hz : 0.0;
+  for (const auto& p : procs) {
+    if (!p.contains("loop")) continue;
+    for (const auto& [input, v] : p["loop"]["inputs"].items()) {
+      if (!v.contains("outages")) continue;
+      for (const auto& o : v["outages"]) {
+        const long long from = o[0].get<long long>();
+        const bool back = !o[1].is_null();
+        rows.push_back({from,
+                        {{"process", p["name"]},
+                         {"input", input},
+                         {"dropped_period", from},
+                         {"back_period", o[1]},
+                         {"dropped_t", static_cast<double>(from) * h},
+                         {"back_t", back ? nlohmann::json(o[1].get<double>() * h) : nlohmann::json(nullptr)}}});
+      }
+    }
+  }
+  std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) { return a.from < b.from; });
+  nlohmann::json out = nlohmann::json::array();
+  for (auto& r : rows) out.push_back(std::move(r.j));
+  return out;
+}
+
+/// The terminal's lines on links that were absent for at least kReportedOutage periods.
+constexpr long long kReportedOutage = 10;
+constexpr int kOutageLines = 10;
+std::string OutageLines(const nlohmann::json& summary) {
+  if (!summary.contains("link_outages")) return "";
+  std::string out;
+  int shown = 0;
+  int more = 0;
+  for (const auto& o : summary["link_outages"]) {
+    const long long from = o["dropped_period"].get<long long>();
+    const long long to = o["back_period"].is_null() ? -1 : o["back_period"].get<long long>();
+    if (to >= 0 && to - from < kReportedOutage) continue;
+    if (shown == kOutageLines) {
+      ++more;
+      continue;
+    }
+    ++shown;
+    out += Format("link: %s lost %s at t = %.3f s (period %lld), ", o["process"].get<std::string>().c_str(),
+                  o["input"].get<std::string>().c_str(), o["dropped_t"].get<double>(), from);
+    out += to < 0 ? std::string("not back by the end\n")
+                  : Format("back at t = %.3f s (period %lld)\n", o["back_t"].get<double>(), to);
+  }
+  if (more > 0) out += Format("link: %d more outages of %lld periods or more in summary.json\n", more, kReportedOutage);
+  for (const auto& p : summary["processes"]) {  // followers that heard nobody (loop.json "isolated")
+    if (!p.contains("loop") || !p["loop"].contains("isolated")) continue;
+    const double h = 1.0 / summary["loop"]["rate_hz"].get<double>();
+    for (const auto& o : p["loop"]["isolated"]) {
+      out += Format("cut off: %s heard neither the leader nor a neighbour from t = %.3f s ",
+                    p["name"].get<std::string>().c_str(), o[0].get<double>() * h);
+      out += o[1].is_null() ? std::string("to the end (its estimate was held)\n")
+                            : Format("to %.3f s (its estimate was held)\n", o[1].get<double>() * h);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 nlohmann::json AddDistributedFacts(nlohmann::json summary, const DistributedFacts& f) {
   summary["distributed"] = {
       {"domain", f.domain},
@@ -174,6 +246,7 @@ nlohmann::json AddDistributedFacts(nlohmann::json summary, const DistributedFact
                        {"overloaded", WorstOverrun(f).Overloaded()}};
   }
   summary["processes"] = procs;
+  if (f.mode == "realtime") summary["link_outages"] = LinkOutages(procs, f.rate_hz);
   AddLosses(summary, f);
   // Writers outside the run that tried to take part (their samples were dropped, not used).
   long long foreign = f.foreign_status;
@@ -188,6 +261,7 @@ std::string FormatRunReport(const nlohmann::json& summary, const DistributedFact
   if (summary.contains("loop")) {
     out += LoopTable(summary);
     out += SchedulingLine(summary, f.realtime_priority);
+    out += OutageLines(summary);
     if (summary["loop"]["overloaded"].get<bool>())
       out += Format(
           "WARNING: overloaded: %s overran %.1f %% of its periods; this machine did not keep up with %d followers at "

@@ -72,6 +72,36 @@ class Realtime(unittest.TestCase):
         log = read_file(os.path.join(r.out, "logs", "follower-2.log"))
         self.assertIn("subscribes to ftc/est/1 ftc/est/3 ftc/est/5 ftc/plant/2 ftc/leader", log)
 
+    def test_a_cut_link_is_reported_and_the_followers_converge_again(self):
+        # Follower 1 sends no estimate over [1.0, 1.5) s: the links 1 -> 3, 1 -> 4 and 1 -> 5 of the
+        # paper's graph are cut for 0.5 s. 3 and 4 hear only 1, so they are cut off from the leader:
+        # they say so and hold their estimates (which drift, the leader accelerating), then
+        # converge again once the link is back.
+        r = FtcRun(["--mode", "realtime", "--rate", "1000", "--duration", "3", "--mute-estimate", "1:1.0:1.5"])
+        rc = r.wait(180)
+        self.assertEqual(rc, 0, r.stderr)
+        s = r.summary()
+        self.assertFalse(s["partial"], s.get("partial_reason"))
+        cut = {(o["process"], o["input"]): o for o in s["link_outages"] if o["input"] == "ftc/est/1"}
+        self.assertEqual(set(cut), {("follower-3", "ftc/est/1"), ("follower-4", "ftc/est/1"),
+                                    ("follower-5", "ftc/est/1")}, s["link_outages"])
+        for o in cut.values():
+            # Absent once its last sample is older than --stale-after (0.05 s), back with the first new one.
+            self.assertTrue(1000 <= o["dropped_period"] <= 1060, o)
+            self.assertTrue(1500 <= o["back_period"] <= 1560, o)
+        self.assertIn("link: follower-3 lost ftc/est/1 at t = 1.0", r.stdout)
+        loops = {p["name"]: p["loop"] for p in s["processes"] if "loop" in p}
+        self.assertEqual(len(loops["follower-3"]["isolated"]), 1)
+        self.assertNotIn("isolated", loops["follower-5"])  # 5 still hears 2
+        self.assertIn("cut off from the leader", read_file(os.path.join(r.out, "logs", "follower-3.log")))
+        # The cut mattered (3's estimate drifted) and the run converged again after it.
+        rows = [line.split(",") for line in read_file(os.path.join(r.out, "trajectory.csv")).splitlines()]
+        col = {name: i for i, name in enumerate(rows[0])}
+        err = [(float(x[col["t"]]), abs(float(x[col["xhat3"]]) - float(x[col["x0"]]))) for x in rows[1:]]
+        self.assertGreater(max(e for t, e in err if 1.0 <= t < 1.5), 0.05)
+        self.assertLess(max(e for t, e in err if t >= 2.0), 0.01)
+        self.assertLess(s["steady_state"]["position"], 0.01)
+
     def test_on_time_samples_give_simulate_exactly(self):
         # Each period uses the samples of that period (a neighbour's estimate of the next period
         # waits in the queue), so a real-time run whose samples all came in time computes the

@@ -48,6 +48,24 @@ class LoopStats {
     c.missing += status == InputStatus::kMissing ? 1 : 0;
     c.rejected = std::max(c.rejected, rejected);
     if (status != InputStatus::kOnTime) period_stale_ += (period_stale_.empty() ? "" : " ") + name;
+    // Outages: runs of periods in which the input was missing, i.e. the link was absent (a
+    // sample older than --stale-after is not used: the period runs without that link).
+    const auto k = static_cast<long long>(jitter_us_.size());  // the period being accounted
+    const bool out = status == InputStatus::kMissing;
+    if (out && (c.outages.empty() || c.outages.back().second >= 0)) c.outages.emplace_back(k, -1);
+    if (!out && !c.outages.empty() && c.outages.back().second < 0) c.outages.back().second = k;
+  }
+  /// This period the follower had no usable leader sample and no usable neighbour estimate:
+  /// it is cut off and only predicts its estimate (observer.h). Returns true when the period
+  /// starts such a run (to say so once), and closes the run at the first period that is not.
+  bool Isolated(bool isolated) {
+    const auto k = static_cast<long long>(jitter_us_.size());
+    if (isolated && (isolated_.empty() || isolated_.back().second >= 0)) {
+      isolated_.emplace_back(k, -1);
+      return true;
+    }
+    if (!isolated && !isolated_.empty() && isolated_.back().second < 0) isolated_.back().second = k;
+    return false;
   }
   /// The scheduling policy granted ("fifo", "refused", "normal") and a note saying it in words.
   void SetScheduling(const std::string& policy, const std::string& note) {
@@ -65,7 +83,9 @@ class LoopStats {
     long long stale = 0;
     long long missing = 0;
     long long rejected = 0;
+    std::vector<std::pair<long long, long long>> outages;  ///< [first missing period, first back) (-1: not back)
   };
+  std::vector<std::pair<long long, long long>> isolated_;  ///< runs of isolated periods, as outages
   std::vector<double> jitter_us_;
   std::vector<double> wait_us_;
   std::vector<double> compute_us_;

@@ -42,6 +42,9 @@ struct RunOptions {
   /// unless --domain or the inventory gives one. Empty: the inventory's `dds.naming`, else ftc.
   std::string naming;
   int control_lead = 0;  ///< real time: controls computed this many periods ahead
+  /// Fault injection, real time: "I:FROM:TO" makes follower I send no estimate over
+  /// [FROM, TO) s, so that every link from I is cut (docs/switching.md, "Links lost at run time").
+  std::string mute_estimate;
 };
 
 void AddRunOptions(CLI::App* app, RunOptions& o);

@@ -42,7 +42,22 @@ struct NodeOptions {
   int control_lead = 0;            ///< real time: controls computed this many periods ahead (realtime_step.h)
   bool realtime_priority = false;  ///< real time: ask for SCHED_FIFO and mlockall
   std::string control_writer;      ///< the orchestrator's run-control writer (GUID); empty: any
+  /// Follower, real time, fault injection: no estimate is sent over [from, to) s (to <= from:
+  /// never muted). Cuts every link from this follower (ftc run --mute-estimate).
+  double mute_from_s = 0.0;
+  double mute_to_s = 0.0;
 };
+
+/// A --mute-estimate window: "FROM:TO" (an agent's) or "I:FROM:TO" (ftc run's), 0 <= FROM < TO.
+struct MuteWindow {
+  int agent = 0;  ///< follower I (0 in an agent's own "FROM:TO")
+  double from_s = 0.0;
+  double to_s = 0.0;
+};
+/// Parses a window; nullopt for an empty text; throws std::invalid_argument naming what is wrong.
+std::optional<MuteWindow> ParseMute(const std::string& text, bool with_agent);
+/// CLI11 check of ParseMute.
+CLI::Validator MuteSpec(bool with_agent);
 
 /// Checks a --network SPEC (ParseLinkModel): every error, each naming its key.
 CLI::Validator NetworkSpec();
