@@ -90,16 +90,20 @@ class LockstepEqualsSimulate(unittest.TestCase):
         self.assertTrue(all(p["exit"] == "exited with code 0" for p in procs), procs)
         return lock
 
-    def test_autonomous_paper_example(self):
-        lock = self.compare(["--duration", "0.03"])
-        # Each follower reads only its neighbours' estimates (edges 1-3, 1-4, 1-5, 2-5; b1 = b2 = 1).
-        expected = {1: "ftc/est/3 ftc/est/4 ftc/est/5 ftc/plant/1 ftc/leader", 2: "ftc/est/5 ftc/plant/2 ftc/leader",
-                    3: "ftc/est/1 ftc/plant/3", 4: "ftc/est/1 ftc/plant/4", 5: "ftc/est/1 ftc/est/2 ftc/plant/5"}
+    def assert_subscriptions(self, lock, expected):
+        """Each follower i of `expected` logged that it subscribes to exactly these topics."""
         for i, topics in expected.items():
             log = read_file(os.path.join(lock.out, "logs", "follower-%d.log" % i))
             m = re.search(r"subscribes to (.*)$", log, re.M)
             self.assertIsNotNone(m, log)
             self.assertEqual(m.group(1).strip(), topics)
+
+    def test_autonomous_paper_example(self):
+        lock = self.compare(["--duration", "0.03"])
+        # Each follower reads only its neighbours' estimates (edges 1-3, 1-4, 1-5, 2-5; b1 = b2 = 1).
+        expected = {1: "ftc/est/3 ftc/est/4 ftc/est/5 ftc/plant/1 ftc/leader", 2: "ftc/est/5 ftc/plant/2 ftc/leader",
+                    3: "ftc/est/1 ftc/plant/3", 4: "ftc/est/1 ftc/plant/4", 5: "ftc/est/1 ftc/est/2 ftc/plant/5"}
+        self.assert_subscriptions(lock, expected)
 
     def test_directed_graph(self):
         # scenarios/directed-example.yaml: [i, j] = i hears j. Edges [3,1] [4,3] [5,4] [5,2] [1,5],
@@ -108,11 +112,7 @@ class LockstepEqualsSimulate(unittest.TestCase):
         lock = self.compare([os.path.join(SCENARIOS, "directed-example.yaml"), "--duration", "0.03"])
         expected = {1: "ftc/est/5 ftc/plant/1 ftc/leader", 2: "ftc/plant/2 ftc/leader", 3: "ftc/est/1 ftc/plant/3",
                     4: "ftc/est/3 ftc/plant/4", 5: "ftc/est/2 ftc/est/4 ftc/plant/5"}
-        for i, topics in expected.items():
-            log = read_file(os.path.join(lock.out, "logs", "follower-%d.log" % i))
-            m = re.search(r"subscribes to (.*)$", log, re.M)
-            self.assertIsNotNone(m, log)
-            self.assertEqual(m.group(1).strip(), topics)
+        self.assert_subscriptions(lock, expected)
         s = lock.summary()
         # No theorem covers a directed graph: bounds_met is null with the reason, whatever the run did.
         self.assertEqual(s["bounds_met"], {"observer_velocity": None, "observer_position": None, "tracking": None,
@@ -126,11 +126,7 @@ class LockstepEqualsSimulate(unittest.TestCase):
         expected = {1: "ftc/est/2 ftc/est/3 ftc/est/4 ftc/est/5 ftc/plant/1 ftc/leader",
                     2: "ftc/est/1 ftc/est/3 ftc/est/5 ftc/plant/2 ftc/leader",
                     4: "ftc/est/1 ftc/est/3 ftc/est/5 ftc/plant/4"}
-        for i, topics in expected.items():
-            log = read_file(os.path.join(lock.out, "logs", "follower-%d.log" % i))
-            m = re.search(r"subscribes to (.*)$", log, re.M)
-            self.assertIsNotNone(m, log)
-            self.assertEqual(m.group(1).strip(), topics)
+        self.assert_subscriptions(lock, expected)
         s = lock.summary()
         self.assertEqual([w["period"] for w in s["graph_switches"]], [1000, 2000])
         # The bounds count from the last switch (docs/switching.md): 0.02 + T_c1 = 0.12 s.

@@ -110,21 +110,21 @@ class Report(unittest.TestCase):
         self.assertIn("autonomous", page)
         png_size(os.path.join(cmp_dir, "compare.png"))
 
+    def report_of(self, scenario, duration):
+        """The report page of `ftc simulate scenarios/SCENARIO --duration D --report`."""
+        out = tmpdir("report-" + scenario.split(".")[0])
+        r = run([FTC, "simulate", os.path.join(SCENARIOS, scenario), "--duration", duration, "--report", "--out", out,
+                 "--quiet"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        return read_file(os.path.join(out, "report.html"))
+
     def test_switches_and_unguaranteed_bounds_are_shown(self):
         # A switching run names its switch times (and draws them); a directed one says that no
         # theorem covers it, in place of a yes/NO verdict.
-        sw = tmpdir("report-switch")
-        r = run([FTC, "simulate", os.path.join(SCENARIOS, "switching-example.yaml"), "--duration", "0.6",
-                 "--report", "--out", sw, "--quiet"])
-        self.assertEqual(r.returncode, 0, r.stderr)
-        page = read_file(os.path.join(sw, "report.html"))
+        page = self.report_of("switching-example.yaml", "0.6")
         self.assertIn("id='switches'>The graph switched at t = 0.05, 0.5 s", page)
         self.assertNotIn("NOT GUARANTEED", page)
-        di = tmpdir("report-directed")
-        r = run([FTC, "simulate", os.path.join(SCENARIOS, "directed-example.yaml"), "--duration", "0.2",
-                 "--report", "--out", di, "--quiet"])
-        self.assertEqual(r.returncode, 0, r.stderr)
-        page = read_file(os.path.join(di, "report.html"))
+        page = self.report_of("directed-example.yaml", "0.2")
         self.assertIn("id='not-guaranteed'>NOT GUARANTEED: the graph is directed", page)
         self.assertIn("not judged: no theorem covers this scenario", page)
         self.assertNotIn("id='switches'", page)
