@@ -312,6 +312,17 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   Scenario s = input;
   if (o.mode == "realtime") s.simulation.period = 1.0 / o.rate_hz;  // h from the rate; dt stays the plant's step
   if (auto errors = ValidateScenario(s); !errors.empty()) throw ScenarioError(errors);
+  {
+    std::vector<std::string> errors;  // options that this scenario cannot take
+    if (o.on_agent_loss == "continue" && !s.graph.schedule.empty())
+      errors.push_back(
+          "graph.schedule: --on-agent-loss continue does not support a switching graph yet (it judges the paths of "
+          "one graph; docs/switching.md)");
+    if (const auto mute = bus::ParseMute(o.mute_estimate, true); mute && mute->agent > s.n())
+      errors.push_back("--mute-estimate " + o.mute_estimate + ": follower " + std::to_string(mute->agent) +
+                       " is out of range: the scenario has N = " + std::to_string(s.n()) + " followers");
+    if (!errors.empty()) throw ScenarioError(errors);
+  }
   const GraphModel g = BuildGraphModel(s.graph);
   const Design d = ComputeDesign(s, g);
   const int n = s.n();

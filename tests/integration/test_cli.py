@@ -141,6 +141,22 @@ class Cli(unittest.TestCase):
             self.assertIn(expect, r.stderr, flag)
             self.assertLess(len(r.stderr), 200, r.stderr)  # one line, not the range of a double
 
+    def test_mute_estimate_is_checked_before_anything_starts(self):
+        # Each refused with the reason, exit 2, and no process started (no records written).
+        for args, expect in [
+                (["--mode", "realtime", "--mute-estimate", "2:1.5:1.0"],
+                 "'2:1.5:1.0': FROM must be >= 0 and below TO (I:FROM:TO, seconds)"),
+                (["--mode", "realtime", "--mute-estimate", "9:1:2"],
+                 "--mute-estimate 9:1:2: follower 9 is out of range: the scenario has N = 5 followers"),
+                (["--mute-estimate", "2:1:2"], "--mute-estimate needs --mode realtime"),
+                ([os.path.join(SCENARIOS, "switching-example.yaml"), "--mode", "realtime", "--on-agent-loss",
+                  "continue"], "--on-agent-loss continue does not support a switching graph yet")]:
+            out = tmpdir("badmute")
+            r = run([FTC, "run"] + args + ["--out", out])
+            self.assertEqual(r.returncode, 2, r.stderr)
+            self.assertIn(expect, r.stderr)
+            self.assertFalse(os.path.exists(os.path.join(out, "records", "leader.bin")), args)
+
     def test_heartbeat_period_reaches_every_agent(self):
         # Every agent is started with the flag, and takes it: one that refused it would exit at
         # once and the run would not complete.
