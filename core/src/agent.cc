@@ -24,8 +24,16 @@ long long SwitchPeriod(double from, double h) {
   return static_cast<long long>(std::ceil(from / h - 1e-9));
 }
 
+std::vector<GraphModel> ScheduleModels(const Scenario& s, const GraphModel& g) {
+  if (s.graph.schedule.empty()) return {g};
+  return BuildScheduleModels(s.graph);
+}
+
 FollowerPlan MakeFollowerPlan(const Scenario& s, const Design& d, int i) {
-  const std::vector<GraphModel> models = BuildScheduleModels(s.graph);
+  return MakeFollowerPlan(s, d, BuildScheduleModels(s.graph), i);
+}
+
+FollowerPlan MakeFollowerPlan(const Scenario& s, const Design& d, const std::vector<GraphModel>& models, int i) {
   std::vector<int> all;  // the union of i's neighbours over the phases, ascending
   for (const GraphModel& g : models)
     for (const Neighbour& m : g.neighbours[static_cast<std::size_t>(i - 1)]) all.push_back(m.j);

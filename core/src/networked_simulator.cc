@@ -125,7 +125,8 @@ NetworkedResult SimulateNetworked(const Scenario& s, const Design& d, const Grap
   const int lead = std::max(0, o.control_lead);
   Network network(net, h, o.stale_after_s);
   std::vector<FollowerPlan> plans;  // per follower, its configuration per phase of the schedule
-  for (int i = 1; i <= n; ++i) plans.push_back(MakeFollowerPlan(s, d, i));
+  const std::vector<GraphModel> models = ScheduleModels(s, g);
+  for (int i = 1; i <= n; ++i) plans.push_back(MakeFollowerPlan(s, d, models, i));
   // Links, by receiver: the plant's controls (from agent a), the leader's plant sample, each
   // follower's plant sample, leader sample and neighbours' estimates (in its neighbour order).
   std::vector<Link> control(nn + 1);

@@ -16,7 +16,8 @@ SimulationResult Simulate(const Scenario& s, const Design& d, const GraphModel& 
   // without a schedule), in force from its first period on.
   std::vector<FollowerPlan> plans;
   plans.reserve(n);
-  for (int i = 1; i <= n; ++i) plans.push_back(MakeFollowerPlan(s, d, i));
+  const std::vector<GraphModel> models = ScheduleModels(s, g);
+  for (int i = 1; i <= n; ++i) plans.push_back(MakeFollowerPlan(s, d, models, i));
   std::vector<double> x(n), v(n), xh(n), vh(n), u(n), xh_next(n), vh_next(n);
   for (int i = 0; i < n; ++i) {
     x[i] = s.followers[i].x0;

@@ -70,8 +70,14 @@ struct FollowerPlan {
   }
 };
 
-/// Follower i's plan for the scenario's schedule (s.graph.schedule; none: one phase).
+/// Follower i's plan for the scenario's schedule, from the model of each of its graphs
+/// (ScheduleModels: built once for every follower, an eigenproblem each).
+FollowerPlan MakeFollowerPlan(const Scenario& s, const Design& d, const std::vector<GraphModel>& models, int i);
+/// The same, building the models itself (one follower's process).
 FollowerPlan MakeFollowerPlan(const Scenario& s, const Design& d, int i);
+/// The models of the scenario's graphs: {g} without a schedule (g is s.graph's model), else
+/// BuildScheduleModels(s.graph).
+std::vector<GraphModel> ScheduleModels(const Scenario& s, const GraphModel& g);
 
 /// The followers that hear follower j in some phase (readers of its estimate topic).
 int ListenersOverSchedule(const Graph& g, int j);
