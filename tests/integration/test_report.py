@@ -110,24 +110,28 @@ class Report(unittest.TestCase):
         self.assertIn("autonomous", page)
         png_size(os.path.join(cmp_dir, "compare.png"))
 
-    def report_of(self, scenario, duration):
-        """The report page of `ftc simulate scenarios/SCENARIO --duration D --report`."""
-        out = tmpdir("report-" + scenario.split(".")[0])
-        r = run([FTC, "simulate", os.path.join(SCENARIOS, scenario), "--duration", duration, "--report", "--out", out,
-                 "--quiet"])
-        self.assertEqual(r.returncode, 0, r.stderr)
-        return read_file(os.path.join(out, "report.html"))
-
     def test_switches_and_unguaranteed_bounds_are_shown(self):
-        # A switching run names its switch times (and draws them); a directed one says that no
-        # theorem covers it, in place of a yes/NO verdict.
-        page = self.report_of("switching-example.yaml", "0.6")
-        self.assertIn("id='switches'>The graph switched at t = 0.05, 0.5 s", page)
-        self.assertNotIn("NOT GUARANTEED", page)
-        page = self.report_of("directed-example.yaml", "0.2")
+        # One run that both switches and is directed (figures cost seconds each): the report
+        # names the switch times (and draws them) and says that no theorem covers the run, in
+        # place of a yes/NO verdict.
+        out = tmpdir("report-directed-switching")
+        path = os.path.join(out, "scenario.yaml")
+        with open(path, "w") as f:
+            f.write(read_file(os.path.join(SCENARIOS, "directed-example.yaml")).replace(
+                "  leader_links: {1: 1.0, 2: 1.0}           # b_i > 0: follower i hears the leader",
+                "  leader_links: {1: 1.0, 2: 1.0}\n  schedule:\n"
+                "    - {from: 0.05, edges: [[2, 1], [3, 2], [4, 3], [5, 4]], leader_links: {1: 1.0}}\n"
+                "    - {from: 0.1, edges: [[3, 1], [4, 3], [5, 4], [5, 2], [1, 5]], leader_links: {1: 1.0, 2: 1.0}}"))
+        r = run([FTC, "simulate", path, "--duration", "0.2", "--report", "--out", out, "--quiet"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        page = read_file(os.path.join(out, "report.html"))
+        self.assertIn("id='switches'>The graph switched at t = 0.05, 0.1 s", page)
         self.assertIn("id='not-guaranteed'>NOT GUARANTEED: the graph is directed", page)
         self.assertIn("not judged: no theorem covers this scenario", page)
-        self.assertNotIn("id='switches'", page)
+        # The paper's example has neither.
+        main_page = read_file(os.path.join(self.out, "report.html"))
+        self.assertNotIn("id='switches'", main_page)
+        self.assertNotIn("NOT GUARANTEED", main_page)
 
     def test_not_a_run_directory(self):
         r = run([FTC, "report", tmpdir("empty")])
