@@ -66,20 +66,30 @@ class NftLoss(unittest.TestCase):
         self.assertEqual(read_file(os.path.join(sim, "trajectory.csv")), read_file(os.path.join(out, "trajectory.csv")))
 
     def test_real_time_tracks_under_kernel_loss(self):
-        out = os.path.join(tmpdir("nft-rt"), "run")
-        before = dropped()
-        r = self.ftc_in_ns(["run", "--mode", "realtime", "--duration", "2", "--tolerance", "1e-2", "--out", out,
-                            "--no-progress"])
+        # 1 kHz first. A machine that cannot keep up (CI's 2 shared cores once made the plant
+        # overrun 40 % of its periods) is no verdict on loss: the run says "overloaded" and is
+        # stopped early, and the test tries 500 Hz once. Any other failure fails at once.
+        for rate in (1000, 500):
+            out = os.path.join(tmpdir("nft-rt"), "run")
+            before = dropped()
+            r = self.ftc_in_ns(["run", "--mode", "realtime", "--rate", str(rate), "--duration", "2", "--tolerance",
+                                "1e-2", "--out", out, "--no-progress"])
+            if r.returncode == 3 and "overloaded" in r.stderr and rate != 500:
+                print("real time at %d Hz: this machine was overloaded; trying 500 Hz" % rate)
+                continue
+            break
         self.assertEqual(r.returncode, 0, r.stderr)
         lost = dropped() - before
         s = load_json(os.path.join(out, "summary.json"))
-        print("real time: the kernel dropped %d datagrams; steady |v - v0| %.3g" % (lost, s["steady_state"]["velocity"]))
-        self.assertGreater(lost, 500)
+        print("real time at %d Hz: the kernel dropped %d datagrams; steady |v - v0| %.3g" %
+              (rate, lost, s["steady_state"]["velocity"]))
+        self.assertGreater(lost, 500 * rate // 1000)
         self.assertIsNotNone(s["settling_time"]["tracking"])
         # 1 kHz without loss: steady |v - v0| 0.002-0.008 on this VM; 10 % loss by ftc's own
-        # model gave 0.0043 (docs/dds.md). 5 % by the kernel stays under 2e-2.
-        self.assertLess(s["steady_state"]["velocity"], 2e-2, s["steady_state"])
-
+        # model gave 0.0043 (docs/dds.md). 5 % by the kernel stays under 2e-2 at 1 kHz; the
+        # sampled-data error grows about linearly with the period h (docs/sampled-data.md),
+        # so 500 Hz is allowed twice that.
+        self.assertLess(s["steady_state"]["velocity"], 2e-2 * 1000 / rate, s["steady_state"])
 
 if __name__ == "__main__":
     main()
