@@ -47,6 +47,7 @@ ftc_test(ftc_core_test
     tests/metrics_test.cc
     tests/networked_simulator_test.cc
     tests/batch_test.cc
+    tests/formation_test.cc
     tests/verify_test.cc
   LIBS ftc_core
   LABELS unit)

@@ -74,6 +74,13 @@ def title_of(summary):
                                                   summary.get("scheme", "euler"), summary.get("period", summary["dt"]))
 
 
+def offset_of(summary, i):
+    """Follower i's formation offset d_i (summary.json's formation_offsets; 0 without one):
+    its position error is x_i - d_i - x0 (docs/formations.md)."""
+    d = summary.get("formation_offsets")
+    return d[i - 1] if d else 0.0
+
+
 def mark_switches(a, summary, tmax=None):
     """Graph switches (graph.schedule) as thin vertical lines, labelled once."""
     for idx, w in enumerate(summary.get("graph_switches", [])):
@@ -118,11 +125,12 @@ def figures(summary, c, n, out_dir):
     for i in range(1, n + 1):
         ax[0][0].plot(t, c["xhat%d" % i] - c["x0"], color=colors[i - 1], lw=1, label="agent %d" % i)
         ax[1][0].plot(t, c["vhat%d" % i] - c["v0"], color=colors[i - 1], lw=1, label="agent %d" % i)
-        ax[0][1].plot(t, c["x%d" % i] - c["x0"], color=colors[i - 1], lw=1, label="agent %d" % i)
+        ax[0][1].plot(t, c["x%d" % i] - offset_of(summary, i) - c["x0"], color=colors[i - 1], lw=1,
+                      label="agent %d" % i)
         ax[1][1].plot(t, c["v%d" % i] - c["v0"], color=colors[i - 1], lw=1, label="agent %d" % i)
     ax[0][0].set_ylabel("x̃ = x̂ − x0 [m]")
     ax[1][0].set_ylabel("ṽ = v̂ − v0 [m/s]")
-    ax[0][1].set_ylabel("e_x = x − x0 [m]")
+    ax[0][1].set_ylabel("e_x = x − d − x0 [m]" if summary.get("formation_offsets") else "e_x = x − x0 [m]")
     ax[1][1].set_ylabel("e_v = v − v0 [m/s]")
     ax[0][0].set_title("Observation errors")
     ax[0][1].set_title("Tracking errors")
@@ -140,7 +148,8 @@ def figures(summary, c, n, out_dir):
     fig, ax = plt.subplots(1, 3, figsize=(15, 4.8))
     series = {"observer_velocity": lambda i: np.abs(c["vhat%d" % i] - c["v0"]),
               "observer_position": lambda i: np.abs(c["xhat%d" % i] - c["x0"]),
-              "tracking": lambda i: np.maximum(np.abs(c["x%d" % i] - c["x0"]), np.abs(c["v%d" % i] - c["v0"]))}
+              "tracking": lambda i: np.maximum(np.abs(c["x%d" % i] - offset_of(summary, i) - c["x0"]),
+                                               np.abs(c["v%d" % i] - c["v0"]))}
     for a, key in zip(ax, KEYS):
         bound = summary["bound"][key]
         bound_paper = summary["bound_paper"][key]
@@ -207,7 +216,7 @@ def figures(summary, c, n, out_dir):
 
     # 6. Max error over agents, log scale, with the tolerances: shows chattering.
     fig, a = plt.subplots(figsize=(10, 4.5))
-    maxima = max_errors(c, n, summary.get("judged_followers"))
+    maxima = max_errors(c, n, summary)
     for key in KEYS:
         line, = a.semilogy(t, np.maximum(maxima[key], 1e-16), lw=1, label=LABELS[key])
         a.axhline(summary["tolerance"][key], color=line.get_color(), ls=":", lw=1)
@@ -220,14 +229,14 @@ def figures(summary, c, n, out_dir):
     return files
 
 
-def max_errors(c, n, judged=None):
+def max_errors(c, n, summary):
     """Max over the judged followers (summary.json's judged_followers when some were lost
-    during the run: the others have no data, nan, after that)."""
-    idx = judged or range(1, n + 1)
+    during the run: the others have no data, nan, after that); tracking on the formation error."""
+    idx = summary.get("judged_followers") or range(1, n + 1)
     return {"observer_velocity": np.max([np.abs(c["vhat%d" % i] - c["v0"]) for i in idx], axis=0),
             "observer_position": np.max([np.abs(c["xhat%d" % i] - c["x0"]) for i in idx], axis=0),
-            "tracking": np.max([np.maximum(np.abs(c["x%d" % i] - c["x0"]), np.abs(c["v%d" % i] - c["v0"]))
-                                for i in idx], axis=0)}
+            "tracking": np.max([np.maximum(np.abs(c["x%d" % i] - offset_of(summary, i) - c["x0"]),
+                                           np.abs(c["v%d" % i] - c["v0"])) for i in idx], axis=0)}
 
 
 def fmt(v, digits=4):
@@ -371,7 +380,7 @@ def comparison(runs, out_dir):
     """Overlays the max errors of several runs and tabulates their settling times."""
     fig, ax = plt.subplots(1, 3, figsize=(15, 4.5))
     for run_dir, (summary, c, n) in runs:
-        m = max_errors(c, n, summary.get("judged_followers"))
+        m = max_errors(c, n, summary)
         label = "%s / %s / %s" % (summary["protocol"], summary["mode"], summary.get("scheme", "euler"))
         for a, key in zip(ax, KEYS):
             line, = a.semilogy(c["t"], np.maximum(m[key], 1e-16), lw=1, label=label)

@@ -321,7 +321,7 @@ Scenario ParseRoot(Reader& r, const YAML::Node& root) {
         const std::string fp = "followers[" + std::to_string(i + 1) + "]";
         r.Line(fp, fs[i]);
         FollowerSpec f;
-        if (r.Map(fs[i], fp, {"x", "v", "xhat", "vhat", "disturbance", "delta"})) {
+        if (r.Map(fs[i], fp, {"x", "v", "xhat", "vhat", "disturbance", "delta", "offset"})) {
           // The initial state and estimate have no default: a follower that leaves one out
           // would silently start at 0.
           r.ReqNumber(fs[i], fp, "x", &f.x0);
@@ -330,6 +330,7 @@ Scenario ParseRoot(Reader& r, const YAML::Node& root) {
           r.ReqNumber(fs[i], fp, "vhat", &f.vhat0);
           ReadSignal(r, fs[i]["disturbance"], fp + ".disturbance", &f.disturbance);
           r.OptNumber(fs[i], fp, "delta", &f.delta);
+          r.OptNumber(fs[i], fp, "offset", &f.offset);  // default 0: no formation
         }
         s.followers.push_back(f);
       }
@@ -547,6 +548,7 @@ std::string ScenarioToYaml(const Scenario& s) {
     e << YAML::Key << "disturbance" << YAML::Value;
     EmitSignal(e, f.disturbance);
     KVOpt(e, "delta", f.delta);
+    if (f.offset != 0.0) KV(e, "offset", f.offset);
     e << YAML::EndMap;
   }
   e << YAML::EndSeq;

@@ -173,6 +173,24 @@ TEST(ScenarioYaml, ASwitchingScheduleIsReadCheckedAndWrittenBack) {
   EXPECT_NE(e.find("graph.schedule[3].edges: follower 1 is not reachable from the leader"), std::string::npos) << e;
 }
 
+TEST(ScenarioYaml, FormationOffsetsAreReadCheckedAndWrittenBack) {
+  const std::string graph = "graph:\n  edges: [[1, 2]]\n  leader_links: {1: 1}\n";
+  const Scenario s = ParseScenario(
+      "followers:\n  - {x: 0, v: 0, xhat: 0, vhat: 0, offset: -1.5}\n  - {x: 1, v: 0, xhat: 0, vhat: 0}\n" + graph,
+      "f");
+  EXPECT_EQ(s.followers[0].offset, -1.5);
+  EXPECT_EQ(s.followers[1].offset, 0.0);  // no offset: no formation for that follower
+  EXPECT_EQ(FormationOffsets(s), (std::vector<double>{-1.5, 0.0}));
+  EXPECT_TRUE(FormationOffsets(DefaultScenario()).empty());
+  EXPECT_EQ(ParseScenario(ScenarioToYaml(s), "roundtrip").followers[0].offset, -1.5);
+  const std::string e = ErrorsOf(
+      "followers:\n  - {x: 0, v: 0, xhat: 0, vhat: 0, offset: left}\n  - {x: 1, v: 0, xhat: 0, vhat: 0, offset: "
+      ".nan}\n" +
+      graph);
+  EXPECT_NE(e.find("followers[1].offset: expected a number, got 'left' (line 2)"), std::string::npos) << e;
+  EXPECT_NE(e.find("followers[2].offset"), std::string::npos) << e;
+}
+
 TEST(ScenarioYaml, SignalsAreParsedAndChecked) {
   const Scenario s = ParseScenario(
       "leader:\n  input: {type: piecewise, segments: [{value: 1, until: 0.5}, {value: -1}]}\n  u_max: 1\n", "t");

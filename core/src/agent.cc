@@ -17,6 +17,7 @@ FollowerConfig MakeFollowerConfig(const Scenario& s, const Design& d, const Grap
   c.scheme = s.simulation.scheme;
   c.controller_start = s.controller.start;
   c.u0max = d.u0max;
+  c.offset = s.followers[static_cast<std::size_t>(i - 1)].offset;
   return c;
 }
 
@@ -78,11 +79,13 @@ double FollowerControl(const FollowerConfig& c, const FollowerInput& in, const L
                        double h) {
   if (t < c.controller_start) return 0.0;
   const GainSample rho = c.schedule.At(t);
-  const double ex = in.plant.x - in.own.xhat;
+  // Formation (docs/formations.md): the paper's errors of Section 4 with x_i - d_i for x_i.
+  const double xi = in.plant.x - c.offset;
+  const double ex = xi - in.own.xhat;
   const double ev = in.plant.v - in.own.vhat;
   if (c.scheme == Scheme::kEuler) return ControlLaw(c.controller, ex, ev, rho.rho3, rho.rho3_dot);
   // C-ff: predicted errors at u = 0 against the observer's new estimate.
-  const double px = in.plant.x + h * in.plant.v - next.xhat;
+  const double px = xi + h * in.plant.v - next.xhat;
   const double pv = in.plant.v - next.vhat;
   return ControlImplicit(c.controller, px, pv, ex, ev, rho.rho3, rho.rho3_dot, h);
 }

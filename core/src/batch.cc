@@ -110,7 +110,8 @@ void LoadBlock(const Problem& p, const std::vector<LaneStart>& lanes, std::size_
   const ControllerGains& k = c.controller;
   const bool plain = rho.rho3 == 1.0 && rho.rho3_dot == 0.0;  // eq. (47) reduces to eq. (34)
   const double r3 = rho.rho3;
-  FTC_LANES ex[l] = x[l] - xh[l];
+  const double d = c.offset;  // formation offset: x_i - d_i for x_i (FollowerControl)
+  FTC_LANES ex[l] = (x[l] - d) - xh[l];
   FTC_LANES ev[l] = v[l] - vh[l];
   if (plain) {
     FTC_LANES es[l] = ev[l];
@@ -152,10 +153,11 @@ void LoadBlock(const Problem& p, const std::vector<LaneStart>& lanes, std::size_
     const double* xh = &b.xh[o];
     const double* vh = &b.vh[o];
     const double* u = &b.u[o];
+    const double d = p.configs[static_cast<std::size_t>(i)].offset;  // ComputeErrors: x_i - d_i - x0
     FTC_LANES {
       ev[l] = std::max(ev[l], std::fabs(vh[l] - b.v0[l]));
       ex[l] = std::max(ex[l], std::fabs(xh[l] - b.x0[l]));
-      pos[l] = std::max(pos[l], std::fabs(x[l] - b.x0[l]));
+      pos[l] = std::max(pos[l], std::fabs(x[l] - d - b.x0[l]));
       vel[l] = std::max(vel[l], std::fabs(v[l] - b.v0[l]));
       bad[l] =
           static_cast<unsigned char>(bad[l] | !sane(x[l]) | !sane(v[l]) | !sane(xh[l]) | !sane(vh[l]) | !sane(u[l]));
@@ -321,7 +323,9 @@ namespace {
 /// of RunMetrics and the last record.
 class LaneSink : public StepSink {
  public:
-  explicit LaneSink(const Problem& p) : metrics_(p.tol_v, p.tol_x, p.tol_e, 0.0) {}
+  explicit LaneSink(const Problem& p) : metrics_(p.tol_v, p.tol_x, p.tol_e, 0.0) {
+    metrics_.Offsets(FormationOffsets(*p.s));
+  }
   void OnStep(const StepRecord& r) override {
     metrics_.Add(r);
     last_.leader_x = r.x0;

@@ -176,10 +176,11 @@ template <int G>
   const double root_c1_half = std::sqrt(0.5 * k.c1);
   const double alpha1 = k.alpha1;
   const double beta1 = k.beta1;
+  const double d = c.offset;  // formation offset: x_i - d_i for x_i (FollowerControl)
   FTC_LANES {
-    ex[l] = x[l] - xh[l];
+    ex[l] = (x[l] - d) - xh[l];
     ev[l] = v[l] - vh[l];
-    px[l] = x[l] + h * v[l] - xn[l];
+    px[l] = (x[l] - d) + h * v[l] - xn[l];
     pv[l] = v[l] - vn[l];
     bb[l] = (rho3_dot / rho3) * ev[l];
     b0[l] = 0.5 * k.c1 * implicit::PhiPrime(k, ex[l]) + k.zeta;

@@ -6,13 +6,14 @@
 
 namespace ftc {
 
-StepErrors ComputeErrors(const StepRecord& r, const std::vector<bool>& judged) {
+StepErrors ComputeErrors(const StepRecord& r, const std::vector<bool>& judged, const std::vector<double>& offsets) {
   StepErrors e;
   for (int i = 0; i < r.n; ++i) {
     if (!r.Present(i) || (!judged.empty() && !judged[static_cast<std::size_t>(i)])) continue;
     e.observer_velocity = std::max(e.observer_velocity, std::fabs(r.vhat[i] - r.v0));
     e.observer_position = std::max(e.observer_position, std::fabs(r.xhat[i] - r.x0));
-    e.position = std::max(e.position, std::fabs(r.x[i] - r.x0));
+    const double d = offsets.empty() ? 0.0 : offsets[static_cast<std::size_t>(i)];
+    e.position = std::max(e.position, std::fabs(r.x[i] - d - r.x0));
     e.velocity = std::max(e.velocity, std::fabs(r.v[i] - r.v0));
   }
   e.tracking = std::max(e.position, e.velocity);
@@ -49,7 +50,7 @@ void RunMetrics::JudgeOnly(const std::vector<int>& followers, int n) {
 }
 
 void RunMetrics::Add(const StepRecord& r) {
-  const StepErrors e = ComputeErrors(r, judged_);
+  const StepErrors e = ComputeErrors(r, judged_, offsets_);
   velocity_.Add(r.k, e.observer_velocity);
   position_.Add(r.k, e.observer_position);
   tracking_.Add(r.k, e.tracking);

@@ -42,6 +42,17 @@ Scenario PaperExample() {
   return s;
 }
 
+std::vector<double> FormationOffsets(const Scenario& s) {
+  std::vector<double> d;
+  bool any = false;
+  for (const FollowerSpec& f : s.followers) {
+    d.push_back(f.offset);
+    any = any || f.offset != 0.0;
+  }
+  if (!any) d.clear();
+  return d;
+}
+
 PlausibleLimits PlausibleMagnitudes(const Scenario& s) {
   const double t = s.simulation.duration;
   const double u = s.leader.u_max.value_or(SupAbs(s.leader.input));
@@ -49,6 +60,7 @@ PlausibleLimits PlausibleMagnitudes(const Scenario& s) {
   scale = std::max(scale, std::fabs(s.leader.v0) + u * t);
   for (const auto& f : s.followers) {
     for (double v : {f.x0, f.v0, f.xhat0, f.vhat0}) scale = std::max(scale, std::fabs(v));
+    scale = std::max(scale, std::fabs(s.leader.x0) + std::fabs(f.offset));
   }
   constexpr double kLimit = 1e12;  // metrics.h kDivergenceLimit: beyond it a run has diverged anyway
   return {std::min(kLimit, 1e6 * (1.0 + scale)), std::min(kLimit, 1e9 * (1.0 + scale))};
@@ -106,6 +118,7 @@ std::vector<std::string> ValidateScenario(const Scenario& s) {
     c.Finite(fs.v0, f + ".v");
     c.Finite(fs.xhat0, f + ".xhat");
     c.Finite(fs.vhat0, f + ".vhat");
+    c.Finite(fs.offset, f + ".offset");
     for (const auto& e : ValidateSignal(fs.disturbance, f + ".disturbance")) c.errors.push_back(e);
     if (fs.delta) c.NonNegative(*fs.delta, f + ".delta");
   }

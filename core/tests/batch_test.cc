@@ -15,7 +15,9 @@ namespace {
 /// reports them) and its last record.
 struct Reference : public StepSink {
   explicit Reference(const Scenario& s)
-      : metrics(s.simulation.tolerance, s.simulation.tolerance, s.simulation.tolerance, 0.0) {}
+      : metrics(s.simulation.tolerance, s.simulation.tolerance, s.simulation.tolerance, 0.0) {
+    metrics.Offsets(FormationOffsets(s));  // a formation is judged on x_i - d_i - x0
+  }
   void OnStep(const StepRecord& r) override {
     metrics.Add(r);
     last.leader_x = r.x0;
@@ -119,6 +121,18 @@ TEST(Batch, NonAutonomousEulerLanesEqualSimulateBitForBit) {
 TEST(Batch, ImplicitLanesEqualSimulateBitForBit) {
   ExpectLanesEqualSimulate(Short(Protocol::kAutonomous, Scheme::kImplicit), 4, 2);
   ExpectLanesEqualSimulate(Short(Protocol::kNonAutonomous, Scheme::kImplicit), 4, 2);
+}
+
+TEST(Batch, FormationLanesEqualSimulateBitForBit) {
+  // followers[i].offset enters the controller's errors and the tracking meter (agent.cc,
+  // metrics.cc); the lanes must subtract it in the same order. Offsets that are not binary
+  // fractions, so that x_i - d_i rounds.
+  for (Scheme scheme : {Scheme::kEuler, Scheme::kImplicit}) {
+    Scenario s = Short(Protocol::kAutonomous, scheme);
+    s.simulation.duration = 3.0;  // tracking settles, so its meter is compared too
+    for (std::size_t i = 0; i < s.followers.size(); ++i) s.followers[i].offset = 0.3 * static_cast<double>(i) - 0.7;
+    ExpectLanesEqualSimulate(s, 3, 2);
+  }
 }
 
 TEST(Batch, TheFullPaperExampleSettlesAsSimulateSays) {

@@ -13,9 +13,11 @@ namespace ftc {
 
 RunMetrics MakeRunMetrics(const Scenario& s) {
   const SimulationSpec& sim = s.simulation;
-  return RunMetrics(sim.tolerance_observer_velocity.value_or(sim.tolerance),
-                    sim.tolerance_observer_position.value_or(sim.tolerance),
-                    sim.tolerance_tracking.value_or(sim.tolerance), sim.steady_from.value_or(sim.duration * 5.0 / 6.0));
+  RunMetrics m(sim.tolerance_observer_velocity.value_or(sim.tolerance),
+               sim.tolerance_observer_position.value_or(sim.tolerance), sim.tolerance_tracking.value_or(sim.tolerance),
+               sim.steady_from.value_or(sim.duration * 5.0 / 6.0));
+  m.Offsets(FormationOffsets(s));
+  return m;
 }
 
 long long SampleEvery(const Scenario& s) {
@@ -140,6 +142,10 @@ nlohmann::json BuildSummary(const Scenario& s, const Design& d, const RunMetrics
     switches.push_back({{"period", k}, {"t", static_cast<double>(k) * s.Period()}, {"lambda_min", d.phase_lambda[p]}});
   }
   j["graph_switches"] = switches;
+  // followers[i].offset: tracking is judged on x_i - d_i - x0 (docs/formations.md); null
+  // without a formation.
+  const std::vector<double> offsets = FormationOffsets(s);
+  j["formation_offsets"] = offsets.empty() ? json(nullptr) : json(offsets);
   j["bound_paper"] = Bounds(d.bound_paper);
   auto slack = [](const std::optional<double>& t, double b) { return t ? json(b - *t) : json(nullptr); };
   j["slack"] = {{"observer_velocity", slack(tv, d.bound.observer_velocity)},
@@ -314,6 +320,8 @@ std::string FormatSettlingTable(const nlohmann::json& j) {
     }
     o << "   tol " << j["tolerance"][keys[r]].get<double>() << "\n";
   }
+  if (j.contains("formation_offsets") && !j["formation_offsets"].is_null())
+    o << "formation: s(e) is on the formation error x_i - d_i - x0 (followers[i].offset)\n";
   o << "bounds met (corrected): " << BoundsVerdict(j)
     << "   theorem conditions hold: " << (j["conditions_hold"].get<bool>() ? "yes" : "NO") << "\n";
   if (j["partial"].get<bool>()) o << "PARTIAL RUN: " << j["partial_reason"].get<std::string>() << "\n";

@@ -120,6 +120,22 @@ class LockstepEqualsSimulate(unittest.TestCase):
         self.assertIn("directed", s["bounds_met_reason"])
         self.assertFalse(s["conditions_hold"])
 
+    def test_formation_platoon(self):
+        # scenarios/formation-platoon.yaml: offsets d_i = -i m. The controllers act on x_i - d_i,
+        # the observers are untouched, and lock-step is still simulate's, bit for bit. Implicit at
+        # 1 kHz so that tracking settles within a short run (2000 periods).
+        lock = self.compare([os.path.join(SCENARIOS, "formation-platoon.yaml"), "--scheme", "implicit", "--period",
+                             "1e-3", "--dt", "1e-4", "--duration", "2", "--tolerance", "1e-2"])
+        s = lock.summary()
+        self.assertEqual(s["formation_offsets"], [-1.0, -2.0, -3.0, -4.0, -5.0])
+        self.assertIsNotNone(s["settling_time"]["tracking"])
+        # Independent of ftc's meters: the last row of trajectory.csv has x_i - x0 = d_i.
+        rows = read_file(os.path.join(lock.out, "trajectory.csv")).splitlines()
+        head, last = rows[0].split(","), [float(v) for v in rows[-1].split(",")]
+        col = {name: k for k, name in enumerate(head)}
+        for i in range(1, 6):
+            self.assertAlmostEqual(last[col["x%d" % i]] - last[col["x0"]], -float(i), delta=1e-2)
+
     def test_switching_schedule_of_three_graphs(self):
         lock = self.compare([], SWITCHING)
         # Each follower reads the union of its neighbours over the three graphs.

@@ -72,6 +72,21 @@ class Realtime(unittest.TestCase):
         log = read_file(os.path.join(r.out, "logs", "follower-2.log"))
         self.assertIn("subscribes to ftc/est/1 ftc/est/3 ftc/est/5 ftc/plant/2 ftc/leader", log)
 
+    def test_a_formation_converges_at_1khz(self):
+        # scenarios/formation-platoon.yaml (offsets d_i = -i m) in real time: tracking, judged on
+        # x_i - d_i - x0, settles, and the steady formation error stays at the sampled laws'
+        # chatter (about 2e-3 at 1 kHz without a formation, docs/dds.md).
+        r = FtcRun([os.path.join(SCENARIOS, "formation-platoon.yaml"), "--mode", "realtime", "--rate", "1000",
+                    "--duration", "2", "--tolerance", "1e-2"])
+        rc = r.wait(180)
+        self.assertEqual(rc, 0, r.stderr)
+        s = r.summary()
+        self.assertFalse(s["partial"], s.get("partial_reason"))
+        self.assertEqual(s["formation_offsets"], [-1.0, -2.0, -3.0, -4.0, -5.0])
+        self.assertIsNotNone(s["settling_time"]["tracking"])
+        self.assertLess(s["settling_time"]["tracking"], s["bound"]["tracking"])
+        self.assertLess(s["steady_state"]["position"], 1e-2, s["steady_state"])
+
     def test_a_cut_link_is_reported_and_the_followers_converge_again(self):
         # Follower 1 sends no estimate over [1.0, 1.5) s: the links 1 -> 3, 1 -> 4 and 1 -> 5 of the
         # paper's graph are cut for 0.5 s. 3 and 4 hear only 1, so they are cut off from the leader:

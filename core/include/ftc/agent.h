@@ -39,6 +39,9 @@ struct FollowerConfig {
   Scheme scheme = Scheme::kEuler;
   double controller_start = 0.0;  ///< T'_o; u = 0 before it
   double u0max = 0.0;             ///< the leader's input bound, m/s^2 (bounds late estimates' acceleration)
+  /// Formation offset d_i, m: the controller acts on (x_i - d_i) - xhat_i, so x_i -> x0 + d_i.
+  /// d_i = 0 computes x_i - 0 = x_i exactly: the paper's law, bit for bit.
+  double offset = 0.0;
 };
 
 FollowerConfig MakeFollowerConfig(const Scenario& s, const Design& d, const GraphModel& g, int i);

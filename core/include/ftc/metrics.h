@@ -11,6 +11,7 @@
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace ftc {
@@ -38,12 +39,15 @@ struct StepErrors {
   double observer_velocity = 0.0;
   double observer_position = 0.0;
   double tracking = 0.0;
-  double position = 0.0;  ///< max_i |x_i - x0|
+  double position = 0.0;  ///< max_i |x_i - d_i - x0| (d_i the formation offset, 0 by default)
   double velocity = 0.0;  ///< max_i |v_i - v0|
 };
 
 /// The errors over the followers present and judged (`judged`, index i-1; empty: all).
-StepErrors ComputeErrors(const StepRecord& r, const std::vector<bool>& judged = {});
+/// `offsets` (index i-1; empty: all 0) are the formation offsets d_i: follower i's position
+/// error is x_i - d_i - x0, computed in that order (x_i - 0 = x_i exactly).
+StepErrors ComputeErrors(const StepRecord& r, const std::vector<bool>& judged = {},
+                         const std::vector<double>& offsets = {});
 
 /// Non-finite or exploding (|value| > kDivergenceLimit) state or input, named with the agent
 /// and the time; empty when the record is sane.
@@ -86,6 +90,8 @@ class RunMetrics {
   void Add(const StepRecord& r);
   /// Judges only these followers (1..N), over the whole run: the others were lost during it.
   void JudgeOnly(const std::vector<int>& followers, int n);
+  /// The formation offsets d_i (index i-1): tracking is judged on x_i - d_i - x0.
+  void Offsets(std::vector<double> d) { offsets_ = std::move(d); }
   [[nodiscard]] const SettlingMeter& observer_velocity() const { return velocity_; }
   [[nodiscard]] const SettlingMeter& observer_position() const { return position_; }
   [[nodiscard]] const SettlingMeter& tracking() const { return tracking_; }
@@ -100,7 +106,8 @@ class RunMetrics {
   double steady_from_;
   SteadyState steady_;
   long long periods_ = 0;
-  std::vector<bool> judged_;  ///< index i-1; empty: every follower
+  std::vector<bool> judged_;     ///< index i-1; empty: every follower
+  std::vector<double> offsets_;  ///< index i-1; empty: every d_i = 0
 };
 
 }  // namespace ftc

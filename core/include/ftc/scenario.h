@@ -49,6 +49,9 @@ struct FollowerSpec {
   double vhat0 = 0.0;           ///< initial estimate of v0, m/s
   Signal disturbance;           ///< Delta_i(t), m/s^2
   std::optional<double> delta;  ///< declared |Delta_i| <= delta_i; default sup|Delta_i|
+  /// Formation offset d_i, m: follower i tracks x0 + d_i (docs/formations.md). The observer
+  /// still estimates the leader's (x0, v0); only the controller's error is shifted.
+  double offset = 0.0;
 };
 
 struct ObserverSpec {
@@ -119,6 +122,9 @@ Scenario PaperExample();
 /// states and 1e9 for controls (transients of the fixed-time laws stay far below), and never
 /// above the divergence limit of the metrics (1e12).
 PlausibleLimits PlausibleMagnitudes(const Scenario& s);
+
+/// The formation offsets d_i (index i-1), or empty when every one is 0 (no formation).
+std::vector<double> FormationOffsets(const Scenario& s);
 
 /// Range checks on a parsed scenario; each error names the field ("observer.rho.k: ...").
 std::vector<std::string> ValidateScenario(const Scenario& s);
