@@ -48,6 +48,7 @@ ftc_test(ftc_core_test
     tests/networked_simulator_test.cc
     tests/batch_test.cc
     tests/formation_test.cc
+    tests/axes_test.cc
     tests/verify_test.cc
   LIBS ftc_core
   LABELS unit)

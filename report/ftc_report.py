@@ -229,7 +229,97 @@ def figures(summary, c, n, out_dir):
     return files
 
 
+def dimension_of(summary):
+    """d of agents in R^d (docs/dimensions.md); 1 for the paper's scalar agents."""
+    return summary.get("dimension", 1)
+
+
+def axis_view(summary, c, a):
+    """Axis a (1-based) of a run in R^d as a scalar run: its columns under the scalar names
+    ("x1" for "x1_a") and its formation offsets, so that every scalar figure applies to it."""
+    view = {name[:-len("_%d" % a)]: col for name, col in c.items() if name.endswith("_%d" % a)}
+    view["t"] = c["t"]
+    one = dict(summary)
+    if summary.get("formation_offsets"):
+        one["formation_offsets"] = [d[a - 1] for d in summary["formation_offsets"]]
+    return one, view
+
+
 def max_errors(c, n, summary):
+    """Each error's max over the judged followers and, in R^d, over the axes (summary.json's
+    top-level errors)."""
+    d = dimension_of(summary)
+    if d == 1:
+        return max_errors_on_line(c, n, summary)
+    per_axis = [max_errors_on_line(view, n, one) for one, view in (axis_view(summary, c, a) for a in range(1, d + 1))]
+    return {k: np.max([m[k] for m in per_axis], axis=0) for k in KEYS}
+
+
+def figures_axes(summary, c, n, out_dir):
+    """Agents in R^d: the paths in the plane (or in space) with the formation at the end, each
+    axis's max errors, and the max over the axes."""
+    files = []
+    d = dimension_of(summary)
+    t = c["t"]
+    colors = agent_colors(n)
+    title = title_of(summary)
+    fig = plt.figure(figsize=(8, 8))
+    a3 = fig.add_subplot(projection="3d") if d == 3 else fig.add_subplot()
+    comp = lambda name: [c["%s_%d" % (name, a)] for a in range(1, d + 1)]
+    for i in range(1, n + 1):
+        p = comp("x%d" % i)
+        a3.plot(*p, color=colors[i - 1], lw=1, label="agent %d" % i)
+        a3.scatter(*[q[-1:] for q in p], color=colors[i - 1], s=30)
+    leader = comp("x0")
+    a3.plot(*leader, "k--", lw=1.5, label="leader")
+    a3.scatter(*[q[-1:] for q in leader], color="k", marker="*", s=120)
+    ends = [[c["x%d_%d" % (i, a)][-1] for a in range(1, d + 1)] for i in range(1, n + 1)]
+    if summary.get("formation_offsets") and n > 2:  # the formation's outline at the end
+        ring = ends + ends[:1]
+        a3.plot(*[[p[a] for p in ring] for a in range(d)], color="0.5", lw=1, ls=":")
+    a3.set_xlabel("x_1 [m]")
+    a3.set_ylabel("x_2 [m]")
+    if d == 3:
+        a3.set_zlabel("x_3 [m]")
+    else:
+        a3.set_aspect("equal", adjustable="datalim")
+    a3.set_title("Paths in %s; dots: t = %.3g s — %s" % ("space" if d == 3 else "the plane", t[-1], title))
+    a3.grid(alpha=0.3)
+    a3.legend(ncol=2, loc="best")
+    save(fig, out_dir, "paths", files)
+
+    fig, ax = plt.subplots(d, 3, figsize=(15, 3.2 * d), sharex=True, squeeze=False)
+    for a in range(1, d + 1):
+        one, view = axis_view(summary, c, a)
+        m = max_errors_on_line(view, n, one)
+        for col, key in enumerate(KEYS):
+            axx = ax[a - 1][col]
+            axx.semilogy(t, np.maximum(m[key], 1e-16), lw=1)
+            axx.axhline(summary["tolerance"][key], color="k", ls="--", lw=0.8)
+            axx.axvline(summary["bound"][key], color="k", ls=":", lw=1)
+            settle = summary["axes"][a - 1]["settling_time"][key]
+            if settle is not None:
+                axx.axvline(settle, color="C3", lw=1)
+            axx.set_title("axis %d: %s" % (a, LABELS[key]))
+            axx.grid(alpha=0.3, which="both")
+    for axx in ax[-1]:
+        axx.set_xlabel("t [s]")
+    fig.suptitle("Max error over agents per axis; dashed: tolerance, dotted: bound, red: settling — " + title)
+    save(fig, out_dir, "axes_errors", files)
+
+    fig, a = plt.subplots(figsize=(10, 5))
+    for key, m in max_errors(c, n, summary).items():
+        a.semilogy(t, np.maximum(m, 1e-16), lw=1, label=LABELS[key])
+    a.set_xlabel("t [s]")
+    a.set_ylabel("max over agents and axes (log)")
+    a.set_title("Max error over agents and axes — " + title)
+    a.grid(alpha=0.3, which="both")
+    a.legend()
+    save(fig, out_dir, "max_error", files)
+    return files
+
+
+def max_errors_on_line(c, n, summary):
     """Max over the judged followers (summary.json's judged_followers when some were lost
     during the run: the others have no data, nan, after that); tracking on the formation error."""
     idx = summary.get("judged_followers") or range(1, n + 1)
@@ -427,7 +517,7 @@ def main():
             return 2
         out_dir = os.path.join(d, "report")
         os.makedirs(out_dir, exist_ok=True)
-        files = figures(summary, cols, n, out_dir)
+        files = (figures_axes if dimension_of(summary) > 1 else figures)(summary, cols, n, out_dir)
         with open(os.path.join(d, "report.html"), "w") as f:
             f.write(html_report(d, summary, files, out_dir))
         say("wrote %s/report.html and %d figures (PNG, SVG, PDF) in %s" % (d, len(files), out_dir))

@@ -271,11 +271,103 @@ void ReadTriple(Reader& r, const YAML::Node& n, const std::string& path, double 
   for (std::size_t i = 0; i < 3; ++i) r.Number(n[i], path + "[" + std::to_string(i + 1) + "]", &out[i]);
 }
 
+/// One axis's entry of a per-axis key (dimension: d, docs/dimensions.md): where d = 1 the value
+/// itself; where d > 1 entry a+1 of a list of d values, or, for a bound (`for_all`), one value
+/// that serves every axis. A wrong shape is reported once, at axis 0. `*where` gets the path of
+/// the entry ("followers[2].x[3]"). Undefined when the key is absent or of the wrong shape.
+YAML::Node AxisValue(Reader& r, const YAML::Node& m, const std::string& path, const std::string& key, int d, int a,
+                     bool for_all, std::string* where) {
+  const YAML::Node n = m[key];
+  *where = Reader::Sub(path, key);
+  if (!n.IsDefined() || n.IsNull() || d == 1) return n;
+  if (n.IsSequence()) {
+    if (n.size() == static_cast<std::size_t>(d)) {
+      *where += "[" + std::to_string(a + 1) + "]";
+      return n[static_cast<std::size_t>(a)];
+    }
+    if (a == 0)
+      r.Error(*where, n,
+              "expected a list of " + std::to_string(d) + " values, one per axis (dimension: " + std::to_string(d) +
+                  "), got " + std::to_string(n.size()));
+    return YAML::Node(YAML::NodeType::Undefined);
+  }
+  if (for_all && n.IsScalar()) return n;
+  if (a == 0)
+    r.Error(*where, n,
+            "expected a list of " + std::to_string(d) + " values, one per axis (dimension: " + std::to_string(d) + ")");
+  return YAML::Node(YAML::NodeType::Undefined);
+}
+
+void AxisNumber(Reader& r, const YAML::Node& m, const std::string& path, const std::string& key, int d, int a,
+                bool required, double* out) {
+  if (!m[key].IsDefined() || m[key].IsNull()) {
+    if (required && a == 0) r.Error(Reader::Sub(path, key), m, "missing (required)");
+    return;
+  }
+  std::string where;
+  const YAML::Node n = AxisValue(r, m, path, key, d, a, false, &where);
+  if (n.IsDefined()) r.Number(n, where, out);
+}
+
+void AxisBound(Reader& r, const YAML::Node& m, const std::string& path, const std::string& key, int d, int a,
+               std::optional<double>* out) {
+  std::string where;
+  const YAML::Node n = AxisValue(r, m, path, key, d, a, true, &where);
+  if (!n.IsDefined() || n.IsNull()) return;
+  double v = 0.0;
+  if (r.Number(n, where, &v)) *out = v;
+}
+
+void AxisSignal(Reader& r, const YAML::Node& m, const std::string& path, const std::string& key, int d, int a,
+                Signal* out) {
+  std::string where;
+  const YAML::Node n = AxisValue(r, m, path, key, d, a, false, &where);
+  ReadSignal(r, n, where, out);
+}
+
+/// The leader block, axis a of d.
+void ReadLeaderAxis(Reader& r, const YAML::Node& l, int d, int a, LeaderSpec* out) {
+  AxisNumber(r, l, "leader", "x", d, a, d > 1, &out->x0);  // no default position in the plane
+  AxisNumber(r, l, "leader", "v", d, a, d > 1, &out->v0);
+  if (d > 1 && !l["input"].IsDefined()) {
+    if (a == 0) r.Error("leader.input", l, "missing (required where dimension > 1: one signal per axis)");
+  } else {
+    AxisSignal(r, l, "leader", "input", d, a, &out->input);
+  }
+  AxisBound(r, l, "leader", "u_max", d, a, &out->u_max);
+}
+
+/// Follower fp's entry, axis a of d. The initial state and estimate have no default: a
+/// follower that leaves one out would silently start at 0.
+void ReadFollowerAxis(Reader& r, const YAML::Node& f, const std::string& fp, int d, int a, FollowerSpec* out) {
+  AxisNumber(r, f, fp, "x", d, a, true, &out->x0);
+  AxisNumber(r, f, fp, "v", d, a, true, &out->v0);
+  AxisNumber(r, f, fp, "xhat", d, a, true, &out->xhat0);
+  AxisNumber(r, f, fp, "vhat", d, a, true, &out->vhat0);
+  AxisSignal(r, f, fp, "disturbance", d, a, &out->disturbance);
+  AxisBound(r, f, fp, "delta", d, a, &out->delta);
+  AxisNumber(r, f, fp, "offset", d, a, false, &out->offset);  // default 0: no formation
+}
+
+/// `dimension`: 1 (the paper's scalar agents, the default) to kMaxDimension.
+int ReadDimension(Reader& r, const YAML::Node& root) {
+  const YAML::Node n = root["dimension"];
+  if (!n.IsDefined() || n.IsNull()) return 1;
+  int d = 0;
+  if (!n.IsScalar() || !YAML::convert<int>::decode(n, d) || d < 1 || d > kMaxDimension) {
+    r.Error("dimension", n,
+            "expected 1, 2 or 3 (agents on a line, in the plane, in space), got '" +
+                (n.IsScalar() ? n.Scalar() : std::string("a collection")) + "'");
+    return 1;
+  }
+  return d;
+}
+
 Scenario ParseRoot(Reader& r, const YAML::Node& root) {
   Scenario s = PaperExample();  // defaults for every parameter block
   if (!r.Map(root, "",
-             {"name", "protocol", "leader", "followers", "graph", "observer", "controller", "non_autonomous",
-              "simulation"}))
+             {"name", "protocol", "dimension", "leader", "followers", "graph", "observer", "controller",
+              "non_autonomous", "simulation"}))
     return s;
   if (root["name"].IsDefined()) r.String(root["name"], "name", &s.name);
   if (root["protocol"].IsDefined()) {
@@ -289,13 +381,13 @@ Scenario ParseRoot(Reader& r, const YAML::Node& root) {
         r.Error("protocol", root["protocol"], "unknown protocol '" + p + "' (autonomous or non-autonomous)");
     }
   }
-  if (const YAML::Node l = root["leader"]; l.IsDefined()) {
-    if (r.Map(l, "leader", {"x", "v", "input", "u_max"})) {
-      r.OptNumber(l, "leader", "x", &s.leader.x0);
-      r.OptNumber(l, "leader", "v", &s.leader.v0);
-      ReadSignal(r, l["input"], "leader.input", &s.leader.input);
-      r.OptNumber(l, "leader", "u_max", &s.leader.u_max);
-    }
+  const int dim = ReadDimension(r, root);
+  s.extra_axes.assign(static_cast<std::size_t>(dim - 1), AxisSpec{});
+  const YAML::Node l = root["leader"];
+  if (dim > 1 && !l.IsDefined()) r.Error("leader", root, "missing (required where dimension > 1)");
+  if (l.IsDefined() && r.Map(l, "leader", {"x", "v", "input", "u_max"})) {
+    for (int a = 0; a < dim; ++a)
+      ReadLeaderAxis(r, l, dim, a, a == 0 ? &s.leader : &s.extra_axes[static_cast<std::size_t>(a - 1)].leader);
   }
   // Graph and followers have no defaults once given: a file that sets one must set both.
   const YAML::Node g = root["graph"];
@@ -311,6 +403,7 @@ Scenario ParseRoot(Reader& r, const YAML::Node& root) {
     r.graph_unread = true;
     return s;
   }
+  if (dim > 1 && !fs.IsDefined()) r.Error("followers", root, "missing (required where dimension > 1)");
   if (fs.IsDefined()) {
     s.followers.clear();
     if (!fs.IsSequence() || fs.size() == 0) {
@@ -320,19 +413,13 @@ Scenario ParseRoot(Reader& r, const YAML::Node& root) {
       for (std::size_t i = 0; i < fs.size(); ++i) {
         const std::string fp = "followers[" + std::to_string(i + 1) + "]";
         r.Line(fp, fs[i]);
-        FollowerSpec f;
+        std::vector<FollowerSpec> f(static_cast<std::size_t>(dim));
         if (r.Map(fs[i], fp, {"x", "v", "xhat", "vhat", "disturbance", "delta", "offset"})) {
-          // The initial state and estimate have no default: a follower that leaves one out
-          // would silently start at 0.
-          r.ReqNumber(fs[i], fp, "x", &f.x0);
-          r.ReqNumber(fs[i], fp, "v", &f.v0);
-          r.ReqNumber(fs[i], fp, "xhat", &f.xhat0);
-          r.ReqNumber(fs[i], fp, "vhat", &f.vhat0);
-          ReadSignal(r, fs[i]["disturbance"], fp + ".disturbance", &f.disturbance);
-          r.OptNumber(fs[i], fp, "delta", &f.delta);
-          r.OptNumber(fs[i], fp, "offset", &f.offset);  // default 0: no formation
+          for (int a = 0; a < dim; ++a) ReadFollowerAxis(r, fs[i], fp, dim, a, &f[static_cast<std::size_t>(a)]);
         }
-        s.followers.push_back(f);
+        s.followers.push_back(f[0]);
+        for (int a = 1; a < dim; ++a)
+          s.extra_axes[static_cast<std::size_t>(a - 1)].followers.push_back(f[static_cast<std::size_t>(a)]);
       }
     }
   }
@@ -531,24 +618,52 @@ std::string ScenarioToYaml(const Scenario& s) {
   e << YAML::BeginMap;
   KV(e, "name", s.name);
   KV(e, "protocol", ProtocolName(s.protocol));
+  const int dim = s.dimension();
+  if (dim > 1) KV(e, "dimension", dim);
+  std::vector<Scenario> axes;
+  for (int a = 0; a < dim; ++a) axes.push_back(AxisScenario(s, a));
+  // A per-axis key: the value where d = 1, a flow list of d values where d > 1.
+  const auto per_axis = [&](const char* k, const auto& get) {
+    e << YAML::Key << k << YAML::Value;
+    if (dim == 1) {
+      e << get(axes[0]);
+      return;
+    }
+    e << YAML::Flow << YAML::BeginSeq;
+    for (const Scenario& x : axes) e << get(x);
+    e << YAML::EndSeq;
+  };
+  const auto per_axis_signal = [&](const char* k, const auto& get) {
+    e << YAML::Key << k << YAML::Value;
+    if (dim > 1) e << YAML::BeginSeq;
+    for (const Scenario& x : axes) EmitSignal(e, get(x));
+    if (dim > 1) e << YAML::EndSeq;
+  };
+  // Optional bounds: written where given on every axis (the parser takes one value for all).
+  const auto per_axis_opt = [&](const char* k, const auto& get) {
+    for (const Scenario& x : axes)
+      if (!get(x)) return;
+    per_axis(k, [&](const Scenario& x) { return *get(x); });
+  };
   e << YAML::Key << "leader" << YAML::Value << YAML::BeginMap;
-  KV(e, "x", s.leader.x0);
-  KV(e, "v", s.leader.v0);
-  e << YAML::Key << "input" << YAML::Value;
-  EmitSignal(e, s.leader.input);
-  KVOpt(e, "u_max", s.leader.u_max);
+  per_axis("x", [](const Scenario& x) { return x.leader.x0; });
+  per_axis("v", [](const Scenario& x) { return x.leader.v0; });
+  per_axis_signal("input", [](const Scenario& x) -> const Signal& { return x.leader.input; });
+  per_axis_opt("u_max", [](const Scenario& x) { return x.leader.u_max; });
   e << YAML::EndMap;
   e << YAML::Key << "followers" << YAML::Value << YAML::BeginSeq;
-  for (const auto& f : s.followers) {
+  for (std::size_t i = 0; i < s.followers.size(); ++i) {
+    const auto f = [i](const Scenario& x) -> const FollowerSpec& { return x.followers[i]; };
     e << YAML::BeginMap;
-    KV(e, "x", f.x0);
-    KV(e, "v", f.v0);
-    KV(e, "xhat", f.xhat0);
-    KV(e, "vhat", f.vhat0);
-    e << YAML::Key << "disturbance" << YAML::Value;
-    EmitSignal(e, f.disturbance);
-    KVOpt(e, "delta", f.delta);
-    if (f.offset != 0.0) KV(e, "offset", f.offset);
+    per_axis("x", [&](const Scenario& x) { return f(x).x0; });
+    per_axis("v", [&](const Scenario& x) { return f(x).v0; });
+    per_axis("xhat", [&](const Scenario& x) { return f(x).xhat0; });
+    per_axis("vhat", [&](const Scenario& x) { return f(x).vhat0; });
+    per_axis_signal("disturbance", [&](const Scenario& x) -> const Signal& { return f(x).disturbance; });
+    per_axis_opt("delta", [&](const Scenario& x) { return f(x).delta; });
+    bool formation = false;
+    for (const Scenario& x : axes) formation = formation || f(x).offset != 0.0;
+    if (formation) per_axis("offset", [&](const Scenario& x) { return f(x).offset; });
     e << YAML::EndMap;
   }
   e << YAML::EndSeq;

@@ -191,6 +191,54 @@ TEST(ScenarioYaml, FormationOffsetsAreReadCheckedAndWrittenBack) {
   EXPECT_NE(e.find("followers[2].offset"), std::string::npos) << e;
 }
 
+TEST(ScenarioYaml, AgentsInThePlaneAreReadCheckedAndWrittenBack) {
+  const std::string graph = "graph:\n  edges: [[1, 2]]\n  leader_links: {1: 1}\n";
+  const std::string leader =
+      "dimension: 2\nleader:\n  x: [1.0, -2.0]\n  v: [0.5, 0.0]\n  input: [{type: sine, amplitude: 1.0, omega: 2.0}, "
+      "0.25]\n"
+      "  u_max: 1.0\n";
+  const Scenario s =
+      ParseScenario(leader +
+                        "followers:\n  - {x: [0, 1], v: [0, 0], xhat: [0, 0], vhat: [0, 0], delta: [0.1, 0.2],"
+                        " offset: [1.5, -1.5], disturbance: [0.1, -0.2]}\n"
+                        "  - {x: [3, 4], v: [0, 0], xhat: [0, 0], vhat: [0, 0]}\n" +
+                        graph,
+                    "plane");
+  ASSERT_EQ(s.dimension(), 2);
+  const Scenario y = AxisScenario(s, 1);
+  EXPECT_EQ(s.leader.x0, 1.0);
+  EXPECT_EQ(y.leader.x0, -2.0);
+  EXPECT_EQ(y.leader.input.kind, Signal::Kind::kConstant);
+  EXPECT_EQ(y.leader.input.value, 0.25);
+  EXPECT_EQ(y.leader.u_max.value(), 1.0);  // one bound for every axis
+  EXPECT_EQ(s.followers[0].delta.value(), 0.1);
+  EXPECT_EQ(y.followers[0].delta.value(), 0.2);
+  EXPECT_EQ(y.followers[0].offset, -1.5);
+  EXPECT_EQ(y.followers[0].disturbance.value, -0.2);
+  EXPECT_EQ(y.followers[1].x0, 4.0);
+  const Scenario back = ParseScenario(ScenarioToYaml(s), "roundtrip");
+  ASSERT_EQ(back.dimension(), 2);
+  EXPECT_EQ(AxisScenario(back, 1).followers[1].x0, 4.0);
+  EXPECT_EQ(AxisScenario(back, 1).followers[0].offset, -1.5);
+  EXPECT_EQ(AxisScenario(back, 1).leader.input.value, 0.25);
+  // Every shape error in one pass, each with its key, its axis and its line.
+  const std::string e = ErrorsOf(
+      "dimension: 2\nleader:\n  x: [1.0]\n  v: 3.0\n  input: {type: sine}\n"
+      "followers:\n  - {x: [0, 1], v: [0, 0], xhat: [0, bad], vhat: [0, 0]}\n"
+      "  - {x: [3, 4], v: [0, 0], vhat: [0, 0]}\n" +
+      graph);
+  EXPECT_NE(e.find("leader.x: expected a list of 2 values, one per axis (dimension: 2), got 1 (line 3)"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("leader.v: expected a list of 2 values, one per axis (dimension: 2) (line 4)"), std::string::npos)
+      << e;
+  EXPECT_NE(e.find("leader.input: expected a list of 2 values"), std::string::npos) << e;
+  EXPECT_NE(e.find("followers[1].xhat[2]: expected a number, got 'bad' (line 7)"), std::string::npos) << e;
+  EXPECT_NE(e.find("followers[2].xhat: missing (required)"), std::string::npos) << e;
+  EXPECT_NE(ErrorsOf("dimension: 4\n").find("dimension: expected 1, 2 or 3"), std::string::npos);
+  EXPECT_NE(ErrorsOf("dimension: 2\n").find("leader: missing (required where dimension > 1)"), std::string::npos);
+}
+
 TEST(ScenarioYaml, SignalsAreParsedAndChecked) {
   const Scenario s = ParseScenario(
       "leader:\n  input: {type: piecewise, segments: [{value: 1, until: 0.5}, {value: -1}]}\n  u_max: 1\n", "t");

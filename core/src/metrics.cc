@@ -49,6 +49,16 @@ void RunMetrics::JudgeOnly(const std::vector<int>& followers, int n) {
   }
 }
 
+void RunMetrics::Merge(const RunMetrics& o) {
+  velocity_.Merge(o.velocity_);
+  position_.Merge(o.position_);
+  tracking_.Merge(o.tracking_);
+  steady_.position = std::max(steady_.position, o.steady_.position);
+  steady_.velocity = std::max(steady_.velocity, o.steady_.velocity);
+  steady_.position_estimate = std::max(steady_.position_estimate, o.steady_.position_estimate);
+  steady_.velocity_estimate = std::max(steady_.velocity_estimate, o.steady_.velocity_estimate);
+}
+
 void RunMetrics::Add(const StepRecord& r) {
   const StepErrors e = ComputeErrors(r, judged_, offsets_);
   velocity_.Add(r.k, e.observer_velocity);

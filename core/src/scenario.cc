@@ -42,6 +42,17 @@ Scenario PaperExample() {
   return s;
 }
 
+Scenario AxisScenario(const Scenario& s, int a) {
+  Scenario out = s;
+  out.extra_axes.clear();
+  if (a > 0) {
+    const AxisSpec& axis = s.extra_axes.at(static_cast<std::size_t>(a - 1));
+    out.leader = axis.leader;
+    out.followers = axis.followers;
+  }
+  return out;
+}
+
 std::vector<double> FormationOffsets(const Scenario& s) {
   std::vector<double> d;
   bool any = false;
@@ -92,6 +103,27 @@ class Checker {
   }
   std::vector<std::string> errors;
 };
+
+/// One axis's states, signals and bounds; `a` >= 0 names the axis's entry of each d-vector
+/// ("leader.x[2]"), -1 the scalar key of d = 1 ("leader.x").
+void CheckAxis(Checker& c, const LeaderSpec& leader, const std::vector<FollowerSpec>& followers, int a) {
+  const auto key = [a](const std::string& k) { return a < 0 ? k : k + "[" + std::to_string(a + 1) + "]"; };
+  c.Finite(leader.x0, key("leader.x"));
+  c.Finite(leader.v0, key("leader.v"));
+  for (const auto& e : ValidateSignal(leader.input, key("leader.input"))) c.errors.push_back(e);
+  if (leader.u_max) c.NonNegative(*leader.u_max, key("leader.u_max"));
+  for (std::size_t i = 0; i < followers.size(); ++i) {
+    const std::string f = "followers[" + std::to_string(i + 1) + "]";
+    const FollowerSpec& fs = followers[i];
+    c.Finite(fs.x0, key(f + ".x"));
+    c.Finite(fs.v0, key(f + ".v"));
+    c.Finite(fs.xhat0, key(f + ".xhat"));
+    c.Finite(fs.vhat0, key(f + ".vhat"));
+    c.Finite(fs.offset, key(f + ".offset"));
+    for (const auto& e : ValidateSignal(fs.disturbance, key(f + ".disturbance"))) c.errors.push_back(e);
+    if (fs.delta) c.NonNegative(*fs.delta, key(f + ".delta"));
+  }
+}
 }  // namespace
 
 std::vector<std::string> ValidateScenario(const Scenario& s) {
@@ -107,20 +139,18 @@ std::vector<std::string> ValidateScenario(const Scenario& s) {
     c.errors.push_back("followers: " + std::to_string(s.followers.size()) +
                        " followers given but the graph has N = " + std::to_string(s.graph.n));
   }
-  c.Finite(s.leader.x0, "leader.x");
-  c.Finite(s.leader.v0, "leader.v");
-  for (const auto& e : ValidateSignal(s.leader.input, "leader.input")) c.errors.push_back(e);
-  if (s.leader.u_max) c.NonNegative(*s.leader.u_max, "leader.u_max");
-  for (std::size_t i = 0; i < s.followers.size(); ++i) {
-    const std::string f = "followers[" + std::to_string(i + 1) + "]";
-    const FollowerSpec& fs = s.followers[i];
-    c.Finite(fs.x0, f + ".x");
-    c.Finite(fs.v0, f + ".v");
-    c.Finite(fs.xhat0, f + ".xhat");
-    c.Finite(fs.vhat0, f + ".vhat");
-    c.Finite(fs.offset, f + ".offset");
-    for (const auto& e : ValidateSignal(fs.disturbance, f + ".disturbance")) c.errors.push_back(e);
-    if (fs.delta) c.NonNegative(*fs.delta, f + ".delta");
+  if (s.dimension() > kMaxDimension) {
+    c.errors.push_back("dimension: at most " + std::to_string(kMaxDimension) + " (got " +
+                       std::to_string(s.dimension()) + ")");
+  }
+  for (int a = 0; a < s.dimension(); ++a) {
+    const Scenario axis = AxisScenario(s, a);
+    if (a > 0 && axis.followers.size() != s.followers.size()) {
+      c.errors.push_back("followers: axis " + std::to_string(a + 1) + " has " + std::to_string(axis.followers.size()) +
+                         " followers, axis 1 has " + std::to_string(s.followers.size()));
+      continue;
+    }
+    CheckAxis(c, axis.leader, axis.followers, s.dimension() > 1 ? a : -1);
   }
   c.Pqk(s.observer.rho, "observer");
   c.Positive(s.observer.deadline_velocity, "observer.deadline_velocity");

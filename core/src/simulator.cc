@@ -6,69 +6,127 @@
 
 namespace ftc {
 
-SimulationResult Simulate(const Scenario& s, const Design& d, const GraphModel& g, StepSink& sink,
-                          const std::function<bool()>& should_stop) {
-  const int n = g.n;
-  const double h = s.Period();
-  const int substeps = s.SubSteps();
-  const long long steps = s.Steps();
-  // One plan per follower: the configuration of each phase of the graph's schedule (one phase
-  // without a schedule), in force from its first period on.
-  std::vector<FollowerPlan> plans;
-  plans.reserve(n);
-  const std::vector<GraphModel> models = ScheduleModels(s, g);
-  for (int i = 1; i <= n; ++i) plans.push_back(MakeFollowerPlan(s, d, models, i));
-  std::vector<double> x(n), v(n), xh(n), vh(n), u(n), xh_next(n), vh_next(n);
-  for (int i = 0; i < n; ++i) {
-    x[i] = s.followers[i].x0;
-    v[i] = s.followers[i].v0;
-    xh[i] = s.followers[i].xhat0;
-    vh[i] = s.followers[i].vhat0;
+namespace {
+
+/// One scalar problem (one axis) of the in-process loop, one period at a time.
+class AxisLoop {
+ public:
+  AxisLoop(const Scenario& s, const Design& d, const GraphModel& g)
+      : s_(s), n_(g.n), h_(s.Period()), substeps_(s.SubSteps()) {
+    // One plan per follower: the configuration of each phase of the graph's schedule (one
+    // phase without a schedule), in force from its first period on.
+    plans_.reserve(static_cast<std::size_t>(n_));
+    const std::vector<GraphModel> models = ScheduleModels(s, g);
+    for (int i = 1; i <= n_; ++i) plans_.push_back(MakeFollowerPlan(s, d, models, i));
+    for (auto* a : {&x_, &v_, &xh_, &vh_, &u_, &xh_next_, &vh_next_}) a->resize(static_cast<std::size_t>(n_));
+    for (int i = 0; i < n_; ++i) {
+      x_[i] = s.followers[i].x0;
+      v_[i] = s.followers[i].v0;
+      xh_[i] = s.followers[i].xhat0;
+      vh_[i] = s.followers[i].vhat0;
+    }
+    leader_ = {s.leader.x0, s.leader.v0};
   }
-  PlantState leader{s.leader.x0, s.leader.v0};
-  std::vector<NeighbourEstimate> nb;
+
+  /// Period k: every follower steps from period-k values (Jacobi across agents); the record
+  /// holds the state at t_k and u^k.
+  StepRecord Step(long long k) {
+    const double t = static_cast<double>(k) * h_;
+    u0_ = LeaderInput(s_, t);
+    for (int i = 0; i < n_; ++i) {
+      const FollowerConfig& c = plans_[i].At(k);
+      nb_.clear();
+      for (const Neighbour& m : c.neighbours) nb_.push_back({m.weight, xh_[m.j - 1], vh_[m.j - 1]});
+      FollowerInput in;
+      in.plant = {x_[i], v_[i]};
+      in.own = {xh_[i], vh_[i]};
+      in.neighbours = nb_.data();
+      in.neighbour_count = nb_.size();
+      in.leader = leader_;
+      const FollowerOutput out = FollowerStep(c, in, t, h_);
+      xh_next_[i] = out.next.xhat;
+      vh_next_[i] = out.next.vhat;
+      u_[i] = out.u;
+    }
+    return {k, t, leader_.x, leader_.v, u0_, n_, x_.data(), v_.data(), xh_.data(), vh_.data(), u_.data()};
+  }
+
+  /// The plant over [t_k, t_{k+1}) under the inputs of Step(k).
+  void Advance(long long k) {
+    const double t = static_cast<double>(k) * h_;
+    leader_ = PlantAdvance(leader_, u0_, nullptr, t, h_, substeps_);
+    for (int i = 0; i < n_; ++i) {
+      const PlantState p = PlantAdvance({x_[i], v_[i]}, u_[i], &s_.followers[i].disturbance, t, h_, substeps_);
+      x_[i] = p.x;
+      v_[i] = p.v;
+    }
+    xh_.swap(xh_next_);
+    vh_.swap(vh_next_);
+  }
+
+ private:
+  const Scenario& s_;
+  int n_;
+  double h_;
+  int substeps_;
+  std::vector<FollowerPlan> plans_;
+  std::vector<double> x_, v_, xh_, vh_, u_, xh_next_, vh_next_;
+  std::vector<NeighbourEstimate> nb_;
+  PlantState leader_;
+  double u0_ = 0.0;
+};
+
+/// The period loop over d axes, each its own AxisLoop: deliver(records) per period.
+template <typename Deliver>
+SimulationResult Run(const std::vector<Scenario>& axes, const std::vector<Design>& designs, const GraphModel& g,
+                     const Deliver& deliver, const std::function<bool()>& should_stop) {
+  std::vector<AxisLoop> loops;
+  loops.reserve(axes.size());
+  for (std::size_t a = 0; a < axes.size(); ++a) loops.emplace_back(axes[a], designs[a], g);
+  std::vector<StepRecord> records(axes.size());
+  const long long steps = axes.front().Steps();
   SimulationResult result;
   for (long long k = 0; k <= steps; ++k) {
-    const double t = static_cast<double>(k) * h;
-    const double u0 = LeaderInput(s, t);
-    for (int i = 0; i < n; ++i) {
-      const FollowerConfig& c = plans[i].At(k);
-      nb.clear();
-      for (const Neighbour& m : c.neighbours) nb.push_back({m.weight, xh[m.j - 1], vh[m.j - 1]});
-      FollowerInput in;
-      in.plant = {x[i], v[i]};
-      in.own = {xh[i], vh[i]};
-      in.neighbours = nb.data();
-      in.neighbour_count = nb.size();
-      in.leader = leader;
-      const FollowerOutput out = FollowerStep(c, in, t, h);
-      xh_next[i] = out.next.xhat;
-      vh_next[i] = out.next.vhat;
-      u[i] = out.u;
+    for (std::size_t a = 0; a < loops.size(); ++a) {
+      records[a] = loops[a].Step(k);
+      if (auto why = FindDivergence(records[a])) {
+        result.stop_reason = *why + (axes.size() > 1 ? " (axis " + std::to_string(a + 1) + ")" : "");
+        return result;
+      }
     }
-    StepRecord r{k, t, leader.x, leader.v, u0, n, x.data(), v.data(), xh.data(), vh.data(), u.data()};
-    if (auto why = FindDivergence(r)) {
-      result.stop_reason = *why;
-      return result;
-    }
-    sink.OnStep(r);
+    deliver(records);
     ++result.periods;
     if (k == steps) break;
     if (should_stop && (k & 1023) == 0 && should_stop()) {
-      result.stop_reason = "stopped by signal at t = " + std::to_string(t) + " s";
+      result.stop_reason = "stopped by signal at t = " + std::to_string(records[0].t) + " s";
       return result;
     }
-    leader = PlantAdvance(leader, u0, nullptr, t, h, substeps);
-    for (int i = 0; i < n; ++i) {
-      const PlantState p = PlantAdvance({x[i], v[i]}, u[i], &s.followers[i].disturbance, t, h, substeps);
-      x[i] = p.x;
-      v[i] = p.v;
-    }
-    xh.swap(xh_next);
-    vh.swap(vh_next);
+    for (std::size_t a = 0; a < loops.size(); ++a) loops[a].Advance(k);
   }
   result.completed = true;
   return result;
+}
+
+}  // namespace
+
+SimulationResult Simulate(const Scenario& s, const Design& d, const GraphModel& g, StepSink& sink,
+                          const std::function<bool()>& should_stop) {
+  return Run(
+      {s}, {d}, g, [&sink](const std::vector<StepRecord>& r) { sink.OnStep(r[0]); }, should_stop);
+}
+
+SimulationResult SimulateAxes(const Scenario& s, const std::vector<Design>& designs, const GraphModel& g,
+                              AxesSink& sink, const std::function<bool()>& should_stop) {
+  std::vector<Scenario> axes;
+  for (int a = 0; a < s.dimension(); ++a) axes.push_back(AxisScenario(s, a));
+  return Run(
+      axes, designs, g, [&sink](const std::vector<StepRecord>& r) { sink.OnStep(r); }, should_stop);
+}
+
+std::vector<Design> ComputeAxisDesigns(const Scenario& s, const GraphModel& g) {
+  std::vector<Design> d;
+  for (int a = 0; a < s.dimension(); ++a) d.push_back(ComputeDesign(AxisScenario(s, a), g));
+  return d;
 }
 
 }  // namespace ftc

@@ -126,7 +126,11 @@ void AddNodeOptions(CLI::App& app, NodeOptions& o) {
 }
 
 Scenario LoadRunScenario(const NodeOptions& o) {
-  return LoadScenarioFile(o.run_dir + "/scenario.yaml");
+  Scenario s = LoadScenarioFile(o.run_dir + "/scenario.yaml");
+  if (s.dimension() > 1)  // the messages carry one axis (docs/dimensions.md); never run axis 1 alone
+    throw std::runtime_error(o.run_dir + "/scenario.yaml: dimension " + std::to_string(s.dimension()) +
+                             ": agents in the plane or in space run in 'ftc simulate' only so far");
+  return s;
 }
 
 NodeRuntime::NodeRuntime(const NodeOptions& o, int agent, std::string name, int n_agents)

@@ -48,6 +48,9 @@ int RunCollect(const std::string& dir, bool quiet) {
   const RunFacts run = ReadRunJson(dir);
   const std::string& mode = run.mode;
   const Scenario s = LoadScenarioFile(dir + "/scenario.yaml");  // the run's own, period included
+  if (s.dimension() > 1)
+    throw std::runtime_error(dir + "/scenario.yaml: dimension " + std::to_string(s.dimension()) +
+                             ": 'ftc run' records one axis; agents in R^d run in 'ftc simulate' only so far");
   for (int i : run.lost) {
     if (i < 1 || i > s.n())
       throw std::runtime_error(dir + "/run.json: lost follower " + std::to_string(i) + " is not one of 1.." +

@@ -217,6 +217,17 @@ int Validate(const CommandLine& c) {
   return kExitOk;
 }
 
+/// Agents in R^d run in `ftc simulate` only so far (docs/dimensions.md): the other commands
+/// say so instead of running axis 1 alone.
+bool LineOnly(const ftc::Scenario& s, const char* command) {
+  if (s.dimension() == 1) return true;
+  Logf(Level::kError,
+       "ftc %s: dimension %d: agents in the plane or in space run in 'ftc simulate' only so far (the DDS "
+       "messages, records and batched lanes carry one axis; docs/dimensions.md)",
+       command, s.dimension());
+  return false;
+}
+
 int Verify(CommandLine& c) {
   ftc::VerifyOptions& o = c.verify_opts;
   o.quiet = c.log.quiet;
@@ -262,7 +273,9 @@ int Verify(CommandLine& c) {
       return kExitInvalid;
     }
   }
-  return with_report(ftc::RunVerify(ftc::LoadWithOverrides(c.scenario, c.ov), o, &dir));
+  const ftc::Scenario s = ftc::LoadWithOverrides(c.scenario, c.ov);
+  if (!LineOnly(s, "verify")) return kExitInvalid;
+  return with_report(ftc::RunVerify(s, o, &dir));
 }
 
 int Simulate(const CommandLine& c, const ftc::Scenario& s) {
@@ -311,7 +324,11 @@ int Dispatch(CommandLine& c) {
   const ftc::Scenario s = ftc::LoadWithOverrides(c.scenario, c.ov);
   if (c.design->parsed()) {
     const ftc::GraphModel g = ftc::BuildGraphModel(s.graph);
-    std::printf("%s", ftc::FormatDesign(s, ftc::ComputeDesign(s, g), g).c_str());
+    for (int a = 0; a < s.dimension(); ++a) {  // each axis its own design: its u0max and delta_i
+      if (s.dimension() > 1) std::printf("%saxis %d of %d:\n", a > 0 ? "\n" : "", a + 1, s.dimension());
+      const ftc::Scenario axis = ftc::AxisScenario(s, a);
+      std::printf("%s", ftc::FormatDesign(axis, ftc::ComputeDesign(axis, g), g).c_str());
+    }
     return kExitOk;
   }
   if (c.dump->parsed()) {
@@ -320,7 +337,7 @@ int Dispatch(CommandLine& c) {
   }
   if (c.sim->parsed()) return Simulate(c, s);
 #ifdef FTC_WITH_DDS
-  if (c.run->parsed()) return Run(c, s);
+  if (c.run->parsed()) return LineOnly(s, "run") ? Run(c, s) : kExitInvalid;
 #endif
   return kExitOk;
 }

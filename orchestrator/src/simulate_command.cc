@@ -2,6 +2,10 @@
 
 #include "ftc/logging.h"
 
+#include <vector>
+
+#include "ftc/axes_output.h"
+
 #include <chrono>
 #include <cstdio>
 
@@ -15,8 +19,56 @@
 
 namespace ftc {
 
+namespace {
+
+/// Agents in R^d (dimension: d > 1, docs/dimensions.md): every axis in one period loop.
+int RunSimulateAxes(const Scenario& s, const std::string& out_dir_flag, bool quiet, std::string* used_dir) {
+  const GraphModel g = BuildGraphModel(s.graph);
+  const std::vector<Design> designs = ComputeAxisDesigns(s, g);
+  const std::string dir = PrepareOutputDir(out_dir_flag, "simulate", s);
+  if (used_dir != nullptr) *used_dir = dir;
+  WriteJsonAtomic(dir + "/summary.json", PartialPlaceholder("simulate"));
+  AxesTrajectoryWriter writer(dir + "/trajectory.csv", s);
+  const auto start = std::chrono::steady_clock::now();
+  const SimulationResult r = SimulateAxes(s, designs, g, writer, [] { return g_stop_requested.load(); });
+  writer.Close();
+  if (!writer.error().empty()) Logf(Level::kError, "ftc simulate: %s\n", writer.error().c_str());
+  RunStatus st;
+  st.mode = "simulate";
+  st.completed = r.completed && writer.error().empty();
+  st.reason = r.stop_reason.empty() ? writer.error() : r.stop_reason;
+  st.periods = r.periods;
+  st.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const nlohmann::json summary = BuildAxesSummary(s, designs, writer, st);
+  WriteJsonAtomic(dir + "/summary.json", summary);
+  if (!quiet) {
+    std::printf("agents in R^%d: every error is the largest over the %d axes (per axis in summary.json's axes)\n",
+                s.dimension(), s.dimension());
+    std::printf("%s", FormatSettlingTable(summary).c_str());
+    std::printf("wrote %s/trajectory.csv (%lld rows) and %s/summary.json in %.2f s\n", dir.c_str(), writer.rows(),
+                dir.c_str(), st.wall_seconds);
+  }
+  if (!st.completed) {
+    Logf(Level::kError, "ftc simulate: %s\n", st.reason.c_str());
+    return kExitPartial;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
 int RunSimulate(const Scenario& s, const std::string& out_dir_flag, bool quiet, std::string* used_dir,
                 const NetworkOptions& net) {
+  if (s.dimension() > 1) {
+    if (!net.model.empty()) {
+      Logf(Level::kError,
+           "ftc simulate: --network with dimension %d: the link model runs agents on a line only so far "
+           "(docs/dimensions.md)\n",
+           s.dimension());
+      return kExitInvalid;
+    }
+    return RunSimulateAxes(s, out_dir_flag, quiet, used_dir);
+  }
   const GraphModel g = BuildGraphModel(s.graph);
   const Design d = ComputeDesign(s, g);
   const bool networked = !net.model.empty();

@@ -9,6 +9,7 @@
 // tol, i.e. (k_last + 1) h; 0 if it never exceeds; "not settled" if it still exceeds at the
 // end of the run. Slack = bound - settling time (paper's Table 1).
 
+#include <algorithm>
 #include <optional>
 #include <string>
 #include <utility>
@@ -62,6 +63,12 @@ class SettlingMeter {
     last_k_ = k;
   }
   [[nodiscard]] double tolerance() const { return tolerance_; }
+  /// Judges two errors of the same periods together: the error max(e, e') exceeds the
+  /// tolerance wherever either does (axes of agents in R^d, the infinity norm over axes).
+  void Merge(const SettlingMeter& o) {
+    last_exceed_ = std::max(last_exceed_, o.last_exceed_);
+    last_k_ = std::max(last_k_, o.last_k_);
+  }
   /// Settling time for period h; empty if the error still exceeds at the last period.
   [[nodiscard]] std::optional<double> Time(double h) const {
     if (last_k_ < 0 || last_exceed_ == last_k_) return std::nullopt;
@@ -90,6 +97,10 @@ class RunMetrics {
   void Add(const StepRecord& r);
   /// Judges only these followers (1..N), over the whole run: the others were lost during it.
   void JudgeOnly(const std::vector<int>& followers, int n);
+  /// Judges another axis of the same run together with this one (agents in R^d): every error
+  /// becomes the largest over the axes, so each settling time is the latest over the axes and
+  /// the steady state the largest.
+  void Merge(const RunMetrics& o);
   /// The formation offsets d_i (index i-1): tracking is judged on x_i - d_i - x0.
   void Offsets(std::vector<double> d) { offsets_ = std::move(d); }
   [[nodiscard]] const SettlingMeter& observer_velocity() const { return velocity_; }

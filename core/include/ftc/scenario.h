@@ -94,6 +94,16 @@ struct SimulationSpec {
   Scheme scheme = Scheme::kEuler;
 };
 
+/// The most axes an agent may have (dimension: d, docs/dimensions.md): the plane and space.
+constexpr int kMaxDimension = 3;
+
+/// The per-axis part of a scenario in R^d: everything that is a d-vector (states, estimates,
+/// inputs, disturbances, their bounds and the formation offsets).
+struct AxisSpec {
+  LeaderSpec leader;
+  std::vector<FollowerSpec> followers;
+};
+
 struct Scenario {
   std::string name = "paper-example";
   Protocol protocol = Protocol::kAutonomous;
@@ -104,8 +114,13 @@ struct Scenario {
   ControllerSpec controller;
   NonAutonomousSpec non_autonomous;
   SimulationSpec simulation;
+  /// Axes 2..d of agents in R^d (docs/dimensions.md); axis 1 is `leader` and `followers`.
+  /// Empty: the paper's scalar agents. The laws act on each axis alone (componentwise).
+  std::vector<AxisSpec> extra_axes;
 
   [[nodiscard]] int n() const { return graph.n; }
+  /// d: 1 for the paper's scalar agents.
+  [[nodiscard]] int dimension() const { return 1 + static_cast<int>(extra_axes.size()); }
   [[nodiscard]] double Period() const { return simulation.period.value_or(simulation.dt); }
   /// Number of loop periods: round(duration / h).
   [[nodiscard]] long long Steps() const;
@@ -122,6 +137,10 @@ Scenario PaperExample();
 /// states and 1e9 for controls (transients of the fixed-time laws stay far below), and never
 /// above the divergence limit of the metrics (1e12).
 PlausibleLimits PlausibleMagnitudes(const Scenario& s);
+
+/// Axis a (0-based, < dimension()) of s as a scalar scenario: the paper's problem on that axis,
+/// with that axis's leader and followers and everything else shared.
+Scenario AxisScenario(const Scenario& s, int a);
 
 /// The formation offsets d_i (index i-1), or empty when every one is 0 (no formation).
 std::vector<double> FormationOffsets(const Scenario& s);
