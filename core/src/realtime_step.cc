@@ -15,6 +15,8 @@ FollowerPeriod RealtimeFollowerStep(const FollowerConfig& c, const LeaderEstimat
     const PlantState p = PredictHeld(e.value, a, lag(e.step));
     scratch.push_back({c.neighbours[n].weight, p.x, p.v});
   }
+  FollowerPeriod out;
+  for (const NeighbourEstimate& e : scratch) out.heard = out.heard || e.weight > 0.0;
   FollowerInput in;
   in.own = own;
   in.neighbours = scratch.data();
@@ -30,8 +32,8 @@ FollowerPeriod RealtimeFollowerStep(const FollowerConfig& c, const LeaderEstimat
     unlinked.b = 0.0;
     cfg = &unlinked;
   }
+  out.heard = out.heard || (leader_ok && c.b > 0.0);
   const double t = static_cast<double>(k) * h;
-  FollowerPeriod out;
   out.next = FollowerObserve(*cfg, in, t, h);
   if (!plant.usable) return out;
   in.plant = CarryOwnPlant(plant.value, &applied_u[plant.step], plant.step, k, h, substeps);

@@ -139,5 +139,33 @@ TEST(ObservedAcceleration, IsTheVelocityChangeOverTheSamplesPeriods) {
   EXPECT_DOUBLE_EQ(realtime::ObservedAcceleration(3.0, 7, 1.0, 5, 0.01), 100.0);  // 2 m/s over 2 periods of 10 ms
 }
 
+TEST(RealtimeFollowerStep, SaysWhetherTheLeaderReachedTheObserver) {
+  // Follower 1 of the paper's graph: b_1 = 1 and neighbours 3, 4, 5. It hears the leader
+  // through a usable leader sample or a usable estimate of a neighbour with a_ij > 0, and is
+  // cut off with neither: a zero weight (an edge absent from the graph in force) does not count.
+  const Scenario s = PaperExample();
+  const GraphModel g = BuildGraphModel(s.graph);
+  FollowerConfig c = MakeFollowerConfig(s, ComputeDesign(s, g), g, 1);
+  ASSERT_EQ(c.neighbours.size(), 3U);
+  const realtime::HeldInput plant{true, 0, {0.0, 0.0}, 0.0};
+  const realtime::HeldInput usable{true, 0, {1.0, 0.0}, 0.0};
+  std::vector<realtime::HeldInput> est(3);  // none usable
+  std::vector<NeighbourEstimate> scratch;
+  const double u[1] = {0.0};
+  const auto heard = [&](const realtime::HeldInput* leader) {
+    return realtime::RealtimeFollowerStep(c, {0.0, 0.0}, plant, leader, est.data(), u, 0, 1e-3, 1, scratch).heard;
+  };
+  const realtime::HeldInput missing{};
+  EXPECT_TRUE(heard(&usable));
+  EXPECT_FALSE(heard(&missing));
+  est[1] = usable;
+  EXPECT_TRUE(heard(&missing));
+  c.neighbours[1].weight = 0.0;
+  EXPECT_FALSE(heard(&missing));
+  c.b = 0.0;
+  est[1] = missing;
+  EXPECT_FALSE(heard(&usable));  // a leader sample with b_i = 0 is not read
+}
+
 }  // namespace
 }  // namespace ftc

@@ -151,7 +151,6 @@ int FollowerNode::RunRealtime() {
   }
   std::vector<NeighbourEstimate> nb;
   std::vector<realtime::HeldInput> est_held(est.size());
-  bool isolated = false;  ///< no usable leader sample and no usable neighbour estimate (said once)
   const NodeOptions& opt = rt_->options();
   auto muted = [&](long long k) {  // ftc run --mute-estimate: fault injection
     const double t = static_cast<double>(k) * h;
@@ -189,22 +188,23 @@ int FollowerNode::RunRealtime() {
     // The graph in force at t_k (graph.schedule), without the links whose samples are missing
     // (older than --stale-after): RealtimeFollowerStep leaves them out of the sums.
     const FollowerConfig& c = plan_.At(k);
-    bool heard = leader_in_ && leader_held.usable && c.b > 0.0;
-    for (std::size_t n = 0; n < est.size() && !heard; ++n) heard = est_held[n].usable && c.neighbours[n].weight > 0.0;
-    if (stats.Isolated(!heard)) {
-      spdlog::warn(
-          "follower {}: cut off from the leader at t = {:.3f} s (period {}): no usable sample from the leader or any "
-          "neighbour; its estimate is held (velocity kept, position predicted) until one comes back",
-          i, static_cast<double>(k) * h, k);
-      isolated = true;
-    } else if (isolated && heard) {
-      spdlog::info("follower {}: hears the leader's state again at t = {:.3f} s (period {})", i,
-                   static_cast<double>(k) * h, k);
-      isolated = false;
-    }
     const realtime::FollowerPeriod p =
         realtime::RealtimeFollowerStep(c, own, plant_in, leader_in_ ? &leader_held : nullptr, est_held.data(),
                                        applied_u.data(), k, h, substeps, nb, lead);
+    switch (stats.Isolated(!p.heard)) {
+      case LoopStats::Reach::kCutOff:
+        spdlog::warn(
+            "follower {}: cut off from the leader at t = {:.3f} s (period {}): no usable sample from the leader or "
+            "any neighbour; its estimate is held (velocity kept, position predicted) until one comes back",
+            i, static_cast<double>(k) * h, k);
+        break;
+      case LoopStats::Reach::kBack:
+        spdlog::info("follower {}: hears the leader's state again at t = {:.3f} s (period {})", i,
+                     static_cast<double>(k) * h, k);
+        break;
+      case LoopStats::Reach::kUnchanged:
+        break;
+    }
     const LeaderEstimate next = p.next;
     applied_u[static_cast<std::size_t>(k + lead)] = p.u;
     const double u = applied_u[static_cast<std::size_t>(k)];  // the control of [t_k, t_{k+1}]

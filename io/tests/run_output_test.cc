@@ -203,10 +203,12 @@ TEST(LoopStats, OutagesAreRunsOfMissingPeriodsAndIsolationIsSaidOnce) {
   // Periods 0..9 of one input: on time, missing over 2..4 and from 8 to the end.
   LoopStats s;
   const bool missing[10] = {false, false, true, true, true, false, false, false, true, true};
-  int said = 0;
+  int said = 0, back = 0;
   for (bool m : missing) {
     s.Input("ftc/est/2", 10.0, m ? LoopStats::InputStatus::kMissing : LoopStats::InputStatus::kOnTime);
-    said += s.Isolated(m) ? 1 : 0;
+    const LoopStats::Reach r = s.Isolated(m);
+    said += r == LoopStats::Reach::kCutOff ? 1 : 0;
+    back += r == LoopStats::Reach::kBack ? 1 : 0;
     s.Period(1.0, 1.0, 1.0, false);
   }
   const auto j = s.ToJson(1000.0);
@@ -214,6 +216,7 @@ TEST(LoopStats, OutagesAreRunsOfMissingPeriodsAndIsolationIsSaidOnce) {
   EXPECT_EQ(j["inputs"]["ftc/est/2"]["outages"], nlohmann::json::parse("[[2, 5], [8, null]]"));
   EXPECT_EQ(j["isolated"], nlohmann::json::parse("[[2, 5], [8, null]]"));
   EXPECT_EQ(said, 2);  // once per run, at its first period
+  EXPECT_EQ(back, 1);  // at period 5; the second run lasts to the end
 }
 
 }  // namespace

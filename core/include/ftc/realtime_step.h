@@ -69,6 +69,10 @@ struct FollowerPeriod {
   LeaderEstimate next;  ///< (xh, vh)^{k+1}
   double u = 0.0;       ///< u^{k+D} (0 without a usable plant sample)
   PlantState plant;     ///< the plant sample used, carried to t_k ({0, 0} without one)
+  /// Whether the leader reached the observer this period: a usable leader sample with b_i > 0
+  /// or a usable estimate of a neighbour with a_ij > 0 in the graph in force. Without either the
+  /// follower is cut off, and its observer only carries its own estimate forward.
+  bool heard = false;
 };
 
 /// Follower i's period k in real time. A sample of an earlier period m < k is carried to t_k

@@ -55,17 +55,23 @@ class LoopStats {
     if (out && (c.outages.empty() || c.outages.back().second >= 0)) c.outages.emplace_back(k, -1);
     if (!out && !c.outages.empty() && c.outages.back().second < 0) c.outages.back().second = k;
   }
-  /// This period the follower had no usable leader sample and no usable neighbour estimate:
-  /// it is cut off and only predicts its estimate (observer.h). Returns true when the period
-  /// starts such a run (to say so once), and closes the run at the first period that is not.
-  bool Isolated(bool isolated) {
+  /// What a period changed about the follower's reach of the leader (Isolated), to say once.
+  enum class Reach { kUnchanged, kCutOff, kBack };
+  /// This period the follower had no usable leader sample and no usable neighbour estimate
+  /// (`isolated`): it is cut off and only predicts its estimate (observer.h). kCutOff when the
+  /// period starts such a run; kBack at the first period after one, which closes it.
+  Reach Isolated(bool isolated) {
     const auto k = static_cast<long long>(jitter_us_.size());
-    if (isolated && (isolated_.empty() || isolated_.back().second >= 0)) {
+    const bool open = !isolated_.empty() && isolated_.back().second < 0;
+    if (isolated && !open) {
       isolated_.emplace_back(k, -1);
-      return true;
+      return Reach::kCutOff;
     }
-    if (!isolated && !isolated_.empty() && isolated_.back().second < 0) isolated_.back().second = k;
-    return false;
+    if (!isolated && open) {
+      isolated_.back().second = k;
+      return Reach::kBack;
+    }
+    return Reach::kUnchanged;
   }
   /// The scheduling policy granted ("fifo", "refused", "normal") and a note saying it in words.
   void SetScheduling(const std::string& policy, const std::string& note) {
