@@ -51,9 +51,9 @@ FollowerPlan MakeFollowerPlan(const Scenario& s, const Design& d, const std::vec
   return plan;
 }
 
-int ListenersOverSchedule(const Graph& g, int j) {
+int ListenersOverSchedule(const std::vector<GraphModel>& models, int j) {
   std::set<int> who;
-  for (const GraphModel& m : BuildScheduleModels(g))
+  for (const GraphModel& m : models)
     for (const Neighbour& l : m.listeners[static_cast<std::size_t>(j - 1)]) who.insert(l.j);
   return static_cast<int>(who.size());
 }

@@ -68,8 +68,8 @@ TEST(FollowerPlan, ThePhaseInForceAndTheUnionOfNeighbours) {
   EXPECT_EQ(after.neighbours[2].weight, 0.0);
   EXPECT_EQ(after.b, 0.0);
   EXPECT_TRUE(plan.HearsLeader());
-  EXPECT_EQ(LeaderLinksOverSchedule(s.graph), 2);   // 1 and 2 (2 in the first graph only)
-  EXPECT_EQ(ListenersOverSchedule(s.graph, 2), 3);  // 5, then 1 and 3
+  EXPECT_EQ(LeaderLinksOverSchedule(s.graph), 2);                        // 1 and 2 (2 in the first graph only)
+  EXPECT_EQ(ListenersOverSchedule(BuildScheduleModels(s.graph), 2), 3);  // 5, then 1 and 3
 }
 
 TEST(SwitchingDesign, GainsUseTheSmallestLambdaAndBoundsCountFromTheLastSwitch) {

@@ -14,20 +14,21 @@ namespace ftc::bus {
 FollowerNode::FollowerNode(const NodeOptions& o, const Scenario& s, int index) : scenario_(s) {
   const GraphModel g = BuildGraphModel(s.graph);
   const Design d = ComputeDesign(s, g);
-  plan_ = MakeFollowerPlan(s, d, index);
-  config_ = plan_.phases.front();  // its neighbours: the union over the schedule, read throughout
-  listeners_ = ListenersOverSchedule(s.graph, index);
+  const std::vector<GraphModel> models = ScheduleModels(s, g);  // one per graph of the schedule
+  plan_ = MakeFollowerPlan(s, d, models, index);
+  index_ = index;
+  listeners_ = ListenersOverSchedule(models, index);
   const bool rt = o.mode == "realtime";
   const Qos data = rt ? Qos::kRealtime : Qos::kLockstep;
   rt_ = std::make_unique<NodeRuntime>(o, index, "follower-" + std::to_string(index), s.n() + 1);
   est_out_ = rt_->bus().MakeWriter<ftc_msgs::Estimate>(EstimateTopic(index), data);
   control_out_ = rt_->bus().MakeWriter<ftc_msgs::Control>(ControlTopic(index), data);
-  for (const Neighbour& m : config_.neighbours)
+  for (const Neighbour& m : plan_.Union())
     est_in_.push_back(rt_->bus().MakeReader<ftc_msgs::Estimate>(EstimateTopic(m.j), data));
   plant_in_ = rt_->bus().MakeReader<ftc_msgs::PlantState>(PlantTopic(index), data);
   if (plan_.HearsLeader()) leader_in_ = rt_->bus().MakeReader<ftc_msgs::LeaderState>(kLeaderTopic, data);
   std::string topics;
-  for (const Neighbour& m : config_.neighbours) topics += EstimateTopic(m.j) + " ";
+  for (const Neighbour& m : plan_.Union()) topics += EstimateTopic(m.j) + " ";
   topics += PlantTopic(index) + (leader_in_ ? std::string(" ") + kLeaderTopic : "");
   spdlog::info("follower {}: subscribes to {}", index, topics);
   std::filesystem::create_directories(o.run_dir + "/records");
@@ -42,21 +43,18 @@ FollowerNode::~FollowerNode() {
 int FollowerNode::Run() {
   if (rt_->options().mode != "realtime" && rt_->options().mute_to_s > rt_->options().mute_from_s) {
     rt_->Report(AgentState::kFailed, -1, "--mute-estimate needs --mode realtime");
-    spdlog::error("follower {}: --mute-estimate needs --mode realtime (lock-step would wait for the estimate)",
-                  config_.index);
+    spdlog::error("follower {}: --mute-estimate needs --mode realtime (lock-step would wait for the estimate)", index_);
     return kExitFailed;
   }
   std::vector<Expectation> e;
-  e.push_back(
-      {"estimate readers on " + EstimateTopic(config_.index), [this] { return est_out_->Matched(); }, listeners_});
-  e.push_back({"the plant reading " + ControlTopic(config_.index), [this] { return control_out_->Matched(); }, 1});
+  e.push_back({"estimate readers on " + EstimateTopic(index_), [this] { return est_out_->Matched(); }, listeners_});
+  e.push_back({"the plant reading " + ControlTopic(index_), [this] { return control_out_->Matched(); }, 1});
   for (std::size_t n = 0; n < est_in_.size(); ++n) {
     Reader<ftc_msgs::Estimate>* r = est_in_[n].get();
-    e.push_back(
-        {"neighbour " + std::to_string(config_.neighbours[n].j) + " on " + EstimateTopic(config_.neighbours[n].j),
-         [r] { return r->Matched(); }, 1});
+    e.push_back({"neighbour " + std::to_string(plan_.Union()[n].j) + " on " + EstimateTopic(plan_.Union()[n].j),
+                 [r] { return r->Matched(); }, 1});
   }
-  e.push_back({"the plant on " + PlantTopic(config_.index), [this] { return plant_in_->Matched(); }, 1});
+  e.push_back({"the plant on " + PlantTopic(index_), [this] { return plant_in_->Matched(); }, 1});
   if (leader_in_)
     e.push_back({"the leader on " + std::string(kLeaderTopic), [this] { return leader_in_->Matched(); }, 1});
   if (auto code = MatchAndStart(*rt_, e, &t0_ns_)) return *code;
@@ -69,7 +67,7 @@ bool FollowerNode::StepLockstep() {
   LockstepState& r = ls_;
   const long long k = d.period();
   const double h = scenario_.Period();
-  const int i = config_.index;
+  const int i = index_;
   {
     auto lock = rt_->bus().Lock();
     if (!LockstepReady(k)) return false;
@@ -79,7 +77,7 @@ bool FollowerNode::StepLockstep() {
   }
   std::optional<std::string> bad;
   if (leader_in_) bad = Check(r.leader, 0, limits_);
-  for (std::size_t n = 0; n < r.est.size() && !bad; ++n) bad = Check(r.est[n], config_.neighbours[n].j, limits_);
+  for (std::size_t n = 0; n < r.est.size() && !bad; ++n) bad = Check(r.est[n], plan_.Union()[n].j, limits_);
   if (!bad) bad = Check(r.plant, i, limits_);
   if (bad) {
     spdlog::error("follower {}: rejected input: {}", i, *bad);
@@ -139,19 +137,19 @@ std::string FollowerNode::LockstepMissing(long long k) const {
   auto add = [&w](const std::string& what) { w += (w.empty() ? "" : ", ") + what; };
   if (leader_in_ && !HasPeriod(*leader_in_, k)) add("the leader");
   for (std::size_t n = 0; n < est_in_.size(); ++n) {
-    if (!HasPeriod(*est_in_[n], k)) add("follower " + std::to_string(config_.neighbours[n].j));
+    if (!HasPeriod(*est_in_[n], k)) add("follower " + std::to_string(plan_.Union()[n].j));
   }
   if (!HasPeriod(*plant_in_, k)) add("the plant");
   return w;
 }
 
 int FollowerNode::RunLockstep() {
-  const int i = config_.index;
+  const int i = index_;
   LockstepState& r = ls_;
   r.own = {scenario_.followers[static_cast<std::size_t>(i - 1)].xhat0,
            scenario_.followers[static_cast<std::size_t>(i - 1)].vhat0};
-  r.nb.resize(config_.neighbours.size());
-  r.est.resize(config_.neighbours.size());
+  r.nb.resize(plan_.Union().size());
+  r.est.resize(plan_.Union().size());
   std::string why;
   if (!est_out_->Write(ToMsg(i, 0, r.own, WallClockNs()), &why)) {
     rt_->Finish(AgentState::kFailed, -1, "publishing the estimate of period 0: " + why);

@@ -132,7 +132,7 @@ double WaitWindow(Bus& bus, std::chrono::steady_clock::time_point until, Fresh f
 int FollowerNode::RunRealtime() {
   const double h = scenario_.Period();
   const long long steps = scenario_.Steps();
-  const int i = config_.index;
+  const int i = index_;
   const int substeps = scenario_.SubSteps();
   const double stale_us = rt_->options().stale_after_s * 1e6;
   const int lead = rt_->options().control_lead;  ///< D: u(k + D) is computed at period k
@@ -146,7 +146,7 @@ int FollowerNode::RunRealtime() {
   RealtimeInput<ftc_msgs::LeaderState> leader{leader_in_.get(), kLeaderTopic, 0, limits_};
   std::vector<RealtimeInput<ftc_msgs::Estimate>> est;
   for (std::size_t n = 0; n < est_in_.size(); ++n) {
-    const int j = config_.neighbours[n].j;
+    const int j = plan_.Union()[n].j;
     est.emplace_back(est_in_[n].get(), EstimateTopic(j), j, limits_);
   }
   std::vector<NeighbourEstimate> nb;

@@ -83,7 +83,8 @@ FollowerPlan MakeFollowerPlan(const Scenario& s, const Design& d, int i);
 std::vector<GraphModel> ScheduleModels(const Scenario& s, const GraphModel& g);
 
 /// The followers that hear follower j in some phase (readers of its estimate topic).
-int ListenersOverSchedule(const Graph& g, int j);
+/// `models`: ScheduleModels of the scenario, one per graph of the schedule.
+int ListenersOverSchedule(const std::vector<GraphModel>& models, int j);
 /// The followers with b_i > 0 in some phase (readers of the leader's topic).
 int LeaderLinksOverSchedule(const Graph& g);
 

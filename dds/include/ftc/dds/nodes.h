@@ -60,13 +60,14 @@ class FollowerNode {
   Scenario scenario_;
   PlausibleLimits limits_ = PlausibleMagnitudes(scenario_);  ///< received values beyond are refused
   std::int64_t t0_ns_ = 0;                                   ///< common start time (wall clock) announced with START
-  FollowerPlan plan_;      ///< its configuration per phase of the graph's schedule (one without)
-  FollowerConfig config_;  ///< phase 0's: its neighbours are the union that the node reads
-  int listeners_ = 0;      ///< followers that hear this one: the readers of its estimate topic
+  FollowerPlan plan_;  ///< its configuration per phase of the graph's schedule (one without)
+  int index_ = 0;      ///< i, 1..N
+  int listeners_ = 0;  ///< followers that hear this one: the readers of its estimate topic
   std::unique_ptr<NodeRuntime> rt_;
   std::unique_ptr<Writer<ftc_msgs::Estimate>> est_out_;
   std::unique_ptr<Writer<ftc_msgs::Control>> control_out_;
-  std::vector<std::unique_ptr<Reader<ftc_msgs::Estimate>>> est_in_;  ///< config_.neighbours order
+  std::vector<std::unique_ptr<Reader<ftc_msgs::Estimate>>>
+      est_in_;  ///< plan_.Union() order: the neighbours over the schedule
   std::unique_ptr<Reader<ftc_msgs::PlantState>> plant_in_;
   std::unique_ptr<Reader<ftc_msgs::LeaderState>> leader_in_;  ///< only if b_i > 0
   std::unique_ptr<RecordWriter> record_;
