@@ -1,9 +1,5 @@
 #include "ftc/axes_output.h"
 
-#include <cerrno>
-#include <cstring>
-#include <stdexcept>
-
 namespace ftc {
 
 std::string AxesTrajectoryHeader(int n, int d) {
@@ -19,28 +15,9 @@ std::string AxesTrajectoryHeader(int n, int d) {
 }
 
 AxesTrajectoryWriter::AxesTrajectoryWriter(const std::string& path, const Scenario& s)
-    : path_(path), n_(s.n()), sample_every_(SampleEvery(s)), final_k_(s.Steps()) {
+    : file_(path), n_(s.n()), sample_every_(SampleEvery(s)), final_k_(s.Steps()) {
   for (int a = 0; a < s.dimension(); ++a) metrics_.push_back(MakeRunMetrics(AxisScenario(s, a)));
-  file_ = std::fopen(path.c_str(), "w");
-  if (file_ == nullptr) throw std::runtime_error("cannot create " + path + ": " + std::strerror(errno));
-  Put(AxesTrajectoryHeader(n_, s.dimension()));
-}
-
-AxesTrajectoryWriter::~AxesTrajectoryWriter() {
-  Close();
-}
-
-void AxesTrajectoryWriter::Close() {
-  if (file_ != nullptr) {
-    if (std::fclose(file_) != 0 && error_.empty()) error_ = "closing " + path_ + ": " + std::strerror(errno);
-    file_ = nullptr;
-  }
-}
-
-void AxesTrajectoryWriter::Put(const std::string& text) {
-  if (!error_.empty()) return;  // the first error is the one to report
-  if (std::fputs(text.c_str(), file_) < 0 || std::fflush(file_) != 0)
-    error_ = "writing " + path_ + ": " + std::strerror(errno);
+  file_.Put(AxesTrajectoryHeader(n_, s.dimension()));
 }
 
 void AxesTrajectoryWriter::OnStep(const std::vector<StepRecord>& axes) {
@@ -66,7 +43,7 @@ void AxesTrajectoryWriter::OnStep(const std::vector<StepRecord>& axes) {
     }
   }
   line_.push_back('\n');
-  Put(line_);
+  file_.Put(line_);  // flushed: a crash keeps every row already written
   ++rows_;
 }
 

@@ -33,34 +33,36 @@ void AppendNumber(std::string& line, double v) {
 }
 }  // namespace
 
-TrajectoryWriter::TrajectoryWriter(const std::string& path, const Scenario& s)
-    : path_(path), n_(s.n()), sample_every_(SampleEvery(s)), final_k_(s.Steps()), metrics_(MakeRunMetrics(s)) {
-  file_ = std::fopen(path.c_str(), "w");
+RowFile::RowFile(const std::string& path) : path_(path), file_(std::fopen(path.c_str(), "w")) {
   if (file_ == nullptr) throw std::runtime_error("cannot create " + path + ": " + std::strerror(errno));
+}
+
+RowFile::~RowFile() {
+  Close();
+}
+
+void RowFile::Put(const std::string& text) {
+  if (!error_.empty()) return;  // the first error is the one to report
+  if (std::fputs(text.c_str(), file_) < 0 || std::fflush(file_) != 0)
+    error_ = "writing " + path_ + ": " + std::strerror(errno);
+}
+
+void RowFile::Close() {
+  if (file_ != nullptr) {
+    if (std::fclose(file_) != 0 && error_.empty()) error_ = "closing " + path_ + ": " + std::strerror(errno);
+    file_ = nullptr;
+  }
+}
+
+TrajectoryWriter::TrajectoryWriter(const std::string& path, const Scenario& s)
+    : file_(path), n_(s.n()), sample_every_(SampleEvery(s)), final_k_(s.Steps()), metrics_(MakeRunMetrics(s)) {
   std::string header = "t,x0,v0";
   const char* groups[5] = {"x", "v", "xhat", "vhat", "u"};
   for (const char* g : groups) {
     for (int i = 1; i <= n_; ++i) header += std::string(",") + g + std::to_string(i);
   }
   header += "\n";
-  Put(header);
-}
-
-void TrajectoryWriter::Put(const std::string& text) {
-  if (!error_.empty()) return;  // the first error is the one to report
-  if (std::fputs(text.c_str(), file_) < 0 || std::fflush(file_) != 0)
-    error_ = "writing " + path_ + ": " + std::strerror(errno);
-}
-
-TrajectoryWriter::~TrajectoryWriter() {
-  Close();
-}
-
-void TrajectoryWriter::Close() {
-  if (file_ != nullptr) {
-    if (std::fclose(file_) != 0 && error_.empty()) error_ = "closing " + path_ + ": " + std::strerror(errno);
-    file_ = nullptr;
-  }
+  file_.Put(header);
 }
 
 void TrajectoryWriter::OnStep(const StepRecord& r) {
@@ -83,7 +85,7 @@ void TrajectoryWriter::OnStep(const StepRecord& r) {
     }
   }
   line_.push_back('\n');
-  Put(line_);  // flushed: a crash keeps every row already written
+  file_.Put(line_);  // flushed: a crash keeps every row already written
   ++rows_;
 }
 

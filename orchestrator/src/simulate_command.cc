@@ -21,6 +21,27 @@ namespace ftc {
 
 namespace {
 
+/// The run's status from the simulator's result and the trajectory file's first write error
+/// (logged here), timed from `start`.
+RunStatus SimulateStatus(const SimulationResult& r, const std::string& write_error,
+                         std::chrono::steady_clock::time_point start) {
+  if (!write_error.empty()) Logf(Level::kError, "ftc simulate: %s\n", write_error.c_str());
+  RunStatus st;
+  st.mode = "simulate";
+  st.completed = r.completed && write_error.empty();
+  st.reason = r.stop_reason.empty() ? write_error : r.stop_reason;
+  st.periods = r.periods;
+  st.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return st;
+}
+
+/// kExitOk, or kExitPartial with the reason logged.
+int ExitOf(const RunStatus& st) {
+  if (st.completed) return kExitOk;
+  Logf(Level::kError, "ftc simulate: %s\n", st.reason.c_str());
+  return kExitPartial;
+}
+
 /// Agents in R^d (dimension: d > 1, docs/dimensions.md): every axis in one period loop.
 int RunSimulateAxes(const Scenario& s, const std::string& out_dir_flag, bool quiet, std::string* used_dir) {
   const GraphModel g = BuildGraphModel(s.graph);
@@ -32,13 +53,7 @@ int RunSimulateAxes(const Scenario& s, const std::string& out_dir_flag, bool qui
   const auto start = std::chrono::steady_clock::now();
   const SimulationResult r = SimulateAxes(s, designs, g, writer, [] { return g_stop_requested.load(); });
   writer.Close();
-  if (!writer.error().empty()) Logf(Level::kError, "ftc simulate: %s\n", writer.error().c_str());
-  RunStatus st;
-  st.mode = "simulate";
-  st.completed = r.completed && writer.error().empty();
-  st.reason = r.stop_reason.empty() ? writer.error() : r.stop_reason;
-  st.periods = r.periods;
-  st.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const RunStatus st = SimulateStatus(r, writer.error(), start);
   const nlohmann::json summary = BuildAxesSummary(s, designs, writer, st);
   WriteJsonAtomic(dir + "/summary.json", summary);
   if (!quiet) {
@@ -48,11 +63,7 @@ int RunSimulateAxes(const Scenario& s, const std::string& out_dir_flag, bool qui
     std::printf("wrote %s/trajectory.csv (%lld rows) and %s/summary.json in %.2f s\n", dir.c_str(), writer.rows(),
                 dir.c_str(), st.wall_seconds);
   }
-  if (!st.completed) {
-    Logf(Level::kError, "ftc simulate: %s\n", st.reason.c_str());
-    return kExitPartial;
-  }
-  return kExitOk;
+  return ExitOf(st);
 }
 
 }  // namespace
@@ -90,13 +101,7 @@ int RunSimulate(const Scenario& s, const std::string& out_dir_flag, bool quiet, 
     r = Simulate(s, d, g, writer, stop);
   }
   writer.Close();
-  if (!writer.error().empty()) Logf(Level::kError, "ftc simulate: %s\n", writer.error().c_str());
-  RunStatus st;
-  st.mode = "simulate";
-  st.completed = r.completed && writer.error().empty();
-  st.reason = r.stop_reason.empty() ? writer.error() : r.stop_reason;
-  st.periods = r.periods;
-  st.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const RunStatus st = SimulateStatus(r, writer.error(), start);
   auto summary = BuildSummary(s, d, writer.metrics(), st);
   if (networked) {
     summary["network"] = {{"model", FormatLinkModel(model)},
@@ -122,11 +127,7 @@ int RunSimulate(const Scenario& s, const std::string& out_dir_flag, bool quiet, 
     std::printf("wrote %s/trajectory.csv (%lld rows) and %s/summary.json in %.2f s\n", dir.c_str(), writer.rows(),
                 dir.c_str(), st.wall_seconds);
   }
-  if (!st.completed) {
-    Logf(Level::kError, "ftc simulate: %s\n", st.reason.c_str());
-    return kExitPartial;
-  }
-  return kExitOk;
+  return ExitOf(st);
 }
 
 }  // namespace ftc

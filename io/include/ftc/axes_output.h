@@ -2,7 +2,6 @@
 // Outputs of a run of agents in R^d (dimension: d > 1, docs/dimensions.md): trajectory.csv
 // with one column per axis, and summary.json judged over every axis together.
 
-#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -26,9 +25,6 @@ class AxesTrajectoryWriter : public AxesSink {
  public:
   /// Throws std::runtime_error naming the path when the file cannot be created.
   AxesTrajectoryWriter(const std::string& path, const Scenario& s);
-  ~AxesTrajectoryWriter() override;
-  AxesTrajectoryWriter(const AxesTrajectoryWriter&) = delete;
-  AxesTrajectoryWriter& operator=(const AxesTrajectoryWriter&) = delete;
 
   void OnStep(const std::vector<StepRecord>& axes) override;
   [[nodiscard]] const std::vector<RunMetrics>& axis_metrics() const { return metrics_; }
@@ -36,14 +32,11 @@ class AxesTrajectoryWriter : public AxesSink {
   [[nodiscard]] RunMetrics Merged() const;
   [[nodiscard]] long long rows() const { return rows_; }
   /// The first write error, naming the file and the reason; empty while every row was written.
-  [[nodiscard]] const std::string& error() const { return error_; }
-  void Close();
+  [[nodiscard]] const std::string& error() const { return file_.error(); }
+  void Close() { file_.Close(); }
 
  private:
-  void Put(const std::string& text);
-  std::string error_;
-  std::FILE* file_ = nullptr;
-  std::string path_;
+  RowFile file_;
   int n_ = 0;
   long long sample_every_ = 1;
   long long final_k_ = 0;

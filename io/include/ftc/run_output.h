@@ -23,14 +23,32 @@ namespace ftc {
 /// RunMetrics configured from the scenario (tolerances, steady-state window).
 RunMetrics MakeRunMetrics(const Scenario& s);
 
+/// A text file written line by line and flushed after each, so that a crash keeps every line
+/// written; the first error (naming the file and the reason, "No space left on device") is
+/// kept and every later line is dropped.
+class RowFile {
+ public:
+  /// Throws std::runtime_error naming the path when the file cannot be created.
+  explicit RowFile(const std::string& path);
+  ~RowFile();
+  RowFile(const RowFile&) = delete;
+  RowFile& operator=(const RowFile&) = delete;
+  void Put(const std::string& text);
+  void Close();
+  /// The first write error; empty while every line was written.
+  [[nodiscard]] const std::string& error() const { return error_; }
+
+ private:
+  std::string path_;
+  std::FILE* file_ = nullptr;
+  std::string error_;
+};
+
 /// Writes sampled rows of trajectory.csv and feeds the metrics with every period.
 class TrajectoryWriter : public StepSink {
  public:
   /// Throws std::runtime_error naming the path when the file cannot be created.
   TrajectoryWriter(const std::string& path, const Scenario& s);
-  ~TrajectoryWriter() override;
-  TrajectoryWriter(const TrajectoryWriter&) = delete;
-  TrajectoryWriter& operator=(const TrajectoryWriter&) = delete;
 
   void OnStep(const StepRecord& r) override;
   [[nodiscard]] const RunMetrics& metrics() const { return metrics_; }
@@ -40,14 +58,11 @@ class TrajectoryWriter : public StepSink {
   [[nodiscard]] long long last_period() const { return last_k_; }
   /// The first write error, naming the file and the reason ("No space left on device"); empty
   /// while every row was written.
-  [[nodiscard]] const std::string& error() const { return error_; }
-  void Close();
+  [[nodiscard]] const std::string& error() const { return file_.error(); }
+  void Close() { file_.Close(); }
 
  private:
-  void Put(const std::string& text);
-  std::string error_;
-  std::FILE* file_ = nullptr;
-  std::string path_;
+  RowFile file_;
   int n_ = 0;
   long long sample_every_ = 1;
   long long final_k_ = 0;
