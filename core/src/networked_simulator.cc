@@ -103,6 +103,7 @@ class Network {
       in.acceleration = realtime::ObservedAcceleration(l.held.value.v, l.held.m, l.previous.value.v, l.previous.m, h_);
     return in;
   }
+  void CountCutOff() { ++tally_.cut_off; }
   [[nodiscard]] const NetworkTally& tally() const { return tally_; }
 
  private:
@@ -218,6 +219,7 @@ NetworkedResult SimulateNetworked(const Scenario& s, const Design& d, const Grap
       for (const Link& e : est_in[i]) held_est.push_back(network.Held(e, k, ft));
       const rt::FollowerPeriod out = rt::RealtimeFollowerStep(c, own[i], p, linked ? &l : nullptr, held_est.data(),
                                                               applied_u[i].data(), k, h, substeps, scratch, lead);
+      if (!out.heard) network.CountCutOff();
       applied_u[i][static_cast<std::size_t>(k + lead)] = out.u;
       xh[i] = own[i].xhat;
       vh[i] = own[i].vhat;

@@ -67,6 +67,12 @@ TEST(NetworkedSimulator, LossIsCountedAndSeeded) {
   const double p = static_cast<double>(ra.tally.lost) / static_cast<double>(ra.tally.sent);
   EXPECT_NEAR(p, 0.1, 0.02);  // 5 binomial sigmas of 11000 draws: 0.014
   EXPECT_GT(ra.tally.late, 0);
+  // Is anyone cut off? With every sample lost, every follower in every period; with none lost,
+  // nobody.
+  Capture none;
+  Capture all;
+  EXPECT_EQ(SimulateNetworked(s, d, g, LinkModel{0.0, 7}, {}, none).tally.cut_off, 0);
+  EXPECT_EQ(SimulateNetworked(s, d, g, LinkModel{1.0, 7}, {}, all).tally.cut_off, 5 * 501);
 }
 
 TEST(NetworkedSimulator, ADelayOfAPeriodMakesInputsLateNotMissing) {

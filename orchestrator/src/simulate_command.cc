@@ -111,7 +111,8 @@ int RunSimulate(const Scenario& s, const std::string& out_dir_flag, bool quiet, 
                           {"samples_sent", tally.sent},
                           {"samples_lost", tally.lost},
                           {"inputs_late", tally.late},
-                          {"inputs_missing", tally.missing}};
+                          {"inputs_missing", tally.missing},
+                          {"follower_periods_cut_off", tally.cut_off}};
   }
   WriteJsonAtomic(dir + "/summary.json", summary);
   if (!quiet) {
@@ -120,6 +121,9 @@ int RunSimulate(const Scenario& s, const std::string& out_dir_flag, bool quiet, 
       const SteadyState& ss = writer.metrics().steady();
       std::printf("network %s: %lld of %lld samples lost; %lld inputs late (carried to t_k), %lld missing\n",
                   FormatLinkModel(model).c_str(), tally.lost, tally.sent, tally.late, tally.missing);
+      if (tally.cut_off > 0)
+        std::printf("cut off: %lld follower-periods had no usable sample from the leader or any neighbour\n",
+                    tally.cut_off);
       std::printf(
           "steady state (t >= %.3f s): max |x - x0| = %.3g, |v - v0| = %.3g, |xhat - x0| = %.3g, |vhat - v0| = %.3g\n",
           writer.metrics().steady_from(), ss.position, ss.velocity, ss.position_estimate, ss.velocity_estimate);

@@ -135,10 +135,14 @@ class Cli(unittest.TestCase):
                                     ("--stale-after", "abc", "--stale-after: 'abc' is not a number of seconds"),
                                     ("--stall-timeout", "inf", "--stall-timeout: must be a finite number of seconds > 0"),
                                     ("--discovery-timeout", "0", "--discovery-timeout: must be a finite number of seconds > 0"),
-                                    ("--heartbeat-period", "-0.1", "--heartbeat-period: must be a finite number of seconds > 0")]:
+                                    ("--heartbeat-period", "-0.1", "--heartbeat-period: must be a finite number of seconds > 0"),
+                                    # the flag named once, every fault of the model in one line
+                                    ("--network", "loss=2,delay=x", "--network: loss: 2 loses every datagram; it must be "
+                                     "below 1 (100%); delay: expected a duration")]:
             r = run([FTC, "run", flag, value, "--out", tmpdir("badflag")])
             self.assertNotEqual(r.returncode, 0, flag)
             self.assertIn(expect, r.stderr, flag)
+            self.assertNotIn(flag + ": " + flag, r.stderr)  # the flag is named once
             self.assertLess(len(r.stderr), 200, r.stderr)  # one line, not the range of a double
 
     def test_mute_estimate_is_checked_before_anything_starts(self):

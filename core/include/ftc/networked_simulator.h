@@ -34,6 +34,9 @@ struct NetworkTally {
   long long lost = 0;     ///< of them lost
   long long late = 0;     ///< inputs a period used from an earlier period (carried to t_k)
   long long missing = 0;  ///< inputs a period had none of, or only older than stale_after_s
+  /// Follower-periods cut off from the leader: no usable leader sample and no usable neighbour
+  /// estimate (FollowerPeriod::heard), where a real-time follower logs "cut off".
+  long long cut_off = 0;
 };
 
 struct NetworkedResult {

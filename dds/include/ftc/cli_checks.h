@@ -32,7 +32,10 @@ inline CLI::Validator NetworkModel() {
           return "";
         } catch (const ScenarioError& e) {
           std::string all;
-          for (const auto& m : e.errors()) all += (all.empty() ? "" : "; ") + m;
+          // CLI11 names the flag itself: "--network: loss: ...", not "--network: --network: ...".
+          const std::string prefix = "--network: ";
+          for (const auto& m : e.errors())
+            all += (all.empty() ? "" : "; ") + (m.rfind(prefix, 0) == 0 ? m.substr(prefix.size()) : m);
           return all;
         }
       },
