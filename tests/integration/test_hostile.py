@@ -90,8 +90,10 @@ class Hostile(unittest.TestCase):
             self.assertIn("overloaded", s["partial_reason"])
         # ftc simulate --scheme implicit --period 1e-3 gives 1.85e-3; clean real-time runs measure
         # 2e-3..6.6e-3 (README). The forged sample of period k+1 gave 0.156 before the writer
-        # check, the flood 0.23: 0.02 separates the two with room for a noisy machine.
-        self.assertLess(s["steady_state"]["velocity"], 0.02, s["steady_state"])
+        # check, the flood 0.23. A loaded machine once gave 0.0205 with the intruder's samples all
+        # dropped (its v-hat chatter is 0.0275 at 1 kHz), so 0.05 is the line: 3.1x under the
+        # smallest attack effect (0.156) and 2.4x over the noisiest run seen.
+        self.assertLess(s["steady_state"]["velocity"], 0.05, s["steady_state"])
         self.assertGreater(s["intruders"]["samples_dropped"], 0)
         assert_all_gone(self, pids)
         return s
