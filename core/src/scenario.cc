@@ -66,15 +66,21 @@ std::vector<double> FormationOffsets(const Scenario& s) {
 
 PlausibleLimits PlausibleMagnitudes(const Scenario& s) {
   const double t = s.simulation.duration;
-  const double u = s.leader.u_max.value_or(SupAbs(s.leader.input));
-  double scale = std::fabs(s.leader.x0) + std::fabs(s.leader.v0) * t + 0.5 * u * t * t;
-  scale = std::max(scale, std::fabs(s.leader.v0) + u * t);
-  for (const auto& f : s.followers) {
-    for (double v : {f.x0, f.v0, f.xhat0, f.vhat0}) scale = std::max(scale, std::fabs(v));
-    scale = std::max(scale, std::fabs(s.leader.x0) + std::fabs(f.offset));
+  double scale = 0.0;
+  for (int a = 0; a < s.dimension(); ++a) {  // the largest over the axes (docs/dimensions.md)
+    const LeaderSpec& l = a == 0 ? s.leader : s.extra_axes[static_cast<std::size_t>(a - 1)].leader;
+    const std::vector<FollowerSpec>& fs =
+        a == 0 ? s.followers : s.extra_axes[static_cast<std::size_t>(a - 1)].followers;
+    const double u = l.u_max.value_or(SupAbs(l.input));
+    scale = std::max(scale, std::fabs(l.x0) + std::fabs(l.v0) * t + 0.5 * u * t * t);
+    scale = std::max(scale, std::fabs(l.v0) + u * t);
+    for (const auto& f : fs) {
+      for (double v : {f.x0, f.v0, f.xhat0, f.vhat0}) scale = std::max(scale, std::fabs(v));
+      scale = std::max(scale, std::fabs(l.x0) + std::fabs(f.offset));
+    }
   }
   constexpr double kLimit = 1e12;  // metrics.h kDivergenceLimit: beyond it a run has diverged anyway
-  return {std::min(kLimit, 1e6 * (1.0 + scale)), std::min(kLimit, 1e9 * (1.0 + scale))};
+  return {std::min(kLimit, 1e6 * (1.0 + scale)), std::min(kLimit, 1e9 * (1.0 + scale)), s.dimension()};
 }
 
 namespace {

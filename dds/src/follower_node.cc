@@ -13,9 +13,8 @@ namespace ftc::bus {
 
 FollowerNode::FollowerNode(const NodeOptions& o, const Scenario& s, int index) : scenario_(s) {
   const GraphModel g = BuildGraphModel(s.graph);
-  const Design d = ComputeDesign(s, g);
   const std::vector<GraphModel> models = ScheduleModels(s, g);  // one per graph of the schedule
-  plan_ = MakeFollowerPlan(s, d, models, index);
+  for (const Scenario& axis : axes_) plans_.push_back(MakeFollowerPlan(axis, ComputeDesign(axis, g), models, index));
   index_ = index;
   listeners_ = ListenersOverSchedule(models, index);
   const bool rt = o.mode == "realtime";
@@ -23,17 +22,17 @@ FollowerNode::FollowerNode(const NodeOptions& o, const Scenario& s, int index) :
   rt_ = std::make_unique<NodeRuntime>(o, index, "follower-" + std::to_string(index), s.n() + 1);
   est_out_ = rt_->bus().MakeWriter<ftc_msgs::Estimate>(EstimateTopic(index), data);
   control_out_ = rt_->bus().MakeWriter<ftc_msgs::Control>(ControlTopic(index), data);
-  for (const Neighbour& m : plan_.Union())
+  for (const Neighbour& m : links().Union())
     est_in_.push_back(rt_->bus().MakeReader<ftc_msgs::Estimate>(EstimateTopic(m.j), data));
   plant_in_ = rt_->bus().MakeReader<ftc_msgs::PlantState>(PlantTopic(index), data);
-  if (plan_.HearsLeader()) leader_in_ = rt_->bus().MakeReader<ftc_msgs::LeaderState>(kLeaderTopic, data);
+  if (links().HearsLeader()) leader_in_ = rt_->bus().MakeReader<ftc_msgs::LeaderState>(kLeaderTopic, data);
   std::string topics;
-  for (const Neighbour& m : plan_.Union()) topics += EstimateTopic(m.j) + " ";
+  for (const Neighbour& m : links().Union()) topics += EstimateTopic(m.j) + " ";
   topics += PlantTopic(index) + (leader_in_ ? std::string(" ") + kLeaderTopic : "");
   spdlog::info("follower {}: subscribes to {}", index, topics);
   std::filesystem::create_directories(o.run_dir + "/records");
-  record_ =
-      std::make_unique<RecordWriter>(rt_->RecordPath(), RecordKind::kFollower, index, kFollowerFields, s.Steps() + 1);
+  record_ = std::make_unique<RecordWriter>(rt_->RecordPath(), RecordKind::kFollower, index, kFollowerFields * d_,
+                                           s.Steps() + 1);
 }
 
 FollowerNode::~FollowerNode() {
@@ -51,7 +50,7 @@ int FollowerNode::Run() {
   e.push_back({"the plant reading " + ControlTopic(index_), [this] { return control_out_->Matched(); }, 1});
   for (std::size_t n = 0; n < est_in_.size(); ++n) {
     Reader<ftc_msgs::Estimate>* r = est_in_[n].get();
-    e.push_back({"neighbour " + std::to_string(plan_.Union()[n].j) + " on " + EstimateTopic(plan_.Union()[n].j),
+    e.push_back({"neighbour " + std::to_string(links().Union()[n].j) + " on " + EstimateTopic(links().Union()[n].j),
                  [r] { return r->Matched(); }, 1});
   }
   e.push_back({"the plant on " + PlantTopic(index_), [this] { return plant_in_->Matched(); }, 1});
@@ -77,37 +76,54 @@ bool FollowerNode::StepLockstep() {
   }
   std::optional<std::string> bad;
   if (leader_in_) bad = Check(r.leader, 0, limits_);
-  for (std::size_t n = 0; n < r.est.size() && !bad; ++n) bad = Check(r.est[n], plan_.Union()[n].j, limits_);
+  for (std::size_t n = 0; n < r.est.size() && !bad; ++n) bad = Check(r.est[n], links().Union()[n].j, limits_);
   if (!bad) bad = Check(r.plant, i, limits_);
   if (bad) {
     spdlog::error("follower {}: rejected input: {}", i, *bad);
     return d.Fail(k - 1, "rejected input: " + *bad);
   }
-  const FollowerConfig& c = plan_.At(k);  // the graph in force at t_k (graph.schedule)
-  for (std::size_t n = 0; n < r.est.size(); ++n) {
-    const LeaderEstimate e = FromMsg(r.est[n]);
-    r.nb[n] = {c.neighbours[n].weight, e.xhat, e.vhat};
-  }
-  FollowerInput in;
-  in.own = r.own;
-  in.neighbours = r.nb.data();
-  in.neighbour_count = r.nb.size();
-  if (leader_in_) in.leader = FromMsg(r.leader);
-  in.plant = FromMsg(r.plant);
+  // Each axis is the paper's scalar problem (docs/dimensions.md): the same step, axis by axis,
+  // with that axis's gains and the graph in force at t_k (graph.schedule).
   const double t = static_cast<double>(k) * h;
-  const LeaderEstimate next = FollowerObserve(c, in, t, h);
   auto diverged = [&](double v) { return !std::isfinite(v) || std::fabs(v) > kDivergenceLimit; };
-  if (diverged(next.xhat) || diverged(next.vhat)) {
-    // Never sent to the neighbours: they would reject it and blame this follower's topic.
-    return d.Fail(k, "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) +
-                         "): the estimate became " + std::to_string(next.xhat) + ", " + std::to_string(next.vhat));
+  auto where = [this](int a) { return d_ > 1 ? " on axis " + std::to_string(a + 1) : std::string(); };
+  PerAxis<LeaderEstimate> next{};
+  PerAxis<double> u{};
+  double rec[kFollowerFields * kMaxDimension];
+  for (int a = 0; a < d_; ++a) {
+    const FollowerConfig& c = plans_[static_cast<std::size_t>(a)].At(k);
+    for (std::size_t n = 0; n < r.est.size(); ++n) {
+      const LeaderEstimate e = FromMsg(r.est[n], a);
+      r.nb[n] = {c.neighbours[n].weight, e.xhat, e.vhat};
+    }
+    FollowerInput in;
+    in.own = r.own[static_cast<std::size_t>(a)];
+    in.neighbours = r.nb.data();
+    in.neighbour_count = r.nb.size();
+    if (leader_in_) in.leader = FromMsg(r.leader, a);
+    in.plant = FromMsg(r.plant, a);
+    const LeaderEstimate na = FollowerObserve(c, in, t, h);
+    if (diverged(na.xhat) || diverged(na.vhat)) {
+      // Never sent to the neighbours: they would reject it and blame this follower's topic.
+      return d.Fail(k, "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) + ")" + where(a) +
+                           ": the estimate became " + std::to_string(na.xhat) + ", " + std::to_string(na.vhat));
+    }
+    const double ua = FollowerControl(c, in, na, t, h);
+    double* block = rec + kFollowerFields * a;  // axis a's fields (records.h)
+    block[0] = in.plant.x;
+    block[1] = in.plant.v;
+    block[2] = in.own.xhat;
+    block[3] = in.own.vhat;
+    block[4] = ua;
+    next[static_cast<std::size_t>(a)] = na;
+    u[static_cast<std::size_t>(a)] = ua;
   }
-  const double u = FollowerControl(c, in, next, t, h);
-  const double rec[kFollowerFields] = {in.plant.x, in.plant.v, r.own.xhat, r.own.vhat, u};
   if (!record_->Append(k, rec)) return d.Fail(k, "recording period " + std::to_string(k) + ": " + record_->error());
-  if (diverged(u)) {
-    return d.Fail(
-        k, "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) + "): u = " + std::to_string(u));
+  for (int a = 0; a < d_; ++a) {
+    if (diverged(u[static_cast<std::size_t>(a)])) {
+      return d.Fail(k, "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) + ")" + where(a) +
+                           ": u = " + std::to_string(u[static_cast<std::size_t>(a)]));
+    }
   }
   if (k == scenario_.Steps()) {
     d.SetPeriod(k + 1);
@@ -115,9 +131,9 @@ bool FollowerNode::StepLockstep() {
   }
   // The plant's round trip is the critical path, so the control goes out first.
   std::string why;
-  if (!control_out_->Write(ToControlMsg(i, k, u, WallClockNs()), &why))
+  if (!control_out_->Write(ToControlMsg(i, k, u.data(), d_, WallClockNs()), &why))
     return d.Fail(k, "publishing the control of period " + std::to_string(k) + ": " + why);
-  if (!est_out_->Write(ToMsg(i, k + 1, next, WallClockNs()), &why))
+  if (!est_out_->Write(ToMsg(i, k + 1, next.data(), d_, WallClockNs()), &why))
     return d.Fail(k, "publishing the estimate of period " + std::to_string(k + 1) + ": " + why);
   r.own = next;
   d.SetPeriod(k + 1);
@@ -137,7 +153,7 @@ std::string FollowerNode::LockstepMissing(long long k) const {
   auto add = [&w](const std::string& what) { w += (w.empty() ? "" : ", ") + what; };
   if (leader_in_ && !HasPeriod(*leader_in_, k)) add("the leader");
   for (std::size_t n = 0; n < est_in_.size(); ++n) {
-    if (!HasPeriod(*est_in_[n], k)) add("follower " + std::to_string(plan_.Union()[n].j));
+    if (!HasPeriod(*est_in_[n], k)) add("follower " + std::to_string(links().Union()[n].j));
   }
   if (!HasPeriod(*plant_in_, k)) add("the plant");
   return w;
@@ -146,12 +162,14 @@ std::string FollowerNode::LockstepMissing(long long k) const {
 int FollowerNode::RunLockstep() {
   const int i = index_;
   LockstepState& r = ls_;
-  r.own = {scenario_.followers[static_cast<std::size_t>(i - 1)].xhat0,
-           scenario_.followers[static_cast<std::size_t>(i - 1)].vhat0};
-  r.nb.resize(plan_.Union().size());
-  r.est.resize(plan_.Union().size());
+  for (int a = 0; a < d_; ++a) {
+    const FollowerSpec& f = axes_[static_cast<std::size_t>(a)].followers[static_cast<std::size_t>(i - 1)];
+    r.own[static_cast<std::size_t>(a)] = {f.xhat0, f.vhat0};
+  }
+  r.nb.resize(links().Union().size());
+  r.est.resize(links().Union().size());
   std::string why;
-  if (!est_out_->Write(ToMsg(i, 0, r.own, WallClockNs()), &why)) {
+  if (!est_out_->Write(ToMsg(i, 0, r.own.data(), d_, WallClockNs()), &why)) {
     rt_->Finish(AgentState::kFailed, -1, "publishing the estimate of period 0: " + why);
     return kExitFailed;
   }

@@ -14,7 +14,8 @@ LeaderNode::LeaderNode(const NodeOptions& o, const Scenario& s) : scenario_(s) {
   control_out_ = rt_->bus().MakeWriter<ftc_msgs::Control>(ControlTopic(0), data);
   plant_in_ = rt_->bus().MakeReader<ftc_msgs::PlantState>(PlantTopic(0), data);
   std::filesystem::create_directories(o.run_dir + "/records");
-  record_ = std::make_unique<RecordWriter>(rt_->RecordPath(), RecordKind::kLeader, 0, kLeaderFields, s.Steps() + 1);
+  record_ =
+      std::make_unique<RecordWriter>(rt_->RecordPath(), RecordKind::kLeader, 0, kLeaderFields * d_, s.Steps() + 1);
 }
 
 LeaderNode::~LeaderNode() {
@@ -42,13 +43,23 @@ bool LeaderNode::StepLockstep() {
     if (!TakePeriod(*plant_in_, k, &plant)) return false;
   }
   if (auto bad = Check(plant, 0, limits_)) return d.Fail(k - 1, "rejected input: " + *bad);
-  const PlantState x0 = FromMsg(plant);
-  const double u0 = LeaderInput(scenario_, static_cast<double>(k) * scenario_.Period());
-  const double rec[kLeaderFields] = {x0.x, x0.v, u0};
+  // Axis by axis, each with its own leader input (docs/dimensions.md).
+  PerAxis<PlantState> x0{};
+  PerAxis<double> u0{};
+  double rec[kLeaderFields * kMaxDimension];
+  for (int a = 0; a < d_; ++a) {
+    const auto ax = static_cast<std::size_t>(a);
+    x0[ax] = FromMsg(plant, a);
+    u0[ax] = LeaderInput(axes_[ax], static_cast<double>(k) * scenario_.Period());
+    double* block = rec + kLeaderFields * a;  // axis a's fields (records.h)
+    block[0] = x0[ax].x;
+    block[1] = x0[ax].v;
+    block[2] = u0[ax];
+  }
   if (!record_->Append(k, rec)) return d.Fail(k, "recording period " + std::to_string(k) + ": " + record_->error());
   std::string why;
-  if (!leader_out_->Write(ToLeaderMsg(k, x0, WallClockNs()), &why) ||
-      (k < steps && !control_out_->Write(ToControlMsg(0, k, u0, WallClockNs()), &why)))
+  if (!leader_out_->Write(ToLeaderMsg(k, x0.data(), d_, WallClockNs()), &why) ||
+      (k < steps && !control_out_->Write(ToControlMsg(0, k, u0.data(), d_, WallClockNs()), &why)))
     return d.Fail(k, "publishing period " + std::to_string(k) + ": " + why);
   d.SetPeriod(k + 1);
   return k < steps || d.Done(steps);

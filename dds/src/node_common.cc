@@ -1,5 +1,6 @@
 #include "ftc/cli_checks.h"
 #include "ftc/dds/node.h"
+#include "ftc/dds/nodes.h"
 
 #include <sched.h>
 #include <spdlog/spdlog.h>
@@ -126,11 +127,13 @@ void AddNodeOptions(CLI::App& app, NodeOptions& o) {
 }
 
 Scenario LoadRunScenario(const NodeOptions& o) {
-  Scenario s = LoadScenarioFile(o.run_dir + "/scenario.yaml");
-  if (s.dimension() > 1)  // the messages carry one axis (docs/dimensions.md); never run axis 1 alone
-    throw std::runtime_error(o.run_dir + "/scenario.yaml: dimension " + std::to_string(s.dimension()) +
-                             ": agents in the plane or in space run in 'ftc simulate' only so far");
-  return s;
+  return LoadScenarioFile(o.run_dir + "/scenario.yaml");
+}
+
+std::vector<Scenario> AxisScenarios(const Scenario& s) {
+  std::vector<Scenario> axes;
+  for (int a = 0; a < s.dimension(); ++a) axes.push_back(AxisScenario(s, a));
+  return axes;
 }
 
 NodeRuntime::NodeRuntime(const NodeOptions& o, int agent, std::string name, int n_agents)

@@ -16,8 +16,8 @@ PlantNode::PlantNode(const NodeOptions& o, const Scenario& s) : scenario_(s) {
   }
   if (o.mode == "realtime") {
     std::filesystem::create_directories(o.run_dir + "/records");
-    record_ =
-        std::make_unique<RecordWriter>(rt_->RecordPath(), RecordKind::kPlant, s.n() + 1, 2 + 2 * s.n(), s.Steps() + 1);
+    record_ = std::make_unique<RecordWriter>(rt_->RecordPath(), RecordKind::kPlant, s.n() + 1, (2 + 2 * s.n()) * d_,
+                                             s.Steps() + 1);
   }
 }
 
@@ -49,7 +49,26 @@ std::string Who(std::size_t a) {
 }  // namespace
 
 bool PlantNode::PublishState(std::size_t a, std::string* why) {
-  return plant_out_[a]->Write(ToMsg(static_cast<int>(a), ls_.next[a], ls_.state[a], WallClockNs()), why);
+  return plant_out_[a]->Write(ToMsg(static_cast<int>(a), ls_.next[a], ls_.state[a].data(), d_, WallClockNs()), why);
+}
+
+PerAxis<PlantState> PlantNode::InitialState(std::size_t a) const {
+  PerAxis<PlantState> x{};
+  for (int j = 0; j < d_; ++j) {
+    const Scenario& axis = axes_[static_cast<std::size_t>(j)];
+    x[static_cast<std::size_t>(j)] = a == 0 ? PlantState{axis.leader.x0, axis.leader.v0}
+                                            : PlantState{axis.followers[a - 1].x0, axis.followers[a - 1].v0};
+  }
+  return x;
+}
+
+void PlantNode::Advance(PerAxis<PlantState>& x, std::size_t a, const ftc_msgs::Control& u, double t) const {
+  // Axis by axis (docs/dimensions.md): x_j' = v_j, v_j' = u_j + Delta_j(t), Delta_j axis j's disturbance.
+  for (int j = 0; j < d_; ++j) {
+    const auto ax = static_cast<std::size_t>(j);
+    const Signal* disturbance = a == 0 ? nullptr : &axes_[ax].followers[a - 1].disturbance;
+    x[ax] = PlantAdvance(x[ax], FromMsg(u, j), disturbance, t, scenario_.Period(), scenario_.SubSteps());
+  }
 }
 
 // Lock-step: LockstepDriver calls this on the thread that delivers a control (node.h). The
@@ -76,9 +95,7 @@ bool PlantNode::StepLockstep() {
   for (std::size_t a = 0; a < na; ++a) {
     if (!r.got[a]) continue;
     if (auto bad = Check(r.u[a], static_cast<int>(a), limits_)) return d.Fail(slowest - 1, "rejected input: " + *bad);
-    const double t = static_cast<double>(r.next[a]) * h;
-    const Signal* disturbance = a == 0 ? nullptr : &scenario_.followers[a - 1].disturbance;
-    r.state[a] = PlantAdvance(r.state[a], r.u[a].u(), disturbance, t, h, scenario_.SubSteps());
+    Advance(r.state[a], a, r.u[a], static_cast<double>(r.next[a]) * h);
     ++r.next[a];
     if (!PublishState(a, &why)) {
       return d.Fail(r.next[a] - 1,
@@ -94,12 +111,11 @@ int PlantNode::RunLockstep() {
   const int n = scenario_.n();
   const auto na = static_cast<std::size_t>(n) + 1;
   LockstepState& r = ls_;
-  r.state.assign(na, PlantState{});
+  r.state.assign(na, PerAxis<PlantState>{});
   r.next.assign(na, 0);
   r.u.assign(na, ftc_msgs::Control{});
   r.got.assign(na, false);
-  r.state[0] = {scenario_.leader.x0, scenario_.leader.v0};
-  for (std::size_t i = 1; i < na; ++i) r.state[i] = {scenario_.followers[i - 1].x0, scenario_.followers[i - 1].v0};
+  for (std::size_t a = 0; a < na; ++a) r.state[a] = InitialState(a);
   std::string why;
   for (std::size_t a = 0; a < na; ++a) {
     if (!PublishState(a, &why)) {

@@ -76,46 +76,48 @@ bool Account(LoopStats& stats, const RealtimeInput<T>& in, long long k, double h
   return true;
 }
 
-/// The velocity of an input. PlantState and LeaderState carry v, Estimate carries vhat.
-inline double Velocity(const ftc_msgs::PlantState& m) {
-  return m.v();
+/// The velocity of an input on axis a. PlantState and LeaderState carry v, Estimate carries vhat.
+inline double Velocity(const ftc_msgs::PlantState& m, int a) {
+  return m.v()[static_cast<std::size_t>(a)];
 }
-inline double Velocity(const ftc_msgs::LeaderState& m) {
-  return m.v();
+inline double Velocity(const ftc_msgs::LeaderState& m, int a) {
+  return m.v()[static_cast<std::size_t>(a)];
 }
-inline double Velocity(const ftc_msgs::Estimate& m) {
-  return m.vhat();
-}
-
-/// The (x, v) of an input: a plant's or the leader's state, an estimate's (xhat, vhat).
-inline PlantState Value(const ftc_msgs::PlantState& m) {
-  return {m.x(), m.v()};
-}
-inline PlantState Value(const ftc_msgs::LeaderState& m) {
-  return {m.x(), m.v()};
-}
-inline PlantState Value(const ftc_msgs::Estimate& m) {
-  return {m.xhat(), m.vhat()};
+inline double Velocity(const ftc_msgs::Estimate& m, int a) {
+  return m.vhat()[static_cast<std::size_t>(a)];
 }
 
-/// The acceleration of an input over its last two samples (0 with fewer). core's
+/// The (x, v) of an input on axis a: a plant's or the leader's state, an estimate's (xhat, vhat).
+inline PlantState Value(const ftc_msgs::PlantState& m, int a) {
+  return FromMsg(m, a);
+}
+inline PlantState Value(const ftc_msgs::LeaderState& m, int a) {
+  return FromMsg(m, a);
+}
+inline PlantState Value(const ftc_msgs::Estimate& m, int a) {
+  const LeaderEstimate e = FromMsg(m, a);
+  return {e.xhat, e.vhat};
+}
+
+/// The acceleration of an input on axis a over its last two samples (0 with fewer). core's
 /// LateAcceleration decides which late inputs are carried with it (only the leader's).
 template <typename T>
-double Acceleration(const RealtimeInput<T>& in, double h) {
+double Acceleration(const RealtimeInput<T>& in, double h, int a) {
   if (!in.previous.valid) return 0.0;
-  return realtime::ObservedAcceleration(Velocity(in.held.sample), in.held.sample.step(), Velocity(in.previous.sample),
-                                        in.previous.sample.step(), h);
+  return realtime::ObservedAcceleration(Velocity(in.held.sample, a), in.held.sample.step(),
+                                        Velocity(in.previous.sample, a), in.previous.sample.step(), h);
 }
 
-/// What core's real-time step needs of an input: usable, its period, its value and acceleration.
+/// What core's real-time step needs of an input on axis a: usable, its period, its value and
+/// acceleration.
 template <typename T>
-realtime::HeldInput ToHeld(const RealtimeInput<T>& in, bool usable, double h) {
+realtime::HeldInput ToHeld(const RealtimeInput<T>& in, bool usable, double h, int a) {
   realtime::HeldInput out;
   out.usable = usable;
   if (!usable) return out;
   out.step = in.held.sample.step();
-  out.value = Value(in.held.sample);
-  out.acceleration = Acceleration(in, h);
+  out.value = Value(in.held.sample, a);
+  out.acceleration = Acceleration(in, h, a);
   return out;
 }
 
@@ -136,21 +138,27 @@ int FollowerNode::RunRealtime() {
   const int substeps = scenario_.SubSteps();
   const double stale_us = rt_->options().stale_after_s * 1e6;
   const int lead = rt_->options().control_lead;  ///< D: u(k + D) is computed at period k
-  std::vector<double> applied_u(static_cast<std::size_t>(steps + lead) + 1, 0.0);  ///< u(m) by period, as planned
+  PerAxis<std::vector<double>> applied_u;        ///< per axis, u(m) by period, as planned
+  for (int a = 0; a < d_; ++a)
+    applied_u[static_cast<std::size_t>(a)].assign(static_cast<std::size_t>(steps + lead) + 1, 0.0);
   LoopStats stats;
   stats.SetScheduling(rt_->scheduling().policy, rt_->scheduling().note);
   PeriodicClock clock(t0_ns_, h, FollowerPhase(i, scenario_.n()));
-  LeaderEstimate own{scenario_.followers[static_cast<std::size_t>(i - 1)].xhat0,
-                     scenario_.followers[static_cast<std::size_t>(i - 1)].vhat0};
+  PerAxis<LeaderEstimate> own{};
+  for (int a = 0; a < d_; ++a) {
+    const FollowerSpec& f = axes_[static_cast<std::size_t>(a)].followers[static_cast<std::size_t>(i - 1)];
+    own[static_cast<std::size_t>(a)] = {f.xhat0, f.vhat0};
+  }
   RealtimeInput<ftc_msgs::PlantState> plant{plant_in_.get(), PlantTopic(i), i, limits_};
   RealtimeInput<ftc_msgs::LeaderState> leader{leader_in_.get(), kLeaderTopic, 0, limits_};
   std::vector<RealtimeInput<ftc_msgs::Estimate>> est;
   for (std::size_t n = 0; n < est_in_.size(); ++n) {
-    const int j = plan_.Union()[n].j;
+    const int j = links().Union()[n].j;
     est.emplace_back(est_in_[n].get(), EstimateTopic(j), j, limits_);
   }
   std::vector<NeighbourEstimate> nb;
   std::vector<realtime::HeldInput> est_held(est.size());
+  std::vector<char> est_usable(est.size());
   const NodeOptions& opt = rt_->options();
   auto muted = [&](long long k) {  // ftc run --mute-estimate: fault injection
     const double t = static_cast<double>(k) * h;
@@ -161,7 +169,8 @@ int FollowerNode::RunRealtime() {
   // The estimate of period 0 is the initial condition, sent one period before period 0 (where
   // period -1 would send it), so it is as fresh as every later estimate.
   clock.SleepUntil(-1);
-  if (!est_out_->Write(ToMsg(i, 0, own, WallClockNs()), &why)) spdlog::warn("follower {}: period 0: {}", i, why);
+  if (!est_out_->Write(ToMsg(i, 0, own.data(), d_, WallClockNs()), &why))
+    spdlog::warn("follower {}: period 0: {}", i, why);
   for (long long k = 0; k <= steps; ++k) {
     const double late = clock.SleepUntil(k);
     if (rt_->StopRequested()) return EndLoop(*rt_, stats, h, AgentState::kStopped, k, "");
@@ -178,19 +187,25 @@ int FollowerNode::RunRealtime() {
       if (leader_in_) leader.Take(k);
       for (auto& e : est) e.Take(k);
     }
-    // Which inputs the period may use (Account), and how late ones are carried to t_k:
-    // RealtimeFollowerStep (core/realtime_step.h), the step `ftc simulate --network` runs too.
-    const realtime::HeldInput plant_in = ToHeld(plant, Account(stats, plant, k, h, stale_us), h);
-    const realtime::HeldInput leader_held =
-        leader_in_ ? ToHeld(leader, Account(stats, leader, k, h, stale_us), h) : realtime::HeldInput{};
-    for (std::size_t n = 0; n < est.size(); ++n)
-      est_held[n] = ToHeld(est[n], Account(stats, est[n], k, h, stale_us), h);
-    // The graph in force at t_k (graph.schedule), without the links whose samples are missing
-    // (older than --stale-after): RealtimeFollowerStep leaves them out of the sums.
-    const FollowerConfig& c = plan_.At(k);
-    const realtime::FollowerPeriod p =
-        realtime::RealtimeFollowerStep(c, own, plant_in, leader_in_ ? &leader_held : nullptr, est_held.data(),
-                                       applied_u.data(), k, h, substeps, nb, lead);
+    // Which inputs the period may use (Account, once per input), and how late ones are carried
+    // to t_k: RealtimeFollowerStep (core/realtime_step.h), the step `ftc simulate --network`
+    // runs too, once per axis with that axis's gains (docs/dimensions.md). The graph in force at
+    // t_k (graph.schedule), without the links whose samples are missing (older than
+    // --stale-after): RealtimeFollowerStep leaves them out of the sums.
+    const bool plant_usable = Account(stats, plant, k, h, stale_us);
+    const bool leader_usable = leader_in_ && Account(stats, leader, k, h, stale_us);
+    for (std::size_t n = 0; n < est.size(); ++n) est_usable[n] = Account(stats, est[n], k, h, stale_us) ? 1 : 0;
+    PerAxis<realtime::FollowerPeriod> period{};
+    for (int a = 0; a < d_; ++a) {
+      const auto ax = static_cast<std::size_t>(a);
+      const realtime::HeldInput plant_in = ToHeld(plant, plant_usable, h, a);
+      const realtime::HeldInput leader_held = leader_in_ ? ToHeld(leader, leader_usable, h, a) : realtime::HeldInput{};
+      for (std::size_t n = 0; n < est.size(); ++n) est_held[n] = ToHeld(est[n], est_usable[n] != 0, h, a);
+      period[ax] =
+          realtime::RealtimeFollowerStep(plans_[ax].At(k), own[ax], plant_in, leader_in_ ? &leader_held : nullptr,
+                                         est_held.data(), applied_u[ax].data(), k, h, substeps, nb, lead);
+    }
+    const realtime::FollowerPeriod& p = period[0];  // heard: the links, the same on every axis
     switch (stats.Isolated(!p.heard)) {
       case LoopStats::Reach::kCutOff:
         spdlog::warn(
@@ -205,24 +220,39 @@ int FollowerNode::RunRealtime() {
       case LoopStats::Reach::kUnchanged:
         break;
     }
-    const LeaderEstimate next = p.next;
-    applied_u[static_cast<std::size_t>(k + lead)] = p.u;
-    const double u = applied_u[static_cast<std::size_t>(k)];  // the control of [t_k, t_{k+1}]
     const double t = static_cast<double>(k) * h;
-    const double rec[kFollowerFields] = {p.plant.x, p.plant.v, own.xhat, own.vhat, u};
+    PerAxis<LeaderEstimate> next{};
+    PerAxis<double> u_ahead{};  ///< u(k + D) per axis
+    double rec[kFollowerFields * kMaxDimension];
+    for (int a = 0; a < d_; ++a) {
+      const auto ax = static_cast<std::size_t>(a);
+      next[ax] = period[ax].next;
+      u_ahead[ax] = period[ax].u;
+      applied_u[ax][static_cast<std::size_t>(k + lead)] = period[ax].u;
+      double* block = rec + kFollowerFields * a;  // axis a's fields (records.h)
+      block[0] = period[ax].plant.x;
+      block[1] = period[ax].plant.v;
+      block[2] = own[ax].xhat;
+      block[3] = own[ax].vhat;
+      block[4] = applied_u[ax][static_cast<std::size_t>(k)];  // the control of [t_k, t_{k+1}]
+    }
     if (!record_->Append(k, rec))
       return EndLoop(*rt_, stats, h, AgentState::kFailed, k,
                      "recording period " + std::to_string(k) + ": " + record_->error());
-    for (double v : {p.u, next.xhat, next.vhat}) {
-      if (!std::isfinite(v) || std::fabs(v) > kDivergenceLimit) {
-        return EndLoop(*rt_, stats, h, AgentState::kFailed, k,
-                       "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) + ")");
+    for (int a = 0; a < d_; ++a) {
+      const auto ax = static_cast<std::size_t>(a);
+      for (double v : {u_ahead[ax], next[ax].xhat, next[ax].vhat}) {
+        if (!std::isfinite(v) || std::fabs(v) > kDivergenceLimit) {
+          return EndLoop(*rt_, stats, h, AgentState::kFailed, k,
+                         "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) + ")" +
+                             (d_ > 1 ? " on axis " + std::to_string(a + 1) : std::string()));
+        }
       }
     }
     const std::int64_t stamp = WallClockNs();
     // The control first: the plant integrates with it at the next period's start.
-    if ((k + lead < steps && !control_out_->Write(ToControlMsg(i, k + lead, p.u, stamp), &why)) ||
-        (k < steps && !muted(k) && !est_out_->Write(ToMsg(i, k + 1, next, stamp), &why)))
+    if ((k + lead < steps && !control_out_->Write(ToControlMsg(i, k + lead, u_ahead.data(), d_, stamp), &why)) ||
+        (k < steps && !muted(k) && !est_out_->Write(ToMsg(i, k + 1, next.data(), d_, stamp), &why)))
       spdlog::warn("follower {}: period {}: {}", i, k, why);
     const double done = clock.SinceDeadlineUs(k);
     stats.Period(late, wait, done - late - wait, done > period_us);
@@ -241,7 +271,11 @@ int LeaderNode::RunRealtime() {
   stats.SetScheduling(rt_->scheduling().policy, rt_->scheduling().note);
   PeriodicClock clock(t0_ns_, h, kLeaderPhase);
   RealtimeInput<ftc_msgs::PlantState> plant{plant_in_.get(), PlantTopic(0), 0, limits_};
-  plant.held.sample = ToMsg(0, 0, PlantState{scenario_.leader.x0, scenario_.leader.v0}, 0);
+  PerAxis<PlantState> initial{};
+  for (int a = 0; a < d_; ++a)
+    initial[static_cast<std::size_t>(a)] = {axes_[static_cast<std::size_t>(a)].leader.x0,
+                                            axes_[static_cast<std::size_t>(a)].leader.v0};
+  plant.held.sample = ToMsg(0, 0, initial.data(), d_, 0);
   std::string why;
   const auto period_us = h * 1e6;
   for (long long k = 0; k <= steps; ++k) {
@@ -257,19 +291,30 @@ int LeaderNode::RunRealtime() {
     // carried to t_k with the leader's own input (the leader has no disturbance, so this is
     // what the plant integrates, bit for bit, when it had every u_0 in time). Sending the old
     // state labelled k would hand every linked follower a state one period off.
-    const PlantState x0 = AdvanceLeader(scenario_, FromMsg(plant.held.sample), plant.held.sample.step(), k);
-    const double u0 = LeaderInput(scenario_, static_cast<double>(k) * h);
-    const double rec[kLeaderFields] = {x0.x, x0.v, u0};
+    // Axis by axis, each with its own input (docs/dimensions.md).
+    PerAxis<PlantState> x0{};
+    double rec[kLeaderFields * kMaxDimension];
+    for (int a = 0; a < d_; ++a) {
+      const auto ax = static_cast<std::size_t>(a);
+      x0[ax] = AdvanceLeader(axes_[ax], FromMsg(plant.held.sample, a), plant.held.sample.step(), k);
+      double* block = rec + kLeaderFields * a;  // axis a's fields (records.h)
+      block[0] = x0[ax].x;
+      block[1] = x0[ax].v;
+      block[2] = LeaderInput(axes_[ax], static_cast<double>(k) * h);
+    }
     if (!record_->Append(k, rec))
       return EndLoop(*rt_, stats, h, AgentState::kFailed, k,
                      "recording period " + std::to_string(k) + ": " + record_->error());
     const std::int64_t stamp = WallClockNs();
-    if (!leader_out_->Write(ToLeaderMsg(k, x0, stamp), &why)) spdlog::warn("leader: period {}: {}", k, why);
+    if (!leader_out_->Write(ToLeaderMsg(k, x0.data(), d_, stamp), &why)) spdlog::warn("leader: period {}: {}", k, why);
     // u0 is known ahead: with --control-lead D it goes out D periods early (the first D at
     // period 0), so the plant has it when it integrates that period.
     const realtime::PeriodRange ahead = realtime::LeaderInputPeriods(k, lead, steps);
     for (long long m = ahead.first; m <= ahead.last; ++m) {
-      if (!control_out_->Write(ToControlMsg(0, m, LeaderInput(scenario_, static_cast<double>(m) * h), stamp), &why))
+      PerAxis<double> u0{};
+      for (int a = 0; a < d_; ++a)
+        u0[static_cast<std::size_t>(a)] = LeaderInput(axes_[static_cast<std::size_t>(a)], static_cast<double>(m) * h);
+      if (!control_out_->Write(ToControlMsg(0, m, u0.data(), d_, stamp), &why))
         spdlog::warn("leader: period {}: {}", k, why);
     }
     const double done = clock.SinceDeadlineUs(k);
@@ -282,22 +327,20 @@ int LeaderNode::RunRealtime() {
 int PlantNode::RunRealtime() {
   const int n = scenario_.n();
   const double h = scenario_.Period();
-  const int substeps = scenario_.SubSteps();
   const long long steps = scenario_.Steps();
   const double stale_us = rt_->options().stale_after_s * 1e6;
   const auto na = static_cast<std::size_t>(n) + 1;
   LoopStats stats;
   stats.SetScheduling(rt_->scheduling().policy, rt_->scheduling().note);
   PeriodicClock clock(t0_ns_, h, kPlantPhase);
-  std::vector<PlantState> state(na);
-  state[0] = {scenario_.leader.x0, scenario_.leader.v0};
-  for (int i = 1; i <= n; ++i)
-    state[static_cast<std::size_t>(i)] = {scenario_.followers[static_cast<std::size_t>(i - 1)].x0,
-                                          scenario_.followers[static_cast<std::size_t>(i - 1)].v0};
+  std::vector<PerAxis<PlantState>> state(na);
+  for (std::size_t a = 0; a < na; ++a) state[a] = InitialState(a);
+  const ftc_msgs::Control no_control;  ///< u = 0 on every axis: an agent without a usable control
   std::vector<RealtimeInput<ftc_msgs::Control>> u;
   for (int a = 0; a <= n; ++a)
     u.emplace_back(control_in_[static_cast<std::size_t>(a)].get(), ControlTopic(a), a, limits_);
-  std::vector<double> rec(2 + 2 * na);
+  const std::size_t block = 2 + 2 * static_cast<std::size_t>(n);  ///< one axis's fields (records.h)
+  std::vector<double> rec(block * static_cast<std::size_t>(d_));
   std::string why;
   const auto period_us = h * 1e6;
   for (long long k = 0; k <= steps; ++k) {
@@ -318,22 +361,23 @@ int PlantNode::RunRealtime() {
         for (auto& c : u) c.Take(k - 1);
       }
       const double t = static_cast<double>(k - 1) * h;
-      for (std::size_t a = 0; a < na; ++a) {
-        const double ua = Account(stats, u[a], k - 1, h, stale_us) ? u[a].held.sample.u() : 0.0;
-        const Signal* disturbance = a == 0 ? nullptr : &scenario_.followers[a - 1].disturbance;
-        state[a] = PlantAdvance(state[a], ua, disturbance, t, h, substeps);
-      }
+      for (std::size_t a = 0; a < na; ++a)
+        Advance(state[a], a, Account(stats, u[a], k - 1, h, stale_us) ? u[a].held.sample : no_control, t);
     }
     const std::int64_t stamp = WallClockNs();
     for (std::size_t a = 0; a < na; ++a) {
-      if (!plant_out_[a]->Write(ToMsg(static_cast<int>(a), k, state[a], stamp), &why))
+      if (!plant_out_[a]->Write(ToMsg(static_cast<int>(a), k, state[a].data(), d_, stamp), &why))
         spdlog::warn("plant: period {}: {}", k, why);
     }
-    rec[0] = state[0].x;
-    rec[1] = state[0].v;
-    for (int i = 1; i <= n; ++i) {
-      rec[static_cast<std::size_t>(1 + i)] = state[static_cast<std::size_t>(i)].x;
-      rec[static_cast<std::size_t>(1 + n + i)] = state[static_cast<std::size_t>(i)].v;
+    for (int j = 0; j < d_; ++j) {  // axis j: x0, v0, x_1..x_N, v_1..v_N
+      const auto ax = static_cast<std::size_t>(j);
+      double* r = rec.data() + block * ax;
+      r[0] = state[0][ax].x;
+      r[1] = state[0][ax].v;
+      for (int i = 1; i <= n; ++i) {
+        r[static_cast<std::size_t>(1 + i)] = state[static_cast<std::size_t>(i)][ax].x;
+        r[static_cast<std::size_t>(1 + n + i)] = state[static_cast<std::size_t>(i)][ax].v;
+      }
     }
     if (!record_->Append(k, rec.data()))
       return EndLoop(*rt_, stats, h, AgentState::kFailed, k,

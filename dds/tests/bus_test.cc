@@ -50,7 +50,7 @@ TEST(Bus, LockstepSamplesArriveInOrder) {
   for (long long k = 0; k < 20; ++k) {
     ftc_msgs::Estimate e;
     ASSERT_TRUE(TakePeriod(*r, k, &e));
-    EXPECT_EQ(e.xhat(), 0.5 * static_cast<double>(k));
+    EXPECT_EQ(e.xhat()[0], 0.5 * static_cast<double>(k));
   }
   lock.unlock();
   b.Shutdown();
@@ -157,7 +157,7 @@ TEST(RealtimeInput, AForgedSampleNeitherDisplacesNorBlocksAGenuineOne) {
   push(2, 5, std::numeric_limits<double>::quiet_NaN());
   in.Take(5);
   ASSERT_TRUE(in.held.valid);
-  EXPECT_EQ(in.held.sample.xhat(), 1.0);
+  EXPECT_EQ(in.held.sample.xhat()[0], 1.0);
   EXPECT_EQ(in.rejected, 1);
   EXPECT_TRUE(r.empty());
   // A forged sample of a far period does not make period 6 look fresh, and does not hide
@@ -313,7 +313,7 @@ TEST(Reader, ForeignWritersSamplesAreDroppedAndCounted) {
   EXPECT_EQ(r.size(), 2u);
   r.ExpectWriter(run);
   ASSERT_EQ(r.size(), 1u);
-  EXPECT_EQ(r.front().sample.xhat(), 1.0);
+  EXPECT_EQ(r.front().sample.xhat()[0], 1.0);
   for (int i = 0; i < 1000; ++i) r.Inject(ToMsg(2, 1, LeaderEstimate{9.0, 0.0}, 0), 0, intruder);
   EXPECT_EQ(r.size(), 1u);
   EXPECT_EQ(r.dropped(), 0u);

@@ -20,14 +20,18 @@ TEST(Translate, RoundTripsCoreTypesExactly) {
   const PlantState p{2.5, -0.25};
   EXPECT_EQ(FromMsg(ToMsg(0, 1, p, 0)).x, 2.5);
   EXPECT_EQ(FromMsg(ToLeaderMsg(1, p, 0)).v, -0.25);
-  EXPECT_EQ(ToControlMsg(2, 5, 1.5, 0).u(), 1.5);
+  EXPECT_EQ(ToControlMsg(2, 5, 1.5, 0).u()[0], 1.5);
 }
 
 TEST(Translate, HostileSamplesAreNamed) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  auto bad = Check(ToMsg(3, 10, LeaderEstimate{nan, 0.0}, 0), 3);
+  // A run on a line names the value alone; without a dimension (kAnyFinite) with its entry.
+  auto bad = Check(ToMsg(3, 10, LeaderEstimate{nan, 0.0}, 0), 3, PlausibleMagnitudes(PaperExample()));
   ASSERT_TRUE(bad);
   EXPECT_NE(bad->find("ftc/est/3: follower 3 sent non-finite xhat = nan for period 10"), std::string::npos) << *bad;
+  bad = Check(ToMsg(3, 10, LeaderEstimate{nan, 0.0}, 0), 3);
+  ASSERT_TRUE(bad);
+  EXPECT_NE(bad->find("non-finite xhat_1 = nan"), std::string::npos) << *bad;
   bad = Check(ToMsg(4, 10, LeaderEstimate{1.0, 0.0}, 0), 3);
   ASSERT_TRUE(bad);
   EXPECT_NE(bad->find("claims to come from agent 4"), std::string::npos) << *bad;
@@ -59,6 +63,52 @@ TEST(Translate, ValuesBeyondTheScenariosLimitsAreRefused) {
   EXPECT_TRUE(Plausible(ToControlMsg(1, 0, 1e10, 0), 1, l));
   EXPECT_FALSE(Plausible(ToMsg(2, 0, PlantState{0.0, -3e7}, 0), 2, l));
   EXPECT_TRUE(Plausible(ToLeaderMsg(0, PlantState{-1e7, 0.0}, 0), 0, l));
+}
+
+// A run in R^d sends d-vectors: axis a in entry a, every entry from d on exactly 0.
+TEST(Translate, VectorsCarryEachAxisAndZeroBeyond) {
+  const LeaderEstimate e[2] = {{1.5, -2.0}, {0.25, 3.0}};
+  const auto m = ToMsg(2, 9, e, 2, 0);
+  EXPECT_EQ(FromMsg(m, 0).xhat, 1.5);
+  EXPECT_EQ(FromMsg(m, 1).vhat, 3.0);
+  EXPECT_EQ(m.xhat()[2], 0.0);
+  EXPECT_EQ(m.vhat()[2], 0.0);
+  const double u[3] = {1.0, -1.0, 0.5};
+  const auto c = ToControlMsg(1, 0, u, 3, 0);
+  EXPECT_EQ(FromMsg(c, 2), 0.5);
+  const PlantState p[3] = {{1, 2}, {3, 4}, {5, 6}};
+  EXPECT_EQ(FromMsg(ToMsg(0, 0, p, 3, 0), 2).v, 6.0);
+  EXPECT_EQ(FromMsg(ToLeaderMsg(0, p, 2, 0), 1).x, 3.0);
+  EXPECT_EQ(ToLeaderMsg(0, p, 2, 0).x()[2], 0.0);  // d = 2: the third entry is not sent
+}
+
+// An entry beyond the run's dimension is refused (a sample of another run, or a forged one):
+// a plane run (d = 2) accepts (x, y, 0) only, and names the entry.
+TEST(Translate, EntriesBeyondTheDimensionAreRefused) {
+  PlausibleLimits plane = PlausibleMagnitudes(PaperExample());
+  plane.axes = 2;
+  const LeaderEstimate e[3] = {{1.0, 0.0}, {2.0, 0.0}, {0.5, 0.0}};
+  EXPECT_TRUE(Plausible(ToMsg(3, 1, e, 2, 0), 3, plane));
+  const auto forged = ToMsg(3, 1, e, 3, 0);
+  EXPECT_FALSE(Plausible(forged, 3, plane));
+  const auto why = Check(forged, 3, plane);
+  ASSERT_TRUE(why.has_value());
+  EXPECT_NE(why->find("follower 3 sent xhat_3 = 0.5 for period 1, but the run has dimension 2"), std::string::npos)
+      << *why;
+  // On a line (the paper's setting) a second entry is refused just the same.
+  const PlausibleLimits line = PlausibleMagnitudes(PaperExample());
+  EXPECT_EQ(line.axes, 1);
+  EXPECT_FALSE(Plausible(ToMsg(3, 1, e, 2, 0), 3, line));
+  EXPECT_TRUE(Plausible(ToMsg(3, 1, e, 1, 0), 3, line));
+  // A used entry beyond the limits is named with its axis.
+  const LeaderEstimate far[2] = {{1.0, 0.0}, {0.0, 1e300}};
+  const auto bad = Check(ToMsg(3, 4, far, 2, 0), 3, plane);
+  ASSERT_TRUE(bad.has_value());
+  EXPECT_NE(bad->find("vhat_2 = 1e+300 for period 4, beyond"), std::string::npos) << *bad;
+  const double u[2] = {0.0, std::numeric_limits<double>::quiet_NaN()};
+  const auto nan_u = Check(ToControlMsg(1, 0, u, 2, 0), 1, plane);
+  ASSERT_TRUE(nan_u.has_value());
+  EXPECT_NE(nan_u->find("non-finite u_2 = nan"), std::string::npos) << *nan_u;
 }
 
 TEST(Translate, OneTopicPerPublishingAgent) {

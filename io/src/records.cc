@@ -139,12 +139,35 @@ RecordFile ReadRecordFile(const std::string& path) {
   return f;
 }
 
-MergeResult MergeRecords(const Scenario& s, const RecordFile& leader, const std::vector<RecordFile>& followers,
-                         StepSink& sink, const RecordFile* plant, const std::vector<int>& lost) {
+namespace {
+/// Whether a record file holds `per_axis` fields for each of d axes; the problem when not.
+std::string FieldsProblem(const RecordFile& f, const std::string& who, int per_axis, int d) {
+  if (f.fields == per_axis * d) return "";
+  return who + " recorded " + std::to_string(f.fields) + " values per period, but a run in dimension " +
+         std::to_string(d) + " records " + std::to_string(per_axis * d) + " (records of another run?)";
+}
+
+/// The records of one axis: index [a][i] of every follower's fields.
+struct AxisColumns {
+  std::vector<double> x, v, xh, vh, u;
+  explicit AxisColumns(int n) : x(n), v(n), xh(n), vh(n), u(n) {}
+};
+}  // namespace
+
+MergeResult MergeAxesRecords(const Scenario& s, const RecordFile& leader, const std::vector<RecordFile>& followers,
+                             AxesSink& sink, const RecordFile* plant, const std::vector<int>& lost) {
   MergeResult m;
   const int n = s.n();
+  const int d = s.dimension();
   const double h = s.Period();
-  std::vector<double> x(n), v(n), xh(n), vh(n), u(n);
+  m.problem = FieldsProblem(leader, "the leader", kLeaderFields, d);
+  for (int i = 0; i < n && m.problem.empty(); ++i)
+    m.problem =
+        FieldsProblem(followers[static_cast<std::size_t>(i)], "follower " + std::to_string(i + 1), kFollowerFields, d);
+  if (m.problem.empty() && plant != nullptr) m.problem = FieldsProblem(*plant, "the plant", 2 + 2 * n, d);
+  if (!m.problem.empty()) return m;
+  std::vector<AxisColumns> cols(static_cast<std::size_t>(d), AxisColumns(n));
+  std::vector<StepRecord> recs(static_cast<std::size_t>(d));
   std::vector<char> may_end(static_cast<std::size_t>(n), 0);
   for (int i : lost) {
     if (i >= 1 && i <= n) may_end[static_cast<std::size_t>(i - 1)] = 1;
@@ -169,41 +192,68 @@ MergeResult MergeRecords(const Scenario& s, const RecordFile& leader, const std:
                     std::to_string(static_cast<long long>(f.k.size()) - 1);
         return m;
       }
-      const double* r = &f.values[kk * kFollowerFields];
-      x[i] = r[0];
-      v[i] = r[1];
-      xh[i] = r[2];
-      vh[i] = r[3];
-      u[i] = r[4];
-    }
-    const double* l = &leader.values[kk * kLeaderFields];
-    StepRecord rec{k,         static_cast<double>(k) * h,
-                   l[0],      l[1],
-                   l[2],      n,
-                   x.data(),  v.data(),
-                   xh.data(), vh.data(),
-                   u.data(),  lost.empty() ? nullptr : present.get()};
-    if (plant != nullptr) {
-      if (kk >= plant->k.size() || plant->k[kk] != k) {
-        m.problem = "the plant recorded periods 0.." + std::to_string(static_cast<long long>(plant->k.size()) - 1);
-        return m;
-      }
-      const double* p = &plant->values[kk * static_cast<std::size_t>(plant->fields)];
-      rec.x0 = p[0];
-      rec.v0 = p[1];
-      for (int i = 0; i < n; ++i) {
-        x[i] = p[2 + i];
-        v[i] = p[2 + n + i];
+      for (int a = 0; a < d; ++a) {  // axis a's block of fields (the header of this file)
+        const double* r = &f.values[(kk * static_cast<std::size_t>(d) + static_cast<std::size_t>(a)) * kFollowerFields];
+        AxisColumns& c = cols[static_cast<std::size_t>(a)];
+        c.x[i] = r[0];
+        c.v[i] = r[1];
+        c.xh[i] = r[2];
+        c.vh[i] = r[3];
+        c.u[i] = r[4];
       }
     }
-    if (auto why = FindDivergence(rec)) {
-      m.problem = *why;
+    if (plant != nullptr && (kk >= plant->k.size() || plant->k[kk] != k)) {
+      m.problem = "the plant recorded periods 0.." + std::to_string(static_cast<long long>(plant->k.size()) - 1);
       return m;
     }
-    sink.OnStep(rec);
+    for (int a = 0; a < d; ++a) {
+      const auto ax = static_cast<std::size_t>(a);
+      AxisColumns& c = cols[ax];
+      const double* l = &leader.values[(kk * static_cast<std::size_t>(d) + ax) * kLeaderFields];
+      StepRecord& rec = recs[ax];
+      rec = {k,           static_cast<double>(k) * h,
+             l[0],        l[1],
+             l[2],        n,
+             c.x.data(),  c.v.data(),
+             c.xh.data(), c.vh.data(),
+             c.u.data(),  lost.empty() ? nullptr : present.get()};
+      if (plant != nullptr) {  // real time: positions and velocities are the plant's true states
+        const std::size_t block = 2 + 2 * static_cast<std::size_t>(n);
+        const double* p = &plant->values[(kk * static_cast<std::size_t>(d) + ax) * block];
+        rec.x0 = p[0];
+        rec.v0 = p[1];
+        for (int i = 0; i < n; ++i) {
+          c.x[i] = p[2 + i];
+          c.v[i] = p[2 + n + i];
+        }
+      }
+      if (auto why = FindDivergence(rec)) {
+        m.problem = *why + (d > 1 ? " (axis " + std::to_string(a + 1) + ")" : "");
+        return m;
+      }
+    }
+    sink.OnStep(recs);
     ++m.periods;
   }
   return m;
+}
+
+namespace {
+/// A scalar sink seen as a sink of one axis.
+class OneAxis : public AxesSink {
+ public:
+  explicit OneAxis(StepSink& sink) : sink_(sink) {}
+  void OnStep(const std::vector<StepRecord>& axes) override { sink_.OnStep(axes.front()); }
+
+ private:
+  StepSink& sink_;
+};
+}  // namespace
+
+MergeResult MergeRecords(const Scenario& s, const RecordFile& leader, const std::vector<RecordFile>& followers,
+                         StepSink& sink, const RecordFile* plant, const std::vector<int>& lost) {
+  OneAxis axes(sink);
+  return MergeAxesRecords(s, leader, followers, axes, plant, lost);
 }
 
 }  // namespace ftc

@@ -48,27 +48,16 @@ int RunCollect(const std::string& dir, bool quiet) {
   const RunFacts run = ReadRunJson(dir);
   const std::string& mode = run.mode;
   const Scenario s = LoadScenarioFile(dir + "/scenario.yaml");  // the run's own, period included
-  if (s.dimension() > 1)
-    throw std::runtime_error(dir + "/scenario.yaml: dimension " + std::to_string(s.dimension()) +
-                             ": 'ftc run' records one axis; agents in R^d run in 'ftc simulate' only so far");
   for (int i : run.lost) {
     if (i < 1 || i > s.n())
       throw std::runtime_error(dir + "/run.json: lost follower " + std::to_string(i) + " is not one of 1.." +
                                std::to_string(s.n()));
   }
-  const Design d = ComputeDesign(s, BuildGraphModel(s.graph));
   // Written beside, then renamed: an interrupted collect leaves the old files as they were.
   const std::string csv = dir + "/trajectory.csv";
-  MergeResult merged;
-  RunMetrics metrics = MakeRunMetrics(s);
-  std::string write_error;
-  {
-    TrajectoryWriter writer(csv + ".tmp", s);
-    merged = CollectRecords(s, dir, mode, writer, run.lost);
-    writer.Close();
-    metrics = writer.metrics();
-    write_error = writer.error();
-  }
+  const CollectedRun collected = CollectRun(s, dir, mode, csv + ".tmp", run.lost);
+  const MergeResult& merged = collected.merged;
+  const std::string& write_error = collected.write_error;
   if (!write_error.empty())
     std::filesystem::remove(csv + ".tmp");
   else
@@ -79,7 +68,7 @@ int RunCollect(const std::string& dir, bool quiet) {
   if (!write_error.empty()) throw std::runtime_error(write_error);  // the old files stay as they were
   st.completed = merged.problem.empty();
   st.reason = st.completed ? "" : "rebuilt by ftc collect from the records: " + merged.problem;
-  nlohmann::json summary = BuildSummary(s, d, metrics, st);
+  nlohmann::json summary = collected.summary(st);
   summary["collected"] = {{"by", "ftc collect"}, {"records", dir + "/records"}};
   if (!run.lost.empty()) {
     summary["lost_followers"] = run.lost;  // run.json's list; the reasons are in the run's own summary and logs

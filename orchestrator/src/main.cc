@@ -217,13 +217,13 @@ int Validate(const CommandLine& c) {
   return kExitOk;
 }
 
-/// Agents in R^d run in `ftc simulate` only so far (docs/dimensions.md): the other commands
-/// say so instead of running axis 1 alone.
+/// Agents in R^d run in `ftc simulate` and `ftc run` (docs/dimensions.md); `ftc verify`'s
+/// batched lanes carry one axis, so it says so instead of checking axis 1 alone.
 bool LineOnly(const ftc::Scenario& s, const char* command) {
   if (s.dimension() == 1) return true;
   Logf(Level::kError,
-       "ftc %s: dimension %d: agents in the plane or in space run in 'ftc simulate' only so far (the DDS "
-       "messages, records and batched lanes carry one axis; docs/dimensions.md)",
+       "ftc %s: dimension %d: agents in the plane or in space run in 'ftc simulate' and 'ftc run' only so far "
+       "(the batched lanes carry one axis; docs/dimensions.md)",
        command, s.dimension());
   return false;
 }
@@ -337,7 +337,7 @@ int Dispatch(CommandLine& c) {
   }
   if (c.sim->parsed()) return Simulate(c, s);
 #ifdef FTC_WITH_DDS
-  if (c.run->parsed()) return LineOnly(s, "run") ? Run(c, s) : kExitInvalid;
+  if (c.run->parsed()) return Run(c, s);
 #endif
   return kExitOk;
 }

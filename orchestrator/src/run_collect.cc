@@ -2,24 +2,47 @@
 
 #include <algorithm>
 #include <fstream>
+#include <memory>
+
+#include "ftc/design.h"
+#include "ftc/graph.h"
+#include "ftc/simulator.h"
 
 namespace ftc {
 
+namespace {
+/// What every process of a run recorded, read from <dir>/records; `problem` names the first
+/// file that is missing or damaged.
+struct RunRecords {
+  RecordFile leader;
+  std::vector<RecordFile> followers;
+  RecordFile plant;
+  bool realtime = false;
+  std::string problem;
+};
+
+RunRecords ReadRunRecords(const Scenario& s, const std::string& dir, const std::string& mode) {
+  const std::string rec = dir + "/records/";
+  RunRecords r;
+  r.leader = ReadRecordFile(rec + "leader.bin");
+  for (int i = 1; i <= s.n(); ++i)
+    r.followers.push_back(ReadRecordFile(rec + "follower-" + std::to_string(i) + ".bin"));
+  r.realtime = mode == "realtime";
+  if (r.realtime) r.plant = ReadRecordFile(rec + "plant.bin");
+  r.problem = r.leader.error;
+  for (const auto& f : r.followers) {
+    if (r.problem.empty()) r.problem = f.error;
+  }
+  if (r.problem.empty() && r.realtime) r.problem = r.plant.error;
+  return r;
+}
+}  // namespace
+
 MergeResult CollectRecords(const Scenario& s, const std::string& dir, const std::string& mode, TrajectoryWriter& writer,
                            const std::vector<int>& lost) {
-  const std::string rec = dir + "/records/";
-  const RecordFile leader = ReadRecordFile(rec + "leader.bin");
-  std::vector<RecordFile> followers;
-  for (int i = 1; i <= s.n(); ++i) followers.push_back(ReadRecordFile(rec + "follower-" + std::to_string(i) + ".bin"));
-  const bool realtime = mode == "realtime";
-  RecordFile plant;
-  if (realtime) plant = ReadRecordFile(rec + "plant.bin");
+  const RunRecords r = ReadRunRecords(s, dir, mode);
   MergeResult merged;
-  merged.problem = leader.error;
-  for (const auto& f : followers) {
-    if (merged.problem.empty()) merged.problem = f.error;
-  }
-  if (merged.problem.empty() && realtime) merged.problem = plant.error;
+  merged.problem = r.problem;
   if (!merged.problem.empty()) return merged;
   if (!lost.empty()) {
     std::vector<int> judged;
@@ -28,7 +51,40 @@ MergeResult CollectRecords(const Scenario& s, const std::string& dir, const std:
     }
     writer.JudgeOnly(judged);
   }
-  return MergeRecords(s, leader, followers, writer, realtime ? &plant : nullptr, lost);
+  return MergeRecords(s, r.leader, r.followers, writer, r.realtime ? &r.plant : nullptr, lost);
+}
+
+MergeResult CollectAxesRecords(const Scenario& s, const std::string& dir, const std::string& mode,
+                               AxesTrajectoryWriter& writer) {
+  const RunRecords r = ReadRunRecords(s, dir, mode);
+  MergeResult merged;
+  merged.problem = r.problem;
+  if (!merged.problem.empty()) return merged;
+  return MergeAxesRecords(s, r.leader, r.followers, writer, r.realtime ? &r.plant : nullptr);
+}
+
+CollectedRun CollectRun(const Scenario& s, const std::string& dir, const std::string& mode, const std::string& csv,
+                        const std::vector<int>& lost) {
+  const GraphModel g = BuildGraphModel(s.graph);
+  CollectedRun c;
+  if (s.dimension() > 1) {
+    auto writer = std::make_shared<AxesTrajectoryWriter>(csv, s);
+    c.merged = CollectAxesRecords(s, dir, mode, *writer);
+    writer->Close();
+    c.write_error = writer->error();
+    c.summary = [s, writer, designs = ComputeAxisDesigns(s, g)](const RunStatus& st) {
+      return BuildAxesSummary(s, designs, *writer, st);
+    };
+    return c;
+  }
+  auto writer = std::make_shared<TrajectoryWriter>(csv, s);
+  c.merged = CollectRecords(s, dir, mode, *writer, lost);
+  writer->Close();
+  c.write_error = writer->error();
+  c.summary = [s, writer, d = ComputeDesign(s, g)](const RunStatus& st) {
+    return BuildSummary(s, d, writer->metrics(), st);
+  };
+  return c;
 }
 
 nlohmann::json ReadLoopStats(const std::string& dir, const std::vector<std::string>& names) {

@@ -314,6 +314,8 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   if (auto errors = ValidateScenario(s); !errors.empty()) throw ScenarioError(errors);
   {
     std::vector<std::string> errors;  // options that this scenario cannot take
+    if (o.on_agent_loss == "continue" && s.dimension() > 1)
+      errors.push_back("dimension: --on-agent-loss continue runs agents on a line only so far (docs/dimensions.md)");
     if (o.on_agent_loss == "continue" && !s.graph.schedule.empty())
       errors.push_back(
           "graph.schedule: --on-agent-loss continue does not support a switching graph yet (it judges the paths of "
@@ -428,22 +430,22 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   busy.Shutdown();                  // before `status` and `control` go out of scope
   // 3. Collect.
   if (inv != nullptr) CollectRemoteRecords(*inv, dir);
-  TrajectoryWriter writer(dir + "/trajectory.csv", s);
   std::vector<int> lost;
   for (const LostAgent& l : monitor.lost()) lost.push_back(l.agent);
-  const MergeResult merged = CollectRecords(s, dir, o.mode, writer, lost);
-  writer.Close();
-  if (!writer.error().empty()) Logf(Level::kError, "ftc run: %s\n", writer.error().c_str());
+  const CollectedRun collected = CollectRun(s, dir, o.mode, dir + "/trajectory.csv", lost);
+  const MergeResult& merged = collected.merged;
+  const std::string& write_error = collected.write_error;
+  if (!write_error.empty()) Logf(Level::kError, "ftc run: %s\n", write_error.c_str());
   // 4. Report.
   RunStatus st;
   st.mode = o.mode;
-  st.completed = monitor.failure().empty() && merged.problem.empty() && writer.error().empty();
-  for (const std::string& why : {monitor.failure(), merged.problem, writer.error()}) {
+  st.completed = monitor.failure().empty() && merged.problem.empty() && write_error.empty();
+  for (const std::string& why : {monitor.failure(), merged.problem, write_error}) {
     if (!why.empty()) st.reason += (st.reason.empty() ? "" : "; ") + why;
   }
   const std::string keep = "; every process's records are kept in " + dir + "/records: `ftc collect " + dir +
                            "` rebuilds trajectory.csv and summary.json from them";
-  if (!writer.error().empty()) st.reason += keep;
+  if (!write_error.empty()) st.reason += keep;
   st.periods = merged.periods;
   st.wall_seconds = sup.run_seconds;
   DistributedFacts facts;
@@ -484,7 +486,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
                   worst.process.c_str(), 100.0 * worst.ratio, 100.0 * kOverloadedRatio, worst.overruns, n, o.rate_hz);
     st.reason += (st.reason.empty() ? "" : "; ") + std::string(why);
   }
-  const nlohmann::json summary = AddDistributedFacts(BuildSummary(s, d, writer.metrics(), st), facts);
+  const nlohmann::json summary = AddDistributedFacts(collected.summary(st), facts);
   try {
     WriteJsonAtomic(dir + "/summary.json", summary);
   } catch (const std::exception& e) {

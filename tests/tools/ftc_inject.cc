@@ -71,7 +71,7 @@ long long ForgeEstimates(ftc::bus::Bus& bus, const Options& o, Clock::time_point
       for (; !reader->empty(); reader->PopFront()) {
         if (reader->front().writer == own) continue;  // its own forgeries come back to it
         const auto& m = reader->front().sample;
-        if (static_cast<int>(m.agent()) == o.agent && std::isfinite(m.xhat())) k = std::max<long long>(k, m.step());
+        if (static_cast<int>(m.agent()) == o.agent && std::isfinite(m.xhat()[0])) k = std::max<long long>(k, m.step());
       }
     }
     if (k < 0) continue;

@@ -85,7 +85,7 @@ int main(int argc, char** argv) {
   auto last = std::chrono::steady_clock::now();
   while (received < count && std::chrono::steady_clock::now() < deadline) {
     if (r->take_next_sample(&s, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK && info.valid_data) {
-      std::printf("%lld %.17g %.17g\n", static_cast<long long>(s.step()), s.x(), s.v());
+      std::printf("%lld %.17g %.17g\n", static_cast<long long>(s.step()), s.x()[0], s.v()[0]);
       ++received;
       last = std::chrono::steady_clock::now();
     } else {

@@ -27,6 +27,7 @@ constexpr unsigned long long kMaxScenarioBytes = 2ULL << 20;
 struct PlausibleLimits {
   double state = 0.0;    ///< |x|, |v|, |xhat|, |vhat| (m, m/s)
   double control = 0.0;  ///< |u| (m/s^2)
+  int axes = 1;          ///< entries used of a d-vector (the dimension d); the others must be exactly 0
 };
 
 enum class Protocol { kAutonomous, kNonAutonomous };

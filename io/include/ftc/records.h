@@ -14,6 +14,8 @@
 //   leader   (kind 1): x0, v0, u0
 //   follower (kind 2): x_i, v_i, xhat_i, vhat_i, u_i (x_i, v_i: the plant sample it used)
 //   plant    (kind 3, real time only): x0, v0, x_1..x_N, v_1..v_N (the true states)
+// In R^d (dimension: d, docs/dimensions.md) a record holds these fields once per axis, axis 1
+// first: d blocks of 3, 5 or 2 + 2N values.
 
 #include <cstdint>
 #include <cstdio>
@@ -22,6 +24,7 @@
 
 #include "ftc/run_output.h"
 #include "ftc/scenario.h"
+#include "ftc/simulator.h"
 
 namespace ftc {
 
@@ -76,7 +79,12 @@ struct MergeResult {
 /// With `plant` (real time), positions and velocities come from the plant's true states.
 /// A follower in `lost` (1..N: the run went on without it) may end early: from its first
 /// missing period on it is absent (StepRecord::present), and the merge goes on.
+/// A file whose field count is not d blocks of its kind's fields is a problem, named.
 MergeResult MergeRecords(const Scenario& s, const RecordFile& leader, const std::vector<RecordFile>& followers,
                          StepSink& sink, const RecordFile* plant = nullptr, const std::vector<int>& lost = {});
+/// The same for a run in R^d (d = s.dimension()): each period gives `sink` one StepRecord per
+/// axis, axis a's from the a-th block of every record (MergeRecords is the case d = 1).
+MergeResult MergeAxesRecords(const Scenario& s, const RecordFile& leader, const std::vector<RecordFile>& followers,
+                             AxesSink& sink, const RecordFile* plant = nullptr, const std::vector<int>& lost = {});
 
 }  // namespace ftc

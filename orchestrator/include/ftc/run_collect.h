@@ -4,10 +4,12 @@
 // it into trajectory.csv through the same writer and metrics as `ftc simulate`. It needs the
 // run directory only, not the processes: tested on record files written by the test itself.
 
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "ftc/axes_output.h"
 #include "ftc/records.h"
 #include "ftc/run_output.h"
 #include "ftc/scenario.h"
@@ -20,6 +22,25 @@ namespace ftc {
 /// run went on without them) may have ended early, and the metrics judge the others only.
 MergeResult CollectRecords(const Scenario& s, const std::string& dir, const std::string& mode, TrajectoryWriter& writer,
                            const std::vector<int>& lost = {});
+/// The same for a run in R^d (s.dimension() > 1, docs/dimensions.md): every axis's records into
+/// the writer `ftc simulate` uses for such a run. No follower may be lost (ftc run refuses
+/// --on-agent-loss continue in R^d).
+MergeResult CollectAxesRecords(const Scenario& s, const std::string& dir, const std::string& mode,
+                               AxesTrajectoryWriter& writer);
+
+/// A run's records merged into trajectory.csv, on a line or in R^d alike: what `ftc run` and
+/// `ftc collect` report from.
+struct CollectedRun {
+  MergeResult merged;
+  std::string write_error;  ///< the trajectory file's first write error; empty when every row was written
+  /// summary.json for the run's status: BuildSummary, or BuildAxesSummary in R^d (the gains of
+  /// each axis's design).
+  std::function<nlohmann::json(const RunStatus&)> summary;
+};
+/// Merges the records of the run in `dir` into `csv` (CollectRecords or CollectAxesRecords).
+/// Throws std::runtime_error naming `csv` when it cannot be created.
+CollectedRun CollectRun(const Scenario& s, const std::string& dir, const std::string& mode, const std::string& csv,
+                        const std::vector<int>& lost = {});
 
 /// The loop statistics of each named process (<dir>/records/NAME.loop.json), by name; a
 /// process without a readable file is left out.

@@ -7,6 +7,7 @@
 //                         publishes est/i (to the followers that hear it) and control/i (to the plant)
 //   plant    (agent N+1): reads control/0..N; publishes plant/0..N
 
+#include <array>
 #include <atomic>
 #include <functional>
 #include <memory>
@@ -23,6 +24,15 @@
 #include "ftc/scenario.h"
 
 namespace ftc::bus {
+
+/// One value per axis of a run in R^d (docs/dimensions.md): entries 0..d-1 are used.
+template <typename T>
+using PerAxis = std::array<T, kMaxDimension>;
+
+/// The scalar problem of each axis, AxisScenario(s, a) for a < d: a node runs the core's
+/// per-agent step once per axis, each with its axis's leader, followers and design (the laws
+/// act componentwise, so each axis is the paper's problem; docs/dimensions.md).
+std::vector<Scenario> AxisScenarios(const Scenario& s);
 
 /// The start every agent shares: wait until each expectation holds (reporting READY), then for
 /// START. Returns the exit code when the process must end instead (discovery failed, or STOP or
@@ -51,17 +61,22 @@ class FollowerNode {
   std::string LockstepMissing(long long k) const;  ///< under the bus lock
   /// The lock-step state carried from one period to the next (touched only by StepLockstep).
   struct LockstepState {
-    LeaderEstimate own;
+    PerAxis<LeaderEstimate> own;
     std::vector<NeighbourEstimate> nb;
     std::vector<ftc_msgs::Estimate> est;
     ftc_msgs::PlantState plant;
     ftc_msgs::LeaderState leader;
   };
   Scenario scenario_;
+  std::vector<Scenario> axes_ = AxisScenarios(scenario_);    ///< one scalar problem per axis
+  int d_ = scenario_.dimension();                            ///< axes
   PlausibleLimits limits_ = PlausibleMagnitudes(scenario_);  ///< received values beyond are refused
   std::int64_t t0_ns_ = 0;                                   ///< common start time (wall clock) announced with START
-  FollowerPlan plan_;  ///< its configuration per phase of the graph's schedule (one without)
-  int index_ = 0;      ///< i, 1..N
+  /// Its configuration per phase of the graph's schedule (one without), per axis: axis a's
+  /// gains are its own design's (its u0max and delta_i); the links are the same on every axis.
+  std::vector<FollowerPlan> plans_;
+  const FollowerPlan& links() const { return plans_.front(); }  ///< the neighbours and leader link of every axis
+  int index_ = 0;                                               ///< i, 1..N
   int listeners_ = 0;  ///< followers that hear this one: the readers of its estimate topic
   std::unique_ptr<NodeRuntime> rt_;
   std::unique_ptr<Writer<ftc_msgs::Estimate>> est_out_;
@@ -86,6 +101,8 @@ class LeaderNode {
   int RunRealtime();
   bool StepLockstep();  ///< LockstepDriver's step
   Scenario scenario_;
+  std::vector<Scenario> axes_ = AxisScenarios(scenario_);    ///< one scalar problem per axis
+  int d_ = scenario_.dimension();                            ///< axes
   PlausibleLimits limits_ = PlausibleMagnitudes(scenario_);  ///< received values beyond are refused
   std::int64_t t0_ns_ = 0;                                   ///< common start time (wall clock) announced with START
   int linked_followers_ = 0;
@@ -110,12 +127,18 @@ class PlantNode {
   bool PublishState(std::size_t a, std::string* why);
   /// The lock-step state (touched only by StepLockstep, and by RunLockstep before it starts).
   struct LockstepState {
-    std::vector<PlantState> state;  ///< index = agent
-    std::vector<long long> next;    ///< period whose control agent a must send next
+    std::vector<PerAxis<PlantState>> state;  ///< index = agent
+    std::vector<long long> next;             ///< period whose control agent a must send next
     std::vector<ftc_msgs::Control> u;
     std::vector<bool> got;
   };
+  /// Agent a's state of period k on every axis: axis j of its AxisScenario (a = 0 the leader).
+  PerAxis<PlantState> InitialState(std::size_t a) const;
+  /// Advances agent a over [t, t + h] under u[0..d-1], each axis with its disturbance.
+  void Advance(PerAxis<PlantState>& x, std::size_t a, const ftc_msgs::Control& u, double t) const;
   Scenario scenario_;
+  std::vector<Scenario> axes_ = AxisScenarios(scenario_);    ///< one scalar problem per axis
+  int d_ = scenario_.dimension();                            ///< axes
   PlausibleLimits limits_ = PlausibleMagnitudes(scenario_);  ///< received values beyond are refused
   std::int64_t t0_ns_ = 0;                                   ///< common start time (wall clock) announced with START
   std::unique_ptr<NodeRuntime> rt_;

@@ -16,29 +16,51 @@
 
 namespace ftc::bus {
 
+/// Checks finiteness only, of every entry of a d-vector.
 inline constexpr PlausibleLimits kAnyFinite{std::numeric_limits<double>::infinity(),
-                                            std::numeric_limits<double>::infinity()};
+                                            std::numeric_limits<double>::infinity(), kMaxDimension};
 
-ftc_msgs::Estimate ToMsg(int agent, long long step, const LeaderEstimate& e, long long stamp_ns);
-ftc_msgs::LeaderState ToLeaderMsg(long long step, const PlantState& p, long long stamp_ns);
-ftc_msgs::PlantState ToMsg(int agent, long long step, const PlantState& p, long long stamp_ns);
-ftc_msgs::Control ToControlMsg(int agent, long long step, double u, long long stamp_ns);
+/// Messages carry d-vectors (idl/ftc_msgs.idl): entry a is axis a (0-based, a < d); the entries
+/// from d on are sent as 0. `values` holds d entries, one per axis. The single-value forms are
+/// the scalar case, d = 1.
+ftc_msgs::Estimate ToMsg(int agent, long long step, const LeaderEstimate* values, int d, long long stamp_ns);
+ftc_msgs::LeaderState ToLeaderMsg(long long step, const PlantState* values, int d, long long stamp_ns);
+ftc_msgs::PlantState ToMsg(int agent, long long step, const PlantState* values, int d, long long stamp_ns);
+ftc_msgs::Control ToControlMsg(int agent, long long step, const double* u, int d, long long stamp_ns);
+inline ftc_msgs::Estimate ToMsg(int agent, long long step, const LeaderEstimate& e, long long stamp_ns) {
+  return ToMsg(agent, step, &e, 1, stamp_ns);
+}
+inline ftc_msgs::LeaderState ToLeaderMsg(long long step, const PlantState& p, long long stamp_ns) {
+  return ToLeaderMsg(step, &p, 1, stamp_ns);
+}
+inline ftc_msgs::PlantState ToMsg(int agent, long long step, const PlantState& p, long long stamp_ns) {
+  return ToMsg(agent, step, &p, 1, stamp_ns);
+}
+inline ftc_msgs::Control ToControlMsg(int agent, long long step, double u, long long stamp_ns) {
+  return ToControlMsg(agent, step, &u, 1, stamp_ns);
+}
 
-LeaderEstimate FromMsg(const ftc_msgs::Estimate& m);
-PlantState FromMsg(const ftc_msgs::LeaderState& m);
-PlantState FromMsg(const ftc_msgs::PlantState& m);
+/// The value of axis `a` (0-based) of a received sample.
+LeaderEstimate FromMsg(const ftc_msgs::Estimate& m, int a = 0);
+PlantState FromMsg(const ftc_msgs::LeaderState& m, int a = 0);
+PlantState FromMsg(const ftc_msgs::PlantState& m, int a = 0);
+inline double FromMsg(const ftc_msgs::Control& m, int a = 0) {
+  return m.u()[static_cast<std::size_t>(a)];
+}
 
 /// Whether a received sample may be used: it comes from (or is for) `expected_agent`, is of a
 /// period >= 0 and its values are finite. Allocation-free, for the real-time path; Check says
 /// why not. The leader's agent is 0.
 /// `limits` (from the scenario, PlausibleMagnitudes) bounds every value: a finite 1e300 is no
-/// state. The default (infinite) checks finiteness only.
+/// state; an entry at or beyond the run's dimension (limits.axes) must be exactly 0. The
+/// default (infinite, every axis) checks finiteness only.
 bool Plausible(const ftc_msgs::Estimate& m, int expected_agent, const PlausibleLimits& limits = kAnyFinite);
 bool Plausible(const ftc_msgs::LeaderState& m, int expected_agent = 0, const PlausibleLimits& limits = kAnyFinite);
 bool Plausible(const ftc_msgs::PlantState& m, int expected_agent, const PlausibleLimits& limits = kAnyFinite);
 bool Plausible(const ftc_msgs::Control& m, int expected_agent, const PlausibleLimits& limits = kAnyFinite);
 
-/// Checks a received sample; the message names the topic, the sender and what is wrong.
+/// Checks a received sample; the message names the topic, the sender and what is wrong
+/// (a value by its name, with the axis when the run has more than one: "xhat_2").
 std::optional<std::string> Check(const ftc_msgs::Estimate& m, int expected_agent,
                                  const PlausibleLimits& limits = kAnyFinite);
 std::optional<std::string> Check(const ftc_msgs::LeaderState& m, int expected_agent = 0,
