@@ -91,6 +91,66 @@ TEST(Records, RoundTripAndMerge) {
   EXPECT_EQ(sink.x0[4], 2.0);
 }
 
+/// A run in the plane: Small() with a second axis (the same leader and followers).
+Scenario Plane() {
+  Scenario s = Small();
+  s.extra_axes.push_back({s.leader, s.followers});
+  return s;
+}
+
+class AxesCollect : public AxesSink {
+ public:
+  void OnStep(const std::vector<StepRecord>& axes) override {
+    d.push_back(static_cast<int>(axes.size()));
+    x0_2.push_back(axes.at(1).x0);
+    xhat2_2.push_back(axes.at(1).xhat[1]);
+    u5_1.push_back(axes.at(0).u[4]);
+  }
+  std::vector<int> d;
+  std::vector<double> x0_2, xhat2_2, u5_1;
+};
+
+// Records in R^d hold one block of fields per axis, axis 1 first (records.h): the merge hands
+// axis a the a-th block of every file.
+TEST(Records, EachAxisTakesItsBlockOfEveryRecord) {
+  const std::string dir = Dir() + "/plane";
+  std::filesystem::create_directories(dir);
+  {
+    RecordWriter l(dir + "/leader.bin", RecordKind::kLeader, 0, 2 * kLeaderFields, 5);
+    for (int k = 0; k < 5; ++k) {
+      const double r[6] = {0.5 * k, 1.0, 2.0, -0.5 * k, -1.0, -2.0};  // axis 1, then axis 2
+      ASSERT_TRUE(l.Append(k, r));
+    }
+    for (int i = 1; i <= 5; ++i) {
+      RecordWriter f(dir + "/f" + std::to_string(i) + ".bin", RecordKind::kFollower, i, 2 * kFollowerFields, 5);
+      for (int k = 0; k < 5; ++k) {
+        const double r[10] = {1, 2, 3, 4, 10.0 * i + k, 6, 7, -10.0 * i - k, 9, 10};
+        ASSERT_TRUE(f.Append(k, r));
+      }
+    }
+  }
+  AxesCollect sink;
+  const MergeResult m = MergeAxesRecords(Plane(), ReadRecordFile(dir + "/leader.bin"), Followers(dir), sink);
+  ASSERT_TRUE(m.problem.empty()) << m.problem;
+  EXPECT_EQ(m.periods, 5);
+  EXPECT_EQ(sink.d, std::vector<int>(5, 2));
+  EXPECT_EQ(sink.x0_2[3], -1.5);    // the leader's fourth field: axis 2's x0
+  EXPECT_EQ(sink.xhat2_2[3], -23);  // follower 2's eighth field: axis 2's xhat
+  EXPECT_EQ(sink.u5_1[4], 54);      // follower 5's fifth field: axis 1's u
+  // The records of a run on a line do not pass for a plane's, and the reverse: named, not misread.
+  CollectSink scalar;
+  const MergeResult line = MergeRecords(Small(), ReadRecordFile(dir + "/leader.bin"), Followers(dir), scalar);
+  EXPECT_EQ(line.periods, 0);
+  EXPECT_EQ(line.problem,
+            "the leader recorded 6 values per period, but a run in dimension 1 records 3 (records of another run?)");
+  EXPECT_TRUE(scalar.ks.empty());
+  const std::string flat = Dir() + "/flat";
+  std::filesystem::create_directories(flat);
+  WriteRun(flat, 5, 5);
+  const MergeResult plane = MergeAxesRecords(Plane(), ReadRecordFile(flat + "/leader.bin"), Followers(flat), sink);
+  EXPECT_NE(plane.problem.find("run in dimension 2 records 6"), std::string::npos) << plane.problem;
+}
+
 TEST(Records, MissingPeriodsStopTheMergeAndNameTheAgent) {
   const std::string dir = Dir() + "/short";
   std::filesystem::create_directories(dir);

@@ -315,7 +315,8 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   {
     std::vector<std::string> errors;  // options that this scenario cannot take
     if (o.on_agent_loss == "continue" && s.dimension() > 1)
-      errors.push_back("dimension: --on-agent-loss continue runs agents on a line only so far (docs/dimensions.md)");
+      errors.push_back("dimension " + std::to_string(s.dimension()) +
+                       ": --on-agent-loss continue runs agents on a line only so far (docs/dimensions.md)");
     if (o.on_agent_loss == "continue" && !s.graph.schedule.empty())
       errors.push_back(
           "graph.schedule: --on-agent-loss continue does not support a switching graph yet (it judges the paths of "

@@ -1,13 +1,26 @@
 """Agents in R^d (dimension: d, docs/dimensions.md): scenarios/hexagon-formation.yaml in the
-plane through `ftc simulate` and `ftc report`, checked against the CSV itself, and the commands
-that carry one axis only refusing such a scenario instead of running its first axis alone."""
+plane through `ftc simulate` and `ftc report`, checked against the CSV itself; the same hexagon
+and scenarios/tetrahedron-3d.yaml over DDS, in lock-step (equal to `ftc simulate` byte for byte)
+and in real time at 1 kHz; and the commands that carry one axis only refusing such a scenario
+instead of running its first axis alone."""
 import math
 import os
 import unittest
 
-from ftc_it import FTC, SCENARIOS, load_json, main, run, tmpdir
+from ftc_it import FTC, SCENARIOS, FtcRun, load_json, main, read_file, run, tmpdir
 
 HEXAGON = os.path.join(SCENARIOS, "hexagon-formation.yaml")
+TETRAHEDRON = os.path.join(SCENARIOS, "tetrahedron-3d.yaml")
+# 1 kHz with the implicit scheme, the plant integrating at 1e-4 s: the real-time loop's setting.
+AT_1KHZ = ["--scheme", "implicit", "--dt", "1e-4", "--period", "1e-3", "--duration", "3"]
+
+
+def assert_each_axis_meets_its_bounds(test, s, d):
+    test.assertEqual(s["dimension"], d)
+    test.assertEqual([a["axis"] for a in s["axes"]], list(range(1, d + 1)))
+    for a in s["axes"]:
+        test.assertTrue(a["bounds_met"]["all"], a)
+    test.assertTrue(s["bounds_met"]["all"], s["bounds_met"])
 
 
 class Dimensions(unittest.TestCase):
@@ -48,8 +61,8 @@ class Dimensions(unittest.TestCase):
         self.assertTrue(os.path.exists(os.path.join(self.out, "report.html")))
 
     def test_commands_that_carry_one_axis_refuse(self):
-        for args in (["run", HEXAGON, "--duration", "0.01"], ["verify", HEXAGON, "--samples", "4"],
-                     ["simulate", HEXAGON, "--network", "loss=1%"]):
+        for args in (["verify", HEXAGON, "--samples", "4"], ["simulate", HEXAGON, "--network", "loss=1%"],
+                     ["run", HEXAGON, "--duration", "0.01", "--mode", "realtime", "--on-agent-loss", "continue"]):
             r = run([FTC] + args + ["--out", os.path.join(tmpdir("dim-refused"), "x")])
             self.assertEqual(r.returncode, 2, (args, r.stderr))
             self.assertIn("dimension 2", r.stderr, args)
@@ -59,6 +72,66 @@ class Dimensions(unittest.TestCase):
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertIn("axis 1 of 2:", r.stdout)
         self.assertIn("axis 2 of 2:", r.stdout)
+
+
+class DimensionsOverDds(unittest.TestCase):
+    def test_3d_lockstep_equals_simulate_byte_for_byte(self):
+        # The paper's forward Euler at dt = 1e-5 over 0.05 s (5001 periods, every axis): 6 processes
+        # exchange 3-vectors; each axis's step must see exactly its own inputs.
+        base = tmpdir("dim3")
+        sim, ls = os.path.join(base, "sim"), os.path.join(base, "ls")
+        args = [TETRAHEDRON, "--duration", "0.05", "--quiet"]
+        r = run([FTC, "simulate"] + args + ["--out", sim])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        r = FtcRun(args, ls)
+        self.assertEqual(r.wait(300), 0, r.stderr)
+        want = read_file(os.path.join(sim, "trajectory.csv"))
+        self.assertEqual(want.splitlines()[0].count("_3"), 2 + 4 * 5)  # x0_3, v0_3, x/v/xhat/vhat/u of 4
+        self.assertEqual(want, read_file(os.path.join(ls, "trajectory.csv")))
+        a, b = load_json(os.path.join(sim, "summary.json")), r.summary()
+        self.assertEqual(b["dimension"], 3)
+        self.assertEqual(a["axes"], b["axes"])
+        self.assertEqual(a["settling_time"], b["settling_time"])
+        # ftc collect rebuilds the same file from the records alone.
+        os.remove(os.path.join(ls, "trajectory.csv"))
+        c = run([FTC, "collect", ls, "--quiet"])
+        self.assertEqual(c.returncode, 0, c.stderr)
+        self.assertEqual(want, read_file(os.path.join(ls, "trajectory.csv")))
+
+    def test_hexagon_in_lockstep_at_1khz_forms_within_each_axis_bounds(self):
+        # Tolerance 0.03: at h = 1 ms the sampled observer's velocity estimate chatters at about
+        # 0.027 m/s on this circle (ftc simulate's steady_state.velocity_estimate with the same
+        # flags; it shrinks with h, docs/sampled-data.md), so 1e-3 would never settle.
+        base = tmpdir("hex-ls")
+        sim, ls = os.path.join(base, "sim"), os.path.join(base, "ls")
+        args = [HEXAGON] + AT_1KHZ + ["--tolerance", "0.03", "--quiet"]
+        r = run([FTC, "simulate"] + args + ["--out", sim])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        r = FtcRun(args, ls)
+        self.assertEqual(r.wait(300), 0, r.stderr)
+        self.assertEqual(read_file(os.path.join(sim, "trajectory.csv")), read_file(os.path.join(ls, "trajectory.csv")))
+        assert_each_axis_meets_its_bounds(self, r.summary(), 2)
+
+    def test_hexagon_in_real_time_at_1khz_forms_within_each_axis_bounds(self):
+        # Tolerance 0.05: the sampled observer's chatter (0.027 m/s, above) plus what late samples
+        # add on a loaded machine. A machine that cannot keep up with 8 processes at 1 kHz says
+        # "overloaded" (rc 3); then the test tries 500 Hz once, where the chatter is twice as large.
+        for rate, tol in ((1000, 0.05), (500, 0.1)):
+            r = FtcRun([HEXAGON, "--mode", "realtime", "--rate", str(rate), "--dt", "1e-4", "--duration", "3",
+                        "--tolerance", str(tol)])
+            rc = r.wait(300)
+            if rc == 3 and "overloaded" in r.stderr and rate != 500:
+                print("real time at %d Hz: this machine was overloaded; trying 500 Hz" % rate)
+                continue
+            break
+        self.assertEqual(rc, 0, r.stderr)
+        s = r.summary()
+        self.assertFalse(s["partial"], s.get("partial_reason"))
+        self.assertEqual(s["periods_recorded"], 3 * rate + 1)
+        assert_each_axis_meets_its_bounds(self, s, 2)
+        print("hexagon in real time at %d Hz: steady |x - d - x0| %.3g, |vhat - v0| %.3g" %
+              (rate, s["steady_state"]["position"], s["steady_state"]["velocity_estimate"]))
+        self.assertLess(s["steady_state"]["position"], 1e-2, s["steady_state"])
 
 
 if __name__ == "__main__":
