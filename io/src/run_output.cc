@@ -324,6 +324,9 @@ std::string FormatSettlingTable(const nlohmann::json& j) {
   }
   if (j.contains("formation_offsets") && !j["formation_offsets"].is_null())
     o << "formation: s(e) is on the formation error x_i - d_i - x0 (followers[i].offset)\n";
+  if (j.contains("dimension") && j["dimension"].get<int>() > 1)
+    o << "agents in R^" << j["dimension"].get<int>() << ": every error is the largest over the axes (per axis in "
+      << "summary.json's axes)\n";
   o << "bounds met (corrected): " << BoundsVerdict(j)
     << "   theorem conditions hold: " << (j["conditions_hold"].get<bool>() ? "yes" : "NO") << "\n";
   if (j["partial"].get<bool>()) o << "PARTIAL RUN: " << j["partial_reason"].get<std::string>() << "\n";

@@ -57,8 +57,6 @@ int RunSimulateAxes(const Scenario& s, const std::string& out_dir_flag, bool qui
   const nlohmann::json summary = BuildAxesSummary(s, designs, writer, st);
   WriteJsonAtomic(dir + "/summary.json", summary);
   if (!quiet) {
-    std::printf("agents in R^%d: every error is the largest over the %d axes (per axis in summary.json's axes)\n",
-                s.dimension(), s.dimension());
     std::printf("%s", FormatSettlingTable(summary).c_str());
     std::printf("wrote %s/trajectory.csv (%lld rows) and %s/summary.json in %.2f s\n", dir.c_str(), writer.rows(),
                 dir.c_str(), st.wall_seconds);
