@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Prints ftc's benchmark figures on this machine.
-# Usage: bench/run_benchmarks.sh [sim|lockstep|loss|profiles|realtime|security|all]
+# Usage: bench/run_benchmarks.sh [sim|lockstep|loss|profiles|realtime|dimensions|security|all]
 # Everything runs on loopback. Figures of one invocation are measured side by side.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -62,6 +62,11 @@ fi
 
 if [ "$what" = security ] || [ "$what" = all ]; then
   bench/security_bench.sh "$BIN"
+  echo
+fi
+
+if [ "$what" = dimensions ] || [ "$what" = all ]; then
+  bench/dimension_bench.sh "$BIN"
   echo
 fi
 

@@ -66,8 +66,9 @@ class Ros2Naming(unittest.TestCase):
         types = {"unsigned long": "uint32", "long long": "int64", "double": "float64", "string": "string"}
         for name in ("Estimate", "LeaderState", "PlantState", "Control", "RunControl"):
             body = re.search(r"struct %s\s*\{(.*?)\};" % name, idl, re.S).group(1)
-            want = [(types[m.group(1)], m.group(2)) for m in
-                    re.finditer(r"^\s*(unsigned long|long long|double|string)\s+(\w+);", body, re.M)]
+            # A fixed array `double x[3]` is ROS 2's `float64[3] x`.
+            want = [(types[m.group(1)] + (m.group(3) and "[%s]" % m.group(3) or ""), m.group(2)) for m in
+                    re.finditer(r"^\s*(unsigned long|long long|double|string)\s+(\w+)(?:\[(\d+)\])?;", body, re.M)]
             msg = read_file(os.path.join(ROOT, "ros2", "ftc_msgs", "msg", name + ".msg"))
             got = [tuple(l.split("#")[0].split()) for l in msg.splitlines() if l.split("#")[0].strip()]
             self.assertEqual(got, want, name)
