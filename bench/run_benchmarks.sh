@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Prints ftc's benchmark figures on this machine.
-# Usage: bench/run_benchmarks.sh [sim|lockstep|loss|profiles|realtime|dimensions|security|all]
+# Usage: bench/run_benchmarks.sh [sim|lockstep|loss|profiles|realtime|dimensions|scale|security|all]
 # Everything runs on loopback. Figures of one invocation are measured side by side.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -62,6 +62,11 @@ fi
 
 if [ "$what" = security ] || [ "$what" = all ]; then
   bench/security_bench.sh "$BIN"
+  echo
+fi
+
+if [ "$what" = scale ]; then  # not in `all`: N = 100 takes minutes and loads the machine for them
+  python3 bench/scale_bench.py "$BIN" 20 50 100
   echo
 fi
 

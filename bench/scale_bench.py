@@ -92,8 +92,10 @@ def main():
             for discovery in ("simple", "server"):
                 rc, disc, rate, rss, why = one_run(tmp, n, discovery)
                 mib = [r / 1024.0 for r in rss]
+                # ftc run reports 0 s when the processes never all matched.
+                shown = "-" if disc is None else ("> 120" if disc == 0.0 and rc != 0 else "%.2f" % disc)
                 print("%-5d %-7s %4d %14s %14s %16s %14s %12s%s" % (
-                    n, discovery, rc, "%.2f" % disc if disc is not None else "-", "%.0f" % rate if rate else "-",
+                    n, discovery, rc, shown, "%.0f" % rate if rate else "-",
                     "%.1f" % statistics.median(mib) if mib else "-", "%.1f" % max(mib) if mib else "-",
                     "%.0f" % sum(mib) if mib else "-", ("  " + why) if why else ""))
                 sys.stdout.flush()
