@@ -75,9 +75,9 @@ bool FollowerNode::StepLockstep() {
     TakePeriod(*plant_in_, k, &r.plant);
   }
   std::optional<std::string> bad;
-  if (leader_in_) bad = Check(r.leader, 0, limits_);
-  for (std::size_t n = 0; n < r.est.size() && !bad; ++n) bad = Check(r.est[n], links().Union()[n].j, limits_);
-  if (!bad) bad = Check(r.plant, i, limits_);
+  if (leader_in_) bad = Rejection(r.leader, 0, limits_);
+  for (std::size_t n = 0; n < r.est.size() && !bad; ++n) bad = Rejection(r.est[n], links().Union()[n].j, limits_);
+  if (!bad) bad = Rejection(r.plant, i, limits_);
   if (bad) {
     spdlog::error("follower {}: rejected input: {}", i, *bad);
     return d.Fail(k - 1, "rejected input: " + *bad);

@@ -42,7 +42,7 @@ bool LeaderNode::StepLockstep() {
     auto lock = rt_->bus().Lock();
     if (!TakePeriod(*plant_in_, k, &plant)) return false;
   }
-  if (auto bad = Check(plant, 0, limits_)) return d.Fail(k - 1, "rejected input: " + *bad);
+  if (auto bad = Rejection(plant, 0, limits_)) return d.Fail(k - 1, "rejected input: " + *bad);
   // Axis by axis, each with its own leader input (docs/dimensions.md).
   PerAxis<PlantState> x0{};
   PerAxis<double> u0{};

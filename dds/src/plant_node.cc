@@ -94,7 +94,8 @@ bool PlantNode::StepLockstep() {
   std::string why;
   for (std::size_t a = 0; a < na; ++a) {
     if (!r.got[a]) continue;
-    if (auto bad = Check(r.u[a], static_cast<int>(a), limits_)) return d.Fail(slowest - 1, "rejected input: " + *bad);
+    if (auto bad = Rejection(r.u[a], static_cast<int>(a), limits_))
+      return d.Fail(slowest - 1, "rejected input: " + *bad);
     Advance(r.state[a], a, r.u[a], static_cast<double>(r.next[a]) * h);
     ++r.next[a];
     if (!PublishState(a, &why)) {

@@ -111,6 +111,32 @@ TEST(Translate, EntriesBeyondTheDimensionAreRefused) {
   EXPECT_NE(nan_u->find("non-finite u_2 = nan"), std::string::npos) << *nan_u;
 }
 
+// Rejection (what lock-step periods call) refuses exactly what Check explains: Plausible and
+// Check agree on every hostile case above, and a good sample costs no words.
+TEST(Translate, RejectionAgreesWithCheck) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  PlausibleLimits plane = PlausibleMagnitudes(PaperExample());
+  plane.axes = 2;
+  const LeaderEstimate three[3] = {{1.0, 0.0}, {2.0, 0.0}, {0.5, 0.0}};
+  const std::vector<ftc_msgs::Estimate> estimates = {ToMsg(3, 10, LeaderEstimate{nan, 0.0}, 0),
+                                                     ToMsg(4, 10, LeaderEstimate{1.0, 0.0}, 0),
+                                                     ToMsg(3, -1, LeaderEstimate{1.0, 0.0}, 0),
+                                                     ToMsg(3, 7, LeaderEstimate{1e300, 0.0}, 0),
+                                                     ToMsg(3, 1, three, 3, 0),
+                                                     ToMsg(3, 1, three, 2, 0),
+                                                     ToMsg(3, 0, LeaderEstimate{1.0, 2.0}, 0)};
+  for (const auto& m : estimates) {
+    EXPECT_EQ(Rejection(m, 3, plane).has_value(), Check(m, 3, plane).has_value()) << m.step();
+    EXPECT_EQ(Rejection(m, 3, plane).has_value(), !Plausible(m, 3, plane)) << m.step();
+  }
+  EXPECT_FALSE(Rejection(ToMsg(3, 1, three, 2, 0), 3, plane).has_value());
+  EXPECT_EQ(Rejection(ToControlMsg(1, 0, nan, 0), 1, plane), Check(ToControlMsg(1, 0, nan, 0), 1, plane));
+  EXPECT_EQ(Rejection(ToMsg(2, 0, PlantState{0.0, 0.0}, 0), 1, plane),
+            Check(ToMsg(2, 0, PlantState{0.0, 0.0}, 0), 1, plane));
+  EXPECT_EQ(Rejection(ToLeaderMsg(-1, PlantState{0.0, 0.0}, 0), 0, plane),
+            Check(ToLeaderMsg(-1, PlantState{0.0, 0.0}, 0), 0, plane));
+}
+
 TEST(Translate, OneTopicPerPublishingAgent) {
   EXPECT_EQ(EstimateTopic(3), "ftc/est/3");
   EXPECT_EQ(PlantTopic(0), "ftc/plant/0");

@@ -70,6 +70,15 @@ std::optional<std::string> Check(const ftc_msgs::PlantState& m, int expected_age
 std::optional<std::string> Check(const ftc_msgs::Control& m, int expected_agent,
                                  const PlausibleLimits& limits = kAnyFinite);
 
+/// Why a received sample is refused, or nothing: Plausible first, which allocates nothing, and
+/// Check's words only for a sample it refuses (a lock-step period checks every input, and
+/// building the topic's name for each one was per-sample work that grows with N).
+template <typename T>
+std::optional<std::string> Rejection(const T& m, int expected_agent, const PlausibleLimits& limits) {
+  if (Plausible(m, expected_agent, limits)) return std::nullopt;
+  return Check(m, expected_agent, limits);
+}
+
 /// Topic names: one topic per publishing agent, so each reader subscribes to exactly its
 /// neighbours (docs/dds.md). Agent 0 is the leader.
 std::string EstimateTopic(int agent);
