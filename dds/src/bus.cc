@@ -9,6 +9,7 @@
 
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -525,14 +526,20 @@ int FreeDomain(int preferred, int participants) {
   return preferred;
 }
 
-double HeartbeatPeriod(const BusOptions& o) {
-  if (o.heartbeat_period_s > 0.0) return o.heartbeat_period_s;
-  return o.discovery == "loopback" ? kLoopbackHeartbeatS : kNetworkHeartbeatS;
+bool OnLoopback(const BusOptions& o) {
+  if (o.discovery == "loopback") return true;
+  return !o.interfaces.empty() &&
+         std::all_of(o.interfaces.begin(), o.interfaces.end(), [](const std::string& i) { return i == "127.0.0.1"; });
 }
 
-/// Whether datagrams may be lost: anywhere but plain loopback, or with a lossy model.
+double HeartbeatPeriod(const BusOptions& o) {
+  if (o.heartbeat_period_s > 0.0) return o.heartbeat_period_s;
+  return OnLoopback(o) ? kLoopbackHeartbeatS : kNetworkHeartbeatS;
+}
+
+/// Whether datagrams may be lost: anywhere but on loopback (OnLoopback), or with a lossy model.
 bool MayLose(const BusOptions& o) {
-  return o.discovery != "loopback" || !o.network.Lossless();
+  return !OnLoopback(o) || !o.network.Lossless();
 }
 
 double RepairPeriod(Qos qos, const BusOptions& o) {

@@ -79,6 +79,19 @@ TEST(Bus, ReliableWritersHeartbeatByDiscovery) {
   BusOptions raw = Options("hb-test");
   raw.fastdds_default_timing = true;
   EXPECT_EQ(timing(raw).first, std::int64_t{3000000000});
+  // Any discovery whose every interface is 127.0.0.1 (a one-machine inventory, a Discovery
+  // Server beside the agents) is loopback: the loopback heartbeat, no 1 ms repair heartbeat.
+  BusOptions local = Options("hb-test");
+  local.discovery = "server";
+  local.discovery_server = "127.0.0.1:11811";
+  local.interfaces = {"127.0.0.1"};
+  EXPECT_TRUE(OnLoopback(local));
+  EXPECT_EQ(timing(local).first, std::int64_t{100000000});
+  local.interfaces = {"10.0.0.2", "127.0.0.1"};  // a host's address: datagrams may be lost
+  EXPECT_FALSE(OnLoopback(local));
+  EXPECT_EQ(timing(local).first, std::int64_t{1000000});
+  local.interfaces.clear();  // every interface
+  EXPECT_FALSE(OnLoopback(local));
 }
 
 // The listener wakes a waiting loop only when the loop's predicate holds: a wait for the 5th
