@@ -2,7 +2,7 @@
 """Discovery and memory at scale (issue 17, item 2): `ftc run` lock-step on the N-follower ring
 (bench/make_scenario.py, 100 periods) with one agent per process, under Fast DDS's simple
 discovery on loopback (ftc's default) and under a Discovery Server that `ftc run` starts on
-127.0.0.1 (a one-machine inventory). For each N it prints the run's exit code, the discovery
+127.0.0.1 (`--discovery server`). For each N it prints the run's exit code, the discovery
 time `ftc run` measured (launch to every process matched), the lock-step rate, and the
 resident memory of the agent processes (the peak of each, sampled every 0.2 s from
 /proc/PID/status while the run lasts): median and largest per process, and their sum.
@@ -20,12 +20,6 @@ import time
 BIN = sys.argv[1]
 NS = [int(n) for n in sys.argv[2:]] or [20, 50, 100]
 HERE = os.path.dirname(os.path.abspath(__file__))
-SERVER_INVENTORY = """dds: {domain: %d, discovery: server, server: {host: local, port: %d}}
-orchestrator: {address: 127.0.0.1}
-hosts:
-  local: {address: 127.0.0.1, launcher: local}
-placement: {default: local}
-"""
 
 
 def rss_kib(pid):
@@ -48,10 +42,7 @@ def one_run(tmp, n, discovery):
     args = [os.path.join(BIN, "ftc"), "run", scenario, "--out", out, "--no-progress", "--quiet",
             "--discovery-timeout", "120", "--scheme", "implicit"]
     if discovery == "server":
-        inv = os.path.join(tmp, "server-%d.yaml" % n)
-        with open(inv, "w") as f:
-            f.write(SERVER_INVENTORY % (20 + n % 50, 12000 + n))
-        args += ["--hosts", inv]
+        args += ["--discovery", "server"]
     proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     peak = {}
     pids = {}

@@ -99,6 +99,21 @@ int RosDomain(const char* ros_domain_id) {
   return d;
 }
 
+Inventory LocalServerInventory(int port) {
+  Inventory inv;
+  inv.discovery = "server";
+  inv.server_host = "local";
+  inv.server_port = port;
+  inv.orchestrator_address = "127.0.0.1";
+  HostSpec local;
+  local.name = "local";
+  local.address = "127.0.0.1";
+  local.launcher = "local";
+  inv.hosts.push_back(local);
+  inv.default_host = "local";
+  return inv;
+}
+
 std::string Naming(const RunOptions& o, const Inventory* inv) {
   if (!o.naming.empty()) return o.naming;
   if (inv != nullptr && !inv->naming.empty()) return inv->naming;

@@ -3,14 +3,19 @@
 #include "ftc/cli_checks.h"
 #include "ftc/logging.h"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -44,8 +49,10 @@ void AddRunOptions(CLI::App* app, RunOptions& o) {
                   "realtime: a sample older than this [s] is missing and not used (default 0.05)")
       ->check(Positive("seconds"));
   app->add_option("--domain", o.domain, "DDS domain id (default: derived from the pid)")->check(CLI::Range(0, 232));
-  app->add_option("--discovery", o.discovery, "loopback (default) | multicast")
-      ->check(CLI::IsMember({"loopback", "multicast"}));
+  app->add_option("--discovery", o.discovery,
+                  "loopback (default) | multicast | server (a Discovery Server ftc starts on 127.0.0.1; "
+                  "faster from about 50 followers, docs/dds.md)")
+      ->check(CLI::IsMember({"loopback", "multicast", "server"}));
   app->add_option("--heartbeat-period", o.heartbeat_period_s,
                   "reliable writers' heartbeat [s]: how fast a lost sample is repaired (default 0.1 on "
                   "loopback, 0.02 on a network)")
@@ -100,6 +107,23 @@ double Seconds(Clock::duration d) {
 
 /// The domain of the run: --domain, the inventory's, or the first free one from a pid-derived
 /// start (two runs on one domain share its ports: the second discovers slowly or not at all).
+/// A UDP port on 127.0.0.1 that nothing uses now (the kernel's choice), for a local Discovery
+/// Server. Throws naming the reason when there is none.
+int FreeUdpPort() {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) throw std::runtime_error(std::string("cannot open a UDP socket: ") + std::strerror(errno));
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof a;
+  const bool ok = ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
+                  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0;
+  const int error = errno;
+  ::close(fd);
+  if (!ok) throw std::runtime_error(std::string("cannot find a free UDP port on 127.0.0.1: ") + std::strerror(error));
+  return ntohs(a.sin_port);
+}
+
 int ChooseDomain(const RunOptions& o, const Inventory* inv, int max_participants) {
   const bool given = o.domain >= 0 || (inv != nullptr && inv->domain >= 0);
   const bool ros2 = Naming(o, inv) == "ros2";
@@ -346,7 +370,12 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   Inventory inventory;
   const Inventory* inv = nullptr;
   if (!o.hosts.empty()) {
+    if (o.discovery == "server")
+      throw std::runtime_error("--discovery server with --hosts: the inventory's dds.discovery chooses the discovery");
     inventory = LoadInventory(o.hosts, n);
+    inv = &inventory;
+  } else if (o.discovery == "server") {
+    inventory = LocalServerInventory(FreeUdpPort());
     inv = &inventory;
   }
   const std::string secure = SecureDir(o, inv);  // empty: not a secure run

@@ -87,6 +87,25 @@ TEST(LaunchPlan, InventoryPlacesAgentsOnNetnsAndSshHosts) {
   EXPECT_EQ(f2.log_path, "/runs/a/logs/follower-2.log");  // logs are kept here, where ssh's output lands
 }
 
+// `ftc run --discovery server` without an inventory: a Discovery Server on 127.0.0.1 at the
+// given port, every agent a local process whitelisted to 127.0.0.1 and pointed at it.
+TEST(LaunchPlan, ALocalDiscoveryServerStaysOnLoopback) {
+  const Scenario s = PaperExample();
+  RunOptions o;
+  const Inventory inv = LocalServerInventory(40123);
+  const LaunchPlan p = PlanLaunch(s, o, &inv, "/runs/a", "/opt/ftc/bin", 9, "part");
+  ASSERT_TRUE(p.discovery_server.has_value());
+  EXPECT_EQ(p.discovery_server->argv,
+            (std::vector<std::string>{"fast-discovery-server", "-i", "0", "-l", "127.0.0.1", "-p", "40123"}));
+  EXPECT_EQ(p.discovery, "server");
+  for (const PlannedProcess& a : p.agents) {
+    EXPECT_EQ(a.argv[0].rfind("/opt/ftc/bin/ftc-", 0), 0u) << a.argv[0];  // started here, not over ssh or netns
+    EXPECT_EQ(Arg(a.argv, "--interface"), "127.0.0.1") << a.name;
+    EXPECT_EQ(Arg(a.argv, "--discovery-server"), "127.0.0.1:40123") << a.name;
+    EXPECT_EQ(Arg(a.argv, "--discovery"), "server") << a.name;
+  }
+}
+
 /// What /bin/sh makes of a line: its words, one per line, via printf.
 std::string ShellWords(const std::string& line) {
   const std::string cmd = "printf '%s\\n' " + line;

@@ -5,7 +5,7 @@ import os
 import re
 import unittest
 
-from ftc_it import FTC, SCENARIOS, FtcRun, load_json, main, read_file, run, tmpdir
+from ftc_it import FTC, SCENARIOS, FtcRun, load_json, main, read_file, run, shm_entries, tmpdir
 
 WEIGHTED = """
 name: weighted-4
@@ -60,7 +60,7 @@ simulation:
 
 
 class LockstepEqualsSimulate(unittest.TestCase):
-    def compare(self, args, scenario_text=None, n=5):
+    def compare(self, args, scenario_text=None, n=5, run_args=()):
         d = tmpdir("eq")
         scen = []
         if scenario_text is not None:
@@ -71,7 +71,7 @@ class LockstepEqualsSimulate(unittest.TestCase):
         sim_out = os.path.join(d, "simulate")
         r = run([FTC, "simulate"] + scen + args + ["--out", sim_out, "--quiet"])
         self.assertEqual(r.returncode, 0, r.stderr)
-        lock = FtcRun(scen + args + ["--mode", "lockstep"], os.path.join(d, "lockstep"))
+        lock = FtcRun(scen + args + ["--mode", "lockstep"] + list(run_args), os.path.join(d, "lockstep"))
         rc = lock.wait()
         self.assertEqual(rc, 0, lock.stderr)
         a = read_file(os.path.join(sim_out, "trajectory.csv"))
@@ -104,6 +104,22 @@ class LockstepEqualsSimulate(unittest.TestCase):
         expected = {1: "ftc/est/3 ftc/est/4 ftc/est/5 ftc/plant/1 ftc/leader", 2: "ftc/est/5 ftc/plant/2 ftc/leader",
                     3: "ftc/est/1 ftc/plant/3", 4: "ftc/est/1 ftc/plant/4", 5: "ftc/est/1 ftc/est/2 ftc/plant/5"}
         self.assert_subscriptions(lock, expected)
+
+    def test_through_a_local_discovery_server(self):
+        # `--discovery server`: ftc starts a Discovery Server on 127.0.0.1 (a free port), the agents
+        # discover through it, and the run is still simulate's, bit for bit. The server is gone
+        # afterwards (stopped with SIGINT: the only signal on which it removes its /dev/shm
+        # segments), and its port was on loopback.
+        shm_before = shm_entries()
+        lock = self.compare(["--duration", "0.03"], run_args=["--discovery", "server"])
+        self.assertEqual(shm_entries() - shm_before, set())
+        s = lock.summary()
+        self.assertEqual(s["distributed"]["discovery"], "server")
+        log = read_file(os.path.join(lock.out, "logs", "discovery-server.log"))
+        m = re.search(r"Server Addresses:\s+UDPv4:\[127\.0\.0\.1\]:(\d+)", log)
+        self.assertIsNotNone(m, log)
+        left = run(["pgrep", "-f", "fast-discovery-server .*-p %s" % m.group(1)])
+        self.assertNotEqual(left.returncode, 0, "the discovery server outlived the run: " + left.stdout)
 
     def test_directed_graph(self):
         # scenarios/directed-example.yaml: [i, j] = i hears j. Edges [3,1] [4,3] [5,4] [5,2] [1,5],

@@ -38,6 +38,11 @@ struct LaunchPlan {
   bus::BusOptions orchestrator_bus;
 };
 
+/// `ftc run --discovery server` without an inventory: every agent on this machine at 127.0.0.1,
+/// with a Fast DDS Discovery Server that ftc starts on 127.0.0.1:`port` and stops after the run
+/// (docs/dds.md, "Discovery at scale"). Its traffic stays on loopback like the default's.
+Inventory LocalServerInventory(int port);
+
 /// ROS 2's domain from the value of ROS_DOMAIN_ID (nullptr or empty: 0, ROS 2's default).
 /// Throws std::invalid_argument naming the variable when it is no integer in 0..232.
 int RosDomain(const char* ros_domain_id);
