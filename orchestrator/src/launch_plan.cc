@@ -99,6 +99,14 @@ int RosDomain(const char* ros_domain_id) {
   return d;
 }
 
+RunOptions ResolveDiscovery(const RunOptions& o, int n) {
+  RunOptions r = o;
+  if (r.discovery != "auto") return r;
+  const bool plain = r.hosts.empty() && r.secure_dir.empty() && (r.naming.empty() || r.naming == "ftc");
+  r.discovery = plain && n >= kServerDiscoveryFrom ? "server" : "loopback";
+  return r;
+}
+
 Inventory LocalServerInventory(int port) {
   Inventory inv;
   inv.discovery = "server";

@@ -49,10 +49,12 @@ void AddRunOptions(CLI::App* app, RunOptions& o) {
                   "realtime: a sample older than this [s] is missing and not used (default 0.05)")
       ->check(Positive("seconds"));
   app->add_option("--domain", o.domain, "DDS domain id (default: derived from the pid)")->check(CLI::Range(0, 232));
+  o.discovery = "auto";  // ResolveDiscovery: by the number of followers
   app->add_option("--discovery", o.discovery,
-                  "loopback (default) | multicast | server (a Discovery Server ftc starts on 127.0.0.1; "
-                  "faster from about 50 followers, docs/dds.md)")
-      ->check(CLI::IsMember({"loopback", "multicast", "server"}));
+                  "auto (default: server from " + std::to_string(kServerDiscoveryFrom) +
+                      " followers, else loopback) | loopback | multicast | server (a Discovery Server ftc starts on "
+                      "127.0.0.1; docs/dds.md)")
+      ->check(CLI::IsMember({"auto", "loopback", "multicast", "server"}));
   app->add_option("--heartbeat-period", o.heartbeat_period_s,
                   "reliable writers' heartbeat [s]: how fast a lost sample is repaired (default 0.1 on "
                   "loopback, 0.02 on a network)")
@@ -332,7 +334,14 @@ std::vector<ProcessFacts> FactsOf(const RunMonitor& monitor, ProcessGroup& group
 
 }  // namespace
 
-int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const RunOptions& o, std::string* used_dir) {
+int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const RunOptions& given,
+                   std::string* used_dir) {
+  const RunOptions o = ResolveDiscovery(given, input.n());
+  if (given.discovery == "auto" && o.discovery == "server")
+    Logf(Level::kInfo,
+         "ftc run: %d followers: discovery through a Discovery Server on 127.0.0.1 (--discovery auto; "
+         "--discovery loopback keeps simple discovery; docs/dds.md)",
+         input.n());
   Scenario s = input;
   if (o.mode == "realtime") s.simulation.period = 1.0 / o.rate_hz;  // h from the rate; dt stays the plant's step
   if (auto errors = ValidateScenario(s); !errors.empty()) throw ScenarioError(errors);

@@ -106,6 +106,27 @@ TEST(LaunchPlan, ALocalDiscoveryServerStaysOnLoopback) {
   }
 }
 
+// ftc run's default, --discovery auto: a local Discovery Server from 50 followers, simple
+// discovery on loopback below, and never where a server cannot serve (hosts, security, ROS 2).
+TEST(LaunchPlan, AutoDiscoveryTakesAServerFromFiftyFollowers) {
+  RunOptions o;
+  o.discovery = "auto";
+  EXPECT_EQ(ResolveDiscovery(o, 49).discovery, "loopback");
+  EXPECT_EQ(ResolveDiscovery(o, 50).discovery, "server");
+  RunOptions hosts = o;
+  hosts.hosts = "inventory.yaml";
+  EXPECT_EQ(ResolveDiscovery(hosts, 200).discovery, "loopback");  // the inventory's dds.discovery decides
+  RunOptions secure = o;
+  secure.secure_dir = "sec";
+  EXPECT_EQ(ResolveDiscovery(secure, 200).discovery, "loopback");
+  RunOptions ros = o;
+  ros.naming = "ros2";
+  EXPECT_EQ(ResolveDiscovery(ros, 200).discovery, "loopback");
+  RunOptions given = o;
+  given.discovery = "multicast";
+  EXPECT_EQ(ResolveDiscovery(given, 200).discovery, "multicast");
+}
+
 /// What /bin/sh makes of a line: its words, one per line, via printf.
 std::string ShellWords(const std::string& line) {
   const std::string cmd = "printf '%s\\n' " + line;

@@ -43,6 +43,15 @@ struct LaunchPlan {
 /// (docs/dds.md, "Discovery at scale"). Its traffic stays on loopback like the default's.
 Inventory LocalServerInventory(int port);
 
+/// From this many followers on, `--discovery auto` (ftc run's default) takes a local Discovery
+/// Server: measured on 2 cores, N = 50 discovered in 2.7 s through it against 8.8 s with simple
+/// discovery, N = 20 alike (1.6 s against 1.7 s; docs/dds.md, "Discovery at scale").
+constexpr int kServerDiscoveryFrom = 50;
+/// `o` with `--discovery auto` decided for n followers: "server" from kServerDiscoveryFrom
+/// followers on when the run is on this machine alone (no --hosts), not secure (a Discovery
+/// Server has no identity) and uses ftc's naming; "loopback" otherwise. Other values unchanged.
+RunOptions ResolveDiscovery(const RunOptions& o, int n);
+
 /// ROS 2's domain from the value of ROS_DOMAIN_ID (nullptr or empty: 0, ROS 2's default).
 /// Throws std::invalid_argument naming the variable when it is no integer in 0..232.
 int RosDomain(const char* ros_domain_id);
