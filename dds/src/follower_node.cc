@@ -109,12 +109,7 @@ bool FollowerNode::StepLockstep() {
                            ": the estimate became " + std::to_string(na.xhat) + ", " + std::to_string(na.vhat));
     }
     const double ua = FollowerControl(c, in, na, t, h);
-    double* block = rec + kFollowerFields * a;  // axis a's fields (records.h)
-    block[0] = in.plant.x;
-    block[1] = in.plant.v;
-    block[2] = in.own.xhat;
-    block[3] = in.own.vhat;
-    block[4] = ua;
+    FollowerFieldsOf(rec, a, in.plant, in.own, ua);
     next[static_cast<std::size_t>(a)] = na;
     u[static_cast<std::size_t>(a)] = ua;
   }
@@ -159,13 +154,19 @@ std::string FollowerNode::LockstepMissing(long long k) const {
   return w;
 }
 
+PerAxis<LeaderEstimate> FollowerNode::InitialEstimates() const {
+  PerAxis<LeaderEstimate> own{};
+  for (int a = 0; a < d_; ++a) {
+    const FollowerSpec& f = axes_[static_cast<std::size_t>(a)].followers[static_cast<std::size_t>(index_ - 1)];
+    own[static_cast<std::size_t>(a)] = {f.xhat0, f.vhat0};
+  }
+  return own;
+}
+
 int FollowerNode::RunLockstep() {
   const int i = index_;
   LockstepState& r = ls_;
-  for (int a = 0; a < d_; ++a) {
-    const FollowerSpec& f = axes_[static_cast<std::size_t>(a)].followers[static_cast<std::size_t>(i - 1)];
-    r.own[static_cast<std::size_t>(a)] = {f.xhat0, f.vhat0};
-  }
+  r.own = InitialEstimates();
   r.nb.resize(links().Union().size());
   r.est.resize(links().Union().size());
   std::string why;

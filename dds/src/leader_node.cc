@@ -51,10 +51,7 @@ bool LeaderNode::StepLockstep() {
     const auto ax = static_cast<std::size_t>(a);
     x0[ax] = FromMsg(plant, a);
     u0[ax] = LeaderInput(axes_[ax], static_cast<double>(k) * scenario_.Period());
-    double* block = rec + kLeaderFields * a;  // axis a's fields (records.h)
-    block[0] = x0[ax].x;
-    block[1] = x0[ax].v;
-    block[2] = u0[ax];
+    LeaderFieldsOf(rec, a, x0[ax], u0[ax]);
   }
   if (!record_->Append(k, rec)) return d.Fail(k, "recording period " + std::to_string(k) + ": " + record_->error());
   std::string why;

@@ -144,11 +144,7 @@ int FollowerNode::RunRealtime() {
   LoopStats stats;
   stats.SetScheduling(rt_->scheduling().policy, rt_->scheduling().note);
   PeriodicClock clock(t0_ns_, h, FollowerPhase(i, scenario_.n()));
-  PerAxis<LeaderEstimate> own{};
-  for (int a = 0; a < d_; ++a) {
-    const FollowerSpec& f = axes_[static_cast<std::size_t>(a)].followers[static_cast<std::size_t>(i - 1)];
-    own[static_cast<std::size_t>(a)] = {f.xhat0, f.vhat0};
-  }
+  PerAxis<LeaderEstimate> own = InitialEstimates();
   RealtimeInput<ftc_msgs::PlantState> plant{plant_in_.get(), PlantTopic(i), i, limits_};
   RealtimeInput<ftc_msgs::LeaderState> leader{leader_in_.get(), kLeaderTopic, 0, limits_};
   std::vector<RealtimeInput<ftc_msgs::Estimate>> est;
@@ -229,12 +225,8 @@ int FollowerNode::RunRealtime() {
       next[ax] = period[ax].next;
       u_ahead[ax] = period[ax].u;
       applied_u[ax][static_cast<std::size_t>(k + lead)] = period[ax].u;
-      double* block = rec + kFollowerFields * a;  // axis a's fields (records.h)
-      block[0] = period[ax].plant.x;
-      block[1] = period[ax].plant.v;
-      block[2] = own[ax].xhat;
-      block[3] = own[ax].vhat;
-      block[4] = applied_u[ax][static_cast<std::size_t>(k)];  // the control of [t_k, t_{k+1}]
+      // u: the control of [t_k, t_{k+1}]
+      FollowerFieldsOf(rec, a, period[ax].plant, own[ax], applied_u[ax][static_cast<std::size_t>(k)]);
     }
     if (!record_->Append(k, rec))
       return EndLoop(*rt_, stats, h, AgentState::kFailed, k,
@@ -297,10 +289,7 @@ int LeaderNode::RunRealtime() {
     for (int a = 0; a < d_; ++a) {
       const auto ax = static_cast<std::size_t>(a);
       x0[ax] = AdvanceLeader(axes_[ax], FromMsg(plant.held.sample, a), plant.held.sample.step(), k);
-      double* block = rec + kLeaderFields * a;  // axis a's fields (records.h)
-      block[0] = x0[ax].x;
-      block[1] = x0[ax].v;
-      block[2] = LeaderInput(axes_[ax], static_cast<double>(k) * h);
+      LeaderFieldsOf(rec, a, x0[ax], LeaderInput(axes_[ax], static_cast<double>(k) * h));
     }
     if (!record_->Append(k, rec))
       return EndLoop(*rt_, stats, h, AgentState::kFailed, k,

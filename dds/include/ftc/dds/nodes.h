@@ -34,6 +34,24 @@ using PerAxis = std::array<T, kMaxDimension>;
 /// act componentwise, so each axis is the paper's problem; docs/dimensions.md).
 std::vector<Scenario> AxisScenarios(const Scenario& s);
 
+/// Axis a's block of a follower's record (records.h): x_i, v_i (the plant sample used),
+/// xhat_i, vhat_i, u_i.
+inline void FollowerFieldsOf(double* rec, int a, const PlantState& plant, const LeaderEstimate& own, double u) {
+  double* block = rec + kFollowerFields * a;
+  block[0] = plant.x;
+  block[1] = plant.v;
+  block[2] = own.xhat;
+  block[3] = own.vhat;
+  block[4] = u;
+}
+/// Axis a's block of the leader's record (records.h): x0, v0, u0.
+inline void LeaderFieldsOf(double* rec, int a, const PlantState& x0, double u0) {
+  double* block = rec + kLeaderFields * a;
+  block[0] = x0.x;
+  block[1] = x0.v;
+  block[2] = u0;
+}
+
 /// The start every agent shares: wait until each expectation holds (reporting READY), then for
 /// START. Returns the exit code when the process must end instead (discovery failed, or STOP or
 /// a signal came before START); nothing when the run starts (t0_ns then holds its start time).
@@ -76,7 +94,9 @@ class FollowerNode {
   /// gains are its own design's (its u0max and delta_i); the links are the same on every axis.
   std::vector<FollowerPlan> plans_;
   const FollowerPlan& links() const { return plans_.front(); }  ///< the neighbours and leader link of every axis
-  int index_ = 0;                                               ///< i, 1..N
+  /// (xhat_i, vhat_i)(0) on every axis: the scenario's initial estimates.
+  PerAxis<LeaderEstimate> InitialEstimates() const;
+  int index_ = 0;      ///< i, 1..N
   int listeners_ = 0;  ///< followers that hear this one: the readers of its estimate topic
   std::unique_ptr<NodeRuntime> rt_;
   std::unique_ptr<Writer<ftc_msgs::Estimate>> est_out_;
