@@ -9,6 +9,7 @@ add_library(ftc_dds
   src/leader_node.cc
   src/plant_node.cc
   src/realtime_nodes.cc
+  src/agent_host.cc
 )
 target_include_directories(ftc_dds PUBLIC include)
 find_package(OpenSSL REQUIRED)  # IdentityGuidPrefix: the identity in a secure GUID (bus.h)

@@ -138,9 +138,13 @@ WriterTable Bus::Writers() const {
 }
 
 std::vector<std::string> Bus::ExpectWriters(const WriterTable& t) {
+  return ExpectWriters(t, reader_list_);
+}
+
+std::vector<std::string> Bus::ExpectWriters(const WriterTable& t, const std::vector<ReaderBase*>& readers) {
   std::vector<std::string> unnamed;
   std::lock_guard<std::mutex> lock(mutex_);
-  for (auto* r : reader_list_) {
+  for (auto* r : readers) {
     const auto it = t.find(r->topic());
     if (it == t.end()) {
       unnamed.push_back(r->topic());
@@ -152,10 +156,14 @@ std::vector<std::string> Bus::ExpectWriters(const WriterTable& t) {
 }
 
 std::pair<std::uint64_t, std::string> Bus::Foreign() {
+  return Foreign(reader_list_);
+}
+
+std::pair<std::uint64_t, std::string> Bus::Foreign(const std::vector<ReaderBase*>& readers) {
   std::lock_guard<std::mutex> lock(mutex_);
   std::uint64_t count = 0;
   std::string first;
-  for (auto* r : reader_list_) {
+  for (auto* r : readers) {
     if (r->foreign() > 0 && first.empty()) first = ToHex(r->first_foreign()) + " on " + r->topic();
     count += r->foreign();
   }
@@ -331,6 +339,12 @@ Bus::Bus(const BusOptions& o) : options_(o) {
   // A dead peer is noticed after the participant lease (default 20 s): 3 s, announced every 0.5 s.
   builtin.discovery_config.leaseDuration = Duration_t(3, 0);
   builtin.discovery_config.leaseDuration_announcementperiod = Duration_t(0, 500000000);
+  // Send buffers grow on demand rather than make a sender wait for a free one. A write can
+  // deliver inside the process (intra-process delivery between agents of one host,
+  // agent_host.h) and so run the reader's step, which writes in turn while the first write
+  // still holds its buffer: with the fixed pool (Fast DDS's default) 25 agents of one host
+  // waited on each other for ever at the first period.
+  qos.allocation().send_buffers.dynamic = true;
   auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
   udp->maxInitialPeersRange = static_cast<std::uint32_t>(o.max_participants);
   if (ProfileSetsTransports(qos) || ProfileSetsDiscovery(qos)) {

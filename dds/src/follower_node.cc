@@ -11,7 +11,7 @@
 
 namespace ftc::bus {
 
-FollowerNode::FollowerNode(const NodeOptions& o, const Scenario& s, int index) : scenario_(s) {
+FollowerNode::FollowerNode(const NodeOptions& o, const Scenario& s, int index, const SharedBus* shared) : scenario_(s) {
   const GraphModel g = BuildGraphModel(s.graph);
   const std::vector<GraphModel> models = ScheduleModels(s, g);  // one per graph of the schedule
   for (const Scenario& axis : axes_) plans_.push_back(MakeFollowerPlan(axis, ComputeDesign(axis, g), models, index));
@@ -19,13 +19,13 @@ FollowerNode::FollowerNode(const NodeOptions& o, const Scenario& s, int index) :
   listeners_ = ListenersOverSchedule(models, index);
   const bool rt = o.mode == "realtime";
   const Qos data = rt ? Qos::kRealtime : Qos::kLockstep;
-  rt_ = std::make_unique<NodeRuntime>(o, index, "follower-" + std::to_string(index), s.n() + 1);
-  est_out_ = rt_->bus().MakeWriter<ftc_msgs::Estimate>(EstimateTopic(index), data);
-  control_out_ = rt_->bus().MakeWriter<ftc_msgs::Control>(ControlTopic(index), data);
+  rt_ = std::make_unique<NodeRuntime>(o, index, "follower-" + std::to_string(index), s.n() + 1, shared);
+  est_out_ = rt_->MakeWriter<ftc_msgs::Estimate>(EstimateTopic(index), data);
+  control_out_ = rt_->MakeWriter<ftc_msgs::Control>(ControlTopic(index), data);
   for (const Neighbour& m : links().Union())
-    est_in_.push_back(rt_->bus().MakeReader<ftc_msgs::Estimate>(EstimateTopic(m.j), data));
-  plant_in_ = rt_->bus().MakeReader<ftc_msgs::PlantState>(PlantTopic(index), data);
-  if (links().HearsLeader()) leader_in_ = rt_->bus().MakeReader<ftc_msgs::LeaderState>(kLeaderTopic, data);
+    est_in_.push_back(rt_->MakeReader<ftc_msgs::Estimate>(EstimateTopic(m.j), data));
+  plant_in_ = rt_->MakeReader<ftc_msgs::PlantState>(PlantTopic(index), data);
+  if (links().HearsLeader()) leader_in_ = rt_->MakeReader<ftc_msgs::LeaderState>(kLeaderTopic, data);
   std::string topics;
   for (const Neighbour& m : links().Union()) topics += EstimateTopic(m.j) + " ";
   topics += PlantTopic(index) + (leader_in_ ? std::string(" ") + kLeaderTopic : "");
@@ -36,7 +36,7 @@ FollowerNode::FollowerNode(const NodeOptions& o, const Scenario& s, int index) :
 }
 
 FollowerNode::~FollowerNode() {
-  rt_->bus().Shutdown();
+  rt_->ShutdownOwnBus();
 }
 
 int FollowerNode::Run() {

@@ -6,20 +6,20 @@
 
 namespace ftc::bus {
 
-LeaderNode::LeaderNode(const NodeOptions& o, const Scenario& s) : scenario_(s) {
+LeaderNode::LeaderNode(const NodeOptions& o, const Scenario& s, const SharedBus* shared) : scenario_(s) {
   linked_followers_ = LeaderLinksOverSchedule(s.graph);  // b_i > 0 in some phase of the schedule
   const Qos data = o.mode == "realtime" ? Qos::kRealtime : Qos::kLockstep;
-  rt_ = std::make_unique<NodeRuntime>(o, 0, "leader", s.n() + 1);
-  leader_out_ = rt_->bus().MakeWriter<ftc_msgs::LeaderState>(kLeaderTopic, data);
-  control_out_ = rt_->bus().MakeWriter<ftc_msgs::Control>(ControlTopic(0), data);
-  plant_in_ = rt_->bus().MakeReader<ftc_msgs::PlantState>(PlantTopic(0), data);
+  rt_ = std::make_unique<NodeRuntime>(o, 0, "leader", s.n() + 1, shared);
+  leader_out_ = rt_->MakeWriter<ftc_msgs::LeaderState>(kLeaderTopic, data);
+  control_out_ = rt_->MakeWriter<ftc_msgs::Control>(ControlTopic(0), data);
+  plant_in_ = rt_->MakeReader<ftc_msgs::PlantState>(PlantTopic(0), data);
   std::filesystem::create_directories(o.run_dir + "/records");
   record_ =
       std::make_unique<RecordWriter>(rt_->RecordPath(), RecordKind::kLeader, 0, kLeaderFields * d_, s.Steps() + 1);
 }
 
 LeaderNode::~LeaderNode() {
-  rt_->bus().Shutdown();
+  rt_->ShutdownOwnBus();
 }
 
 int LeaderNode::Run() {

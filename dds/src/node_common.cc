@@ -136,16 +136,22 @@ std::vector<Scenario> AxisScenarios(const Scenario& s) {
   return axes;
 }
 
-NodeRuntime::NodeRuntime(const NodeOptions& o, int agent, std::string name, int n_agents)
+NodeRuntime::NodeRuntime(const NodeOptions& o, int agent, std::string name, int n_agents, const SharedBus* shared)
     : options_(o), agent_(agent), name_(std::move(name)) {
-  // Before the participant exists, so that Fast DDS's receive and event threads inherit the
-  // policy: a SCHED_FIFO loop fed by normal-priority receive threads gets its samples late.
-  if (o.mode == "realtime") scheduling_ = RequestRealtimePriority(o.realtime_priority);
-  BusOptions bo = o.bus;
-  bo.name = name_;
-  bus_ = std::make_unique<Bus>(bo);
-  // The loop preempts the DDS threads it created: its wake-up is never queued behind them.
-  if (o.mode == "realtime") RaiseLoopPriority();
+  if (shared != nullptr) {
+    bus_ = shared->bus;
+    owns_bus_ = false;
+    scheduling_ = shared->scheduling;
+  } else {
+    // Before the participant exists, so that Fast DDS's receive and event threads inherit the
+    // policy: a SCHED_FIFO loop fed by normal-priority receive threads gets its samples late.
+    if (o.mode == "realtime") scheduling_ = RequestRealtimePriority(o.realtime_priority);
+    BusOptions bo = o.bus;
+    bo.name = name_;
+    bus_ = std::make_shared<Bus>(bo);
+    // The loop preempts the DDS threads it created: its wake-up is never queued behind them.
+    if (o.mode == "realtime") RaiseLoopPriority();
+  }
   status_ = bus_->MakeWriter<ftc_msgs::AgentStatus>(kStatusTopic, Qos::kStatus, n_agents + 1);
   control_ = bus_->MakeReader<ftc_msgs::RunControl>(kRunControlTopic, Qos::kCommand);
   if (!o.control_writer.empty()) {
@@ -155,6 +161,20 @@ NodeRuntime::NodeRuntime(const NodeOptions& o, int agent, std::string name, int 
     control_->ExpectWriter(*id);  // a forged START/STOP is foreign from the first sample on
   }
   Report(AgentState::kStarting, -1, "discovering peers");
+}
+
+std::vector<ReaderBase*> NodeRuntime::Readers() const {
+  std::vector<ReaderBase*> all = readers_;
+  all.push_back(control_.get());
+  return all;
+}
+
+void NodeRuntime::SetDeliveryHook(std::function<void()>* hook) {
+  for (ReaderBase* r : readers_) r->SetDeliveryHook(hook);
+}
+
+void NodeRuntime::ShutdownOwnBus() {
+  if (owns_bus_) bus_->Shutdown();
 }
 
 NodeRuntime::~NodeRuntime() = default;
@@ -176,13 +196,13 @@ void NodeRuntime::Report(AgentState s, long long step, const std::string& messag
   if (s == AgentState::kReady) {
     // The data topics' writers; the status topic has one writer per agent, which the
     // orchestrator tells apart by their reports (orchestrator/include/ftc/status_gate.h).
-    WriterTable mine = bus_->Writers();
-    mine.erase(kStatusTopic);
+    WriterTable mine;
+    for (const auto& [topic, w] : writers_) mine[topic] = w->Id();
     m.writers(FormatWriterTable(mine));
     m.version(FTC_BUILD_VERSION);
   }
   {
-    const auto [count, from] = bus_->Foreign();
+    const auto [count, from] = bus_->Foreign(Readers());
     m.foreign(static_cast<long long>(count));
     m.foreign_from(from);
   }
@@ -256,7 +276,7 @@ bool NodeRuntime::ApplyWriterTable(const std::string& text) {
   if (!table) {
     problem = "START carried a malformed writer table";
   } else {
-    for (const auto& topic : bus_->ExpectWriters(*table)) {
+    for (const auto& topic : bus_->ExpectWriters(*table, Readers())) {
       if (topic != kRunControlTopic) problem += (problem.empty() ? "START names no writer for " : ", ") + topic;
     }
   }
@@ -337,7 +357,7 @@ void LockstepDriver::Kick() {
 }
 
 int LockstepDriver::Run() {
-  rt_.bus().SetDeliveryHook(&hook_);
+  rt_.SetDeliveryHook(&hook_);
   using clock = std::chrono::steady_clock;
   const double timeout_s = rt_.options().input_timeout_s;
   const auto input_timeout = std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(timeout_s));

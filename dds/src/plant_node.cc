@@ -7,12 +7,12 @@
 
 namespace ftc::bus {
 
-PlantNode::PlantNode(const NodeOptions& o, const Scenario& s) : scenario_(s) {
+PlantNode::PlantNode(const NodeOptions& o, const Scenario& s, const SharedBus* shared) : scenario_(s) {
   const Qos data = o.mode == "realtime" ? Qos::kRealtime : Qos::kLockstep;
-  rt_ = std::make_unique<NodeRuntime>(o, s.n() + 1, "plant", s.n() + 1);
+  rt_ = std::make_unique<NodeRuntime>(o, s.n() + 1, "plant", s.n() + 1, shared);
   for (int a = 0; a <= s.n(); ++a) {
-    plant_out_.push_back(rt_->bus().MakeWriter<ftc_msgs::PlantState>(PlantTopic(a), data));
-    control_in_.push_back(rt_->bus().MakeReader<ftc_msgs::Control>(ControlTopic(a), data));
+    plant_out_.push_back(rt_->MakeWriter<ftc_msgs::PlantState>(PlantTopic(a), data));
+    control_in_.push_back(rt_->MakeReader<ftc_msgs::Control>(ControlTopic(a), data));
   }
   if (o.mode == "realtime") {
     std::filesystem::create_directories(o.run_dir + "/records");
@@ -22,7 +22,7 @@ PlantNode::PlantNode(const NodeOptions& o, const Scenario& s) : scenario_(s) {
 }
 
 PlantNode::~PlantNode() {
-  rt_->bus().Shutdown();
+  rt_->ShutdownOwnBus();
 }
 
 int PlantNode::Run() {

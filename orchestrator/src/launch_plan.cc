@@ -1,5 +1,6 @@
 #include "ftc/launch_plan.h"
 
+#include "ftc/dds/agent_host.h"
 #include "ftc/dds/node.h"
 #include "ftc/link_spec.h"
 
@@ -158,6 +159,63 @@ std::optional<PlannedProcess> PlanDiscoveryServer(const Inventory* inv, const st
   return ds;
 }
 
+std::vector<std::vector<int>> PackFollowers(int n, int k, const std::vector<std::string>& host_of) {
+  std::vector<std::vector<int>> groups;
+  for (int i = 1; i <= n; ++i) {
+    const bool same_host = host_of.empty() || (i > 1 && host_of[static_cast<std::size_t>(i - 1)] ==
+                                                            host_of[static_cast<std::size_t>(i - 2)]);
+    if (groups.empty() || static_cast<int>(groups.back().size()) >= k || (i > 1 && !same_host)) groups.emplace_back();
+    groups.back().push_back(i);
+  }
+  return groups;
+}
+
+namespace {
+
+/// What every process of the run takes besides AgentArgv, wrapped for its host.
+std::vector<std::string> ProcessArgv(std::vector<std::string> argv, const HostSpec* host, const RunOptions& o,
+                                     const Inventory* inv, const LaunchPlan& p, const std::string& control_writer) {
+  const bool ssh = host != nullptr && host->launcher == "ssh";
+  if (o.heartbeat_period_s > 0.0) argv.insert(argv.end(), {"--heartbeat-period", Exact(o.heartbeat_period_s)});
+  if (o.realtime_priority) argv.push_back("--realtime-priority");
+  if (!o.log_level.empty()) argv.insert(argv.end(), {"--log-level", o.log_level});
+  if (Naming(o, inv) != "ftc") argv.insert(argv.end(), {"--naming", Naming(o, inv)});
+  if (!control_writer.empty()) argv.insert(argv.end(), {"--control-writer", control_writer});
+  if (!o.network.empty()) argv.insert(argv.end(), {"--network", o.network});
+  if (const std::string sd = SecureDir(o, inv); !sd.empty()) {
+    // An ssh host holds its own copy (ftc security init --inventory: DIR/hosts/HOST/).
+    argv.insert(argv.end(), {"--secure", ssh && !host->security_dir.empty() ? host->security_dir : sd});
+  }
+  if (host == nullptr) return argv;
+  argv.insert(argv.end(), {"--interface", host->address});
+  if (p.discovery == "peers") {
+    for (const auto& addr : inv->Addresses()) argv.insert(argv.end(), {"--peer", addr});
+  }
+  if (p.discovery == "server") argv.insert(argv.end(), {"--discovery-server", p.server_address});
+  return OnHost(host, argv);
+}
+
+/// A process of agents `agents` on `host` running `exe_name` with `extra` arguments.
+PlannedProcess PlanProcess(std::string name, const HostSpec* host, const std::string& exe_name,
+                           const std::vector<std::string>& extra, const Scenario& s, const RunOptions& o,
+                           const Inventory* inv, const std::string& dir, const std::string& bin, const LaunchPlan& p,
+                           const std::string& control_writer) {
+  PlannedProcess c;
+  c.name = std::move(name);
+  c.host = host;
+  const bool ssh = host != nullptr && host->launcher == "ssh";
+  c.executable = (host != nullptr && !host->bin_dir.empty() ? host->bin_dir : bin) + "/" + exe_name;
+  c.remote = ssh;
+  c.external = c.name == AgentName(s.n() + 1, s.n()) && o.plant == "external";
+  c.log_path = dir + "/logs/" + c.name + ".log";
+  std::vector<std::string> argv = AgentArgv(c.executable, ssh && !host->run_dir.empty() ? host->run_dir : dir, o, p);
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  c.argv = ProcessArgv(argv, host, o, inv, p, control_writer);
+  return c;
+}
+
+}  // namespace
+
 LaunchPlan PlanLaunch(const Scenario& s, const RunOptions& o, const Inventory* inv, const std::string& dir,
                       const std::string& bin, int domain, const std::string& partition,
                       const std::string& control_writer) {
@@ -170,41 +228,38 @@ LaunchPlan PlanLaunch(const Scenario& s, const RunOptions& o, const Inventory* i
   p.server_address = ServerAddress(inv);
   p.discovery_server = PlanDiscoveryServer(inv, dir);
   p.orchestrator_bus = OrchestratorBusOptions(o, inv, domain, partition, n);
+  const auto mute = bus::ParseMute(o.mute_estimate, true);
   for (int a = 0; a <= n + 1; ++a) {
-    PlannedProcess c;
-    c.name = AgentName(a, n);
-    c.host = inv != nullptr ? &inv->HostOf(c.name) : nullptr;
-    const bool ssh = c.host != nullptr && c.host->launcher == "ssh";
-    const std::string host_bin = c.host != nullptr && !c.host->bin_dir.empty() ? c.host->bin_dir : bin;
-    c.executable = host_bin + "/" + (a == 0 ? "ftc-leader" : (a == n + 1 ? "ftc-plant" : "ftc-follower"));
-    c.remote = ssh;
-    c.external = a == n + 1 && o.plant == "external";
-    c.log_path = dir + "/logs/" + c.name + ".log";
-    const std::string run_dir = ssh && !c.host->run_dir.empty() ? c.host->run_dir : dir;
-    c.argv = AgentArgv(c.executable, run_dir, o, p);
-    if (a >= 1 && a <= n) c.argv.insert(c.argv.end(), {"--agent", std::to_string(a)});
-    if (const auto mute = bus::ParseMute(o.mute_estimate, true); mute && mute->agent == a)
-      c.argv.insert(c.argv.end(), {"--mute-estimate", Exact(mute->from_s) + ":" + Exact(mute->to_s)});
-    if (o.heartbeat_period_s > 0.0) c.argv.insert(c.argv.end(), {"--heartbeat-period", Exact(o.heartbeat_period_s)});
-    if (o.realtime_priority) c.argv.push_back("--realtime-priority");
-    if (!o.log_level.empty()) c.argv.insert(c.argv.end(), {"--log-level", o.log_level});
-    if (Naming(o, inv) != "ftc") c.argv.insert(c.argv.end(), {"--naming", Naming(o, inv)});
-    if (!control_writer.empty()) c.argv.insert(c.argv.end(), {"--control-writer", control_writer});
-    if (!o.network.empty()) c.argv.insert(c.argv.end(), {"--network", o.network});
-    if (const std::string sd = SecureDir(o, inv); !sd.empty()) {
-      // An ssh host holds its own copy (ftc security init --inventory: DIR/hosts/HOST/).
-      c.argv.insert(c.argv.end(), {"--secure", ssh && !c.host->security_dir.empty() ? c.host->security_dir : sd});
-    }
-    if (c.host != nullptr) {
-      c.argv.insert(c.argv.end(), {"--interface", c.host->address});
-      if (p.discovery == "peers") {
-        for (const auto& addr : inv->Addresses()) c.argv.insert(c.argv.end(), {"--peer", addr});
-      }
-      if (p.discovery == "server") c.argv.insert(c.argv.end(), {"--discovery-server", p.server_address});
-      c.argv = OnHost(c.host, c.argv);
-    }
-    p.agents.push_back(std::move(c));
+    const std::string name = AgentName(a, n);
+    std::vector<std::string> extra;
+    if (a >= 1 && a <= n) extra = {"--agent", std::to_string(a)};
+    if (mute && mute->agent == a)
+      extra.insert(extra.end(), {"--mute-estimate", Exact(mute->from_s) + ":" + Exact(mute->to_s)});
+    const char* exe = a == 0 ? "ftc-leader" : (a == n + 1 ? "ftc-plant" : "ftc-follower");
+    p.agents.push_back(PlanProcess(name, inv != nullptr ? &inv->HostOf(name) : nullptr, exe, extra, s, o, inv, dir, bin,
+                                   p, control_writer));
   }
+  p.process_of.assign(static_cast<std::size_t>(n + 2), 0);
+  auto add = [&p](PlannedProcess proc, std::vector<int> agents) {
+    for (int a : agents) p.process_of[static_cast<std::size_t>(a)] = p.processes.size();
+    p.processes.push_back(std::move(proc));
+    p.hosted.push_back(std::move(agents));
+  };
+  if (o.agents_per_process <= 1) {
+    for (int a = 0; a <= n + 1; ++a) add(p.agents[static_cast<std::size_t>(a)], {a});
+    return p;
+  }
+  std::vector<std::string> host_of;
+  for (int i = 1; i <= n; ++i) host_of.push_back(inv != nullptr ? inv->HostOf(AgentName(i, n)).name : "");
+  add(p.agents.front(), {0});
+  for (const std::vector<int>& group : PackFollowers(n, o.agents_per_process, host_of)) {
+    const std::vector<int>& agents = group;
+    const std::string list = bus::FormatAgentList(agents, n);
+    add(PlanProcess(bus::HostName(agents, n), p.agents[static_cast<std::size_t>(agents.front())].host, "ftc-agents",
+                    {"--agents", list}, s, o, inv, dir, bin, p, control_writer),
+        agents);
+  }
+  add(p.agents.back(), {n + 1});
   return p;
 }
 

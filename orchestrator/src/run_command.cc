@@ -95,6 +95,11 @@ void AddRunOptions(CLI::App* app, RunOptions& o) {
                   "builtin: ftc starts ftc-plant; external: everything but the plant, which another program provides "
                   "(a robot driver, a HIL bridge; docs/plant-contract.md); ftc waits --discovery-timeout for it")
       ->check(CLI::IsMember({"builtin", "external"}));
+  app->add_option("--agents-per-process", o.agents_per_process,
+                  "followers per process: 1 (default) gives each agent a process of its own; K > 1 packs K followers "
+                  "into each ftc-agents process, on one participant, the leader and the plant alone "
+                  "(docs/processes.md, \"Agent hosts\")")
+      ->check(CLI::Range(1, kMaxFollowers));
   app->add_option("--hosts", o.hosts, "inventory file placing the agents on hosts (netns or ssh launchers)")
       ->check(CLI::ExistingFile);
 }
@@ -199,11 +204,15 @@ void WriteRunJson(const std::string& dir, const LaunchPlan& plan, const RunOptio
     if (!c.external) pids[c.name] = c.pid;
   }
   run["pids"] = pids;
+  nlohmann::json agents = nlohmann::json::object();  // agent -> the process that runs it
+  for (std::size_t a = 0; a < plan.agents.size(); ++a)
+    agents[plan.agents[a].name] = plan.processes[plan.process_of[a]].name;
+  run["agents"] = agents;
   for (const auto& p : plan.agents) {
     // What a stand-in needs to take part: the coordinates of the run (docs/plant-contract.md).
     if (p.external) run["external"][p.name] = {{"argv", p.argv}};
   }
-  run["lost"] = LostJson(lost, static_cast<int>(group.children().size()) - 2);
+  run["lost"] = LostJson(lost, static_cast<int>(plan.agents.size()) - 2);
   WriteJsonAtomic(dir + "/run.json", run);
 }
 
@@ -217,8 +226,8 @@ void HandleLosses(const RunMonitor& monitor, std::size_t* handled, ProcessGroup&
     // SIGKILL, not SIGTERM: a frozen process must not run again, not even to send one more
     // sample of a period long past (its records are kept: they are written as it goes). An
     // ssh client gets SIGTERM, which ends the remote session.
-    const auto a = static_cast<std::size_t>(l.agent);
-    group.Signal(a, plan.agents[a].remote ? SIGTERM : SIGKILL);
+    const std::size_t proc = plan.process_of[static_cast<std::size_t>(l.agent)];  // its own: K = 1 (RunDistributed)
+    group.Signal(proc, plan.processes[proc].remote ? SIGTERM : SIGKILL);
     Logf(Level::kWarn, "ftc run: going on without %s (--on-agent-loss continue): %s\n",
          monitor.agents()[static_cast<std::size_t>(l.agent)].name.c_str(), l.reason.c_str());
   }
@@ -253,8 +262,8 @@ struct Supervised {
   double run_seconds = 0.0;
 };
 Supervised Supervise(RunMonitor& monitor, StatusGate& gate, bus::Bus& bus, bus::Reader<ftc_msgs::AgentStatus>& status,
-                     bus::Writer<ftc_msgs::RunControl>& control, ProcessGroup& group, const Scenario& s,
-                     const RunOptions& o, long long* seq, const std::function<void()>& after_tick) {
+                     bus::Writer<ftc_msgs::RunControl>& control, ProcessGroup& group, const LaunchPlan& plan,
+                     const Scenario& s, const RunOptions& o, long long* seq, const std::function<void()>& after_tick) {
   const int n = s.n();
   bus::WriterTable table;  // every agent's writers, from their READY: what START tells them
   Clock::time_point t_start{};
@@ -279,7 +288,10 @@ Supervised Supervise(RunMonitor& monitor, StatusGate& gate, bus::Bus& bus, bus::
     }
     for (std::size_t idx : group.Reap()) {
       const ChildProcess& c = group.children()[idx];
-      monitor.OnExit(static_cast<int>(idx), c.pid, c.ExitDescription());
+      // A host's exit is each of its agents' (those done by then stay done).
+      const std::string how =
+          plan.hosted[idx].size() > 1 ? "(" + c.name + ") " + c.ExitDescription() : c.ExitDescription();
+      for (int agent : plan.hosted[idx]) monitor.OnExit(agent, c.pid, how);
     }
     if (g_stop_requested.load()) monitor.OnInterrupt();
     const bool matched = control.Matched() >= n + 2 && status.Matched() >= n + 2;
@@ -314,19 +326,22 @@ Supervised Supervise(RunMonitor& monitor, StatusGate& gate, bus::Bus& bus, bus::
   return {t_start == Clock::time_point{} ? 0.0 : Seconds(Clock::now() - t_start)};
 }
 
-std::vector<ProcessFacts> FactsOf(const RunMonitor& monitor, ProcessGroup& group, const Inventory* inv) {
+std::vector<ProcessFacts> FactsOf(const RunMonitor& monitor, ProcessGroup& group, const LaunchPlan& plan,
+                                  const Inventory* inv) {
   char host[256] = "localhost";
   ::gethostname(host, sizeof host - 1);
   std::vector<ProcessFacts> out;
   for (std::size_t a = 0; a < monitor.agents().size(); ++a) {
-    const ChildProcess& c = group.children()[a];
+    const ChildProcess& c = group.children()[plan.process_of[a]];
     const AgentView& v = monitor.agents()[a];
+    const std::string& name = plan.agents[a].name;
     std::string where = host;
     if (inv != nullptr) {
-      const HostSpec& h = inv->HostOf(c.name);
+      const HostSpec& h = inv->HostOf(name);
       where = h.name + " (" + h.address + ", " + h.launcher + ")";
     }
-    out.push_back({c.name, c.pid, where, c.ExitDescription(), bus::StateName(v.state), v.step, v.message,
+    if (plan.hosted[plan.process_of[a]].size() > 1) where += ", in " + c.name;
+    out.push_back({name, c.pid, where, c.ExitDescription(), bus::StateName(v.state), v.step, v.message,
                    v.clock_offset_s, v.foreign, v.foreign_from});
   }
   return out;
@@ -354,6 +369,19 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
       errors.push_back(
           "graph.schedule: --on-agent-loss continue does not support a switching graph yet (it judges the paths of "
           "one graph; docs/switching.md)");
+    if (o.agents_per_process > 1) {
+      const std::string k = "--agents-per-process " + std::to_string(o.agents_per_process);
+      if (o.on_agent_loss == "continue")
+        errors.push_back(k +
+                         " with --on-agent-loss continue: a lost follower's process runs others too; give each "
+                         "agent a process of its own (--agents-per-process 1)");
+      if (!o.mute_estimate.empty())
+        errors.push_back(k + " with --mute-estimate: the fault is injected by a process of one follower only");
+      if (!o.secure_dir.empty())
+        errors.push_back(k +
+                         " with --secure: each agent authenticates with an identity of its own, and a host has "
+                         "one participant");
+    }
     if (const auto mute = bus::ParseMute(o.mute_estimate, true); mute && mute->agent > s.n())
       errors.push_back("--mute-estimate " + o.mute_estimate + ": follower " + std::to_string(mute->agent) +
                        " is out of range: the scenario has N = " + std::to_string(s.n()) + " followers");
@@ -388,6 +416,10 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
     inv = &inventory;
   }
   const std::string secure = SecureDir(o, inv);  // empty: not a secure run
+  if (!secure.empty() && o.agents_per_process > 1)
+    throw std::runtime_error("--agents-per-process " + std::to_string(o.agents_per_process) +
+                             " in a secure run: each agent authenticates with an identity of its own, and an agent "
+                             "host has one participant; use --agents-per-process 1");
   if (!secure.empty() && Naming(o, inv) == "ros2")
     throw std::runtime_error(
         "secure runs do not support --naming ros2 (the permissions name ftc's topics and the run's partition)");
@@ -412,7 +444,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   // The agents obey START/STOP from this writer only (a forged STOP from elsewhere is foreign).
   const LaunchPlan plan = PlanLaunch(s, o, inv, dir, o.bin_dir.empty() ? ExecutableDir() : o.bin_dir, domain, partition,
                                      bus::ToHex(control->Id()));
-  for (const auto& p : plan.agents) {
+  for (const auto& p : plan.processes) {
     if (!p.remote && !p.external && ::access(p.executable.c_str(), X_OK) != 0)
       throw std::runtime_error("cannot find the agent executable " + p.executable + " (--bin-dir)");
   }
@@ -420,7 +452,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   if (inv != nullptr) PrepareRemoteHosts(*inv, dir);
   ProcessGroup group;
   const auto t_launch = Clock::now();
-  for (const auto& p : plan.agents) {
+  for (const auto& p : plan.processes) {
     if (p.external) {
       group.AddExternal(ToChild(p));
       Logf(Level::kInfo,
@@ -433,18 +465,29 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
     group.Start(ToChild(p));
   }
   WriteRunJson(dir, plan, o, group);
-  Logf(Level::kInfo,
-       "ftc run: %d processes (leader, %d followers, plant) on domain %d, partition %s; logs in %s/logs\n", n + 2, n,
-       domain, partition.c_str(), dir.c_str());
+  if (plan.processes.size() == plan.agents.size()) {
+    Logf(Level::kInfo,
+         "ftc run: %d processes (leader, %d followers, plant) on domain %d, partition %s; logs in %s/logs\n", n + 2, n,
+         domain, partition.c_str(), dir.c_str());
+  } else {
+    Logf(Level::kInfo,
+         "ftc run: %zu processes (leader, %d followers in %zu agent hosts of up to %d, plant) on domain %d, partition "
+         "%s; logs in %s/logs\n",
+         plan.processes.size(), n, plan.processes.size() - 2, o.agents_per_process, domain, partition.c_str(),
+         dir.c_str());
+  }
   RunMonitor monitor(n, s.Steps(), o.discovery_timeout_s, o.stall_timeout_s, t_launch);
   if (o.on_agent_loss == "continue") monitor.ContinueWithout(g);
   std::vector<std::string> hosts;
   for (const auto& p : plan.agents) hosts.push_back(p.host != nullptr ? p.host->name : "this machine");
   monitor.ExpectVersion(FTC_BUILD_VERSION, hosts);
-  std::vector<long long> launched;
-  for (std::size_t a = 0; a < plan.agents.size(); ++a)
-    launched.push_back(
-        plan.agents[a].remote || plan.agents[a].external ? 0 : static_cast<long long>(group.children()[a].pid));
+  std::vector<long long> launched;  // agent a's process's pid
+  for (std::size_t a = 0; a < plan.agents.size(); ++a) {
+    const std::size_t proc = plan.process_of[a];
+    launched.push_back(plan.processes[proc].remote || plan.processes[proc].external
+                           ? 0
+                           : static_cast<long long>(group.children()[proc].pid));
+  }
   std::vector<bus::IdentityPrefix> identities;  // secure: who each agent authenticated as
   if (!secure.empty()) {
     for (const auto& p : plan.agents)
@@ -453,7 +496,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   StatusGate gate(launched, identities);
   long long seq = 0;
   std::size_t losses_handled = 0;
-  const Supervised sup = Supervise(monitor, gate, busy, *status, *control, group, s, o, &seq,
+  const Supervised sup = Supervise(monitor, gate, busy, *status, *control, group, plan, s, o, &seq,
                                    [&] { HandleLosses(monitor, &losses_handled, group, dir, plan, o); });
   // Stop everyone: the STOP command first (they finish their lingering), then signals.
   ftc_msgs::RunControl stop;
@@ -500,7 +543,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   facts.rate_hz = o.rate_hz;
   facts.realtime_priority = o.realtime_priority;
   facts.followers = n;
-  facts.processes = FactsOf(monitor, group, inv);
+  facts.processes = FactsOf(monitor, group, plan, inv);
   facts.lost = monitor.lost();
   if (!lost.empty()) {
     facts.remaining = Remaining(g, lost);

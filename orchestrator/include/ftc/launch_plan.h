@@ -35,6 +35,12 @@ struct LaunchPlan {
   std::string server_address;                      ///< discovery server ADDR:PORT ("server" discovery)
   std::optional<PlannedProcess> discovery_server;  ///< started first, stopped last
   std::vector<PlannedProcess> agents;              ///< index a: 0 leader, 1..N followers, N+1 plant
+  /// What is started: `agents` itself with one agent per process (the default), or, with
+  /// --agents-per-process K > 1, the leader, agent hosts of up to K followers each (ftc-agents
+  /// --agents, the followers of one machine together, in order) and the plant.
+  std::vector<PlannedProcess> processes;
+  std::vector<std::vector<int>> hosted;  ///< processes[p] runs agents hosted[p]
+  std::vector<std::size_t> process_of;   ///< agent a runs in processes[process_of[a]]
   bus::BusOptions orchestrator_bus;
 };
 
@@ -80,6 +86,10 @@ bus::BusOptions OrchestratorBusOptions(const RunOptions& o, const Inventory* inv
                                        const std::string& partition, int n);
 /// The discovery server to start ("server" discovery with a server host), if any.
 std::optional<PlannedProcess> PlanDiscoveryServer(const Inventory* inv, const std::string& dir);
+
+/// The followers 1..n in groups of at most k that share a process: consecutive followers of
+/// one host together (host_of[i - 1] names follower i's host; empty: all on one machine).
+std::vector<std::vector<int>> PackFollowers(int n, int k, const std::vector<std::string>& host_of = {});
 
 /// The plan of a run in `dir` on `domain` and `partition`. `inv` is the inventory (nullptr:
 /// every process on this machine, o.discovery); `bin` the directory of the agent executables;

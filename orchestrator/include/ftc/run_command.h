@@ -45,6 +45,10 @@ struct RunOptions {
   /// Fault injection, real time: "I:FROM:TO" makes follower I send no estimate over
   /// [FROM, TO) s, so that every link from I is cut (docs/switching.md, "Links lost at run time").
   std::string mute_estimate;
+  /// Followers per process: 1 (the default) runs each agent in a process of its own; K > 1
+  /// packs them K to a process (ftc-agents), the leader and the plant alone (docs/processes.md,
+  /// "Agent hosts").
+  int agents_per_process = 1;
 };
 
 void AddRunOptions(CLI::App* app, RunOptions& o);

@@ -14,8 +14,11 @@
 //  - A WaitUntil predicate only reads: the delivering thread evaluates it too, under the mutex,
 //    to decide whether to wake the waiter, so it must not change anything, nor allocate. Taking
 //    samples happens after WaitUntil returns, under Bus::Lock().
-//  - The delivery hook (SetDeliveryHook) runs on the delivering thread after the mutex is
-//    released: the lock-step driver steps periods there (node.h) under its own step lock.
+//  - The delivery hook (a reader's own, ReaderBase::SetDeliveryHook, else the bus's,
+//    Bus::SetDeliveryHook) runs on the delivering thread after the mutex is released: the
+//    lock-step driver steps periods there (node.h) under its own step lock. Several agents
+//    sharing one bus (an agent host, agent_host.h) each hook their own readers, so a delivery
+//    kicks the one agent that reads it, not every agent of the process.
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -242,6 +245,9 @@ class ReaderBase : public fdds::DataReaderListener {
   /// From now on only samples of `w` are the run's: the queued samples of any other writer
   /// are dropped now, later ones on arrival, each counted as foreign. Under the bus mutex.
   virtual void ExpectWriter(const WriterId& w) = 0;
+  /// Calls *hook on the delivering thread after every delivery to this reader, outside the
+  /// mutex, instead of the bus's hook (nullptr: the bus's). The hook must outlive Shutdown().
+  void SetDeliveryHook(std::function<void()>* hook) { hook_.store(hook); }
 
  protected:
   friend class Bus;
@@ -259,6 +265,7 @@ class ReaderBase : public fdds::DataReaderListener {
   WriterId expected_{};
   std::uint64_t foreign_ = 0;
   WriterId first_foreign_{};
+  std::atomic<std::function<void()>*> hook_{nullptr};
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus&) override;
 };
 
@@ -356,9 +363,13 @@ class Bus {
   /// Applies a run's writer table to every reader of this bus whose topic it names (START).
   /// Returns the topics read here that the table does not name.
   std::vector<std::string> ExpectWriters(const WriterTable& t);
+  /// The same for these readers of this bus only (one agent's, on a bus agents share).
+  std::vector<std::string> ExpectWriters(const WriterTable& t, const std::vector<ReaderBase*>& readers);
   /// Samples dropped as foreign by every reader of this bus so far, and the first of them as
   /// "GUID on topic" (empty when none). Takes the bus mutex.
   std::pair<std::uint64_t, std::string> Foreign();
+  /// The same over these readers of this bus only.
+  std::pair<std::uint64_t, std::string> Foreign(const std::vector<ReaderBase*>& readers);
   /// Datagrams this participant sent and those of them the network model lost ({0, 0} when
   /// lossless).
   [[nodiscard]] std::pair<std::uint64_t, std::uint64_t> NetworkLosses() const;
@@ -392,7 +403,7 @@ class Bus {
   std::vector<ReaderBase*> reader_list_;
   /// Delivers one sample under the mutex and wakes the waiting thread if its predicate now holds.
   template <typename Push>
-  void Deliver(Push push);
+  void Deliver(Push push, std::function<void()>* reader_hook);
 
   std::mutex mutex_;
   std::condition_variable cv_;
@@ -477,12 +488,12 @@ void Reader<T>::on_data_available(fdds::DataReader* reader) {
     const auto& g = info.sample_identity.writer_guid();
     std::copy(g.guidPrefix.value, g.guidPrefix.value + 12, incoming_.writer.begin());
     std::copy(g.entityId.value, g.entityId.value + 4, incoming_.writer.begin() + 12);
-    bus_->Deliver([&] { Queue(incoming_); });
+    bus_->Deliver([&] { Queue(incoming_); }, hook_.load());
   }
 }
 
 template <typename Push>
-void Bus::Deliver(Push push) {
+void Bus::Deliver(Push push, std::function<void()>* reader_hook) {
   bool wake = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -490,7 +501,7 @@ void Bus::Deliver(Push push) {
     for (const auto* p : waiting_) wake = wake || (*p)();
   }
   if (wake) cv_.notify_all();  // the waiters share one condition variable; each rechecks its own
-  if (auto* h = hook_.load()) (*h)();
+  if (auto* h = reader_hook != nullptr ? reader_hook : hook_.load()) (*h)();
 }
 
 }  // namespace ftc::bus

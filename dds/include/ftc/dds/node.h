@@ -83,13 +83,42 @@ struct Scheduling {
   std::string note;
 };
 
+/// A bus several agents share: one participant of an agent host (agent_host.h), on which each
+/// agent makes its own NodeRuntime, status writer, control reader, topics' readers and writers.
+/// `scheduling` is what the host's RequestRealtimePriority granted (made before the bus).
+struct SharedBus {
+  std::shared_ptr<Bus> bus;
+  Scheduling scheduling;
+};
+
 class NodeRuntime {
  public:
-  /// agent: 0 leader, 1..N followers, N+1 plant. name: for logs ("follower-3").
-  NodeRuntime(const NodeOptions& o, int agent, std::string name, int n_agents);
+  /// agent: 0 leader, 1..N followers, N+1 plant. name: for logs ("follower-3"). `shared`: the
+  /// host's bus to make this agent's entities on (nullptr: a participant of its own). Its owner
+  /// shuts it down (Bus::Shutdown) before any agent on it is destroyed.
+  NodeRuntime(const NodeOptions& o, int agent, std::string name, int n_agents, const SharedBus* shared = nullptr);
   ~NodeRuntime();
 
   Bus& bus() { return *bus_; }
+  /// A writer / reader of this agent on the bus: its writers are what READY reports, its
+  /// readers what START's writer table and the foreign count apply to, and what the lock-step
+  /// driver hooks (SetDeliveryHook), so agents sharing a bus never see each other's.
+  template <typename T>
+  std::unique_ptr<Writer<T>> MakeWriter(const std::string& topic, Qos qos) {
+    auto w = bus_->MakeWriter<T>(topic, qos);
+    writers_.emplace_back(topic, w.get());
+    return w;
+  }
+  template <typename T>
+  std::unique_ptr<Reader<T>> MakeReader(const std::string& topic, Qos qos) {
+    auto r = bus_->MakeReader<T>(topic, qos);
+    readers_.push_back(r.get());
+    return r;
+  }
+  /// Calls *hook after every delivery to this agent's data readers (LockstepDriver).
+  void SetDeliveryHook(std::function<void()>* hook);
+  /// Shuts the bus down when this agent owns it (idempotent); a shared bus is its host's.
+  void ShutdownOwnBus();
   const NodeOptions& options() const { return options_; }
   const std::string& name() const { return name_; }
 
@@ -123,7 +152,11 @@ class NodeRuntime {
   NodeOptions options_;
   int agent_;
   std::string name_;
-  std::unique_ptr<Bus> bus_;
+  std::shared_ptr<Bus> bus_;
+  bool owns_bus_ = true;
+  std::vector<std::pair<std::string, WriterBase*>> writers_;  ///< this agent's data writers, by topic
+  std::vector<ReaderBase*> readers_;                          ///< this agent's data readers
+  std::vector<ReaderBase*> Readers() const;                   ///< readers_ and the run-control reader
   std::unique_ptr<Writer<ftc_msgs::AgentStatus>> status_;
   std::unique_ptr<Reader<ftc_msgs::RunControl>> control_;
   bool stop_command_ = false;

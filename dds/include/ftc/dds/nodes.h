@@ -66,9 +66,11 @@ inline std::optional<int> MatchAndStart(NodeRuntime& rt, const std::vector<Expec
 
 class FollowerNode {
  public:
-  FollowerNode(const NodeOptions& o, const Scenario& s, int index);
+  /// `shared`: an agent host's bus (node.h SharedBus); nullptr: a participant of its own.
+  FollowerNode(const NodeOptions& o, const Scenario& s, int index, const SharedBus* shared = nullptr);
   ~FollowerNode();
   int Run();
+  NodeRuntime& runtime() { return *rt_; }  ///< its status reports (an agent host reports its failures)
 
  private:
   int RunLockstep();
@@ -112,9 +114,10 @@ class FollowerNode {
 
 class LeaderNode {
  public:
-  LeaderNode(const NodeOptions& o, const Scenario& s);
+  LeaderNode(const NodeOptions& o, const Scenario& s, const SharedBus* shared = nullptr);
   ~LeaderNode();
   int Run();
+  NodeRuntime& runtime() { return *rt_; }  ///< its status reports (an agent host reports its failures)
 
  private:
   int RunLockstep();
@@ -136,9 +139,10 @@ class LeaderNode {
 
 class PlantNode {
  public:
-  PlantNode(const NodeOptions& o, const Scenario& s);
+  PlantNode(const NodeOptions& o, const Scenario& s, const SharedBus* shared = nullptr);
   ~PlantNode();
   int Run();
+  NodeRuntime& runtime() { return *rt_; }  ///< its status reports (an agent host reports its failures)
 
  private:
   int RunLockstep();
