@@ -118,38 +118,101 @@ int RunOne(Hosted& h, bool realtime) {
 
 }  // namespace
 
+namespace {
+
+/// Real time: the followers of a host on one loop thread (agent_host.h). Each follower keeps
+/// its own schedule: period k runs them in order of index, each woken at its own phase (the
+/// phases rise with the index, realtime_step.h), as their own processes would be, but with one
+/// thread's wake-ups instead of K threads competing for the cores. Returns each one's exit code.
+std::vector<int> RunFollowersRealtime(const std::vector<FollowerNode*>& followers, long long steps) {
+  std::vector<int> codes(followers.size(), kExitDone);
+  std::vector<bool> running(followers.size(), true);
+  auto end = [&](std::size_t f, int code) {
+    codes[f] = code;
+    running[f] = false;
+  };
+  // Every READY first, then START: the orchestrator sends START once every agent is READY.
+  for (std::size_t f = 0; f < followers.size(); ++f) {
+    if (auto code = followers[f]->Match()) end(f, *code);
+  }
+  for (std::size_t f = 0; f < followers.size(); ++f) {
+    if (running[f]) {
+      if (auto code = followers[f]->AwaitStart()) end(f, *code);
+    }
+  }
+  for (std::size_t f = 0; f < followers.size(); ++f) {
+    if (running[f]) followers[f]->RealtimeBegin();
+  }
+  for (long long k = 0; k <= steps; ++k) {
+    for (std::size_t f = 0; f < followers.size(); ++f) {
+      if (!running[f]) continue;
+      if (auto code = followers[f]->RealtimePeriod(k)) end(f, *code);
+    }
+  }
+  // Every DONE first, then the wait for STOP (once: it reaches every follower's reader).
+  bool any = false;
+  for (std::size_t f = 0; f < followers.size(); ++f) {
+    if (running[f]) {
+      codes[f] = followers[f]->RealtimeEnd(0.0);
+      any = true;
+    }
+  }
+  if (any) followers.front()->runtime().Linger(10.0);
+  return codes;
+}
+
+}  // namespace
+
 int RunAgentHost(const NodeOptions& o, const Scenario& s, const std::vector<int>& agents) {
   if (!o.bus.security_dir.empty())
     throw std::runtime_error(
         "an agent host cannot run a secure run: DDS Security gives each agent an identity of its own, and a host has "
         "one participant (run one agent per process with --secure)");
   const int n = s.n();
+  const bool realtime = o.mode == "realtime";
   SharedBus shared;
-  if (o.mode == "realtime") shared.scheduling = RequestRealtimePriority(o.realtime_priority);
+  if (realtime) shared.scheduling = RequestRealtimePriority(o.realtime_priority);
   BusOptions bo = o.bus;
   bo.name = HostName(agents, n);
   shared.bus = std::make_shared<Bus>(bo);
   std::vector<Hosted> hosted;
+  std::vector<std::shared_ptr<FollowerNode>> followers;  // real time: stepped on one thread
   int code = kExitDone;
+  auto worse = [&code](int c) {
+    if (c == kExitFailed || c == 1 || (c == kExitStopped && code == kExitDone)) code = c == 1 ? kExitFailed : c;
+  };
   try {
     for (int a : agents) {
       if (a == 0) {
         hosted.push_back(Host("leader", std::make_shared<LeaderNode>(o, s, &shared)));
       } else if (a == n + 1) {
         hosted.push_back(Host("plant", std::make_shared<PlantNode>(o, s, &shared)));
+      } else if (realtime) {
+        followers.push_back(std::make_shared<FollowerNode>(o, s, a, &shared));
       } else {
         hosted.push_back(Host("follower-" + std::to_string(a), std::make_shared<FollowerNode>(o, s, a, &shared)));
       }
     }
-    spdlog::info("{}: {} agents on one participant: {}", bo.name, hosted.size(), FormatAgentList(agents, n));
+    spdlog::info("{}: {} agents on one participant: {}{}", bo.name, agents.size(), FormatAgentList(agents, n),
+                 followers.empty() ? "" : "; the followers' real-time loops on one thread");
     std::vector<int> codes(hosted.size(), kExitDone);
     std::vector<std::thread> threads;
     for (std::size_t k = 0; k < hosted.size(); ++k)
-      threads.emplace_back([&, k] { codes[k] = RunOne(hosted[k], o.mode == "realtime"); });
-    for (auto& t : threads) t.join();
-    for (int c : codes) {
-      if (c == kExitFailed || (c == kExitStopped && code == kExitDone)) code = c;
+      threads.emplace_back([&, k] { codes[k] = RunOne(hosted[k], realtime); });
+    if (!followers.empty()) {
+      std::vector<FollowerNode*> raw;
+      for (auto& f : followers) raw.push_back(f.get());
+      RaiseLoopPriority();
+      try {
+        for (int c : RunFollowersRealtime(raw, s.Steps())) worse(c);
+      } catch (const std::exception& e) {
+        spdlog::error("{}: the followers' loop: {}", bo.name, e.what());
+        for (auto& f : followers) f->runtime().Finish(AgentState::kFailed, -1, e.what(), 2.0);
+        worse(kExitFailed);
+      }
     }
+    for (auto& t : threads) t.join();
+    for (int c : codes) worse(c);
   } catch (...) {
     shared.bus->Shutdown();  // before any node (and its readers) goes
     throw;

@@ -39,7 +39,7 @@ FollowerNode::~FollowerNode() {
   rt_->ShutdownOwnBus();
 }
 
-int FollowerNode::Run() {
+std::optional<int> FollowerNode::Match() {
   if (rt_->options().mode != "realtime" && rt_->options().mute_to_s > rt_->options().mute_from_s) {
     rt_->Report(AgentState::kFailed, -1, "--mute-estimate needs --mode realtime");
     spdlog::error("follower {}: --mute-estimate needs --mode realtime (lock-step would wait for the estimate)", index_);
@@ -56,7 +56,17 @@ int FollowerNode::Run() {
   e.push_back({"the plant on " + PlantTopic(index_), [this] { return plant_in_->Matched(); }, 1});
   if (leader_in_)
     e.push_back({"the leader on " + std::string(kLeaderTopic), [this] { return leader_in_->Matched(); }, 1});
-  if (auto code = MatchAndStart(*rt_, e, &t0_ns_)) return *code;
+  if (!rt_->WaitMatched(e)) return kExitFailed;
+  return std::nullopt;
+}
+
+std::optional<int> FollowerNode::AwaitStart() {
+  return bus::AwaitStart(*rt_, &t0_ns_);
+}
+
+int FollowerNode::Run() {
+  if (auto code = Match()) return *code;
+  if (auto code = AwaitStart()) return *code;
   return rt_->options().mode == "realtime" ? RunRealtime() : RunLockstep();
 }
 

@@ -347,8 +347,8 @@ void LockstepDriver::Kick() {
     }
     lock.unlock();
     if (outcome_.load() != kRunning) {
-      // The main thread may be between its predicate and its wait: the bus lock orders us after it.
-      { auto bus_lock = rt_.bus().Lock(); }
+      // The main thread may be between its predicate and its wait: Notify takes the bus lock,
+      // which orders it after the wait began.
       rt_.bus().Notify();
       return;
     }
@@ -421,6 +421,10 @@ void NodeRuntime::Finish(AgentState s, long long step, const std::string& messag
     spdlog::info("{}: the network model lost {} of {} datagrams sent ({:.2f} %) and delayed {}", name_, lost, sent,
                  100.0 * static_cast<double>(lost) / static_cast<double>(sent), bus_->NetworkDelayed());
   Report(s, step, message);
+  Linger(linger_s);
+}
+
+void NodeRuntime::Linger(double linger_s) {
   const auto deadline =
       std::chrono::steady_clock::now() +
       std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(linger_s));

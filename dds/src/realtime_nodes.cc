@@ -41,7 +41,7 @@ std::string WriteStats(const NodeRuntime& rt, const LoopStats& stats, double rat
 
 /// Ends a loop: writes the statistics, reports the final state, returns the exit code.
 int EndLoop(NodeRuntime& rt, const LoopStats& stats, double h, AgentState state, long long k,
-            const std::string& message) {
+            const std::string& message, double linger_s = 10.0) {
   if (const std::string error = WriteStats(rt, stats, 1.0 / h); !error.empty()) {
     spdlog::error("{}: {}", rt.name(), error);
     if (state == AgentState::kDone) {  // the loop ran, but its statistics are lost: say so
@@ -53,7 +53,7 @@ int EndLoop(NodeRuntime& rt, const LoopStats& stats, double h, AgentState state,
     rt.Report(state, k - 1, "stopped at period " + std::to_string(k));
     return kExitStopped;
   }
-  rt.Finish(state, k, message);
+  rt.Finish(state, k, message, linger_s);
   return state == AgentState::kDone ? kExitDone : kExitFailed;
 }
 
@@ -131,127 +131,178 @@ double WaitWindow(Bus& bus, std::chrono::steady_clock::time_point until, Fresh f
 
 }  // namespace
 
-int FollowerNode::RunRealtime() {
-  const double h = scenario_.Period();
-  const long long steps = scenario_.Steps();
-  const int i = index_;
-  const int substeps = scenario_.SubSteps();
-  const double stale_us = rt_->options().stale_after_s * 1e6;
-  const int lead = rt_->options().control_lead;  ///< D: u(k + D) is computed at period k
-  PerAxis<std::vector<double>> applied_u;        ///< per axis, u(m) by period, as planned
-  for (int a = 0; a < d_; ++a)
-    applied_u[static_cast<std::size_t>(a)].assign(static_cast<std::size_t>(steps + lead) + 1, 0.0);
-  LoopStats stats;
-  stats.SetScheduling(rt_->scheduling().policy, rt_->scheduling().note);
-  PeriodicClock clock(t0_ns_, h, FollowerPhase(i, scenario_.n()));
-  PerAxis<LeaderEstimate> own = InitialEstimates();
-  RealtimeInput<ftc_msgs::PlantState> plant{plant_in_.get(), PlantTopic(i), i, limits_};
-  RealtimeInput<ftc_msgs::LeaderState> leader{leader_in_.get(), kLeaderTopic, 0, limits_};
-  std::vector<RealtimeInput<ftc_msgs::Estimate>> est;
-  for (std::size_t n = 0; n < est_in_.size(); ++n) {
-    const int j = links().Union()[n].j;
-    est.emplace_back(est_in_[n].get(), EstimateTopic(j), j, limits_);
+/// The real-time follower loop's state, carried from one period to the next.
+struct FollowerNode::Realtime {
+  Realtime(const FollowerNode& f)
+      : h(f.scenario_.Period()),
+        steps(f.scenario_.Steps()),
+        i(f.index_),
+        substeps(f.scenario_.SubSteps()),
+        stale_us(f.rt_->options().stale_after_s * 1e6),
+        lead(f.rt_->options().control_lead),
+        clock(f.t0_ns_, h, FollowerPhase(i, f.scenario_.n())),
+        own(f.InitialEstimates()),
+        plant{f.plant_in_.get(), PlantTopic(i), i, f.limits_},
+        leader{f.leader_in_.get(), kLeaderTopic, 0, f.limits_},
+        period_us(h * 1e6) {
+    for (int a = 0; a < f.d_; ++a)
+      applied_u[static_cast<std::size_t>(a)].assign(static_cast<std::size_t>(steps + lead) + 1, 0.0);
+    stats.SetScheduling(f.rt_->scheduling().policy, f.rt_->scheduling().note);
+    for (std::size_t n = 0; n < f.est_in_.size(); ++n) {
+      const int j = f.links().Union()[n].j;
+      est.emplace_back(f.est_in_[n].get(), EstimateTopic(j), j, f.limits_);
+    }
+    est_held.resize(est.size());
+    est_usable.resize(est.size());
   }
+  double h;
+  long long steps;
+  int i;
+  int substeps;
+  double stale_us;
+  int lead;                                ///< D: u(k + D) is computed at period k
+  PerAxis<std::vector<double>> applied_u;  ///< per axis, u(m) by period, as planned
+  LoopStats stats;
+  PeriodicClock clock;
+  PerAxis<LeaderEstimate> own;
+  RealtimeInput<ftc_msgs::PlantState> plant;
+  RealtimeInput<ftc_msgs::LeaderState> leader;
+  std::vector<RealtimeInput<ftc_msgs::Estimate>> est;
   std::vector<NeighbourEstimate> nb;
-  std::vector<realtime::HeldInput> est_held(est.size());
-  std::vector<char> est_usable(est.size());
-  const NodeOptions& opt = rt_->options();
-  auto muted = [&](long long k) {  // ftc run --mute-estimate: fault injection
-    const double t = static_cast<double>(k) * h;
-    return t >= opt.mute_from_s && t < opt.mute_to_s;
-  };
+  std::vector<realtime::HeldInput> est_held;
+  std::vector<char> est_usable;
   std::string why;
-  const auto period_us = h * 1e6;
+  double period_us;
+};
+
+double FollowerNode::Phase() const {
+  return FollowerPhase(index_, scenario_.n());
+}
+
+int FollowerNode::RunRealtime() {
+  RealtimeBegin();
+  for (long long k = 0; k <= scenario_.Steps(); ++k) {
+    if (auto code = RealtimePeriod(k)) return *code;
+  }
+  return RealtimeEnd();
+}
+
+void FollowerNode::RealtimeBegin() {
+  rt_loop_ = std::make_shared<Realtime>(*this);
+  Realtime& r = *rt_loop_;
   // The estimate of period 0 is the initial condition, sent one period before period 0 (where
   // period -1 would send it), so it is as fresh as every later estimate.
-  clock.SleepUntil(-1);
-  if (!est_out_->Write(ToMsg(i, 0, own.data(), d_, WallClockNs()), &why))
-    spdlog::warn("follower {}: period 0: {}", i, why);
-  for (long long k = 0; k <= steps; ++k) {
-    const double late = clock.SleepUntil(k);
-    if (rt_->StopRequested()) return EndLoop(*rt_, stats, h, AgentState::kStopped, k, "");
-    const double wait = WaitWindow(rt_->bus(), clock.At(k, kFollowerWindow), [&] {
-      if (!plant.Fresh(k) || (leader_in_ && !leader.Fresh(k))) return false;
-      for (const auto& e : est) {
-        if (!e.Fresh(k)) return false;
-      }
-      return true;
-    });
-    {
-      auto lock = rt_->bus().Lock();
-      plant.Take(k);
-      if (leader_in_) leader.Take(k);
-      for (auto& e : est) e.Take(k);
+  r.clock.SleepUntil(-1);
+  if (!est_out_->Write(ToMsg(r.i, 0, r.own.data(), d_, WallClockNs()), &r.why))
+    spdlog::warn("follower {}: period 0: {}", r.i, r.why);
+}
+
+int FollowerNode::RealtimeEnd(double linger_s) {
+  return EndLoop(*rt_, rt_loop_->stats, rt_loop_->h, AgentState::kDone, rt_loop_->steps, "", linger_s);
+}
+
+std::optional<int> FollowerNode::RealtimePeriod(long long k) {
+  Realtime& r = *rt_loop_;
+  const double h = r.h;
+  const long long steps = r.steps;
+  const int i = r.i;
+  const int lead = r.lead;
+  const double stale_us = r.stale_us;
+  LoopStats& stats = r.stats;
+  auto& plant = r.plant;
+  auto& leader = r.leader;
+  auto& est = r.est;
+  auto& applied_u = r.applied_u;
+  auto& own = r.own;
+  std::string& why = r.why;
+  const NodeOptions& opt = rt_->options();
+  auto muted = [&](long long m) {  // ftc run --mute-estimate: fault injection
+    const double t = static_cast<double>(m) * h;
+    return t >= opt.mute_from_s && t < opt.mute_to_s;
+  };
+  const double late = r.clock.SleepUntil(k);
+  if (rt_->StopRequested()) return EndLoop(*rt_, stats, h, AgentState::kStopped, k, "");
+  const double wait = WaitWindow(rt_->bus(), r.clock.At(k, kFollowerWindow), [&] {
+    if (!plant.Fresh(k) || (leader_in_ && !leader.Fresh(k))) return false;
+    for (const auto& e : est) {
+      if (!e.Fresh(k)) return false;
     }
-    // Which inputs the period may use (Account, once per input), and how late ones are carried
-    // to t_k: RealtimeFollowerStep (core/realtime_step.h), the step `ftc simulate --network`
-    // runs too, once per axis with that axis's gains (docs/dimensions.md). The graph in force at
-    // t_k (graph.schedule), without the links whose samples are missing (older than
-    // --stale-after): RealtimeFollowerStep leaves them out of the sums.
-    const bool plant_usable = Account(stats, plant, k, h, stale_us);
-    const bool leader_usable = leader_in_ && Account(stats, leader, k, h, stale_us);
-    for (std::size_t n = 0; n < est.size(); ++n) est_usable[n] = Account(stats, est[n], k, h, stale_us) ? 1 : 0;
-    PerAxis<realtime::FollowerPeriod> period{};
-    for (int a = 0; a < d_; ++a) {
-      const auto ax = static_cast<std::size_t>(a);
-      const realtime::HeldInput plant_in = ToHeld(plant, plant_usable, h, a);
-      const realtime::HeldInput leader_held = leader_in_ ? ToHeld(leader, leader_usable, h, a) : realtime::HeldInput{};
-      for (std::size_t n = 0; n < est.size(); ++n) est_held[n] = ToHeld(est[n], est_usable[n] != 0, h, a);
-      period[ax] =
-          realtime::RealtimeFollowerStep(plans_[ax].At(k), own[ax], plant_in, leader_in_ ? &leader_held : nullptr,
-                                         est_held.data(), applied_u[ax].data(), k, h, substeps, nb, lead);
-    }
-    const realtime::FollowerPeriod& p = period[0];  // heard: the links, the same on every axis
-    switch (stats.Isolated(!p.heard)) {
-      case LoopStats::Reach::kCutOff:
-        spdlog::warn(
-            "follower {}: cut off from the leader at t = {:.3f} s (period {}): no usable sample from the leader or "
-            "any neighbour; its estimate is held (velocity kept, position predicted) until one comes back",
-            i, static_cast<double>(k) * h, k);
-        break;
-      case LoopStats::Reach::kBack:
-        spdlog::info("follower {}: hears the leader's state again at t = {:.3f} s (period {})", i,
-                     static_cast<double>(k) * h, k);
-        break;
-      case LoopStats::Reach::kUnchanged:
-        break;
-    }
-    const double t = static_cast<double>(k) * h;
-    PerAxis<LeaderEstimate> next{};
-    PerAxis<double> u_ahead{};  ///< u(k + D) per axis
-    double rec[kFollowerFields * kMaxDimension];
-    for (int a = 0; a < d_; ++a) {
-      const auto ax = static_cast<std::size_t>(a);
-      next[ax] = period[ax].next;
-      u_ahead[ax] = period[ax].u;
-      applied_u[ax][static_cast<std::size_t>(k + lead)] = period[ax].u;
-      // u: the control of [t_k, t_{k+1}]
-      FollowerFieldsOf(rec, a, period[ax].plant, own[ax], applied_u[ax][static_cast<std::size_t>(k)]);
-    }
-    if (!record_->Append(k, rec))
-      return EndLoop(*rt_, stats, h, AgentState::kFailed, k,
-                     "recording period " + std::to_string(k) + ": " + record_->error());
-    for (int a = 0; a < d_; ++a) {
-      const auto ax = static_cast<std::size_t>(a);
-      for (double v : {u_ahead[ax], next[ax].xhat, next[ax].vhat}) {
-        if (!std::isfinite(v) || std::fabs(v) > kDivergenceLimit) {
-          return EndLoop(*rt_, stats, h, AgentState::kFailed, k,
-                         "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) + ")" +
-                             (d_ > 1 ? " on axis " + std::to_string(a + 1) : std::string()));
-        }
-      }
-    }
-    const std::int64_t stamp = WallClockNs();
-    // The control first: the plant integrates with it at the next period's start.
-    if ((k + lead < steps && !control_out_->Write(ToControlMsg(i, k + lead, u_ahead.data(), d_, stamp), &why)) ||
-        (k < steps && !muted(k) && !est_out_->Write(ToMsg(i, k + 1, next.data(), d_, stamp), &why)))
-      spdlog::warn("follower {}: period {}: {}", i, k, why);
-    const double done = clock.SinceDeadlineUs(k);
-    stats.Period(late, wait, done - late - wait, done > period_us);
-    own = next;
-    rt_->Progress(k);
+    return true;
+  });
+  {
+    auto lock = rt_->bus().Lock();
+    plant.Take(k);
+    if (leader_in_) leader.Take(k);
+    for (auto& e : est) e.Take(k);
   }
-  return EndLoop(*rt_, stats, h, AgentState::kDone, steps, "");
+  // Which inputs the period may use (Account, once per input), and how late ones are carried
+  // to t_k: RealtimeFollowerStep (core/realtime_step.h), the step `ftc simulate --network`
+  // runs too, once per axis with that axis's gains (docs/dimensions.md). The graph in force at
+  // t_k (graph.schedule), without the links whose samples are missing (older than
+  // --stale-after): RealtimeFollowerStep leaves them out of the sums.
+  const bool plant_usable = Account(stats, plant, k, h, stale_us);
+  const bool leader_usable = leader_in_ && Account(stats, leader, k, h, stale_us);
+  for (std::size_t n = 0; n < est.size(); ++n) r.est_usable[n] = Account(stats, est[n], k, h, stale_us) ? 1 : 0;
+  PerAxis<realtime::FollowerPeriod> period{};
+  for (int a = 0; a < d_; ++a) {
+    const auto ax = static_cast<std::size_t>(a);
+    const realtime::HeldInput plant_in = ToHeld(plant, plant_usable, h, a);
+    const realtime::HeldInput leader_held = leader_in_ ? ToHeld(leader, leader_usable, h, a) : realtime::HeldInput{};
+    for (std::size_t n = 0; n < est.size(); ++n) r.est_held[n] = ToHeld(est[n], r.est_usable[n] != 0, h, a);
+    period[ax] =
+        realtime::RealtimeFollowerStep(plans_[ax].At(k), own[ax], plant_in, leader_in_ ? &leader_held : nullptr,
+                                       r.est_held.data(), applied_u[ax].data(), k, h, r.substeps, r.nb, lead);
+  }
+  const realtime::FollowerPeriod& p = period[0];  // heard: the links, the same on every axis
+  switch (stats.Isolated(!p.heard)) {
+    case LoopStats::Reach::kCutOff:
+      spdlog::warn(
+          "follower {}: cut off from the leader at t = {:.3f} s (period {}): no usable sample from the leader or "
+          "any neighbour; its estimate is held (velocity kept, position predicted) until one comes back",
+          i, static_cast<double>(k) * h, k);
+      break;
+    case LoopStats::Reach::kBack:
+      spdlog::info("follower {}: hears the leader's state again at t = {:.3f} s (period {})", i,
+                   static_cast<double>(k) * h, k);
+      break;
+    case LoopStats::Reach::kUnchanged:
+      break;
+  }
+  const double t = static_cast<double>(k) * h;
+  PerAxis<LeaderEstimate> next{};
+  PerAxis<double> u_ahead{};  ///< u(k + D) per axis
+  double rec[kFollowerFields * kMaxDimension];
+  for (int a = 0; a < d_; ++a) {
+    const auto ax = static_cast<std::size_t>(a);
+    next[ax] = period[ax].next;
+    u_ahead[ax] = period[ax].u;
+    applied_u[ax][static_cast<std::size_t>(k + lead)] = period[ax].u;
+    // u: the control of [t_k, t_{k+1}]
+    FollowerFieldsOf(rec, a, period[ax].plant, own[ax], applied_u[ax][static_cast<std::size_t>(k)]);
+  }
+  if (!record_->Append(k, rec))
+    return EndLoop(*rt_, stats, h, AgentState::kFailed, k,
+                   "recording period " + std::to_string(k) + ": " + record_->error());
+  for (int a = 0; a < d_; ++a) {
+    const auto ax = static_cast<std::size_t>(a);
+    for (double v : {u_ahead[ax], next[ax].xhat, next[ax].vhat}) {
+      if (!std::isfinite(v) || std::fabs(v) > kDivergenceLimit) {
+        return EndLoop(*rt_, stats, h, AgentState::kFailed, k,
+                       "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) + ")" +
+                           (d_ > 1 ? " on axis " + std::to_string(a + 1) : std::string()));
+      }
+    }
+  }
+  const std::int64_t stamp = WallClockNs();
+  // The control first: the plant integrates with it at the next period's start.
+  if ((k + lead < steps && !control_out_->Write(ToControlMsg(i, k + lead, u_ahead.data(), d_, stamp), &why)) ||
+      (k < steps && !muted(k) && !est_out_->Write(ToMsg(i, k + 1, next.data(), d_, stamp), &why)))
+    spdlog::warn("follower {}: period {}: {}", i, k, why);
+  const double done = r.clock.SinceDeadlineUs(k);
+  stats.Period(late, wait, done - late - wait, done > r.period_us);
+  own = next;
+  rt_->Progress(k);
+  return std::nullopt;
 }
 
 int LeaderNode::RunRealtime() {

@@ -341,19 +341,26 @@ class Bus {
   /// only read) is true, or until the deadline.
   /// While it waits, a listener that delivers a sample evaluates pred() itself and wakes this
   /// thread only when it has become true: a context switch per wait, not one per sample
-  /// (context switches are most of a lock-step period's CPU time, docs/dds.md).
+  /// (context switches are most of a lock-step period's CPU time, docs/dds.md). Each waiter has
+  /// its own condition variable, so a delivery wakes only the threads it concerns: the other
+  /// agents of a host (agent_host.h) sleep on.
   template <typename Pred>
   bool WaitUntil(std::chrono::steady_clock::time_point deadline, Pred pred) {
     std::unique_lock<std::mutex> lock(mutex_);
     if (pred()) return true;
     const std::function<bool()> waiting = std::ref(pred);
-    waiting_.push_back(&waiting);
-    const bool ok = cv_.wait_until(lock, deadline, pred);
-    waiting_.erase(std::find(waiting_.begin(), waiting_.end(), &waiting));
+    std::condition_variable cv;
+    waiting_.push_back({&waiting, &cv});
+    const bool ok = cv.wait_until(lock, deadline, pred);
+    waiting_.erase(std::find_if(waiting_.begin(), waiting_.end(), [&](const Waiter& w) { return w.cv == &cv; }));
     return ok;
   }
   std::unique_lock<std::mutex> Lock() { return std::unique_lock<std::mutex>(mutex_); }
-  void Notify() { cv_.notify_all(); }
+  /// Wakes every waiter to recheck its predicate (takes the bus mutex).
+  void Notify() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const Waiter& w : waiting_) w.cv->notify_one();
+  }
   /// Calls *hook on the delivering thread after every delivery, outside the mutex (nullptr:
   /// none). The hook must outlive Shutdown(); it runs concurrently with the owner's threads.
   void SetDeliveryHook(std::function<void()>* hook) { hook_.store(hook); }
@@ -406,8 +413,13 @@ class Bus {
   void Deliver(Push push, std::function<void()>* reader_hook);
 
   std::mutex mutex_;
-  std::condition_variable cv_;
-  std::vector<const std::function<bool()>*> waiting_;  ///< predicates of the threads in WaitUntil
+  /// A thread in WaitUntil: its predicate and its condition variable (both on its stack, so they
+  /// are only touched under the mutex, which it holds again before it leaves).
+  struct Waiter {
+    const std::function<bool()>* pred;
+    std::condition_variable* cv;
+  };
+  std::vector<Waiter> waiting_;
   std::atomic<std::function<void()>*> hook_{nullptr};
 };
 
@@ -494,13 +506,14 @@ void Reader<T>::on_data_available(fdds::DataReader* reader) {
 
 template <typename Push>
 void Bus::Deliver(Push push, std::function<void()>* reader_hook) {
-  bool wake = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     push();
-    for (const auto* p : waiting_) wake = wake || (*p)();
+    // Under the mutex: a waiter cannot leave (and take its condition variable with it) before.
+    for (const Waiter& w : waiting_) {
+      if ((*w.pred)()) w.cv->notify_one();
+    }
   }
-  if (wake) cv_.notify_all();  // the waiters share one condition variable; each rechecks its own
   if (auto* h = reader_hook != nullptr ? reader_hook : hook_.load()) (*h)();
 }
 

@@ -137,6 +137,8 @@ class NodeRuntime {
 
   /// Reports the final state and waits (at most `linger_s`) for STOP so peers get the last samples.
   void Finish(AgentState s, long long step, const std::string& message, double linger_s = 10.0);
+  /// Waits (at most `linger_s`) for STOP.
+  void Linger(double linger_s);
 
   std::string RecordPath() const;
   /// True when a run-control sample (STOP) waits to be read; call under the bus lock.

@@ -52,16 +52,22 @@ inline void LeaderFieldsOf(double* rec, int a, const PlantState& x0, double u0) 
   block[2] = u0;
 }
 
-/// The start every agent shares: wait until each expectation holds (reporting READY), then for
-/// START. Returns the exit code when the process must end instead (discovery failed, or STOP or
-/// a signal came before START); nothing when the run starts (t0_ns then holds its start time).
-inline std::optional<int> MatchAndStart(NodeRuntime& rt, const std::vector<Expectation>& e, std::int64_t* t0_ns) {
-  if (!rt.WaitMatched(e)) return kExitFailed;
+/// Waits for START (after READY); returns the exit code when the process must end instead
+/// (STOP or a signal came first); nothing when the run starts (t0_ns then holds its start time).
+inline std::optional<int> AwaitStart(NodeRuntime& rt, std::int64_t* t0_ns) {
   if (!rt.WaitStart(t0_ns)) {
     rt.Report(AgentState::kStopped, -1, "stopped before start");
     return kExitStopped;
   }
   return std::nullopt;
+}
+
+/// The start every agent shares: wait until each expectation holds (reporting READY), then for
+/// START. Returns the exit code when the process must end instead (discovery failed, or STOP or
+/// a signal came before START); nothing when the run starts (t0_ns then holds its start time).
+inline std::optional<int> MatchAndStart(NodeRuntime& rt, const std::vector<Expectation>& e, std::int64_t* t0_ns) {
+  if (!rt.WaitMatched(e)) return kExitFailed;
+  return AwaitStart(rt, t0_ns);
 }
 
 class FollowerNode {
@@ -72,9 +78,25 @@ class FollowerNode {
   int Run();
   NodeRuntime& runtime() { return *rt_; }  ///< its status reports (an agent host reports its failures)
 
+  /// Run() in parts, for an agent host that steps several followers on one thread in real time
+  /// (agent_host.h): each returns the exit code when the follower has ended, nothing otherwise.
+  /// Match: every peer matched, READY reported. AwaitStart: START came.
+  std::optional<int> Match();
+  std::optional<int> AwaitStart();
+  /// Real time: period -1 (sleeps until its deadline and sends the initial estimate), then
+  /// periods 0..Steps() in order (each sleeps until its deadline, then runs), then the end.
+  /// RunRealtime is exactly these calls. RealtimeEnd reports DONE and waits up to `linger_s`
+  /// for STOP (a host that ends several followers lingers once, after every DONE).
+  void RealtimeBegin();
+  std::optional<int> RealtimePeriod(long long k);
+  int RealtimeEnd(double linger_s = 10.0);
+  [[nodiscard]] double Phase() const;  ///< its wake-up in a period, as a fraction of h (realtime_step.h)
+
  private:
   int RunLockstep();
   int RunRealtime();
+  struct Realtime;                     ///< the real-time loop's state (realtime_nodes.cc)
+  std::shared_ptr<Realtime> rt_loop_;  ///< shared_ptr: its type is complete in realtime_nodes.cc only
   /// One lock-step period if every input of it is there (LockstepDriver's step).
   bool StepLockstep();
   bool LockstepReady(long long k) const;           ///< under the bus lock
