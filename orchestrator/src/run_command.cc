@@ -289,9 +289,8 @@ Supervised Supervise(RunMonitor& monitor, StatusGate& gate, bus::Bus& bus, bus::
     for (std::size_t idx : group.Reap()) {
       const ChildProcess& c = group.children()[idx];
       // A host's exit is each of its agents' (those done by then stay done).
-      const std::string how =
-          plan.hosted[idx].size() > 1 ? "(" + c.name + ") " + c.ExitDescription() : c.ExitDescription();
-      for (int agent : plan.hosted[idx]) monitor.OnExit(agent, c.pid, how);
+      const bool host = c.name != AgentName(plan.hosted[idx].front(), n);  // an ftc-agents process
+      for (int agent : plan.hosted[idx]) monitor.OnExit(agent, c.pid, c.ExitDescription(), host ? c.name : "");
     }
     if (g_stop_requested.load()) monitor.OnInterrupt();
     const bool matched = control.Matched() >= n + 2 && status.Matched() >= n + 2;
@@ -340,7 +339,7 @@ std::vector<ProcessFacts> FactsOf(const RunMonitor& monitor, ProcessGroup& group
       const HostSpec& h = inv->HostOf(name);
       where = h.name + " (" + h.address + ", " + h.launcher + ")";
     }
-    if (plan.hosted[plan.process_of[a]].size() > 1) where += ", in " + c.name;
+    if (c.name != name) where += ", in " + c.name;  // an agent host (ftc-agents)
     out.push_back({name, c.pid, where, c.ExitDescription(), bus::StateName(v.state), v.step, v.message,
                    v.clock_offset_s, v.foreign, v.foreign_from});
   }

@@ -76,13 +76,14 @@ void RunMonitor::OnStatus(const StatusReport& r, Clock::time_point now) {
   if (r.state == bus::AgentState::kFailed) LoseOrFail(r.agent, v.name + " failed: " + v.message);
 }
 
-void RunMonitor::OnExit(int agent, long long pid, const std::string& how) {
+void RunMonitor::OnExit(int agent, long long pid, const std::string& how, const std::string& host) {
   if (agent < 0 || agent > n_ + 1) return;
   const AgentView& v = agents_[static_cast<std::size_t>(agent)];
   if (v.state == bus::AgentState::kDone || v.lost) return;  // it finished, then exited: as it should
-  LoseOrFail(agent, v.name + " (pid " + std::to_string(pid) + ") " + how + " after reporting period " +
-                        std::to_string(v.step) + (v.message.empty() ? "" : "; its last status: " + v.message) +
-                        "; see logs/" + v.name + ".log");
+  LoseOrFail(agent, v.name + " (pid " + std::to_string(pid) + (host.empty() ? "" : ", in " + host) + ") " + how +
+                        " after reporting period " + std::to_string(v.step) +
+                        (v.message.empty() ? "" : "; its last status: " + v.message) + "; see logs/" +
+                        (host.empty() ? v.name : host) + ".log");
 }
 
 void RunMonitor::OnInterrupt() {

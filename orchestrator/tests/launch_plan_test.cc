@@ -139,6 +139,43 @@ std::string ShellWords(const std::string& line) {
   return out;
 }
 
+// --agents-per-process K: followers K to an ftc-agents process, each group on one machine, the
+// leader and the plant alone; with K = 1 the processes are the agents' own.
+TEST(LaunchPlan, AgentsPerProcessPacksFollowersIntoHosts) {
+  EXPECT_EQ(PackFollowers(5, 2), (std::vector<std::vector<int>>{{1, 2}, {3, 4}, {5}}));
+  EXPECT_EQ(PackFollowers(5, 5), (std::vector<std::vector<int>>{{1, 2, 3, 4, 5}}));
+  EXPECT_EQ(PackFollowers(3, 1), (std::vector<std::vector<int>>{{1}, {2}, {3}}));
+  // A change of machine starts a new group, however few the previous one has.
+  EXPECT_EQ(PackFollowers(5, 4, {"a", "a", "b", "b", "a"}), (std::vector<std::vector<int>>{{1, 2}, {3, 4}, {5}}));
+
+  const Scenario s = PaperExample();
+  RunOptions o;
+  o.heartbeat_period_s = 0.25;
+  const LaunchPlan one = PlanLaunch(s, o, nullptr, "/runs/a", "/opt/ftc/bin", 17, "p");
+  ASSERT_EQ(one.processes.size(), 7u);
+  for (std::size_t a = 0; a < 7; ++a) {
+    EXPECT_EQ(one.processes[a].argv, one.agents[a].argv);
+    EXPECT_EQ(one.process_of[a], a);
+  }
+  o.agents_per_process = 2;
+  const LaunchPlan p = PlanLaunch(s, o, nullptr, "/runs/a", "/opt/ftc/bin", 17, "p");
+  ASSERT_EQ(p.processes.size(), 5u);  // leader, 1-2, 3-4, 5, plant
+  EXPECT_EQ(p.processes[0].name, "leader");
+  EXPECT_EQ(p.processes[1].name, "agents-1-2");
+  EXPECT_EQ(p.processes[3].name, "agents-5");
+  EXPECT_EQ(p.processes[4].name, "plant");
+  EXPECT_EQ(p.hosted[2], (std::vector<int>{3, 4}));
+  EXPECT_EQ(p.process_of, (std::vector<std::size_t>{0, 1, 1, 2, 2, 3, 4}));
+  const auto& host = p.processes[2].argv;
+  EXPECT_EQ(host[0], "/opt/ftc/bin/ftc-agents");
+  EXPECT_EQ(Arg(host, "--agents"), "3-4");
+  EXPECT_EQ(Arg(host, "--agent"), "");
+  EXPECT_EQ(Arg(host, "--domain"), "17");
+  EXPECT_EQ(Arg(host, "--heartbeat-period"), "0.25");
+  EXPECT_EQ(p.processes[2].log_path, "/runs/a/logs/agents-3-4.log");
+  EXPECT_EQ(p.processes[0].argv, one.agents[0].argv);  // the leader's own, unchanged
+}
+
 TEST(LaunchPlan, ShellQuotingSurvivesQuotesSpacesAndDollars) {
   const std::vector<std::string> words = {"plain", "two words", "it's", "'", "$HOME", "a\"b", "`date`", ""};
   std::string expected;

@@ -76,6 +76,20 @@ TEST(RunMonitor, AProcessThatDiesNamesItselfWithItsLastPeriod) {
   EXPECT_EQ(m.failure(), "follower-2 (pid 102) killed by signal 9 after reporting period 41; see logs/follower-2.log");
 }
 
+// An agent host's exit is each of its agents': the first not done names itself and its host,
+// whose log it wrote.
+TEST(RunMonitor, AHostThatDiesNamesItsAgentAndItsLog) {
+  RunMonitor m(kN, 100, 30.0, 5.0, At(0));
+  ASSERT_TRUE(Started(m));
+  m.OnStatus({1, AgentState::kDone, 100, 101, "", 0.0, 0, "", ""}, At(0.3));
+  m.OnExit(1, 101, "killed by signal 9", "agents-1-2");  // done before: no failure
+  m.OnExit(2, 101, "killed by signal 9", "agents-1-2");
+  EXPECT_EQ(m.Tick(At(0.4), true), RunMonitor::Action::kEnd);
+  EXPECT_EQ(m.failure(),
+            "follower-2 (pid 101, in agents-1-2) killed by signal 9 after reporting period -1; see "
+            "logs/agents-1-2.log");
+}
+
 TEST(RunMonitor, AFailedStatusEndsTheRunWithItsMessage) {
   RunMonitor m(kN, 100, 30.0, 5.0, At(0));
   ASSERT_TRUE(Started(m));

@@ -66,7 +66,8 @@ class RunMonitor {
   /// A status report received at `now`. Reports of agents outside 0..N+1 are ignored.
   void OnStatus(const StatusReport& r, Clock::time_point now);
   /// Agent `agent`'s process ended by itself, `how` ("exited with code 7", "killed by signal 9").
-  void OnExit(int agent, long long pid, const std::string& how);
+  /// `host`: the agent host (ftc-agents) it ran in, whose log it wrote; empty: its own process.
+  void OnExit(int agent, long long pid, const std::string& how, const std::string& host = "");
   /// SIGINT/SIGTERM.
   void OnInterrupt();
   /// --on-agent-loss continue: once running, a follower that dies, fails or goes silent is
