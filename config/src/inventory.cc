@@ -135,7 +135,8 @@ class InventoryReader {
     h.name = name;
     const std::string key = "hosts." + name;
     if (!yaml::CheckKeys(v, key,
-                         {"address", "launcher", "netns", "ssh", "bin_dir", "run_dir", "ssh_options", "security_dir"},
+                         {"address", "launcher", "netns", "ssh", "bin_dir", "run_dir", "ssh_options", "security_dir",
+                          "agents_per_process"},
                          path_, &errors))
       return h;
     if (!v["address"]) {
@@ -152,6 +153,8 @@ class InventoryReader {
     if (v["bin_dir"]) h.bin_dir = Str(v["bin_dir"], key + ".bin_dir");
     if (v["run_dir"]) h.run_dir = Str(v["run_dir"], key + ".run_dir");
     if (v["security_dir"]) h.security_dir = Str(v["security_dir"], key + ".security_dir");
+    if (v["agents_per_process"])
+      h.agents_per_process = Int(v["agents_per_process"], key + ".agents_per_process", 1, kMaxFollowers);
     if (const auto o = v["ssh_options"]) {
       if (!o.IsSequence()) {
         Err(key + ".ssh_options", o, "expected a list, e.g. [-i, /path/key]");

@@ -56,6 +56,22 @@ TEST(Inventory, ReadsHostsPlacementAndDds) {
   EXPECT_EQ(inv.Addresses(), (std::vector<std::string>{"10.0.0.1", "10.0.0.2", "10.0.0.1"}));
 }
 
+// agents_per_process: how many of a host's followers share a process (ftc-agents).
+TEST(Inventory, AHostSaysHowManyFollowersShareAProcess) {
+  const std::string path = Write(
+      "hosts:\n  h1: {address: 10.0.0.1, agents_per_process: 3}\n  h2: {address: 10.0.0.2}\nplacement: {default: "
+      "h1}\n");
+  const Inventory inv = LoadInventory(path, 5);
+  std::filesystem::remove(path);
+  EXPECT_EQ(inv.Host("h1").agents_per_process, 3);
+  EXPECT_EQ(inv.Host("h2").agents_per_process, 1);  // not given: each follower its own process
+  const std::string e = ErrorsOf(
+      "hosts:\n  h1: {address: 10.0.0.1, agents_per_process: 0}\n  h2: {address: 10.0.0.2, agents_per_process: "
+      "two}\nplacement: {default: h1}\n");
+  EXPECT_NE(e.find("hosts.h1.agents_per_process: expected a whole number 1..1000, got '0'"), std::string::npos) << e;
+  EXPECT_NE(e.find("hosts.h2.agents_per_process: expected a whole number 1..1000, got 'two'"), std::string::npos) << e;
+}
+
 TEST(Inventory, AMisspeltLauncherKeyIsAnErrorNotALocalHost) {
   const std::string e = ErrorsOf(
       "hosts:\n  h1: {address: 10.0.0.1}\n  h2: {address: 10.0.0.2, lancher: ssh, ssh: me@h2}\nplacement: {default: "

@@ -4,6 +4,7 @@
 #include "ftc/dds/node.h"
 #include "ftc/link_spec.h"
 
+#include <algorithm>
 #include <cstdio>
 
 namespace ftc {
@@ -159,15 +160,20 @@ std::optional<PlannedProcess> PlanDiscoveryServer(const Inventory* inv, const st
   return ds;
 }
 
-std::vector<std::vector<int>> PackFollowers(int n, int k, const std::vector<std::string>& host_of) {
+std::vector<std::vector<int>> PackFollowers(int n, const std::vector<int>& k_of,
+                                            const std::vector<std::string>& host_of) {
   std::vector<std::vector<int>> groups;
   for (int i = 1; i <= n; ++i) {
-    const bool same_host = host_of.empty() || (i > 1 && host_of[static_cast<std::size_t>(i - 1)] ==
-                                                            host_of[static_cast<std::size_t>(i - 2)]);
-    if (groups.empty() || static_cast<int>(groups.back().size()) >= k || (i > 1 && !same_host)) groups.emplace_back();
+    const auto f = static_cast<std::size_t>(i - 1);
+    const bool same_host = host_of.empty() || (i > 1 && host_of[f] == host_of[f - 1]);
+    if (groups.empty() || static_cast<int>(groups.back().size()) >= k_of[f] || !same_host) groups.emplace_back();
     groups.back().push_back(i);
   }
   return groups;
+}
+
+std::vector<std::vector<int>> PackFollowers(int n, int k, const std::vector<std::string>& host_of) {
+  return PackFollowers(n, std::vector<int>(static_cast<std::size_t>(n), k), host_of);
 }
 
 namespace {
@@ -245,14 +251,20 @@ LaunchPlan PlanLaunch(const Scenario& s, const RunOptions& o, const Inventory* i
     p.processes.push_back(std::move(proc));
     p.hosted.push_back(std::move(agents));
   };
-  if (o.agents_per_process <= 1) {
+  // Followers per process: --agents-per-process everywhere, else each host's own (inventory).
+  std::vector<int> k_of;
+  std::vector<std::string> host_of;
+  for (int i = 1; i <= n; ++i) {
+    const HostSpec* h = p.agents[static_cast<std::size_t>(i)].host;
+    k_of.push_back(o.agents_per_process > 1 || h == nullptr ? o.agents_per_process : h->agents_per_process);
+    host_of.push_back(h != nullptr ? h->name : "");
+  }
+  if (*std::max_element(k_of.begin(), k_of.end()) <= 1) {
     for (int a = 0; a <= n + 1; ++a) add(p.agents[static_cast<std::size_t>(a)], {a});
     return p;
   }
-  std::vector<std::string> host_of;
-  for (int i = 1; i <= n; ++i) host_of.push_back(inv != nullptr ? inv->HostOf(AgentName(i, n)).name : "");
   add(p.agents.front(), {0});
-  for (const std::vector<int>& group : PackFollowers(n, o.agents_per_process, host_of)) {
+  for (const std::vector<int>& group : PackFollowers(n, k_of, host_of)) {
     const std::vector<int>& agents = group;
     const std::string list = bus::FormatAgentList(agents, n);
     add(PlanProcess(bus::HostName(agents, n), p.agents[static_cast<std::size_t>(agents.front())].host, "ftc-agents",

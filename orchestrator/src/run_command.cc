@@ -443,6 +443,15 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   // The agents obey START/STOP from this writer only (a forged STOP from elsewhere is foreign).
   const LaunchPlan plan = PlanLaunch(s, o, inv, dir, o.bin_dir.empty() ? ExecutableDir() : o.bin_dir, domain, partition,
                                      bus::ToHex(control->Id()));
+  if (plan.processes.size() != plan.agents.size()) {  // agent hosts, by the flag or the inventory
+    std::string why;
+    if (o.on_agent_loss == "continue") why = "--on-agent-loss continue (a lost follower's process runs others too)";
+    if (!o.mute_estimate.empty()) why = "--mute-estimate (injected by a process of one follower only)";
+    if (!secure.empty()) why = "a secure run (each agent authenticates with an identity of its own)";
+    if (!why.empty())
+      throw std::runtime_error("agent hosts (--agents-per-process, or a host's agents_per_process) cannot run " + why +
+                               ": give each agent a process of its own");
+  }
   for (const auto& p : plan.processes) {
     if (!p.remote && !p.external && ::access(p.executable.c_str(), X_OK) != 0)
       throw std::runtime_error("cannot find the agent executable " + p.executable + " (--bin-dir)");

@@ -176,6 +176,26 @@ TEST(LaunchPlan, AgentsPerProcessPacksFollowersIntoHosts) {
   EXPECT_EQ(p.processes[0].argv, one.agents[0].argv);  // the leader's own, unchanged
 }
 
+// An inventory host's agents_per_process packs the followers it runs; the hosts keep their
+// launcher (here ssh: the ftc-agents command line is one remote shell line).
+TEST(LaunchPlan, AnInventoryHostPacksItsOwnFollowers) {
+  const Scenario s = PaperExample();
+  RunOptions o;
+  Inventory inv = ThreeHosts();
+  inv.hosts[1].agents_per_process = 2;  // h2, where followers 1-5 run (the default host)
+  const LaunchPlan p = PlanLaunch(s, o, &inv, "/runs/a", "/opt/ftc/bin", 9, "part");
+  ASSERT_EQ(p.processes.size(), 5u);
+  EXPECT_EQ(p.hosted[1], (std::vector<int>{1, 2}));
+  EXPECT_EQ(p.hosted[3], (std::vector<int>{5}));
+  const PlannedProcess& host = p.processes[1];
+  EXPECT_TRUE(host.remote);
+  EXPECT_EQ(host.argv[0], "ssh");
+  EXPECT_EQ(host.argv.back().rfind("exec '/usr/local/bin/ftc-agents' '--run-dir' '/var/run/ftc'", 0), 0u)
+      << host.argv.back();
+  EXPECT_NE(host.argv.back().find("'--agents' '1-2'"), std::string::npos) << host.argv.back();
+  EXPECT_EQ(p.processes[0].argv, p.agents[0].argv);  // the leader on h1 (netns), alone
+}
+
 TEST(LaunchPlan, ShellQuotingSurvivesQuotesSpacesAndDollars) {
   const std::vector<std::string> words = {"plain", "two words", "it's", "'", "$HOME", "a\"b", "`date`", ""};
   std::string expected;

@@ -30,6 +30,9 @@ struct HostSpec {
   std::string run_dir;                   ///< ssh: run directory on that host (default: same path)
   std::vector<std::string> ssh_options;  ///< ssh: options for both ssh and scp (-i KEY, -o NAME=VALUE)
   std::string security_dir;              ///< ssh: the DDS Security directory on that host (default: the same path)
+  /// Followers of this host per process (ftc-agents, docs/processes.md "Agent hosts"); 1: each
+  /// its own. `ftc run --agents-per-process K` overrides it on every host.
+  int agents_per_process = 1;
 };
 
 struct Inventory {

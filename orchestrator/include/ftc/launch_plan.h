@@ -87,8 +87,12 @@ bus::BusOptions OrchestratorBusOptions(const RunOptions& o, const Inventory* inv
 /// The discovery server to start ("server" discovery with a server host), if any.
 std::optional<PlannedProcess> PlanDiscoveryServer(const Inventory* inv, const std::string& dir);
 
-/// The followers 1..n in groups of at most k that share a process: consecutive followers of
-/// one host together (host_of[i - 1] names follower i's host; empty: all on one machine).
+/// The followers 1..n in groups that share a process: consecutive followers of one host
+/// together (host_of[i - 1] names follower i's host; empty: all on one machine), at most
+/// k_of[i - 1] in the group follower i opens (its host's agents_per_process).
+std::vector<std::vector<int>> PackFollowers(int n, const std::vector<int>& k_of,
+                                            const std::vector<std::string>& host_of = {});
+/// The same with k for every follower.
 std::vector<std::vector<int>> PackFollowers(int n, int k, const std::vector<std::string>& host_of = {});
 
 /// The plan of a run in `dir` on `domain` and `partition`. `inv` is the inventory (nullptr:
