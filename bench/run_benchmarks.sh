@@ -66,7 +66,7 @@ if [ "$what" = security ] || [ "$what" = all ]; then
 fi
 
 if [ "$what" = scale ]; then  # not in `all`: N = 100 takes minutes and loads the machine for them
-  python3 bench/scale_bench.py "$BIN" 20 50 100
+  python3 bench/scale_bench.py "$BIN" 5 20 50 100 200
   echo
 fi
 

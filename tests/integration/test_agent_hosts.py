@@ -7,6 +7,7 @@ item."""
 import os
 import signal
 import subprocess
+import sys
 import unittest
 
 from ftc_it import BIN, FTC, FtcRun, assert_all_gone, load_json, main, read_file, run, run_json, tmpdir
@@ -46,6 +47,23 @@ class AgentHosts(unittest.TestCase):
                 self.assertIn("in " + hosts[-1], f5["host"])
                 self.assertEqual(f5["pid"], j["pids"][hosts[-1]])
                 self.assertIn("agent hosts", r.stderr)
+
+    def test_200_followers_in_two_hosts_equal_simulate(self):
+        # The 200-follower ring (bench/make_scenario.py), 200 periods, in two hosts of 100: four
+        # participants where one process per agent needs 202 (which did not discover in 150 s).
+        d = tmpdir("hosts-200")
+        sc = os.path.join(d, "ring-200.yaml")
+        with open(sc, "w") as f:
+            f.write(run([sys.executable, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "bench",
+                                                  "make_scenario.py"), "200", "0.002"]).stdout)
+        sim = os.path.join(d, "simulate")
+        self.assertEqual(run([FTC, "simulate", sc, "--scheme", "implicit", "--out", sim, "--quiet"]).returncode, 0)
+        out = os.path.join(d, "run")
+        r = run([FTC, "run", sc, "--scheme", "implicit", "--agents-per-process", "100", "--out", out,
+                 "--no-progress", "--quiet", "--discovery-timeout", "120"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(read_file(os.path.join(sim, "trajectory.csv")), read_file(os.path.join(out, "trajectory.csv")))
+        self.assertEqual(sorted(run_json(out)["pids"]), ["agents-1-100", "agents-101-200", "leader", "plant"])
 
     def test_divergence_in_a_host_names_an_agent(self):
         # dt = 1e-3 diverges at period 3 (test_cli's divergence case); whichever agent sees it
