@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <chrono>
 #include <memory>
 #include <stdexcept>
 #include <thread>
@@ -124,7 +125,58 @@ namespace {
 /// its own schedule: period k runs them in order of index, each woken at its own phase (the
 /// phases rise with the index, realtime_step.h), as their own processes would be, but with one
 /// thread's wake-ups instead of K threads competing for the cores. Returns each one's exit code.
-std::vector<int> RunFollowersRealtime(const std::vector<FollowerNode*>& followers, long long steps) {
+/// Period k of a host's followers `pending` (indices into `followers`): whichever is due (its
+/// deadline passed) and ready (every input there) or out of time (its window ended) is
+/// stepped, in order of index; otherwise the thread sleeps until one becomes ready or the next
+/// deadline or window end. So a follower whose inputs are late holds back no other; each one's
+/// lateness is counted from its deadline to when the loop first found it due, its wait from
+/// then to its step. `ended(f, code)` when a follower's loop ends.
+template <typename Ended>
+void ServePeriod(const std::vector<FollowerNode*>& followers, std::vector<std::size_t> pending, long long k, Bus& bus,
+                 Ended ended) {
+  using Clock = std::chrono::steady_clock;
+  std::vector<Clock::time_point> seen(followers.size());  // when the loop first found f due
+  while (!pending.empty()) {
+    const Clock::time_point now = Clock::now();
+    Clock::time_point next = Clock::time_point::max();
+    bool stepped = false;
+    for (auto it = pending.begin(); it != pending.end();) {
+      FollowerNode& f = *followers[*it];
+      const Clock::time_point deadline = f.RealtimeDeadline(k);
+      if (now < deadline) {
+        next = std::min(next, deadline);
+        ++it;
+        continue;
+      }
+      if (seen[*it] == Clock::time_point{}) seen[*it] = now;
+      bool ready = now >= f.RealtimeWindowEnd(k);
+      if (!ready) {
+        auto lock = bus.Lock();
+        ready = f.RealtimeInputsFresh(k);
+      }
+      if (!ready) {
+        next = std::min(next, f.RealtimeWindowEnd(k));
+        ++it;
+        continue;
+      }
+      const auto us = [](Clock::duration d) { return std::chrono::duration<double, std::micro>(d).count(); };
+      if (auto code = f.RealtimeStep(k, us(seen[*it] - deadline), us(Clock::now() - seen[*it]))) ended(*it, *code);
+      it = pending.erase(it);
+      stepped = true;
+    }
+    if (stepped || pending.empty()) continue;
+    if (next - now > std::chrono::nanoseconds(0)) {
+      bus.WaitUntil(next, [&] {
+        for (std::size_t f : pending) {
+          if (seen[f] != Clock::time_point{} && followers[f]->RealtimeInputsFresh(k)) return true;
+        }
+        return false;
+      });
+    }
+  }
+}
+
+std::vector<int> RunFollowersRealtime(const std::vector<FollowerNode*>& followers, long long steps, Bus& bus) {
   std::vector<int> codes(followers.size(), kExitDone);
   std::vector<bool> running(followers.size(), true);
   auto end = [&](std::size_t f, int code) {
@@ -144,10 +196,11 @@ std::vector<int> RunFollowersRealtime(const std::vector<FollowerNode*>& follower
     if (running[f]) followers[f]->RealtimeBegin();
   }
   for (long long k = 0; k <= steps; ++k) {
+    std::vector<std::size_t> pending;
     for (std::size_t f = 0; f < followers.size(); ++f) {
-      if (!running[f]) continue;
-      if (auto code = followers[f]->RealtimePeriod(k)) end(f, *code);
+      if (running[f]) pending.push_back(f);
     }
+    ServePeriod(followers, pending, k, bus, [&](std::size_t f, int code) { end(f, code); });
   }
   // Every DONE first, then the wait for STOP (once: it reaches every follower's reader).
   bool any = false;
@@ -204,7 +257,7 @@ int RunAgentHost(const NodeOptions& o, const Scenario& s, const std::vector<int>
       for (auto& f : followers) raw.push_back(f.get());
       RaiseLoopPriority();
       try {
-        for (int c : RunFollowersRealtime(raw, s.Steps())) worse(c);
+        for (int c : RunFollowersRealtime(raw, s.Steps(), *shared.bus)) worse(c);
       } catch (const std::exception& e) {
         spdlog::error("{}: the followers' loop: {}", bo.name, e.what());
         for (auto& f : followers) f->runtime().Finish(AgentState::kFailed, -1, e.what(), 2.0);

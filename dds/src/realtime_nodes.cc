@@ -203,6 +203,30 @@ int FollowerNode::RealtimeEnd(double linger_s) {
 
 std::optional<int> FollowerNode::RealtimePeriod(long long k) {
   Realtime& r = *rt_loop_;
+  const double late = r.clock.SleepUntil(k);
+  const double wait = WaitWindow(rt_->bus(), RealtimeWindowEnd(k), [&] { return RealtimeInputsFresh(k); });
+  return RealtimeStep(k, late, wait);
+}
+
+bool FollowerNode::RealtimeInputsFresh(long long k) const {
+  const Realtime& r = *rt_loop_;
+  if (!r.plant.Fresh(k) || (leader_in_ && !r.leader.Fresh(k))) return false;
+  for (const auto& e : r.est) {
+    if (!e.Fresh(k)) return false;
+  }
+  return true;
+}
+
+std::chrono::steady_clock::time_point FollowerNode::RealtimeDeadline(long long k) const {
+  return rt_loop_->clock.At(k, Phase());
+}
+
+std::chrono::steady_clock::time_point FollowerNode::RealtimeWindowEnd(long long k) const {
+  return rt_loop_->clock.At(k, kFollowerWindow);
+}
+
+std::optional<int> FollowerNode::RealtimeStep(long long k, double late, double wait) {
+  Realtime& r = *rt_loop_;
   const double h = r.h;
   const long long steps = r.steps;
   const int i = r.i;
@@ -220,15 +244,7 @@ std::optional<int> FollowerNode::RealtimePeriod(long long k) {
     const double t = static_cast<double>(m) * h;
     return t >= opt.mute_from_s && t < opt.mute_to_s;
   };
-  const double late = r.clock.SleepUntil(k);
   if (rt_->StopRequested()) return EndLoop(*rt_, stats, h, AgentState::kStopped, k, "");
-  const double wait = WaitWindow(rt_->bus(), r.clock.At(k, kFollowerWindow), [&] {
-    if (!plant.Fresh(k) || (leader_in_ && !leader.Fresh(k))) return false;
-    for (const auto& e : est) {
-      if (!e.Fresh(k)) return false;
-    }
-    return true;
-  });
   {
     auto lock = rt_->bus().Lock();
     plant.Take(k);

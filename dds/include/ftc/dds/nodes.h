@@ -89,6 +89,14 @@ class FollowerNode {
   /// for STOP (a host that ends several followers lingers once, after every DONE).
   void RealtimeBegin();
   std::optional<int> RealtimePeriod(long long k);
+  /// RealtimePeriod in parts, for a host that serves whichever of its followers is ready: its
+  /// deadline (it wakes then) and the end of its input window in period k; whether every input
+  /// of period k is there (under the bus lock, read only: a WaitUntil predicate); and the rest
+  /// of the period, `late_us` after its deadline, having waited `wait_us` for its inputs.
+  [[nodiscard]] std::chrono::steady_clock::time_point RealtimeDeadline(long long k) const;
+  [[nodiscard]] std::chrono::steady_clock::time_point RealtimeWindowEnd(long long k) const;
+  [[nodiscard]] bool RealtimeInputsFresh(long long k) const;
+  std::optional<int> RealtimeStep(long long k, double late_us, double wait_us);
   int RealtimeEnd(double linger_s = 10.0);
   [[nodiscard]] double Phase() const;  ///< its wake-up in a period, as a fraction of h (realtime_step.h)
 
