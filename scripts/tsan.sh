@@ -3,12 +3,14 @@
 #  1. the gate's own check: a race planted on a Fast DDS delivery thread must be reported,
 #     with its frame above Fast DDS's (tests/tsan.supp suppresses no race, only named Fast DDS
 #     functions' lock bookkeeping that this TSan cannot see; the file says why);
-#  2. the bus test, a 7-process lock-step run, a 7-process real-time run and a 2-thread
-#     `ftc verify` must report no data race, and nothing at all that tests/tsan.supp does not name.
+#  2. the bus test, a 7-process lock-step run, a 7-process real-time run, both again with the
+#     followers in agent hosts (several agents on one participant, delivering inside the
+#     process) and a 2-thread `ftc verify` must report no data race, and nothing at all that
+#     tests/tsan.supp does not name.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # Only what the gate runs: the planted race, the bus test, ftc and the agents it starts.
-BUILD_TARGETS="ftc_tsan_planted_race ftc_bus_test ftc ftc-leader ftc-follower ftc-plant" \
+BUILD_TARGETS="ftc_tsan_planted_race ftc_bus_test ftc ftc-leader ftc-follower ftc-plant ftc-agents" \
   BUILD_DIR=build-tsan BUILD_TYPE=Debug scripts/build.sh -DFTC_SANITIZE=thread
 logs=$(mktemp -d)
 export TSAN_OPTIONS="suppressions=$PWD/tests/tsan.supp halt_on_error=0 exitcode=0 history_size=4"
@@ -31,6 +33,12 @@ build-tsan/bin/ftc run --duration 0.003 --out "$logs/run" --no-progress --discov
 # Real time too: listeners evaluate the loops' predicates on Fast DDS's threads.
 build-tsan/bin/ftc run --mode realtime --rate 200 --duration 0.3 --out "$logs/run-rt" --no-progress \
   --discovery-timeout 60 >"$logs/run-rt.out" 2>&1 || { cat "$logs/run-rt.out"; exit 1; }
+# Agent hosts: agents of one process share the bus, deliver to each other on the writer's
+# thread, and in real time one thread serves several followers' loops.
+build-tsan/bin/ftc run --duration 0.003 --agents-per-process 3 --out "$logs/run-hosts" --no-progress \
+  --discovery-timeout 60 >"$logs/run-hosts.out" 2>&1 || { cat "$logs/run-hosts.out"; exit 1; }
+build-tsan/bin/ftc run --mode realtime --rate 200 --duration 0.3 --agents-per-process 3 --out "$logs/run-rt-hosts" \
+  --no-progress --discovery-timeout 60 >"$logs/run-rt-hosts.out" 2>&1 || { cat "$logs/run-rt-hosts.out"; exit 1; }
 # ftc verify's batched engine: its worker threads share the block counter and the results.
 build-tsan/bin/ftc verify --samples 40 --duration 0.05 --max-magnitude 3e3 --threads 2 --explain 0 \
   --out "$logs/verify" --quiet >"$logs/verify.out" 2>&1 || { cat "$logs/verify.out"; exit 1; }
