@@ -10,7 +10,7 @@ import subprocess
 import sys
 import unittest
 
-from ftc_it import BIN, FTC, FtcRun, assert_all_gone, load_json, main, read_file, run, run_json, tmpdir
+from ftc_it import BIN, FTC, FtcRun, assert_all_gone, load_json, main, read_file, run, run_json, tmpdir, wait_for
 
 SHORT = ["--duration", "0.05"]  # 5001 lock-step periods of the paper's example
 
@@ -64,6 +64,29 @@ class AgentHosts(unittest.TestCase):
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertEqual(read_file(os.path.join(sim, "trajectory.csv")), read_file(os.path.join(out, "trajectory.csv")))
         self.assertEqual(sorted(run_json(out)["pids"]), ["agents-1-100", "agents-101-200", "leader", "plant"])
+
+    def test_the_plant_joins_a_host(self):
+        # ftc-agents runs the leader and the plant too: here the plant, standing in for an
+        # external one (--plant external), beside one host of all five followers.
+        expected = self.simulate(SHORT)
+        d = tmpdir("hosts-plant")
+        r = FtcRun(SHORT + ["--plant", "external", "--agents-per-process", "5"], os.path.join(d, "run"))
+        plant = None
+        try:
+            j = wait_for(lambda: (run_json(r.out) or {}).get("external"), 30, "run.json naming the external plant")
+            argv = j["plant"]["argv"]
+            argv = [argv[0].replace("ftc-plant", "ftc-agents")] + argv[1:] + ["--agents", "plant"]
+            with open(os.path.join(d, "plant.log"), "w") as log:
+                plant = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT)
+            self.assertEqual(r.wait(300), 0, r.stdout + r.stderr)
+            self.assertEqual(plant.wait(timeout=30), 0)
+        finally:
+            r.kill()
+            if plant is not None and plant.poll() is None:
+                plant.kill()
+                plant.wait()
+        self.assertEqual(expected, read_file(os.path.join(r.out, "trajectory.csv")))
+        self.assertIn("agents-plant: 1 agents on one participant: plant", read_file(os.path.join(d, "plant.log")))
 
     def test_divergence_in_a_host_names_an_agent(self):
         # dt = 1e-3 diverges at period 3 (test_cli's divergence case); whichever agent sees it
