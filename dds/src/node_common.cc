@@ -170,7 +170,9 @@ std::vector<ReaderBase*> NodeRuntime::Readers() const {
 }
 
 void NodeRuntime::SetDeliveryHook(std::function<void()>* hook) {
-  for (ReaderBase* r : readers_) r->SetDeliveryHook(hook);
+  for (ReaderBase* r : readers_) {
+    if (!r->HasDeliveryHook()) r->SetDeliveryHook(hook);
+  }
 }
 
 void NodeRuntime::ShutdownOwnBus() {
@@ -292,8 +294,9 @@ bool NodeRuntime::WaitStart(std::int64_t* t0_ns) {
     bool started = false;
     std::string table;
     // The predicate only looks (bus.h's contract); the commands are taken under the lock after.
-    bus_->WaitUntil(std::chrono::steady_clock::now() + std::chrono::milliseconds(100),
-                    [&] { return !control_->empty(); });
+    bus_->WaitUntil(
+        std::chrono::steady_clock::now() + std::chrono::milliseconds(100), [&] { return !control_->empty(); },
+        control_.get());
     {
       auto lock = bus_->Lock();
       while (!control_->empty()) {
@@ -411,8 +414,10 @@ int LockstepDriver::Run() {
       rt_.Report(AgentState::kRunning, k - 1, "waiting for " + what + " of period " + std::to_string(k));
       next_report = now + std::chrono::seconds(1);
     }
-    rt_.bus().WaitUntil(clock::now() + std::chrono::milliseconds(100),
-                        [&] { return outcome_.load() != kRunning || g_stop_requested.load() || rt_.ControlPending(); });
+    // Woken by Kick's Notify when the run ends, and by a run-control delivery (STOP); a data
+    // delivery never evaluates this predicate (Bus::WaitUntil's `only`).
+    rt_.WaitForControl(clock::now() + std::chrono::milliseconds(100),
+                       [&] { return outcome_.load() != kRunning || g_stop_requested.load() || rt_.ControlPending(); });
   }
 }
 
@@ -430,8 +435,9 @@ void NodeRuntime::Linger(double linger_s) {
       std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(linger_s));
   while (std::chrono::steady_clock::now() < deadline) {
     if (StopRequested()) break;
-    bus_->WaitUntil(std::chrono::steady_clock::now() + std::chrono::milliseconds(50),
-                    [&] { return !control_->empty(); });
+    bus_->WaitUntil(
+        std::chrono::steady_clock::now() + std::chrono::milliseconds(50), [&] { return !control_->empty(); },
+        control_.get());
   }
 }
 

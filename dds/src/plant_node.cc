@@ -1,5 +1,7 @@
 #include <spdlog/spdlog.h>
 
+#include <mutex>
+
 #include <algorithm>
 #include <filesystem>
 
@@ -71,41 +73,76 @@ void PlantNode::Advance(PerAxis<PlantState>& x, std::size_t a, const ftc_msgs::C
   }
 }
 
+void PlantNode::TakeArrivals() {
+  LockstepState& r = ls_;
+  r.look_at.clear();
+  auto add = [&r](std::size_t a) {  // each agent once
+    if (r.looking[a] != 0) return;
+    r.looking[a] = 1;
+    r.look_at.push_back(a);
+  };
+  for (std::size_t a : r.again) add(a);
+  r.again.clear();
+  {
+    std::lock_guard<std::mutex> lock(arrivals_.mutex);
+    for (std::size_t a : arrivals_.agents) {
+      arrivals_.noted[a] = 0;
+      add(a);
+    }
+    arrivals_.agents.clear();
+  }
+  if (r.rescan) {  // every agent: one that was held by the window may advance now
+    r.rescan = false;
+    for (std::size_t a = 0; a < r.next.size(); ++a) add(a);
+  }
+  for (std::size_t a : r.look_at) r.looking[a] = 0;
+}
+
+void PlantNode::FindSlowest() {
+  LockstepState& r = ls_;
+  r.slowest = *std::min_element(r.next.begin(), r.next.end());
+  r.at_slowest = static_cast<std::size_t>(std::count(r.next.begin(), r.next.end(), r.slowest));
+}
+
 // Lock-step: LockstepDriver calls this on the thread that delivers a control (node.h). The
 // agents' plants are decoupled: agent a is advanced to k+1 as soon as its control of period k
-// arrives (same PlantAdvance, same bits as the simulator).
+// arrives (same PlantAdvance, same bits as the simulator). A step looks only at the agents
+// whose control arrived (TakeArrivals), so a period costs O(N), not O(N^2) in the deliveries.
 bool PlantNode::StepLockstep() {
   LockstepDriver& d = *lockstep_;
   LockstepState& r = ls_;
   const double h = scenario_.Period();
   const long long steps = scenario_.Steps();
-  const std::size_t na = r.next.size();
-  const long long slowest = *std::min_element(r.next.begin(), r.next.end());
+  TakeArrivals();
+  const long long slowest = r.slowest;
   auto can_advance = [&](std::size_t a) { return r.next[a] < steps && r.next[a] < slowest + kWindow; };
   bool any = false;
   {
     auto lock = rt_->bus().Lock();
-    for (std::size_t a = 0; a < na; ++a) {
+    for (std::size_t a : r.look_at) {
       r.got[a] = can_advance(a) && TakePeriod(*control_in_[a], r.next[a], &r.u[a]);
       any = any || r.got[a];
     }
   }
   if (!any) return false;
   std::string why;
-  for (std::size_t a = 0; a < na; ++a) {
+  for (std::size_t a : r.look_at) {
     if (!r.got[a]) continue;
     if (auto bad = Rejection(r.u[a], static_cast<int>(a), limits_))
       return d.Fail(slowest - 1, "rejected input: " + *bad);
     Advance(r.state[a], a, r.u[a], static_cast<double>(r.next[a]) * h);
-    ++r.next[a];
+    if (r.next[a]++ == r.slowest && --r.at_slowest == 0) {
+      FindSlowest();
+      r.rescan = true;
+    }
+    r.again.push_back(a);  // its control of the next period may be queued already
     if (!PublishState(a, &why)) {
       return d.Fail(r.next[a] - 1,
                     "publishing the state of " + Who(a) + " for period " + std::to_string(r.next[a]) + ": " + why);
     }
   }
-  const long long now_slowest = *std::min_element(r.next.begin(), r.next.end());
-  d.SetPeriod(now_slowest);
-  return now_slowest < steps || d.Done(steps);
+  d.SetPeriod(r.slowest);
+  return r.slowest < steps || d.Done(steps);
 }
 
 int PlantNode::RunLockstep() {
@@ -116,6 +153,9 @@ int PlantNode::RunLockstep() {
   r.next.assign(na, 0);
   r.u.assign(na, ftc_msgs::Control{});
   r.got.assign(na, false);
+  r.looking.assign(na, 0);
+  FindSlowest();
+  arrivals_.noted.assign(na, 0);
   for (std::size_t a = 0; a < na; ++a) r.state[a] = InitialState(a);
   std::string why;
   for (std::size_t a = 0; a < na; ++a) {
@@ -133,6 +173,22 @@ int PlantNode::RunLockstep() {
   };
   lockstep_ = std::make_unique<LockstepDriver>(
       *rt_, [this] { return StepLockstep(); }, missing);
+  // Each control reader notes its agent, then kicks the driver (LockstepDriver::Run leaves these
+  // hooks in place). Controls that came before are found by the first step's rescan.
+  control_hooks_.resize(na);
+  for (std::size_t a = 0; a < na; ++a) {
+    control_hooks_[a] = [this, a] {
+      {
+        std::lock_guard<std::mutex> lock(arrivals_.mutex);
+        if (arrivals_.noted[a] == 0) {
+          arrivals_.noted[a] = 1;
+          arrivals_.agents.push_back(a);
+        }
+      }
+      lockstep_->Kick();
+    };
+    control_in_[a]->SetDeliveryHook(&control_hooks_[a]);
+  }
   return lockstep_->Run();
 }
 

@@ -25,7 +25,10 @@ BusOptions Options(const std::string& partition) {
   BusOptions o;
   o.domain = 200 + static_cast<int>(::getpid() % 30);
   o.partition = partition;
-  o.max_participants = 8;
+  // Fast DDS 2.9 numbers a process's participants 0, 1, 2, ... without reusing the numbers of
+  // those deleted, and unicast discovery on loopback probes the ports of the first
+  // max_participants: this test program makes about 20 in all.
+  o.max_participants = 32;
   return o;
 }
 
@@ -132,6 +135,41 @@ TEST(Bus, ListenerWakesTheWaiterWhenItsPredicateHolds) {
   writer.join();
   other.join();
   EXPECT_TRUE(other_done.load());
+  b.Shutdown();
+  a.Shutdown();
+}
+
+// A waiter whose predicate only one reader can change (WaitUntil's `only`) is not evaluated
+// on deliveries to any other reader: an agent host's watchers cost a data sample nothing.
+TEST(Bus, AWaiterForOneReaderIsNotEvaluatedOnOthersDeliveries) {
+  Bus a(Options("bus-only"));
+  Bus b(Options("bus-only"));
+  auto w = a.MakeWriter<ftc_msgs::Estimate>("t/data", Qos::kLockstep);
+  auto r = b.MakeReader<ftc_msgs::Estimate>("t/data", Qos::kLockstep);
+  auto wc = a.MakeWriter<ftc_msgs::Control>("t/control", Qos::kLockstep);
+  auto rc = b.MakeReader<ftc_msgs::Control>("t/control", Qos::kLockstep);
+  for (int i = 0; i < 200 && (w->Matched() < 1 || r->Matched() < 1 || wc->Matched() < 1 || rc->Matched() < 1); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_GE(wc->Matched(), 1);
+  std::atomic<int> evaluated{0};  // under the bus mutex: every evaluation, on any thread
+  std::thread writer([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    for (long long k = 0; k < 20; ++k) (void)w->Write(ToMsg(1, k, LeaderEstimate{1.0, 1.0}, WallClockNs()));
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    (void)wc->Write(ToControlMsg(1, 0, 2.0, WallClockNs()));
+  });
+  ASSERT_TRUE(b.WaitUntil(
+      Clock::now() + std::chrono::seconds(10),
+      [&] {
+        ++evaluated;
+        return !rc->empty();
+      },
+      rc.get()));
+  writer.join();
+  EXPECT_EQ(r->size(), 20u);  // the data samples did arrive, while the waiter waited
+  // At entry, on the control delivery, after the wake-up (a spurious wake-up or two at most);
+  // each of the 20 data deliveries would add one.
+  EXPECT_LE(evaluated.load(), 5);
   b.Shutdown();
   a.Shutdown();
 }

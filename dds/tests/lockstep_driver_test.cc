@@ -32,7 +32,7 @@ BusOptions Options() {
 /// One agent (NodeRuntime + an input reader) and a peer that writes its inputs and commands.
 struct Fixture {
   explicit Fixture(double input_timeout_s) : rt(NodeOpts(input_timeout_s), 1, "follower-1", 3), peer(Options()) {
-    in = rt.bus().MakeReader<ftc_msgs::Estimate>(kTopic, Qos::kLockstep);
+    in = rt.MakeReader<ftc_msgs::Estimate>(kTopic, Qos::kLockstep);  // the agent's input: the driver hooks it
     out = peer.MakeWriter<ftc_msgs::Estimate>(kTopic, Qos::kLockstep);
     control = peer.MakeWriter<ftc_msgs::RunControl>(kRunControlTopic, Qos::kCommand);
     status = peer.MakeReader<ftc_msgs::AgentStatus>(kStatusTopic, Qos::kStatus, 4);

@@ -248,6 +248,7 @@ class ReaderBase : public fdds::DataReaderListener {
   /// Calls *hook on the delivering thread after every delivery to this reader, outside the
   /// mutex, instead of the bus's hook (nullptr: the bus's). The hook must outlive Shutdown().
   void SetDeliveryHook(std::function<void()>* hook) { hook_.store(hook); }
+  [[nodiscard]] bool HasDeliveryHook() const { return hook_.load() != nullptr; }
 
  protected:
   friend class Bus;
@@ -344,13 +345,16 @@ class Bus {
   /// (context switches are most of a lock-step period's CPU time, docs/dds.md). Each waiter has
   /// its own condition variable, so a delivery wakes only the threads it concerns: the other
   /// agents of a host (agent_host.h) sleep on.
+  ///
+  /// `only`: when pred() can change only with deliveries to that reader (say, run control),
+  /// the others never evaluate it: an agent host's K watchers cost a delivery nothing.
   template <typename Pred>
-  bool WaitUntil(std::chrono::steady_clock::time_point deadline, Pred pred) {
+  bool WaitUntil(std::chrono::steady_clock::time_point deadline, Pred pred, const ReaderBase* only = nullptr) {
     std::unique_lock<std::mutex> lock(mutex_);
     if (pred()) return true;
     const std::function<bool()> waiting = std::ref(pred);
     std::condition_variable cv;
-    waiting_.push_back({&waiting, &cv});
+    waiting_.push_back({&waiting, &cv, only});
     const bool ok = cv.wait_until(lock, deadline, pred);
     waiting_.erase(std::find_if(waiting_.begin(), waiting_.end(), [&](const Waiter& w) { return w.cv == &cv; }));
     return ok;
@@ -410,7 +414,7 @@ class Bus {
   std::vector<ReaderBase*> reader_list_;
   /// Delivers one sample under the mutex and wakes the waiting thread if its predicate now holds.
   template <typename Push>
-  void Deliver(Push push, std::function<void()>* reader_hook);
+  void Deliver(Push push, const ReaderBase* from, std::function<void()>* reader_hook);
 
   std::mutex mutex_;
   /// A thread in WaitUntil: its predicate and its condition variable (both on its stack, so they
@@ -418,6 +422,7 @@ class Bus {
   struct Waiter {
     const std::function<bool()>* pred;
     std::condition_variable* cv;
+    const ReaderBase* only;  ///< evaluated on deliveries to this reader only (nullptr: to any)
   };
   std::vector<Waiter> waiting_;
   std::atomic<std::function<void()>*> hook_{nullptr};
@@ -500,18 +505,18 @@ void Reader<T>::on_data_available(fdds::DataReader* reader) {
     const auto& g = info.sample_identity.writer_guid();
     std::copy(g.guidPrefix.value, g.guidPrefix.value + 12, incoming_.writer.begin());
     std::copy(g.entityId.value, g.entityId.value + 4, incoming_.writer.begin() + 12);
-    bus_->Deliver([&] { Queue(incoming_); }, hook_.load());
+    bus_->Deliver([&] { Queue(incoming_); }, this, hook_.load());
   }
 }
 
 template <typename Push>
-void Bus::Deliver(Push push, std::function<void()>* reader_hook) {
+void Bus::Deliver(Push push, const ReaderBase* from, std::function<void()>* reader_hook) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     push();
     // Under the mutex: a waiter cannot leave (and take its condition variable with it) before.
     for (const Waiter& w : waiting_) {
-      if ((*w.pred)()) w.cv->notify_one();
+      if ((w.only == nullptr || w.only == from) && (*w.pred)()) w.cv->notify_one();
     }
   }
   if (auto* h = reader_hook != nullptr ? reader_hook : hook_.load()) (*h)();

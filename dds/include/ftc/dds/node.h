@@ -115,7 +115,9 @@ class NodeRuntime {
     readers_.push_back(r.get());
     return r;
   }
-  /// Calls *hook after every delivery to this agent's data readers (LockstepDriver).
+  /// Calls *hook after every delivery to this agent's data readers (LockstepDriver), but for
+  /// a reader that its node hooked itself (ReaderBase::SetDeliveryHook before): that one keeps
+  /// its own, which calls LockstepDriver::Kick in turn.
   void SetDeliveryHook(std::function<void()>* hook);
   /// Shuts the bus down when this agent owns it (idempotent); a shared bus is its host's.
   void ShutdownOwnBus();
@@ -143,6 +145,12 @@ class NodeRuntime {
   std::string RecordPath() const;
   /// True when a run-control sample (STOP) waits to be read; call under the bus lock.
   bool ControlPending() const { return !control_->empty(); }
+  /// Bus::WaitUntil(deadline, pred) for a predicate that only run control can make true: only
+  /// deliveries to the run-control reader (and Notify) evaluate it.
+  template <typename Pred>
+  bool WaitForControl(std::chrono::steady_clock::time_point deadline, Pred pred) {
+    return bus_->WaitUntil(deadline, pred, control_.get());
+  }
   /// What RequestRealtimePriority granted this process (real-time mode), for the loop statistics.
   const Scheduling& scheduling() const { return scheduling_; }
 
@@ -202,12 +210,13 @@ class LockstepDriver {
   bool Done(long long last);
   /// Ends the run as failed at `period` with `message`. Returns false.
   bool Fail(long long period, std::string message);
+  /// The hook: steps while periods are ready. A thread that finds the step lock taken leaves a
+  /// `pending_` mark, which the holder checks after letting go, so no delivery is left
+  /// unstepped. A node's own reader hook notes what arrived, then calls it.
+  void Kick();
 
  private:
   enum Outcome : int { kRunning, kDone, kFailed, kHalted };  ///< kHalted: ended by the watcher
-  /// The hook: steps while periods are ready. A thread that finds the step lock taken leaves a
-  /// `pending_` mark, which the holder checks after letting go, so no delivery is left unstepped.
-  void Kick();
 
   NodeRuntime& rt_;
   std::function<bool()> step_;

@@ -185,7 +185,27 @@ class PlantNode {
     std::vector<long long> next;             ///< period whose control agent a must send next
     std::vector<ftc_msgs::Control> u;
     std::vector<bool> got;
+    long long slowest = 0;             ///< min of next
+    std::size_t at_slowest = 0;        ///< agents whose next is `slowest`
+    bool rescan = true;                ///< look at every agent (at start, and when `slowest` moved)
+    std::vector<std::size_t> look_at;  ///< the agents this step looks at, each once
+    std::vector<char> looking;         ///< index = agent: in look_at (while it is built)
+    std::vector<std::size_t> again;    ///< advanced last step: a later control may be queued
   };
+  /// Agents whose control arrived since the last step, noted by each control reader's own
+  /// delivery hook, so that a step looks at those only, not at all N + 1 (Arrived).
+  struct Arrivals {
+    std::mutex mutex;
+    std::vector<std::size_t> agents;
+    std::vector<char> noted;  ///< index = agent: already in `agents`
+  };
+  Arrivals arrivals_;
+  std::vector<std::function<void()>> control_hooks_;  ///< index = agent: notes it, then kicks the driver
+  /// Moves the noted arrivals into ls_.look_at (with ls_.again, or every agent on a rescan).
+  void TakeArrivals();
+  /// Recomputes ls_.slowest and ls_.at_slowest (O(N): once per period, when the last agent
+  /// of the slowest period advanced).
+  void FindSlowest();
   /// Agent a's state of period k on every axis: axis j of its AxisScenario (a = 0 the leader).
   PerAxis<PlantState> InitialState(std::size_t a) const;
   /// Advances agent a over [t, t + h] under u[0..d-1], each axis with its disturbance.
