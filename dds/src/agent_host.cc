@@ -117,14 +117,6 @@ int RunOne(Hosted& h, bool realtime) {
   }
 }
 
-}  // namespace
-
-namespace {
-
-/// Real time: the followers of a host on one loop thread (agent_host.h). Each follower keeps
-/// its own schedule: period k runs them in order of index, each woken at its own phase (the
-/// phases rise with the index, realtime_step.h), as their own processes would be, but with one
-/// thread's wake-ups instead of K threads competing for the cores. Returns each one's exit code.
 /// Period k of a host's followers `pending` (indices into `followers`): whichever is due (its
 /// deadline passed) and ready (every input there) or out of time (its window ended) is
 /// stepped, in order of index; otherwise the thread sleeps until one becomes ready or the next
@@ -176,6 +168,10 @@ void ServePeriod(const std::vector<FollowerNode*>& followers, std::vector<std::s
   }
 }
 
+/// Real time: the followers of a host on one loop thread (agent_host.h), each on its own
+/// schedule (its phase, realtime_step.h) as in a process of its own, each period served by
+/// ServePeriod: one thread's wake-ups instead of K threads competing for the cores. Returns
+/// each one's exit code.
 std::vector<int> RunFollowersRealtime(const std::vector<FollowerNode*>& followers, long long steps, Bus& bus) {
   std::vector<int> codes(followers.size(), kExitDone);
   std::vector<bool> running(followers.size(), true);
