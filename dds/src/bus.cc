@@ -551,40 +551,35 @@ double HeartbeatPeriod(const BusOptions& o) {
   return OnLoopback(o) ? kLoopbackHeartbeatS : kNetworkHeartbeatS;
 }
 
-/// Whether datagrams may be lost: anywhere but on loopback (OnLoopback), or with a lossy model.
 bool MayLose(const BusOptions& o) {
   return !OnLoopback(o) || !o.network.Lossless();
 }
 
-double RepairPeriod(Qos qos, const BusOptions& o) {
-  if (qos != Qos::kLockstep || o.heartbeat_period_s > 0.0) return HeartbeatPeriod(o);
-  // Loopback loses nothing: the long heartbeat costs least. Anywhere a datagram may be lost, a
-  // lost lock-step sample stalls every process until its repair.
-  return MayLose(o) ? kLockstepRepairS : HeartbeatPeriod(o);
+// Where a datagram may be lost, lock-step's data goes best effort and the agents repair it
+// themselves: a process whose period has not moved for kLockstepResendS writes its last samples
+// again (LockstepDriver). Fast DDS's own repair (reliable, a 1 ms heartbeat, no positive ACKs)
+// ran at 0.52 of the lossless rate with nothing lost and 0.43 / 0.17 at 1 % / 10 % loss
+// (bench/loss_bench.sh, session 7), because every lock-step writer heartbeats while any sample
+// of it is unacknowledged. On loopback nothing is lost, and reliable costs nothing extra.
+bool LockstepResends(const BusOptions& o) {
+  return !o.fastdds_default_timing && MayLose(o);
 }
 
-/// Lock-step where datagrams may be lost: readers do not acknowledge what they received, only
-/// ask for what they miss (DisablePositiveACKs, writer and reader alike; every process of a run
-/// has the same options). Each 1 ms repair heartbeat then costs one datagram, not one plus an
-/// ACKNACK from every reader: bench/loss_bench.sh, 3 alternated rounds, 1 % loss 1013-1283 ->
-/// 1176-1493 periods/s, 10 % 499-543 -> 528-553 (session 7). A sample counts as acknowledged
-/// 100 ms after it was sent, far beyond any repair (KEEP_LAST 32 keeps it anyway).
-bool NoPositiveAcks(Qos qos, const BusOptions& o) {
-  return qos == Qos::kLockstep && !o.fastdds_default_timing && MayLose(o);
+namespace {
+void MakeBestEffortWhereResent(fdds::ReliabilityQosPolicy& r, Qos qos, const BusOptions& o) {
+  if (qos == Qos::kLockstep && LockstepResends(o)) r.kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
 }
+}  // namespace
 
 fdds::DataWriterQos WriterQos(Qos qos, int instances, const BusOptions& o, fdds::DataWriterQos q) {
   ApplyCommon(q, qos, instances);
   if (!o.fastdds_default_timing) {
-    TuneReliableWriter(q, RepairPeriod(qos, o));
+    TuneReliableWriter(q, HeartbeatPeriod(o));
     // A lock-step NACK is answered at once (Fast DDS waits 5 ms by default): the whole run
     // waits for that sample.
     if (qos == Qos::kLockstep) q.reliable_writer_qos().times.nackResponseDelay = Duration_t(0, 0);
-    if (NoPositiveAcks(qos, o)) {
-      q.reliable_writer_qos().disable_positive_acks.enabled = true;
-      q.reliable_writer_qos().disable_positive_acks.duration = Duration_t(0, 100'000'000);
-    }
   }
+  MakeBestEffortWhereResent(q.reliability(), qos, o);
   return q;
 }
 
@@ -612,8 +607,8 @@ fdds::DataReader* Bus::CreateReader(const std::string& topic, const std::string&
     // Answer a heartbeat at once (default: within 5 ms), so that a lost sample is asked for again
     // within a repair period, not a repair period plus 5 ms.
     q.reliable_reader_qos().times.heartbeatResponseDelay = Duration_t(0, 0);
-    if (NoPositiveAcks(qos, options_)) q.reliable_reader_qos().disable_positive_ACKs.enabled = true;
   }
+  MakeBestEffortWhereResent(q.reliability(), qos, options_);
   fdds::DataReader* r = subscriber_->create_datareader(GetTopic(topic, type), q, listener);
   if (r == nullptr) throw std::runtime_error("cannot create DDS reader on " + topic);
   spdlog::debug("{}: reader on {}", options_.name, topic);

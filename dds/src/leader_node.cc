@@ -10,7 +10,10 @@ LeaderNode::LeaderNode(const NodeOptions& o, const Scenario& s, const SharedBus*
   linked_followers_ = LeaderLinksOverSchedule(s.graph);  // b_i > 0 in some phase of the schedule
   const Qos data = o.mode == "realtime" ? Qos::kRealtime : Qos::kLockstep;
   rt_ = std::make_unique<NodeRuntime>(o, 0, "leader", s.n() + 1, shared);
-  leader_out_ = rt_->MakeWriter<ftc_msgs::LeaderState>(kLeaderTopic, data);
+  // A follower may lack a leader sample the plant's window back (kLockstepWindow), the plant
+  // only the last control.
+  leader_out_ =
+      rt_->MakeWriter<ftc_msgs::LeaderState>(kLeaderTopic, data, static_cast<std::size_t>(kLockstepWindow) + 2);
   control_out_ = rt_->MakeWriter<ftc_msgs::Control>(ControlTopic(0), data);
   plant_in_ = rt_->MakeReader<ftc_msgs::PlantState>(PlantTopic(0), data);
   std::filesystem::create_directories(o.run_dir + "/records");

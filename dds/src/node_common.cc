@@ -324,7 +324,33 @@ bool NodeRuntime::WaitStart(std::int64_t* t0_ns) {
 
 LockstepDriver::LockstepDriver(NodeRuntime& rt, std::function<bool()> step,
                                std::function<std::string(long long)> missing)
-    : rt_(rt), step_(std::move(step)), missing_(std::move(missing)), hook_([this] { Kick(); }) {}
+    : rt_(rt),
+      step_(std::move(step)),
+      missing_(std::move(missing)),
+      hook_([this] { Kick(); }),
+      resends_(LockstepResends(rt.bus().options())) {
+  moved_ns_.store(std::chrono::steady_clock::now().time_since_epoch().count());
+}
+
+void LockstepDriver::Resend() {
+  std::lock_guard<std::mutex> lock(step_mutex_);
+  rt_.ResendWriters();
+  resent_ns_ = std::chrono::steady_clock::now().time_since_epoch().count();
+  resends_count_.fetch_add(1);
+}
+
+std::chrono::steady_clock::time_point LockstepDriver::ResendDue() const {
+  using clock = std::chrono::steady_clock;
+  const auto after = std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(kLockstepResendS));
+  return clock::time_point(clock::duration(std::max(moved_ns_.load(), resent_ns_))) + after;
+}
+
+std::chrono::steady_clock::time_point LockstepDriver::NextWake(
+    std::chrono::steady_clock::time_point next_report) const {
+  // Without resends only run control, the end of the run and the 1 s report wake the watcher.
+  if (!resends_) return std::min(next_report, std::chrono::steady_clock::now() + std::chrono::milliseconds(100));
+  return std::min(next_report, ResendDue());
+}
 
 bool LockstepDriver::Done(long long last) {
   end_period_ = last;
@@ -361,6 +387,7 @@ void LockstepDriver::Kick() {
 
 int LockstepDriver::Run() {
   rt_.SetDeliveryHook(&hook_);
+  if (resends_) rt_.SetLingerRepair([this] { Resend(); }, kLockstepResendS);
   using clock = std::chrono::steady_clock;
   const double timeout_s = rt_.options().input_timeout_s;
   const auto input_timeout = std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(timeout_s));
@@ -371,6 +398,9 @@ int LockstepDriver::Run() {
     Kick();  // inputs that came before the hook, and a kick lost to a spurious try_lock failure
     const long long k = period_.load();
     const int outcome = outcome_.load();
+    if (resends_ && outcome != kRunning && resends_count_.load() > 0)
+      spdlog::info("{}: wrote its last samples again {} times (a period waited {} ms)", rt_.name(),
+                   resends_count_.load(), kLockstepResendS * 1e3);
     if (outcome == kDone) {
       rt_.Finish(AgentState::kDone, end_period_, "");
       return kExitDone;
@@ -414,9 +444,13 @@ int LockstepDriver::Run() {
       rt_.Report(AgentState::kRunning, k - 1, "waiting for " + what + " of period " + std::to_string(k));
       next_report = now + std::chrono::seconds(1);
     }
+    // Where lock-step is repaired by resending: a period that has waited kLockstepResendS
+    // since it last moved (or since the last resend) writes this agent's last samples again.
+    // Every agent of a stalled run waits, so the writer of the lost sample resends it too.
+    if (resends_ && period_.load() == k && clock::now() >= ResendDue()) Resend();
     // Woken by Kick's Notify when the run ends, and by a run-control delivery (STOP); a data
     // delivery never evaluates this predicate (Bus::WaitUntil's `only`).
-    rt_.WaitForControl(clock::now() + std::chrono::milliseconds(100),
+    rt_.WaitForControl(NextWake(next_report),
                        [&] { return outcome_.load() != kRunning || g_stop_requested.load() || rt_.ControlPending(); });
   }
 }
@@ -433,12 +467,25 @@ void NodeRuntime::Linger(double linger_s) {
   const auto deadline =
       std::chrono::steady_clock::now() +
       std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(linger_s));
+  const auto tick = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(linger_repair_ ? std::min(linger_repair_s_, 0.05) : 0.05));
   while (std::chrono::steady_clock::now() < deadline) {
     if (StopRequested()) break;
+    if (linger_repair_) linger_repair_();
     bus_->WaitUntil(
-        std::chrono::steady_clock::now() + std::chrono::milliseconds(50), [&] { return !control_->empty(); },
-        control_.get());
+        std::chrono::steady_clock::now() + tick, [&] { return !control_->empty(); }, control_.get());
   }
+}
+
+void NodeRuntime::SetLingerRepair(std::function<void()> repair, double period_s) {
+  linger_repair_ = std::move(repair);
+  linger_repair_s_ = period_s;
+}
+
+int NodeRuntime::ResendWriters() {
+  int sent = 0;
+  for (auto& [topic, w] : writers_) sent += w->Resend();
+  return sent;
 }
 
 namespace {

@@ -41,10 +41,6 @@ int PlantNode::Run() {
 }
 
 namespace {
-// No agent runs more than kWindow periods ahead of the slowest, which bounds every queue
-// (KEEP_LAST 32).
-constexpr long long kWindow = 8;
-
 std::string Who(std::size_t a) {
   return a == 0 ? std::string("the leader") : "follower " + std::to_string(a);
 }
@@ -115,7 +111,7 @@ bool PlantNode::StepLockstep() {
   const long long steps = scenario_.Steps();
   TakeArrivals();
   const long long slowest = r.slowest;
-  auto can_advance = [&](std::size_t a) { return r.next[a] < steps && r.next[a] < slowest + kWindow; };
+  auto can_advance = [&](std::size_t a) { return r.next[a] < steps && r.next[a] < slowest + kLockstepWindow; };
   bool any = false;
   {
     auto lock = rt_->bus().Lock();

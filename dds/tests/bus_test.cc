@@ -92,9 +92,78 @@ TEST(Bus, ReliableWritersHeartbeatByDiscovery) {
   EXPECT_EQ(timing(local).first, std::int64_t{100000000});
   local.interfaces = {"10.0.0.2", "127.0.0.1"};  // a host's address: datagrams may be lost
   EXPECT_FALSE(OnLoopback(local));
-  EXPECT_EQ(timing(local).first, std::int64_t{1000000});
+  EXPECT_EQ(timing(local).first, std::int64_t{20000000});
   local.interfaces.clear();  // every interface
   EXPECT_FALSE(OnLoopback(local));
+}
+
+// Where a datagram may be lost (off loopback, or a lossy model), lock-step data is best effort
+// and ftc's agents repair it by resending (LockstepResends); run control and status stay
+// reliable everywhere, and on loopback lock-step stays reliable (nothing is lost there).
+TEST(Bus, LockstepIsBestEffortWhereDatagramsMayBeLost) {
+  auto kind = [](Qos q, const BusOptions& o) { return WriterQos(q, 4, o).reliability().kind; };
+  const BusOptions loopback = Options("be-test");
+  BusOptions lossy = Options("be-test");
+  lossy.network.loss = 0.01;
+  BusOptions network = Options("be-test");
+  network.discovery = "peers";
+  network.interfaces = {"10.0.0.2"};
+  EXPECT_FALSE(LockstepResends(loopback));
+  EXPECT_TRUE(LockstepResends(lossy));
+  EXPECT_TRUE(LockstepResends(network));
+  EXPECT_EQ(kind(Qos::kLockstep, loopback), fdds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(kind(Qos::kLockstep, lossy), fdds::BEST_EFFORT_RELIABILITY_QOS);
+  EXPECT_EQ(kind(Qos::kLockstep, network), fdds::BEST_EFFORT_RELIABILITY_QOS);
+  for (const BusOptions& o : {loopback, lossy, network}) {
+    EXPECT_EQ(kind(Qos::kCommand, o), fdds::RELIABLE_RELIABILITY_QOS);
+    EXPECT_EQ(kind(Qos::kStatus, o), fdds::RELIABLE_RELIABILITY_QOS);
+  }
+  BusOptions raw = lossy;  // the raw-ring benchmark keeps Fast DDS's reliable defaults
+  raw.fastdds_default_timing = true;
+  EXPECT_FALSE(LockstepResends(raw));
+}
+
+// A writer that keeps its last samples writes them again, oldest first; the reader then holds
+// copies, and TakePeriod takes each period once and drops its copies.
+TEST(Bus, AWriterResendsItsLastSamplesAndTakePeriodDropsTheCopies) {
+  Bus a(Options("bus-resend"));
+  Bus b(Options("bus-resend"));
+  auto w = a.MakeWriter<ftc_msgs::Estimate>("t/resend", Qos::kLockstep);
+  auto r = b.MakeReader<ftc_msgs::Estimate>("t/resend", Qos::kLockstep);
+  ASSERT_TRUE(WaitMatched(b, *w, *r));
+  w->KeepForResend(2);
+  for (long long k = 0; k < 3; ++k)
+    ASSERT_TRUE(w->Write(ToMsg(1, k, LeaderEstimate{0.5 * static_cast<double>(k), 1.0}, WallClockNs())));
+  EXPECT_EQ(w->Resend(), 2);  // periods 1 and 2
+  ASSERT_TRUE(b.WaitUntil(Clock::now() + std::chrono::seconds(10), [&] { return r->size() >= 5; }));
+  auto lock = b.Lock();
+  std::vector<long long> order;
+  for (std::size_t i = 0; i < r->size(); ++i) order.push_back((*r)[i].sample.step());
+  EXPECT_EQ(order, (std::vector<long long>{0, 1, 2, 1, 2}));
+  for (long long k = 0; k < 3; ++k) {
+    ftc_msgs::Estimate e;
+    ASSERT_TRUE(TakePeriod(*r, k, &e)) << k;
+    EXPECT_EQ(e.xhat()[0], 0.5 * static_cast<double>(k));
+  }
+  EXPECT_TRUE(r->empty()) << "a copy was left behind";
+  lock.unlock();
+  b.Shutdown();
+  a.Shutdown();
+}
+
+// A resent copy of period k may queue behind a sample of k + 1: TakePeriod still finds it, and
+// leaves k + 1 for the next period.
+TEST(TakePeriod, FindsAPeriodBehindALaterOneAndKeepsTheLater) {
+  Reader<ftc_msgs::Estimate> r(16);
+  for (long long k : {3, 5, 4, 5, 4}) r.Inject(ToMsg(1, k, LeaderEstimate{static_cast<double>(k), 0.0}, 0), 0);
+  ftc_msgs::Estimate e;
+  ASSERT_TRUE(TakePeriod(r, 4, &e));
+  EXPECT_EQ(e.step(), 4);
+  EXPECT_EQ(e.xhat()[0], 4.0);
+  ASSERT_EQ(r.size(), 2u);  // 3 is older, the copy of 4 is dropped: 5 and its copy remain
+  EXPECT_EQ(r.front().sample.step(), 5);
+  EXPECT_FALSE(TakePeriod(r, 6, &e));
+  EXPECT_TRUE(r.empty());
 }
 
 // The listener wakes a waiting loop only when the loop's predicate holds: a wait for the 5th

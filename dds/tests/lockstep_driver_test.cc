@@ -20,33 +20,41 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr const char* kTopic = "t/driver";
+constexpr const char* kOwnTopic = "t/driver-own";
 
-BusOptions Options() {
+/// lossy: a network model that may lose datagrams (it loses none: 1e-12), so lock-step data is
+/// best effort and repaired by the agents' resends (LockstepResends), as on a real network.
+BusOptions Options(bool lossy = false) {
   BusOptions o;
   o.domain = 170 + static_cast<int>(::getpid() % 30);
   o.partition = "driver-test-" + std::to_string(::getpid());
-  o.max_participants = 8;
+  o.max_participants = 16;
+  if (lossy) o.network.loss = 1e-12;
   return o;
 }
 
 /// One agent (NodeRuntime + an input reader) and a peer that writes its inputs and commands.
 struct Fixture {
-  explicit Fixture(double input_timeout_s) : rt(NodeOpts(input_timeout_s), 1, "follower-1", 3), peer(Options()) {
-    in = rt.MakeReader<ftc_msgs::Estimate>(kTopic, Qos::kLockstep);  // the agent's input: the driver hooks it
+  explicit Fixture(double input_timeout_s, bool lossy = false)
+      : rt(NodeOpts(input_timeout_s, lossy), 1, "follower-1", 3), peer(Options(lossy)) {
+    in = rt.MakeReader<ftc_msgs::Estimate>(kTopic, Qos::kLockstep);      // the agent's input: the driver hooks it
+    own = rt.MakeWriter<ftc_msgs::Estimate>(kOwnTopic, Qos::kLockstep);  // the agent's output
     out = peer.MakeWriter<ftc_msgs::Estimate>(kTopic, Qos::kLockstep);
+    own_in = peer.MakeReader<ftc_msgs::Estimate>(kOwnTopic, Qos::kLockstep);
     control = peer.MakeWriter<ftc_msgs::RunControl>(kRunControlTopic, Qos::kCommand);
     status = peer.MakeReader<ftc_msgs::AgentStatus>(kStatusTopic, Qos::kStatus, 4);
-    for (int i = 0; i < 200 && (out->Matched() < 1 || control->Matched() < 1 || status->Matched() < 1); ++i)
+    for (int i = 0;
+         i < 200 && (out->Matched() < 1 || own->Matched() < 1 || control->Matched() < 1 || status->Matched() < 1); ++i)
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   ~Fixture() {
     rt.bus().Shutdown();
     peer.Shutdown();
   }
-  static NodeOptions NodeOpts(double input_timeout_s) {
+  static NodeOptions NodeOpts(double input_timeout_s, bool lossy) {
     NodeOptions o;
     o.run_dir = std::filesystem::temp_directory_path().string();
-    o.bus = Options();
+    o.bus = Options(lossy);
     o.input_timeout_s = input_timeout_s;
     return o;
   }
@@ -63,10 +71,17 @@ struct Fixture {
     for (std::size_t i = 0; i < status->size(); ++i) all += (*status)[i].sample.message() + "\n";
     return all;
   }
+  /// How many copies of the agent's output the peer received so far.
+  std::size_t OwnReceived() {
+    auto lock = peer.Lock();
+    return own_in->size();
+  }
   NodeRuntime rt;
   Bus peer;
   std::unique_ptr<Reader<ftc_msgs::Estimate>> in;
+  std::unique_ptr<Writer<ftc_msgs::Estimate>> own;
   std::unique_ptr<Writer<ftc_msgs::Estimate>> out;
+  std::unique_ptr<Reader<ftc_msgs::Estimate>> own_in;
   std::unique_ptr<Writer<ftc_msgs::RunControl>> control;
   std::unique_ptr<Reader<ftc_msgs::AgentStatus>> status;
 };
@@ -196,6 +211,76 @@ TEST(LockstepDriver, StopEndsTheRunAndNoPeriodIsSteppedAfter) {
   EXPECT_EQ(rc, kExitStopped);
   EXPECT_EQ(steps_after_stop.load(), 0);
   EXPECT_EQ(d.period(), 1);
+}
+
+// Where datagrams may be lost, a period that waits writes the agent's last samples again every
+// kLockstepResendS (the writer of a lost sample waits too, so it repairs it); never more often.
+// On loopback (reliable) nothing is resent.
+TEST(LockstepDriver, AWaitingPeriodWritesTheAgentsLastSamplesAgainWhereDatagramsMayBeLost) {
+  for (const bool lossy : {true, false}) {
+    Fixture f(10.0, lossy);
+    ASSERT_GE(f.own->Matched(), 1);
+    LockstepDriver* driver = nullptr;
+    LockstepDriver d(
+        f.rt,
+        [&] {
+          ftc_msgs::Estimate e;
+          return TakeNext(f, *driver, &e);
+        },
+        [](long long) { return std::string(kTopic); });
+    driver = &d;
+    ASSERT_TRUE(f.own->Write(ToMsg(1, 0, LeaderEstimate{1.0, 2.0}, WallClockNs())));  // before the run, as nodes do
+    std::thread stopper([&] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
+      f.Stop();
+    });
+    const auto t = Clock::now();
+    const int rc = d.Run();  // period 0 never gets its input
+    const double waited_ms = std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+    stopper.join();
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    EXPECT_EQ(rc, kExitStopped);
+    if (lossy) {
+      // 300 ms at one resend per ms: far more than 10, but never more than the milliseconds
+      // waited (plus the first).
+      EXPECT_GE(d.resends(), 10) << waited_ms;
+      EXPECT_LE(static_cast<double>(d.resends()), waited_ms / (kLockstepResendS * 1e3) + 1.0);
+      EXPECT_GE(f.OwnReceived(), 10u);
+      auto lock = f.peer.Lock();
+      for (std::size_t i = 0; i < f.own_in->size(); ++i) EXPECT_EQ((*f.own_in)[i].sample.step(), 0);
+    } else {
+      EXPECT_EQ(d.resends(), 0);
+      EXPECT_EQ(f.OwnReceived(), 1u);
+    }
+  }
+}
+
+// An agent that is done still resends while it lingers for STOP: a neighbour may lack its last
+// sample.
+TEST(LockstepDriver, ADoneAgentResendsWhileItLingers) {
+  Fixture f(10.0, true);
+  ASSERT_GE(f.own->Matched(), 1);
+  LockstepDriver* driver = nullptr;
+  LockstepDriver d(
+      f.rt,
+      [&] {
+        ftc_msgs::Estimate e;
+        if (!TakeNext(f, *driver, &e)) return false;
+        (void)f.own->Write(ToMsg(1, 1, LeaderEstimate{1.0, 2.0}, WallClockNs()));
+        return driver->Done(0);
+      },
+      [](long long) { return std::string(kTopic); });
+  driver = &d;
+  (void)f.out->Write(ToMsg(2, 0, LeaderEstimate{0.0, 0.0}, WallClockNs()));
+  std::thread stopper([&] {
+    // The copies arrive while the agent waits for STOP.
+    for (int i = 0; i < 500 && f.OwnReceived() < 10; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    f.Stop();
+  });
+  const int rc = d.Run();
+  stopper.join();
+  EXPECT_EQ(rc, kExitDone);
+  EXPECT_GE(f.OwnReceived(), 10u);
 }
 
 }  // namespace

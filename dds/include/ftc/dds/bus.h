@@ -110,9 +110,9 @@ SecurityFileSet SecurityFiles(const std::string& dir, const std::string& name);
 
 constexpr double kLoopbackHeartbeatS = 0.1;
 constexpr double kNetworkHeartbeatS = 0.02;
-/// Lock-step data writers' heartbeat [s]: how soon a lost sample is repaired. A writer sends
-/// it only while a sample is unacknowledged, i.e. while a period waits (docs/dds.md, "Loss").
-constexpr double kLockstepRepairS = 0.001;
+/// Lock-step where datagrams may be lost (LockstepResends): a process whose period has not
+/// moved for this long [s] writes its last samples again (LockstepDriver; docs/dds.md, "Loss").
+constexpr double kLockstepResendS = 0.001;
 
 /// QoS classes of ftc's topics (docs/dds.md explains each choice).
 enum class Qos {
@@ -156,6 +156,13 @@ class WriterBase {
   [[nodiscard]] int Matched() const;
   [[nodiscard]] WriterId Id() const;
   fdds::DataWriter* raw() const { return writer_; }
+  /// From now on the writer keeps its last `depth` samples (0: none), which Resend writes again.
+  virtual void KeepForResend(std::size_t depth) = 0;
+  /// Writes the kept samples again, oldest first (lock-step's own repair where datagrams may be
+  /// lost, LockstepResends: a reader takes a period's sample wherever it is in its queue and
+  /// drops the copies, TakePeriod). Returns how many the middleware took. Not concurrently
+  /// with Write.
+  virtual int Resend() = 0;
 
  protected:
   fdds::DataWriter* writer_ = nullptr;
@@ -167,12 +174,41 @@ class Writer : public WriterBase {
   explicit Writer(fdds::DataWriter* w) { writer_ = w; }
   /// Returns false (with the return code in *why) when the middleware refused the sample.
   bool Write(const T& sample, std::string* why = nullptr) {
+    if (keep_ > 0) Keep(sample);
     // Fast DDS 2.9's DataWriter::write returns bool: false on a timeout (max_blocking_time) or
     // a full history.
     if (writer_->write(const_cast<T*>(&sample))) return true;
     if (why != nullptr) *why = "the middleware refused the sample (blocked past max_blocking_time or history full)";
     return false;
   }
+  void KeepForResend(std::size_t depth) override {
+    keep_ = depth;
+    kept_.clear();
+    kept_.reserve(depth);
+    next_ = 0;
+  }
+  int Resend() override {
+    int sent = 0;
+    // kept_ is a ring once full: next_ is its oldest.
+    for (std::size_t i = 0; i < kept_.size(); ++i) {
+      T& s = kept_[(next_ + i) % kept_.size()];
+      if (writer_->write(&s)) ++sent;
+    }
+    return sent;
+  }
+
+ private:
+  void Keep(const T& sample) {
+    if (kept_.size() < keep_) {
+      kept_.push_back(sample);
+      return;
+    }
+    kept_[next_] = sample;
+    next_ = (next_ + 1) % keep_;
+  }
+  std::size_t keep_ = 0;
+  std::vector<T> kept_;
+  std::size_t next_ = 0;
 };
 
 /// A received sample, its source timestamp (ns on the sender's wall clock) and its writer.
@@ -435,6 +471,13 @@ class Bus {
 /// Server on 127.0.0.1, N = 20: 126 periods/s with the 1 ms repair heartbeat, 647 without
 /// (docs/dds.md, "Discovery at scale").
 bool OnLoopback(const BusOptions& o);
+/// Whether a bus with these options may lose datagrams: anywhere but on loopback, or with a
+/// lossy network model.
+bool MayLose(const BusOptions& o);
+/// Whether lock-step data is best effort and repaired by ftc's agents (where datagrams may be
+/// lost): a lock-step period waits for one lost sample, and Fast DDS's reliable repair costs a
+/// periodic heartbeat on every writer even when nothing is lost (docs/dds.md, "Loss").
+bool LockstepResends(const BusOptions& o);
 /// The heartbeat period reliable writers of a bus with these options use [s].
 double HeartbeatPeriod(const BusOptions& o);
 /// The QoS of a writer of class `qos` on a bus with options `o` (instances: keyed topics): ftc's

@@ -103,12 +103,22 @@ class NodeRuntime {
   /// A writer / reader of this agent on the bus: its writers are what READY reports, its
   /// readers what START's writer table and the foreign count apply to, and what the lock-step
   /// driver hooks (SetDeliveryHook), so agents sharing a bus never see each other's.
+  /// `resend_depth`: where lock-step is repaired by resending (LockstepResends), how many of
+  /// its last samples the writer writes again while this agent's period waits (ResendWriters):
+  /// as many as a reader may still lack. A follower's neighbours and the plant are at most one
+  /// period behind what it last wrote; the leader may lead by the plant's window.
   template <typename T>
-  std::unique_ptr<Writer<T>> MakeWriter(const std::string& topic, Qos qos) {
+  std::unique_ptr<Writer<T>> MakeWriter(const std::string& topic, Qos qos, std::size_t resend_depth = 2) {
     auto w = bus_->MakeWriter<T>(topic, qos);
+    if (qos == Qos::kLockstep && LockstepResends(bus_->options())) w->KeepForResend(resend_depth);
     writers_.emplace_back(topic, w.get());
     return w;
   }
+  /// Writes every data writer's kept samples again (WriterBase::Resend); returns how many.
+  int ResendWriters();
+  /// While Linger waits, calls `repair` every `period_s` (the lock-step driver's resend: a
+  /// neighbour may still lack this agent's last samples). Empty: nothing.
+  void SetLingerRepair(std::function<void()> repair, double period_s);
   template <typename T>
   std::unique_ptr<Reader<T>> MakeReader(const std::string& topic, Qos qos) {
     auto r = bus_->MakeReader<T>(topic, qos);
@@ -174,6 +184,8 @@ class NodeRuntime {
   AgentState state_ = AgentState::kStarting;
   double clock_offset_s_ = 0.0;
   Scheduling scheduling_;
+  std::function<void()> linger_repair_;
+  double linger_repair_s_ = 0.0;
 };
 
 /// Exit codes of the agent processes.
@@ -205,7 +217,12 @@ class LockstepDriver {
 
   /// The period whose inputs are awaited: `step()` moves it on.
   long long period() const { return period_.load(); }
-  void SetPeriod(long long k) { period_.store(k); }
+  void SetPeriod(long long k) {
+    period_.store(k);
+    if (resends_) moved_ns_.store(std::chrono::steady_clock::now().time_since_epoch().count());
+  }
+  /// Resends so far (LockstepResends): how often this agent's period waited kLockstepResendS.
+  long long resends() const { return resends_count_.load(); }
   /// Ends the run as complete at step `last`. Returns false, for `return Done(...)` in step().
   bool Done(long long last);
   /// Ends the run as failed at `period` with `message`. Returns false.
@@ -218,6 +235,14 @@ class LockstepDriver {
  private:
   enum Outcome : int { kRunning, kDone, kFailed, kHalted };  ///< kHalted: ended by the watcher
 
+  /// Writes this agent's last samples again, under the step lock (LockstepResends).
+  void Resend();
+  /// When a period that has not moved is due for a resend: kLockstepResendS after it last moved
+  /// or after the last resend, whichever is later.
+  std::chrono::steady_clock::time_point ResendDue() const;
+  /// When the watcher wakes next: at the next report, or, with resends, at ResendDue().
+  std::chrono::steady_clock::time_point NextWake(std::chrono::steady_clock::time_point next_report) const;
+
   NodeRuntime& rt_;
   std::function<bool()> step_;
   std::function<std::string(long long)> missing_;
@@ -228,17 +253,36 @@ class LockstepDriver {
   std::atomic<int> outcome_{kRunning};
   long long end_period_ = -1;  ///< written before outcome_ leaves kRunning
   std::string failure_;
+  bool resends_ = false;                   ///< LockstepResends on this agent's bus
+  std::atomic<std::int64_t> moved_ns_{0};  ///< steady clock when the period last moved
+  std::int64_t resent_ns_ = 0;             ///< steady clock of the last resend (watcher only)
+  std::atomic<long long> resends_count_{0};
 };
 
 /// Takes the sample of period `k` from a lock-step queue (call under the bus lock): drops older
-/// ones, leaves newer ones. Returns false if the period-k sample has not arrived yet.
+/// ones, leaves newer ones. Returns false if the period-k sample has not arrived yet. Where
+/// lock-step is repaired by resending (LockstepResends), a queue may hold copies, and a copy of
+/// period k behind a sample of k + 1: the first sample of period k is taken wherever it is, and
+/// its copies are dropped with it.
 template <typename T>
 bool TakePeriod(Reader<T>& r, long long k, T* out) {
   while (!r.empty() && r.front().sample.step() < k) r.PopFront();
-  if (r.empty() || r.front().sample.step() != k) return false;
-  *out = r.front().sample;
-  r.PopFront();
-  return true;
+  if (r.empty()) return false;
+  if (r.front().sample.step() == k && (r.size() == 1 || r[1].sample.step() > k)) {  // in order, no copy
+    *out = r.front().sample;
+    r.PopFront();
+    return true;
+  }
+  bool taken = false;
+  r.RemoveIf([&](const Received<T>& m) {
+    if (m.sample.step() > k) return false;
+    if (m.sample.step() == k && !taken) {
+      *out = m.sample;
+      taken = true;
+    }
+    return true;
+  });
+  return taken;
 }
 
 /// Whether the sample of period k is queued (read only: a WaitUntil predicate may call it).

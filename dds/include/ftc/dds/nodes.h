@@ -25,6 +25,10 @@
 
 namespace ftc::bus {
 
+/// Lock-step: the plant advances no agent more than this many periods ahead of the slowest,
+/// which bounds every queue (KEEP_LAST 32) and how far the leader may lead a follower.
+constexpr long long kLockstepWindow = 8;
+
 /// One value per axis of a run in R^d (docs/dimensions.md): entries 0..d-1 are used.
 template <typename T>
 using PerAxis = std::array<T, kMaxDimension>;
