@@ -21,7 +21,7 @@ FollowerNode::FollowerNode(const NodeOptions& o, const Scenario& s, int index, c
   const Qos data = rt ? Qos::kRealtime : Qos::kLockstep;
   rt_ = std::make_unique<NodeRuntime>(o, index, "follower-" + std::to_string(index), s.n() + 1, shared);
   est_out_ = rt_->MakeWriter<ftc_msgs::Estimate>(EstimateTopic(index), data);
-  control_out_ = rt_->MakeWriter<ftc_msgs::Control>(ControlTopic(index), data);
+  control_out_ = rt_->MakeWriter<ftc_msgs::Control>(ControlTopic(index), data, 1);  // the plant lacks the last only
   for (const Neighbour& m : links().Union())
     est_in_.push_back(rt_->MakeReader<ftc_msgs::Estimate>(EstimateTopic(m.j), data));
   plant_in_ = rt_->MakeReader<ftc_msgs::PlantState>(PlantTopic(index), data);

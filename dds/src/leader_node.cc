@@ -14,7 +14,7 @@ LeaderNode::LeaderNode(const NodeOptions& o, const Scenario& s, const SharedBus*
   // only the last control.
   leader_out_ =
       rt_->MakeWriter<ftc_msgs::LeaderState>(kLeaderTopic, data, static_cast<std::size_t>(kLockstepWindow) + 2);
-  control_out_ = rt_->MakeWriter<ftc_msgs::Control>(ControlTopic(0), data);
+  control_out_ = rt_->MakeWriter<ftc_msgs::Control>(ControlTopic(0), data, 1);
   plant_in_ = rt_->MakeReader<ftc_msgs::PlantState>(PlantTopic(0), data);
   std::filesystem::create_directories(o.run_dir + "/records");
   record_ =

@@ -335,14 +335,34 @@ LockstepDriver::LockstepDriver(NodeRuntime& rt, std::function<bool()> step,
 void LockstepDriver::Resend() {
   std::lock_guard<std::mutex> lock(step_mutex_);
   rt_.ResendWriters();
-  resent_ns_ = std::chrono::steady_clock::now().time_since_epoch().count();
+  resent_ns_.store(std::chrono::steady_clock::now().time_since_epoch().count());
   resends_count_.fetch_add(1);
+}
+
+void LockstepDriver::Moved() {
+  const std::int64_t now = std::chrono::steady_clock::now().time_since_epoch().count();
+  const std::int64_t was = moved_ns_.exchange(now);
+  // The shortest of the last kRecentPeriods: a lost sample only ever lengthens a period, so
+  // the shortest is a period as this machine runs them, even when most of them waited for a
+  // repair (10 % loss), and it grows when the machine is slow in every period (large N).
+  recent_ns_[recent_next_] = now - was;
+  recent_next_ = (recent_next_ + 1) % recent_ns_.size();
+  typical_ns_.store(*std::min_element(recent_ns_.begin(), recent_ns_.end()));
+}
+
+std::chrono::steady_clock::duration LockstepDriver::ResendAfter() const {
+  // A period a few times longer than the typical one waits for a lost sample; a machine that is
+  // merely busy (periods of 0.4 ms where 0.3 is usual) must not resend, or its resends slow it
+  // further (docs/dds.md, "Loss": a fixed 0.5 ms resent in about every third period of a
+  // lossless run on a loaded VM).
+  const double typical_s = static_cast<double>(typical_ns_.load()) * 1e-9;
+  const double after_s = std::clamp(kLockstepResendTypical * typical_s, kLockstepResendS, kLockstepResendMaxS);
+  return std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(after_s));
 }
 
 std::chrono::steady_clock::time_point LockstepDriver::ResendDue() const {
   using clock = std::chrono::steady_clock;
-  const auto after = std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(kLockstepResendS));
-  return clock::time_point(clock::duration(std::max(moved_ns_.load(), resent_ns_))) + after;
+  return clock::time_point(clock::duration(std::max(moved_ns_.load(), resent_ns_.load()))) + ResendAfter();
 }
 
 std::chrono::steady_clock::time_point LockstepDriver::NextWake(
@@ -387,7 +407,7 @@ void LockstepDriver::Kick() {
 
 int LockstepDriver::Run() {
   rt_.SetDeliveryHook(&hook_);
-  if (resends_) rt_.SetLingerRepair([this] { Resend(); }, kLockstepResendS);
+  if (resends_) rt_.SetLingerRepair([this] { Resend(); }, 2 * kLockstepResendS);
   using clock = std::chrono::steady_clock;
   const double timeout_s = rt_.options().input_timeout_s;
   const auto input_timeout = std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(timeout_s));
@@ -399,8 +419,8 @@ int LockstepDriver::Run() {
     const long long k = period_.load();
     const int outcome = outcome_.load();
     if (resends_ && outcome != kRunning && resends_count_.load() > 0)
-      spdlog::info("{}: wrote its last samples again {} times (a period waited {} ms)", rt_.name(),
-                   resends_count_.load(), kLockstepResendS * 1e3);
+      spdlog::info("{}: wrote its last samples again {} times (a period waited {:.2f} ms at the end)", rt_.name(),
+                   resends_count_.load(), std::chrono::duration<double, std::milli>(ResendAfter()).count());
     if (outcome == kDone) {
       rt_.Finish(AgentState::kDone, end_period_, "");
       return kExitDone;

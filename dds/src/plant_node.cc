@@ -13,7 +13,8 @@ PlantNode::PlantNode(const NodeOptions& o, const Scenario& s, const SharedBus* s
   const Qos data = o.mode == "realtime" ? Qos::kRealtime : Qos::kLockstep;
   rt_ = std::make_unique<NodeRuntime>(o, s.n() + 1, "plant", s.n() + 1, shared);
   for (int a = 0; a <= s.n(); ++a) {
-    plant_out_.push_back(rt_->MakeWriter<ftc_msgs::PlantState>(PlantTopic(a), data));
+    // Agent a waits for no state but the last: the plant advanced it on its last control.
+    plant_out_.push_back(rt_->MakeWriter<ftc_msgs::PlantState>(PlantTopic(a), data, 1));
     control_in_.push_back(rt_->MakeReader<ftc_msgs::Control>(ControlTopic(a), data));
   }
   if (o.mode == "realtime") {

@@ -241,8 +241,8 @@ TEST(LockstepDriver, AWaitingPeriodWritesTheAgentsLastSamplesAgainWhereDatagrams
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     EXPECT_EQ(rc, kExitStopped);
     if (lossy) {
-      // 300 ms at one resend per ms: far more than 10, but never more than the milliseconds
-      // waited (plus the first).
+      // 300 ms at one resend per kLockstepResendS (0.5 ms): far more than 10, but never more often
+      // than that (plus the first).
       EXPECT_GE(d.resends(), 10) << waited_ms;
       EXPECT_LE(static_cast<double>(d.resends()), waited_ms / (kLockstepResendS * 1e3) + 1.0);
       EXPECT_GE(f.OwnReceived(), 10u);
@@ -253,6 +253,48 @@ TEST(LockstepDriver, AWaitingPeriodWritesTheAgentsLastSamplesAgainWhereDatagrams
       EXPECT_EQ(f.OwnReceived(), 1u);
     }
   }
+}
+
+// The wait before a resend follows the typical period: after periods of 2 ms (inputs written
+// 2 ms apart), a stall resends about every 5 ms (4 x 2 ms, capped at kLockstepResendMaxS), not
+// every 0.5 ms, so a slow machine is not loaded further by resends that repair nothing.
+TEST(LockstepDriver, TheWaitBeforeAResendFollowsTheTypicalPeriod) {
+  Fixture f(10.0, true);
+  ASSERT_GE(f.own->Matched(), 1);
+  LockstepDriver* driver = nullptr;
+  std::atomic<long long> last{-1};
+  std::atomic<long long> resends_at_stall{-1};
+  LockstepDriver d(
+      f.rt,
+      [&] {
+        ftc_msgs::Estimate e;
+        if (!TakeNext(f, *driver, &e)) return false;
+        last = e.step();
+        return true;
+      },
+      [](long long) { return std::string(kTopic); });
+  driver = &d;
+  (void)f.own->Write(ToMsg(1, 0, LeaderEstimate{1.0, 2.0}, WallClockNs()));
+  constexpr long long kPeriods = 40;
+  std::thread writer([&] {
+    for (long long k = 0; k < kPeriods; ++k) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      (void)f.out->Write(ToMsg(2, k, LeaderEstimate{0.0, 0.0}, WallClockNs()));
+    }
+    for (int i = 0; i < 500 && last.load() < kPeriods - 1; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    resends_at_stall = d.resends();
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the stall: period 40 never comes
+    f.Stop();
+  });
+  const int rc = d.Run();
+  writer.join();
+  EXPECT_EQ(rc, kExitStopped);
+  ASSERT_EQ(last.load(), kPeriods - 1);
+  const long long in_stall = d.resends() - resends_at_stall.load();
+  // At 0.5 ms it would be about 600; at every 5 ms, 60.
+  EXPECT_GE(in_stall, 20);
+  EXPECT_LE(in_stall, 120);
 }
 
 // An agent that is done still resends while it lingers for STOP: a neighbour may lack its last

@@ -1,7 +1,8 @@
 """Lock-step over a lossy network (`ftc run --network loss=...`, the lossy transport of
-dds/include/ftc/dds/lossy_transport.h): reliable topics repair every lost sample, so the run
-completes and equals `ftc simulate` byte for byte, and each process logs how many datagrams the
-model lost (so a test that lost nothing cannot pass)."""
+dds/include/ftc/dds/lossy_transport.h): lock-step data is best effort there, and each agent whose
+period waits writes its last samples again (LockstepDriver), so every lost sample is repaired, the
+run completes and equals `ftc simulate` byte for byte. Each process logs how many datagrams the
+model lost (so a test that lost nothing cannot pass) and how often it resent."""
 import json
 import os
 import re
@@ -27,6 +28,12 @@ class Loss(unittest.TestCase):
             lost, sent = int(m.group(1)), int(m.group(2))
             # 10 % of `sent` draws, within 5 binomial sigmas.
             self.assertAlmostEqual(lost / sent, 0.1, delta=5 * (0.09 / sent) ** 0.5 + 1e-9, msg=name)
+        # At 10 % loss nearly every period loses a datagram, and every agent waits for it: each
+        # one resends, many times over 3001 periods.
+        for name in ("leader", "follower-3", "plant"):
+            m = re.search(r"wrote its last samples again (\d+) times", read_file(os.path.join(out, "logs", name + ".log")))
+            self.assertIsNotNone(m, name)
+            self.assertGreater(int(m.group(1)), 100, name)
 
     def test_a_bad_network_spec_names_each_key(self):
         r = run([FTC, "run", "--network", "loss=2,latency=1", "--out", os.path.join(tmpdir("loss-bad"), "x")])

@@ -110,9 +110,12 @@ SecurityFileSet SecurityFiles(const std::string& dir, const std::string& name);
 
 constexpr double kLoopbackHeartbeatS = 0.1;
 constexpr double kNetworkHeartbeatS = 0.02;
-/// Lock-step where datagrams may be lost (LockstepResends): a process whose period has not
-/// moved for this long [s] writes its last samples again (LockstepDriver; docs/dds.md, "Loss").
-constexpr double kLockstepResendS = 0.001;
+/// Lock-step where datagrams may be lost (LockstepResends): a process whose period has waited
+/// kLockstepResendTypical times its typical period, but at least kLockstepResendS and at most
+/// kLockstepResendMaxS [s], writes its last samples again (LockstepDriver; docs/dds.md, "Loss").
+constexpr double kLockstepResendS = 0.0005;
+constexpr double kLockstepResendMaxS = 0.005;
+constexpr double kLockstepResendTypical = 4.0;
 
 /// QoS classes of ftc's topics (docs/dds.md explains each choice).
 enum class Qos {

@@ -8,6 +8,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <functional>
@@ -105,8 +106,9 @@ class NodeRuntime {
   /// driver hooks (SetDeliveryHook), so agents sharing a bus never see each other's.
   /// `resend_depth`: where lock-step is repaired by resending (LockstepResends), how many of
   /// its last samples the writer writes again while this agent's period waits (ResendWriters):
-  /// as many as a reader may still lack. A follower's neighbours and the plant are at most one
-  /// period behind what it last wrote; the leader may lead by the plant's window.
+  /// as many as a reader may still lack. A follower's neighbours are at most one period behind
+  /// its last estimate, the plant lacks at most a writer's last control, a follower at most the
+  /// plant's last state; the leader may lead a follower by the plant's window.
   template <typename T>
   std::unique_ptr<Writer<T>> MakeWriter(const std::string& topic, Qos qos, std::size_t resend_depth = 2) {
     auto w = bus_->MakeWriter<T>(topic, qos);
@@ -218,10 +220,9 @@ class LockstepDriver {
   /// The period whose inputs are awaited: `step()` moves it on.
   long long period() const { return period_.load(); }
   void SetPeriod(long long k) {
-    period_.store(k);
-    if (resends_) moved_ns_.store(std::chrono::steady_clock::now().time_since_epoch().count());
+    if (period_.exchange(k) != k && resends_) Moved();
   }
-  /// Resends so far (LockstepResends): how often this agent's period waited kLockstepResendS.
+  /// Resends so far (LockstepResends): how often this agent's period waited ResendAfter().
   long long resends() const { return resends_count_.load(); }
   /// Ends the run as complete at step `last`. Returns false, for `return Done(...)` in step().
   bool Done(long long last);
@@ -237,8 +238,13 @@ class LockstepDriver {
 
   /// Writes this agent's last samples again, under the step lock (LockstepResends).
   void Resend();
-  /// When a period that has not moved is due for a resend: kLockstepResendS after it last moved
-  /// or after the last resend, whichever is later.
+  /// The period moved (stepping thread): notes when, and how long it took (typical_ns_).
+  void Moved();
+  /// How long a period waits before a resend: kLockstepResendTypical times the typical period,
+  /// within [kLockstepResendS, kLockstepResendMaxS].
+  std::chrono::steady_clock::duration ResendAfter() const;
+  /// When a period that has not moved is due for a resend: ResendAfter() after it last moved or
+  /// after the last resend, whichever is later.
   std::chrono::steady_clock::time_point ResendDue() const;
   /// When the watcher wakes next: at the next report, or, with resends, at ResendDue().
   std::chrono::steady_clock::time_point NextWake(std::chrono::steady_clock::time_point next_report) const;
@@ -253,9 +259,13 @@ class LockstepDriver {
   std::atomic<int> outcome_{kRunning};
   long long end_period_ = -1;  ///< written before outcome_ leaves kRunning
   std::string failure_;
-  bool resends_ = false;                   ///< LockstepResends on this agent's bus
-  std::atomic<std::int64_t> moved_ns_{0};  ///< steady clock when the period last moved
-  std::int64_t resent_ns_ = 0;             ///< steady clock of the last resend (watcher only)
+  bool resends_ = false;                    ///< LockstepResends on this agent's bus
+  std::atomic<std::int64_t> moved_ns_{0};   ///< steady clock when the period last moved
+  std::atomic<std::int64_t> resent_ns_{0};  ///< steady clock of the last resend
+  /// A period's typical duration: the shortest of the last periods (Moved).
+  std::atomic<std::int64_t> typical_ns_{0};
+  std::array<std::int64_t, 32> recent_ns_{};  ///< the last periods' durations (stepping thread)
+  std::size_t recent_next_ = 0;
   std::atomic<long long> resends_count_{0};
 };
 
