@@ -83,7 +83,7 @@ TEST(Bus, ReliableWritersHeartbeatByDiscovery) {
   raw.fastdds_default_timing = true;
   EXPECT_EQ(timing(raw).first, std::int64_t{3000000000});
   // Any discovery whose every interface is 127.0.0.1 (a one-machine inventory, a Discovery
-  // Server beside the agents) is loopback: the loopback heartbeat, no 1 ms repair heartbeat.
+  // Server beside the agents) is loopback: the loopback heartbeat, and lock-step stays reliable.
   BusOptions local = Options("hb-test");
   local.discovery = "server";
   local.discovery_server = "127.0.0.1:11811";

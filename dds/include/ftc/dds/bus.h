@@ -470,8 +470,8 @@ class Bus {
 /// Whether the bus's traffic stays on 127.0.0.1: loopback discovery, or every whitelisted
 /// interface 127.0.0.1 (a one-machine inventory, whatever its discovery). Loopback loses no
 /// lock-step datagram (a writer leads by at most 8 periods, far below the socket buffers), so
-/// such a bus takes the loopback heartbeat and no repair mode. Measured with a Discovery
-/// Server on 127.0.0.1, N = 20: 126 periods/s with the 1 ms repair heartbeat, 647 without
+/// such a bus takes the loopback heartbeat and reliable lock-step (no resends). Measured with a Discovery
+/// Server on 127.0.0.1, N = 20: 126 periods/s with the 1 ms repair heartbeat ftc had then, 647 without
 /// (docs/dds.md, "Discovery at scale").
 bool OnLoopback(const BusOptions& o);
 /// Whether a bus with these options may lose datagrams: anywhere but on loopback, or with a
