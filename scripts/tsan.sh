@@ -3,7 +3,8 @@
 #  1. the gate's own check: a race planted on a Fast DDS delivery thread must be reported,
 #     with its frame above Fast DDS's (tests/tsan.supp suppresses no race, only named Fast DDS
 #     functions' lock bookkeeping that this TSan cannot see; the file says why);
-#  2. the bus test, a 7-process lock-step run, a 7-process real-time run, both again with the
+#  2. the bus test, a 7-process lock-step run (lossless, and losing 5 % of its datagrams, which
+#     the agents resend), a 7-process real-time run, both again with the
 #     followers in agent hosts (several agents on one participant, delivering inside the
 #     process) and a 2-thread `ftc verify` must report no data race, and nothing at all that
 #     tests/tsan.supp does not name.
@@ -30,6 +31,10 @@ export TSAN_OPTIONS="$TSAN_OPTIONS log_path=$logs/tsan"
 build-tsan/bin/ftc_bus_test >"$logs/bus.out" 2>&1 || { cat "$logs/bus.out"; exit 1; }
 build-tsan/bin/ftc run --duration 0.003 --out "$logs/run" --no-progress --discovery-timeout 60 >"$logs/run.out" 2>&1 ||
   { cat "$logs/run.out"; exit 1; }
+# Lock-step where datagrams are lost: best effort, and each agent's watcher resends while the
+# delivering threads step (LockstepDriver).
+build-tsan/bin/ftc run --duration 0.003 --network loss=5%,seed=1 --out "$logs/run-lossy" --no-progress \
+  --discovery-timeout 60 >"$logs/run-lossy.out" 2>&1 || { cat "$logs/run-lossy.out"; exit 1; }
 # Real time too: listeners evaluate the loops' predicates on Fast DDS's threads.
 build-tsan/bin/ftc run --mode realtime --rate 200 --duration 0.3 --out "$logs/run-rt" --no-progress \
   --discovery-timeout 60 >"$logs/run-rt.out" 2>&1 || { cat "$logs/run-rt.out"; exit 1; }

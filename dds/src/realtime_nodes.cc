@@ -148,6 +148,7 @@ struct FollowerNode::Realtime {
     for (int a = 0; a < f.d_; ++a)
       applied_u[static_cast<std::size_t>(a)].assign(static_cast<std::size_t>(steps + lead) + 1, 0.0);
     stats.SetScheduling(f.rt_->scheduling().policy, f.rt_->scheduling().note);
+    stats.Reserve(static_cast<std::size_t>(f.scenario_.Steps()) + 1);
     for (std::size_t n = 0; n < f.est_in_.size(); ++n) {
       const int j = f.links().Union()[n].j;
       est.emplace_back(f.est_in_[n].get(), EstimateTopic(j), j, f.limits_);
@@ -328,6 +329,7 @@ int LeaderNode::RunRealtime() {
   const int lead = rt_->options().control_lead;  ///< D: u0(k + D) goes out at period k
   LoopStats stats;
   stats.SetScheduling(rt_->scheduling().policy, rt_->scheduling().note);
+  stats.Reserve(static_cast<std::size_t>(steps) + 1);
   PeriodicClock clock(t0_ns_, h, kLeaderPhase);
   RealtimeInput<ftc_msgs::PlantState> plant{plant_in_.get(), PlantTopic(0), 0, limits_};
   PerAxis<PlantState> initial{};
@@ -388,6 +390,7 @@ int PlantNode::RunRealtime() {
   const auto na = static_cast<std::size_t>(n) + 1;
   LoopStats stats;
   stats.SetScheduling(rt_->scheduling().policy, rt_->scheduling().note);
+  stats.Reserve(static_cast<std::size_t>(steps) + 1);
   PeriodicClock clock(t0_ns_, h, kPlantPhase);
   std::vector<PerAxis<PlantState>> state(na);
   for (std::size_t a = 0; a < na; ++a) state[a] = InitialState(a);

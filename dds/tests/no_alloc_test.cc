@@ -8,6 +8,14 @@
 
 #include "ftc/dds/node.h"
 #include "ftc/dds/translate.h"
+#include "ftc/loop_stats.h"
+
+// GCC inlines this file's operator new (malloc) and delete (free) into the standard library's
+// containers and then takes free() of new's pointer for a mismatch: it is this replacement's
+// own pair.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 
 namespace {
 thread_local bool g_counting = false;
@@ -47,6 +55,26 @@ TEST(NoAllocation, QueueFreshAndTakeOnTheRealtimePath) {
   g_counting = false;
   EXPECT_TRUE(fresh);
   EXPECT_EQ(in.held.sample.step(), 999);
+  EXPECT_EQ(g_allocations, 0);
+}
+
+// A real-time loop's statistics, once reserved for the run's periods, allocate nothing in a
+// period after the first (which makes each input's entry): a vector that grows inside the loop
+// faults in its new pages in one period (loop_stats.h).
+TEST(NoAllocation, LoopStatsReservedForTheRunGrowNothingInTheLoop) {
+  constexpr std::size_t kPeriods = 5000;
+  LoopStats stats;
+  stats.Reserve(kPeriods);
+  const std::string inputs[] = {"ftc/plant/1", "ftc/leader", "ftc/est/2"};
+  for (const auto& name : inputs) stats.Input(name, 10.0, LoopStats::InputStatus::kOnTime);
+  stats.Period(1.0, 2.0, 3.0, false);
+  g_allocations = 0;
+  g_counting = true;
+  for (std::size_t k = 1; k < kPeriods; ++k) {
+    for (const auto& name : inputs) stats.Input(name, 10.0, LoopStats::InputStatus::kOnTime);
+    stats.Period(1.0, 2.0, 3.0, false);
+  }
+  g_counting = false;
   EXPECT_EQ(g_allocations, 0);
 }
 

@@ -24,6 +24,17 @@ Percentiles ComputePercentiles(std::vector<double> values);
 
 class LoopStats {
  public:
+  /// Makes room for `periods` periods up front, so that no period of the loop grows a vector.
+  /// Growth doubles a vector at periods 256, 512, 1024, ...: with mlockall every new page is
+  /// faulted in there, and an agent host's 10 followers each grew about 7 vectors in the same
+  /// period, 0.5 to 1.2 ms late (a 1 kHz run's overruns clustered at those periods).
+  void Reserve(std::size_t periods) {
+    periods_ = periods;
+    jitter_us_.reserve(periods);
+    wait_us_.reserve(periods);
+    compute_us_.reserve(periods);
+    for (auto& [name, c] : inputs_) c.age_us.reserve(periods);
+  }
   /// One period: wake lateness, time spent waiting for this period's inputs (the input
   /// window), compute time after them, and whether the work ended after the next deadline.
   void Period(double jitter_us, double wait_us, double compute_us, bool overrun) {
@@ -42,7 +53,9 @@ class LoopStats {
   /// One input this period: the age of the sample used (ignored when missing), its status,
   /// and the number of samples of this input rejected so far (failed their check).
   void Input(const std::string& name, double age_us, InputStatus status, long long rejected = 0) {
-    Channel& c = inputs_[name];
+    auto [it, fresh] = inputs_.try_emplace(name);
+    Channel& c = it->second;
+    if (fresh) c.age_us.reserve(periods_);
     if (status != InputStatus::kMissing) c.age_us.push_back(age_us);
     c.stale += status == InputStatus::kLate ? 1 : 0;
     c.missing += status == InputStatus::kMissing ? 1 : 0;
@@ -97,6 +110,7 @@ class LoopStats {
   std::vector<double> compute_us_;
   long long overruns_ = 0;
   std::map<std::string, Channel> inputs_;
+  std::size_t periods_ = 0;                                      ///< Reserve's: each input's ages get room for as many
   std::string period_stale_;                                     ///< late inputs of the period being accounted
   std::vector<std::pair<long long, std::string>> late_periods_;  ///< (period index, late inputs)
   std::string scheduling_;
