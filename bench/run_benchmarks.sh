@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Prints ftc's benchmark figures on this machine.
-# Usage: bench/run_benchmarks.sh [sim|lockstep|loss|profiles|realtime|dimensions|scale|security|all]
+# Usage: bench/run_benchmarks.sh [sim|lockstep|loss|profiles|realtime|dimensions|scale|rt-hosts|security|all]
 # Everything runs on loopback. Figures of one invocation are measured side by side.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -67,6 +67,11 @@ fi
 
 if [ "$what" = scale ]; then  # not in `all`: N = 100 takes minutes and loads the machine for them
   python3 bench/scale_bench.py "$BIN" 5 20 50 100 200
+  echo
+fi
+
+if [ "$what" = rt-hosts ]; then  # not in `all`: eight 4 s runs of 22 agents at 1 kHz
+  python3 bench/realtime_hosts_bench.py "$BIN" 8
   echo
 fi
 
