@@ -32,10 +32,13 @@ BusOptions Options(const std::string& partition) {
   return o;
 }
 
+/// Polled, never a Bus::WaitUntil predicate: Matched() takes Fast DDS's entity locks, which a
+/// delivery inside this process holds while it takes the bus mutex (TSan: lock-order inversion).
 template <typename W, typename R>
-bool WaitMatched(Bus& bus, W& w, R& r) {
-  return bus.WaitUntil(Clock::now() + std::chrono::seconds(10), [&] { return w.Matched() >= 1 && r.Matched() >= 1; }) ||
-         (w.Matched() >= 1 && r.Matched() >= 1);
+bool WaitMatched(W& w, R& r) {
+  for (int i = 0; i < 200 && (w.Matched() < 1 || r.Matched() < 1); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  return w.Matched() >= 1 && r.Matched() >= 1;
 }
 
 TEST(Bus, LockstepSamplesArriveInOrder) {
@@ -130,7 +133,7 @@ TEST(Bus, AWriterResendsItsLastSamplesAndTakePeriodDropsTheCopies) {
   Bus b(Options("bus-resend"));
   auto w = a.MakeWriter<ftc_msgs::Estimate>("t/resend", Qos::kLockstep);
   auto r = b.MakeReader<ftc_msgs::Estimate>("t/resend", Qos::kLockstep);
-  ASSERT_TRUE(WaitMatched(b, *w, *r));
+  ASSERT_TRUE(WaitMatched(*w, *r));
   w->KeepForResend(2);
   for (long long k = 0; k < 3; ++k)
     ASSERT_TRUE(w->Write(ToMsg(1, k, LeaderEstimate{0.5 * static_cast<double>(k), 1.0}, WallClockNs())));
