@@ -3,7 +3,7 @@
 process (K = 1) and with the followers in two agent hosts (K = N/2, two ftc-agents processes
 plus the leader and the plant), beside the raw DDS ring of N processes (ftc-bench-ring, ftc's
 bus and QoS), all in one run on this machine. Discovery is `ftc run`'s default (--discovery
-auto: a local Discovery Server from 50 followers on, simple discovery below).
+auto: a local Discovery Server from 52 processes on, simple discovery below).
 
 For each N and K it prints:
   - lock-step (implicit scheme, 1000 periods): exit code, discovery time (launch to every

@@ -105,8 +105,13 @@ RunOptions ResolveDiscovery(const RunOptions& o, int n) {
   RunOptions r = o;
   if (r.discovery != "auto") return r;
   const bool plain = r.hosts.empty() && r.secure_dir.empty() && (r.naming.empty() || r.naming == "ftc");
-  r.discovery = plain && n >= kServerDiscoveryFrom ? "server" : "loopback";
+  r.discovery = plain && LocalParticipants(n, r.agents_per_process) >= kServerDiscoveryFrom ? "server" : "loopback";
   return r;
+}
+
+int LocalParticipants(int n, int k) {
+  const int per = std::max(1, k);
+  return 2 + (n + per - 1) / per;
 }
 
 Inventory LocalServerInventory(int port) {

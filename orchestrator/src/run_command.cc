@@ -49,10 +49,10 @@ void AddRunOptions(CLI::App* app, RunOptions& o) {
                   "realtime: a sample older than this [s] is missing and not used (default 0.05)")
       ->check(Positive("seconds"));
   app->add_option("--domain", o.domain, "DDS domain id (default: derived from the pid)")->check(CLI::Range(0, 232));
-  o.discovery = "auto";  // ResolveDiscovery: by the number of followers
+  o.discovery = "auto";  // ResolveDiscovery: by the number of processes
   app->add_option("--discovery", o.discovery,
                   "auto (default: server from " + std::to_string(kServerDiscoveryFrom) +
-                      " followers, else loopback) | loopback | multicast | server (a Discovery Server ftc starts on "
+                      " processes, else loopback) | loopback | multicast | server (a Discovery Server ftc starts on "
                       "127.0.0.1; docs/dds.md)")
       ->check(CLI::IsMember({"auto", "loopback", "multicast", "server"}));
   app->add_option("--heartbeat-period", o.heartbeat_period_s,

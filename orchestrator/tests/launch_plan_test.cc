@@ -106,13 +106,25 @@ TEST(LaunchPlan, ALocalDiscoveryServerStaysOnLoopback) {
   }
 }
 
-// ftc run's default, --discovery auto: a local Discovery Server from 50 followers, simple
-// discovery on loopback below, and never where a server cannot serve (hosts, security, ROS 2).
-TEST(LaunchPlan, AutoDiscoveryTakesAServerFromFiftyFollowers) {
+// ftc run's default, --discovery auto: a local Discovery Server from 52 processes (50 followers
+// one per process), simple discovery on loopback below (agent hosts: a handful of processes),
+// and never where a server cannot serve (hosts, security, ROS 2).
+TEST(LaunchPlan, AutoDiscoveryTakesAServerFromFiftyTwoProcesses) {
   RunOptions o;
   o.discovery = "auto";
   EXPECT_EQ(ResolveDiscovery(o, 49).discovery, "loopback");
   EXPECT_EQ(ResolveDiscovery(o, 50).discovery, "server");
+  RunOptions packed = o;
+  packed.agents_per_process = 25;
+  EXPECT_EQ(ResolveDiscovery(packed, 50).discovery, "loopback");  // 4 processes
+  packed.agents_per_process = 100;
+  EXPECT_EQ(ResolveDiscovery(packed, 200).discovery, "loopback");
+  packed.agents_per_process = 2;
+  EXPECT_EQ(ResolveDiscovery(packed, 99).discovery, "server");    // 2 + ceil(99 / 2) = 52 processes
+  EXPECT_EQ(ResolveDiscovery(packed, 98).discovery, "loopback");  // 51
+  EXPECT_EQ(LocalParticipants(99, 2), 52);
+  EXPECT_EQ(LocalParticipants(98, 2), 51);
+  EXPECT_EQ(LocalParticipants(5, 0), 7);
   RunOptions hosts = o;
   hosts.hosts = "inventory.yaml";
   EXPECT_EQ(ResolveDiscovery(hosts, 200).discovery, "loopback");  // the inventory's dds.discovery decides

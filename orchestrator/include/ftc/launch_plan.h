@@ -49,13 +49,21 @@ struct LaunchPlan {
 /// (docs/dds.md, "Discovery at scale"). Its traffic stays on loopback like the default's.
 Inventory LocalServerInventory(int port);
 
-/// From this many followers on, `--discovery auto` (ftc run's default) takes a local Discovery
-/// Server: measured on 2 cores, N = 50 discovered in 2.7 s through it against 8.8 s with simple
-/// discovery, N = 20 alike (1.6 s against 1.7 s; docs/dds.md, "Discovery at scale").
-constexpr int kServerDiscoveryFrom = 50;
+/// From this many participants (processes) on, `--discovery auto` (ftc run's default) takes a
+/// local Discovery Server: 50 followers, one per process, and the leader and the plant. Simple
+/// discovery grows with the square of the participants, the server with their number. Measured
+/// on 2 cores (bench/discovery_bench.py, docs/dds.md, "Discovery at scale"): 52 processes
+/// discovered in 2.5 s through it against 6.7 s simple, 22 alike (1.4 s against 1.8 s), and
+/// with agent hosts (4 processes) simple discovery is the quicker up to N = 100 (0.85 s against
+/// 2.1 s) and close at N = 200 (2.7 s against 2.2 s).
+constexpr int kServerDiscoveryFrom = 52;
+/// The participants of a local run of n followers, `k` to a process: the leader, the plant and
+/// ceil(n / k) follower processes.
+int LocalParticipants(int n, int k);
 /// `o` with `--discovery auto` decided for n followers: "server" from kServerDiscoveryFrom
-/// followers on when the run is on this machine alone (no --hosts), not secure (a Discovery
-/// Server has no identity) and uses ftc's naming; "loopback" otherwise. Other values unchanged.
+/// participants on (LocalParticipants with o.agents_per_process) when the run is on this
+/// machine alone (no --hosts), not secure (a Discovery Server has no identity) and uses ftc's
+/// naming; "loopback" otherwise. Other values unchanged.
 RunOptions ResolveDiscovery(const RunOptions& o, int n);
 
 /// ROS 2's domain from the value of ROS_DOMAIN_ID (nullptr or empty: 0, ROS 2's default).
