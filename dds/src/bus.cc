@@ -137,10 +137,6 @@ WriterTable Bus::Writers() const {
   return t;
 }
 
-std::vector<std::string> Bus::ExpectWriters(const WriterTable& t) {
-  return ExpectWriters(t, reader_list_);
-}
-
 std::vector<std::string> Bus::ExpectWriters(const WriterTable& t, const std::vector<ReaderBase*>& readers) {
   std::vector<std::string> unnamed;
   std::lock_guard<std::mutex> lock(mutex_);
@@ -153,10 +149,6 @@ std::vector<std::string> Bus::ExpectWriters(const WriterTable& t, const std::vec
     r->ExpectWriter(it->second);
   }
   return unnamed;
-}
-
-std::pair<std::uint64_t, std::string> Bus::Foreign() {
-  return Foreign(reader_list_);
 }
 
 std::pair<std::uint64_t, std::string> Bus::Foreign(const std::vector<ReaderBase*>& readers) {
@@ -409,7 +401,6 @@ void Bus::Shutdown() {
   writers_.clear();
   topics_.clear();
   writer_list_.clear();
-  reader_list_.clear();
 }
 
 ReaderBase::~ReaderBase() {

@@ -408,17 +408,14 @@ class Bus {
   /// none). The hook must outlive Shutdown(); it runs concurrently with the owner's threads.
   void SetDeliveryHook(std::function<void()>* hook) { hook_.store(hook); }
   [[nodiscard]] const BusOptions& options() const { return options_; }
-  /// Every writer made on this bus, by topic (what an agent reports with READY).
+  /// Every writer made on this bus, by topic (tests; an agent reports its own writers with
+  /// READY, NodeRuntime::MakeWriter, since agents may share a bus).
   [[nodiscard]] WriterTable Writers() const;
-  /// Applies a run's writer table to every reader of this bus whose topic it names (START).
-  /// Returns the topics read here that the table does not name.
-  std::vector<std::string> ExpectWriters(const WriterTable& t);
-  /// The same for these readers of this bus only (one agent's, on a bus agents share).
+  /// Applies a run's writer table to these readers of this bus (one agent's: agents may share a
+  /// bus) wherever it names their topic (START). Returns the topics it does not name.
   std::vector<std::string> ExpectWriters(const WriterTable& t, const std::vector<ReaderBase*>& readers);
-  /// Samples dropped as foreign by every reader of this bus so far, and the first of them as
+  /// Samples these readers of this bus dropped as foreign so far, and the first of them as
   /// "GUID on topic" (empty when none). Takes the bus mutex.
-  std::pair<std::uint64_t, std::string> Foreign();
-  /// The same over these readers of this bus only.
   std::pair<std::uint64_t, std::string> Foreign(const std::vector<ReaderBase*>& readers);
   /// Datagrams this participant sent and those of them the network model lost ({0, 0} when
   /// lossless).
@@ -450,7 +447,6 @@ class Bus {
   std::vector<fdds::DataWriter*> writers_;
   std::vector<fdds::DataReader*> readers_;
   std::vector<std::pair<std::string, WriterBase*>> writer_list_;
-  std::vector<ReaderBase*> reader_list_;
   /// Delivers one sample under the mutex and wakes the waiting thread if its predicate now holds.
   template <typename Push>
   void Deliver(Push push, const ReaderBase* from, std::function<void()>* reader_hook);
@@ -537,7 +533,6 @@ std::unique_ptr<Reader<T>> Bus::MakeReader(const std::string& topic, Qos qos, in
   auto r = std::make_unique<Reader<T>>(qos == Qos::kRealtime ? 8 : (qos == Qos::kStatus ? 4096 : 256));
   r->bus_ = this;
   r->topic_ = topic;
-  reader_list_.push_back(r.get());
   r->reader_ = CreateReader(topic, TypeOf<T>::Name(), qos, expected_instances, r.get());
   return r;
 }
