@@ -342,7 +342,7 @@ void LockstepDriver::Resend() {
 void LockstepDriver::Moved() {
   const std::int64_t now = std::chrono::steady_clock::now().time_since_epoch().count();
   const std::int64_t was = moved_ns_.exchange(now);
-  // The shortest of the last kRecentPeriods: a lost sample only ever lengthens a period, so
+  // The shortest of the last recent_ns_.size(): a lost sample only ever lengthens a period, so
   // the shortest is a period as this machine runs them, even when most of them waited for a
   // repair (10 % loss), and it grows when the machine is slow in every period (large N).
   recent_ns_[recent_next_] = now - was;
@@ -464,8 +464,8 @@ int LockstepDriver::Run() {
       rt_.Report(AgentState::kRunning, k - 1, "waiting for " + what + " of period " + std::to_string(k));
       next_report = now + std::chrono::seconds(1);
     }
-    // Where lock-step is repaired by resending: a period that has waited kLockstepResendS
-    // since it last moved (or since the last resend) writes this agent's last samples again.
+    // Where lock-step is repaired by resending: a period that has waited ResendAfter() since
+    // it last moved (or since the last resend) writes this agent's last samples again.
     // Every agent of a stalled run waits, so the writer of the lost sample resends it too.
     if (resends_ && period_.load() == k && clock::now() >= ResendDue()) Resend();
     // Woken by Kick's Notify when the run ends, and by a run-control delivery (STOP); a data

@@ -152,76 +152,6 @@ std::optional<WriterTable> ParseWriterTable(const std::string& text);
 
 class Bus;
 
-/// Type-erased writer side of a topic.
-class WriterBase {
- public:
-  virtual ~WriterBase() = default;
-  [[nodiscard]] int Matched() const;
-  [[nodiscard]] WriterId Id() const;
-  fdds::DataWriter* raw() const { return writer_; }
-  /// From now on the writer keeps its last `depth` samples (0: none), which Resend writes again.
-  virtual void KeepForResend(std::size_t depth) = 0;
-  /// Writes the kept samples again, oldest first (lock-step's own repair where datagrams may be
-  /// lost, LockstepResends: a reader takes a period's sample wherever it is in its queue and
-  /// drops the copies, TakePeriod). Returns how many the middleware took. Not concurrently
-  /// with Write.
-  virtual int Resend() = 0;
-
- protected:
-  fdds::DataWriter* writer_ = nullptr;
-};
-
-template <typename T>
-class Writer : public WriterBase {
- public:
-  explicit Writer(fdds::DataWriter* w) { writer_ = w; }
-  /// Returns false (with the return code in *why) when the middleware refused the sample.
-  bool Write(const T& sample, std::string* why = nullptr) {
-    if (keep_ > 0) Keep(sample);
-    // Fast DDS 2.9's DataWriter::write returns bool: false on a timeout (max_blocking_time) or
-    // a full history.
-    if (writer_->write(const_cast<T*>(&sample))) return true;
-    if (why != nullptr) *why = "the middleware refused the sample (blocked past max_blocking_time or history full)";
-    return false;
-  }
-  void KeepForResend(std::size_t depth) override {
-    keep_ = depth;
-    kept_.clear();
-    kept_.reserve(depth);
-    next_ = 0;
-  }
-  int Resend() override {
-    int sent = 0;
-    // kept_ is a ring once full: next_ is its oldest.
-    for (std::size_t i = 0; i < kept_.size(); ++i) {
-      T& s = kept_[(next_ + i) % kept_.size()];
-      if (writer_->write(&s)) ++sent;
-    }
-    return sent;
-  }
-
- private:
-  void Keep(const T& sample) {
-    if (kept_.size() < keep_) {
-      kept_.push_back(sample);
-      return;
-    }
-    kept_[next_] = sample;
-    next_ = (next_ + 1) % keep_;
-  }
-  std::size_t keep_ = 0;
-  std::vector<T> kept_;
-  std::size_t next_ = 0;
-};
-
-/// A received sample, its source timestamp (ns on the sender's wall clock) and its writer.
-template <typename T>
-struct Received {
-  T sample;
-  std::int64_t source_ns = 0;
-  WriterId writer{};
-};
-
 /// A FIFO of at most `capacity` elements over storage allocated once: pushing into a full ring
 /// overwrites the oldest. Not thread-safe: a Reader guards its ring with the bus mutex.
 template <typename E>
@@ -264,6 +194,62 @@ class Ring {
   std::vector<E> slots_;
   std::size_t head_ = 0;
   std::size_t size_ = 0;
+};
+
+/// Type-erased writer side of a topic.
+class WriterBase {
+ public:
+  virtual ~WriterBase() = default;
+  [[nodiscard]] int Matched() const;
+  [[nodiscard]] WriterId Id() const;
+  fdds::DataWriter* raw() const { return writer_; }
+  /// From now on the writer keeps its last `depth` samples (0: none), which Resend writes again.
+  virtual void KeepForResend(std::size_t depth) = 0;
+  /// Writes the kept samples again, oldest first (lock-step's own repair where datagrams may be
+  /// lost, LockstepResends: a reader takes a period's sample wherever it is in its queue and
+  /// drops the copies, TakePeriod). Returns how many the middleware took. Not concurrently
+  /// with Write.
+  virtual int Resend() = 0;
+
+ protected:
+  fdds::DataWriter* writer_ = nullptr;
+};
+
+template <typename T>
+class Writer : public WriterBase {
+ public:
+  explicit Writer(fdds::DataWriter* w) { writer_ = w; }
+  /// Returns false (with the return code in *why) when the middleware refused the sample.
+  bool Write(const T& sample, std::string* why = nullptr) {
+    if (keep_) kept_.Push(sample);
+    // Fast DDS 2.9's DataWriter::write returns bool: false on a timeout (max_blocking_time) or
+    // a full history.
+    if (writer_->write(const_cast<T*>(&sample))) return true;
+    if (why != nullptr) *why = "the middleware refused the sample (blocked past max_blocking_time or history full)";
+    return false;
+  }
+  void KeepForResend(std::size_t depth) override {
+    keep_ = depth > 0;
+    kept_ = Ring<T>(depth);
+  }
+  int Resend() override {
+    int sent = 0;
+    for (std::size_t i = 0; i < kept_.size(); ++i)  // oldest first
+      if (writer_->write(const_cast<T*>(&kept_[i]))) ++sent;
+    return sent;
+  }
+
+ private:
+  bool keep_ = false;
+  Ring<T> kept_;
+};
+
+/// A received sample, its source timestamp (ns on the sender's wall clock) and its writer.
+template <typename T>
+struct Received {
+  T sample;
+  std::int64_t source_ns = 0;
+  WriterId writer{};
 };
 
 /// Reader side: samples arrive on a Fast DDS thread and wait in the reader's queue until the
