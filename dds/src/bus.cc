@@ -265,6 +265,16 @@ void ApplyDiscovery(fdds::DomainParticipantQos& qos, const BusOptions& o,
   if (!interfaces.empty() && std::find(interfaces.begin(), interfaces.end(), "127.0.0.1") == interfaces.end())
     interfaces.push_back("127.0.0.1");
   qos.transport().use_builtin_transports = false;
+  const bool shm = o.transport == "shm";
+  if (o.transport != "udp" && !shm) throw std::runtime_error("unknown transport '" + o.transport + "' (udp, shm)");
+  if (shm && o.discovery != "loopback" && o.discovery != "server")
+    throw std::runtime_error(
+        "transport shm reaches the processes of one machine only: it needs discovery "
+        "'loopback' or 'server', not '" +
+        o.discovery + "'");
+  if (shm)
+    qos.transport().user_transports.push_back(
+        std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
   qos.transport().user_transports.push_back(udp);
   if (o.discovery == "loopback") {
     // Loopback only: nothing leaves 127.0.0.1, no multicast at all (docs/dds.md).
@@ -272,7 +282,10 @@ void ApplyDiscovery(fdds::DomainParticipantQos& qos, const BusOptions& o,
     builtin.initialPeersList.push_back(ParseLocator("127.0.0.1", 0));
     builtin.metatrafficUnicastLocatorList.push_back(ParseLocator("127.0.0.1", 0));
     builtin.metatrafficMulticastLocatorList.clear();
-    qos.wire_protocol().default_unicast_locator_list.push_back(ParseLocator("127.0.0.1", 0));
+    // With shared memory, Fast DDS makes the data locators itself, one per transport (a segment
+    // port and UDP on the whitelisted 127.0.0.1), and sends to a peer of this machine through
+    // the segment.
+    if (!shm) qos.wire_protocol().default_unicast_locator_list.push_back(ParseLocator("127.0.0.1", 0));
     return;
   }
   for (const auto& i : interfaces) udp->interfaceWhiteList.push_back(i);
@@ -344,12 +357,16 @@ Bus::Bus(const BusOptions& o) : options_(o) {
     if (!o.network.Ideal())
       throw std::runtime_error("--network models ftc's own UDP transport, but the XML profile (" + ProfilesFile() +
                                ") sets the transports or the discovery protocol");
-    if (!o.interfaces.empty() || o.discovery != "loopback")
+    if (!o.interfaces.empty() || o.discovery != "loopback" || o.transport != "udp")
       spdlog::warn(
-          "{}: the XML profile {} chooses transports and discovery: --discovery {} and --interface are not "
-          "applied",
-          o.name, ProfilesFile(), o.discovery);
+          "{}: the XML profile {} chooses transports and discovery: --discovery {}, --transport {} and --interface "
+          "are not applied",
+          o.name, ProfilesFile(), o.discovery, o.transport);
   } else {
+    if (o.transport == "shm" && !o.network.Ideal())
+      throw std::runtime_error(
+          "--network models ftc's UDP transport, and shared memory would carry the data past "
+          "it: use transport udp with --network");
     ApplyDiscovery(qos, o, udp);
   }
   if (!o.network.Ideal()) {

@@ -109,6 +109,10 @@ void AddNodeOptions(CLI::App& app, NodeOptions& o) {
          "--network", [&o](const std::string& spec) { o.bus.network = ParseLinkModel(spec); },
          "network model: loss=FRACTION,seed=N (datagrams lost on send; docs/dds.md)")
       ->check(NetworkSpec());
+  app.add_option("--transport", o.bus.transport,
+                 "udp | shm: shared memory carries the data between the processes of this machine (UDP on "
+                 "127.0.0.1 beside it); needs --discovery loopback or server")
+      ->check(CLI::IsMember({"udp", "shm"}));
   app.add_option("--naming", o.bus.naming, "ftc | ros2: DDS topic and type names (ROS 2's: rt/ftc/..., no partition)")
       ->check(CLI::IsMember({"ftc", "ros2"}));
   app.add_option("--secure", o.bus.security_dir,

@@ -109,6 +109,14 @@ RunOptions ResolveDiscovery(const RunOptions& o, int n) {
   return r;
 }
 
+RunOptions ResolveTransport(const RunOptions& o, const char* profiles_file) {
+  RunOptions r = o;
+  if (r.transport != "auto") return r;
+  const bool profile = profiles_file != nullptr && *profiles_file != '\0';
+  r.transport = r.hosts.empty() && r.network.empty() && r.secure_dir.empty() && !profile ? "shm" : "udp";
+  return r;
+}
+
 int LocalParticipants(int n, int k) {
   const int per = std::max(1, k);
   return 2 + (n + per - 1) / per;
@@ -193,6 +201,7 @@ std::vector<std::string> ProcessArgv(std::vector<std::string> argv, const HostSp
   if (Naming(o, inv) != "ftc") argv.insert(argv.end(), {"--naming", Naming(o, inv)});
   if (!control_writer.empty()) argv.insert(argv.end(), {"--control-writer", control_writer});
   if (!o.network.empty()) argv.insert(argv.end(), {"--network", o.network});
+  if (o.transport != "udp") argv.insert(argv.end(), {"--transport", o.transport});
   if (const std::string sd = SecureDir(o, inv); !sd.empty()) {
     // An ssh host holds its own copy (ftc security init --inventory: DIR/hosts/HOST/).
     argv.insert(argv.end(), {"--secure", ssh && !host->security_dir.empty() ? host->security_dir : sd});

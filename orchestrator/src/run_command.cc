@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -25,6 +26,7 @@
 #include "ftc/cli_common.h"
 #include "ftc/dds/bus.h"
 #include "ftc/dds/node.h"
+#include "ftc/dds/shm_files.h"
 #include "ftc/dds/translate.h"
 #include "ftc/design.h"
 #include "ftc/graph.h"
@@ -55,6 +57,11 @@ void AddRunOptions(CLI::App* app, RunOptions& o) {
                       " processes, else loopback) | loopback | multicast | server (a Discovery Server ftc starts on "
                       "127.0.0.1; docs/dds.md)")
       ->check(CLI::IsMember({"auto", "loopback", "multicast", "server"}));
+  o.transport = "auto";  // ResolveTransport: shared memory where every process is on this machine
+  app->add_option("--transport", o.transport,
+                  "auto (default: shm when every process runs on this machine, without --network, --secure or "
+                  "an XML profile; else udp) | udp | shm (shared memory between the processes; docs/dds.md)")
+      ->check(CLI::IsMember({"auto", "udp", "shm"}));
   app->add_option("--heartbeat-period", o.heartbeat_period_s,
                   "reliable writers' heartbeat [s]: how fast a lost sample is repaired (default 0.1 on "
                   "loopback, 0.02 on a network)")
@@ -196,6 +203,7 @@ void WriteRunJson(const std::string& dir, const LaunchPlan& plan, const RunOptio
   nlohmann::json run{{"domain", plan.domain},
                      {"partition", plan.partition},
                      {"discovery", plan.discovery},
+                     {"transport", o.transport},
                      {"secure", !plan.orchestrator_bus.security_dir.empty()},
                      {"mode", o.mode},
                      {"orchestrator_pid", ::getpid()}};
@@ -236,6 +244,24 @@ void HandleLosses(const RunMonitor& monitor, std::size_t* handled, ProcessGroup&
   } catch (const std::exception& e) {
     Logf(Level::kError, "ftc run: %s\n", e.what());  // the summary still lists them
   }
+}
+
+/// Removes the /dev/shm files of dead processes (shm_files.h): those of children killed by a
+/// signal, or of a run whose orchestrator was killed before this one. `until_clean`: a file too
+/// young to judge (its owner may be creating it) is judged again once old enough.
+void SweepShm(const char* when, bool until_clean) {
+  constexpr double kMinAgeS = 2.0;  // far above the microseconds between creating and locking
+  bus::ShmSweep sweep = bus::RemoveDeadShmFiles("/dev/shm", kMinAgeS);
+  if (until_clean && sweep.young > 0) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(kMinAgeS + 0.1));
+    const bus::ShmSweep again = bus::RemoveDeadShmFiles("/dev/shm", kMinAgeS);
+    sweep.segments_removed += again.segments_removed;
+    sweep.ports_removed += again.ports_removed;
+    sweep.errors.insert(sweep.errors.end(), again.errors.begin(), again.errors.end());
+  }
+  if (const std::string what = bus::Describe(sweep); !what.empty())
+    Logf(Level::kInfo, "ftc run: removed %s of dead processes from /dev/shm (%s)", what.c_str(), when);
+  for (const auto& e : sweep.errors) Logf(Level::kWarn, "ftc run: cannot remove %s", e.c_str());
 }
 
 /// Adds an agent's writers (its READY) to the run's table; a malformed list, or a topic that
@@ -288,6 +314,7 @@ Supervised Supervise(RunMonitor& monitor, StatusGate& gate, bus::Bus& bus, bus::
     }
     for (std::size_t idx : group.Reap()) {
       const ChildProcess& c = group.children()[idx];
+      if (c.signal != 0) SweepShm("after a child was killed", false);
       // A host's exit is each of its agents' (those done by then stay done).
       const bool host = c.name != AgentName(plan.hosted[idx].front(), n);  // an ftc-agents process
       for (int agent : plan.hosted[idx]) monitor.OnExit(agent, c.pid, c.ExitDescription(), host ? c.name : "");
@@ -350,7 +377,8 @@ std::vector<ProcessFacts> FactsOf(const RunMonitor& monitor, ProcessGroup& group
 
 int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const RunOptions& given,
                    std::string* used_dir) {
-  const RunOptions o = ResolveDiscovery(given, input.n());
+  const RunOptions o =
+      ResolveTransport(ResolveDiscovery(given, input.n()), std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE"));
   if (given.discovery == "auto" && o.discovery == "server")
     Logf(Level::kInfo,
          "ftc run: %d followers: discovery through a Discovery Server on 127.0.0.1 (--discovery auto; "
@@ -361,6 +389,15 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   if (auto errors = ValidateScenario(s); !errors.empty()) throw ScenarioError(errors);
   {
     std::vector<std::string> errors;  // options that this scenario cannot take
+    if (o.transport == "shm" && !o.hosts.empty())
+      errors.push_back("--transport shm with --hosts " + o.hosts +
+                       ": shared memory reaches the processes of one machine only (--transport udp)");
+    if (o.transport == "shm" && !o.network.empty())
+      errors.push_back("--transport shm with --network " + o.network +
+                       ": the link model drops and delays UDP datagrams, and shared memory would carry the data "
+                       "past it (--transport udp)");
+    if (o.transport == "shm" && o.discovery == "multicast")
+      errors.push_back("--transport shm with --discovery multicast: shared memory needs discovery loopback or server");
     if (o.on_agent_loss == "continue" && s.dimension() > 1)
       errors.push_back("dimension " + std::to_string(s.dimension()) +
                        ": --on-agent-loss continue runs agents on a line only so far (docs/dimensions.md)");
@@ -457,6 +494,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
       throw std::runtime_error("cannot find the agent executable " + p.executable + " (--bin-dir)");
   }
   // 2. Start and supervise.
+  SweepShm("left by an earlier run that was killed", false);
   if (inv != nullptr) PrepareRemoteHosts(*inv, dir);
   ProcessGroup group;
   const auto t_launch = Clock::now();
@@ -518,6 +556,9 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   group.Reap();
   infra.TerminateAll(3.0, SIGINT);  // fast-discovery-server removes its /dev/shm segments on SIGINT only
   busy.Shutdown();                  // before `status` and `control` go out of scope
+  const bool killed = std::any_of(group.children().begin(), group.children().end(),
+                                  [](const ChildProcess& c) { return c.signal != 0; });
+  SweepShm("after the run", killed);
   // 3. Collect.
   if (inv != nullptr) CollectRemoteRecords(*inv, dir);
   std::vector<int> lost;
@@ -543,6 +584,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   facts.domain = domain;
   facts.partition = partition;
   facts.discovery = plan.discovery;
+  facts.transport = o.transport;
   facts.hosts = o.hosts;
   facts.security = secure;
   facts.discovery_seconds = monitor.discovery_seconds();

@@ -198,6 +198,7 @@ nlohmann::json AddDistributedFacts(nlohmann::json summary, const DistributedFact
       {"domain", f.domain},
       {"partition", f.partition},
       {"discovery", f.discovery},
+      {"transport", f.transport},
       {"hosts", f.hosts},
       {"security", f.security.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.security)},
       {"discovery_seconds", f.discovery_seconds},

@@ -145,6 +145,19 @@ class Cli(unittest.TestCase):
             self.assertNotIn(flag + ": " + flag, r.stderr)  # the flag is named once
             self.assertLess(len(r.stderr), 200, r.stderr)  # one line, not the range of a double
 
+    def test_shared_memory_where_it_cannot_reach_is_refused(self):
+        inv = os.path.join(tmpdir("inv"), "hosts.yaml")
+        with open(inv, "w") as f:
+            f.write("hosts:\n  - name: a\n    address: 127.0.0.1\n")
+        for args, expect in [(["--network", "loss=0.01"], "--transport shm with --network loss=0.01: the link model "
+                              "drops and delays UDP datagrams"),
+                             (["--hosts", inv], "--transport shm with --hosts " + inv + ": shared memory reaches the "
+                              "processes of one machine only"),
+                             (["--discovery", "multicast"], "--transport shm with --discovery multicast")]:
+            r = run([FTC, "run", "--transport", "shm", "--out", tmpdir("shm")] + args)
+            self.assertEqual(r.returncode, 2, args)  # invalid input, before any process starts
+            self.assertIn(expect, r.stderr, args)
+
     def test_mute_estimate_is_checked_before_anything_starts(self):
         # Each refused with the reason, exit 2, and no process started (no records written).
         for args, expect in [

@@ -8,7 +8,7 @@ import subprocess
 import time
 import unittest
 
-from ftc_it import BIN, FtcRun, assert_all_gone, main, read_file, recorded_periods, shm_entries, tmpdir
+from ftc_it import BIN, FtcRun, alive, assert_all_gone, main, read_file, recorded_periods, shm_entries, tmpdir, wait_for
 
 LONG = ["--duration", "2"]  # 200000 periods: far longer than any of these tests
 
@@ -50,6 +50,26 @@ class Failures(unittest.TestCase):
         s = self.check_partial(r, ["follower-3", "killed by signal 9"])
         self.assertGreater(s["periods_recorded"], 150)
         assert_all_gone(self, pids)
+
+    def test_the_next_run_removes_what_a_killed_run_left_in_shared_memory(self):
+        # SIGKILL of the orchestrator and of every agent: nobody deletes a participant, so their
+        # shared-memory segments and ports stay in /dev/shm. The next ftc run finds them dead
+        # (no process holds their locks or maps them) and removes them before it starts.
+        r = FtcRun(LONG)
+        pids = r.pids()
+        r.wait_running(200)
+        for pid in [r.proc.pid] + list(pids.values()):
+            os.kill(pid, signal.SIGKILL)
+        r.proc.communicate()
+        wait_for(lambda: not any(alive(p) for p in pids.values()), 30, "the killed agents to be reaped")
+        left = {e for e in shm_entries() - self.shm_before if "fastrtps_" in e}
+        self.assertTrue(left, "a killed run with shared memory leaves segments")
+        time.sleep(2.1)  # older than the age below which a sweep leaves a file alone
+        nxt = FtcRun(["--duration", "0.01"])
+        self.assertEqual(nxt.wait(120), 0, nxt.stderr)
+        self.assertRegex(nxt.stderr, r"removed \d+ segments? and \d+ ports? of dead processes from /dev/shm "
+                                     r"\(left by an earlier run that was killed\)")
+        self.assertEqual({e for e in left if os.path.exists("/dev/shm/" + e)}, set())
 
     def test_hung_follower(self):
         r = FtcRun(LONG + ["--stall-timeout", "3"])

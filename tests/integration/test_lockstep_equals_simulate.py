@@ -2,6 +2,7 @@
 trajectory.csv to the last bit (17 significant digits, byte-equal files) and the same metrics,
 with N + 2 agent processes, each follower subscribed only to its neighbours' topics."""
 import os
+import time
 import re
 import unittest
 
@@ -104,6 +105,29 @@ class LockstepEqualsSimulate(unittest.TestCase):
         expected = {1: "ftc/est/3 ftc/est/4 ftc/est/5 ftc/plant/1 ftc/leader", 2: "ftc/est/5 ftc/plant/2 ftc/leader",
                     3: "ftc/est/1 ftc/plant/3", 4: "ftc/est/1 ftc/plant/4", 5: "ftc/est/1 ftc/est/2 ftc/plant/5"}
         self.assert_subscriptions(lock, expected)
+
+    def test_shared_memory_by_default_and_udp_on_request(self):
+        # A run whose processes all share this machine sends its data through Fast DDS's
+        # shared-memory transport (segments in /dev/shm while it runs, none after); --transport
+        # udp keeps UDP alone (no segment at all). Both are simulate's, bit for bit.
+        for transport, want_segments in (("auto", True), ("udp", False)):
+            shm_before = shm_entries()
+            seen = set()
+            d = tmpdir("eq")
+            sim_out = os.path.join(d, "simulate")
+            r = run([FTC, "simulate", "--duration", "0.3", "--out", sim_out, "--quiet"])
+            self.assertEqual(r.returncode, 0, r.stderr)
+            lock = FtcRun(["--duration", "0.3", "--transport", transport], os.path.join(d, "lockstep"))
+            lock.pids()
+            while lock.proc.poll() is None:
+                seen |= {e for e in shm_entries() - shm_before if e.startswith("fastrtps_")}
+                time.sleep(0.05)
+            self.assertEqual(lock.wait(), 0, lock.stderr)
+            self.assertEqual(read_file(os.path.join(sim_out, "trajectory.csv")),
+                             read_file(os.path.join(lock.out, "trajectory.csv")), transport)
+            self.assertEqual(lock.summary()["distributed"]["transport"], "shm" if want_segments else "udp")
+            self.assertEqual(bool(seen), want_segments, "%s: /dev/shm entries during the run: %s" % (transport, seen))
+            self.assertEqual(shm_entries() - shm_before, set(), transport)
 
     def test_through_a_local_discovery_server(self):
         # `--discovery server`: ftc starts a Discovery Server on 127.0.0.1 (a free port), the agents

@@ -65,6 +65,12 @@ int LocalParticipants(int n, int k);
 /// machine alone (no --hosts), not secure (a Discovery Server has no identity) and uses ftc's
 /// naming; "loopback" otherwise. Other values unchanged.
 RunOptions ResolveDiscovery(const RunOptions& o, int n);
+/// `o` with `--transport auto` decided: "shm" (shared memory between the processes, UDP on
+/// 127.0.0.1 for discovery) when every process runs on this machine (no --hosts), no --network
+/// model drops datagrams (it models UDP), the run is not secure and no Fast DDS XML profile
+/// (`profiles_file`, FASTRTPS_DEFAULT_PROFILES_FILE) chooses the transports; "udp" otherwise.
+/// Measured in docs/dds.md, "Shared memory". Other values unchanged.
+RunOptions ResolveTransport(const RunOptions& o, const char* profiles_file);
 
 /// ROS 2's domain from the value of ROS_DOMAIN_ID (nullptr or empty: 0, ROS 2's default).
 /// Throws std::invalid_argument naming the variable when it is no integer in 0..232.

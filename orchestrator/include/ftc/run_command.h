@@ -22,6 +22,8 @@ struct RunOptions {
   double stale_after_s = 0.05;      ///< realtime: a sample older than this is missing (not used) [s]
   int domain = -1;                  ///< DDS domain; -1 = derived from the orchestrator's pid
   std::string discovery = "loopback";
+  /// auto (ResolveTransport) | udp | shm (BusOptions::transport): what carries the agents' data.
+  std::string transport = "udp";
   double discovery_timeout_s = 30.0;
   double stall_timeout_s = 20.0;  ///< no agent progresses this long => hung, stop the run
   std::string bin_dir;            ///< where ftc-leader/-follower/-plant are; default: beside ftc

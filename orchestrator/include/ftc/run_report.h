@@ -36,6 +36,7 @@ struct DistributedFacts {
   int domain = 0;
   std::string partition;
   std::string discovery;
+  std::string transport;  ///< what carried the agents' data: "shm" or "udp" (BusOptions::transport)
   std::string hosts;     ///< the inventory file, or empty
   std::string security;  ///< the DDS Security directory of a secure run, or empty
   double discovery_seconds = 0.0;

@@ -62,6 +62,11 @@ struct BusOptions {
   std::vector<std::string> interfaces;     ///< UDP whitelist; empty = every interface
   std::vector<std::string> initial_peers;  ///< ADDR or ADDR:PORT
   std::string discovery_server;
+  /// "udp": UDPv4 only (the default). "shm": Fast DDS's shared-memory transport carries the
+  /// data between the processes of this machine, beside UDP on 127.0.0.1 for discovery and for
+  /// peers without shared memory; needs "loopback" or "server" discovery. Its segments live in
+  /// /dev/shm; RemoveDeadShmFiles (shm_files.h) removes those of killed processes.
+  std::string transport = "udp";
   int max_participants = 32;  ///< participants per host to probe on unicast discovery
   std::string name = "ftc";
   /// Reliable writers' heartbeat period [s], which bounds how long a lost sample waits for its
