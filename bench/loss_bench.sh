@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Lock-step under datagram loss (`ftc run --network loss=P`, the lossy transport; docs/dds.md,
 # "Loss"): periods/s of the paper's example, the configurations alternated round by round.
-#   lossless: no model (loopback: heartbeat 0.1 s, nothing is ever lost);
+#   lossless: no model, over UDP as the others (--transport udp; loopback: heartbeat 0.1 s,
+#             nothing is ever lost);
 #   repair:   a model that loses nothing (loss=1e-12) but switches lock-step to best effort and
 #             the agents' own resends (a period that waits 0.5 ms writes its last samples
 #             again), i.e. what a real network costs when nothing is lost;
@@ -16,7 +17,7 @@ echo "== Lock-step under loss: paper example, 3001 periods, loopback, $rounds ro
 for r in $(seq 1 "$rounds"); do
   for cfg in lossless repair 0.01 0.05 0.1; do
     args=()
-    case $cfg in lossless) ;; repair) args=(--network loss=1e-12) ;; *) args=(--network "loss=$cfg,seed=$r") ;; esac
+    case $cfg in lossless) args=(--transport udp) ;; repair) args=(--network loss=1e-12) ;; *) args=(--network "loss=$cfg,seed=$r") ;; esac
     out="$tmp/$cfg-$r"
     "$BIN/ftc" run --duration 0.03 --out "$out" --no-progress "${args[@]}" >/dev/null 2>&1 || true
     python3 -c "

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Lock-step under Fast DDS XML profiles (docs/dds.md, "XML profiles"): periods/s and discovery
-# time of the paper's example with ftc's own transport (UDP on 127.0.0.1) against
+# time of the paper's example with ftc's UDP transport (--transport udp, 127.0.0.1) against
 # deploy/profiles/shm.xml (shared memory, UDP on 127.0.0.1 for discovery), rounds alternated.
 # Everything stays on this machine: both configurations whitelist 127.0.0.1 only.
 # Usage: bench/profile_bench.sh BIN_DIR [ROUNDS]
@@ -19,7 +19,7 @@ for r in $(seq 1 "$rounds"); do
       FASTRTPS_DEFAULT_PROFILES_FILE="$here/../deploy/profiles/shm.xml" \
         "$BIN/ftc" run --duration 0.05 --out "$out" --no-progress --quiet >/dev/null 2>&1 || true
     else
-      "$BIN/ftc" run --duration 0.05 --out "$out" --no-progress --quiet >/dev/null 2>&1 || true
+      "$BIN/ftc" run --transport udp --duration 0.05 --out "$out" --no-progress --quiet >/dev/null 2>&1 || true
     fi
     python3 -c "
 import json

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Prints ftc's benchmark figures on this machine.
-# Usage: bench/run_benchmarks.sh [sim|lockstep|loss|profiles|realtime|dimensions|scale|rt-hosts|security|all]
+# Usage: bench/run_benchmarks.sh [sim|lockstep|loss|profiles|transport|realtime|dimensions|scale|rt-hosts|security|all]
 # Everything runs on loopback. Figures of one invocation are measured side by side.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -57,6 +57,11 @@ fi
 
 if [ "$what" = profiles ] || [ "$what" = all ]; then
   bench/profile_bench.sh "$BIN"
+  echo
+fi
+
+if [ "$what" = transport ] || [ "$what" = all ]; then
+  bench/transport_bench.sh "$BIN"
   echo
 fi
 

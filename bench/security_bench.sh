@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The cost of DDS Security (docs/security.md): lock-step periods/s and discovery time of the
 # paper's example, plain and with `--secure` (PKI-DH, access control, AES-GCM on payloads and
-# whole RTPS messages), alternated run by run so that both see the same machine.
+# whole RTPS messages), alternated run by run so that both see the same machine. Both over UDP
+# (a secure run is udp under --transport auto), so that the difference is security's alone.
 # Usage: bench/security_bench.sh BIN_DIR [ROUNDS]
 set -euo pipefail
 BIN=$1
@@ -13,7 +14,7 @@ echo "== DDS Security: lock-step, paper example, 10001 periods, loopback; altern
 printf "%-8s %-8s %12s %14s\n" round mode periods/s "discovery [s]"
 for r in $(seq 1 "$rounds"); do
   for mode in plain secure; do
-    extra=()
+    extra=(--transport udp)
     [ "$mode" = secure ] && extra=(--secure "$tmp/keys")
     out="$tmp/$mode-$r"
     "$BIN/ftc" run --duration 0.1 --out "$out" --no-progress "${extra[@]}" >/dev/null 2>&1 || true

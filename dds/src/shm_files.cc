@@ -124,7 +124,10 @@ ShmSweep RemoveDeadShmFiles(const std::string& dir, double min_age_s) {
     const std::string base = port ? name : mutex ? m[1].str() : "";
     if (base.empty() || names.count(base + "_el") != 0 || names.count(base + "_sl") != 0) continue;
     if (mutex && names.count(base) != 0) continue;  // removed with its port
-    if (old_enough(dir + "/" + name)) orphans.push_back(name);
+    if (old_enough(dir + "/" + name))
+      orphans.push_back(name);
+    else
+      ++sweep.young;
   }
   if (orphans.empty()) return sweep;
   const std::set<std::string> mapped = MappedFiles();

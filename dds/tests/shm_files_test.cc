@@ -99,13 +99,16 @@ TEST_F(ShmDir, LeavesAnUnlockedLockFileYoungerThanTheMinimumAge) {
   // Its owner may be between creating the lock file and locking it.
   Touch("fastrtps_0123456789abcdef", 0);
   Touch("fastrtps_0123456789abcdef_el", 0);
+  Touch("fastrtps_port7413", 0);  // a port whose listener is still creating its lock file
   const ShmSweep sweep = RemoveDeadShmFiles(dir_, 2.0);
-  EXPECT_EQ(sweep.segments_removed, 0);
-  EXPECT_EQ(sweep.young, 1);
-  EXPECT_EQ(Left().size(), 2U);
+  EXPECT_EQ(sweep.segments_removed + sweep.ports_removed, 0);
+  EXPECT_EQ(sweep.young, 2);  // ftc run judges them again once they are old enough
+  EXPECT_EQ(Left().size(), 3U);
   EXPECT_EQ(Describe(sweep), "");
   // Once old enough, it is a dead owner's.
-  EXPECT_EQ(RemoveDeadShmFiles(dir_, 0.0).segments_removed, 1);
+  const ShmSweep later = RemoveDeadShmFiles(dir_, 0.0);
+  EXPECT_EQ(later.segments_removed, 1);
+  EXPECT_EQ(later.ports_removed, 1);
   EXPECT_TRUE(Left().empty());
 }
 

@@ -113,7 +113,9 @@ RunOptions ResolveTransport(const RunOptions& o, const char* profiles_file) {
   RunOptions r = o;
   if (r.transport != "auto") return r;
   const bool profile = profiles_file != nullptr && *profiles_file != '\0';
-  r.transport = r.hosts.empty() && r.network.empty() && r.secure_dir.empty() && !profile ? "shm" : "udp";
+  // Real time keeps UDP: see the header.
+  r.transport =
+      r.mode == "lockstep" && r.hosts.empty() && r.network.empty() && r.secure_dir.empty() && !profile ? "shm" : "udp";
   return r;
 }
 

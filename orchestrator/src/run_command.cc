@@ -58,9 +58,10 @@ void AddRunOptions(CLI::App* app, RunOptions& o) {
                       "127.0.0.1; docs/dds.md)")
       ->check(CLI::IsMember({"auto", "loopback", "multicast", "server"}));
   o.transport = "auto";  // ResolveTransport: shared memory where every process is on this machine
-  app->add_option("--transport", o.transport,
-                  "auto (default: shm when every process runs on this machine, without --network, --secure or "
-                  "an XML profile; else udp) | udp | shm (shared memory between the processes; docs/dds.md)")
+  app->add_option(
+         "--transport", o.transport,
+         "auto (default: shm for lock-step with every process on this machine, without --network, "
+         "--secure or an XML profile; else udp) | udp | shm (shared memory between the processes; docs/dds.md)")
       ->check(CLI::IsMember({"auto", "udp", "shm"}));
   app->add_option("--heartbeat-period", o.heartbeat_period_s,
                   "reliable writers' heartbeat [s]: how fast a lost sample is repaired (default 0.1 on "

@@ -106,6 +106,30 @@ TEST(LaunchPlan, ALocalDiscoveryServerStaysOnLoopback) {
   }
 }
 
+// ftc run's default, --transport auto: shared memory for lock-step on this machine alone; UDP
+// where shared memory cannot reach (hosts), would bypass the link model (--network), is not
+// what a secure run or a user's XML profile chose, or costs real time its first periods.
+TEST(LaunchPlan, AutoTransportIsSharedMemoryForLockstepOnThisMachineOnly) {
+  RunOptions o;
+  o.transport = "auto";
+  EXPECT_EQ(ResolveTransport(o, nullptr).transport, "shm");
+  EXPECT_EQ(ResolveTransport(o, "").transport, "shm");  // FASTRTPS_DEFAULT_PROFILES_FILE= (empty)
+  EXPECT_EQ(ResolveTransport(o, "udp-only.xml").transport, "udp");
+  for (auto change : std::vector<void (*)(RunOptions&)>{
+           [](RunOptions& r) { r.mode = "realtime"; }, [](RunOptions& r) { r.hosts = "inventory.yaml"; },
+           [](RunOptions& r) { r.network = "loss=0.01"; }, [](RunOptions& r) { r.secure_dir = "sec"; }}) {
+    RunOptions r = o;
+    change(r);
+    EXPECT_EQ(ResolveTransport(r, nullptr).transport, "udp");
+  }
+  RunOptions given = o;
+  given.transport = "udp";
+  EXPECT_EQ(ResolveTransport(given, nullptr).transport, "udp");  // a given transport is kept
+  given.transport = "shm";
+  given.mode = "realtime";
+  EXPECT_EQ(ResolveTransport(given, nullptr).transport, "shm");
+}
+
 // ftc run's default, --discovery auto: a local Discovery Server from 52 processes (50 followers
 // one per process), simple discovery on loopback below (agent hosts: a handful of processes),
 // and never where a server cannot serve (hosts, security, ROS 2).

@@ -66,10 +66,12 @@ int LocalParticipants(int n, int k);
 /// naming; "loopback" otherwise. Other values unchanged.
 RunOptions ResolveDiscovery(const RunOptions& o, int n);
 /// `o` with `--transport auto` decided: "shm" (shared memory between the processes, UDP on
-/// 127.0.0.1 for discovery) when every process runs on this machine (no --hosts), no --network
-/// model drops datagrams (it models UDP), the run is not secure and no Fast DDS XML profile
-/// (`profiles_file`, FASTRTPS_DEFAULT_PROFILES_FILE) chooses the transports; "udp" otherwise.
-/// Measured in docs/dds.md, "Shared memory". Other values unchanged.
+/// 127.0.0.1 for discovery) for a lock-step run whose processes all run on this machine (no
+/// --hosts), with no --network model (it models UDP), not secure, and with no Fast DDS XML
+/// profile (`profiles_file`, FASTRTPS_DEFAULT_PROFILES_FILE) choosing the transports; "udp"
+/// otherwise. Real time keeps UDP: with locked memory (--realtime-priority) each first sample
+/// from a peer maps and faults in that peer's segment, and the first 6 to 13 periods went
+/// without inputs. Measured in docs/dds.md, "Shared memory". Other values unchanged.
 RunOptions ResolveTransport(const RunOptions& o, const char* profiles_file);
 
 /// ROS 2's domain from the value of ROS_DOMAIN_ID (nullptr or empty: 0, ROS 2's default).

@@ -37,8 +37,8 @@ struct DistributedFacts {
   std::string partition;
   std::string discovery;
   std::string transport;  ///< what carried the agents' data: "shm" or "udp" (BusOptions::transport)
-  std::string hosts;     ///< the inventory file, or empty
-  std::string security;  ///< the DDS Security directory of a secure run, or empty
+  std::string hosts;      ///< the inventory file, or empty
+  std::string security;   ///< the DDS Security directory of a secure run, or empty
   double discovery_seconds = 0.0;
   double run_seconds = 0.0;
   long long periods = 0;

@@ -19,7 +19,7 @@ struct ShmSweep {
   int segments_removed = 0;         ///< participant segments of dead processes (2 files each)
   int ports_removed = 0;            ///< ports of dead processes (3 files each)
   int in_use = 0;                   ///< segments and ports whose owner lives (left alone)
-  int young = 0;                    ///< unlocked, but younger than the minimum age (left alone)
+  int young = 0;                    ///< unlocked or lockless, but younger than the minimum age (left alone)
   std::vector<std::string> errors;  ///< "FILE: reason" for each file that could not be removed
 };
 
