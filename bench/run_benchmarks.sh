@@ -24,28 +24,36 @@ if [ "$what" = lockstep ] || [ "$what" = all ]; then
   echo "   ring(N+2): as many processes as lock-step (N followers, leader, plant)."
   echo "   Lock-step uses the implicit scheme (Euler diverges on the N = 20 ring at dt = 1e-5; the"
   echo "   rate does not depend on the scheme) and counts only complete runs."
-  printf "%-4s %8s %10s %12s %12s %12s %10s %10s %12s\n" N periods "ring(N)" "ring(N) fdds" "ring(N+2)" "lock-step" \
-    "vs ring" "vs fdds" "vs ring(N+2)"
+  echo "   lock-step: over UDP as the rings (--transport udp); lock-step shm: shared memory, ftc run's"
+  echo "   default for lock-step on one machine (docs/dds.md, \"Shared memory\")."
+  printf "%-4s %8s %10s %12s %12s %10s %10s %8s %8s %12s %9s\n" N periods "ring(N)" "ring(N) fdds" "ring(N+2)" \
+    "lock-step" "shm" "vs ring" "vs fdds" "vs ring(N+2)" "shm/ring"
+  rate_of() {
+    python3 - "$1" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+print("failed" if s.get("partial", True) else "%.1f" % s["distributed"]["periods_per_second"])
+PY
+  }
   for n in 5 10 20; do
     case $n in 5) periods=10000 ;; 10) periods=6000 ;; *) periods=3000 ;; esac
     ring=$("$BIN/ftc-bench-ring" "$n" 5000)
     raw=$("$BIN/ftc-bench-ring" "$n" 5000 --fastdds-timing)
     ring2=$("$BIN/ftc-bench-ring" "$((n + 2))" 5000)
     python3 bench/make_scenario.py "$n" "$(python3 -c "print($periods * 1e-5)")" > "$tmp/ring-$n.yaml"
-    "$BIN/ftc" run "$tmp/ring-$n.yaml" --mode lockstep --scheme implicit --out "$tmp/run-$n" --no-progress >/dev/null 2>&1 || true
-    lock=$(python3 - "$tmp/run-$n/summary.json" <<'PY'
-import json, sys
-s = json.load(open(sys.argv[1]))
-print("failed" if s.get("partial", True) else "%.1f" % s["distributed"]["periods_per_second"])
-PY
-)
-    if [ "$lock" = failed ]; then
-      printf "%-4s %8s %10s %12s %12s %12s\n" "$n" "$periods" "$ring" "$raw" "$ring2" "incomplete"
+    for t in udp shm; do
+      "$BIN/ftc" run "$tmp/ring-$n.yaml" --mode lockstep --scheme implicit --transport "$t" --out "$tmp/run-$n-$t" \
+        --no-progress >/dev/null 2>&1 || true
+    done
+    lock=$(rate_of "$tmp/run-$n-udp/summary.json")
+    shm=$(rate_of "$tmp/run-$n-shm/summary.json")
+    if [ "$lock" = failed ] || [ "$shm" = failed ]; then
+      printf "%-4s %8s %10s %12s %12s %10s %10s\n" "$n" "$periods" "$ring" "$raw" "$ring2" "$lock" "$shm"
       continue
     fi
     ratio() { python3 -c "print('%.2f' % ($1 / $2))"; }
-    printf "%-4s %8s %10s %12s %12s %12s %10s %10s %12s\n" "$n" "$periods" "$ring" "$raw" "$ring2" "$lock" \
-      "$(ratio "$lock" "$ring")" "$(ratio "$lock" "$raw")" "$(ratio "$lock" "$ring2")"
+    printf "%-4s %8s %10s %12s %12s %10s %10s %8s %8s %12s %9s\n" "$n" "$periods" "$ring" "$raw" "$ring2" "$lock" \
+      "$shm" "$(ratio "$lock" "$ring")" "$(ratio "$lock" "$raw")" "$(ratio "$lock" "$ring2")" "$(ratio "$shm" "$ring")"
   done
   echo
 fi
