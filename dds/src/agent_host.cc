@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "ftc/dds/nodes.h"
+#include "ftc/dds/serve_period.h"
 
 namespace ftc::bus {
 
@@ -117,60 +118,9 @@ int RunOne(Hosted& h, bool realtime) {
   }
 }
 
-/// Period k of a host's followers `pending` (indices into `followers`): whichever is due (its
-/// deadline passed) and ready (every input there) or out of time (its window ended) is
-/// stepped, in order of index; otherwise the thread sleeps until one becomes ready or the next
-/// deadline or window end. So a follower whose inputs are late holds back no other; each one's
-/// lateness is counted from its deadline to when the loop first found it due, its wait from
-/// then to its step. `ended(f, code)` when a follower's loop ends.
-template <typename Ended>
-void ServePeriod(const std::vector<FollowerNode*>& followers, std::vector<std::size_t> pending, long long k, Bus& bus,
-                 Ended ended) {
-  using Clock = std::chrono::steady_clock;
-  std::vector<Clock::time_point> seen(followers.size());  // when the loop first found f due
-  while (!pending.empty()) {
-    const Clock::time_point now = Clock::now();
-    Clock::time_point next = Clock::time_point::max();
-    bool stepped = false;
-    for (auto it = pending.begin(); it != pending.end();) {
-      FollowerNode& f = *followers[*it];
-      const Clock::time_point deadline = f.RealtimeDeadline(k);
-      if (now < deadline) {
-        next = std::min(next, deadline);
-        ++it;
-        continue;
-      }
-      if (seen[*it] == Clock::time_point{}) seen[*it] = now;
-      bool ready = now >= f.RealtimeWindowEnd(k);
-      if (!ready) {
-        auto lock = bus.Lock();
-        ready = f.RealtimeInputsFresh(k);
-      }
-      if (!ready) {
-        next = std::min(next, f.RealtimeWindowEnd(k));
-        ++it;
-        continue;
-      }
-      const auto us = [](Clock::duration d) { return std::chrono::duration<double, std::micro>(d).count(); };
-      if (auto code = f.RealtimeStep(k, us(seen[*it] - deadline), us(Clock::now() - seen[*it]))) ended(*it, *code);
-      it = pending.erase(it);
-      stepped = true;
-    }
-    if (stepped || pending.empty()) continue;
-    if (next - now > std::chrono::nanoseconds(0)) {
-      bus.WaitUntil(next, [&] {
-        for (std::size_t f : pending) {
-          if (seen[f] != Clock::time_point{} && followers[f]->RealtimeInputsFresh(k)) return true;
-        }
-        return false;
-      });
-    }
-  }
-}
-
 /// Real time: the followers of a host on one loop thread (agent_host.h), each on its own
 /// schedule (its phase, realtime_step.h) as in a process of its own, each period served by
-/// ServePeriod: one thread's wake-ups instead of K threads competing for the cores. Returns
+/// ServePeriod (serve_period.h): one thread's wake-ups instead of K threads competing for the cores. Returns
 /// each one's exit code.
 std::vector<int> RunFollowersRealtime(const std::vector<FollowerNode*>& followers, long long steps, Bus& bus) {
   std::vector<int> codes(followers.size(), kExitDone);
