@@ -352,6 +352,7 @@ Bus::Bus(const BusOptions& o) : options_(o) {
   qos.allocation().send_buffers.dynamic = true;
   auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
   udp->maxInitialPeersRange = static_cast<std::uint32_t>(o.max_participants);
+  udp->receiveBufferSize = kUdpReceiveBufferBytes;
   if (ProfileSetsTransports(qos) || ProfileSetsDiscovery(qos)) {
     profile_transports_ = true;
     if (!o.network.Ideal())

@@ -164,6 +164,37 @@ bus::BusOptions OrchestratorBusOptions(const RunOptions& o, const Inventory* inv
   return bo;
 }
 
+std::string DiscoveryServerProfile(const std::string& address) {
+  std::string whitelist = "<address>127.0.0.1</address>";
+  if (address != "127.0.0.1") whitelist += "<address>" + address + "</address>";
+  return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+         "<!-- Written by ftc run for fast-discovery-server -x (docs/dds.md, \"Port mapping and buffers\"). -->\n"
+         "<dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\">\n"
+         "  <profiles>\n"
+         "    <transport_descriptors>\n"
+         "      <transport_descriptor>\n"
+         "        <transport_id>ftc_server_udp</transport_id>\n"
+         "        <type>UDPv4</type>\n"
+         "        <receiveBufferSize>" +
+         std::to_string(bus::kUdpReceiveBufferBytes) +
+         "</receiveBufferSize>\n"
+         "        <interfaceWhiteList>" +
+         whitelist +
+         "</interfaceWhiteList>\n"
+         "      </transport_descriptor>\n"
+         "    </transport_descriptors>\n"
+         "    <participant profile_name=\"ftc_discovery_server\" is_default_profile=\"true\">\n"
+         "      <rtps>\n"
+         "        "
+         "<builtin><discovery_config><discoveryProtocol>SERVER</discoveryProtocol></discovery_config></builtin>\n"
+         "        <userTransports><transport_id>ftc_server_udp</transport_id></userTransports>\n"
+         "        <useBuiltinTransports>false</useBuiltinTransports>\n"
+         "      </rtps>\n"
+         "    </participant>\n"
+         "  </profiles>\n"
+         "</dds>\n";
+}
+
 std::optional<PlannedProcess> PlanDiscoveryServer(const Inventory* inv, const std::string& dir) {
   if (inv == nullptr || inv->discovery != "server" || inv->server_host.empty()) return std::nullopt;
   const HostSpec& h = inv->Host(inv->server_host);
@@ -171,7 +202,14 @@ std::optional<PlannedProcess> PlanDiscoveryServer(const Inventory* inv, const st
   ds.name = "discovery-server";
   ds.log_path = dir + "/logs/discovery-server.log";
   ds.host = &h;
-  ds.argv = OnHost(&h, {"fast-discovery-server", "-i", "0", "-l", h.address, "-p", std::to_string(inv->server_port)});
+  std::vector<std::string> argv = {"fast-discovery-server",         "-i", "0", "-l", h.address, "-p",
+                                   std::to_string(inv->server_port)};
+  if (h.launcher != "ssh") {
+    ds.config_path = dir + "/discovery-server.xml";
+    ds.config_text = DiscoveryServerProfile(h.address);
+    argv.insert(argv.end(), {"-x", ds.config_path});
+  }
+  ds.argv = OnHost(&h, argv);
   return ds;
 }
 

@@ -189,6 +189,11 @@ void CollectRemoteRecords(const Inventory& inv, const std::string& dir) {
 
 /// Starts the discovery server (server discovery), and waits 0.5 s to see that it stays up.
 void StartDiscoveryServer(const PlannedProcess& p, const std::string& dir, ProcessGroup& infra) {
+  if (!p.config_path.empty()) {
+    std::ofstream f(p.config_path);
+    f << p.config_text;
+    if (!f.flush()) throw std::runtime_error("cannot write " + p.config_path + ": " + std::strerror(errno));
+  }
   infra.Start(ToChild(p));
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   infra.Reap();

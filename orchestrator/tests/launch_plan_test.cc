@@ -69,6 +69,8 @@ TEST(LaunchPlan, InventoryPlacesAgentsOnNetnsAndSshHosts) {
   const std::vector<std::string> ds = p.discovery_server->argv;
   EXPECT_EQ(std::vector<std::string>(ds.begin(), ds.begin() + 5),
             (std::vector<std::string>{"ip", "netns", "exec", "ftc-h1", "fast-discovery-server"}));
+  EXPECT_EQ(Arg(ds, "-x"), "/runs/a/discovery-server.xml");  // a namespace shares this file system
+  EXPECT_NE(p.discovery_server->config_text.find("<address>10.0.0.1</address>"), std::string::npos);
   // The leader on h1 (netns): wrapped in `ip netns exec`, on h1's interface.
   const auto& leader = p.agents[0].argv;
   EXPECT_EQ(std::vector<std::string>(leader.begin(), leader.begin() + 5),
@@ -95,8 +97,16 @@ TEST(LaunchPlan, ALocalDiscoveryServerStaysOnLoopback) {
   const Inventory inv = LocalServerInventory(40123);
   const LaunchPlan p = PlanLaunch(s, o, &inv, "/runs/a", "/opt/ftc/bin", 9, "part");
   ASSERT_TRUE(p.discovery_server.has_value());
-  EXPECT_EQ(p.discovery_server->argv,
-            (std::vector<std::string>{"fast-discovery-server", "-i", "0", "-l", "127.0.0.1", "-p", "40123"}));
+  EXPECT_EQ(p.discovery_server->argv, (std::vector<std::string>{"fast-discovery-server", "-i", "0", "-l", "127.0.0.1",
+                                                                "-p", "40123", "-x", "/runs/a/discovery-server.xml"}));
+  // Its profile (written to the run directory before the start): a SERVER, on UDP whitelisted
+  // to loopback, with the receive buffer that kept 100 clients' discovery from being dropped.
+  EXPECT_EQ(p.discovery_server->config_path, "/runs/a/discovery-server.xml");
+  const std::string& xml = p.discovery_server->config_text;
+  EXPECT_NE(xml.find("<discoveryProtocol>SERVER</discoveryProtocol>"), std::string::npos) << xml;
+  EXPECT_NE(xml.find("<receiveBufferSize>4194304</receiveBufferSize>"), std::string::npos) << xml;
+  EXPECT_NE(xml.find("<interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>"), std::string::npos)
+      << xml;
   EXPECT_EQ(p.discovery, "server");
   for (const PlannedProcess& a : p.agents) {
     EXPECT_EQ(a.argv[0].rfind("/opt/ftc/bin/ftc-", 0), 0u) << a.argv[0];  // started here, not over ssh or netns

@@ -140,6 +140,10 @@ class LockstepEqualsSimulate(unittest.TestCase):
         s = lock.summary()
         self.assertEqual(s["distributed"]["discovery"], "server")
         log = read_file(os.path.join(lock.out, "logs", "discovery-server.log"))
+        # It ran from the profile ftc wrote (discovery-server.xml: larger receive buffers), as a
+        # server: a profile without <discoveryProtocol> had made it a SIMPLE participant.
+        self.assertIn("Participant Type:   SERVER", log)
+        self.assertIn("<receiveBufferSize>", read_file(os.path.join(lock.out, "discovery-server.xml")))
         m = re.search(r"Server Addresses:\s+UDPv4:\[127\.0\.0\.1\]:(\d+)", log)
         self.assertIsNotNone(m, log)
         left = run(["pgrep", "-f", "fast-discovery-server .*-p %s" % m.group(1)])

@@ -25,6 +25,9 @@ struct PlannedProcess {
   bool remote = false;             ///< started over ssh: the executable is on another machine
   bool external = false;           ///< not started by ftc (--plant external): argv is how ftc-plant would stand in
   const HostSpec* host = nullptr;  ///< where it runs (nullptr: this machine, no inventory)
+  /// A file to write before the start: path (on this machine) and content. The discovery
+  /// server's Fast DDS profile (DiscoveryServerProfile).
+  std::string config_path, config_text;
 };
 
 struct LaunchPlan {
@@ -100,7 +103,15 @@ std::string SecureDir(const RunOptions& o, const Inventory* inv);
 /// The orchestrator's own bus: the run's domain, partition and discovery (n followers).
 bus::BusOptions OrchestratorBusOptions(const RunOptions& o, const Inventory* inv, int domain,
                                        const std::string& partition, int n);
-/// The discovery server to start ("server" discovery with a server host), if any.
+/// The Fast DDS XML profile of a discovery server listening on `address`: UDP on `address`
+/// and 127.0.0.1 only, with each socket's receive buffer at bus::kUdpReceiveBufferBytes. A
+/// server takes every client's discovery traffic on one port, and with the kernel's default
+/// buffer it dropped hundreds of datagrams while 100 clients discovered (docs/dds.md, "Port
+/// mapping and buffers").
+std::string DiscoveryServerProfile(const std::string& address);
+/// The discovery server to start ("server" discovery with a server host), if any. A server on
+/// this machine or in a network namespace of it reads DiscoveryServerProfile from the run
+/// directory (`-x`); one over ssh keeps Fast DDS's defaults.
 std::optional<PlannedProcess> PlanDiscoveryServer(const Inventory* inv, const std::string& dir);
 
 /// The followers 1..n in groups that share a process: consecutive followers of one host

@@ -114,6 +114,12 @@ struct SecurityFileSet {
 SecurityFileSet SecurityFiles(const std::string& dir, const std::string& name);
 
 constexpr double kLoopbackHeartbeatS = 0.1;
+/// Each UDP socket's receive buffer [bytes] (SO_RCVBUF, capped by the kernel at
+/// net.core.rmem_max). Discovery of a hundred processes is a burst at every participant's
+/// metatraffic port: with the kernel's default (208 KiB) the orchestrator's port dropped
+/// thousands of datagrams at N = 100, and some endpoints never matched (docs/dds.md, "Port
+/// mapping and buffers").
+constexpr int kUdpReceiveBufferBytes = 4 << 20;
 constexpr double kNetworkHeartbeatS = 0.02;
 /// Lock-step where datagrams may be lost (LockstepResends): a process whose period has waited
 /// kLockstepResendTypical times its typical period, but at least kLockstepResendS and at most
