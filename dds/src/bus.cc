@@ -343,6 +343,7 @@ Bus::Bus(const BusOptions& o) : options_(o) {
   auto& builtin = qos.wire_protocol().builtin;
   // A dead peer is noticed after the participant lease (default 20 s): 3 s, announced every 0.5 s.
   builtin.discovery_config.leaseDuration = Duration_t(3, 0);
+  builtin.mutation_tries = kPortMutationTries;
   builtin.discovery_config.leaseDuration_announcementperiod = Duration_t(0, 500000000);
   // Send buffers grow on demand rather than make a sender wait for a free one. A write can
   // deliver inside the process (intra-process delivery between agents of one host,

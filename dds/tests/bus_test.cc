@@ -321,6 +321,41 @@ TEST(Ring, DropsTheOldestWhenFullAndKeepsOrder) {
 // partition, created with it, does: the control shows discovery had every chance to match the
 // other one (a slow discovery alone would otherwise pass this test), and a sample written
 // after both readers exist reaches the same-partition reader only.
+// Every process's participant starts from the same unicast port and takes the next free one,
+// so on a machine with a hundred participants in a domain the last ones try a hundred ports and
+// more. Here 300 ports of the domain are taken first (as by 150 other processes): the two
+// participants must still find ports and match. With Fast DDS's default of 100 tries
+// (kPortMutationTries) they found none, which was why the last-started followers of a
+// 100-follower run matched nobody.
+TEST(Bus, ParticipantsFindAPortBeyondAHundredTakenOnes) {
+  BusOptions o = Options("bus-ports");
+  o.max_participants = 200;  // unicast discovery probes the ports of participants 0..199
+  std::vector<int> taken;
+  for (int port = 7400 + 250 * o.domain + 10; port < 7400 + 250 * o.domain + 310; ++port) {
+    const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(static_cast<std::uint16_t>(port));
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    if (fd >= 0 && ::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) == 0) {
+      taken.push_back(fd);
+    } else if (fd >= 0) {
+      ::close(fd);  // this program's own participants hold a few of them
+    }
+  }
+  ASSERT_GT(taken.size(), 250U);
+  {
+    Bus a(o);
+    Bus b(o);
+    auto w = a.MakeWriter<ftc_msgs::Estimate>("t/ports", Qos::kLockstep);
+    auto r = b.MakeReader<ftc_msgs::Estimate>("t/ports", Qos::kLockstep);
+    EXPECT_TRUE(WaitMatched(*w, *r));
+    b.Shutdown();
+    a.Shutdown();
+  }
+  for (int fd : taken) ::close(fd);
+}
+
 TEST(Bus, PartitionsIsolateRuns) {
   Bus a(Options("run-A"));
   Bus b(Options("run-B"));

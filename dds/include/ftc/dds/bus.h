@@ -120,6 +120,13 @@ constexpr double kLoopbackHeartbeatS = 0.1;
 /// thousands of datagrams at N = 100, and some endpoints never matched (docs/dds.md, "Port
 /// mapping and buffers").
 constexpr int kUdpReceiveBufferBytes = 4 << 20;
+/// Ports a participant tries for its unicast locators before it gives up on them (Fast DDS's
+/// BuiltinAttributes::mutation_tries, default 100). Every process's participant starts from
+/// the same port (its participant id is a per-process counter, so 0) and takes the next free
+/// one: the 100th participant of a domain on one machine tries 100 ports. With the default the
+/// last-started processes of a 100-follower run, one agent per process, had no unicast port
+/// and matched nobody (docs/dds.md, "Port mapping and buffers").
+constexpr std::uint32_t kPortMutationTries = 1000;
 constexpr double kNetworkHeartbeatS = 0.02;
 /// Lock-step where datagrams may be lost (LockstepResends): a process whose period has waited
 /// kLockstepResendTypical times its typical period, but at least kLockstepResendS and at most
