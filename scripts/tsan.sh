@@ -27,9 +27,17 @@ fi
 echo "tsan: the planted race on a delivery thread is reported (the gate sees ftc's frames under Fast DDS's)"
 
 # 2. ftc's own threads.
+# Lock-step runs go over UDP (--transport udp), though shared memory is their default: Fast DDS's
+# shared-memory transport synchronises through robust mutexes and buffer reference counts in
+# segments that several processes map, which TSan cannot see from one process. Over shared
+# memory this gate reported 13 races, every one in libfastrtps's SHM transport
+# (SharedMemTransport::copy_to_shared_buffer, a memset of a recycled buffer and
+# pthread_mutex_timedlock on a port segment's mutex, the last two in stripped frames that a
+# suppression cannot name). ftc's threads and locks are the same over either transport.
 export TSAN_OPTIONS="$TSAN_OPTIONS log_path=$logs/tsan"
 build-tsan/bin/ftc_bus_test >"$logs/bus.out" 2>&1 || { cat "$logs/bus.out"; exit 1; }
-build-tsan/bin/ftc run --duration 0.003 --out "$logs/run" --no-progress --discovery-timeout 60 >"$logs/run.out" 2>&1 ||
+build-tsan/bin/ftc run --duration 0.003 --transport udp --out "$logs/run" --no-progress --discovery-timeout 60 \
+  >"$logs/run.out" 2>&1 ||
   { cat "$logs/run.out"; exit 1; }
 # Lock-step where datagrams are lost: best effort, and each agent's watcher resends while the
 # delivering threads step (LockstepDriver).
@@ -40,7 +48,7 @@ build-tsan/bin/ftc run --mode realtime --rate 200 --duration 0.3 --out "$logs/ru
   --discovery-timeout 60 >"$logs/run-rt.out" 2>&1 || { cat "$logs/run-rt.out"; exit 1; }
 # Agent hosts: agents of one process share the bus, deliver to each other on the writer's
 # thread, and in real time one thread serves several followers' loops.
-build-tsan/bin/ftc run --duration 0.003 --agents-per-process 3 --out "$logs/run-hosts" --no-progress \
+build-tsan/bin/ftc run --duration 0.003 --agents-per-process 3 --transport udp --out "$logs/run-hosts" --no-progress \
   --discovery-timeout 60 >"$logs/run-hosts.out" 2>&1 || { cat "$logs/run-hosts.out"; exit 1; }
 build-tsan/bin/ftc run --mode realtime --rate 200 --duration 0.3 --agents-per-process 3 --out "$logs/run-rt-hosts" \
   --no-progress --discovery-timeout 60 >"$logs/run-rt-hosts.out" 2>&1 || { cat "$logs/run-rt-hosts.out"; exit 1; }

@@ -174,6 +174,7 @@ struct FollowerNode::Realtime {
   std::vector<char> est_usable;
   std::string why;
   double period_us;
+  PerAxis<realtime::FollowerPeriod> period{};  ///< the current period's result, per axis (RealtimeCompute)
 };
 
 double FollowerNode::Phase() const {
@@ -228,98 +229,108 @@ std::chrono::steady_clock::time_point FollowerNode::RealtimeWindowEnd(long long 
 
 std::optional<int> FollowerNode::RealtimeStep(long long k, double late, double wait) {
   Realtime& r = *rt_loop_;
-  const double h = r.h;
-  const long long steps = r.steps;
-  const int i = r.i;
-  const int lead = r.lead;
-  const double stale_us = r.stale_us;
-  LoopStats& stats = r.stats;
-  auto& plant = r.plant;
-  auto& leader = r.leader;
-  auto& est = r.est;
-  auto& applied_u = r.applied_u;
-  auto& own = r.own;
-  std::string& why = r.why;
-  const NodeOptions& opt = rt_->options();
-  auto muted = [&](long long m) {  // ftc run --mute-estimate: fault injection
-    const double t = static_cast<double>(m) * h;
-    return t >= opt.mute_from_s && t < opt.mute_to_s;
-  };
-  if (rt_->StopRequested()) return EndLoop(*rt_, stats, h, AgentState::kStopped, k, "");
+  if (rt_->StopRequested()) return EndLoop(*rt_, r.stats, r.h, AgentState::kStopped, k, "");
+  RealtimeCompute(k);
+  ReportReach(k);
+  if (auto code = RealtimeRecord(k)) return code;
+  RealtimeSend(k);
+  const double done = r.clock.SinceDeadlineUs(k);
+  r.stats.Period(late, wait, done - late - wait, done > r.period_us);
+  for (int a = 0; a < d_; ++a) r.own[static_cast<std::size_t>(a)] = r.period[static_cast<std::size_t>(a)].next;
+  rt_->Progress(k);
+  return std::nullopt;
+}
+
+void FollowerNode::RealtimeCompute(long long k) {
+  Realtime& r = *rt_loop_;
   {
     auto lock = rt_->bus().Lock();
-    plant.Take(k);
-    if (leader_in_) leader.Take(k);
-    for (auto& e : est) e.Take(k);
+    r.plant.Take(k);
+    if (leader_in_) r.leader.Take(k);
+    for (auto& e : r.est) e.Take(k);
   }
   // Which inputs the period may use (Account, once per input), and how late ones are carried
   // to t_k: RealtimeFollowerStep (core/realtime_step.h), the step `ftc simulate --network`
   // runs too, once per axis with that axis's gains (docs/dimensions.md). The graph in force at
   // t_k (graph.schedule), without the links whose samples are missing (older than
   // --stale-after): RealtimeFollowerStep leaves them out of the sums.
-  const bool plant_usable = Account(stats, plant, k, h, stale_us);
-  const bool leader_usable = leader_in_ && Account(stats, leader, k, h, stale_us);
-  for (std::size_t n = 0; n < est.size(); ++n) r.est_usable[n] = Account(stats, est[n], k, h, stale_us) ? 1 : 0;
-  PerAxis<realtime::FollowerPeriod> period{};
+  const bool plant_usable = Account(r.stats, r.plant, k, r.h, r.stale_us);
+  const bool leader_usable = leader_in_ && Account(r.stats, r.leader, k, r.h, r.stale_us);
+  for (std::size_t n = 0; n < r.est.size(); ++n)
+    r.est_usable[n] = Account(r.stats, r.est[n], k, r.h, r.stale_us) ? 1 : 0;
   for (int a = 0; a < d_; ++a) {
     const auto ax = static_cast<std::size_t>(a);
-    const realtime::HeldInput plant_in = ToHeld(plant, plant_usable, h, a);
-    const realtime::HeldInput leader_held = leader_in_ ? ToHeld(leader, leader_usable, h, a) : realtime::HeldInput{};
-    for (std::size_t n = 0; n < est.size(); ++n) r.est_held[n] = ToHeld(est[n], r.est_usable[n] != 0, h, a);
-    period[ax] =
-        realtime::RealtimeFollowerStep(plans_[ax].At(k), own[ax], plant_in, leader_in_ ? &leader_held : nullptr,
-                                       r.est_held.data(), applied_u[ax].data(), k, h, r.substeps, r.nb, lead);
+    const realtime::HeldInput plant_in = ToHeld(r.plant, plant_usable, r.h, a);
+    const realtime::HeldInput leader_held =
+        leader_in_ ? ToHeld(r.leader, leader_usable, r.h, a) : realtime::HeldInput{};
+    for (std::size_t n = 0; n < r.est.size(); ++n) r.est_held[n] = ToHeld(r.est[n], r.est_usable[n] != 0, r.h, a);
+    r.period[ax] =
+        realtime::RealtimeFollowerStep(plans_[ax].At(k), r.own[ax], plant_in, leader_in_ ? &leader_held : nullptr,
+                                       r.est_held.data(), r.applied_u[ax].data(), k, r.h, r.substeps, r.nb, r.lead);
   }
-  const realtime::FollowerPeriod& p = period[0];  // heard: the links, the same on every axis
-  switch (stats.Isolated(!p.heard)) {
+}
+
+void FollowerNode::ReportReach(long long k) {
+  Realtime& r = *rt_loop_;
+  const double t = static_cast<double>(k) * r.h;
+  switch (r.stats.Isolated(!r.period[0].heard)) {  // heard: the links, the same on every axis
     case LoopStats::Reach::kCutOff:
       spdlog::warn(
           "follower {}: cut off from the leader at t = {:.3f} s (period {}): no usable sample from the leader or "
           "any neighbour; its estimate is held (velocity kept, position predicted) until one comes back",
-          i, static_cast<double>(k) * h, k);
+          r.i, t, k);
       break;
     case LoopStats::Reach::kBack:
-      spdlog::info("follower {}: hears the leader's state again at t = {:.3f} s (period {})", i,
-                   static_cast<double>(k) * h, k);
+      spdlog::info("follower {}: hears the leader's state again at t = {:.3f} s (period {})", r.i, t, k);
       break;
     case LoopStats::Reach::kUnchanged:
       break;
   }
-  const double t = static_cast<double>(k) * h;
-  PerAxis<LeaderEstimate> next{};
-  PerAxis<double> u_ahead{};  ///< u(k + D) per axis
+}
+
+std::optional<int> FollowerNode::RealtimeRecord(long long k) {
+  Realtime& r = *rt_loop_;
   double rec[kFollowerFields * kMaxDimension];
   for (int a = 0; a < d_; ++a) {
     const auto ax = static_cast<std::size_t>(a);
-    next[ax] = period[ax].next;
-    u_ahead[ax] = period[ax].u;
-    applied_u[ax][static_cast<std::size_t>(k + lead)] = period[ax].u;
+    r.applied_u[ax][static_cast<std::size_t>(k + r.lead)] = r.period[ax].u;
     // u: the control of [t_k, t_{k+1}]
-    FollowerFieldsOf(rec, a, period[ax].plant, own[ax], applied_u[ax][static_cast<std::size_t>(k)]);
+    FollowerFieldsOf(rec, a, r.period[ax].plant, r.own[ax], r.applied_u[ax][static_cast<std::size_t>(k)]);
   }
   if (!record_->Append(k, rec))
-    return EndLoop(*rt_, stats, h, AgentState::kFailed, k,
+    return EndLoop(*rt_, r.stats, r.h, AgentState::kFailed, k,
                    "recording period " + std::to_string(k) + ": " + record_->error());
+  const double t = static_cast<double>(k) * r.h;
   for (int a = 0; a < d_; ++a) {
-    const auto ax = static_cast<std::size_t>(a);
-    for (double v : {u_ahead[ax], next[ax].xhat, next[ax].vhat}) {
+    const realtime::FollowerPeriod& p = r.period[static_cast<std::size_t>(a)];
+    for (double v : {p.u, p.next.xhat, p.next.vhat}) {
       if (!std::isfinite(v) || std::fabs(v) > kDivergenceLimit) {
-        return EndLoop(*rt_, stats, h, AgentState::kFailed, k,
+        return EndLoop(*rt_, r.stats, r.h, AgentState::kFailed, k,
                        "diverged at t = " + std::to_string(t) + " s (period " + std::to_string(k) + ")" +
                            (d_ > 1 ? " on axis " + std::to_string(a + 1) : std::string()));
       }
     }
   }
+  return std::nullopt;
+}
+
+void FollowerNode::RealtimeSend(long long k) {
+  Realtime& r = *rt_loop_;
+  const NodeOptions& opt = rt_->options();
+  const double t = static_cast<double>(k) * r.h;
+  const bool muted = t >= opt.mute_from_s && t < opt.mute_to_s;  // ftc run --mute-estimate: fault injection
+  PerAxis<LeaderEstimate> next{};
+  PerAxis<double> u_ahead{};  ///< u(k + D) per axis
+  for (int a = 0; a < d_; ++a) {
+    next[static_cast<std::size_t>(a)] = r.period[static_cast<std::size_t>(a)].next;
+    u_ahead[static_cast<std::size_t>(a)] = r.period[static_cast<std::size_t>(a)].u;
+  }
   const std::int64_t stamp = WallClockNs();
   // The control first: the plant integrates with it at the next period's start.
-  if ((k + lead < steps && !control_out_->Write(ToControlMsg(i, k + lead, u_ahead.data(), d_, stamp), &why)) ||
-      (k < steps && !muted(k) && !est_out_->Write(ToMsg(i, k + 1, next.data(), d_, stamp), &why)))
-    spdlog::warn("follower {}: period {}: {}", i, k, why);
-  const double done = r.clock.SinceDeadlineUs(k);
-  stats.Period(late, wait, done - late - wait, done > r.period_us);
-  own = next;
-  rt_->Progress(k);
-  return std::nullopt;
+  if ((k + r.lead < r.steps &&
+       !control_out_->Write(ToControlMsg(r.i, k + r.lead, u_ahead.data(), d_, stamp), &r.why)) ||
+      (k < r.steps && !muted && !est_out_->Write(ToMsg(r.i, k + 1, next.data(), d_, stamp), &r.why)))
+    spdlog::warn("follower {}: period {}: {}", r.i, k, r.why);
 }
 
 int LeaderNode::RunRealtime() {

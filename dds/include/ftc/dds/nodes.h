@@ -107,8 +107,13 @@ class FollowerNode {
  private:
   int RunLockstep();
   int RunRealtime();
-  struct Realtime;                     ///< the real-time loop's state (realtime_nodes.cc)
-  std::shared_ptr<Realtime> rt_loop_;  ///< shared_ptr: its type is complete in realtime_nodes.cc only
+  struct Realtime;  ///< the real-time loop's state (realtime_nodes.cc)
+  // RealtimeStep's parts, in order, over rt_loop_ (realtime_nodes.cc):
+  void RealtimeCompute(long long k);               ///< take the inputs, run RealtimeFollowerStep per axis
+  void ReportReach(long long k);                   ///< log when the follower is cut off or hears again
+  std::optional<int> RealtimeRecord(long long k);  ///< record the period; an exit code on failure
+  void RealtimeSend(long long k);                  ///< the control u(k + D), then the estimate of k + 1
+  std::shared_ptr<Realtime> rt_loop_;              ///< shared_ptr: its type is complete in realtime_nodes.cc only
   /// One lock-step period if every input of it is there (LockstepDriver's step).
   bool StepLockstep();
   bool LockstepReady(long long k) const;           ///< under the bus lock
