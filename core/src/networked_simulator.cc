@@ -158,7 +158,9 @@ NetworkedResult SimulateNetworked(const Scenario& s, const Design& d, const Grap
   std::vector<PlantState> state(nn + 1);  // the plant's true states: leader, then followers
   state[0] = {s.leader.x0, s.leader.v0};
   std::vector<LeaderEstimate> own(nn);
+  std::vector<rt::OwnAcceleration> own_a(nn);
   for (std::size_t i = 0; i < nn; ++i) {
+    own_a[i] = rt::OwnAcceleration(s.followers[i].vhat0);
     state[i + 1] = {s.followers[i].x0, s.followers[i].v0};
     own[i] = {s.followers[i].xhat0, s.followers[i].vhat0};
     send_estimate(i, 0, own[i], (-1.0 + rt::FollowerPhase(static_cast<int>(i) + 1, n)) * h);
@@ -217,8 +219,9 @@ NetworkedResult SimulateNetworked(const Scenario& s, const Design& d, const Grap
       const rt::HeldInput l = linked ? network.Held(leader_in[i], k, ft) : rt::HeldInput{};
       held_est.clear();
       for (const Link& e : est_in[i]) held_est.push_back(network.Held(e, k, ft));
-      const rt::FollowerPeriod out = rt::RealtimeFollowerStep(c, own[i], p, linked ? &l : nullptr, held_est.data(),
-                                                              applied_u[i].data(), k, h, substeps, scratch, lead);
+      const rt::FollowerPeriod out =
+          rt::RealtimeFollowerStep(c, own[i], p, linked ? &l : nullptr, held_est.data(), applied_u[i].data(), k, h,
+                                   substeps, own_a[i].Value(h, c.u0max), scratch, lead);
       if (!out.heard) network.CountCutOff();
       applied_u[i][static_cast<std::size_t>(k + lead)] = out.u;
       xh[i] = own[i].xhat;
@@ -227,6 +230,7 @@ NetworkedResult SimulateNetworked(const Scenario& s, const Design& d, const Grap
       if (k + lead < steps) network.Send(control[i + 1], {k + lead, ft, 0.0, {}, out.u});
       if (k < steps) send_estimate(i, k + 1, out.next, ft);
       own[i] = out.next;
+      own_a[i].Push(out.next.vhat);
     }
     for (std::size_t i = 0; i < nn; ++i) {
       x[i] = state[i + 1].x;

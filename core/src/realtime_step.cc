@@ -4,14 +4,14 @@ namespace ftc::realtime {
 
 FollowerPeriod RealtimeFollowerStep(const FollowerConfig& c, const LeaderEstimate& own, const HeldInput& plant,
                                     const HeldInput* leader, const HeldInput* neighbours, const double* applied_u,
-                                    long long k, double h, int substeps, std::vector<NeighbourEstimate>& scratch,
-                                    int lead) {
+                                    long long k, double h, int substeps, double own_acceleration,
+                                    std::vector<NeighbourEstimate>& scratch, int lead) {
   auto lag = [&](long long m) { return static_cast<double>(k - m) * h; };
   scratch.clear();
   for (std::size_t n = 0; n < c.neighbours.size(); ++n) {
     const HeldInput& e = neighbours[n];
     if (!e.usable) continue;
-    const double a = LateAcceleration(LateInput::kNeighbourEstimate, e.acceleration, c.u0max);
+    const double a = LateAcceleration(LateInput::kNeighbourEstimate, e.acceleration, own_acceleration, c.u0max);
     const PlantState p = PredictHeld(e.value, a, lag(e.step));
     scratch.push_back({c.neighbours[n].weight, p.x, p.v});
   }
@@ -23,7 +23,8 @@ FollowerPeriod RealtimeFollowerStep(const FollowerConfig& c, const LeaderEstimat
   in.neighbour_count = scratch.size();
   const bool leader_ok = leader != nullptr && leader->usable;
   if (leader_ok)
-    in.leader = PredictHeld(leader->value, LateAcceleration(LateInput::kLeader, leader->acceleration, c.u0max),
+    in.leader = PredictHeld(leader->value,
+                            LateAcceleration(LateInput::kLeader, leader->acceleration, own_acceleration, c.u0max),
                             lag(leader->step));
   const FollowerConfig* cfg = &c;
   FollowerConfig unlinked;  // b_i = 0 for this period only (copied only when the leader is missing)
@@ -45,13 +46,11 @@ FollowerPeriod RealtimeFollowerStep(const FollowerConfig& c, const LeaderEstimat
   // u(k + D) from the state the plant will have at t_{k+D} and the estimate carried there.
   const long long j = k + lead;
   in.plant = CarryOwnPlant(in.plant, &applied_u[k], k, j, h, substeps);
-  // The estimate is carried with its velocity only: its change from period to period is mostly
-  // the observer's chattering (vhat moves by up to kappa_v zeta_v h), which carried D periods
-  // ahead would drive the sliding-mode law into its bounds. Measured with ftc simulate
-  // --network, 1 kHz, 1 ms +- 0.5 ms, D = 2, seeds 1-5: steady |v - v0| 0.0053-0.014 this way,
-  // 0.0051-0.025 with the clamped observed acceleration.
-  const PlantState at_j = PredictHeld({out.next.xhat, out.next.vhat}, 0.0, static_cast<double>(lead - 1) * h);
-  const PlantState after_j = PredictHeld({out.next.xhat, out.next.vhat}, 0.0, static_cast<double>(lead) * h);
+  // The new estimate carried with the leader's acceleration as its own observer shows it
+  // (OwnAcceleration): to t_{j-1} as the own estimate, to t_j as the reference of C-ff.
+  const double a = std::clamp(own_acceleration, -c.u0max, c.u0max);
+  const PlantState at_j = PredictHeld({out.next.xhat, out.next.vhat}, a, static_cast<double>(lead - 1) * h);
+  const PlantState after_j = PredictHeld({out.next.xhat, out.next.vhat}, a, static_cast<double>(lead) * h);
   in.own = {at_j.x, at_j.v};
   out.u = FollowerControl(*cfg, in, {after_j.x, after_j.v}, static_cast<double>(j) * h, h);
   return out;

@@ -14,12 +14,15 @@
 
 #include "ftc/agent.h"
 #include "ftc/graph.h"
+#include "ftc/realtime_step.h"
 #include "ftc/simulator.h"
 
 namespace ftc {
 namespace {
 
-using AccelerationRule = std::function<double(LateInput, double observed, double u0max)>;
+/// The acceleration a late input is carried with, from the one observed over its last two
+/// samples and the follower's own (realtime::OwnAcceleration, unclamped).
+using AccelerationRule = std::function<double(LateInput, double observed, double own, double u0max)>;
 
 /// How the own plant sample is carried: with the follower's own controls (the real-time rule)
 /// or with the acceleration observed over its last two samples (the rule it replaced).
@@ -73,6 +76,8 @@ LateRun RunWithLateInputs(Scenario s, double h, int lag, const LateRules& rules,
     now.estimate.push_back({f.xhat0, f.vhat0});
   }
   now.leader = {s.leader.x0, s.leader.v0};
+  std::vector<realtime::OwnAcceleration> own_a;
+  for (const FollowerSpec& f : s.followers) own_a.emplace_back(f.vhat0);
   LateRun run;
   for (long long k = 0; k <= steps; ++k) {
     const double t = static_cast<double>(k) * h;
@@ -82,13 +87,15 @@ LateRun RunWithLateInputs(Scenario s, double h, int lag, const LateRules& rules,
     const std::size_t before = m == 0 ? 0 : m - 1;
     const double tau = static_cast<double>(k - static_cast<long long>(m)) * h;
     auto observed = [&](PlantState held, PlantState previous) { return m > 0 ? (held.v - previous.v) / h : 0.0; };
+    double own = 0.0;  // follower i's, set in its loop below
     auto carry = [&](LateInput kind, PlantState held, PlantState previous) {
-      return PredictHeld(held, rules.acceleration(kind, observed(held, previous), d.u0max), tau);
+      return PredictHeld(held, rules.acceleration(kind, observed(held, previous), own, d.u0max), tau);
     };
     Period next = now;
     std::vector<double> u(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i) {
       const auto ui = static_cast<std::size_t>(i);
+      own = own_a[ui].Value(h, 1e300);
       std::vector<NeighbourEstimate> nb;
       for (const Neighbour& q : c[ui].neighbours) {
         const auto j = static_cast<std::size_t>(q.j - 1);
@@ -111,6 +118,7 @@ LateRun RunWithLateInputs(Scenario s, double h, int lag, const LateRules& rules,
       const LeaderEstimate e = FollowerObserve(c[ui], in, t, h);
       u[ui] = FollowerControl(c[ui], in, e, t, h);
       next.estimate[ui] = {e.xhat, e.vhat};
+      own_a[ui].Push(e.vhat);
       if (!std::isfinite(u[ui]) || std::fabs(u[ui]) > 1e9 || !std::isfinite(e.vhat)) {
         run.diverged = true;
         run.diverged_at = t;
@@ -158,16 +166,38 @@ Scenario Short(Scenario s, double duration) {
   return s;
 }
 
-const LateRules kRealtimeRule{[](LateInput kind, double a, double u0max) { return LateAcceleration(kind, a, u0max); },
-                              OwnPlantRule::kOwnControls};
-const LateRules kAccelerationEverywhere{[](LateInput, double a, double) { return a; },
+const LateRules kRealtimeRule{
+    [](LateInput kind, double a, double own, double u0max) { return LateAcceleration(kind, a, own, u0max); },
+    OwnPlantRule::kOwnControls};
+/// The rule before OwnAcceleration: a neighbour's estimate with its own observed acceleration,
+/// clamped to u0max.
+const LateRules kClampedObserved{[](LateInput kind, double a, double, double u0max) {
+                                   return kind == LateInput::kLeader ? a : std::clamp(a, -u0max, u0max);
+                                 },
+                                 OwnPlantRule::kOwnControls};
+const LateRules kAccelerationEverywhere{[](LateInput, double a, double, double) { return a; },
                                         OwnPlantRule::kObservedAcceleration};
 
-TEST(LateInputs, TheLeaderKeepsItsAccelerationANeighbourIsBoundedByTheLeaders) {
-  EXPECT_EQ(LateAcceleration(LateInput::kLeader, 30.0, 4.0), 30.0);
-  EXPECT_EQ(LateAcceleration(LateInput::kNeighbourEstimate, 3.5, 4.0), 3.5);
-  EXPECT_EQ(LateAcceleration(LateInput::kNeighbourEstimate, 30.0, 4.0), 4.0);
-  EXPECT_EQ(LateAcceleration(LateInput::kNeighbourEstimate, -30.0, 4.0), -4.0);
+TEST(LateInputs, TheLeaderKeepsItsAccelerationANeighbourTakesTheOwnBoundedByTheLeaders) {
+  EXPECT_EQ(LateAcceleration(LateInput::kLeader, 30.0, 1.0, 4.0), 30.0);
+  EXPECT_EQ(LateAcceleration(LateInput::kNeighbourEstimate, 30.0, 3.5, 4.0), 3.5);
+  EXPECT_EQ(LateAcceleration(LateInput::kNeighbourEstimate, 1.0, 30.0, 4.0), 4.0);
+  EXPECT_EQ(LateAcceleration(LateInput::kNeighbourEstimate, 1.0, -30.0, 4.0), -4.0);
+}
+
+// The window: (newest - oldest) / (span h) over the last kWindow periods, clamped; 0 with one
+// value. Values of a parabola's velocity v = 3 t (acceleration 3) give 3 exactly once the
+// window is full, and the oldest value drops out (a jump before the window is forgotten).
+TEST(OwnAcceleration, IsTheVelocityChangeOverTheWindow) {
+  const double h = 0.5;
+  realtime::OwnAcceleration a(100.0);
+  EXPECT_EQ(a.Value(h, 10.0), 0.0);
+  a.Push(101.0);
+  EXPECT_DOUBLE_EQ(a.Value(h, 10.0), 2.0);  // (101 - 100) / 0.5
+  EXPECT_DOUBLE_EQ(a.Value(h, 1.5), 1.5);   // clamped
+  for (int m = 0; m <= realtime::OwnAcceleration::kWindow; ++m) a.Push(3.0 * m * h);
+  EXPECT_DOUBLE_EQ(a.Value(h, 10.0), 3.0);
+  EXPECT_DOUBLE_EQ(a.Value(h, 2.0), 2.0);
 }
 
 TEST(LateInputs, TheOwnPlantIsCarriedWithTheOwnControlsLikeThePlantWithoutDisturbance) {
@@ -185,8 +215,9 @@ TEST(LateInputs, TheOwnPlantIsCarriedWithTheOwnControlsLikeThePlantWithoutDistur
 
 // One period late everywhere, at 1 kHz and 500 Hz: the real-time rule keeps every loop
 // bounded. The error bounds (0.1 m/s on the paper's example, 1 on the ring of 10) only say
-// "converged, with the delay's lag"; measured: 0.020 / 0.050 m/s on the paper's example and
-// 0.14 / 0.54 on the ring (1 kHz / 500 Hz).
+// "converged, with the delay's lag"; measured: 0.0030 / 0.0095 m/s on the paper's example and
+// 0.037 / 0.15 on the ring (1 kHz / 500 Hz; 0.020 / 0.050 and 0.14 / 0.54 with the clamped
+// observed acceleration).
 TEST(LateInputs, TheRealtimeRuleStaysStableWhenEveryInputIsAPeriodLate) {
   for (double h : {1e-3, 2e-3}) {
     const LateRun paper = RunWithLateInputs(Short(PaperExample(), 2.0), h, 1, kRealtimeRule);
@@ -195,6 +226,20 @@ TEST(LateInputs, TheRealtimeRuleStaysStableWhenEveryInputIsAPeriodLate) {
     const LateRun ring = RunWithLateInputs(Ring(10, 2.0), h, 1, kRealtimeRule);
     EXPECT_FALSE(ring.diverged) << "h = " << h << ": diverged at t = " << ring.diverged_at;
     EXPECT_LT(ring.steady_velocity_error, 1.0) << "h = " << h;
+  }
+}
+
+// Why a neighbour's late estimate is carried with the own acceleration: with every input one
+// period late, the clamped acceleration observed over the neighbour's last two samples carries
+// its chattering into the sums. The bound (half) is the claim; measured: 0.0030 against 0.020
+// m/s at 1 kHz, 0.0095 against 0.050 at 500 Hz.
+TEST(LateInputs, TheOwnAccelerationCarriesLateEstimatesBetterThanTheirObservedOne) {
+  for (double h : {1e-3, 2e-3}) {
+    const LateRun own = RunWithLateInputs(Short(PaperExample(), 2.0), h, 1, kRealtimeRule);
+    const LateRun observed = RunWithLateInputs(Short(PaperExample(), 2.0), h, 1, kClampedObserved);
+    ASSERT_FALSE(own.diverged || observed.diverged) << "h = " << h;
+    EXPECT_LT(own.steady_velocity_error, 0.5 * observed.steady_velocity_error)
+        << "h = " << h << ": own " << own.steady_velocity_error << ", observed " << observed.steady_velocity_error;
   }
 }
 
@@ -213,7 +258,7 @@ TEST(LateInputs, TheAccelerationRuleInsideTheLoopsDiverges) {
 
 // A few late samples at random, what a lightly loaded machine gives: on the ring of 10 the
 // unclamped rule turns 5 % of late periods into a 15 m/s velocity error (measured 14.9 at
-// 1 kHz; at 500 Hz it diverges); the real-time rule stays at 0.070 (measured).
+// 1 kHz; at 500 Hz it diverges); the real-time rule stays at 0.057 (measured).
 TEST(LateInputs, AFewRandomLateSamplesOnTheRingStayHarmless) {
   const LateRun realtime = RunWithLateInputs(Ring(10, 3.0), 1e-3, 1, kRealtimeRule, RandomShare(5));
   EXPECT_FALSE(realtime.diverged);

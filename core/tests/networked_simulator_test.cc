@@ -159,7 +159,7 @@ TEST(RealtimeFollowerStep, SaysWhetherTheLeaderReachedTheObserver) {
   std::vector<NeighbourEstimate> scratch;
   const double u[1] = {0.0};
   const auto heard = [&](const realtime::HeldInput* leader) {
-    return realtime::RealtimeFollowerStep(c, {0.0, 0.0}, plant, leader, est.data(), u, 0, 1e-3, 1, scratch).heard;
+    return realtime::RealtimeFollowerStep(c, {0.0, 0.0}, plant, leader, est.data(), u, 0, 1e-3, 1, 0.0, scratch).heard;
   };
   const realtime::HeldInput missing{};
   EXPECT_TRUE(heard(&usable));

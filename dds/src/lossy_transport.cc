@@ -119,12 +119,17 @@ DelayLine::~DelayLine() {
 bool DelayLine::Push(std::chrono::steady_clock::time_point due, eprosima::fastrtps::rtps::SenderResource* low,
                      const eprosima::fastrtps::rtps::octet* data, std::uint32_t size,
                      const eprosima::fastrtps::rtps::Locator_t& destination) {
+  bool earliest = false;
   {
     std::lock_guard<std::mutex> lock(impl_->mutex);
     if (impl_->stopped) return false;
+    earliest = impl_->queue.empty() || due < impl_->queue.top().due;
     impl_->queue.push({due, low, std::vector<eprosima::fastrtps::rtps::octet>(data, data + size), destination});
   }
-  impl_->wake.notify_one();
+  // The thread sleeps until the earliest datagram is due; a later one does not need it awake
+  // (a wake-up per datagram cost as much CPU as the sends: 1.8 s of system time in a 3 s run
+  // of the paper's example at 1 kHz with 7 processes on 2 cores).
+  if (earliest) impl_->wake.notify_one();
   return true;
 }
 

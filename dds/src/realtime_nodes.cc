@@ -145,8 +145,10 @@ struct FollowerNode::Realtime {
         plant{f.plant_in_.get(), PlantTopic(i), i, f.limits_},
         leader{f.leader_in_.get(), kLeaderTopic, 0, f.limits_},
         period_us(h * 1e6) {
-    for (int a = 0; a < f.d_; ++a)
+    for (int a = 0; a < f.d_; ++a) {
       applied_u[static_cast<std::size_t>(a)].assign(static_cast<std::size_t>(steps + lead) + 1, 0.0);
+      own_a[static_cast<std::size_t>(a)] = realtime::OwnAcceleration(own[static_cast<std::size_t>(a)].vhat);
+    }
     stats.SetScheduling(f.rt_->scheduling().policy, f.rt_->scheduling().note);
     stats.Reserve(static_cast<std::size_t>(f.scenario_.Steps()) + 1);
     for (std::size_t n = 0; n < f.est_in_.size(); ++n) {
@@ -166,6 +168,7 @@ struct FollowerNode::Realtime {
   LoopStats stats;
   PeriodicClock clock;
   PerAxis<LeaderEstimate> own;
+  PerAxis<realtime::OwnAcceleration> own_a;  ///< per axis, the leader's acceleration as own sees it
   RealtimeInput<ftc_msgs::PlantState> plant;
   RealtimeInput<ftc_msgs::LeaderState> leader;
   std::vector<RealtimeInput<ftc_msgs::Estimate>> est;
@@ -236,7 +239,10 @@ std::optional<int> FollowerNode::RealtimeStep(long long k, double late, double w
   RealtimeSend(k);
   const double done = r.clock.SinceDeadlineUs(k);
   r.stats.Period(late, wait, done - late - wait, done > r.period_us);
-  for (int a = 0; a < d_; ++a) r.own[static_cast<std::size_t>(a)] = r.period[static_cast<std::size_t>(a)].next;
+  for (std::size_t a = 0; a < static_cast<std::size_t>(d_); ++a) {
+    r.own[a] = r.period[a].next;
+    r.own_a[a].Push(r.own[a].vhat);
+  }
   rt_->Progress(k);
   return std::nullopt;
 }
@@ -264,9 +270,9 @@ void FollowerNode::RealtimeCompute(long long k) {
     const realtime::HeldInput leader_held =
         leader_in_ ? ToHeld(r.leader, leader_usable, r.h, a) : realtime::HeldInput{};
     for (std::size_t n = 0; n < r.est.size(); ++n) r.est_held[n] = ToHeld(r.est[n], r.est_usable[n] != 0, r.h, a);
-    r.period[ax] =
-        realtime::RealtimeFollowerStep(plans_[ax].At(k), r.own[ax], plant_in, leader_in_ ? &leader_held : nullptr,
-                                       r.est_held.data(), r.applied_u[ax].data(), k, r.h, r.substeps, r.nb, r.lead);
+    r.period[ax] = realtime::RealtimeFollowerStep(
+        plans_[ax].At(k), r.own[ax], plant_in, leader_in_ ? &leader_held : nullptr, r.est_held.data(),
+        r.applied_u[ax].data(), k, r.h, r.substeps, r.own_a[ax].Value(r.h, plans_[ax].At(k).u0max), r.nb, r.lead);
   }
 }
 

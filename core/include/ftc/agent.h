@@ -132,18 +132,21 @@ inline PlantState PredictHeld(PlantState s, double a, double tau) {
 /// follower's own plant sample is carried with the follower's own controls (CarryOwnPlant).
 enum class LateInput { kLeader, kNeighbourEstimate };
 
-/// The acceleration a late input is carried to t_k with (PredictHeld), given the one observed
-/// over its last two samples: the leader's as observed; a neighbour's clamped to the leader's
-/// input bound, |a| <= u0max (the estimates converge to the leader's state, whose acceleration
-/// is that bounded). Inside a loop, the unclamped observed acceleration makes the predictor
+/// The acceleration a late input is carried to t_k with (PredictHeld): the leader's as observed
+/// over its last two samples (exact: u0 is held over each period); a neighbour's estimate with
+/// `own`, the leader's acceleration as the follower's own observer shows it
+/// (realtime::OwnAcceleration), clamped to the leader's input bound |a| <= u0max (the
+/// estimates converge to the leader's state, whose acceleration is that bounded).
+/// Not the neighbour's own observed acceleration: inside a loop it makes the predictor
 /// v^k + (v^k - v^{k-1}) = 2 v^k - v^{k-1}, which is unstable when inputs stay late: with
 /// every input one period late it diverges within 0.11 s at 1 kHz and 500 Hz on the paper's
 /// example and on the N = 5, 10, 20 rings (docs/sampled-data.md: z^2 = mu (2z - 1) has a
-/// root outside the unit circle for an eigenvalue mu < -1/3 of D^-1 A). The clamp turns that
-/// growth into a bounded error of h u0max per period. Core tests `LateInputs.*` run the cases.
-inline double LateAcceleration(LateInput kind, double observed, double u0max) {
+/// root outside the unit circle for an eigenvalue mu < -1/3 of D^-1 A). Clamped, it is
+/// bounded, but it carries the chattering of the neighbour's estimate. Core tests
+/// `LateInputs.*` run the cases.
+inline double LateAcceleration(LateInput kind, double observed, double own, double u0max) {
   if (kind == LateInput::kLeader) return observed;
-  return std::clamp(observed, -u0max, u0max);
+  return std::clamp(own, -u0max, u0max);
 }
 
 /// The follower's own plant sample of period `from` carried to period `to` (>= from) with the

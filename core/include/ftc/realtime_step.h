@@ -12,6 +12,7 @@
 // with period h (u(k) acts on [t_k, t_{k+1}]).
 
 #include <algorithm>
+#include <array>
 #include <vector>
 
 #include "ftc/agent.h"
@@ -65,6 +66,45 @@ inline PeriodRange LeaderInputPeriods(long long k, int lead, long long steps) {
   return {k == 0 ? 0 : k + lead, std::min(k + lead, steps - 1)};
 }
 
+/// The leader's acceleration as a follower's own observer shows it: the change of its own
+/// velocity estimate over its last kWindow periods, (vh^k - vh^{k-W})/(W h), clamped to the
+/// leader's input bound |u0| <= u0max. After the observer's convergence (Theorem 1, T_c1 +
+/// T_c2) vh_i tracks v0 with a lag of a few periods, so this is u0 a few periods ago, and its
+/// period-to-period chattering is averaged over W periods. A real-time follower carries a
+/// neighbour's late estimate with it (LateAcceleration), and its own estimate across a control
+/// lead: every estimate tends to the same leader, and the own one is on time every period,
+/// where a neighbour's acceleration observed over its last two samples is not (two samples of
+/// different lateness; measured with `ftc simulate --network`, 1 kHz, 1 ms +- 0.5 ms,
+/// --control-lead 2, seeds 1-5: steady |v - v0| 0.0046-0.0047 this way, 0.0082-0.0124 with the
+/// clamped observed acceleration and the estimate carried with its velocity only; the window
+/// changed it by under 2 % between W = 2 and W = 32).
+/// A value type the driver keeps beside the own estimate: Push each period's new vhat.
+class OwnAcceleration {
+ public:
+  static constexpr int kWindow = 8;
+  /// Starts the window at the initial estimate vhat_i(0).
+  explicit OwnAcceleration(double vhat0 = 0.0) { Push(vhat0); }
+  void Push(double vhat) {
+    v_[static_cast<std::size_t>(next_)] = vhat;
+    next_ = (next_ + 1) % (kWindow + 1);
+    size_ = std::min(size_ + 1, kWindow + 1);
+  }
+  /// (newest - oldest) / (span h), clamped to +-u0max; 0 before the second Push.
+  [[nodiscard]] double Value(double h, double u0max) const {
+    if (size_ < 2) return 0.0;
+    const int newest = (next_ + kWindow) % (kWindow + 1);
+    const int oldest = (next_ + kWindow + 1 - size_) % (kWindow + 1);
+    const double a = (v_[static_cast<std::size_t>(newest)] - v_[static_cast<std::size_t>(oldest)]) /
+                     (static_cast<double>(size_ - 1) * h);
+    return std::clamp(a, -u0max, u0max);
+  }
+
+ private:
+  std::array<double, kWindow + 1> v_{};
+  int next_ = 0;  ///< where the next Push writes
+  int size_ = 0;  ///< entries held, <= kWindow + 1
+};
+
 struct FollowerPeriod {
   LeaderEstimate next;  ///< (xh, vh)^{k+1}
   double u = 0.0;       ///< u^{k+D} (0 without a usable plant sample)
@@ -77,7 +117,7 @@ struct FollowerPeriod {
 
 /// Follower i's period k in real time. A sample of an earlier period m < k is carried to t_k
 /// along the double integrator (PredictHeld): the leader's with its observed acceleration, a
-/// neighbour's estimate with it clamped to |a| <= u0max (LateAcceleration), the own plant
+/// neighbour's estimate with `own_acceleration` (OwnAcceleration::Value, LateAcceleration), the own plant
 /// sample with the controls this follower applied since, applied_u[m..k-1] (CarryOwnPlant).
 /// A neighbour that is not usable is left out of the sums; without a usable leader sample the
 /// period runs with b_i = 0; without a usable plant sample u = 0. On time, the samples are
@@ -88,12 +128,12 @@ struct FollowerPeriod {
 /// u(k + D), the one the plant applies over [t_{k+D}, t_{k+D+1}], so that it reaches the plant
 /// in time over a network whose one-way delay is up to about (D + 0.35) h. It is computed from
 /// the plant sample carried to t_{k+D} with the controls already planned, applied_u[m..k+D-1],
-/// and the new estimate carried D - 1 and D periods ahead with its velocity (PredictHeld with
-/// a = 0). D = 0 is u(k) as above, bit for bit.
+/// and the new estimate carried D - 1 and D periods ahead with `own_acceleration`. D = 0 is
+/// u(k) as above, bit for bit.
 /// applied_u must hold k + D + 1 entries.
 FollowerPeriod RealtimeFollowerStep(const FollowerConfig& c, const LeaderEstimate& own, const HeldInput& plant,
                                     const HeldInput* leader, const HeldInput* neighbours, const double* applied_u,
-                                    long long k, double h, int substeps, std::vector<NeighbourEstimate>& scratch,
-                                    int lead = 0);
+                                    long long k, double h, int substeps, double own_acceleration,
+                                    std::vector<NeighbourEstimate>& scratch, int lead = 0);
 
 }  // namespace ftc::realtime
