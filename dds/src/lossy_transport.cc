@@ -86,23 +86,32 @@ struct DelayLine::Impl {
   bool stopped = false;
   std::thread thread;
 
+  /// Datagrams due within this much of the one that woke the thread go out with it: one wake-up
+  /// for a burst (a process sends an estimate to each neighbour at once), at most this early.
+  static constexpr std::chrono::microseconds kBatch{50};
+
   void Run() {
+    std::vector<Datagram> due_now;
     std::unique_lock<std::mutex> lock(mutex);
     while (!stopped) {
       if (queue.empty()) {
         wake.wait(lock);
         continue;
       }
-      const auto due = queue.top().due;
-      if (std::chrono::steady_clock::now() < due) {
-        wake.wait_until(lock, due);
+      const auto now = std::chrono::steady_clock::now();
+      if (now < queue.top().due) {
+        wake.wait_until(lock, queue.top().due);
         continue;
       }
-      Datagram d = queue.top();
-      queue.pop();
-      lock.unlock();  // the send may take a while; Push goes on meanwhile
-      SendOne(d.low, d.data.data(), static_cast<std::uint32_t>(d.data.size()), d.to,
-              std::chrono::steady_clock::now() + std::chrono::milliseconds(10));
+      while (!queue.empty() && queue.top().due <= now + kBatch) {
+        due_now.push_back(queue.top());
+        queue.pop();
+      }
+      lock.unlock();  // the sends may take a while; Push goes on meanwhile
+      for (const Datagram& d : due_now)
+        SendOne(d.low, d.data.data(), static_cast<std::uint32_t>(d.data.size()), d.to,
+                std::chrono::steady_clock::now() + std::chrono::milliseconds(10));
+      due_now.clear();
       lock.lock();
     }
   }
