@@ -16,11 +16,11 @@ trap 'rm -rf "$tmp"' EXIT
 # name rate model(or "none") [extra ftc run/simulate args]
 rows=(
   "free1k 1000 none"
-  "delay1k 1000 delay=1ms,jitter=0.5ms"
-  "lead1k 1000 delay=1ms,jitter=0.5ms --control-lead 2"
+  "delay1k 1000 delay=1ms,jitter=0.5ms --control-lead 0"
+  "lead1k 1000 delay=1ms,jitter=0.5ms --control-lead 2"  # what auto picks
   "free100 100 none"
-  "delay100 100 delay=20ms,jitter=10ms,loss=5%"
-  "lead100 100 delay=20ms,jitter=10ms,loss=5% --control-lead 3"
+  "delay100 100 delay=20ms,jitter=10ms,loss=5% --control-lead 0"
+  "lead100 100 delay=20ms,jitter=10ms,loss=5% --control-lead 3"  # what auto picks
 )
 for row in "${rows[@]}"; do
   read -r name rate model extra <<<"$row"

@@ -121,6 +121,21 @@ TEST(NetworkedSimulator, AControlLeadOfTwoPeriodsHalvesTheErrorOfAOnePeriodDelay
   EXPECT_LT(lead2.velocity, 0.5 * lead0.velocity) << lead2.velocity << " vs " << lead0.velocity;
 }
 
+/// --control-lead auto (realtime_step.h): the schedule gives a control of period k + D computed
+/// at period k (D + 1 + kPlantWindow - kFollowerWindow) h = (D + 0.35) h to reach the plant, so
+/// the lead is the smallest D for which that exceeds the largest delay, capped at 6. The cases
+/// are computed by hand from that rule, the edges on both sides.
+TEST(AutoControlLead, IsTheSmallestLeadWhoseTimeExceedsTheLargestDelay) {
+  EXPECT_DOUBLE_EQ(realtime::kLeadMargin, 0.35);
+  EXPECT_EQ(realtime::AutoControlLead(0.0, 1e-3), 0);
+  EXPECT_EQ(realtime::AutoControlLead(0.3e-3, 1e-3), 0);   // below 0.35 h
+  EXPECT_EQ(realtime::AutoControlLead(0.36e-3, 1e-3), 1);  // just above
+  EXPECT_EQ(realtime::AutoControlLead(1.5e-3, 1e-3), 2);   // 1 ms +- 0.5 ms at 1 kHz
+  EXPECT_EQ(realtime::AutoControlLead(30e-3, 1e-2), 3);    // 20 ms +- 10 ms at 100 Hz
+  EXPECT_EQ(realtime::AutoControlLead(6.3e-3, 1e-3), 6);
+  EXPECT_EQ(realtime::AutoControlLead(1.0, 1e-3), 6);  // beyond any lead: the largest
+}
+
 /// The leader's u0 schedule under a control lead D (realtime_step.h): at period 0 it sends
 /// u0(0..D), after that u0(k + D) alone, and nothing past the last period.
 TEST(LeaderInputPeriods, SendsEachPeriodOnceDPeriodsAhead) {

@@ -1,5 +1,6 @@
 #include "ftc/launch_plan.h"
 
+#include "ftc/cli_checks.h"
 #include "ftc/dds/agent_host.h"
 #include "ftc/dds/node.h"
 #include "ftc/link_spec.h"
@@ -116,6 +117,13 @@ RunOptions ResolveTransport(const RunOptions& o, const char* profiles_file) {
   // Real time keeps UDP: see the header.
   r.transport =
       r.mode == "lockstep" && r.hosts.empty() && r.network.empty() && r.secure_dir.empty() && !profile ? "shm" : "udp";
+  return r;
+}
+
+RunOptions ResolveControlLead(const RunOptions& o) {
+  RunOptions r = o;
+  const bool modelled = r.mode == "realtime" ? !r.network.empty() : false;
+  r.control_lead = ControlLeadFor(r.control_lead_flag, modelled ? r.network : "", 1.0 / r.rate_hz);
   return r;
 }
 

@@ -76,6 +76,7 @@ struct CommandLine {
   ftc::Overrides ov;
   ftc::NetworkOptions sim_net;
   double sim_rate = 0.0;
+  std::string sim_lead_flag = "auto";  ///< simulate --control-lead (ControlLeadFor)
   bool with_report = false;
   std::vector<std::string> report_dirs;
   std::string report_out;
@@ -115,8 +116,8 @@ void AddSimulate(CLI::App& app, CommandLine& c) {
   c.sim->add_option("--stale-after", c.sim_net.stale_after_s, "with --network: as ftc run's --stale-after [s]")
       ->check(ftc::Positive("seconds"))
       ->needs(network);
-  c.sim->add_option("--control-lead", c.sim_net.control_lead, "with --network: as ftc run's --control-lead [periods]")
-      ->check(CLI::Range(0, 6))
+  c.sim->add_option("--control-lead", c.sim_lead_flag, "with --network: as ftc run's --control-lead (auto or periods)")
+      ->check(ftc::ControlLeadSpec())
       ->needs(network);
   c.sim->add_flag("--report", c.with_report, "render the report when the run ends");
 }
@@ -184,7 +185,7 @@ void AddDistributedCommands(CLI::App& app, CommandLine& c) {
 
 /// Options of `ftc run` that only make sense together; "" when they fit.
 std::string RunConflict(const ftc::RunOptions& o) {
-  if (o.control_lead > 0 && o.mode != "realtime")
+  if (o.control_lead_flag != "auto" && std::stoi(o.control_lead_flag) > 0 && o.mode != "realtime")
     return "ftc run: --control-lead needs --mode realtime: lock-step has no network delay to lead";
   if (!o.mute_estimate.empty() && o.mode != "realtime")
     return "ftc run: --mute-estimate needs --mode realtime: in lock-step the muted follower's neighbours would "
@@ -283,7 +284,9 @@ int Simulate(const CommandLine& c, const ftc::Scenario& s) {
   ftc::Scenario sn = s;
   if (c.sim_rate > 0.0) sn.simulation.period = 1.0 / c.sim_rate;
   if (auto errors = ftc::ValidateScenario(sn); !errors.empty()) throw ftc::ScenarioError(errors);
-  const int rc = ftc::RunSimulate(sn, c.out, c.log.quiet, &dir, c.sim_net);
+  ftc::NetworkOptions net = c.sim_net;
+  net.control_lead = ftc::ControlLeadFor(c.sim_lead_flag, net.model, sn.Period());
+  const int rc = ftc::RunSimulate(sn, c.out, c.log.quiet, &dir, net);
   return c.with_report ? std::max(rc, ftc::RunReport({dir}, "", c.log.quiet)) : rc;
 }
 

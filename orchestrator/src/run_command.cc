@@ -83,10 +83,11 @@ void AddRunOptions(CLI::App* app, RunOptions& o) {
   app->add_option("--secure", o.secure_dir,
                   "DDS Security directory from `ftc security init`: authenticated, access-controlled, encrypted")
       ->check(CLI::ExistingDirectory);
-  app->add_option("--control-lead", o.control_lead,
+  app->add_option("--control-lead", o.control_lead_flag,
                   "real time: compute each control this many periods ahead of the period it acts in, so that it "
-                  "reaches the plant in time over a network with a delay up to about (N + 0.35) periods (default 0)")
-      ->check(CLI::Range(0, 6));
+                  "reaches the plant in time over a network with a delay up to about (N + 0.35) periods; auto "
+                  "(default): the smallest N that covers --network's delay + jitter, 0 without --network")
+      ->check(ControlLeadSpec());
   app->add_option("--mute-estimate", o.mute_estimate,
                   "fault injection (real time): I:FROM:TO makes follower I send no estimate over [FROM, TO) s, "
                   "cutting every link from I; the run reports when each link dropped and came back")
@@ -383,8 +384,13 @@ std::vector<ProcessFacts> FactsOf(const RunMonitor& monitor, ProcessGroup& group
 
 int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const RunOptions& given,
                    std::string* used_dir) {
-  const RunOptions o =
-      ResolveTransport(ResolveDiscovery(given, input.n()), std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE"));
+  const RunOptions o = ResolveControlLead(
+      ResolveTransport(ResolveDiscovery(given, input.n()), std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE")));
+  if (given.control_lead_flag == "auto" && o.control_lead > 0)
+    Logf(Level::kInfo,
+         "ftc run: --control-lead auto: %d periods, so that controls reach the plant within the network model's "
+         "delay + jitter at %g Hz (docs/dds.md, \"Control lead\")",
+         o.control_lead, o.rate_hz);
   if (given.discovery == "auto" && o.discovery == "server")
     Logf(Level::kInfo,
          "ftc run: %d followers: discovery through a Discovery Server on 127.0.0.1 (--discovery auto; "
@@ -597,6 +603,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   facts.run_seconds = sup.run_seconds;
   facts.periods = merged.periods;
   facts.rate_hz = o.rate_hz;
+  facts.control_lead = o.control_lead;
   facts.realtime_priority = o.realtime_priority;
   facts.followers = n;
   facts.processes = FactsOf(monitor, group, plan, inv);

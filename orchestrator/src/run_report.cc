@@ -199,6 +199,7 @@ nlohmann::json AddDistributedFacts(nlohmann::json summary, const DistributedFact
       {"partition", f.partition},
       {"discovery", f.discovery},
       {"transport", f.transport},
+      {"control_lead", f.control_lead},
       {"hosts", f.hosts},
       {"security", f.security.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.security)},
       {"discovery_seconds", f.discovery_seconds},

@@ -140,6 +140,33 @@ TEST(LaunchPlan, AutoTransportIsSharedMemoryForLockstepOnThisMachineOnly) {
   EXPECT_EQ(ResolveTransport(given, nullptr).transport, "shm");
 }
 
+// --control-lead auto: a real-time run over a modelled network leads by the smallest D with
+// (D + 0.35) h above delay + jitter (realtime::AutoControlLead); lock-step and a run without a
+// model do not lead; a number given is kept, and one that would be wrong is refused elsewhere
+// (RunConflict).
+TEST(LaunchPlan, AutoControlLeadCoversTheModelledDelayInRealTimeOnly) {
+  RunOptions o;
+  o.mode = "realtime";
+  o.rate_hz = 1000.0;
+  o.network = "delay=1ms,jitter=0.5ms";
+  EXPECT_EQ(ResolveControlLead(o).control_lead, 2);  // 1.5 ms: (1 + 0.35) ms is short, 2.35 ms is not
+  o.rate_hz = 100.0;
+  o.network = "delay=20ms,jitter=10ms,loss=0.05";
+  EXPECT_EQ(ResolveControlLead(o).control_lead, 3);  // 30 ms: 2.35 periods short, 3.35 not
+  o.network = "loss=0.05";
+  EXPECT_EQ(ResolveControlLead(o).control_lead, 0);
+  o.network = "";
+  EXPECT_EQ(ResolveControlLead(o).control_lead, 0);
+  RunOptions lockstep = o;
+  lockstep.mode = "lockstep";
+  lockstep.network = "delay=20ms";
+  EXPECT_EQ(ResolveControlLead(lockstep).control_lead, 0);
+  RunOptions given = o;
+  given.network = "delay=20ms,jitter=10ms";
+  given.control_lead_flag = "1";
+  EXPECT_EQ(ResolveControlLead(given).control_lead, 1);
+}
+
 // ftc run's default, --discovery auto: a local Discovery Server from 52 processes (50 followers
 // one per process), simple discovery on loopback below (agent hosts: a handful of processes),
 // and never where a server cannot serve (hosts, security, ROS 2).

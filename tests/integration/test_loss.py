@@ -68,19 +68,28 @@ class Loss(unittest.TestCase):
         # 1 ms +- 0.5 ms at 1 kHz: a control sent at the end of period k reaches the plant after
         # it integrated [t_k, t_{k+1}], so the plant mostly applies an older one ("stale" in its
         # loop.json); computed two periods ahead (--control-lead 2) nearly every one is there.
-        stale = {}
-        for lead in (0, 2):
+        # The default, --control-lead auto, picks those 2 from the model's 1.5 ms at most
+        # ((2 + 0.35) periods cover it, (1 + 0.35) do not) and says so in summary.json.
+        stale, lead_used = {}, {}
+        for lead in ("0", "2", "auto"):
             out = os.path.join(tmpdir("lead"), "run")
-            r = run([FTC, "run", "--mode", "realtime", "--duration", "0.5", "--network", "delay=1ms,jitter=0.5ms",
-                     "--control-lead", str(lead), "--out", out, "--no-progress"], timeout=300)
+            flag = [] if lead == "auto" else ["--control-lead", lead]
+            r = run([FTC, "run", "--mode", "realtime", "--duration", "0.5", "--network", "delay=1ms,jitter=0.5ms"] +
+                    flag + ["--out", out, "--no-progress"], timeout=300)
             self.assertEqual(r.returncode, 0, r.stderr)
             with open(os.path.join(out, "records", "plant.loop.json")) as f:
                 stale[lead] = json.load(f)["inputs"]["ftc/control/3"]["stale"]
-        self.assertGreater(stale[0], 250, stale)  # of 500 periods
-        self.assertLess(stale[2], 50, stale)
+            lead_used[lead] = load_json(os.path.join(out, "summary.json"))["distributed"]["control_lead"]
+        self.assertGreater(stale["0"], 250, stale)  # of 500 periods
+        self.assertLess(stale["2"], 50, stale)
+        self.assertLess(stale["auto"], 50, stale)
+        self.assertEqual(lead_used, {"0": 0, "2": 2, "auto": 2})
         r = run([FTC, "run", "--control-lead", "2", "--duration", "0.01"])
         self.assertEqual(r.returncode, 2)
         self.assertIn("--control-lead needs --mode realtime", r.stderr)
+        r = run([FTC, "run", "--mode", "realtime", "--control-lead", "7", "--duration", "0.01"])
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("must be auto or a whole number of periods from 0 to 6, got '7'", r.stderr)
 
     def test_simulate_predicts_the_same_schedule_over_the_network(self):
         out = os.path.join(tmpdir("simnet"), "sim")

@@ -55,6 +55,25 @@ inline double ObservedAcceleration(double v, long long m, double v_prev, long lo
   return (v - v_prev) / (static_cast<double>(m - m_prev) * h);
 }
 
+/// The largest control lead (--control-lead): the real-time readers keep 8 samples, and the plant
+/// holds the controls of D + 1 periods.
+constexpr int kMaxControlLead = 6;
+
+/// The time a control computed at period k for period k + D has to reach the plant, in periods:
+/// sent by the end of the follower's window (kFollowerWindow), taken by the plant at period
+/// k + D + 1 until kPlantWindow, so (D + 1 + kPlantWindow - kFollowerWindow) h = (D + 0.35) h.
+constexpr double kLeadMargin = 1.0 + kPlantWindow - kFollowerWindow;
+
+/// `--control-lead auto`: the smallest D in [0, kMaxControlLead] whose time, (D + 0.35) h,
+/// exceeds the largest one-way delay `max_delay_s` (a link model's delay + jitter), and
+/// kMaxControlLead when none does. 0 without a delay.
+inline int AutoControlLead(double max_delay_s, double h) {
+  if (!(max_delay_s > 0.0)) return 0;
+  for (int d = 0; d < kMaxControlLead; ++d)
+    if ((d + kLeadMargin) * h > max_delay_s) return d;
+  return kMaxControlLead;
+}
+
 /// The periods whose leader input u0(m) goes out at period k with control lead D = `lead`:
 /// [k + D, k + D] (u0 is known ahead, so it reaches the plant in time), and at k = 0 also the
 /// first D, [0, D]. Cut at the last period steps - 1. Empty when first > last.

@@ -77,6 +77,11 @@ RunOptions ResolveDiscovery(const RunOptions& o, int n);
 /// without inputs. Measured in docs/dds.md, "Shared memory". Other values unchanged.
 RunOptions ResolveTransport(const RunOptions& o, const char* profiles_file);
 
+/// --control-lead resolved into control_lead: the number given, or for auto the smallest lead
+/// that covers the link model's delay + jitter in real time (realtime::AutoControlLead), 0 in
+/// lock-step (which has no delay to lead) and without --network.
+RunOptions ResolveControlLead(const RunOptions& o);
+
 /// ROS 2's domain from the value of ROS_DOMAIN_ID (nullptr or empty: 0, ROS 2's default).
 /// Throws std::invalid_argument naming the variable when it is no integer in 0..232.
 int RosDomain(const char* ros_domain_id);

@@ -43,7 +43,8 @@ struct RunOptions {
   /// ftc | ros2 (BusOptions::naming); ros2 also takes the domain from ROS_DOMAIN_ID (default 0)
   /// unless --domain or the inventory gives one. Empty: the inventory's `dds.naming`, else ftc.
   std::string naming;
-  int control_lead = 0;  ///< real time: controls computed this many periods ahead
+  std::string control_lead_flag = "auto";  ///< --control-lead as given: auto or 0..6 (ControlLeadSpec)
+  int control_lead = 0;  ///< real time: controls computed this many periods ahead (ResolveControlLead)
   /// Fault injection, real time: "I:FROM:TO" makes follower I send no estimate over
   /// [FROM, TO) s, so that every link from I is cut (docs/switching.md, "Links lost at run time").
   std::string mute_estimate;

@@ -43,6 +43,7 @@ struct DistributedFacts {
   double run_seconds = 0.0;
   long long periods = 0;
   double rate_hz = 0.0;  ///< real time
+  int control_lead = 0;  ///< real time: D, controls computed D periods ahead (--control-lead)
   bool realtime_priority = false;
   int followers = 0;
   std::vector<ProcessFacts> processes;
