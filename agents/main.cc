@@ -8,7 +8,9 @@
 #include "ftc/dds/agent_host.h"
 #include "ftc/logging.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+int Main(int argc, char** argv) {
   if (const std::string bad = ftc::InitLogging("ftc-agents"); !bad.empty()) {
     spdlog::error("ftc-agents: {}", bad);
     return 2;
@@ -36,4 +38,10 @@ int main(int argc, char** argv) {
     spdlog::error("ftc-agents --agents {}: {}", list, e.what());
     return 1;
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return ftc::GuardedMain("ftc-agents", [&] { return Main(argc, argv); });
 }

@@ -7,7 +7,9 @@
 #include "ftc/dds/nodes.h"
 #include "ftc/logging.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+int Main(int argc, char** argv) {
   if (const std::string bad = ftc::InitLogging("ftc-follower"); !bad.empty()) {
     spdlog::error("ftc-follower: {}", bad);
     return 2;
@@ -32,4 +34,10 @@ int main(int argc, char** argv) {
     spdlog::error("ftc-follower {}: {}", index, e.what());
     return 1;
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return ftc::GuardedMain("ftc-follower", [&] { return Main(argc, argv); });
 }

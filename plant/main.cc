@@ -7,7 +7,9 @@
 #include "ftc/dds/nodes.h"
 #include "ftc/logging.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+int Main(int argc, char** argv) {
   if (const std::string bad = ftc::InitLogging("ftc-plant"); !bad.empty()) {
     spdlog::error("ftc-plant: {}", bad);
     return 2;
@@ -25,4 +27,10 @@ int main(int argc, char** argv) {
     spdlog::error("ftc-plant: {}", e.what());
     return 1;
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return ftc::GuardedMain("ftc-plant", [&] { return Main(argc, argv); });
 }

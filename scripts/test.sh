@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The whole test suite: installs dependencies, checks the C++ formatting, builds with warnings
-# as errors, runs every ctest (unit, DDS integration on loopback), then the unit tests again
+# as errors, runs clang-tidy over core, config and io (scripts/tidy.sh), runs every ctest (unit, DDS integration on loopback), then the unit tests again
 # under ASan + UBSan, then the ThreadSanitizer gate (scripts/tsan.sh: a planted race must be
 # seen, and the DDS threads of a lock-step and a real-time run must report nothing).
 # Set FTC_SKIP_SANITIZERS=1 to skip both sanitizer passes.
@@ -9,6 +9,7 @@ cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 scripts/check-format.sh
 BUILD_DIR=build scripts/build.sh
+BUILD_DIR=build scripts/tidy.sh
 (cd build && ctest --output-on-failure --timeout 600 -j1)
 if [ "${FTC_SKIP_SANITIZERS:-0}" != "1" ]; then
   BUILD_DIR=build-asan BUILD_TYPE=Debug scripts/build.sh -DFTC_WERROR=ON -DFTC_SANITIZE=address,undefined

@@ -524,7 +524,7 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source) 
     throw ScenarioError({source + ": the scenario is empty (no keys); give no scenario to run the paper's example"});
   Reader r(source);
   yaml::FindDuplicateKeys(root, "", source, &r.errors);
-  const Scenario s = ParseRoot(r, root);
+  Scenario s = ParseRoot(r, root);
   // One pass: the reader's errors and the validator's together. A field the reader could not
   // take keeps its default (a bad edge is left out), so the validator does not repeat it; only
   // an unreadable follower list or graph, or unreadable leader links, would make its checks
@@ -570,8 +570,8 @@ Scenario LoadScenarioFile(const std::string& path) {
 }
 
 const std::string& DefaultScenarioText() {
-  static const std::string text(kPaperExampleYaml);
-  return text;
+  static const std::string kText(kPaperExampleYaml);
+  return kText;
 }
 
 Scenario DefaultScenario() {
@@ -621,6 +621,7 @@ std::string ScenarioToYaml(const Scenario& s) {
   const int dim = s.dimension();
   if (dim > 1) KV(e, "dimension", dim);
   std::vector<Scenario> axes;
+  axes.reserve(static_cast<std::size_t>(dim));
   for (int a = 0; a < dim; ++a) axes.push_back(AxisScenario(s, a));
   // A per-axis key: the value where d = 1, a flow list of d values where d > 1.
   const auto per_axis = [&](const char* k, const auto& get) {

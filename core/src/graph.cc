@@ -42,7 +42,7 @@ std::vector<std::string> ValidateGraph(const Graph& g) {
     }
     // The same checks as the graph of t = 0, their paths moved under the schedule entry.
     for (std::string e : ValidateOneGraph(PhaseGraph(g, p))) {
-      if (e.rfind("graph", 0) == 0) e = at + e.substr(5);
+      if (e.rfind("graph", 0) == 0) e.replace(0, 5, at);
       errors.push_back(e);
     }
   }

@@ -74,13 +74,13 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 /// (one-sided where S = 0, through S >= DBL_MIN).
 [[gnu::always_inline]] inline double SPlus(const ControllerGains& c, double px, double pv, double rho3, double h,
                                            double u, double& dsdu) {
-  const double exp_ = px + 0.5 * h * h * u;
+  const double ex_plus = px + 0.5 * h * h * u;
   const double et = (pv + h * u) / rho3;
-  const double yy = et * std::fabs(et) + c.c1 * Phi(c, exp_);
+  const double yy = et * std::fabs(et) + c.c1 * Phi(c, ex_plus);
   const double big_s = std::sqrt(std::fabs(yy));
   constexpr double kTiny = std::numeric_limits<double>::min();
   const double s_safe = !(big_s >= kTiny) ? kTiny : big_s;  // std::fmax(big_s, DBL_MIN), NaN included
-  dsdu = (h / rho3) * (1.0 + std::fabs(et) / s_safe) + 0.5 * h * h * c.c1 * PhiPrime(c, exp_) / (2.0 * s_safe);
+  dsdu = (h / rho3) * (1.0 + std::fabs(et) / s_safe) + 0.5 * h * h * c.c1 * PhiPrime(c, ex_plus) / (2.0 * s_safe);
   return et + Sign(yy) * big_s;
 }
 

@@ -118,6 +118,7 @@ SimulationResult Simulate(const Scenario& s, const Design& d, const GraphModel& 
 SimulationResult SimulateAxes(const Scenario& s, const std::vector<Design>& designs, const GraphModel& g,
                               AxesSink& sink, const std::function<bool()>& should_stop) {
   std::vector<Scenario> axes;
+  axes.reserve(static_cast<std::size_t>(s.dimension()));
   for (int a = 0; a < s.dimension(); ++a) axes.push_back(AxisScenario(s, a));
   return Run(
       axes, designs, g, [&sink](const std::vector<StepRecord>& r) { sink.OnStep(r); }, should_stop);
@@ -125,6 +126,7 @@ SimulationResult SimulateAxes(const Scenario& s, const std::vector<Design>& desi
 
 std::vector<Design> ComputeAxisDesigns(const Scenario& s, const GraphModel& g) {
   std::vector<Design> d;
+  d.reserve(static_cast<std::size_t>(s.dimension()));
   for (int a = 0; a < s.dimension(); ++a) d.push_back(ComputeDesign(AxisScenario(s, a), g));
   return d;
 }

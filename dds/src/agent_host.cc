@@ -200,6 +200,7 @@ int RunAgentHost(const NodeOptions& o, const Scenario& s, const std::vector<int>
       threads.emplace_back([&, k] { codes[k] = RunOne(hosted[k], realtime); });
     if (!followers.empty()) {
       std::vector<FollowerNode*> raw;
+      raw.reserve(followers.size());
       for (auto& f : followers) raw.push_back(f.get());
       RaiseLoopPriority();
       try {

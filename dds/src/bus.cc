@@ -43,7 +43,7 @@ std::int64_t WallClockNs() {
 }
 
 std::string ToHex(const WriterId& id) {
-  static const char* kDigits = "0123456789abcdef";
+  static constexpr const char* kDigits = "0123456789abcdef";
   std::string out;
   out.reserve(33);
   for (std::size_t i = 0; i < id.size(); ++i) {
@@ -120,7 +120,7 @@ std::optional<WriterTable> ParseWriterTable(const std::string& text) {
 namespace {
 WriterId WriterIdOf(const fdds::DataWriter* w) {
   WriterId id{};
-  const auto g = w->guid();
+  const auto& g = w->guid();
   std::copy(g.guidPrefix.value, g.guidPrefix.value + 12, id.begin());
   std::copy(g.entityId.value, g.entityId.value + 4, id.begin() + 12);
   return id;

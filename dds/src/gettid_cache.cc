@@ -33,13 +33,13 @@ thread_local unsigned t_generation = 0;
 thread_local long t_tid = 0;
 
 SyscallFn LibcSyscall() {
-  static const SyscallFn f = [] {
+  static const SyscallFn kLibcSyscall = [] {
     auto* p = reinterpret_cast<SyscallFn>(dlsym(RTLD_NEXT, "syscall"));
     // After a fork, the child's thread ids are new: drop every cached copy.
     pthread_atfork(nullptr, nullptr, [] { g_generation.fetch_add(1, std::memory_order_relaxed); });
     return p;
   }();
-  return f;
+  return kLibcSyscall;
 }
 
 }  // namespace

@@ -136,6 +136,7 @@ Scenario LoadRunScenario(const NodeOptions& o) {
 
 std::vector<Scenario> AxisScenarios(const Scenario& s) {
   std::vector<Scenario> axes;
+  axes.reserve(static_cast<std::size_t>(s.dimension()));
   for (int a = 0; a < s.dimension(); ++a) axes.push_back(AxisScenario(s, a));
   return axes;
 }

@@ -307,7 +307,7 @@ LaunchPlan PlanLaunch(const Scenario& s, const RunOptions& o, const Inventory* i
     p.agents.push_back(PlanProcess(name, inv != nullptr ? &inv->HostOf(name) : nullptr, exe, extra, s, o, inv, dir, bin,
                                    p, control_writer));
   }
-  p.process_of.assign(static_cast<std::size_t>(n + 2), 0);
+  p.process_of.assign(static_cast<std::size_t>(n) + 2, 0);
   auto add = [&p](PlannedProcess proc, std::vector<int> agents) {
     for (int a : agents) p.process_of[static_cast<std::size_t>(a)] = p.processes.size();
     p.processes.push_back(std::move(proc));

@@ -365,7 +365,7 @@ std::optional<int> Parse(CLI::App& app, int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int Main(int argc, char** argv) {
   if (const std::string bad = ftc::InitLogging("ftc"); !bad.empty()) {
     Logf(Level::kError, "ftc: %s", bad.c_str());
     return kExitInvalid;
@@ -394,4 +394,8 @@ int main(int argc, char** argv) {
     Logf(Level::kError, "ftc: error: %s", e.what());
     return kExitError;
   }
+}
+
+int main(int argc, char** argv) {
+  return ftc::GuardedMain("ftc", [&] { return Main(argc, argv); });
 }

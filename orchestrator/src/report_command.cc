@@ -28,6 +28,7 @@ int RunReport(const std::vector<std::string>& dirs, const std::string& out, bool
     args.push_back(out);
   }
   std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   const pid_t pid = ::fork();

@@ -151,7 +151,7 @@ int RunAndWrite(VerifyRun& v, const VerifyOptions& o, const std::string& dir, bo
     Logf(Level::kError,
          "ftc verify: stopped by signal after %llu of %llu samples (every protocol); the results in %s are partial; "
          "continue with: ftc verify --resume %s",
-         static_cast<unsigned long long>(done), static_cast<unsigned long long>(v.count * v.runs.size()), dir.c_str(),
+         static_cast<unsigned long long>(done), static_cast<unsigned long long>(v.count) * v.runs.size(), dir.c_str(),
          dir.c_str());
     return kExitPartial;
   }
@@ -187,7 +187,7 @@ int RunVerifyRanks(const Scenario& s, const VerifyOptions& o, const VerifyRanks&
 json ReadJsonFile(const std::string& path, const std::string& what) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot read " + path + " (" + what + ")");
-  const json j = json::parse(in, nullptr, false);
+  json j = json::parse(in, nullptr, false);
   if (j.is_discarded() || !j.is_object()) throw std::runtime_error(path + ": not " + what);
   return j;
 }
@@ -269,7 +269,7 @@ int RunVerifyResume(const std::string& dir, const VerifyOptions& cli, std::strin
     std::uint64_t done = 0;
     for (const ProtocolRun& r : v.runs) done += r.outcomes.size();
     std::printf("resuming %s: %llu of %llu samples done\n", dir.c_str(), static_cast<unsigned long long>(done),
-                static_cast<unsigned long long>(v.count * v.runs.size()));
+                static_cast<unsigned long long>(v.count) * v.runs.size());
   }
   return RunAndWrite(v, o, dir, /*fresh=*/false, used_dir);
 }

@@ -6,6 +6,8 @@
 // The level: --log-level if given, else SPDLOG_LEVEL (spdlog's syntax, e.g. "debug" or
 // "warn,ftc=debug"), else info. --quiet is --log-level warn, and also suppresses results.
 
+#include <cstdio>
+#include <exception>
 #include <string>
 
 namespace CLI {
@@ -14,13 +16,28 @@ class App;
 
 namespace ftc {
 
+/// main's last line of defence: returns body(), or 1 with the text on stderr when an exception
+/// escaped it: one that the program's own handlers do not catch, such as a CLI11 construction
+/// error or std::bad_alloc before the run begins. Without it that is std::terminate, a crash.
+template <typename Body>
+int GuardedMain(const char* program, Body&& body) noexcept {
+  try {
+    return body();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: unexpected error: %s\n", program, e.what());
+  } catch (...) {
+    std::fprintf(stderr, "%s: unexpected error (not a std::exception)\n", program);
+  }
+  return 1;
+}
+
 struct LogOptions {
   std::string level;  ///< trace | debug | info | warn | error | critical | off; empty: SPDLOG_LEVEL or info
   bool quiet = false;
 };
 
 /// The levels --log-level accepts.
-inline const char* kLogLevels[] = {"trace", "debug", "info", "warn", "error", "critical", "off"};
+inline constexpr const char* kLogLevels[] = {"trace", "debug", "info", "warn", "error", "critical", "off"};
 
 /// Adds --log-level and --quiet to `app`.
 void AddLogOptions(CLI::App& app, LogOptions& o);

@@ -41,7 +41,7 @@ std::vector<Scenario> AxisScenarios(const Scenario& s);
 /// Axis a's block of a follower's record (records.h): x_i, v_i (the plant sample used),
 /// xhat_i, vhat_i, u_i.
 inline void FollowerFieldsOf(double* rec, int a, const PlantState& plant, const LeaderEstimate& own, double u) {
-  double* block = rec + kFollowerFields * a;
+  double* block = rec + static_cast<std::ptrdiff_t>(kFollowerFields) * a;
   block[0] = plant.x;
   block[1] = plant.v;
   block[2] = own.xhat;
@@ -50,7 +50,7 @@ inline void FollowerFieldsOf(double* rec, int a, const PlantState& plant, const 
 }
 /// Axis a's block of the leader's record (records.h): x0, v0, u0.
 inline void LeaderFieldsOf(double* rec, int a, const PlantState& x0, double u0) {
-  double* block = rec + kLeaderFields * a;
+  double* block = rec + static_cast<std::ptrdiff_t>(kLeaderFields) * a;
   block[0] = x0.x;
   block[1] = x0.v;
   block[2] = u0;

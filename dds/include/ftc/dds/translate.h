@@ -84,9 +84,9 @@ std::optional<std::string> Rejection(const T& m, int expected_agent, const Plaus
 std::string EstimateTopic(int agent);
 std::string PlantTopic(int agent);
 std::string ControlTopic(int agent);
-inline const char* kLeaderTopic = "ftc/leader";
-inline const char* kRunControlTopic = "ftc/run_control";
-inline const char* kStatusTopic = "ftc/status";
+inline constexpr const char* kLeaderTopic = "ftc/leader";
+inline constexpr const char* kRunControlTopic = "ftc/run_control";
+inline constexpr const char* kStatusTopic = "ftc/status";
 
 /// The topics one process of a run writes and reads, from the graph: what its DDS Security
 /// permissions allow (docs/security.md) and nothing more. `agent`: 0 the leader, 1..N
