@@ -4,4 +4,4 @@ target_include_directories(ftc_io PUBLIC include)
 target_link_libraries(ftc_io PUBLIC ftc_core nlohmann_json::nlohmann_json spdlog::spdlog CLI11::CLI11)
 ftc_warnings(ftc_io)
 
-ftc_test(ftc_io_test SOURCES tests/run_output_test.cc tests/records_test.cc LIBS ftc_io LABELS unit)
+ftc_test(ftc_io_test SOURCES tests/run_output_test.cc tests/records_test.cc tests/guarded_main_test.cc LIBS ftc_io LABELS unit)
