@@ -7,12 +7,14 @@ FollowerPeriod RealtimeFollowerStep(const FollowerConfig& c, const LeaderEstimat
                                     long long k, double h, int substeps, double own_acceleration,
                                     std::vector<NeighbourEstimate>& scratch, int lead) {
   auto lag = [&](long long m) { return static_cast<double>(k - m) * h; };
+  // Every estimate, a neighbour's late one and the own one across a control lead, is carried
+  // with the same acceleration; a neighbour's observed one is not used (LateAcceleration).
+  const double estimate_a = LateAcceleration(LateInput::kNeighbourEstimate, 0.0, own_acceleration, c.u0max);
   scratch.clear();
   for (std::size_t n = 0; n < c.neighbours.size(); ++n) {
     const HeldInput& e = neighbours[n];
     if (!e.usable) continue;
-    const double a = LateAcceleration(LateInput::kNeighbourEstimate, e.acceleration, own_acceleration, c.u0max);
-    const PlantState p = PredictHeld(e.value, a, lag(e.step));
+    const PlantState p = PredictHeld(e.value, estimate_a, lag(e.step));
     scratch.push_back({c.neighbours[n].weight, p.x, p.v});
   }
   FollowerPeriod out;
@@ -48,9 +50,8 @@ FollowerPeriod RealtimeFollowerStep(const FollowerConfig& c, const LeaderEstimat
   in.plant = CarryOwnPlant(in.plant, &applied_u[k], k, j, h, substeps);
   // The new estimate carried with the leader's acceleration as its own observer shows it
   // (OwnAcceleration): to t_{j-1} as the own estimate, to t_j as the reference of C-ff.
-  const double a = std::clamp(own_acceleration, -c.u0max, c.u0max);
-  const PlantState at_j = PredictHeld({out.next.xhat, out.next.vhat}, a, static_cast<double>(lead - 1) * h);
-  const PlantState after_j = PredictHeld({out.next.xhat, out.next.vhat}, a, static_cast<double>(lead) * h);
+  const PlantState at_j = PredictHeld({out.next.xhat, out.next.vhat}, estimate_a, static_cast<double>(lead - 1) * h);
+  const PlantState after_j = PredictHeld({out.next.xhat, out.next.vhat}, estimate_a, static_cast<double>(lead) * h);
   in.own = {at_j.x, at_j.v};
   out.u = FollowerControl(*cfg, in, {after_j.x, after_j.v}, static_cast<double>(j) * h, h);
   return out;

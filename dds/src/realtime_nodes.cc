@@ -270,9 +270,10 @@ void FollowerNode::RealtimeCompute(long long k) {
     const realtime::HeldInput leader_held =
         leader_in_ ? ToHeld(r.leader, leader_usable, r.h, a) : realtime::HeldInput{};
     for (std::size_t n = 0; n < r.est.size(); ++n) r.est_held[n] = ToHeld(r.est[n], r.est_usable[n] != 0, r.h, a);
-    r.period[ax] = realtime::RealtimeFollowerStep(
-        plans_[ax].At(k), r.own[ax], plant_in, leader_in_ ? &leader_held : nullptr, r.est_held.data(),
-        r.applied_u[ax].data(), k, r.h, r.substeps, r.own_a[ax].Value(r.h, plans_[ax].At(k).u0max), r.nb, r.lead);
+    const FollowerConfig& cfg = plans_[ax].At(k);
+    r.period[ax] = realtime::RealtimeFollowerStep(cfg, r.own[ax], plant_in, leader_in_ ? &leader_held : nullptr,
+                                                  r.est_held.data(), r.applied_u[ax].data(), k, r.h, r.substeps,
+                                                  r.own_a[ax].Value(r.h, cfg.u0max), r.nb, r.lead);
   }
 }
 

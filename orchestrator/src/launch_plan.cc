@@ -122,7 +122,7 @@ RunOptions ResolveTransport(const RunOptions& o, const char* profiles_file) {
 
 RunOptions ResolveControlLead(const RunOptions& o) {
   RunOptions r = o;
-  const bool modelled = r.mode == "realtime" ? !r.network.empty() : false;
+  const bool modelled = r.mode == "realtime" && !r.network.empty();  // lock-step has no delay to lead
   r.control_lead = ControlLeadFor(r.control_lead_flag, modelled ? r.network : "", 1.0 / r.rate_hz);
   return r;
 }

@@ -49,8 +49,9 @@ inline CLI::Validator ControlLeadSpec() {
       [](std::string& text) -> std::string {
         if (text == "auto") return {};
         int d = -1;
-        if (!CLI::detail::lexical_cast(text, d) || d < 0 || d > 6)
-          return "must be auto or a whole number of periods from 0 to 6, got '" + text + "'";
+        if (!CLI::detail::lexical_cast(text, d) || d < 0 || d > realtime::kMaxControlLead)
+          return "must be auto or a whole number of periods from 0 to " + std::to_string(realtime::kMaxControlLead) +
+                 ", got '" + text + "'";
         return {};
       },
       "auto|0..6");
