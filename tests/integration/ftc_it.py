@@ -1,5 +1,6 @@
 """Helpers for ftc's integration tests: run the binaries, read run directories, check cleanup."""
 import atexit
+import csv
 import json
 import os
 import shutil
@@ -123,6 +124,32 @@ def recorded_periods(path):
     flags, = struct.unpack_from("<i", header, 20)
     written, = struct.unpack_from("<q", header, 32)
     return written if flags & 1 else 0
+
+
+def tracking_errors(run_dir):
+    """(t, max over followers i of max(|x_i - x0|, |v_i - v0|)) per row of trajectory.csv: the
+    quantity the tracking settling time is judged on (docs/outputs.md), without formation offsets."""
+    with open(os.path.join(run_dir, "trajectory.csv")) as f:
+        rows = list(csv.DictReader(f))
+    n = sum(1 for c in rows[0] if c.startswith("v") and c[1:].isdigit()) - 1
+    out = []
+    for r in rows:
+        x0, v0 = float(r["x0"]), float(r["v0"])
+        e = max(max(abs(float(r["x%d" % i]) - x0), abs(float(r["v%d" % i]) - v0)) for i in range(1, n + 1))
+        out.append((float(r["t"]), e))
+    return out
+
+
+def worst_wake_late_ms(run_dir):
+    """The latest any process woke for a period, in ms, from its records/*.timeline.csv."""
+    worst = 0.0
+    records = os.path.join(run_dir, "records")
+    for name in os.listdir(records):
+        if name.endswith(".timeline.csv"):
+            with open(os.path.join(records, name)) as f:
+                for r in csv.DictReader(f):
+                    worst = max(worst, float(r["wake_late_us"]) / 1000.0)
+    return worst
 
 
 def end_injector(p):

@@ -7,7 +7,7 @@ import subprocess
 import time
 import unittest
 
-from ftc_it import BIN, FTC, SCENARIOS, FtcRun, main, read_file, run, tmpdir
+from ftc_it import BIN, FTC, SCENARIOS, FtcRun, main, read_file, run, tmpdir, tracking_errors, worst_wake_late_ms
 
 
 class Realtime(unittest.TestCase):
@@ -66,8 +66,15 @@ class Realtime(unittest.TestCase):
         s = r.summary()
         self.assertFalse(s["partial"], s.get("partial_reason"))
         self.assertEqual([w["period"] for w in s["graph_switches"]], [50, 500])
+        # Converged by the end (ftc simulate at 1 kHz settles at 1.33 s, bound 3.9 s from the
+        # last switch) and stayed converged: at least 95 % of the periods over [1.4, 2] s within
+        # 1e-2. Not "the last excursion before 1.9 s": one loop stall on a loaded CI machine
+        # (wake-ups tens of ms late) lifts the chatter above 1e-2 for a few periods anywhere.
         self.assertIsNotNone(s["settling_time"]["tracking"])
-        self.assertLess(s["settling_time"]["tracking"], 1.9)
+        after = [e for t, e in tracking_errors(r.out) if t >= 1.4]
+        over = sum(1 for e in after if e > 1e-2)
+        self.assertLess(over, 0.05 * len(after),
+                        "%d of %d periods over 1e-2; latest wake-up %.1f ms" % (over, len(after), worst_wake_late_ms(r.out)))
         self.assertLess(s["steady_state"]["velocity"], 0.05)
         log = read_file(os.path.join(r.out, "logs", "follower-2.log"))
         self.assertIn("subscribes to ftc/est/1 ftc/est/3 ftc/est/5 ftc/plant/2 ftc/leader", log)
