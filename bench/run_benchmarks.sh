@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Prints ftc's benchmark figures on this machine.
 # Usage: bench/run_benchmarks.sh [sim|lockstep|loss|profiles|transport|realtime|dimensions|scale|rt-hosts|security|all]
-# Everything runs on loopback. Figures of one invocation are measured side by side.
+# Everything runs on loopback, or (multihost_bench.py, as root) in network namespaces it deletes.
+# Figures of one invocation are measured side by side.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=${BUILD_DIR:-build}
@@ -75,6 +76,9 @@ fi
 
 if [ "$what" = security ] || [ "$what" = all ]; then
   bench/security_bench.sh "$BIN"
+  echo
+  # Across hosts too, where lock-step is best effort with resends: network namespaces, as root.
+  if [ "$(id -u)" = 0 ]; then python3 bench/multihost_bench.py "$BIN" 3; else echo "(multihost_bench.py: needs root)"; fi
   echo
 fi
 

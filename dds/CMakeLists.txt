@@ -25,7 +25,7 @@ if(FTC_GETTID_CACHE)
 endif()
 # Generated headers trip -Wconversion/-Wshadow; they are included as SYSTEM headers.
 
-ftc_test(ftc_dds_test SOURCES tests/translate_test.cc tests/gettid_cache_test.cc tests/agent_host_test.cc tests/shm_files_test.cc tests/serve_period_test.cc tests/delay_line_test.cc LIBS ftc_dds LABELS unit)
+ftc_test(ftc_dds_test SOURCES tests/translate_test.cc tests/gettid_cache_test.cc tests/agent_host_test.cc tests/shm_files_test.cc tests/serve_period_test.cc tests/delay_line_test.cc tests/resend_wait_test.cc LIBS ftc_dds LABELS unit)
 ftc_test(ftc_bus_test SOURCES tests/bus_test.cc LIBS ftc_dds LABELS dds)
 ftc_test(ftc_driver_test SOURCES tests/lockstep_driver_test.cc LIBS ftc_dds LABELS dds)
 ftc_test(ftc_no_alloc_test SOURCES tests/no_alloc_test.cc LIBS ftc_dds LABELS unit)

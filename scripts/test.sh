@@ -1,19 +1,38 @@
 #!/usr/bin/env bash
 # The whole test suite: installs dependencies, checks the C++ formatting, builds with warnings
-# as errors, runs clang-tidy over core, config and io (scripts/tidy.sh), runs every ctest (unit, DDS integration on loopback), then the unit tests again
+# as errors, runs clang-tidy over every source file outside the tests (scripts/tidy.sh), runs every
+# ctest (unit, DDS integration on loopback), then the unit tests again
 # under ASan + UBSan, then the ThreadSanitizer gate (scripts/tsan.sh: a planted race must be
 # seen, and the DDS threads of a lock-step and a real-time run must report nothing).
 # Set FTC_SKIP_SANITIZERS=1 to skip both sanitizer passes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/install-deps.sh
-scripts/check-format.sh
-BUILD_DIR=build scripts/build.sh
-BUILD_DIR=build scripts/tidy.sh
-(cd build && ctest --output-on-failure --timeout 600 -j1)
+# Each phase says how long it took, so a slow CI run shows where its time went.
+phase() {
+  local name=$1 start=$SECONDS
+  shift
+  "$@"
+  echo "test.sh: $name took $((SECONDS - start)) s"
+}
+phase "install-deps" scripts/install-deps.sh
+phase "format check" scripts/check-format.sh
+BUILD_DIR=build phase "build" scripts/build.sh
+BUILD_DIR=build phase "clang-tidy" scripts/tidy.sh
+phase "ctest" bash -c 'cd build && ctest --output-on-failure --timeout 600 -j1'
 if [ "${FTC_SKIP_SANITIZERS:-0}" != "1" ]; then
-  BUILD_DIR=build-asan BUILD_TYPE=Debug scripts/build.sh -DFTC_WERROR=ON -DFTC_SANITIZE=address,undefined
-  (cd build-asan && UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ASAN_OPTIONS=detect_leaks=1 \
-     ctest --output-on-failure --timeout 900 -L unit -j2)
-  scripts/tsan.sh
+  # The unit-labelled test binaries only: the rest (mains, benches, DDS tests) is not run here.
+  BUILD_TARGETS="ftc_core_test ftc_config_test ftc_io_test ftc_dds_test ftc_no_alloc_test ftc_orchestrator_test" \
+    BUILD_DIR=build-asan BUILD_TYPE=Debug phase "ASan/UBSan build" scripts/build.sh -DFTC_WERROR=ON \
+    -DFTC_SANITIZE=address,undefined
+  phase "ASan/UBSan unit tests" bash -c 'cd build-asan && UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+    ASAN_OPTIONS=detect_leaks=1 ctest --output-on-failure --timeout 900 -L unit -j2'
+  # A unit-test binary missing from that list would drop its tests from this pass unseen.
+  units() { (cd "$1" && ctest -N -L unit | sed -n 's/^Total Tests: //p'); }
+  if [ "$(units build)" != "$(units build-asan)" ]; then
+    echo "test.sh: build/ has $(units build) unit tests, build-asan/ $(units build-asan): add the missing" \
+      "unit-test target to the ASan build's list" >&2
+    exit 1
+  fi
+  phase "ThreadSanitizer gate" scripts/tsan.sh
 fi
+echo "test.sh: everything passed in $SECONDS s"

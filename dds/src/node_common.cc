@@ -342,11 +342,13 @@ void LockstepDriver::Resend() {
   rt_.ResendWriters();
   resent_ns_.store(std::chrono::steady_clock::now().time_since_epoch().count());
   resends_count_.fetch_add(1);
+  resends_in_period_.fetch_add(1);
 }
 
 void LockstepDriver::Moved() {
   const std::int64_t now = std::chrono::steady_clock::now().time_since_epoch().count();
   const std::int64_t was = moved_ns_.exchange(now);
+  resends_in_period_.store(0);
   // The shortest of the last recent_ns_.size(): a lost sample only ever lengthens a period, so
   // the shortest is a period as this machine runs them, even when most of them waited for a
   // repair (10 % loss), and it grows when the machine is slow in every period (large N).
@@ -367,7 +369,10 @@ std::chrono::steady_clock::duration LockstepDriver::ResendAfter() const {
 
 std::chrono::steady_clock::time_point LockstepDriver::ResendDue() const {
   using clock = std::chrono::steady_clock;
-  return clock::time_point(clock::duration(std::max(moved_ns_.load(), resent_ns_.load()))) + ResendAfter();
+  const std::int64_t moved = moved_ns_.load();
+  const std::int64_t resent = resent_ns_.load();
+  if (resent <= moved) return clock::time_point(clock::duration(moved)) + ResendAfter();
+  return clock::time_point(clock::duration(resent)) + LockstepResendWait(ResendAfter(), resends_in_period_.load());
 }
 
 std::chrono::steady_clock::time_point LockstepDriver::NextWake(

@@ -103,6 +103,9 @@ with open(sys.argv[1], "wb") as f:
 # big-endian counters (the AES-GCM initialization-vector suffix) reach at message 9408, so it
 # once "crossed in plain text" as a counter (CI, session 7).
 KNOWN = [struct.pack("<d", -5.81), struct.pack("<d", 5.57)]
+# The captured runs are shorter: the known values (initial estimates) cross in their first
+# periods, and a secure lock-step run through the capture makes about 30 periods/s.
+SECURE_DURATION = "0.002"
 
 
 def inventory(path, discovery, ssh_dir=None, security=None):
@@ -129,9 +132,11 @@ class MultiHost(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         setup_net()
-        cls.sim = tmpdir("mh-sim")
-        r = run([FTC, "simulate", "--duration", "0.02", "--out", cls.sim, "--quiet"])
-        assert r.returncode == 0, r.stderr
+        cls.sim = {}
+        for duration in ("0.02", SECURE_DURATION):
+            cls.sim[duration] = tmpdir("mh-sim")
+            r = run([FTC, "simulate", "--duration", duration, "--out", cls.sim[duration], "--quiet"])
+            assert r.returncode == 0, r.stderr
 
     @classmethod
     def tearDownClass(cls):
@@ -139,16 +144,16 @@ class MultiHost(unittest.TestCase):
         left = sh("ip", "netns", "list").stdout
         assert TAG not in left, "namespaces left behind: " + left
 
-    def run_on_hosts(self, discovery, ssh_dir=None, security=None):
+    def run_on_hosts(self, discovery, ssh_dir=None, security=None, duration="0.02"):
         d = tmpdir("mh-" + discovery)
         inv = os.path.join(d, "inventory.yaml")
         inventory(inv, discovery, ssh_dir, security)
         out = os.path.join(d, "run")
         t0 = time.time()
-        r = subprocess.run(["ip", "netns", "exec", HOSTS[0], FTC, "run", "--duration", "0.02", "--hosts", inv, "--out", out,
+        r = subprocess.run(["ip", "netns", "exec", HOSTS[0], FTC, "run", "--duration", duration, "--hosts", inv, "--out", out,
                             "--no-progress", "--discovery-timeout", "30"], capture_output=True, text=True, timeout=300)
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
-        self.assertEqual(read_file(os.path.join(out, "trajectory.csv")), read_file(os.path.join(self.sim, "trajectory.csv")))
+        self.assertEqual(read_file(os.path.join(out, "trajectory.csv")), read_file(os.path.join(self.sim[duration], "trajectory.csv")))
         s = load_json(os.path.join(out, "summary.json"))
         self.assertFalse(s["partial"])
         hosts = {p["name"]: p["host"] for p in s["processes"]}
@@ -169,7 +174,7 @@ class MultiHost(unittest.TestCase):
         cap = subprocess.Popen(["ip", "netns", "exec", SW, "python3", "-c", CAPTURE, path], stdout=subprocess.PIPE, text=True)
         try:
             self.assertEqual(cap.stdout.readline().strip(), "capturing")
-            s = self.run_on_hosts("peers", **kw)
+            s = self.run_on_hosts("peers", duration=SECURE_DURATION, **kw)
         finally:
             cap.send_signal(signal.SIGTERM)
             cap.wait(30)

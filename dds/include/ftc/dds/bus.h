@@ -134,6 +134,17 @@ constexpr double kNetworkHeartbeatS = 0.02;
 constexpr double kLockstepResendS = 0.0005;
 constexpr double kLockstepResendMaxS = 0.005;
 constexpr double kLockstepResendTypical = 4.0;
+/// Each further resend while the same period waits waits twice as long as the one before, up to
+/// 2^kLockstepResendDoublings times the first wait: resends that do not repair (a peer slowed by
+/// decrypting every resend, a dead peer) must not feed themselves (docs/dds.md, "Loss").
+constexpr int kLockstepResendDoublings = 6;
+
+/// The wait before the next resend when `resends` were already sent in this period: `first`
+/// doubled `resends` times, at most kLockstepResendDoublings times.
+template <class Duration>
+Duration LockstepResendWait(Duration first, long long resends) {
+  return first * (1LL << std::clamp<long long>(resends, 0, kLockstepResendDoublings));
+}
 
 /// QoS classes of ftc's topics (docs/dds.md explains each choice).
 enum class Qos {

@@ -243,8 +243,8 @@ class LockstepDriver {
   /// How long a period waits before a resend: kLockstepResendTypical times the typical period,
   /// within [kLockstepResendS, kLockstepResendMaxS].
   std::chrono::steady_clock::duration ResendAfter() const;
-  /// When a period that has not moved is due for a resend: ResendAfter() after it last moved or
-  /// after the last resend, whichever is later.
+  /// When a period that has not moved is due for a resend: ResendAfter() after it last moved,
+  /// and LockstepResendWait(ResendAfter(), n) after the last resend when n were sent in it.
   std::chrono::steady_clock::time_point ResendDue() const;
   /// When the watcher wakes next: at the next report, or, with resends, at ResendDue().
   std::chrono::steady_clock::time_point NextWake(std::chrono::steady_clock::time_point next_report) const;
@@ -267,6 +267,7 @@ class LockstepDriver {
   std::array<std::int64_t, 32> recent_ns_{};  ///< the last periods' durations (stepping thread)
   std::size_t recent_next_ = 0;
   std::atomic<long long> resends_count_{0};
+  std::atomic<long long> resends_in_period_{0};  ///< resends since the period last moved
 };
 
 /// Takes the sample of period `k` from a lock-step queue (call under the bus lock): drops older
