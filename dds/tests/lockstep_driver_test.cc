@@ -256,8 +256,9 @@ TEST(LockstepDriver, AWaitingPeriodWritesTheAgentsLastSamplesAgainWhereDatagrams
 }
 
 // The wait before a resend follows the typical period: after periods of 2 ms (inputs written
-// 2 ms apart), a stall resends about every 5 ms (4 x 2 ms, capped at kLockstepResendMaxS), not
-// every 0.5 ms, so a slow machine is not loaded further by resends that repair nothing.
+// 2 ms apart), a stall first resends after 5 ms (4 x 2 ms, capped at kLockstepResendMaxS), not
+// after 0.5 ms, and each further resend of the stalled period waits twice as long, so a slow
+// machine is not loaded further by resends that repair nothing.
 TEST(LockstepDriver, TheWaitBeforeAResendFollowsTheTypicalPeriod) {
   Fixture f(10.0, true);
   ASSERT_GE(f.own->Matched(), 1);
@@ -291,10 +292,14 @@ TEST(LockstepDriver, TheWaitBeforeAResendFollowsTheTypicalPeriod) {
   writer.join();
   EXPECT_EQ(rc, kExitStopped);
   ASSERT_EQ(last.load(), kPeriods - 1);
+  // Periods of at least 2 ms (the writer's sleep): 4 x 2 ms, at most kLockstepResendMaxS.
+  EXPECT_EQ(d.resend_after(), std::chrono::milliseconds(5));
+  // In the 300 ms stall the waits double from 5 ms (LockstepResendWait): 5, 10, 20, 40, 80 and
+  // 160 ms, so 5 resends by 155 ms and a 6th at 315 ms (a slow machine stalls longer than 300 ms).
+  // A fixed 5 ms wait resent about 60 times, a fixed 0.5 ms one about 600.
   const long long in_stall = d.resends() - resends_at_stall.load();
-  // At 0.5 ms it would be about 600; at every 5 ms, 60.
-  EXPECT_GE(in_stall, 20);
-  EXPECT_LE(in_stall, 120);
+  EXPECT_GE(in_stall, 4);
+  EXPECT_LE(in_stall, 7);
 }
 
 // An agent that is done still resends while it lingers for STOP: a neighbour may lack its last

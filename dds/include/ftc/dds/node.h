@@ -224,6 +224,8 @@ class LockstepDriver {
   }
   /// Resends so far (LockstepResends): how often this agent's period waited ResendAfter().
   long long resends() const { return resends_count_.load(); }
+  /// The first wait of a period before it resends, as the periods so far set it.
+  std::chrono::steady_clock::duration resend_after() const { return ResendAfter(); }
   /// Ends the run as complete at step `last`. Returns false, for `return Done(...)` in step().
   bool Done(long long last);
   /// Ends the run as failed at `period` with `message`. Returns false.
