@@ -278,12 +278,18 @@ TEST(LockstepDriver, TheWaitBeforeAResendFollowsTheTypicalPeriod) {
   (void)f.own->Write(ToMsg(1, 0, LeaderEstimate{1.0, 2.0}, WallClockNs()));
   constexpr long long kPeriods = 40;
   std::thread writer([&] {
+    // Period k's input is written 2 ms after period k - 1 was stepped, so that every period
+    // takes at least 2 ms: inputs written on a fixed clock may arrive two at once on a loaded
+    // machine and make a period of microseconds, and the typical period is the shortest one.
+    const auto stepped = [&](long long k) {
+      for (int i = 0; i < 10000 && last.load() < k; ++i) std::this_thread::sleep_for(std::chrono::microseconds(200));
+    };
     for (long long k = 0; k < kPeriods; ++k) {
+      stepped(k - 1);
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
       (void)f.out->Write(ToMsg(2, k, LeaderEstimate{0.0, 0.0}, WallClockNs()));
     }
-    for (int i = 0; i < 500 && last.load() < kPeriods - 1; ++i)
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    stepped(kPeriods - 1);
     resends_at_stall = d.resends();
     std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the stall: period 40 never comes
     f.Stop();
@@ -292,14 +298,15 @@ TEST(LockstepDriver, TheWaitBeforeAResendFollowsTheTypicalPeriod) {
   writer.join();
   EXPECT_EQ(rc, kExitStopped);
   ASSERT_EQ(last.load(), kPeriods - 1);
-  // Periods of at least 2 ms (the writer's sleep): 4 x 2 ms, at most kLockstepResendMaxS.
+  // Periods of at least 2 ms: 4 x 2 ms, at most kLockstepResendMaxS.
   EXPECT_EQ(d.resend_after(), std::chrono::milliseconds(5));
   // In the 300 ms stall the waits double from 5 ms (LockstepResendWait): 5, 10, 20, 40, 80 and
-  // 160 ms, so 5 resends by 155 ms and a 6th at 315 ms (a slow machine stalls longer than 300 ms).
-  // A fixed 5 ms wait resent about 60 times, a fixed 0.5 ms one about 600.
+  // 160 ms, so 5 resends by 155 ms, a 6th at 315 ms, then one every 320 ms. Bounds 3 and 9: the
+  // stall count may start after the first resend, and a slow machine stalls longer than 300 ms
+  // (9 is a stall of 1.9 s). A fixed 5 ms wait resent about 60 times, a fixed 0.5 ms one 600.
   const long long in_stall = d.resends() - resends_at_stall.load();
-  EXPECT_GE(in_stall, 4);
-  EXPECT_LE(in_stall, 7);
+  EXPECT_GE(in_stall, 3);
+  EXPECT_LE(in_stall, 9);
 }
 
 // An agent that is done still resends while it lingers for STOP: a neighbour may lack its last
