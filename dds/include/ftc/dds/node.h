@@ -222,7 +222,7 @@ class LockstepDriver {
   void SetPeriod(long long k) {
     if (period_.exchange(k) != k && resends_) Moved();
   }
-  /// Resends so far (LockstepResends): how often this agent's period waited ResendAfter().
+  /// Resends so far (LockstepResends): how often this agent wrote its last samples again.
   long long resends() const { return resends_count_.load(); }
   /// The first wait of a period before it resends, as the periods so far set it.
   std::chrono::steady_clock::duration resend_after() const { return ResendAfter(); }
