@@ -21,7 +21,7 @@ std::string Write(const std::string& text) {
   return path.string();
 }
 
-std::string ErrorsOf(const std::string& text, int n = 5) {
+std::string InventoryErrorsOf(const std::string& text, int n = 5) {
   const std::string path = Write(text);
   try {
     LoadInventory(path, n);
@@ -65,7 +65,7 @@ TEST(Inventory, AHostSaysHowManyFollowersShareAProcess) {
   std::filesystem::remove(path);
   EXPECT_EQ(inv.Host("h1").agents_per_process, 3);
   EXPECT_EQ(inv.Host("h2").agents_per_process, 1);  // not given: each follower its own process
-  const std::string e = ErrorsOf(
+  const std::string e = InventoryErrorsOf(
       "hosts:\n  h1: {address: 10.0.0.1, agents_per_process: 0}\n  h2: {address: 10.0.0.2, agents_per_process: "
       "two}\nplacement: {default: h1}\n");
   EXPECT_NE(e.find("hosts.h1.agents_per_process: expected a whole number 1..1000, got '0'"), std::string::npos) << e;
@@ -73,7 +73,7 @@ TEST(Inventory, AHostSaysHowManyFollowersShareAProcess) {
 }
 
 TEST(Inventory, AMisspeltLauncherKeyIsAnErrorNotALocalHost) {
-  const std::string e = ErrorsOf(
+  const std::string e = InventoryErrorsOf(
       "hosts:\n  h1: {address: 10.0.0.1}\n  h2: {address: 10.0.0.2, lancher: ssh, ssh: me@h2}\nplacement: {default: "
       "h1}\n");
   EXPECT_NE(e.find("hosts.h2.lancher: unknown key"), std::string::npos) << e;
@@ -82,7 +82,7 @@ TEST(Inventory, AMisspeltLauncherKeyIsAnErrorNotALocalHost) {
 }
 
 TEST(Inventory, UnknownKeysEverywhereAreErrors) {
-  const std::string e = ErrorsOf(
+  const std::string e = InventoryErrorsOf(
       "dds: {discovery: peers, domian: 3}\norchestrator: {adress: 10.0.0.1}\nhosts:\n  h1: {address: 10.0.0.1, "
       "colour: red}\nplacement: {default: h1, lader: h1}\nextra: 1\n");
   for (const char* key : {"dds.domian", "orchestrator.adress", "hosts.h1.colour", "placement.lader", "extra"})
@@ -90,22 +90,22 @@ TEST(Inventory, UnknownKeysEverywhereAreErrors) {
 }
 
 TEST(Inventory, DuplicateKeysAreErrorsWithBothLines) {
-  const std::string e = ErrorsOf(
+  const std::string e = InventoryErrorsOf(
       "hosts:\n  h1: {address: 10.0.0.1}\n  h1: {address: 10.0.0.9}\nplacement:\n  default: h1\n  default: h1\n");
   EXPECT_NE(e.find("hosts: key 'h1' given twice (lines 2 and 3)"), std::string::npos) << e;
   EXPECT_NE(e.find("placement: key 'default' given twice (lines 5 and 6)"), std::string::npos) << e;
 }
 
 TEST(Inventory, FollowersOutOfRangeAreErrors) {
-  const std::string e =
-      ErrorsOf("hosts:\n  h1: {address: 10.0.0.1}\nplacement: {default: h1, followers: {0: h1, 9: h1, 3: h1}}\n", 5);
+  const std::string e = InventoryErrorsOf(
+      "hosts:\n  h1: {address: 10.0.0.1}\nplacement: {default: h1, followers: {0: h1, 9: h1, 3: h1}}\n", 5);
   EXPECT_NE(e.find("placement.followers.0: follower index out of range 1..5"), std::string::npos) << e;
   EXPECT_NE(e.find("placement.followers.9: follower index out of range 1..5"), std::string::npos) << e;
   EXPECT_EQ(e.find("placement.followers.3"), std::string::npos) << e;
 }
 
 TEST(Inventory, EveryErrorInOnePass) {
-  const std::string e = ErrorsOf(
+  const std::string e = InventoryErrorsOf(
       "dds: {discovery: gossip, domain: 300}\nhosts:\n  h1: {address: 10.0.0.300, launcher: rsh}\n  h2: {launcher: "
       "netns}\nplacement: {leader: h7}\n",
       2);

@@ -4,6 +4,7 @@
 
 #include "ftc/controller.h"
 #include "ftc/observer.h"
+#include "paper_gains.h"
 
 namespace ftc {
 namespace {
@@ -18,9 +19,7 @@ ObserverGains PaperObserver() {
   return g;
 }
 
-ControllerGains PaperController() {
-  return MakeControllerGains(0.25, 4.0, {0.25, 4.0, 1.5, 3.0, 0.5}, 1.0, 1.0, 5.0);
-}
+using test::PaperController;
 
 TEST(Observer, LocalSumsMatchTheDefinition) {
   const NeighbourEstimate nb[2] = {{1.0, 2.0, -1.0}, {0.5, 4.0, 3.0}};

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "ftc/controller.h"
+#include "paper_gains.h"
 
 namespace ftc {
 namespace {
@@ -68,9 +69,7 @@ TEST(Resolvent, ZeroGainIsShrinkage) {
   EXPECT_NEAR(Resolvent(psi, -2.0, 0.0, 0.5), -1.5, 1e-14);
 }
 
-ControllerGains PaperController() {
-  return MakeControllerGains(0.25, 4.0, {0.25, 4.0, 1.5, 3.0, 0.5}, 1.0, 1.0, 5.0);
-}
+using test::PaperController;
 
 TEST(ImplicitController, SolvesTheImplicitLawOnBothBranches) {
   // docs/sampled-data.md, "Controller" with rho3 = 1: u in -[G2 Psi2(|s+|) + B0] Sgn(s+), s+ = sigma of the

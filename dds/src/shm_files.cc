@@ -36,7 +36,7 @@ bool IsLockFile(const std::string& name, Kind* kind) {
 
 /// Whether some process holds `path`'s lock: taking it exclusively, without waiting, fails.
 /// On success the lock is held through `*fd` until the caller closes it.
-bool Held(const std::string& path, int* fd) {
+bool LockHeld(const std::string& path, int* fd) {
   *fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (*fd < 0) return true;  // gone or unreadable: not ours to judge
   if (::flock(*fd, LOCK_EX | LOCK_NB) == 0) return false;
@@ -94,7 +94,7 @@ ShmSweep RemoveDeadShmFiles(const std::string& dir, double min_age_s) {
     struct stat st {};
     if (::stat(lock.c_str(), &st) != 0) continue;  // removed meanwhile
     int fd = -1;
-    if (Held(lock, &fd)) {
+    if (LockHeld(lock, &fd)) {
       ++sweep.in_use;
       continue;
     }

@@ -39,12 +39,12 @@ std::string Dir() {
 
 /// The scratch directory goes when the test binary ends (a forked child ends with _exit or a
 /// signal, so only the parent removes it).
-const struct RemoveAtExit {
-  ~RemoveAtExit() {
+const struct RemoveRecordsDirAtExit {
+  ~RemoveRecordsDirAtExit() {
     std::error_code ec;
     std::filesystem::remove_all(DirPath(), ec);
   }
-} kRemoveAtExit;
+} kRemoveRecordsDirAtExit;
 
 Scenario Small() {
   Scenario s = PaperExample();
