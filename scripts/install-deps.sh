@@ -4,7 +4,7 @@ set -euo pipefail
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 PACKAGES=(
-  build-essential cmake git pkg-config clang-format clang-tidy dpkg-dev
+  build-essential cmake ninja-build git pkg-config clang-format clang-tidy dpkg-dev
   libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libnlopt-dev libnlopt-cxx-dev libopenmpi-dev openmpi-bin
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless libssl-dev openssl

@@ -21,9 +21,9 @@ BUILD_DIR=build phase "clang-tidy" scripts/tidy.sh
 phase "ctest" bash -c 'cd build && ctest --output-on-failure --timeout 600 -j1'
 if [ "${FTC_SKIP_SANITIZERS:-0}" != "1" ]; then
   # The unit-labelled test binaries only: the rest (mains, benches, DDS tests) is not run here.
+  # A unity build (scripts/sanitizer-build.sh) is a third less compiler work.
   BUILD_TARGETS="ftc_core_test ftc_config_test ftc_io_test ftc_dds_test ftc_no_alloc_test ftc_orchestrator_test" \
-    BUILD_DIR=build-asan BUILD_TYPE=Debug phase "ASan/UBSan build" scripts/build.sh -DFTC_WERROR=ON \
-    -DFTC_SANITIZE=address,undefined
+    BUILD_DIR=build-asan phase "ASan/UBSan build" scripts/sanitizer-build.sh address,undefined
   phase "ASan/UBSan unit tests" bash -c 'cd build-asan && UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
     ASAN_OPTIONS=detect_leaks=1 ctest --output-on-failure --timeout 900 -L unit -j2'
   # A unit-test binary missing from that list would drop its tests from this pass unseen.

@@ -12,7 +12,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 # Only what the gate runs: the planted race, the bus test, ftc and the agents it starts.
 BUILD_TARGETS="ftc_tsan_planted_race ftc_bus_test ftc ftc-leader ftc-follower ftc-plant ftc-agents" \
-  BUILD_DIR=build-tsan BUILD_TYPE=Debug scripts/build.sh -DFTC_SANITIZE=thread
+  BUILD_DIR=build-tsan scripts/sanitizer-build.sh thread
 logs=$(mktemp -d)
 export TSAN_OPTIONS="suppressions=$PWD/tests/tsan.supp halt_on_error=0 exitcode=0 history_size=4"
 
