@@ -20,12 +20,7 @@ for r in $(seq 1 "$rounds"); do
     case $cfg in lossless) args=(--transport udp) ;; repair) args=(--network loss=1e-12) ;; *) args=(--network "loss=$cfg,seed=$r") ;; esac
     out="$tmp/$cfg-$r"
     "$BIN/ftc" run --duration 0.03 --out "$out" --no-progress "${args[@]}" >/dev/null 2>&1 || true
-    python3 -c "
-import glob, json, re
-s = json.load(open('$out/summary.json'))
-resends = sum(int(m.group(1)) for f in glob.glob('$out/logs/*.log')
-              for m in re.finditer(r'wrote its last samples again (\d+) times', open(f).read()))
-print('$cfg', 'nan' if s['partial'] else s['distributed']['periods_per_second'], resends)" >> "$tmp/rows"
+    echo "$cfg $(python3 "$(dirname "$0")/run_figures.py" "$out")" >> "$tmp/rows"
   done
 done
 python3 - "$tmp/rows" <<'PY'

@@ -10,10 +10,7 @@ by them). Then the medians and secure/plain. Needs root: it creates the namespac
 them, also when it fails; no datagram leaves them.
 
 Usage: bench/multihost_bench.py BIN_DIR [ROUNDS] [SECONDS]   (defaults 3 0.01)"""
-import glob
-import json
 import os
-import re
 import statistics
 import subprocess
 import sys
@@ -25,11 +22,7 @@ os.environ["FTC_BIN"] = BIN
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests", "integration"))
 import test_multihost as hosts  # noqa: E402  (the namespaces and the inventory of the test)
 from ftc_it import tmpdir  # noqa: E402  (removed at exit)
-
-
-def resends(run_dir):
-    return sum(int(m.group(1)) for f in glob.glob(os.path.join(run_dir, "logs", "*.log"))
-               for m in re.finditer(r"wrote its last samples again (\d+) times", open(f).read()))
+import run_figures  # noqa: E402  (bench/run_figures.py: rate and resends of a run)
 
 
 def one_run(keys):
@@ -40,13 +33,7 @@ def one_run(keys):
     r = subprocess.run(["ip", "netns", "exec", hosts.HOSTS[0], os.path.join(BIN, "ftc"), "run", "--duration", SECONDS,
                         "--hosts", inv, "--out", out, "--no-progress", "--discovery-timeout", "30"],
                        capture_output=True, text=True, timeout=1800)
-    try:
-        with open(os.path.join(out, "summary.json")) as f:
-            s = json.load(f)
-    except (OSError, ValueError):
-        return None, 0, r.returncode
-    rate = None if s["partial"] else s["distributed"]["periods_per_second"]
-    return rate, resends(out), r.returncode
+    return run_figures.rate(out), run_figures.resends(out), r.returncode
 
 
 def main():
