@@ -21,7 +21,7 @@ BUILD_DIR=build phase "clang-tidy" scripts/tidy.sh
 phase "ctest" bash -c 'cd build && ctest --output-on-failure --timeout 600 -j1'
 if [ "${FTC_SKIP_SANITIZERS:-0}" != "1" ]; then
   # The unit-labelled test binaries only: the rest (mains, benches, DDS tests) is not run here.
-  # A unity build (scripts/sanitizer-build.sh) is a third less compiler work.
+  # A unity build (scripts/sanitizer-build.sh): about a quarter less compiler work.
   BUILD_TARGETS="ftc_core_test ftc_config_test ftc_io_test ftc_dds_test ftc_no_alloc_test ftc_orchestrator_test" \
     BUILD_DIR=build-asan phase "ASan/UBSan build" scripts/sanitizer-build.sh address,undefined
   phase "ASan/UBSan unit tests" bash -c 'cd build-asan && UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
