@@ -494,16 +494,27 @@ void NodeRuntime::Finish(AgentState s, long long step, const std::string& messag
 }
 
 void NodeRuntime::Linger(double linger_s) {
-  const auto deadline =
-      std::chrono::steady_clock::now() +
-      std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(linger_s));
-  const auto tick = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-      std::chrono::duration<double>(linger_repair_ ? std::min(linger_repair_s_, 0.05) : 0.05));
-  while (std::chrono::steady_clock::now() < deadline) {
+  using clock = std::chrono::steady_clock;
+  const auto seconds = [](double s) {
+    return std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(s));
+  };
+  const auto deadline = clock::now() + seconds(linger_s);
+  const auto check = seconds(0.05);  // a signal's stop request is seen within this
+  // The repair (SetLingerRepair) runs at once, then after period_s, each wait twice the one
+  // before up to 2^kLockstepResendDoublings times it (LockstepResendWait), as a waiting period's
+  // resends do: a neighbour that lacks the last sample soon has it, and an agent that lingers
+  // long does not resend every millisecond.
+  auto next_repair = clock::now();
+  long long repairs = 0;
+  while (clock::now() < deadline) {
     if (StopRequested()) break;
-    if (linger_repair_) linger_repair_();
+    if (linger_repair_ && clock::now() >= next_repair) {
+      linger_repair_();
+      next_repair = clock::now() + LockstepResendWait(seconds(linger_repair_s_), repairs++);
+    }
+    const auto wake = linger_repair_ ? std::min(clock::now() + check, next_repair) : clock::now() + check;
     bus_->WaitUntil(
-        std::chrono::steady_clock::now() + tick, [&] { return !control_->empty(); }, control_.get());
+        wake, [&] { return !control_->empty(); }, control_.get());
   }
 }
 

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <filesystem>
 #include <mutex>
@@ -43,9 +44,14 @@ struct Fixture {
     own_in = peer.MakeReader<ftc_msgs::Estimate>(kOwnTopic, Qos::kLockstep);
     control = peer.MakeWriter<ftc_msgs::RunControl>(kRunControlTopic, Qos::kCommand);
     status = peer.MakeReader<ftc_msgs::AgentStatus>(kStatusTopic, Qos::kStatus, 4);
-    for (int i = 0;
-         i < 200 && (out->Matched() < 1 || own->Matched() < 1 || control->Matched() < 1 || status->Matched() < 1); ++i)
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    for (int i = 0; i < 200 && !AllMatched(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  /// Both ends of every topic have matched. A writer's match alone is not enough: where lock-step
+  /// data is best effort (lossy), a reader drops the samples of a writer it has not matched yet,
+  /// and under load it may match tens of ms after the writer did (CI once saw 8 of 15 copies).
+  bool AllMatched() const {
+    return in->Matched() >= 1 && own->Matched() >= 1 && out->Matched() >= 1 && own_in->Matched() >= 1 &&
+           control->Matched() >= 1 && status->Matched() >= 1;
   }
   ~Fixture() {
     rt.bus().Shutdown();
@@ -99,7 +105,7 @@ bool TakeNext(Fixture& f, LockstepDriver& d, ftc_msgs::Estimate* e) {
 
 TEST(LockstepDriver, StepsEveryPeriodOnceInOrderOnDeliveryThreads) {
   Fixture f(10.0);
-  ASSERT_GE(f.out->Matched(), 1);
+  ASSERT_TRUE(f.AllMatched());
   constexpr long long kLast = 99;
   std::vector<long long> stepped;
   std::set<std::thread::id> threads;
@@ -154,7 +160,7 @@ TEST(LockstepDriver, StepsEveryPeriodOnceInOrderOnDeliveryThreads) {
 
 TEST(LockstepDriver, AMissingInputFailsAfterTheTimeoutNamingIt) {
   Fixture f(0.5);
-  ASSERT_GE(f.out->Matched(), 1);
+  ASSERT_TRUE(f.AllMatched());
   LockstepDriver* driver = nullptr;
   LockstepDriver d(
       f.rt,
@@ -183,7 +189,7 @@ TEST(LockstepDriver, AMissingInputFailsAfterTheTimeoutNamingIt) {
 
 TEST(LockstepDriver, StopEndsTheRunAndNoPeriodIsSteppedAfter) {
   Fixture f(10.0);
-  ASSERT_GE(f.out->Matched(), 1);
+  ASSERT_TRUE(f.AllMatched());
   std::atomic<long long> steps_after_stop{0};
   std::atomic<bool> stopped{false};
   LockstepDriver* driver = nullptr;
@@ -213,14 +219,27 @@ TEST(LockstepDriver, StopEndsTheRunAndNoPeriodIsSteppedAfter) {
   EXPECT_EQ(d.period(), 1);
 }
 
-// Where datagrams may be lost, a period that waits writes the agent's last samples again every
-// kLockstepResendS (the writer of a lost sample waits too, so it repairs it); never more often.
+/// How many resends fit in `ms` [ms] at most when the first is due after `first_ms` and each
+/// further one after twice the wait before it, up to 2^kLockstepResendDoublings times the first
+/// (bus.h): resend n + 1 is due at sum_{i<=n} first_ms 2^min(i, doublings). A waiting period's
+/// first wait is kLockstepResendS here (no typical period yet).
+long long ResendsWithin(double ms, double first_ms = kLockstepResendS * 1e3) {
+  long long n = 0;
+  for (double due = 0.0;; ++n) {
+    due += first_ms * static_cast<double>(1LL << std::min<long long>(n, kLockstepResendDoublings));
+    if (due > ms) return n;
+  }
+}
+
+// Where datagrams may be lost, a period that waits writes the agent's last samples again, the
+// waits doubling (the writer of a lost sample waits too, so it repairs it); never more often.
 // On loopback (reliable) nothing is resent.
 TEST(LockstepDriver, AWaitingPeriodWritesTheAgentsLastSamplesAgainWhereDatagramsMayBeLost) {
   for (const bool lossy : {true, false}) {
     Fixture f(10.0, lossy);
-    ASSERT_GE(f.own->Matched(), 1);
+    ASSERT_TRUE(f.AllMatched());
     LockstepDriver* driver = nullptr;
+    const auto made = Clock::now();
     LockstepDriver d(
         f.rt,
         [&] {
@@ -234,18 +253,20 @@ TEST(LockstepDriver, AWaitingPeriodWritesTheAgentsLastSamplesAgainWhereDatagrams
       std::this_thread::sleep_for(std::chrono::milliseconds(300));
       f.Stop();
     });
-    const auto t = Clock::now();
     const int rc = d.Run();  // period 0 never gets its input
-    const double waited_ms = std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+    // The period began when the driver was made (its first wait counts from there).
+    const double waited_ms = std::chrono::duration<double, std::milli>(Clock::now() - made).count();
     stopper.join();
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     EXPECT_EQ(rc, kExitStopped);
     if (lossy) {
-      // 300 ms at one resend per kLockstepResendS (0.5 ms): far more than 10, but never more often
-      // than that (plus the first).
+      // 300 ms: 14 resends by the schedule (7 by 63.5 ms, then one per 32 ms). At least 10 (the
+      // 10th is due at 159.5 ms, so a watcher woken late still sends it), never more than the
+      // schedule allows, and the peer got each (loss 1e-12) besides the first write. A fixed
+      // 0.5 ms wait would have resent about 600 times.
       EXPECT_GE(d.resends(), 10) << waited_ms;
-      EXPECT_LE(static_cast<double>(d.resends()), waited_ms / (kLockstepResendS * 1e3) + 1.0);
-      EXPECT_GE(f.OwnReceived(), 10u);
+      EXPECT_LE(d.resends(), ResendsWithin(waited_ms)) << waited_ms;
+      EXPECT_GE(f.OwnReceived(), 11u);
       auto lock = f.peer.Lock();
       for (std::size_t i = 0; i < f.own_in->size(); ++i) EXPECT_EQ((*f.own_in)[i].sample.step(), 0);
     } else {
@@ -261,7 +282,7 @@ TEST(LockstepDriver, AWaitingPeriodWritesTheAgentsLastSamplesAgainWhereDatagrams
 // machine is not loaded further by resends that repair nothing.
 TEST(LockstepDriver, TheWaitBeforeAResendFollowsTheTypicalPeriod) {
   Fixture f(10.0, true);
-  ASSERT_GE(f.own->Matched(), 1);
+  ASSERT_TRUE(f.AllMatched());
   LockstepDriver* driver = nullptr;
   std::atomic<long long> last{-1};
   std::atomic<long long> resends_at_stall{-1};
@@ -309,32 +330,49 @@ TEST(LockstepDriver, TheWaitBeforeAResendFollowsTheTypicalPeriod) {
   EXPECT_LE(in_stall, 9);
 }
 
-// An agent that is done still resends while it lingers for STOP: a neighbour may lack its last
-// sample.
+// An agent that is done still resends while it lingers for STOP (a neighbour may lack its last
+// sample): at once, then after 2 kLockstepResendS, the waits doubling as a period's do.
 TEST(LockstepDriver, ADoneAgentResendsWhileItLingers) {
   Fixture f(10.0, true);
-  ASSERT_GE(f.own->Matched(), 1);
+  ASSERT_TRUE(f.AllMatched());
   LockstepDriver* driver = nullptr;
+  std::atomic<long long> resends_at_done{-1};
+  std::atomic<Clock::rep> done_at{0};
   LockstepDriver d(
       f.rt,
       [&] {
         ftc_msgs::Estimate e;
         if (!TakeNext(f, *driver, &e)) return false;
         (void)f.own->Write(ToMsg(1, 1, LeaderEstimate{1.0, 2.0}, WallClockNs()));
+        resends_at_done = driver->resends();  // a resend while period 0 waited is not the linger's
+        done_at = Clock::now().time_since_epoch().count();
         return driver->Done(0);
       },
       [](long long) { return std::string(kTopic); });
   driver = &d;
   (void)f.out->Write(ToMsg(2, 0, LeaderEstimate{0.0, 0.0}, WallClockNs()));
+  std::atomic<long long> resends_at_stop{-1};
+  std::atomic<double> lingered_ms{0.0};
   std::thread stopper([&] {
-    // The copies arrive while the agent waits for STOP.
+    // The copies arrive while the agent waits for STOP; then it lingers 300 ms more.
     for (int i = 0; i < 500 && f.OwnReceived() < 10; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    lingered_ms =
+        std::chrono::duration<double, std::milli>(Clock::now().time_since_epoch() - Clock::duration(done_at.load()))
+            .count();
+    resends_at_stop = d.resends();
     f.Stop();
   });
   const int rc = d.Run();
   stopper.join();
   EXPECT_EQ(rc, kExitDone);
   EXPECT_GE(f.OwnReceived(), 10u);
+  // The linger resends at once (the 1 + below), then after 1, 2, 4, ... 64 ms: 9 by 191 ms,
+  // when the peer has its 10 copies, and 13 by 447 ms. Never more than that schedule allows in
+  // the time lingered; a fixed 1 ms would have sent about 500.
+  const long long lingering = resends_at_stop.load() - resends_at_done.load();
+  EXPECT_GE(lingering, 9);
+  EXPECT_LE(lingering, 1 + ResendsWithin(lingered_ms.load(), 2 * kLockstepResendS * 1e3)) << lingered_ms.load();
 }
 
 }  // namespace

@@ -118,8 +118,9 @@ class NodeRuntime {
   }
   /// Writes every data writer's kept samples again (WriterBase::Resend); returns how many.
   int ResendWriters();
-  /// While Linger waits, calls `repair` every `period_s` (the lock-step driver's resend: a
-  /// neighbour may still lack this agent's last samples). Empty: nothing.
+  /// While Linger waits, calls `repair` (the lock-step driver's resend: a neighbour may still
+  /// lack this agent's last samples): at once, then after `period_s`, each wait twice the one
+  /// before, at most 2^kLockstepResendDoublings times `period_s`. Empty: nothing.
   void SetLingerRepair(std::function<void()> repair, double period_s);
   template <typename T>
   std::unique_ptr<Reader<T>> MakeReader(const std::string& topic, Qos qos) {
