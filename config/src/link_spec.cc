@@ -6,6 +6,7 @@
 #include <sstream>
 #include <vector>
 
+#include "ftc/realtime_step.h"  // kMaxControlLead, AutoControlLead
 #include "ftc/scenario_yaml.h"  // ScenarioError
 
 namespace ftc {
@@ -96,6 +97,25 @@ std::string FormatLinkModel(const LinkModel& m) {
   out << "loss=" << m.loss << ",seed=" << m.seed;
   if (!m.Delayless()) out << ",delay=" << m.delay_s << ",jitter=" << m.jitter_s;
   return out.str();
+}
+
+std::string ControlLeadError(const std::string& text) {
+  if (text == "auto") return "";
+  char* end = nullptr;
+  errno = 0;
+  const long d = std::strtol(text.c_str(), &end, 10);
+  if (text.empty() || errno != 0 || end != text.c_str() + text.size() || d < 0 || d > realtime::kMaxControlLead)
+    return "must be auto or a whole number of periods from 0 to " + std::to_string(realtime::kMaxControlLead) +
+           ", got '" + text + "'";
+  return "";
+}
+
+int ControlLeadFor(const std::string& text, const std::string& network, double h) {
+  if (const std::string why = ControlLeadError(text); !why.empty()) throw ScenarioError({"--control-lead: " + why});
+  if (text != "auto") return static_cast<int>(std::strtol(text.c_str(), nullptr, 10));
+  if (network.empty()) return 0;
+  const LinkModel m = ParseLinkModel(network);
+  return realtime::AutoControlLead(m.delay_s + m.jitter_s, h);
 }
 
 }  // namespace ftc

@@ -191,5 +191,38 @@ TEST(LinkSpec, NamesEveryBadKeyAtOnce) {
   EXPECT_THROW(ParseLinkModel("loss=-0.1"), ScenarioError);
 }
 
+// --control-lead: D covers the largest one-way delay when (D + 0.35) h exceeds it (the follower
+// sends by 0.85 h, the plant takes until 0.2 h into period k + D + 1: docs/dds.md, "Delay").
+// By hand: 100 Hz, 20 + 10 ms: 2.35 x 10 ms = 23.5 < 30 <= 33.5, so D = 3; 1 kHz, 1 + 0.5 ms:
+// 1.35 < 1.5 < 2.35, so D = 2; a 1 s delay at 100 Hz needs 100 and gets the cap, 6.
+TEST(ControlLead, AutoCoversTheLargestDelayAndANumberIsTaken) {
+  EXPECT_EQ(ControlLeadFor("auto", "delay=20ms,jitter=10ms,loss=5%", 0.01), 3);
+  EXPECT_EQ(ControlLeadFor("auto", "delay=1ms,jitter=0.5ms", 0.001), 2);
+  EXPECT_EQ(ControlLeadFor("auto", "delay=2ms", 0.01), 0);  // 0.35 x 10 ms = 3.5 ms > 2 ms
+  EXPECT_EQ(ControlLeadFor("auto", "delay=1s", 0.01), 6);
+  EXPECT_EQ(ControlLeadFor("auto", "loss=5%", 0.01), 0);  // no delay
+  EXPECT_EQ(ControlLeadFor("auto", "", 0.01), 0);         // no model
+  EXPECT_EQ(ControlLeadFor("4", "delay=1s", 0.01), 4);
+  EXPECT_EQ(ControlLeadFor("0", "", 0.01), 0);
+}
+
+TEST(ControlLead, NamesTheFlagAndTheRangeOfABadValue) {
+  for (const char* bad : {"7", "-1", "abc", "", "2.5", "3x"}) {
+    EXPECT_NE(ControlLeadError(bad).find("must be auto or a whole number of periods from 0 to 6, got '" +
+                                         std::string(bad) + "'"),
+              std::string::npos)
+        << bad;
+    try {
+      (void)ControlLeadFor(bad, "", 0.01);
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const ScenarioError& e) {
+      EXPECT_EQ(e.errors().at(0).rfind("--control-lead: ", 0), 0u) << e.errors().at(0);
+    }
+  }
+  EXPECT_EQ(ControlLeadError("auto"), "");
+  EXPECT_EQ(ControlLeadError("6"), "");
+  EXPECT_THROW((void)ControlLeadFor("auto", "latency=3", 0.01), ScenarioError);  // the model's own error
+}
+
 }  // namespace
 }  // namespace ftc

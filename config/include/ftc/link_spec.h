@@ -14,4 +14,13 @@ LinkModel ParseLinkModel(const std::string& spec);
 /// The spec that ParseLinkModel reads back to the same model ("loss=0.01,seed=7[,delay=..,jitter=..]").
 std::string FormatLinkModel(const LinkModel& m);
 
+/// What is wrong with a `--control-lead` value, or "" when it is "auto" or a whole number of
+/// periods in 0..realtime::kMaxControlLead (realtime_step.h).
+std::string ControlLeadError(const std::string& text);
+/// The control lead D [periods] a `--control-lead` value asks for: the number, or for "auto" the
+/// smallest that covers the link model's largest one-way delay, delay + jitter, at period `h`
+/// [s] (realtime::AutoControlLead); 0 for "auto" without a model (`network` empty). Throws
+/// ScenarioError naming --control-lead (ControlLeadError) or --network (ParseLinkModel).
+int ControlLeadFor(const std::string& text, const std::string& network, double h);
+
 }  // namespace ftc

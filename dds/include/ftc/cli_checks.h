@@ -7,7 +7,6 @@
 #include <string>
 
 #include "ftc/link_spec.h"
-#include "ftc/realtime_step.h"
 #include "ftc/scenario_yaml.h"  // ScenarioError
 
 namespace ftc {
@@ -43,28 +42,9 @@ inline CLI::Validator NetworkModel() {
       "SPEC");
 }
 
-/// --control-lead: "auto" or a whole number of periods in 0..6 (realtime_step.h, kMaxControlLead).
+/// --control-lead: "auto" or a whole number of periods in 0..6 (ControlLeadError, link_spec.h).
 inline CLI::Validator ControlLeadSpec() {
-  return CLI::Validator(
-      [](std::string& text) -> std::string {
-        if (text == "auto") return {};
-        int d = -1;
-        if (!CLI::detail::lexical_cast(text, d) || d < 0 || d > realtime::kMaxControlLead)
-          return "must be auto or a whole number of periods from 0 to " + std::to_string(realtime::kMaxControlLead) +
-                 ", got '" + text + "'";
-        return {};
-      },
-      "auto|0..6");
-}
-
-/// The lead a --control-lead value asks for: `text` (ControlLeadSpec) as a number, or for
-/// "auto" the smallest that covers the link model's largest delay, delay + jitter, at period h
-/// (realtime::AutoControlLead); 0 for "auto" without a model (`network` empty).
-inline int ControlLeadFor(const std::string& text, const std::string& network, double h) {
-  if (text != "auto") return std::stoi(text);
-  if (network.empty()) return 0;
-  const LinkModel m = ParseLinkModel(network);
-  return realtime::AutoControlLead(m.delay_s + m.jitter_s, h);
+  return CLI::Validator([](std::string& text) -> std::string { return ControlLeadError(text); }, "auto|0..6");
 }
 
 }  // namespace ftc
