@@ -32,7 +32,7 @@ add_executable(ftc src/main.cc)
 target_link_libraries(ftc PRIVATE ftc_cli ftc_verify_ranks ftc_version CLI11::CLI11)
 if(FTC_WITH_DDS)
   target_sources(ftc_cli PRIVATE src/run_command.cc src/process_group.cc src/launch_plan.cc src/run_monitor.cc
-                                 src/run_collect.cc src/run_report.cc src/status_gate.cc src/collect_command.cc src/security.cc)
+                                 src/run_collect.cc src/run_report.cc src/control_delay.cc src/status_gate.cc src/collect_command.cc src/security.cc)
   target_link_libraries(ftc_cli PUBLIC ftc_dds)
   target_compile_definitions(ftc PRIVATE FTC_WITH_DDS)
   target_link_libraries(ftc PRIVATE CLI11::CLI11)

@@ -63,9 +63,14 @@ int EndLoop(NodeRuntime& rt, const LoopStats& stats, double h, AgentState state,
 /// recently it was sent: a sender that fell behind, say a frozen process that thaws, sends
 /// fresh samples of old periods, which carried to t_k would be a guess over seconds).
 /// Late: the sample used is of an earlier period (it is carried to t_k). On time otherwise.
+/// A sample held for the first time also gives its transit, arrival - send stamp (LoopStats::Transit).
 template <typename T>
-bool Account(LoopStats& stats, const RealtimeInput<T>& in, long long k, double h, double stale_us) {
+bool Account(LoopStats& stats, RealtimeInput<T>& in, long long k, double h, double stale_us) {
   using S = LoopStats::InputStatus;
+  if (in.held.valid && in.held.arrived_ns > 0 && in.held.sample.step() != in.transit_counted) {
+    in.transit_counted = in.held.sample.step();
+    stats.Transit(in.topic, static_cast<double>(in.held.arrived_ns - in.held.source_ns) * 1e-3);
+  }
   const double age = in.held.valid ? NowMinusUs(in.held.source_ns) : 0.0;
   const double lag_us = in.held.valid ? static_cast<double>(k - in.held.sample.step()) * h * 1e6 : 0.0;
   if (!in.held.valid || age > stale_us || lag_us > stale_us) {

@@ -60,6 +60,7 @@ nlohmann::json LoopStats::ToJson(double rate_hz) const {
   nlohmann::json in = nlohmann::json::object();
   for (const auto& [name, c] : inputs_) {
     in[name] = {{"age_us", Json(ComputePercentiles(c.age_us))},
+                {"transit_us", Json(ComputePercentiles(c.transit_us))},
                 {"stale", c.stale},
                 {"missing", c.missing},
                 {"rejected", c.rejected},

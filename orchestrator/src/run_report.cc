@@ -4,6 +4,7 @@
 #include <cstdarg>
 #include <cstdio>
 
+#include "ftc/control_delay.h"
 #include "ftc/dds/node.h"
 #include "ftc/run_output.h"
 
@@ -87,6 +88,16 @@ Overrun WorstOverrun(const DistributedFacts& f) {
   }
   return worst;
 }
+
+namespace {
+/// Real time: the plant's controls' transit against the lead (control_delay.h); not measured in
+/// lock-step or without the plant's loop.json.
+ControlDelay PlantControlDelay(const DistributedFacts& f) {
+  const std::string plant = AgentName(f.followers + 1, f.followers);
+  if (f.mode != "realtime" || !f.loops.contains(plant) || !(f.rate_hz > 0.0)) return {};
+  return MeasureControlDelay(f.loops[plant], f.control_lead, 1.0 / f.rate_hz);
+}
+}  // namespace
 
 nlohmann::json LostJson(const std::vector<LostAgent>& lost, int n) {
   nlohmann::json out = nlohmann::json::array();
@@ -249,6 +260,7 @@ nlohmann::json AddDistributedFacts(nlohmann::json summary, const DistributedFact
   }
   summary["processes"] = procs;
   if (f.mode == "realtime") summary["link_outages"] = LinkOutages(procs, f.rate_hz);
+  if (const ControlDelay d = PlantControlDelay(f); d.measured) summary["control_delay"] = ControlDelayJson(d);
   AddLosses(summary, f);
   // Writers outside the run that tried to take part (their samples were dropped, not used).
   long long foreign = f.foreign_status;
@@ -264,6 +276,7 @@ std::string FormatRunReport(const nlohmann::json& summary, const DistributedFact
     out += LoopTable(summary);
     out += SchedulingLine(summary, f.realtime_priority);
     out += OutageLines(summary);
+    out += ControlDelayLine(PlantControlDelay(f));
     if (summary["loop"]["overloaded"].get<bool>())
       out += Format(
           "WARNING: overloaded: %s overran %.1f %% of its periods; this machine did not keep up with %d followers at "

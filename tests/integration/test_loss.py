@@ -60,6 +60,19 @@ class Loss(unittest.TestCase):
         for topic in ("ftc/leader", "ftc/est/3", "ftc/plant/1"):
             self.assertGreaterEqual(inputs[topic]["age_us"]["p50"], 3000.0, topic)
             self.assertGreater(inputs[topic]["stale"], 400, topic)  # carried from an earlier period
+            # Its transit (arrival - send stamp, one clock here) is the delay and a little more.
+            self.assertGreaterEqual(inputs[topic]["transit_us"]["p50"], 3000.0, topic)
+            self.assertGreater(inputs[topic]["transit_us"]["count"], 400, topic)
+        # The controls' transit, against the lead: auto picks D = 3 for 3 ms at 1 kHz ((3 + 0.35)
+        # periods exceed 3 ms, (2 + 0.35) do not), which allows 3.35 ms. The p99 is at least the
+        # delay; 20 ms above it would be a machine stalled for tens of periods.
+        cd = load_json(os.path.join(out, "summary.json"))["control_delay"]
+        self.assertEqual(cd["control_lead"], 3, cd)
+        self.assertAlmostEqual(cd["allowed_ms"], 3.35, places=9)
+        self.assertGreaterEqual(cd["transit_p99_ms"], 3.0, cd)
+        self.assertLess(cd["transit_p99_ms"], 23.0, cd)
+        self.assertGreaterEqual(cd["transit_max_ms"], cd["transit_p99_ms"], cd)
+        self.assertIn("control delay: controls reached the plant in", r.stdout)
         m = re.search(r"delayed (\d+)", read_file(os.path.join(out, "logs", "follower-1.log")))
         self.assertIsNotNone(m)
         self.assertGreater(int(m.group(1)), 1000)
@@ -70,7 +83,7 @@ class Loss(unittest.TestCase):
         # loop.json); computed two periods ahead (--control-lead 2) nearly every one is there.
         # The default, --control-lead auto, picks those 2 from the model's 1.5 ms at most
         # ((2 + 0.35) periods cover it, (1 + 0.35) do not) and says so in summary.json.
-        stale, lead_used = {}, {}
+        stale, lead_used, delay = {}, {}, {}
         for lead in ("0", "2", "auto"):
             out = os.path.join(tmpdir("lead"), "run")
             flag = [] if lead == "auto" else ["--control-lead", lead]
@@ -80,6 +93,14 @@ class Loss(unittest.TestCase):
             with open(os.path.join(out, "records", "plant.loop.json")) as f:
                 stale[lead] = json.load(f)["inputs"]["ftc/control/3"]["stale"]
             lead_used[lead] = load_json(os.path.join(out, "summary.json"))["distributed"]["control_lead"]
+            delay[lead] = (load_json(os.path.join(out, "summary.json"))["control_delay"], r.stdout)
+        # Without a lead the report says the controls' delay was not covered and which lead
+        # would be: every transit is at least 0.5 ms (delay - jitter), over the 0.35 ms D = 0
+        # allows, and the p99 of 0.5-1.5 ms exceeds the 1.35 ms of D = 1, so D >= 2.
+        self.assertFalse(delay["0"][0]["covered"], delay["0"][0])
+        self.assertGreaterEqual(delay["0"][0]["control_lead_for_p99"], 2, delay["0"][0])
+        self.assertIn("allows 0.35 ms: NOT covered, --control-lead %d would be" %
+                      delay["0"][0]["control_lead_for_p99"], delay["0"][1])
         self.assertGreater(stale["0"], 250, stale)  # of 500 periods
         self.assertLess(stale["2"], 50, stale)
         self.assertLess(stale["auto"], 50, stale)

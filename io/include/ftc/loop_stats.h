@@ -1,6 +1,6 @@
 #pragma once
 // Real-time loop statistics of one process: period jitter (wake time - deadline), deadline
-// overruns, compute time per period, message age per input, samples missing or stale.
+// overruns, compute time per period, message age and transit per input, samples missing or stale.
 // Written by each agent to records/<name>.loop.json and gathered into summary.json.
 
 #include <algorithm>
@@ -33,7 +33,10 @@ class LoopStats {
     jitter_us_.reserve(periods);
     wait_us_.reserve(periods);
     compute_us_.reserve(periods);
-    for (auto& [name, c] : inputs_) c.age_us.reserve(periods);
+    for (auto& [name, c] : inputs_) {
+      c.age_us.reserve(periods);
+      c.transit_us.reserve(periods);
+    }
   }
   /// One period: wake lateness, time spent waiting for this period's inputs (the input
   /// window), compute time after them, and whether the work ended after the next deadline.
@@ -53,9 +56,7 @@ class LoopStats {
   /// One input this period: the age of the sample used (ignored when missing), its status,
   /// and the number of samples of this input rejected so far (failed their check).
   void Input(const std::string& name, double age_us, InputStatus status, long long rejected = 0) {
-    auto [it, fresh] = inputs_.try_emplace(name);
-    Channel& c = it->second;
-    if (fresh) c.age_us.reserve(periods_);
+    Channel& c = ChannelOf(name);
     if (status != InputStatus::kMissing) c.age_us.push_back(age_us);
     c.stale += status == InputStatus::kLate ? 1 : 0;
     c.missing += status == InputStatus::kMissing ? 1 : 0;
@@ -68,6 +69,10 @@ class LoopStats {
     if (out && (c.outages.empty() || c.outages.back().second >= 0)) c.outages.emplace_back(k, -1);
     if (!out && !c.outages.empty() && c.outages.back().second < 0) c.outages.back().second = k;
   }
+  /// The transit of a sample of input `name` held for the first time: its arrival minus its
+  /// send stamp [us], both wall clocks (negative or skewed where two machines' clocks differ).
+  /// At most one per period and input, so Reserve's room suffices.
+  void Transit(const std::string& name, double transit_us) { ChannelOf(name).transit_us.push_back(transit_us); }
   /// What a period changed about the follower's reach of the leader (Isolated), to say once.
   enum class Reach { kUnchanged, kCutOff, kBack };
   /// This period the follower had no usable leader sample and no usable neighbour estimate
@@ -99,11 +104,20 @@ class LoopStats {
  private:
   struct Channel {
     std::vector<double> age_us;
+    std::vector<double> transit_us;
     long long stale = 0;
     long long missing = 0;
     long long rejected = 0;
     std::vector<std::pair<long long, long long>> outages;  ///< [first missing period, first back) (-1: not back)
   };
+  Channel& ChannelOf(const std::string& name) {
+    auto [it, fresh] = inputs_.try_emplace(name);
+    if (fresh) {
+      it->second.age_us.reserve(periods_);
+      it->second.transit_us.reserve(periods_);
+    }
+    return it->second;
+  }
   std::vector<std::pair<long long, long long>> isolated_;  ///< runs of isolated periods, as outages
   std::vector<double> jitter_us_;
   std::vector<double> wait_us_;

@@ -273,12 +273,15 @@ class Writer : public WriterBase {
   Ring<T> kept_;
 };
 
-/// A received sample, its source timestamp (ns on the sender's wall clock) and its writer.
+/// A received sample, its source timestamp (ns on the sender's wall clock), its writer and
+/// when it arrived (ns on this machine's wall clock, as the delivery queued it; 0: not known).
+/// arrived_ns - source_ns is its transit, on one clock only where the machines' clocks agree.
 template <typename T>
 struct Received {
   T sample;
   std::int64_t source_ns = 0;
   WriterId writer{};
+  std::int64_t arrived_ns = 0;
 };
 
 /// Reader side: samples arrive on a Fast DDS thread and wait in the reader's queue until the
@@ -558,6 +561,7 @@ void Reader<T>::on_data_available(fdds::DataReader* reader) {
   while (reader->take_next_sample(&incoming_.sample, &info) == ReturnCode::RETCODE_OK) {
     if (!info.valid_data) continue;
     incoming_.source_ns = info.source_timestamp.to_ns();
+    incoming_.arrived_ns = WallClockNs();
     const auto& g = info.sample_identity.writer_guid();
     std::copy(g.guidPrefix.value, g.guidPrefix.value + 12, incoming_.writer.begin());
     std::copy(g.entityId.value, g.entityId.value + 4, incoming_.writer.begin() + 12);

@@ -333,12 +333,14 @@ Scheduling RequestRealtimePriority(bool requested);
 /// Raises the calling thread to kLoopThreadPriority if the process got SCHED_FIFO.
 void RaiseLoopPriority();
 
-/// A held real-time input: the newest sample so far and when it was sent.
+/// A held real-time input: the newest sample so far, when it was sent and when it arrived
+/// (Received).
 template <typename T>
 struct Held {
   T sample;
   std::int64_t source_ns = 0;
   bool valid = false;
+  std::int64_t arrived_ns = 0;
 };
 
 /// One real-time input: its reader, the sample held from it (zero-order hold) and the sender it
@@ -357,6 +359,7 @@ struct RealtimeInput {
   Held<T> held;
   Held<T> previous;  ///< the sample held before `held` (an earlier period), for its rate of change
   long long rejected = 0;
+  long long transit_counted = -1;  ///< the period of the last held sample whose transit was counted
 
   /// True when the held sample, or a queued one that passes the check, is of period k or
   /// newer. Read only, allocation-free: a WaitUntil predicate (call under the bus lock).
@@ -378,7 +381,7 @@ struct RealtimeInput {
           spdlog::warn("real time: rejected a sample on {}: {}", topic, Check(m.sample, agent, limits).value_or("?"));
         return true;
       }
-      if (!best.valid || m.sample.step() >= best.sample.step()) best = {m.sample, m.source_ns, true};
+      if (!best.valid || m.sample.step() >= best.sample.step()) best = {m.sample, m.source_ns, true, m.arrived_ns};
       return true;
     });
     if (!best.valid || (held.valid && best.sample.step() < held.sample.step())) return;
