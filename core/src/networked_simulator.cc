@@ -43,6 +43,16 @@ struct Link {
     }
     return at;
   }
+  /// When the sample of period k itself is there (RealtimeInput::Arrived: the plant's controls,
+  /// which a later period's control does not replace): -inf when it is held.
+  [[nodiscard]] double ArrivedAt(long long k) const {
+    if (held_valid && held.m == k) return -kNever;
+    double at = kNever;
+    for (const Sample& x : queue) {
+      if (x.m == k) at = std::min(at, x.arrives);
+    }
+    return at;
+  }
   /// Holds the newest sample of period <= k that has arrived by `now`; later ones stay queued.
   void Take(long long k, double now) {
     bool found = false;
@@ -84,6 +94,13 @@ class Network {
       return;
     }
     x.arrives = x.sent + Delay(model_, l.stream, index);
+    // Samples sent before x that arrive after it are dropped on arrival (NetworkTally::overtaken):
+    // none of them has been taken, since a take at `now` comes after every send before `now`.
+    const auto before = l.queue.size();
+    l.queue.erase(
+        std::remove_if(l.queue.begin(), l.queue.end(), [&](const Sample& y) { return y.arrives > x.arrives; }),
+        l.queue.end());
+    tally_.overtaken += static_cast<long long>(before - l.queue.size());
     l.queue.push_back(x);
   }
   /// The instant a process that wakes at `wake` and waits until `end` takes its inputs.
@@ -177,7 +194,7 @@ NetworkedResult SimulateNetworked(const Scenario& s, const Design& d, const Grap
     double sent = tk + rt::kPlantPhase * h;
     if (k > 0) {
       double fresh = -kNever;
-      for (const Link& c : control) fresh = std::max(fresh, c.FreshAt(k - 1));
+      for (const Link& c : control) fresh = std::max(fresh, c.ArrivedAt(k - 1));
       sent = Network::TakeTime(sent, tk + rt::kPlantWindow * h, fresh);
       for (std::size_t a = 0; a <= nn; ++a) {
         control[a].Take(k - 1, sent);

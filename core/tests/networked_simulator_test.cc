@@ -92,6 +92,33 @@ TEST(NetworkedSimulator, ADelayOfAPeriodMakesInputsLateNotMissing) {
   EXPECT_GT(r2.tally.missing, r2.tally.sent / 2);
 }
 
+// A best-effort DDS reader drops a writer's sample that arrives after a later one (DDS 1.4,
+// 2.2.3.14), and so does the model. Every link sends one sample per period h, each delayed
+// d + U, U uniform on [-J, J]. With J = h, sample n is dropped when the next one arrives first,
+// U_n - U_{n+1} > h (a sample two periods on would need a difference over 2h = 2J): the
+// difference of two uniforms on [-h, h] is triangular on [-2h, 2h], and its tail beyond h holds
+// (1/2)(1/2)^2 = 1/8 of it. With J = h/2 the difference never exceeds h: none is dropped
+// (but of samples sent together).
+TEST(NetworkedSimulator, ASampleOvertakenByALaterOneIsDroppedAsDdsDoes) {
+  const Scenario s = AtRate(100, 5.0);
+  const GraphModel g = BuildGraphModel(s.graph);
+  const Design d = ComputeDesign(s, g);
+  Capture a;
+  // A lead of 3 periods, as --control-lead auto gives for 30 ms at 100 Hz: without one the
+  // controls come 2-3 periods late and the run diverges.
+  const RealtimeOptions lead3{0.05, 3};
+  const NetworkedResult r = SimulateNetworked(s, d, g, LinkModel{0.0, 1, 0.02, 0.01}, lead3, a);
+  ASSERT_TRUE(r.run.completed);
+  const double p = static_cast<double>(r.tally.overtaken) / static_cast<double>(r.tally.sent);
+  // About 11 000 samples in pairs that are not independent (sample n's draw decides pairs n - 1
+  // and n): 0.015 is over 4 binomial sigmas (0.003) at twice the variance.
+  EXPECT_NEAR(p, 0.125, 0.015) << r.tally.overtaken << " of " << r.tally.sent;
+  // At J = h/2 only the leader's first controls can be: u0 of periods 0..3 all go out at period
+  // 0 (LeaderInputPeriods), so at most 3 of them arrive after a later one.
+  Capture b;
+  EXPECT_LE(SimulateNetworked(s, d, g, LinkModel{0.0, 1, 0.02, 0.005}, lead3, b).tally.overtaken, 3);
+}
+
 /// Steady max |v_i - v0| over the last sixth of a run (as summary.json's steady state).
 class Steady : public StepSink {
  public:

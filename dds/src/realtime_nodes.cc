@@ -434,13 +434,21 @@ int PlantNode::RunRealtime() {
       // newest it sent: zero-order hold; 0 before the first one).
       wait = WaitWindow(rt_->bus(), clock.At(k, kPlantWindow), [&] {
         for (const auto& c : u) {
-          if (!c.Fresh(k - 1)) return false;
+          if (!c.Arrived(k - 1)) return false;
         }
         return true;
       });
       {
+        // A control of period m is in time when it arrives by t_{m+1} + kPlantWindow h, the end
+        // of the window of period m + 1, which integrates [t_m, t_{m+1}] under it: its lateness
+        // is its arrival (this machine's wall clock) minus that instant (control_delay.h).
         auto lock = rt_->bus().Lock();
-        for (auto& c : u) c.Take(k - 1);
+        for (auto& c : u)
+          c.Take(k - 1, [&](const Received<ftc_msgs::Control>& m) {
+            const double due_ns =
+                static_cast<double>(t0_ns_) + (static_cast<double>(m.sample.step() + 1) + kPlantWindow) * h * 1e9;
+            stats.Lateness(c.topic, (static_cast<double>(m.arrived_ns) - due_ns) * 1e-3);
+          });
       }
       const double t = static_cast<double>(k - 1) * h;
       for (std::size_t a = 0; a < na; ++a)

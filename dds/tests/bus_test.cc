@@ -49,10 +49,19 @@ TEST(Bus, LockstepSamplesArriveInOrder) {
   for (int i = 0; i < 200 && (w->Matched() < 1 || r->Matched() < 1); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ASSERT_GE(w->Matched(), 1);
+  const std::int64_t before = WallClockNs();
   for (long long k = 0; k < 20; ++k)
     ASSERT_TRUE(w->Write(ToMsg(1, k, LeaderEstimate{0.5 * static_cast<double>(k), 1.0}, WallClockNs())));
   ASSERT_TRUE(b.WaitUntil(Clock::now() + std::chrono::seconds(10), [&] { return r->size() >= 20; }));
   auto lock = b.Lock();
+  // Each sample says when it arrived, on this machine's wall clock: after it was sent (its
+  // source stamp, the same clock here) and by now.
+  const std::int64_t after = WallClockNs();
+  for (std::size_t i = 0; i < r->size(); ++i) {
+    EXPECT_GE((*r)[i].source_ns, before);
+    EXPECT_GE((*r)[i].arrived_ns, (*r)[i].source_ns);
+    EXPECT_LE((*r)[i].arrived_ns, after);
+  }
   for (long long k = 0; k < 20; ++k) {
     ftc_msgs::Estimate e;
     ASSERT_TRUE(TakePeriod(*r, k, &e));
@@ -250,7 +259,8 @@ TEST(Bus, AWaiterForOneReaderIsNotEvaluatedOnOthersDeliveries) {
 // neighbour that already ran this period) stays queued for the next one.
 TEST(RealtimeInput, TakesTheSampleOfItsPeriodAndKeepsNewerOnes) {
   Reader<ftc_msgs::Estimate> r(4);
-  for (long long k : {3, 4, 5}) r.Inject(ToMsg(2, k, LeaderEstimate{static_cast<double>(k), 0.0}, 0), 100 * k);
+  for (long long k : {3, 4, 5})
+    r.Inject(ToMsg(2, k, LeaderEstimate{static_cast<double>(k), 0.0}, 0), 100 * k, {}, 100 * k + 7 * k);
   RealtimeInput<ftc_msgs::Estimate> in(&r, "ftc/est/2", 2);
   EXPECT_TRUE(in.Fresh(4));
   EXPECT_FALSE(in.Fresh(6));
@@ -258,8 +268,9 @@ TEST(RealtimeInput, TakesTheSampleOfItsPeriodAndKeepsNewerOnes) {
   ASSERT_TRUE(in.held.valid);
   EXPECT_EQ(in.held.sample.step(), 4);
   EXPECT_EQ(in.held.source_ns, 400);
-  ASSERT_EQ(r.size(), 1u);  // period 5 waits for period 5
-  in.Take(4);               // nothing of period <= 4 left: the held sample stays
+  EXPECT_EQ(in.held.arrived_ns, 428);  // its own arrival, for its transit
+  ASSERT_EQ(r.size(), 1u);             // period 5 waits for period 5
+  in.Take(4);                          // nothing of period <= 4 left: the held sample stays
   EXPECT_EQ(in.held.sample.step(), 4);
   // A sample that fails its check is dropped and counted, the held one stays.
   r.RemoveIf([](const auto&) { return true; });
@@ -267,6 +278,24 @@ TEST(RealtimeInput, TakesTheSampleOfItsPeriodAndKeepsNewerOnes) {
   in.Take(5);
   EXPECT_EQ(in.rejected, 1);
   EXPECT_EQ(in.held.sample.step(), 4);
+}
+
+// The plant waits for the control of its period itself: with a control lead the next periods'
+// controls are queued already, and they must not end the wait (Fresh would).
+TEST(RealtimeInput, ArrivedWantsThatPeriodNotALaterOne) {
+  Reader<ftc_msgs::Estimate> r(8);
+  RealtimeInput<ftc_msgs::Estimate> in(&r, "ftc/est/2", 2);
+  for (long long k : {6, 7}) r.Inject(ToMsg(2, k, LeaderEstimate{1.0, 0.0}, 0), 100 * k);
+  EXPECT_TRUE(in.Fresh(5));
+  EXPECT_FALSE(in.Arrived(5));
+  r.Inject(ToMsg(3, 5, LeaderEstimate{1.0, 0.0}, 0), 500);  // period 5, from the wrong sender
+  EXPECT_FALSE(in.Arrived(5));
+  r.Inject(ToMsg(2, 5, LeaderEstimate{1.0, 0.0}, 0), 500);
+  EXPECT_TRUE(in.Arrived(5));
+  in.Take(5);
+  EXPECT_TRUE(in.Arrived(5));  // held
+  EXPECT_TRUE(in.Arrived(6));  // queued
+  EXPECT_FALSE(in.Arrived(8));
 }
 
 TEST(RealtimeInput, AForgedSampleNeitherDisplacesNorBlocksAGenuineOne) {

@@ -71,7 +71,10 @@ TEST(NoAllocation, LoopStatsReservedForTheRunGrowNothingInTheLoop) {
   g_allocations = 0;
   g_counting = true;
   for (std::size_t k = 1; k < kPeriods; ++k) {
-    for (const auto& name : inputs) stats.Input(name, 10.0, LoopStats::InputStatus::kOnTime);
+    for (const auto& name : inputs) {
+      stats.Input(name, 10.0, LoopStats::InputStatus::kOnTime);
+      stats.Transit(name, 5.0);  // a sample held for the first time
+    }
     stats.Period(1.0, 2.0, 3.0, false);
   }
   g_counting = false;

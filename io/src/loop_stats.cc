@@ -66,6 +66,7 @@ nlohmann::json LoopStats::ToJson(double rate_hz) const {
                 {"rejected", c.rejected},
                 {"outage_count", c.outages.size()},
                 {"outages", Outages(c.outages, periods)}};
+    if (!c.lateness_us.empty()) in[name]["lateness_us"] = Json(ComputePercentiles(c.lateness_us));
   }
   j["inputs"] = in;
   if (!isolated_.empty()) j["isolated"] = Outages(isolated_, periods);

@@ -199,6 +199,26 @@ TEST(LoopStats, LateIsStaleMissingIsNotAndSchedulingIsAField) {
   EXPECT_EQ(j["note"], "SCHED_FIFO refused (Operation not permitted)");
 }
 
+// Transit (arrival - send stamp) is its own distribution, one value per sample held, beside
+// the age of the sample each period used.
+TEST(LoopStats, TransitIsCountedPerSampleApartFromAge) {
+  LoopStats s;
+  for (int i = 1; i <= 100; ++i) {
+    s.Input("ftc/control/1", 1000.0, LoopStats::InputStatus::kOnTime);
+    s.Transit("ftc/control/1", 10.0 * i);
+  }
+  s.Input("ftc/control/1", 1000.0, LoopStats::InputStatus::kLate);  // held again: no new transit
+  s.Period(1.0, 1.0, 1.0, false);
+  const nlohmann::json j = s.ToJson(100.0);
+  const auto& c = j["inputs"]["ftc/control/1"];
+  EXPECT_EQ(c["transit_us"]["count"], 100);
+  EXPECT_DOUBLE_EQ(c["transit_us"]["p50"].get<double>(), 500.0);
+  EXPECT_DOUBLE_EQ(c["transit_us"]["p99"].get<double>(), 990.0);
+  EXPECT_DOUBLE_EQ(c["transit_us"]["max"].get<double>(), 1000.0);
+  EXPECT_EQ(c["age_us"]["count"], 101);
+  EXPECT_DOUBLE_EQ(c["age_us"]["max"].get<double>(), 1000.0);
+}
+
 TEST(LoopStats, OutagesAreRunsOfMissingPeriodsAndIsolationIsSaidOnce) {
   // Periods 0..9 of one input: on time, missing over 2..4 and from 8 to the end.
   LoopStats s;

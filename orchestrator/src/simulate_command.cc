@@ -108,6 +108,7 @@ int RunSimulate(const Scenario& s, const std::string& out_dir_flag, bool quiet, 
                           {"schedule", "ftc run --mode realtime's (core/realtime_step.h), zero compute time"},
                           {"samples_sent", tally.sent},
                           {"samples_lost", tally.lost},
+                          {"samples_overtaken", tally.overtaken},
                           {"inputs_late", tally.late},
                           {"inputs_missing", tally.missing},
                           {"follower_periods_cut_off", tally.cut_off}};
@@ -117,8 +118,10 @@ int RunSimulate(const Scenario& s, const std::string& out_dir_flag, bool quiet, 
     std::printf("%s", FormatSettlingTable(summary).c_str());
     if (networked) {
       const SteadyState& ss = writer.metrics().steady();
-      std::printf("network %s: %lld of %lld samples lost; %lld inputs late (carried to t_k), %lld missing\n",
-                  FormatLinkModel(model).c_str(), tally.lost, tally.sent, tally.late, tally.missing);
+      std::printf(
+          "network %s: %lld of %lld samples lost, %lld overtaken (dropped on arrival after a later one); %lld inputs "
+          "late (carried to t_k), %lld missing\n",
+          FormatLinkModel(model).c_str(), tally.lost, tally.sent, tally.overtaken, tally.late, tally.missing);
       if (tally.cut_off > 0)
         std::printf("cut off: %lld follower-periods had no usable sample from the leader or any neighbour\n",
                     tally.cut_off);

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "ftc/control_delay.h"
 #include "ftc/design.h"
 #include "ftc/graph.h"
 #include "ftc/run_collect.h"
@@ -143,6 +144,81 @@ TEST(RunReport, NamesTheWorstProcessAndAnOverload) {
   f.loops["follower-1"] = Loop(0.08, 20, "fifo", 3);
   EXPECT_FALSE(AddDistributedFacts({}, f)["loop"]["overloaded"].get<bool>());
   EXPECT_FALSE(WorstOverrun(f).Overloaded());
+}
+
+/// A plant's loop.json inputs with these control latenesses [ms] (p99, max) per input, each
+/// with a transit p99 of 10 ms more.
+nlohmann::json PlantLoop(const std::vector<std::pair<double, double>>& late_ms) {
+  nlohmann::json loop = Loop(0.0, 10, "fifo");
+  for (std::size_t a = 0; a < late_ms.size(); ++a) {
+    auto& in = loop["inputs"]["ftc/control/" + std::to_string(a)];
+    in["lateness_us"] = {
+        {"p50", -100.0}, {"p99", 1e3 * late_ms[a].first}, {"max", 1e3 * late_ms[a].second}, {"count", 50}};
+    in["transit_us"] = {{"p50", 100.0}, {"p99", 1e3 * (late_ms[a].first + 10.0)}, {"max", 0.0}, {"count", 50}};
+  }
+  return loop;
+}
+
+// Each period of lead sends a control h earlier, so a p99 lateness L needs D + ceil(L / h).
+// By hand at 100 Hz (h = 10 ms): 12 ms late with D = 1 needs 1 + 2 = 3; 3 ms early with D = 3 is
+// covered and D = 3 stays (ceil(-0.3) = 0); 15 ms early with D = 3 would be covered by 2
+// (ceil(-1.5) = -1); 45 ms late with D = 3 needs 8, more than the 6 there are.
+TEST(ControlDelay, SaysWhetherTheLeadCoveredTheLatestControlAndWhichWould) {
+  ControlDelay d = MeasureControlDelay(PlantLoop({{-4.0, 1.0}, {12.0, 13.0}, {5.0, 20.0}}), 1, 0.01);
+  ASSERT_TRUE(d.measured);
+  EXPECT_EQ(d.input, "ftc/control/1");  // the largest p99
+  EXPECT_DOUBLE_EQ(d.late_p99_ms, 12.0);
+  EXPECT_DOUBLE_EQ(d.late_max_ms, 20.0);     // the largest max, of another input
+  EXPECT_DOUBLE_EQ(d.transit_p99_ms, 22.0);  // the largest transit p99
+  EXPECT_EQ(d.samples, 150);
+  EXPECT_FALSE(d.Covered());
+  EXPECT_EQ(d.LeadForP99(), 3);
+  const std::string late = ControlDelayLine(d);
+  EXPECT_NE(late.find("reached the plant 12.00 ms after they were due (ftc/control/1; worst 20.00 ms late; "
+                      "transit p99 22.00 ms)"),
+            std::string::npos)
+      << late;
+  EXPECT_NE(late.find("--control-lead 1 did NOT cover it; --control-lead 3 would"), std::string::npos) << late;
+  nlohmann::json j = ControlDelayJson(d);
+  EXPECT_EQ(j["covered"], false);
+  EXPECT_EQ(j["control_lead_for_p99"], 3);
+  EXPECT_EQ(j["coverable"], true);
+
+  d = MeasureControlDelay(PlantLoop({{-3.0, 1.0}}), 3, 0.01);
+  EXPECT_TRUE(d.Covered());
+  EXPECT_EQ(d.LeadForP99(), 3);
+  EXPECT_NE(ControlDelayLine(d).find("3.00 ms before they were due"), std::string::npos) << ControlDelayLine(d);
+  EXPECT_NE(ControlDelayLine(d).find("--control-lead 3 covered it"), std::string::npos);
+  EXPECT_EQ(MeasureControlDelay(PlantLoop({{-15.0, 1.0}}), 3, 0.01).LeadForP99(), 2);
+
+  d = MeasureControlDelay(PlantLoop({{45.0, 90.0}}), 3, 0.01);
+  EXPECT_EQ(d.LeadForP99(), 8);
+  EXPECT_NE(ControlDelayLine(d).find("did NOT cover it, and no lead up to 6 would"), std::string::npos)
+      << ControlDelayLine(d);
+  j = ControlDelayJson(d);
+  EXPECT_EQ(j["control_lead_for_p99"], 6);
+  EXPECT_EQ(j["coverable"], false);
+
+  // Nothing measured (no lateness, as from an older build or a plant with no controls): no line.
+  EXPECT_FALSE(MeasureControlDelay(Loop(0.0, 10, "fifo"), 3, 0.01).measured);
+  EXPECT_EQ(ControlDelayLine(MeasureControlDelay(Loop(0.0, 10, "fifo"), 3, 0.01)), "");
+}
+
+TEST(RunReport, ARealTimeRunSaysItsControlDelay) {
+  DistributedFacts f;
+  f.mode = "realtime";
+  f.rate_hz = 100;
+  f.followers = 2;
+  f.control_lead = 1;
+  f.processes = {{"plant", 3, "h", "exited with code 0", "done", 99, "", 0.0, 0, ""}};
+  f.loops = {{"plant", PlantLoop({{-5.0, 1.0}, {8.0, 25.0}, {3.0, 4.0}})}};
+  const nlohmann::json sum = AddDistributedFacts({{"steady_state", {}}}, f);
+  ASSERT_TRUE(sum.contains("control_delay"));
+  EXPECT_EQ(sum["control_delay"]["input"], "ftc/control/1");
+  EXPECT_EQ(sum["control_delay"]["covered"], false);
+  EXPECT_EQ(sum["control_delay"]["control_lead_for_p99"], 2);  // 1 + ceil(8 / 10)
+  f.mode = "lockstep";
+  EXPECT_FALSE(AddDistributedFacts({}, f).contains("control_delay"));
 }
 
 TEST(RunReport, LockstepHasNoLoopSection) {

@@ -63,16 +63,20 @@ class Loss(unittest.TestCase):
             # Its transit (arrival - send stamp, one clock here) is the delay and a little more.
             self.assertGreaterEqual(inputs[topic]["transit_us"]["p50"], 3000.0, topic)
             self.assertGreater(inputs[topic]["transit_us"]["count"], 400, topic)
-        # The controls' transit, against the lead: auto picks D = 3 for 3 ms at 1 kHz ((3 + 0.35)
-        # periods exceed 3 ms, (2 + 0.35) do not), which allows 3.35 ms. The p99 is at least the
-        # delay; 20 ms above it would be a machine stalled for tens of periods.
+        # The controls against the lead: auto picks D = 3 for 3 ms at 1 kHz ((3 + 0.35) periods
+        # exceed 3 ms, (2 + 0.35) do not). A control of period m leaves at t_{m-3} + phi h (phi, the
+        # follower's send phase, 0.1-0.85) and is due at t_{m+1} + 0.2 h, so its lateness is
+        # transit - (4.2 - phi) ms: with a transit of 3 ms and a little more, -1.1 to +0.5 ms at
+        # p99, and the lead that covers that is 3 + ceil(lateness / h), 2 to 4. Covered or not
+        # depends on this machine's overhead beyond the model's 3 ms: auto knows only the model.
+        # Their transit is the delay and a little more (20 ms more would be a machine stalled for
+        # tens of periods).
         cd = load_json(os.path.join(out, "summary.json"))["control_delay"]
         self.assertEqual(cd["control_lead"], 3, cd)
-        self.assertAlmostEqual(cd["allowed_ms"], 3.35, places=9)
+        self.assertIn(cd["control_lead_for_p99"], (2, 3, 4), cd)
         self.assertGreaterEqual(cd["transit_p99_ms"], 3.0, cd)
         self.assertLess(cd["transit_p99_ms"], 23.0, cd)
-        self.assertGreaterEqual(cd["transit_max_ms"], cd["transit_p99_ms"], cd)
-        self.assertIn("control delay: controls reached the plant in", r.stdout)
+        self.assertIn("control delay: at p99 the controls reached the plant", r.stdout)
         m = re.search(r"delayed (\d+)", read_file(os.path.join(out, "logs", "follower-1.log")))
         self.assertIsNotNone(m)
         self.assertGreater(int(m.group(1)), 1000)
@@ -94,13 +98,14 @@ class Loss(unittest.TestCase):
                 stale[lead] = json.load(f)["inputs"]["ftc/control/3"]["stale"]
             lead_used[lead] = load_json(os.path.join(out, "summary.json"))["distributed"]["control_lead"]
             delay[lead] = (load_json(os.path.join(out, "summary.json"))["control_delay"], r.stdout)
-        # Without a lead the report says the controls' delay was not covered and which lead
-        # would be: every transit is at least 0.5 ms (delay - jitter), over the 0.35 ms D = 0
-        # allows, and the p99 of 0.5-1.5 ms exceeds the 1.35 ms of D = 1, so D >= 2.
+        # Without a lead the report says the controls came after they were due and which lead
+        # would have made them: the stale count above says most of them were late, so their
+        # p99 lateness is > 0; and each lead moves them a period earlier, so it names 1 or more.
         self.assertFalse(delay["0"][0]["covered"], delay["0"][0])
-        self.assertGreaterEqual(delay["0"][0]["control_lead_for_p99"], 2, delay["0"][0])
-        self.assertIn("allows 0.35 ms: NOT covered, --control-lead %d would be" %
+        self.assertGreaterEqual(delay["0"][0]["control_lead_for_p99"], 1, delay["0"][0])
+        self.assertIn("--control-lead 0 did NOT cover it; --control-lead %d would" %
                       delay["0"][0]["control_lead_for_p99"], delay["0"][1])
+        self.assertTrue(delay["2"][0]["covered"], delay["2"][0])
         self.assertGreater(stale["0"], 250, stale)  # of 500 periods
         self.assertLess(stale["2"], 50, stale)
         self.assertLess(stale["auto"], 50, stale)

@@ -30,8 +30,13 @@ namespace ftc {
 
 /// Counts of what the network did, summed over every link.
 struct NetworkTally {
-  long long sent = 0;     ///< samples sent, per link
-  long long lost = 0;     ///< of them lost
+  long long sent = 0;  ///< samples sent, per link
+  long long lost = 0;  ///< of them lost
+  /// Of them dropped on arrival because a later sample of the same link arrived first: a
+  /// best-effort DDS reader never delivers a writer's older sample after a newer one (DDS 1.4,
+  /// 2.2.3.14, RELIABILITY BEST_EFFORT; Fast DDS drops it), so a jitter beyond the spacing of a
+  /// link's samples costs samples as a loss does.
+  long long overtaken = 0;
   long long late = 0;     ///< inputs a period used from an earlier period (carried to t_k)
   long long missing = 0;  ///< inputs a period had none of, or only older than stale_after_s
   /// Follower-periods cut off from the leader: no usable leader sample and no usable neighbour

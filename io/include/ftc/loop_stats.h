@@ -73,6 +73,14 @@ class LoopStats {
   /// send stamp [us], both wall clocks (negative or skewed where two machines' clocks differ).
   /// At most one per period and input, so Reserve's room suffices.
   void Transit(const std::string& name, double transit_us) { ChannelOf(name).transit_us.push_back(transit_us); }
+  /// The plant's controls: how late a sample arrived [us] after the instant it was due (negative:
+  /// early), on this machine's clock alone. A sample per period and input, and a few more (a
+  /// lead's first periods, a resent or stray one): Reserve leaves room for kExtraSamples more.
+  void Lateness(const std::string& name, double late_us) {
+    Channel& c = ChannelOf(name);
+    if (c.lateness_us.capacity() == 0) c.lateness_us.reserve(periods_ + kExtraSamples);  // the first only
+    c.lateness_us.push_back(late_us);
+  }
   /// What a period changed about the follower's reach of the leader (Isolated), to say once.
   enum class Reach { kUnchanged, kCutOff, kBack };
   /// This period the follower had no usable leader sample and no usable neighbour estimate
@@ -102,9 +110,12 @@ class LoopStats {
   [[nodiscard]] std::string TimelineCsv() const;
 
  private:
+  /// Lateness samples beyond one per period that Reserve makes room for.
+  static constexpr std::size_t kExtraSamples = 64;
   struct Channel {
     std::vector<double> age_us;
     std::vector<double> transit_us;
+    std::vector<double> lateness_us;
     long long stale = 0;
     long long missing = 0;
     long long rejected = 0;

@@ -341,8 +341,8 @@ class Reader : public ReaderBase {
   void PopFront() { queue_.PopFront(); }
   /// Queues a sample as a delivery would (the same writer check), without waking anyone
   /// (tests and tools).
-  void Inject(const T& sample, std::int64_t source_ns, const WriterId& writer = {}) {
-    Queue(Received<T>{sample, source_ns, writer});
+  void Inject(const T& sample, std::int64_t source_ns, const WriterId& writer = {}, std::int64_t arrived_ns = 0) {
+    Queue(Received<T>{sample, source_ns, writer, arrived_ns});
   }
   void ExpectWriter(const WriterId& w) override {
     expect_ = true;

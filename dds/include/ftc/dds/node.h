@@ -368,11 +368,24 @@ struct RealtimeInput {
     return reader->Any(
         [&](const Received<T>& m) { return m.sample.step() >= k && Plausible(m.sample, agent, limits); });
   }
+  /// True when the held sample, or a queued one that passes the check, is of period k itself:
+  /// the plant's controls, for which a later period's control is no substitute. With a control
+  /// lead those of the next D periods are queued already, and "k or newer" would end the
+  /// plant's wait before the control of period k came (13 % of a 100 Hz run's periods held an
+  /// older control that arrived in time). Read only, allocation-free, under the bus lock.
+  bool Arrived(long long k) const {
+    if (held.valid && held.sample.step() == k) return true;
+    return reader->Any(
+        [&](const Received<T>& m) { return m.sample.step() == k && Plausible(m.sample, agent, limits); });
+  }
   /// Holds the newest queued sample of period <= k that passes the check; samples of later
   /// periods stay queued for their own period (a neighbour that already ran period k sent its
   /// estimate of k+1), so a period uses the samples the sampled-data semantics give it
-  /// whenever they arrived in time. Call under the bus lock.
-  void Take(long long k) {
+  /// whenever they arrived in time. `taken(received)` sees every sample taken that passed the
+  /// check, the held one or not (the plant times each control's arrival). Call under the bus lock.
+  template <typename Taken = void (*)(const Received<T>&)>
+  void Take(
+      long long k, Taken taken = [](const Received<T>&) {}) {
     Held<T> best;
     reader->RemoveIf([&](const Received<T>& m) {
       if (m.sample.step() > k) return false;  // stays for its own period
@@ -381,6 +394,7 @@ struct RealtimeInput {
           spdlog::warn("real time: rejected a sample on {}: {}", topic, Check(m.sample, agent, limits).value_or("?"));
         return true;
       }
+      taken(m);
       if (!best.valid || m.sample.step() >= best.sample.step()) best = {m.sample, m.source_ns, true, m.arrived_ns};
       return true;
     });
