@@ -118,11 +118,17 @@ nlohmann::json Loop(double overrun, double p99, const std::string& scheduling, l
           {"compute_us", {{"p99", 3.0}}},      {"inputs", nlohmann::json::object()}};
 }
 
-TEST(RunReport, NamesTheWorstProcessAndAnOverload) {
+/// A real-time run's facts at `rate_hz` with `followers` followers.
+DistributedFacts RealtimeFacts(double rate_hz, int followers) {
   DistributedFacts f;
   f.mode = "realtime";
-  f.rate_hz = 1000;
-  f.followers = 1;
+  f.rate_hz = rate_hz;
+  f.followers = followers;
+  return f;
+}
+
+TEST(RunReport, NamesTheWorstProcessAndAnOverload) {
+  DistributedFacts f = RealtimeFacts(1000, 1);
   f.periods = 100;
   f.run_seconds = 0.5;
   f.processes = {{"leader", 1, "h", "exited with code 0", "done", 99, "", 0.0, 0, ""},
@@ -205,10 +211,7 @@ TEST(ControlDelay, SaysWhetherTheLeadCoveredTheLatestControlAndWhichWould) {
 }
 
 TEST(RunReport, ARealTimeRunSaysItsControlDelay) {
-  DistributedFacts f;
-  f.mode = "realtime";
-  f.rate_hz = 100;
-  f.followers = 2;
+  DistributedFacts f = RealtimeFacts(100, 2);
   f.control_lead = 1;
   f.processes = {{"plant", 3, "h", "exited with code 0", "done", 99, "", 0.0, 0, ""}};
   f.loops = {{"plant", PlantLoop({{-5.0, 1.0}, {8.0, 25.0}, {3.0, 4.0}})}};
