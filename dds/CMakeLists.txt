@@ -20,7 +20,11 @@ ftc_warnings(ftc_dds)
 # (src/gettid_cache.cc explains why; docs/dds.md has the figures).
 option(FTC_GETTID_CACHE "Answer Debian Fast DDS's per-sample gettid calls from a thread-local cache" ON)
 if(FTC_GETTID_CACHE)
-  target_sources(ftc_dds INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src/gettid_cache.cc>)
+  # Executables only: a static library that links ftc_dds (ftc_cli) would carry a second copy
+  # of `syscall`, which a unity build can bundle with code an executable needs (a duplicate
+  # definition at link time).
+  target_sources(ftc_dds INTERFACE
+    $<BUILD_INTERFACE:$<$<STREQUAL:$<TARGET_PROPERTY:TYPE>,EXECUTABLE>:${CMAKE_CURRENT_SOURCE_DIR}/src/gettid_cache.cc>>)
   target_link_libraries(ftc_dds PUBLIC ${CMAKE_DL_LIBS})
 endif()
 # Generated headers trip -Wconversion/-Wshadow; they are included as SYSTEM headers.
