@@ -50,13 +50,14 @@ nlohmann::json ControlDelayJson(const ControlDelay& d) {
 std::string ControlDelayLine(const ControlDelay& d) {
   if (!d.measured) return "";
   const int want = d.LeadForP99();
-  std::string verdict = "--control-lead " + std::to_string(d.lead) + " covered it";
-  if (!d.Covered())
-    verdict = want <= realtime::kMaxControlLead
-                  ? "--control-lead " + std::to_string(d.lead) + " did NOT cover it; --control-lead " +
-                        std::to_string(want) + " would"
-                  : "--control-lead " + std::to_string(d.lead) + " did NOT cover it, and no lead up to " +
-                        std::to_string(realtime::kMaxControlLead) + " would (lower the --rate)";
+  std::string verdict = "--control-lead " + std::to_string(d.lead);
+  if (d.Covered())
+    verdict += " covered it";
+  else if (want <= realtime::kMaxControlLead)
+    verdict += " did NOT cover it; --control-lead " + std::to_string(want) + " would";
+  else
+    verdict += " did NOT cover it, and no lead up to " + std::to_string(realtime::kMaxControlLead) +
+               " would (lower the --rate)";
   char line[512];
   std::snprintf(line, sizeof line,
                 "control delay: at p99 the controls reached the plant %.2f ms %s they were due (%s; worst %.2f ms "

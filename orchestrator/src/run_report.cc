@@ -90,8 +90,8 @@ Overrun WorstOverrun(const DistributedFacts& f) {
 }
 
 namespace {
-/// Real time: the plant's controls' transit against the lead (control_delay.h); not measured in
-/// lock-step or without the plant's loop.json.
+/// Real time: how late the plant's controls came, against the lead (control_delay.h); not
+/// measured in lock-step or without the plant's loop.json.
 ControlDelay PlantControlDelay(const DistributedFacts& f) {
   const std::string plant = AgentName(f.followers + 1, f.followers);
   if (f.mode != "realtime" || !f.loops.contains(plant) || !(f.rate_hz > 0.0)) return {};
