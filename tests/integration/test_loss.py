@@ -66,14 +66,16 @@ class Loss(unittest.TestCase):
         # The controls against the lead: auto picks D = 3 for 3 ms at 1 kHz ((3 + 0.35) periods
         # exceed 3 ms, (2 + 0.35) do not). A control of period m leaves at t_{m-3} + phi h (phi, the
         # follower's send phase, 0.1-0.85) and is due at t_{m+1} + 0.2 h, so its lateness is
-        # transit - (4.2 - phi) ms: with a transit of 3 ms and a little more, -1.1 to +0.5 ms at
-        # p99, and the lead that covers that is 3 + ceil(lateness / h), 2 to 4. Covered or not
-        # depends on this machine's overhead beyond the model's 3 ms: auto knows only the model.
+        # transit - (4.2 - phi) ms >= -1.1 ms, as every transit is at least 3 ms, so the lead
+        # that covers it, 3 + ceil(lateness / h), is at least 2. How far above depends on this
+        # machine's overhead beyond the model's 3 ms (auto knows only the model): a quiet run
+        # gave a transit p99 of 3.5 ms and D = 4, one beside a compiler 4.2 ms and D = 5.
         # Their transit is the delay and a little more (20 ms more would be a machine stalled for
         # tens of periods).
         cd = load_json(os.path.join(out, "summary.json"))["control_delay"]
         self.assertEqual(cd["control_lead"], 3, cd)
-        self.assertIn(cd["control_lead_for_p99"], (2, 3, 4), cd)
+        self.assertGreaterEqual(cd["control_lead_for_p99"], 2, cd)
+        self.assertEqual(cd["covered"], cd["lateness_p99_ms"] <= 0.0, cd)
         self.assertGreaterEqual(cd["transit_p99_ms"], 3.0, cd)
         self.assertLess(cd["transit_p99_ms"], 23.0, cd)
         self.assertIn("control delay: at p99 the controls reached the plant", r.stdout)
