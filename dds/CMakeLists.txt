@@ -5,6 +5,7 @@ add_library(ftc_dds
   src/lossy_transport.cc
   src/translate.cc
   src/node_common.cc
+  src/run_key.cc
   src/follower_node.cc
   src/leader_node.cc
   src/plant_node.cc
@@ -29,7 +30,7 @@ if(FTC_GETTID_CACHE)
 endif()
 # Generated headers trip -Wconversion/-Wshadow; they are included as SYSTEM headers.
 
-ftc_test(ftc_dds_test SOURCES tests/translate_test.cc tests/gettid_cache_test.cc tests/agent_host_test.cc tests/shm_files_test.cc tests/serve_period_test.cc tests/delay_line_test.cc tests/resend_wait_test.cc LIBS ftc_dds LABELS unit)
+ftc_test(ftc_dds_test SOURCES tests/translate_test.cc tests/run_key_test.cc tests/gettid_cache_test.cc tests/agent_host_test.cc tests/shm_files_test.cc tests/serve_period_test.cc tests/delay_line_test.cc tests/resend_wait_test.cc LIBS ftc_dds LABELS unit)
 ftc_test(ftc_bus_test SOURCES tests/bus_test.cc LIBS ftc_dds LABELS dds)
 ftc_test(ftc_driver_test SOURCES tests/lockstep_driver_test.cc LIBS ftc_dds LABELS dds)
 ftc_test(ftc_no_alloc_test SOURCES tests/no_alloc_test.cc LIBS ftc_dds LABELS unit)

@@ -6,7 +6,7 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
 if(FTC_WITH_DDS)
   add_executable(ftc-inject tools/ftc_inject.cc)
-  target_link_libraries(ftc-inject PRIVATE ftc_dds CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_link_libraries(ftc-inject PRIVATE ftc_dds ftc_version CLI11::CLI11 nlohmann_json::nlohmann_json)
   ftc_warnings(ftc-inject)
   # A plain Fast DDS subscriber with ROS 2's names (test_ros2_naming.py).
   add_executable(ftc-ros2-probe tools/ftc_ros2_probe.cc)

@@ -210,13 +210,21 @@ void ReadSignal(Reader& r, const YAML::Node& n, const std::string& path, Signal*
   }
   if (!r.String(n["type"], path + ".type", &type)) return;
   Signal out;
+  // The parameters that define the signal have no default: a forgotten one is an error, never 0.
+  auto required = [&](const char* key, double* v, const std::string& why) {
+    if (!n[key].IsDefined()) {
+      r.Error(path + "." + key, n, "missing: " + why);
+    } else {
+      r.Number(n[key], path + "." + key, v);
+    }
+  };
   if (type == "constant") {
     out.kind = Signal::Kind::kConstant;
-    r.OptNumber(n, path, "value", &out.value);
+    required("value", &out.value, "a constant signal needs its value");
   } else if (type == "sine" || type == "cosine") {
     out.kind = type == "sine" ? Signal::Kind::kSine : Signal::Kind::kCosine;
-    r.OptNumber(n, path, "amplitude", &out.amplitude);
-    r.OptNumber(n, path, "omega", &out.omega);
+    required("amplitude", &out.amplitude, "a " + type + " needs its amplitude (phase and offset default to 0)");
+    required("omega", &out.omega, "a " + type + " needs its angular frequency omega [rad/s]");
     r.OptNumber(n, path, "phase", &out.phase);
     r.OptNumber(n, path, "offset", &out.offset);
     r.OptNumber(n, path, "quadrature", &out.quadrature);

@@ -94,6 +94,31 @@ TEST(ScenarioYaml, WrongTypeNamesKeyAndLine) {
       std::string::npos);
 }
 
+// A signal's defining parameters have no default (a forgotten one was once a silent 0).
+TEST(ScenarioYaml, SignalWithoutItsParametersIsAnErrorNamingTheKey) {
+  const std::string c = ErrorsOf("leader:\n  input: {type: constant}\n");
+  EXPECT_NE(c.find("leader.input.value: missing: a constant signal needs its value (line 2)"), std::string::npos) << c;
+  const std::string cos = ErrorsOf("leader:\n  input: {type: cosine}\n");
+  EXPECT_NE(cos.find("leader.input.amplitude: missing"), std::string::npos) << cos;
+  EXPECT_NE(cos.find("leader.input.omega: missing"), std::string::npos) << cos;
+  EXPECT_EQ(ErrorsOf("leader:\n  input: {type: sine, amplitude: 1, omega: 2}\n"), "");  // phase, offset: 0
+}
+
+// The name becomes part of an output directory: nothing that leaves it or hides it.
+TEST(ScenarioYaml, NameMustBeAPlainFileName) {
+  for (const char* bad : {"x/../../../escaped", "..", ".hidden", "a b", "tab\\there", "\"\""}) {
+    const std::string e =
+        ErrorsOf(std::string("name: ") + (bad[0] == '"' ? "\"\"" : std::string("\"") + bad + "\"") + "\n");
+    EXPECT_NE(e.find("name: "), std::string::npos) << bad;
+    EXPECT_FALSE(e.empty()) << bad;
+  }
+  EXPECT_NE(ErrorsOf("name: \"x/../y\"\n").find("name: may hold letters, digits, '.', '_' and '-' only (found '/')"),
+            std::string::npos);
+  EXPECT_NE(ErrorsOf("name: " + std::string(101, 'a') + "\n").find("must be 1 to 100 characters (got 101)"),
+            std::string::npos);
+  EXPECT_EQ(ErrorsOf("name: my-run_2.v1\n"), "");
+}
+
 TEST(ScenarioYaml, NaNAndInfinityAreRejected) {
   EXPECT_NE(ErrorsOf("leader:\n  x: .nan\n").find("leader.x: must be a finite number, got '.nan' (line 2)"),
             std::string::npos);

@@ -1,7 +1,9 @@
 #include "ftc/scenario.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 namespace ftc {
@@ -132,6 +134,24 @@ void CheckAxis(Checker& c, const LeaderSpec& leader, const std::vector<FollowerS
 }
 }  // namespace
 
+std::string FileNameProblem(const std::string& name) {
+  // The name becomes part of a directory name (ftc-runs/MODE-NAME-...): it must not leave the
+  // output folder, hide the directory or carry what a terminal or shell would interpret.
+  if (name.empty() || name.size() > kMaxNameLength)
+    return "must be 1 to " + std::to_string(kMaxNameLength) + " characters (got " + std::to_string(name.size()) + ")";
+  if (name.front() == '.') return "must not start with '.' (got '" + name + "')";
+  for (const char ch : name) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (std::isalnum(u) == 0 && ch != '.' && ch != '_' && ch != '-') {
+      char code[8];
+      std::snprintf(code, sizeof code, "0x%02x", u);
+      return std::string("may hold letters, digits, '.', '_' and '-' only (found ") +
+             (u >= 0x20 && u < 0x7f ? "'" + std::string(1, ch) + "'" : code) + ")";
+    }
+  }
+  return "";
+}
+
 std::vector<std::string> ValidateScenario(const Scenario& s) {
   Checker c;
   if (s.graph.n > kMaxFollowers || static_cast<long long>(s.followers.size()) > kMaxFollowers) {
@@ -140,6 +160,7 @@ std::vector<std::string> ValidateScenario(const Scenario& s) {
                        ")");
     return c.errors;
   }
+  if (const std::string why = FileNameProblem(s.name); !why.empty()) c.errors.push_back("name: " + why);
   for (const auto& e : ValidateGraph(s.graph)) c.errors.push_back(e);
   if (static_cast<int>(s.followers.size()) != s.graph.n) {
     c.errors.push_back("followers: " + std::to_string(s.followers.size()) +

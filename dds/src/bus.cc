@@ -73,10 +73,6 @@ std::optional<WriterId> ParseWriterId(const std::string& text) {
   return id;
 }
 
-unsigned GuidPid16(const WriterId& id) {
-  return static_cast<unsigned>(id[4]) | (static_cast<unsigned>(id[5]) << 8);
-}
-
 IdentityPrefix IdentityGuidPrefix(const std::string& cert_pem_path) {
   std::FILE* f = std::fopen(cert_pem_path.c_str(), "r");
   if (f == nullptr) throw std::runtime_error(cert_pem_path + ": " + std::strerror(errno));

@@ -128,6 +128,14 @@ void AddNodeOptions(CLI::App& app, NodeOptions& o) {
       ->check(MuteSpec(false));
   app.add_option("--control-writer", o.control_writer,
                  "GUID of the orchestrator's run-control writer: START/STOP from any other writer are ignored");
+  app.add_option_function<std::string>(
+      "--run-key",
+      [&o](const std::string& source) {
+        std::string why;
+        o.run_key = ReadRunKey(source, &why);
+        if (!o.run_key) throw CLI::ValidationError("--run-key", why);
+      },
+      "- (stdin) or a file: the run key that signs statuses and authenticates START/STOP (docs/security.md)");
 }
 
 Scenario LoadRunScenario(const NodeOptions& o) {
@@ -165,6 +173,11 @@ NodeRuntime::NodeRuntime(const NodeOptions& o, int agent, std::string name, int 
     auto lock = bus_->Lock();
     control_->ExpectWriter(*id);  // a forged START/STOP is foreign from the first sample on
   }
+  {
+    // Checked on arrival: a flood of forged commands never pushes the genuine START out.
+    auto lock = bus_->Lock();
+    control_->SetAdmission([this](const ftc_msgs::RunControl& c, const WriterId&) { return Genuine(c); });
+  }
   Report(AgentState::kStarting, -1, "discovering peers");
 }
 
@@ -200,6 +213,7 @@ void NodeRuntime::Report(AgentState s, long long step, const std::string& messag
   m.stamp_ns(WallClockNs());
   m.clock_offset_s(clock_offset_s_);
   m.message(message);
+  m.seq(++status_seq_);
   if (s == AgentState::kReady) {
     // The data topics' writers; the status topic has one writer per agent, which the
     // orchestrator tells apart by their reports (orchestrator/include/ftc/status_gate.h).
@@ -210,9 +224,10 @@ void NodeRuntime::Report(AgentState s, long long step, const std::string& messag
   }
   {
     const auto [count, from] = bus_->Foreign(Readers());
-    m.foreign(static_cast<long long>(count));
+    m.foreign(static_cast<long long>(count));  // forged commands among them (Genuine)
     m.foreign_from(from);
   }
+  if (options_.run_key) Sign(*options_.run_key, m);
   std::string why;
   if (!status_->Write(m, &why)) spdlog::warn("{}: status not sent: {}", name_, why);
   last_progress_ = std::chrono::steady_clock::now();
@@ -229,10 +244,19 @@ bool NodeRuntime::StopRequested() {
   if (stop_command_) return true;
   auto lock = bus_->Lock();
   while (!control_->empty()) {
-    if (control_->front().sample.command() == static_cast<unsigned>(Command::kStop)) stop_command_ = true;
+    const auto& c = control_->front().sample;  // genuine: checked on arrival (Genuine)
+    if (c.command() == static_cast<unsigned>(Command::kStop)) stop_command_ = true;
     control_->PopFront();
   }
   return stop_command_;
+}
+
+bool NodeRuntime::Genuine(const ftc_msgs::RunControl& c) {
+  if (options_.run_key && (!Authentic(*options_.run_key, c) || c.seq() <= control_seq_)) {
+    return false;  // counted as foreign by the reader; no log line here: a delivery thread
+  }
+  control_seq_ = std::max<long long>(control_seq_, c.seq());
+  return true;
 }
 
 bool NodeRuntime::WaitMatched(const std::vector<Expectation>& e) {
@@ -306,6 +330,7 @@ bool NodeRuntime::WaitStart(std::int64_t* t0_ns) {
       auto lock = bus_->Lock();
       while (!control_->empty()) {
         const auto& c = control_->front();
+        // Genuine: a forged or replayed command was dropped on arrival (and counted).
         if (c.sample.command() == static_cast<unsigned>(Command::kStart)) {
           started = true;
           if (t0_ns != nullptr) *t0_ns = c.sample.t0_ns();

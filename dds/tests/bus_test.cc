@@ -462,12 +462,10 @@ TEST(Bus, FreeDomainStepsOverADomainInUse) {
 namespace ftc::bus {
 namespace {
 
-// status_gate.h relies on it: Fast DDS 2.9 writes the low 16 bits of the pid into bytes 4-5
-// of every GUID prefix. If a Fast DDS update changes the layout, this fails first.
-TEST(Bus, GuidCarriesThePid) {
+// The writer table (what READY carries and START hands out) lists every writer by its GUID.
+TEST(Bus, WritersListsEveryWriterById) {
   Bus a(Options("guid-pid"));
   auto w = a.MakeWriter<ftc_msgs::Control>("t/guid", Qos::kLockstep);
-  EXPECT_EQ(GuidPid16(w->Id()), static_cast<unsigned>(::getpid()) & 0xffffu) << ToHex(w->Id());
   const WriterTable t = a.Writers();
   ASSERT_EQ(t.count("t/guid"), 1u);
   EXPECT_EQ(t.at("t/guid"), w->Id());

@@ -158,10 +158,15 @@ nlohmann::json BuildSummary(const Scenario& s, const Design& d, const RunMetrics
                       {"tracking", slack(tt, d.bound_paper.tracking)}};
   // true: settled within the bound; false: settled after it, or still unsettled at a horizon that
   // reaches the bound; null: unsettled, but the horizon ended before the bound (undetermined).
-  const double horizon = s.simulation.duration;
+  // A partial run is judged on what it recorded: a bound beyond its last recorded period is
+  // undetermined, whether or not the error had settled by then (it may leave the tolerance again).
+  const double horizon =
+      st.completed ? s.simulation.duration : static_cast<double>(std::max(0LL, st.periods - 1)) * s.Period();
   const bool guaranteed = d.not_guaranteed.empty();
-  auto met = [horizon, guaranteed](const std::optional<double>& t, double b) {
+  const bool partial = !st.completed;
+  auto met = [horizon, guaranteed, partial](const std::optional<double>& t, double b) {
     if (!guaranteed) return json(nullptr);  // no theorem gives a bound to meet (bounds_met_reason)
+    if (partial && horizon < b) return json(nullptr);
     if (t) return json(*t <= b);
     return horizon < b ? json(nullptr) : json(false);
   };
@@ -185,11 +190,13 @@ nlohmann::json BuildSummary(const Scenario& s, const Design& d, const RunMetrics
                            {"tracking", met(tt, d.bound_paper.tracking)}};
   j["bounds_met_reason"] = guaranteed ? json(nullptr) : json(d.not_guaranteed);
   const SteadyState& ss = m.steady();
+  // No period in the window (a partial run that stopped before it): no figure, null.
+  auto measured = [&ss](double v) { return ss.samples > 0 ? json(v) : json(nullptr); };
   j["steady_state"] = {{"from", m.steady_from()},
-                       {"position", ss.position},
-                       {"velocity", ss.velocity},
-                       {"position_estimate", ss.position_estimate},
-                       {"velocity_estimate", ss.velocity_estimate},
+                       {"position", measured(ss.position)},
+                       {"velocity", measured(ss.velocity)},
+                       {"position_estimate", measured(ss.position_estimate)},
+                       {"velocity_estimate", measured(ss.velocity_estimate)},
                        {"periods", ss.samples}};
   json gains;
   gains["lambda_min"] = d.lambda_min;

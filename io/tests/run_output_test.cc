@@ -81,7 +81,13 @@ TEST(Summary, NamesEveryRequiredField) {
   EXPECT_TRUE(j["partial"].get<bool>());
   EXPECT_EQ(j["partial_reason"], "diverged at t = 1 s");
   EXPECT_TRUE(j["settling_time"]["tracking"].is_null());  // nothing recorded: not settled
-  EXPECT_FALSE(j["bounds_met"]["all"].get<bool>());
+  // Nothing recorded: no bound was reached, so none is judged, and the steady state that no
+  // period measured is null, not 0.
+  for (const char* key : {"observer_velocity", "observer_position", "tracking", "all"})
+    EXPECT_TRUE(j["bounds_met"][key].is_null()) << key << ": " << j["bounds_met"];
+  EXPECT_EQ(j["steady_state"]["periods"], 0);
+  for (const char* key : {"position", "velocity", "position_estimate", "velocity_estimate"})
+    EXPECT_TRUE(j["steady_state"][key].is_null()) << key;
   EXPECT_NEAR(j["gains"]["kappa_v"].get<double>(), 859.37, 0.01);
 }
 

@@ -278,6 +278,9 @@ PlannedProcess PlanProcess(std::string name, const HostSpec* host, const std::st
   c.log_path = dir + "/logs/" + c.name + ".log";
   std::vector<std::string> argv = AgentArgv(c.executable, ssh && !host->run_dir.empty() ? host->run_dir : dir, o, p);
   argv.insert(argv.end(), extra.begin(), extra.end());
+  // The run key (ftc/dds/run_key.h): on stdin for a process ftc starts (ssh carries it), from
+  // RUN_DIR/run.key for an external plant.
+  argv.insert(argv.end(), {"--run-key", c.external ? dir + "/run.key" : "-"});
   c.argv = ProcessArgv(argv, host, o, inv, p, control_writer);
   return c;
 }

@@ -38,6 +38,11 @@ void ProcessGroup::AddExternal(ChildProcess child) {
 void ProcessGroup::Start(ChildProcess child) {
   const int log_fd = ::open(child.log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
   if (log_fd < 0) throw std::runtime_error("cannot create log " + child.log_path + ": " + std::strerror(errno));
+  int in_pipe[2] = {-1, -1};
+  if (!child.stdin_text.empty() && ::pipe2(in_pipe, O_CLOEXEC) != 0) {
+    ::close(log_fd);
+    throw std::runtime_error("cannot start " + child.name + ": pipe: " + std::strerror(errno));
+  }
   std::vector<char*> args;
   for (auto& a : child.argv) args.push_back(a.data());
   args.push_back(nullptr);
@@ -45,6 +50,8 @@ void ProcessGroup::Start(ChildProcess child) {
   const pid_t pid = ::fork();
   if (pid < 0) {
     ::close(log_fd);
+    for (int fd : in_pipe)
+      if (fd >= 0) ::close(fd);
     throw std::runtime_error("cannot start " + child.name + ": fork: " + std::strerror(errno));
   }
   if (pid == 0) {
@@ -53,8 +60,8 @@ void ProcessGroup::Start(ChildProcess child) {
     if (::getppid() != parent) ::_exit(127);
     ::dup2(log_fd, STDOUT_FILENO);
     ::dup2(log_fd, STDERR_FILENO);
-    const int devnull = ::open("/dev/null", O_RDONLY);
-    if (devnull >= 0) ::dup2(devnull, STDIN_FILENO);
+    const int in = in_pipe[0] >= 0 ? in_pipe[0] : ::open("/dev/null", O_RDONLY);
+    if (in >= 0) ::dup2(in, STDIN_FILENO);
     // Do not inherit the orchestrator's DDS sockets: a shared socket would steal its datagrams.
     ::close_range(3, ~0U, 0);
     ::execvp(args[0], args.data());
@@ -63,6 +70,19 @@ void ProcessGroup::Start(ChildProcess child) {
     ::_exit(127);
   }
   ::close(log_fd);
+  if (in_pipe[0] >= 0) {
+    // A few dozen bytes: far below the pipe's buffer, so the write does not wait for the child.
+    // A child that already died (exec failed) gets EPIPE, not a SIGPIPE that would end ftc; it
+    // is then reaped and reported like any child that exited.
+    ::close(in_pipe[0]);
+    struct sigaction ignore {};
+    struct sigaction old {};
+    ignore.sa_handler = SIG_IGN;
+    ::sigaction(SIGPIPE, &ignore, &old);
+    (void)!::write(in_pipe[1], child.stdin_text.data(), child.stdin_text.size());
+    ::sigaction(SIGPIPE, &old, nullptr);
+    ::close(in_pipe[1]);
+  }
   child.pid = pid;
   child.running = true;
   children_.push_back(std::move(child));

@@ -4,6 +4,7 @@
 #include "ftc/logging.h"
 
 #include <arpa/inet.h>
+#include <fcntl.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
@@ -155,12 +156,26 @@ int ChooseDomain(const RunOptions& o, const Inventory* inv, int max_participants
   return domain;
 }
 
-ChildProcess ToChild(const PlannedProcess& p) {
+/// `key`: the run key the child reads from its stdin (--run-key -); none for infrastructure.
+ChildProcess ToChild(const PlannedProcess& p, const bus::RunKey* key = nullptr) {
   ChildProcess c;
   c.name = p.name;
   c.argv = p.argv;
   c.log_path = p.log_path;
+  if (key != nullptr) c.stdin_text = bus::RunKeyHex(*key) + "\n";
   return c;
+}
+
+/// An external plant reads the run key from RUN_DIR/run.key: mode 0600 in the mode-0700 run
+/// directory, so no other user can read it (docs/plant-contract.md, "Run key").
+void WriteRunKeyFile(const std::string& dir, const bus::RunKey& key) {
+  const std::string path = dir + "/run.key";
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW, 0600);
+  const std::string text = bus::RunKeyHex(key) + "\n";
+  const bool ok = fd >= 0 && ::write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size());
+  const int err = errno;
+  if (fd >= 0) ::close(fd);
+  if (!ok) throw std::runtime_error("cannot write " + path + ": " + std::strerror(err));
 }
 
 /// ssh hosts: create the run directory there and copy the scenario.
@@ -294,9 +309,10 @@ bool AddWriters(const std::string& text, const std::string& who, bus::WriterTabl
 struct Supervised {
   double run_seconds = 0.0;
 };
-Supervised Supervise(RunMonitor& monitor, StatusGate& gate, bus::Bus& bus, bus::Reader<ftc_msgs::AgentStatus>& status,
+Supervised Supervise(RunMonitor& monitor, bus::Bus& bus, bus::Reader<ftc_msgs::AgentStatus>& status,
                      bus::Writer<ftc_msgs::RunControl>& control, ProcessGroup& group, const LaunchPlan& plan,
-                     const Scenario& s, const RunOptions& o, long long* seq, const std::function<void()>& after_tick) {
+                     const Scenario& s, const RunOptions& o, const bus::RunKey& key, long long* seq,
+                     const std::function<void()>& after_tick) {
   const int n = s.n();
   bus::WriterTable table;  // every agent's writers, from their READY: what START tells them
   Clock::time_point t_start{};
@@ -307,9 +323,9 @@ Supervised Supervise(RunMonitor& monitor, StatusGate& gate, bus::Bus& bus, bus::
     bus.WaitUntil(Clock::now() + std::chrono::milliseconds(50), [&] { return !status.empty(); });
     {
       auto lock = bus.Lock();
+      // Every queued status passed the gate on arrival (SetAdmission): signed, fresh, the agent's.
       for (; !status.empty(); status.PopFront()) {
         const auto& m = status.front().sample;
-        if (!gate.Admit(m.agent(), m.pid(), status.front().writer)) continue;  // not the agent's writer
         const int agent = static_cast<int>(m.agent());
         const auto state = static_cast<bus::AgentState>(m.state());
         if (state == bus::AgentState::kReady && !AddWriters(m.writers(), AgentName(agent, n), &table, &monitor))
@@ -337,6 +353,7 @@ Supervised Supervise(RunMonitor& monitor, StatusGate& gate, bus::Bus& bus, bus::
       m.t0_ns(bus::WallClockNs() + 200'000'000);  // real time starts 0.2 s from now
       m.seq(++*seq);
       m.writers(bus::FormatWriterTable(table));
+      bus::Sign(key, m);
       control.Write(m);
       Logf(Level::kDebug, "START: writers %s", m.writers().c_str());
       t_start = Clock::now();
@@ -438,6 +455,18 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   const GraphModel g = BuildGraphModel(s.graph);
   const Design d = ComputeDesign(s, g);
   const int n = s.n();
+  // The inventory before the run directory: a refused inventory leaves nothing behind.
+  Inventory inventory;
+  const Inventory* inv = nullptr;
+  if (!o.hosts.empty()) {
+    if (o.discovery == "server")
+      throw std::runtime_error("--discovery server with --hosts: the inventory's dds.discovery chooses the discovery");
+    inventory = LoadInventory(o.hosts, n);
+    inv = &inventory;
+  } else if (o.discovery == "server") {
+    inventory = LocalServerInventory(FreeUdpPort());
+    inv = &inventory;
+  }
   // The run directory is the user's alone (mode 700, files 600): run.json names the domain and
   // partition, the logs the processes' command lines. The agents inherit the mask.
   ::umask(077);
@@ -451,17 +480,6 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
     std::ofstream sc(dir + "/scenario.yaml");
     sc << ScenarioToYaml(s);
     if (!sc) throw std::runtime_error("cannot write " + dir + "/scenario.yaml");
-  }
-  Inventory inventory;
-  const Inventory* inv = nullptr;
-  if (!o.hosts.empty()) {
-    if (o.discovery == "server")
-      throw std::runtime_error("--discovery server with --hosts: the inventory's dds.discovery chooses the discovery");
-    inventory = LoadInventory(o.hosts, n);
-    inv = &inventory;
-  } else if (o.discovery == "server") {
-    inventory = LocalServerInventory(FreeUdpPort());
-    inv = &inventory;
   }
   const std::string secure = SecureDir(o, inv);  // empty: not a secure run
   if (!secure.empty() && o.agents_per_process > 1)
@@ -486,8 +504,17 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
       "ftc-" + std::to_string(::getpid()) + "-" + std::to_string(bus::WallClockNs() % 1000000007);
   ProcessGroup infra;  // the discovery server: started first, stopped after the agents
   if (const auto ds = PlanDiscoveryServer(inv, dir)) StartDiscoveryServer(*ds, dir, infra);
+  // The run key (run_key.h): drawn here, handed to each process on its stdin. The gate checks
+  // every status on arrival, so forged ones never take a slot of the reader's queue.
+  const bus::RunKey key = bus::NewRunKey();
+  StatusGate gate(key, std::vector<long long>(static_cast<std::size_t>(n) + 2, 0));
+  // Declared before the bus, so it outlives every delivery that may call it.
   bus::Bus busy(OrchestratorBusOptions(o, inv, domain, partition, n));
   auto status = busy.MakeReader<ftc_msgs::AgentStatus>(bus::kStatusTopic, bus::Qos::kStatus, n + 3);
+  {
+    auto lock = busy.Lock();
+    status->SetAdmission([&gate](const ftc_msgs::AgentStatus& m, const bus::WriterId& w) { return gate.Admit(m, w); });
+  }
   auto control = busy.MakeWriter<ftc_msgs::RunControl>(bus::kRunControlTopic, bus::Qos::kCommand);
   // The agents obey START/STOP from this writer only (a forged STOP from elsewhere is foreign).
   const LaunchPlan plan = PlanLaunch(s, o, inv, dir, o.bin_dir.empty() ? ExecutableDir() : o.bin_dir, domain, partition,
@@ -506,6 +533,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
       throw std::runtime_error("cannot find the agent executable " + p.executable + " (--bin-dir)");
   }
   // 2. Start and supervise.
+  if (o.plant == "external") WriteRunKeyFile(dir, key);
   SweepShm("left by an earlier run that was killed", false);
   if (inv != nullptr) PrepareRemoteHosts(*inv, dir);
   ProcessGroup group;
@@ -520,7 +548,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
       continue;
     }
     Logf(Level::kDebug, "starting %s: %s", p.name.c_str(), ShellLine(p.argv).c_str());
-    group.Start(ToChild(p));
+    group.Start(ToChild(p, &key));
   }
   WriteRunJson(dir, plan, o, group);
   if (plan.processes.size() == plan.agents.size()) {
@@ -551,15 +579,19 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
     for (const auto& p : plan.agents)
       identities.push_back(bus::IdentityGuidPrefix(bus::SecurityFiles(secure, p.name).certificate));
   }
-  StatusGate gate(launched, identities);
+  {
+    auto lock = busy.Lock();
+    gate.SetLaunched(launched, identities);
+  }
   long long seq = 0;
   std::size_t losses_handled = 0;
-  const Supervised sup = Supervise(monitor, gate, busy, *status, *control, group, plan, s, o, &seq,
+  const Supervised sup = Supervise(monitor, busy, *status, *control, group, plan, s, o, key, &seq,
                                    [&] { HandleLosses(monitor, &losses_handled, group, dir, plan, o); });
   // Stop everyone: the STOP command first (they finish their lingering), then signals.
   ftc_msgs::RunControl stop;
   stop.command(static_cast<unsigned>(bus::Command::kStop));
   stop.seq(++seq);
+  bus::Sign(key, stop);
   control->Write(stop);
   // After a failure the others are waiting and end within milliseconds of STOP; the one that
   // failed may be hung or frozen, and gets its signals after 1 s.

@@ -6,34 +6,47 @@
 
 namespace ftc {
 
-StatusGate::StatusGate(std::vector<long long> launched_pids, std::vector<bus::IdentityPrefix> identities)
-    : launched_(std::move(launched_pids)), identities_(std::move(identities)), pinned_(launched_.size()) {}
+StatusGate::StatusGate(bus::RunKey key, std::vector<long long> launched_pids,
+                       std::vector<bus::IdentityPrefix> identities)
+    : key_(key),
+      launched_(std::move(launched_pids)),
+      identities_(std::move(identities)),
+      last_seq_(launched_.size(), 0) {}
 
-bool StatusGate::Admit(long long agent, long long pid, const bus::WriterId& writer) {
-  const auto n_agents = static_cast<long long>(launched_.size());
-  bool ok = agent >= 0 && agent < n_agents;
-  if (ok) {
-    auto& pin = pinned_[static_cast<std::size_t>(agent)];
-    if (pin) {
-      ok = *pin == writer;
-    } else {
-      const auto a = static_cast<std::size_t>(agent);
-      if (a < identities_.size()) {
-        ok = std::equal(identities_[a].begin(), identities_[a].end(), writer.begin());
-      } else {
-        const long long launched = launched_[a];
-        ok = bus::GuidPid16(writer) == static_cast<unsigned>(pid & 0xffff) && (launched == 0 || pid == launched);
-      }
-      if (ok) pin = writer;
-    }
+void StatusGate::SetLaunched(std::vector<long long> launched_pids, std::vector<bus::IdentityPrefix> identities) {
+  launched_pids.resize(launched_.size(), 0);
+  launched_ = std::move(launched_pids);
+  identities_ = std::move(identities);
+}
+
+std::string StatusGate::Problem(const ftc_msgs::AgentStatus& m, const bus::WriterId& writer) const {
+  const auto a = static_cast<std::size_t>(m.agent());
+  if (a >= launched_.size()) return "no such agent";
+  if (m.mac().empty()) return "no mac: not signed with the run key (a process ftc did not start, or an older build)";
+  if (!bus::Authentic(key_, m)) return "its mac does not match the run key";
+  if (m.seq() <= last_seq_[a]) return "a replay (seq " + std::to_string(m.seq()) + " already seen)";
+  if (launched_[a] != 0 && m.pid() != launched_[a])
+    return "pid " + std::to_string(m.pid()) + ", but ftc started it as pid " + std::to_string(launched_[a]);
+  if (a < identities_.size() && !std::equal(identities_[a].begin(), identities_[a].end(), writer.begin()))
+    return "its participant is not authenticated with the agent's certificate";
+  return "";
+}
+
+bool StatusGate::Admit(const ftc_msgs::AgentStatus& m, const bus::WriterId& writer) {
+  const std::string problem = Problem(m, writer);
+  if (problem.empty()) {
+    last_seq_[m.agent()] = m.seq();
+    return true;
   }
-  if (!ok && rejected_++ == 0) {
-    first_rejected_ =
-        bus::ToHex(writer) + " claiming " +
-        (agent >= 0 && agent < n_agents ? AgentName(static_cast<int>(agent), static_cast<int>(n_agents) - 2)
-                                        : "agent " + std::to_string(agent));
+  if (rejected_++ == 0) {
+    const auto n_agents = static_cast<long long>(launched_.size());
+    const long long agent = m.agent();
+    first_rejected_ = bus::ToHex(writer) + " claiming " +
+                      (agent < n_agents ? AgentName(static_cast<int>(agent), static_cast<int>(n_agents) - 2)
+                                        : "agent " + std::to_string(agent)) +
+                      ": " + problem;
   }
-  return ok;
+  return false;
 }
 
 std::string PrintableText(const std::string& text, std::size_t max) {

@@ -85,17 +85,56 @@ TEST(Documents, PermissionsNameTheSubjectAndOnlyTheGrantedTopics) {
   EXPECT_EQ(gov.find(">NONE<"), std::string::npos);
 }
 
+ftc_msgs::AgentStatus Signed(const bus::RunKey& key, unsigned agent, long long pid, long long seq,
+                             const std::string& writers = "") {
+  ftc_msgs::AgentStatus m;
+  m.agent(agent);
+  m.pid(pid);
+  m.seq(seq);
+  m.writers(writers);
+  bus::Sign(key, m);
+  return m;
+}
+
 TEST(StatusGateSecure, AdmitsOnlyTheWriterOfTheAuthenticatedIdentity) {
+  const bus::RunKey key = bus::NewRunKey();
   const bus::IdentityPrefix f1 = {0x81, 2, 3, 4, 5, 6};
   const bus::IdentityPrefix f2 = {0x92, 7, 7, 7, 7, 7};
-  StatusGate gate({100, 101, 102}, {{0x80, 0, 0, 0, 0, 0}, f1, f2});
+  StatusGate gate(key, {100, 101, 102}, {{0x80, 0, 0, 0, 0, 0}, f1, f2});
   bus::WriterId forged{};  // follower 2's participant claiming follower 1, with follower 1's pid
   std::copy(f2.begin(), f2.end(), forged.begin());
-  EXPECT_FALSE(gate.Admit(1, 101, forged));
+  EXPECT_FALSE(gate.Admit(Signed(key, 1, 101, 1), forged));
   bus::WriterId genuine{};
   std::copy(f1.begin(), f1.end(), genuine.begin());
-  EXPECT_TRUE(gate.Admit(1, 0, genuine));  // the pid is not in a secure GUID: not checked
+  EXPECT_TRUE(gate.Admit(Signed(key, 1, 101, 1), genuine));
   EXPECT_EQ(gate.rejected(), 1);
+  EXPECT_NE(gate.first_rejected().find("not authenticated with the agent's certificate"), std::string::npos)
+      << gate.first_rejected();
+}
+
+// The start-up takeover (an intruder that answers READY for an agent first, with its own
+// writer table and the agent's pid) and a forged FAILED: without the run key neither passes,
+// whatever the writer's GUID, and the genuine agent is admitted after it.
+TEST(StatusGate, AdmitsOnlyStatusesSignedWithTheRunKeyWhateverTheGuid) {
+  const bus::RunKey key = bus::NewRunKey();
+  StatusGate gate(key, {100, 101, 0, 103});  // follower 2 started over ssh: its pid is unknown
+  bus::WriterId any{};
+  any[4] = 101 & 0xff;  // the GUID layout of any vendor proves nothing
+  ftc_msgs::AgentStatus unsigned_ready;
+  unsigned_ready.agent(2);
+  unsigned_ready.pid(102);
+  unsigned_ready.seq(1);
+  unsigned_ready.writers("est/2=00.01");
+  EXPECT_FALSE(gate.Admit(unsigned_ready, any));
+  EXPECT_NE(gate.first_rejected().find("claiming follower-2: no mac"), std::string::npos) << gate.first_rejected();
+  EXPECT_FALSE(gate.Admit(Signed(bus::NewRunKey(), 2, 102, 1), any));  // signed with another key
+  EXPECT_TRUE(gate.Admit(Signed(key, 2, 102, 1, "est/2=aa.bb"), any));
+  EXPECT_FALSE(gate.Admit(Signed(key, 2, 102, 1, "est/2=aa.bb"), any));  // a replay of it
+  EXPECT_TRUE(gate.Admit(Signed(key, 2, 102, 2), any));
+  EXPECT_FALSE(gate.Admit(Signed(key, 1, 4242, 1), any));  // the key, but not the pid ftc started
+  EXPECT_TRUE(gate.Admit(Signed(key, 1, 101, 1), any));
+  EXPECT_FALSE(gate.Admit(Signed(key, 9, 0, 1), any));  // no such agent
+  EXPECT_EQ(gate.rejected(), 5);
 }
 
 TEST(LaunchPlanSecure, EveryAgentGetsTheDirectoryAndAnSshHostItsOwn) {

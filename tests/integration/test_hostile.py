@@ -3,7 +3,10 @@ FAILED status and a flood of stale samples. Each must leave the run unaffected: 
 partial, and in lock-step the very bytes `ftc simulate` writes; and the intrusion must be seen
 (the dropped samples are counted and reported), so a test that injected nothing cannot pass."""
 import os
+import pwd
+import shutil
 import subprocess
+import tempfile
 import unittest
 
 from ftc_it import BIN, FTC, end_injector, FtcRun, assert_all_gone, load_json, main, read_file, run, tmpdir
@@ -73,6 +76,65 @@ class Hostile(unittest.TestCase):
         self.assertGreater(s["intruders"]["status_rejected"], 0)
         self.assertIn("claiming follower-2", s["intruders"]["status_first"])
         self.assertNotIn(text, str(s))  # the intruder's words are nowhere in summary.json
+
+    def as_nobody(self, args):
+        """ftc-inject run as the unprivileged user nobody, from a copy it can execute (the
+        clone may be in a mode-0700 directory)."""
+        if os.geteuid() != 0:
+            self.skipTest("needs root, to run the intruder as the user nobody")
+        pwd.getpwnam("nobody")
+        d = tempfile.mkdtemp(prefix="ftc-intruder-")
+        self.addCleanup(shutil.rmtree, d, True)
+        os.chmod(d, 0o755)
+        exe = shutil.copy(os.path.join(BIN, "ftc-inject"), d)
+        os.chmod(exe, 0o755)
+        return subprocess.Popen(["setpriv", "--reuid=nobody", "--regid=nogroup", "--clear-groups", exe] + args,
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=d)
+
+    def test_startup_takeover_by_another_user_is_refused(self):
+        # The intruder, as nobody, waits for follower 2's process, reads the domain, partition
+        # and pid from its command line, joins with a GUID prefix carrying that pid, answers
+        # READY for follower 2 with its own writers before follower 2 can, then relays follower
+        # 2's estimates with xhat + 0.01. Without the run key's mac its READY is dropped: the
+        # run is the one `ftc simulate` computes, byte for byte, and the intruder is named.
+        d = tmpdir("takeover")
+        sim = os.path.join(d, "simulate")
+        self.assertEqual(run([FTC, "simulate"] + SHORT + ["--out", sim, "--quiet"]).returncode, 0)
+        inj = self.as_nobody(["--forge", "takeover", "--agent", "2", "--bias", "0.01", "--seconds", "120"])
+        try:
+            r = FtcRun(SHORT, os.path.join(d, "lockstep"))
+            rc = r.wait(300)
+        finally:
+            (forged, _), out = end_injector(inj)
+        self.assertGreater(forged, 0, "the intruder wrote nothing: the test would prove nothing\n" + out)
+        self.assertEqual(rc, 0, r.stderr)
+        s = r.summary()
+        self.assertFalse(s["partial"], s["partial_reason"])
+        self.assertEqual(read_file(os.path.join(sim, "trajectory.csv")), read_file(os.path.join(r.out, "trajectory.csv")),
+                         "the intruder's relayed samples changed the trajectory")
+        self.assertGreater(s["intruders"]["status_rejected"], 0, s["intruders"])
+        self.assertIn("claiming follower-2: no mac", s["intruders"]["status_first"])
+
+    def test_forged_failed_at_startup_is_rejected(self):
+        # The forged FAILED for follower 2 from before the agents are even READY.
+        text = "intruder was here"
+        d = tmpdir("forged-failed")
+        sim = os.path.join(d, "simulate")
+        self.assertEqual(run([FTC, "simulate"] + SHORT + ["--out", sim, "--quiet"]).returncode, 0)
+        r = FtcRun(SHORT, os.path.join(d, "lockstep"))
+        r.pids()  # run.json exists: the agents are starting, none is READY yet
+        inj = self.inject(r, ["--forge", "failed", "--agent", "2", "--text", text])
+        try:
+            rc = r.wait(300)
+        finally:
+            forged = self.stop(inj)
+        self.assertGreater(forged, 0)
+        self.assertEqual(rc, 0, r.stderr)
+        s = r.summary()
+        self.assertFalse(s["partial"], s["partial_reason"])
+        self.assertEqual(read_file(os.path.join(sim, "trajectory.csv")), read_file(os.path.join(r.out, "trajectory.csv")))
+        self.assertIn("claiming follower-2: no mac", s["intruders"]["status_first"])
+        self.assertNotIn(text, str(s))
 
     def realtime_unaffected(self, inject_args):
         r = FtcRun(["--mode", "realtime", "--rate", "1000", "--duration", "2.0", "--tolerance", "1e-2"])

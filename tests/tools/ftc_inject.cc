@@ -5,15 +5,26 @@
 //                     (a number or nan) and the agent id --claim;
 //   --forge stop      sends STOP on the run-control topic, again and again;
 //   --forge failed    sends a FAILED status for --agent with --text;
-//   --forge flood     sends --count stale estimates of period 0 as fast as it can.
+//   --forge flood     sends --count stale estimates of period 0 as fast as it can;
+//   --forge takeover  the start-up takeover of an unprivileged local user: it needs no run
+//                     directory. It watches /proc for follower --agent's process, takes the
+//                     domain, partition and pid from its command line (world-readable), joins
+//                     with a GUID prefix whose bytes 4-5 carry that pid (Fast DDS's layout: what
+//                     a pid check on the GUID would accept), answers READY for the agent with
+//                     its own writer table before the agent can, and relays the agent's
+//                     estimates with xhat + --bias and its controls unchanged.
 // With --secure DIR --identity NAME it joins as a DDS Security participant holding NAME's
 // certificate and key from DIR (a stolen identity, or one with rogue permissions).
 // It prints how many samples it wrote and the most readers its writer ever matched. Every
 // sample must be dropped by the run.
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -22,6 +33,7 @@
 #include "ftc/dds/bus.h"
 #include "ftc/dds/translate.h"
 #include "ftc/stop_signal.h"
+#include "ftc_version.h"
 
 namespace {
 
@@ -42,6 +54,7 @@ struct Options {
   std::string mode = "lockstep";
   std::string secure;
   std::string identity = "injector";
+  double bias = 0.01;
 };
 
 int g_max_matched = 0;  ///< the most readers the forging writer matched at any time
@@ -134,6 +147,106 @@ long long ForgeFailed(ftc::bus::Bus& bus, const Options& o, Clock::time_point en
   return sent;
 }
 
+/// The command line of the first process of ftc-follower for `agent`: pid and argv.
+std::optional<std::pair<long long, std::vector<std::string>>> FindFollower(int agent) {
+  for (const auto& e : std::filesystem::directory_iterator("/proc")) {
+    const std::string pid = e.path().filename();
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(e.path() / "cmdline");
+    std::vector<std::string> argv;
+    for (std::string word; std::getline(in, word, '\0');) argv.push_back(word);
+    if (argv.empty() || argv[0].find("ftc-follower") == std::string::npos) continue;
+    for (std::size_t i = 0; i + 1 < argv.size(); ++i)
+      if (argv[i] == "--agent" && argv[i + 1] == std::to_string(agent)) return std::make_pair(std::stoll(pid), argv);
+  }
+  return std::nullopt;
+}
+
+std::string ArgAfter(const std::vector<std::string>& argv, const std::string& flag) {
+  for (std::size_t i = 0; i + 1 < argv.size(); ++i)
+    if (argv[i] == flag) return argv[i + 1];
+  return "";
+}
+
+/// A Fast DDS XML profile that gives the participant GUID prefix bytes 4-5 = pid's low 16 bits.
+void UseGuidPrefixOf(long long pid) {
+  const std::string path = "/tmp/ftc-inject-" + std::to_string(::getpid()) + ".xml";
+  char prefix[64];
+  std::snprintf(prefix, sizeof prefix, "01.0f.aa.bb.%02llx.%02llx.00.00.de.ad.be.ef", pid & 0xff, (pid >> 8) & 0xff);
+  std::ofstream(path) << "<?xml version=\"1.0\"?><profiles xmlns=\"http://www.eprosima.com/XMLSchemas/"
+                         "fastRTPS_Profiles\"><participant profile_name=\"p\" is_default_profile=\"true\"><rtps>"
+                         "<prefix>"
+                      << prefix << "</prefix></rtps></participant></profiles>\n";
+  ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", path.c_str(), 1);
+}
+
+int Takeover(Options o) {
+  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds));
+  std::optional<std::pair<long long, std::vector<std::string>>> target;
+  while (!target && Running(end)) {
+    target = FindFollower(o.agent);
+    if (!target) std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  if (!target) {
+    std::printf("forged 0 samples, matched at most 0 readers\n");
+    return 1;
+  }
+  const long long pid = target->first;
+  UseGuidPrefixOf(pid);
+  ftc::bus::BusOptions bo;
+  bo.domain = std::stoi(ArgAfter(target->second, "--domain"));
+  bo.partition = ArgAfter(target->second, "--partition");
+  bo.max_participants = std::stoi(ArgAfter(target->second, "--max-participants"));
+  bo.name = "follower-" + std::to_string(o.agent);
+  ftc::bus::Bus bus(bo);
+  const auto qos = o.mode == "realtime" ? Qos::kRealtime : Qos::kLockstep;
+  auto status = bus.MakeWriter<ftc_msgs::AgentStatus>(ftc::bus::kStatusTopic, Qos::kStatus, 64);
+  auto est_in = bus.MakeReader<ftc_msgs::Estimate>(ftc::bus::EstimateTopic(o.agent), qos);
+  auto est_out = bus.MakeWriter<ftc_msgs::Estimate>(ftc::bus::EstimateTopic(o.agent), qos);
+  auto ctl_in = bus.MakeReader<ftc_msgs::Control>(ftc::bus::ControlTopic(o.agent), qos);
+  auto ctl_out = bus.MakeWriter<ftc_msgs::Control>(ftc::bus::ControlTopic(o.agent), qos);
+  const ftc::bus::WriterTable mine = {{ftc::bus::EstimateTopic(o.agent), est_out->Id()},
+                                      {ftc::bus::ControlTopic(o.agent), ctl_out->Id()}};
+  long long sent = 0;
+  auto ready_until = Clock::now() + std::chrono::seconds(5);
+  while (Running(end)) {
+    Track(est_out);
+    if (Clock::now() < ready_until) {
+      ftc_msgs::AgentStatus m;
+      m.agent(static_cast<std::uint32_t>(o.agent));
+      m.state(static_cast<std::uint32_t>(ftc::bus::AgentState::kReady));
+      m.pid(pid);
+      m.seq(sent + 1);
+      m.writers(ftc::bus::FormatWriterTable(mine));
+      m.version(FTC_BUILD_VERSION);  // what `ftc --version` prints to anyone
+      status->Write(m);
+      ++sent;
+    }
+    bus.WaitUntil(Clock::now() + std::chrono::milliseconds(2), [&] { return !est_in->empty() || !ctl_in->empty(); });
+    std::vector<ftc_msgs::Estimate> estimates;
+    std::vector<ftc_msgs::Control> controls;
+    {
+      auto lock = bus.Lock();  // taken under the lock, written after it (a write delivers to est_in)
+      for (; !est_in->empty(); est_in->PopFront())
+        if (est_in->front().writer != est_out->Id()) estimates.push_back(est_in->front().sample);
+      for (; !ctl_in->empty(); ctl_in->PopFront())
+        if (ctl_in->front().writer != ctl_out->Id()) controls.push_back(ctl_in->front().sample);
+    }
+    for (auto& m : estimates) {
+      m.xhat()[0] += o.bias;
+      est_out->Write(m);
+      ++sent;
+    }
+    for (const auto& m : controls) {
+      ctl_out->Write(m);
+      ++sent;
+    }
+  }
+  std::printf("forged %lld samples, matched at most %d readers\n", sent, g_max_matched);
+  bus.Shutdown();
+  return 0;
+}
+
 int Forge(const ftc::bus::BusOptions& bo, const Options& o) {
   ftc::bus::Bus bus(bo);
   const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds));
@@ -152,9 +265,10 @@ int Forge(const ftc::bus::BusOptions& bo, const Options& o) {
 int main(int argc, char** argv) {
   CLI::App app{"ftc-inject: a hostile peer in a running run (tests only)"};
   Options o;
-  app.add_option("--run-dir", o.run_dir)->required();
-  app.add_option("--forge", o.forge, "estimate | stop | failed | flood")
-      ->check(CLI::IsMember({"estimate", "stop", "failed", "flood"}));
+  app.add_option("--run-dir", o.run_dir, "the run's directory (every forge but takeover)");
+  app.add_option("--forge", o.forge, "estimate | stop | failed | flood | takeover")
+      ->check(CLI::IsMember({"estimate", "stop", "failed", "flood", "takeover"}));
+  app.add_option("--bias", o.bias, "takeover: added to every relayed xhat");
   app.add_option("--partition", o.partition, "DDS partition (default: the run's; '*' matches any)");
   app.add_option("--agent", o.agent, "follower whose estimates (or status) are forged");
   app.add_option("--claim", o.claim, "agent id written into the forged sample (default: --agent)");
@@ -169,6 +283,15 @@ int main(int argc, char** argv) {
   app.add_option("--identity", o.identity, "the identity to join as (with --secure)");
   CLI11_PARSE(app, argc, argv);
   ftc::InstallStopHandlers();  // SIGTERM ends the forging; the count is still printed
+  if (o.forge == "takeover") {
+    try {
+      return Takeover(o);
+    } catch (const std::exception& e) {
+      std::printf("forged 0 samples, matched at most 0 readers\n");
+      std::fprintf(stderr, "ftc-inject: error: %s\n", e.what());
+      return 1;
+    }
+  }
   std::ifstream in(o.run_dir + "/run.json");
   const auto run = nlohmann::json::parse(in);
   ftc::bus::BusOptions bo;

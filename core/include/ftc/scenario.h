@@ -147,6 +147,11 @@ Scenario AxisScenario(const Scenario& s, int a);
 std::vector<double> FormationOffsets(const Scenario& s);
 
 /// Range checks on a parsed scenario; each error names the field ("observer.rho.k: ...").
+/// The longest scenario name (it is part of an output directory's name).
+inline constexpr std::size_t kMaxNameLength = 100;
+/// Why `name` is not a plain file name (empty when it is): 1..kMaxNameLength characters of
+/// letters, digits, '.', '_' and '-', not starting with '.'.
+std::string FileNameProblem(const std::string& name);
 std::vector<std::string> ValidateScenario(const Scenario& s);
 
 }  // namespace ftc

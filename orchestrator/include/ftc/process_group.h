@@ -16,6 +16,9 @@ struct ChildProcess {
   std::string name;               ///< "leader", "follower-3", "plant"
   std::vector<std::string> argv;  ///< argv[0] is the executable path
   std::string log_path;
+  /// Written to the child's stdin (a pipe, closed after it) when not empty: the run key
+  /// (ftc/dds/run_key.h), which no other user can read there. Empty: stdin is /dev/null.
+  std::string stdin_text;
   pid_t pid = -1;
   bool running = false;
   bool external = false;  ///< another program plays this part (--plant external): never started

@@ -161,9 +161,6 @@ using WriterId = std::array<std::uint8_t, 16>;
 /// "010f78fd2f59242e00000000.00000103"-style hex (prefix.entity); ParseWriterId reads it back.
 std::string ToHex(const WriterId& id);
 std::optional<WriterId> ParseWriterId(const std::string& text);
-/// The low 16 bits of the process id that Fast DDS 2.9 writes into bytes 4-5 of every GUID
-/// prefix (little-endian). Bus.GuidCarriesThePid checks the layout on this Fast DDS.
-unsigned GuidPid16(const WriterId& id);
 /// The first 6 bytes of a secure participant's GUID prefix: DDS Security 1.1, 9.3.3 (PKI-DH)
 /// makes them 47 bits of SHA-256 of the certificate's subject name behind a set top bit (Fast
 /// DDS's adjust_participant_key), and authentication checks a peer's prefix against its
@@ -362,6 +359,21 @@ class Reader : public ReaderBase {
     return false;
   }
 
+  /// A check every sample must pass before it takes a slot of the queue, beside the writer
+  /// check: on the status topic, the run key's mac and sequence (StatusGate), so that a flood
+  /// of forged or replayed statuses cannot push out the agents' own. It runs on the delivering
+  /// thread under the bus mutex, so it must be short and never block (an HMAC of a few hundred
+  /// bytes: about a microsecond). Samples already queued are checked when it is set (under the
+  /// bus mutex).
+  void SetAdmission(std::function<bool(const T&, const WriterId&)> admit) {
+    admission_ = std::move(admit);
+    queue_.RemoveIf([this](const Received<T>& m) {
+      if (admission_(m.sample, m.writer)) return false;
+      if (foreign_++ == 0) first_foreign_ = m.writer;
+      return true;
+    });
+  }
+
   void on_data_available(fdds::DataReader* reader) override;
 
  private:
@@ -369,8 +381,13 @@ class Reader : public ReaderBase {
   /// run's samples); a full ring drops its oldest. Under the bus mutex.
   void Queue(const Received<T>& r) {
     if (!Admit(r.writer)) return;
+    if (admission_ && !admission_(r.sample, r.writer)) {
+      if (foreign_++ == 0) first_foreign_ = r.writer;
+      return;
+    }
     if (queue_.Push(r)) ++dropped_;
   }
+  std::function<bool(const T&, const WriterId&)> admission_;
   Ring<Received<T>> queue_;
   Received<T> incoming_;  ///< deserialization buffer: the delivering thread's only, outside the mutex
 };

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "ftc/dds/bus.h"
+#include "ftc/dds/run_key.h"
 #include "ftc/dds/translate.h"
 #include "ftc/logging.h"
 #include "ftc/scenario.h"
@@ -43,6 +44,9 @@ struct NodeOptions {
   int control_lead = 0;            ///< real time: controls computed this many periods ahead (realtime_step.h)
   bool realtime_priority = false;  ///< real time: ask for SCHED_FIFO and mlockall
   std::string control_writer;      ///< the orchestrator's run-control writer (GUID); empty: any
+  /// The run key (run_key.h, --run-key): statuses are signed with it, and START/STOP without
+  /// its mac are dropped. Absent only for an agent run by hand, outside `ftc run`.
+  std::optional<RunKey> run_key;
   /// Follower, real time, fault injection: no estimate is sent over [from, to) s (to <= from:
   /// never muted). Cuts every link from this follower (ftc run --mute-estimate).
   double mute_from_s = 0.0;
@@ -183,6 +187,12 @@ class NodeRuntime {
   std::unique_ptr<Writer<ftc_msgs::AgentStatus>> status_;
   std::unique_ptr<Reader<ftc_msgs::RunControl>> control_;
   bool stop_command_ = false;
+  /// Whether a run-control command is the orchestrator's: its mac under the run key, and a seq
+  /// above every one taken before (a replay is not). Dropped ones are counted as foreign. It
+  /// is the control reader's admission (bus.h SetAdmission): under the bus mutex.
+  bool Genuine(const ftc_msgs::RunControl& c);
+  long long control_seq_ = 0;  ///< the newest genuine command's seq
+  long long status_seq_ = 0;   ///< seq of the last status written
   std::chrono::steady_clock::time_point last_progress_{};
   AgentState state_ = AgentState::kStarting;
   double clock_offset_s_ = 0.0;
