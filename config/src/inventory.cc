@@ -240,7 +240,7 @@ Inventory LoadInventory(const std::string& path, int n) {
   try {
     root = YAML::LoadFile(path);
   } catch (const YAML::Exception& e) {
-    throw ScenarioError({path + ": cannot read the inventory: " + e.what()});
+    throw ScenarioError({path + ": cannot read the inventory: " + e.what()}, "invalid inventory");
   }
   InventoryReader r(path, n);
   Inventory inv;
@@ -249,7 +249,7 @@ Inventory LoadInventory(const std::string& path, int n) {
   } catch (const YAML::Exception& e) {
     r.errors.push_back(path + ": " + e.what());
   }
-  if (!r.errors.empty()) throw ScenarioError(r.errors);
+  if (!r.errors.empty()) throw ScenarioError(r.errors, "invalid inventory");
   return inv;
 }
 

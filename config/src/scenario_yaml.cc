@@ -518,8 +518,8 @@ Scenario ParseRoot(Reader& r, const YAML::Node& root) {
 
 }  // namespace
 
-ScenarioError::ScenarioError(std::vector<std::string> errors)
-    : std::runtime_error(Join(errors)), errors_(std::move(errors)) {}
+ScenarioError::ScenarioError(std::vector<std::string> errors, std::string label)
+    : std::runtime_error(Join(errors)), errors_(std::move(errors)), label_(std::move(label)) {}
 
 Scenario ParseScenario(const std::string& yaml_text, const std::string& source) {
   YAML::Node root;

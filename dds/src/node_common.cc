@@ -150,7 +150,10 @@ std::vector<Scenario> AxisScenarios(const Scenario& s) {
 }
 
 NodeRuntime::NodeRuntime(const NodeOptions& o, int agent, std::string name, int n_agents, const SharedBus* shared)
-    : options_(o), agent_(agent), name_(std::move(name)) {
+    : options_(o),
+      agent_(agent),
+      name_(std::move(name)),
+      progress_interval_(std::chrono::milliseconds(o.mode == "realtime" ? 100 : 250)) {
   if (shared != nullptr) {
     bus_ = shared->bus;
     owns_bus_ = false;
@@ -235,7 +238,9 @@ void NodeRuntime::Report(AgentState s, long long step, const std::string& messag
 
 void NodeRuntime::Progress(long long step) {
   const auto now = std::chrono::steady_clock::now();
-  if (now - last_progress_ < std::chrono::milliseconds(250)) return;
+  // Real time: every 0.1 s, so that a frozen process is named within its liveness window
+  // (orchestrator run_monitor.h LivenessWindow, 0.5 s at least); lock-step every 0.25 s.
+  if (now - last_progress_ < progress_interval_) return;
   Report(AgentState::kRunning, step);
 }
 

@@ -44,7 +44,10 @@ RecordWriter::RecordWriter(const std::string& path, RecordKind kind, int agent, 
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) throw std::runtime_error("cannot create record file " + path + ": " + Errno());
   if (!Map(expected > 0 ? expected : 1)) {
+    // No empty file that looks like a record: the error (its process's FAILED status, and
+    // the summary through the orchestrator) says what happened.
     ::close(fd_);
+    ::unlink(path.c_str());
     throw std::runtime_error(error_);
   }
   Header h{};

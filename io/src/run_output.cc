@@ -43,14 +43,23 @@ RowFile::~RowFile() {
 
 void RowFile::Put(const std::string& text) {
   if (!error_.empty()) return;  // the first error is the one to report
-  if (std::fputs(text.c_str(), file_) < 0 || std::fflush(file_) != 0)
+  if (std::fputs(text.c_str(), file_) < 0 || std::fflush(file_) != 0) {
     error_ = "writing " + path_ + ": " + std::strerror(errno);
+    return;
+  }
+  ++lines_;
 }
 
 void RowFile::Close() {
-  if (file_ != nullptr) {
-    if (std::fclose(file_) != 0 && error_.empty()) error_ = "closing " + path_ + ": " + std::strerror(errno);
-    file_ = nullptr;
+  if (file_ == nullptr) return;
+  if (std::fclose(file_) != 0 && error_.empty()) error_ = "closing " + path_ + ": " + std::strerror(errno);
+  file_ = nullptr;
+  if (error_.empty()) return;
+  const std::string partial = path_ + ".partial";
+  if (std::rename(path_.c_str(), partial.c_str()) == 0) {
+    error_ += " (" + std::to_string(lines_) + " whole lines, the header included, are kept as " + partial + ")";
+  } else {
+    error_ += " (and it could not be renamed " + partial + ": " + std::strerror(errno) + "; it is cut short)";
   }
 }
 
@@ -257,6 +266,34 @@ void WriteJsonAtomic(const std::string& path, const nlohmann::json& j) {
   if (const std::string error = WriteTextFile(tmp, j.dump(2) + "\n"); !error.empty()) throw std::runtime_error(error);
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
     throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + std::strerror(errno));
+}
+
+void WritePlaceholderSummary(const std::string& path, const std::string& mode) {
+  std::string text = PartialPlaceholder(mode).dump(2) + "\n";
+  if (text.size() < kSummaryReserve) text.append(kSummaryReserve - text.size(), ' ');
+  const std::string tmp = path + ".tmp";
+  if (const std::string error = WriteTextFile(tmp, text); !error.empty()) throw std::runtime_error(error);
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + std::strerror(errno));
+}
+
+std::string OverwriteSummaryInPlace(const std::string& path, const nlohmann::json& j) {
+  std::FILE* f = std::fopen(path.c_str(), "r+");
+  if (f == nullptr) return "cannot open " + path + ": " + std::strerror(errno);
+  std::fseek(f, 0, SEEK_END);
+  const long size = std::ftell(f);
+  std::string text = j.dump() + "\n";
+  if (size < 0 || static_cast<std::size_t>(size) < text.size()) {
+    std::fclose(f);
+    return path + " is too small to hold the summary in place";
+  }
+  text.append(static_cast<std::size_t>(size) - text.size(), ' ');
+  std::rewind(f);
+  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size() && std::fflush(f) == 0;
+  const int e = errno;
+  const bool closed = std::fclose(f) == 0;
+  if (!ok || !closed) return "writing " + path + " in place: " + std::strerror(e);
+  return "";
 }
 
 nlohmann::json PartialPlaceholder(const std::string& mode) {

@@ -132,6 +132,25 @@ TEST(Summary, AtomicWriteReplacesThePlaceholder) {
   EXPECT_THROW(WriteJsonAtomic("/nonexistent/dir/summary.json", j), std::runtime_error);
 }
 
+// The placeholder reserves its blocks, so that a disk that fills later can still be told, in
+// the same file, that the run is partial and why.
+TEST(Summary, ThePlaceholderCanBeOverwrittenInPlace) {
+  const std::string path = TempDir() + "/summary.json";
+  WritePlaceholderSummary(path, "lockstep");
+  EXPECT_EQ(std::filesystem::file_size(path), kSummaryReserve);
+  {
+    std::ifstream in(path);
+    EXPECT_TRUE(nlohmann::json::parse(in)["partial"].get<bool>());  // trailing spaces are valid JSON
+  }
+  const nlohmann::json j = {{"partial", true}, {"partial_reason", "writing trajectory.csv: No space left on device"}};
+  EXPECT_EQ(OverwriteSummaryInPlace(path, j), "");
+  EXPECT_EQ(std::filesystem::file_size(path), kSummaryReserve);  // no new block
+  std::ifstream in(path);
+  EXPECT_EQ(nlohmann::json::parse(in), j);
+  const nlohmann::json big = {{"partial_reason", std::string(kSummaryReserve, 'x')}};
+  EXPECT_NE(OverwriteSummaryInPlace(path, big).find("too small"), std::string::npos);
+}
+
 TEST(SettlingMeter, LastExceedanceDefinesTheTime) {
   SettlingMeter m(0.1);
   m.Add(0, 1.0);

@@ -58,10 +58,13 @@ int RunCollect(const std::string& dir, bool quiet) {
   const CollectedRun collected = CollectRun(s, dir, mode, csv + ".tmp", run.lost);
   const MergeResult& merged = collected.merged;
   const std::string& write_error = collected.write_error;
-  if (!write_error.empty())
+  if (!write_error.empty()) {
     std::filesystem::remove(csv + ".tmp");
-  else
+    std::filesystem::remove(csv + ".tmp.partial");  // RowFile's name for a file cut short
+  } else {
     std::filesystem::rename(csv + ".tmp", csv);
+    std::filesystem::remove(csv + ".partial");  // the run's own, cut short by a full disk
+  }
   RunStatus st;
   st.mode = mode;
   st.periods = merged.periods;

@@ -183,19 +183,6 @@ void AddDistributedCommands(CLI::App& app, CommandLine& c) {
   c.run->add_flag("--report", c.with_report, "render the report when the run ends");
 }
 
-/// Options of `ftc run` that only make sense together; "" when they fit.
-std::string RunConflict(const ftc::RunOptions& o) {
-  if (o.control_lead_flag != "auto" && std::stoi(o.control_lead_flag) > 0 && o.mode != "realtime")
-    return "ftc run: --control-lead needs --mode realtime: lock-step has no network delay to lead";
-  if (!o.mute_estimate.empty() && o.mode != "realtime")
-    return "ftc run: --mute-estimate needs --mode realtime: in lock-step the muted follower's neighbours would "
-           "wait for its estimate until the stall timeout";
-  if (o.on_agent_loss == "continue" && o.mode != "realtime")
-    return "ftc run: --on-agent-loss continue needs --mode realtime: in lock-step every follower waits for its "
-           "neighbours' samples of every period, so the run cannot go on without one";
-  return "";
-}
-
 int Run(CommandLine& c, const ftc::Scenario& s) {
   std::string dir;
   const bool quiet = c.log.quiet;
@@ -316,12 +303,6 @@ int Dispatch(CommandLine& c) {
   if (c.collect->parsed()) return ftc::RunCollect(c.collect_dir, quiet);
   c.sec_opts.quiet = quiet;
   if (c.sec_init->parsed()) return ftc::SecurityInit(c.sec_opts);
-  if (c.run->parsed()) {
-    if (const std::string conflict = RunConflict(c.run_opts); !conflict.empty()) {
-      Logf(Level::kError, "%s", conflict.c_str());
-      return kExitInvalid;
-    }
-  }
 #endif
   DefaultToImplicit(c);
   const ftc::Scenario s = ftc::LoadWithOverrides(c.scenario, c.ov);
@@ -388,7 +369,7 @@ static int Main(int argc, char** argv) {
     ftc::InstallStopHandlers();
     return Dispatch(c);
   } catch (const ftc::ScenarioError& e) {
-    for (const auto& m : e.errors()) Logf(Level::kError, "ftc: invalid scenario: %s", m.c_str());
+    for (const auto& m : e.errors()) Logf(Level::kError, "ftc: %s: %s", e.label().c_str(), m.c_str());
     return kExitInvalid;
   } catch (const std::exception& e) {
     Logf(Level::kError, "ftc: error: %s", e.what());

@@ -1,17 +1,20 @@
 #include "ftc/process_group.h"
 
 #include "ftc/launch_plan.h"  // ShellLine
+#include "ftc/status_gate.h"  // PrintableText
 
 #include <fcntl.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <stdexcept>
 #include <thread>
 
@@ -22,6 +25,32 @@ std::string ChildProcess::ExitDescription() const {
   if (running) return "running";
   if (signal != 0) return std::string("killed by signal ") + std::to_string(signal) + " (" + strsignal(signal) + ")";
   return "exited with code " + std::to_string(exit_code);
+}
+
+std::string LastLoggedError(const std::string& log_path) {
+  std::ifstream in(log_path, std::ios::binary | std::ios::ate);
+  if (!in) return "";
+  const std::streamoff size = in.tellg();
+  constexpr std::streamoff kTail = 16384;  // 16 KiB
+  in.seekg(std::max<std::streamoff>(0, size - kTail));
+  std::string line;
+  std::string found;
+  while (std::getline(in, line)) {
+    for (const char* level : {"] [error] ", "] [critical] "}) {
+      if (const auto at = line.find(level); at != std::string::npos) found = line.substr(at + std::strlen(level));
+    }
+  }
+  return PrintableText(found, 300);
+}
+
+char ProcessState(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat;
+  if (!std::getline(in, stat)) return '?';
+  // "pid (comm) S ...": comm may hold spaces and parentheses, the state follows the last ')'.
+  const auto close = stat.rfind(')');
+  if (close == std::string::npos || close + 2 >= stat.size()) return '?';
+  return stat[close + 2] == 't' ? 'T' : stat[close + 2];
 }
 
 ProcessGroup::~ProcessGroup() {

@@ -36,6 +36,7 @@
 #include "ftc/process_group.h"
 #include "ftc/records.h"
 #include "ftc/run_collect.h"
+#include "ftc/run_conflicts.h"
 #include "ftc/run_monitor.h"
 #include "ftc/run_output.h"
 #include "ftc/run_report.h"
@@ -340,7 +341,10 @@ Supervised Supervise(RunMonitor& monitor, bus::Bus& bus, bus::Reader<ftc_msgs::A
       if (c.signal != 0) SweepShm("after a child was killed", false);
       // A host's exit is each of its agents' (those done by then stay done).
       const bool host = c.name != AgentName(plan.hosted[idx].front(), n);  // an ftc-agents process
-      for (int agent : plan.hosted[idx]) monitor.OnExit(agent, c.pid, c.ExitDescription(), host ? c.name : "");
+      std::string how = c.ExitDescription();
+      if (const std::string said = c.exit_code != 0 ? LastLoggedError(c.log_path) : ""; !said.empty())
+        how += " (its log: \"" + said + "\")";
+      for (int agent : plan.hosted[idx]) monitor.OnExit(agent, c.pid, how, host ? c.name : "");
     }
     if (g_stop_requested.load()) monitor.OnInterrupt();
     const bool matched = control.Matched() >= n + 2 && status.Matched() >= n + 2;
@@ -416,57 +420,32 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   Scenario s = input;
   if (o.mode == "realtime") s.simulation.period = 1.0 / o.rate_hz;  // h from the rate; dt stays the plant's step
   if (auto errors = ValidateScenario(s); !errors.empty()) throw ScenarioError(errors);
-  {
-    std::vector<std::string> errors;  // options that this scenario cannot take
-    if (o.transport == "shm" && !o.hosts.empty())
-      errors.push_back("--transport shm with --hosts " + o.hosts +
-                       ": shared memory reaches the processes of one machine only (--transport udp)");
-    if (o.transport == "shm" && !o.network.empty())
-      errors.push_back("--transport shm with --network " + o.network +
-                       ": the link model drops and delays UDP datagrams, and shared memory would carry the data "
-                       "past it (--transport udp)");
-    if (o.transport == "shm" && o.discovery == "multicast")
-      errors.push_back("--transport shm with --discovery multicast: shared memory needs discovery loopback or server");
-    if (o.on_agent_loss == "continue" && s.dimension() > 1)
-      errors.push_back("dimension " + std::to_string(s.dimension()) +
-                       ": --on-agent-loss continue runs agents on a line only so far (docs/dimensions.md)");
-    if (o.on_agent_loss == "continue" && !s.graph.schedule.empty())
-      errors.push_back(
-          "graph.schedule: --on-agent-loss continue does not support a switching graph yet (it judges the paths of "
-          "one graph; docs/switching.md)");
-    if (o.agents_per_process > 1) {
-      const std::string k = "--agents-per-process " + std::to_string(o.agents_per_process);
-      if (o.on_agent_loss == "continue")
-        errors.push_back(k +
-                         " with --on-agent-loss continue: a lost follower's process runs others too; give each "
-                         "agent a process of its own (--agents-per-process 1)");
-      if (!o.mute_estimate.empty())
-        errors.push_back(k + " with --mute-estimate: the fault is injected by a process of one follower only");
-      if (!o.secure_dir.empty())
-        errors.push_back(k +
-                         " with --secure: each agent authenticates with an identity of its own, and a host has "
-                         "one participant");
-    }
-    if (const auto mute = bus::ParseMute(o.mute_estimate, true); mute && mute->agent > s.n())
-      errors.push_back("--mute-estimate " + o.mute_estimate + ": follower " + std::to_string(mute->agent) +
-                       " is out of range: the scenario has N = " + std::to_string(s.n()) + " followers");
-    if (!errors.empty()) throw ScenarioError(errors);
-  }
   const GraphModel g = BuildGraphModel(s.graph);
   const Design d = ComputeDesign(s, g);
   const int n = s.n();
   // The inventory before the run directory: a refused inventory leaves nothing behind.
   Inventory inventory;
   const Inventory* inv = nullptr;
+  std::vector<std::string> inventory_errors;
   if (!o.hosts.empty()) {
-    if (o.discovery == "server")
-      throw std::runtime_error("--discovery server with --hosts: the inventory's dds.discovery chooses the discovery");
-    inventory = LoadInventory(o.hosts, n);
-    inv = &inventory;
+    try {
+      inventory = LoadInventory(o.hosts, n);
+      inv = &inventory;
+    } catch (const ScenarioError& e) {
+      inventory_errors = e.errors();
+    }
   } else if (o.discovery == "server") {
     inventory = LocalServerInventory(FreeUdpPort());
     inv = &inventory;
   }
+  // Every conflict of the options with each other, the scenario and the inventory, and every
+  // error of the inventory, in one pass.
+  std::vector<std::string> conflicts = RunConflicts(given, o, s, inv);
+  if (!inventory_errors.empty()) {
+    if (conflicts.empty()) throw ScenarioError(inventory_errors, "invalid inventory");
+    for (const auto& e : inventory_errors) conflicts.push_back("the inventory: " + e);
+  }
+  if (!conflicts.empty()) throw ScenarioError(std::move(conflicts), "conflicting options");
   // The run directory is the user's alone (mode 700, files 600): run.json names the domain and
   // partition, the logs the processes' command lines. The agents inherit the mask.
   ::umask(077);
@@ -475,24 +454,13 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   if (used_dir != nullptr) *used_dir = dir;
   std::filesystem::create_directories(dir + "/records");
   std::filesystem::create_directories(dir + "/logs");
-  WriteJsonAtomic(dir + "/summary.json", PartialPlaceholder(o.mode));
+  WritePlaceholderSummary(dir + "/summary.json", o.mode);
   {
     std::ofstream sc(dir + "/scenario.yaml");
     sc << ScenarioToYaml(s);
     if (!sc) throw std::runtime_error("cannot write " + dir + "/scenario.yaml");
   }
   const std::string secure = SecureDir(o, inv);  // empty: not a secure run
-  if (!secure.empty() && o.agents_per_process > 1)
-    throw std::runtime_error("--agents-per-process " + std::to_string(o.agents_per_process) +
-                             " in a secure run: each agent authenticates with an identity of its own, and an agent "
-                             "host has one participant; use --agents-per-process 1");
-  if (!secure.empty() && Naming(o, inv) == "ros2")
-    throw std::runtime_error(
-        "secure runs do not support --naming ros2 (the permissions name ftc's topics and the run's partition)");
-  if (!secure.empty() && inv != nullptr && inv->discovery == "server")
-    throw std::runtime_error(
-        "secure runs do not support discovery 'server' (the discovery server has no identity); "
-        "use discovery 'peers' or 'multicast'");
   if (!secure.empty() && inv != nullptr && inv->discovery == "multicast")
     Logf(Level::kWarn,
          "ftc run: warning: secure runs with multicast discovery often leave a pair of processes "
@@ -519,15 +487,6 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   // The agents obey START/STOP from this writer only (a forged STOP from elsewhere is foreign).
   const LaunchPlan plan = PlanLaunch(s, o, inv, dir, o.bin_dir.empty() ? ExecutableDir() : o.bin_dir, domain, partition,
                                      bus::ToHex(control->Id()));
-  if (plan.processes.size() != plan.agents.size()) {  // agent hosts, by the flag or the inventory
-    std::string why;
-    if (o.on_agent_loss == "continue") why = "--on-agent-loss continue (a lost follower's process runs others too)";
-    if (!o.mute_estimate.empty()) why = "--mute-estimate (injected by a process of one follower only)";
-    if (!secure.empty()) why = "a secure run (each agent authenticates with an identity of its own)";
-    if (!why.empty())
-      throw std::runtime_error("agent hosts (--agents-per-process, or a host's agents_per_process) cannot run " + why +
-                               ": give each agent a process of its own");
-  }
   for (const auto& p : plan.processes) {
     if (!p.remote && !p.external && ::access(p.executable.c_str(), X_OK) != 0)
       throw std::runtime_error("cannot find the agent executable " + p.executable + " (--bin-dir)");
@@ -563,6 +522,16 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
          dir.c_str());
   }
   RunMonitor monitor(n, s.Steps(), o.discovery_timeout_s, o.stall_timeout_s, t_launch);
+  // A process the kernel shows stopped is named frozen after the liveness window, not the
+  // stall timeout (real time: 50 periods, 0.5 s at least; lock-step, which reports every
+  // second while it waits: 1.5 s).
+  monitor.SetLivenessWindow(
+      o.mode == "realtime" ? LivenessWindow(o.rate_hz, o.stall_timeout_s) : std::min(1.5, o.stall_timeout_s),
+      [&group, &plan](int agent) {
+        const std::size_t proc = plan.process_of[static_cast<std::size_t>(agent)];
+        const ChildProcess& c = group.children()[proc];
+        return plan.processes[proc].remote || c.external || !c.running ? '?' : ProcessState(c.pid);
+      });
   if (o.on_agent_loss == "continue") monitor.ContinueWithout(g);
   std::vector<std::string> hosts;
   for (const auto& p : plan.agents) hosts.push_back(p.host != nullptr ? p.host->name : "this machine");
@@ -652,7 +621,9 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
     for (const auto& p : facts.processes) names.push_back(p.name);
     facts.loops = ReadLoopStats(dir, names);
   }
-  if (const Overrun worst = WorstOverrun(facts); worst.Overloaded()) {
+  // A frozen or dead process overruns too: the run is named for that (monitor.failure()), and
+  // overload only when every process kept reporting.
+  if (const Overrun worst = WorstOverrun(facts); worst.Overloaded() && monitor.failure().empty()) {
     // Not the protocol's figures: the machine did not keep up (issue: such a run looked complete).
     st.completed = false;
     char why[256];
@@ -667,6 +638,14 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   try {
     WriteJsonAtomic(dir + "/summary.json", summary);
   } catch (const std::exception& e) {
+    // The disk is full: the placeholder's blocks still hold a short summary that says so.
+    const nlohmann::json short_summary = {
+        {"mode", o.mode},
+        {"partial", true},
+        {"partial_reason", PrintableText(std::string(e.what()) + "; " + st.reason, 3000) + keep},
+        {"periods_recorded", st.periods}};
+    if (const std::string why = OverwriteSummaryInPlace(dir + "/summary.json", short_summary); !why.empty())
+      Logf(Level::kError, "ftc run: %s\n", why.c_str());
     throw std::runtime_error(e.what() + keep);
   }
   if (!o.quiet) std::printf("%s", FormatRunReport(summary, facts, dir).c_str());

@@ -21,12 +21,17 @@ std::string InWords(double s) {
 }
 }  // namespace
 
+double LivenessWindow(double rate_hz, double stall_timeout_s) {
+  return std::min(stall_timeout_s, std::max(50.0 / rate_hz, 0.5));
+}
+
 RunMonitor::RunMonitor(int n, long long steps, double discovery_timeout_s, double stall_timeout_s,
                        Clock::time_point launched)
     : n_(n),
       steps_(steps),
       discovery_timeout_s_(discovery_timeout_s),
       stall_timeout_s_(stall_timeout_s),
+      liveness_s_(stall_timeout_s),
       launched_(launched),
       last_change_(launched),
       agents_(static_cast<std::size_t>(n) + 2) {
@@ -168,19 +173,24 @@ RunMonitor::Action RunMonitor::Running(Clock::time_point now) {
                   [](const AgentView& v) { return v.lost || v.state == bus::AgentState::kDone; }))
     return Action::kEnd;
   // Each process on its own: a running one reports at least every second (its progress, or
-  // what it waits for), so one silent for the stall timeout is hung or frozen, whatever the
-  // others do (in real time the others go on without it).
+  // what it waits for; in real time every 0.1 s), so one silent for the liveness window is
+  // frozen or dead, whatever the others do (in real time the others go on without it).
   for (std::size_t a = 0; a < agents_.size(); ++a) {
     const AgentView& v = agents_[a];
     if (v.lost || v.state == bus::AgentState::kDone || v.state == bus::AgentState::kFailed ||
         v.state == bus::AgentState::kStopped)
       continue;  // it ended, and lingers for STOP without reporting
     const double silent = Seconds(now - v.last_seen);
-    if (silent > stall_timeout_s_) {
-      LoseOrFail(static_cast<int>(a), v.name + " (pid " + std::to_string(v.pid) + ") has sent no status for " +
-                                          InWords(std::round(silent * 10.0) / 10.0) + " s (stall timeout " +
-                                          InWords(stall_timeout_s_) + " s) after period " + std::to_string(v.step) +
-                                          ": it is hung or frozen" + WaitingBesides(v));
+    const std::string heard = InWords(std::round(silent * 10.0) / 10.0) + " s";
+    if (silent > liveness_s_ && process_state_ && process_state_(static_cast<int>(a)) == 'T') {
+      LoseOrFail(static_cast<int>(a), v.name + " (pid " + std::to_string(v.pid) + ") is frozen: stopped (SIGSTOP), " +
+                                          "no status for " + heard + " (liveness window " + InWords(liveness_s_) +
+                                          " s) after period " + std::to_string(v.step));
+      if (!failure_.empty()) return Action::kWait;
+    } else if (silent > stall_timeout_s_) {
+      LoseOrFail(static_cast<int>(a), v.name + " (pid " + std::to_string(v.pid) + ") has sent no status for " + heard +
+                                          " (stall timeout " + InWords(stall_timeout_s_) + " s) after period " +
+                                          std::to_string(v.step) + ": it is hung or frozen" + WaitingBesides(v));
       if (!failure_.empty()) return Action::kWait;
     }
   }

@@ -284,10 +284,15 @@ std::string FormatRunReport(const nlohmann::json& summary, const DistributedFact
           summary["loop"]["deadline_overrun_process"].get<std::string>().c_str(),
           100.0 * summary["loop"]["deadline_overrun_ratio"].get<double>(), f.followers, f.rate_hz);
     const auto& ss = summary["steady_state"];
-    out += Format(
-        "steady state (t >= %.3f s): max |x - x0| = %.3g, |v - v0| = %.3g, |xhat - x0| = %.3g, |vhat - v0| = %.3g\n",
-        ss["from"].get<double>(), ss["position"].get<double>(), ss["velocity"].get<double>(),
-        ss["position_estimate"].get<double>(), ss["velocity_estimate"].get<double>());
+    if (ss["position"].is_null()) {  // no period in the window: nothing was measured
+      out += Format("steady state (t >= %.3f s): not measured, the run stopped before it\n", ss["from"].get<double>());
+    } else {
+      out += Format(
+          "steady state (t >= %.3f s): max |x - x0| = %.3g, |v - v0| = %.3g, |xhat - x0| = %.3g, |vhat - v0| = "
+          "%.3g\n",
+          ss["from"].get<double>(), ss["position"].get<double>(), ss["velocity"].get<double>(),
+          ss["position_estimate"].get<double>(), ss["velocity_estimate"].get<double>());
+    }
   }
   for (const auto& l : f.lost)
     out += Format("WARNING: the run went on without %s after its period %lld: %s\n",

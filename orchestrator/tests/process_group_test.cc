@@ -52,6 +52,39 @@ TEST(ProcessGroup, ReapsExitCodesAndSignalsAndKeepsTheOutput) {
   for (const auto& c : g.children()) std::filesystem::remove(c.log_path);
 }
 
+// The run key's channel: what stdin_text holds reaches the child's stdin, and a child that
+// exits before reading it neither blocks nor kills the parent (SIGPIPE).
+TEST(ProcessGroup, HandsTheChildItsStdinText) {
+  ProcessGroup g;
+  ChildProcess c = Sh("stdin", "read line; echo \"got $line\"");
+  c.stdin_text = "0123abcd\n";
+  g.Start(c);
+  ChildProcess gone = Sh("gone", "exit 0");
+  gone.stdin_text = std::string(100, 'k') + "\n";
+  g.Start(gone);
+  ASSERT_TRUE(g.WaitAll(10.0));
+  EXPECT_EQ(Read(g.children()[0].log_path), "got 0123abcd\n");
+  EXPECT_EQ(g.children()[1].exit_code, 0);
+  ChildProcess none = Sh("none", "if read line; then echo \"read $line\"; else echo eof; fi");
+  g.Start(none);  // no stdin_text: /dev/null
+  ASSERT_TRUE(g.WaitAll(10.0));
+  EXPECT_EQ(Read(g.children()[2].log_path), "eof\n");
+  for (const auto& ch : g.children()) std::filesystem::remove(ch.log_path);
+}
+
+TEST(ProcessGroup, LastLoggedErrorIsTheMessageOfTheLastErrorLine) {
+  const std::string path = TempLog("errors");
+  std::ofstream(path) << "[2026-01-01 00:00:00.000] [ftc-follower] [info] follower 2: starting\n"
+                         "[2026-01-01 00:00:00.001] [ftc-follower] [error] ftc-follower 2: first\n"
+                         "[2026-01-01 00:00:00.002] [ftc-follower] [error] ftc-follower 2: cannot reserve 9 bytes\x01\n"
+                         "[2026-01-01 00:00:00.003] [ftc-follower] [info] bye\n";
+  EXPECT_EQ(LastLoggedError(path), "ftc-follower 2: cannot reserve 9 bytes?");
+  std::ofstream(path) << "[t] [p] [info] nothing wrong\n";
+  EXPECT_EQ(LastLoggedError(path), "");
+  std::filesystem::remove(path);
+  EXPECT_EQ(LastLoggedError(path), "");  // no log at all
+}
+
 TEST(ProcessGroup, ReapReturnsEachExitOnce) {
   ProcessGroup g;
   g.Start(Sh("quick", "exit 3"));

@@ -132,6 +132,37 @@ TEST(RunMonitor, ASilentProcessIsNamedWhileTheOthersGoOn) {
             "plant (pid 103) has sent no status for 2.1 s (stall timeout 2 s) after period 0: it is hung or frozen");
 }
 
+// Real time at 1 kHz: the liveness window is 0.5 s (50 periods are 0.05 s; a running process
+// reports every 0.1 s). A plant last heard at t = 0.3 s that the kernel shows stopped is named
+// frozen at 0.85 s, not after the 20 s stall timeout; one that still runs (an overloaded
+// machine starves it) is not named before the stall timeout.
+TEST(RunMonitor, RealTimeNamesAStoppedProcessFrozenWithinItsLivenessWindow) {
+  EXPECT_DOUBLE_EQ(LivenessWindow(1000.0, 20.0), 0.5);
+  EXPECT_DOUBLE_EQ(LivenessWindow(50.0, 20.0), 1.0);   // 50 periods of 20 ms
+  EXPECT_DOUBLE_EQ(LivenessWindow(1000.0, 0.2), 0.2);  // never above --stall-timeout
+  for (const char state : {'T', 'R'}) {
+    RunMonitor m(kN, 100000, 30.0, 20.0, At(0));
+    m.SetLivenessWindow(LivenessWindow(1000.0, 20.0), [state](int a) { return a == 3 ? state : 'S'; });
+    ASSERT_TRUE(Started(m));
+    long long k = 0;
+    for (double t = 0.1; t < 0.8; t += 0.1) {
+      for (int a : {0, 1, 2}) m.OnStatus({a, AgentState::kRunning, k, 100 + a, "", 0.0, 0, "", ""}, At(t));
+      if (t < 0.35) m.OnStatus({3, AgentState::kRunning, k, 103, "", 0.0, 0, "", ""}, At(t));  // then silent
+      k += 100;
+      EXPECT_EQ(m.Tick(At(t), true), RunMonitor::Action::kWait) << t;
+    }
+    if (state == 'T') {
+      EXPECT_EQ(m.Tick(At(0.85), true), RunMonitor::Action::kEnd);
+      EXPECT_EQ(m.failure(),
+                "plant (pid 103) is frozen: stopped (SIGSTOP), no status for 0.6 s (liveness window 0.5 s) after "
+                "period 200");
+    } else {
+      EXPECT_EQ(m.Tick(At(0.85), true), RunMonitor::Action::kWait);  // running, only late: not frozen
+      EXPECT_EQ(m.failure(), "");
+    }
+  }
+}
+
 // Everyone keeps reporting, nobody progresses (a sample lost for good, say): named as a stall,
 // with what each one waits for.
 TEST(RunMonitor, NoProgressWhileEveryoneReportsIsAStall) {

@@ -12,11 +12,15 @@ namespace ftc {
 
 class ScenarioError : public std::runtime_error {
  public:
-  explicit ScenarioError(std::vector<std::string> errors);
+  /// `label` says what was invalid ("invalid scenario", "invalid inventory", "conflicting
+  /// options"); every one exits 2 (kExitInvalid).
+  explicit ScenarioError(std::vector<std::string> errors, std::string label = "invalid scenario");
   [[nodiscard]] const std::vector<std::string>& errors() const { return errors_; }
+  [[nodiscard]] const std::string& label() const { return label_; }
 
  private:
   std::vector<std::string> errors_;
+  std::string label_;
 };
 
 /// Parses and validates. `source` names the file in messages. Throws ScenarioError.

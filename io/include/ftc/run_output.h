@@ -25,7 +25,9 @@ RunMetrics MakeRunMetrics(const Scenario& s);
 
 /// A text file written line by line and flushed after each, so that a crash keeps every line
 /// written; the first error (naming the file and the reason, "No space left on device") is
-/// kept and every later line is dropped.
+/// kept and every later line is dropped. A file cut short by an error is renamed PATH.partial
+/// when it is closed, so nothing cut short carries the name of a result, and error() says how
+/// many lines were whole before it.
 class RowFile {
  public:
   /// Throws std::runtime_error naming the path when the file cannot be created.
@@ -42,6 +44,7 @@ class RowFile {
   std::string path_;
   std::FILE* file_ = nullptr;
   std::string error_;
+  long long lines_ = 0;  ///< lines written whole
 };
 
 /// Writes sampled rows of trajectory.csv and feeds the metrics with every period.
@@ -82,6 +85,14 @@ struct RunStatus {
   double wall_seconds = 0.0;
   long long periods = 0;  ///< periods recorded
 };
+
+/// Writes the "still running" summary (PartialPlaceholder) padded to kSummaryReserve bytes, so
+/// that OverwriteSummaryInPlace can replace it when the disk is full later.
+inline constexpr std::size_t kSummaryReserve = 4096;
+void WritePlaceholderSummary(const std::string& path, const std::string& mode);
+/// Replaces `path` in place, without new blocks: `j` compact, padded with spaces to the file's
+/// size. For when the disk filled before the full summary could be written. Returns "" or why not.
+std::string OverwriteSummaryInPlace(const std::string& path, const nlohmann::json& j);
 
 /// summary.json content.
 nlohmann::json BuildSummary(const Scenario& s, const Design& d, const RunMetrics& m, const RunStatus& st);

@@ -27,6 +27,16 @@ struct ChildProcess {
   [[nodiscard]] std::string ExitDescription() const;
 };
 
+/// The message of the last error (or critical) line of an ftc log ("[time] [program] [error]
+/// message"), made printable and cut at 300 bytes; empty when there is none. Reads the last
+/// 16 KiB only. What a process that exited at start (a record it could not reserve, a bad
+/// option) said, so that the run's reason carries it, not only the log.
+std::string LastLoggedError(const std::string& log_path);
+
+/// The scheduler state of a process on this machine, from /proc/PID/stat: 'R' running, 'S'
+/// sleeping, 'T' stopped (SIGSTOP), 't' traced, 'Z' zombie, ...; '?' when it cannot be read.
+char ProcessState(pid_t pid);
+
 class ProcessGroup {
  public:
   ProcessGroup() = default;

@@ -7,6 +7,7 @@
 // with synthetic times (orchestrator/tests/run_monitor_test.cc).
 
 #include <chrono>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -53,6 +54,10 @@ struct LostAgent {
   std::string reason;   ///< why: it died, failed or went silent
 };
 
+/// Real time's liveness window: 50 periods at `rate_hz`, at least 0.5 s (a running process
+/// reports every 0.1 s), at most `stall_timeout_s`.
+double LivenessWindow(double rate_hz, double stall_timeout_s);
+
 class RunMonitor {
  public:
   using Clock = std::chrono::steady_clock;
@@ -75,6 +80,14 @@ class RunMonitor {
   /// leader in `g` without the lost ones (RemainingGraph). The leader and the plant are never
   /// lost: without them there is no run.
   void ContinueWithout(const GraphModel& g) { survivable_ = g; }
+  /// `state(a)`: the scheduler state of agent a's process as /proc shows it ('R', 'S', 'T' for
+  /// stopped, ...; '?' when unknown, as for a remote one). A process silent for `seconds` (the
+  /// liveness window) that the kernel shows stopped is named frozen at once; one that still
+  /// runs (an overloaded machine starves it) is named only at the stall timeout, as hung.
+  void SetLivenessWindow(double seconds, std::function<char(int)> state) {
+    liveness_s_ = seconds;
+    process_state_ = std::move(state);
+  }
   /// Something else that ends the run (the first cause is kept).
   void Abort(std::string why) { Fail(std::move(why)); }
   /// Every agent must run this build: START waits for every READY, and a READY from another
@@ -111,6 +124,8 @@ class RunMonitor {
   long long steps_;
   double discovery_timeout_s_;
   double stall_timeout_s_;
+  double liveness_s_;  ///< SetLivenessWindow
+  std::function<char(int)> process_state_;
   Clock::time_point launched_;
   Clock::time_point last_change_;
   Phase phase_ = Phase::kDiscovering;

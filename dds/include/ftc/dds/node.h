@@ -194,6 +194,7 @@ class NodeRuntime {
   long long control_seq_ = 0;  ///< the newest genuine command's seq
   long long status_seq_ = 0;   ///< seq of the last status written
   std::chrono::steady_clock::time_point last_progress_{};
+  std::chrono::steady_clock::duration progress_interval_;  ///< between progress reports (Progress)
   AgentState state_ = AgentState::kStarting;
   double clock_offset_s_ = 0.0;
   Scheduling scheduling_;

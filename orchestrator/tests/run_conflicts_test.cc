@@ -1,0 +1,116 @@
+#include "ftc/run_conflicts.h"
+
+#include <gtest/gtest.h>
+
+#include <functional>
+
+namespace ftc {
+namespace {
+
+struct Case {
+  const char* name;
+  std::function<void(RunOptions&, Scenario&, Inventory&)> set;
+  bool with_inventory;
+  std::vector<const char*> named;  ///< both sides of the conflict, and the reason's key words
+};
+
+// Every conflict names both of its sides; each case breaks exactly one rule.
+TEST(RunConflicts, EachConflictNamesBothSides) {
+  const std::vector<Case> cases = {
+      {"lead in lock-step",
+       [](RunOptions& o, Scenario&, Inventory&) { o.control_lead_flag = "2"; },
+       false,
+       {"--control-lead 2", "--mode lockstep"}},
+      {"mute in lock-step",
+       [](RunOptions& o, Scenario&, Inventory&) { o.mute_estimate = "2:0.1:0.2"; },
+       false,
+       {"--mute-estimate 2:0.1:0.2", "--mode lockstep"}},
+      {"continue in lock-step",
+       [](RunOptions& o, Scenario&, Inventory&) { o.on_agent_loss = "continue"; },
+       false,
+       {"--on-agent-loss continue", "--mode lockstep"}},
+      {"shm across hosts",
+       [](RunOptions& o, Scenario&, Inventory&) {
+         o.transport = "shm";
+         o.hosts = "inv.yaml";
+       },
+       false,
+       {"--transport shm", "--hosts inv.yaml", "one machine"}},
+      {"shm under the link model",
+       [](RunOptions& o, Scenario&, Inventory&) {
+         o.transport = "shm";
+         o.network = "loss=0.1";
+       },
+       false,
+       {"--transport shm", "--network loss=0.1", "UDP datagrams"}},
+      {"shm with multicast",
+       [](RunOptions& o, Scenario&, Inventory&) {
+         o.transport = "shm";
+         o.discovery = "multicast";
+       },
+       false,
+       {"--transport shm", "--discovery multicast"}},
+      {"agent hosts and continue",
+       [](RunOptions& o, Scenario&, Inventory&) {
+         o.mode = "realtime";
+         o.agents_per_process = 5;
+         o.on_agent_loss = "continue";
+       },
+       false,
+       {"--agents-per-process 5", "--on-agent-loss continue"}},
+      {"inventory hosts and secure",
+       [](RunOptions& o, Scenario&, Inventory& inv) {
+         o.secure_dir = "/keys";
+         inv.hosts = {{"h", "127.0.0.1", "local", "", "", "", "", {}, ""}};
+         inv.hosts[0].agents_per_process = 3;
+       },
+       true,
+       {"the inventory's agents_per_process", "--secure"}},
+      {"mute out of range",
+       [](RunOptions& o, Scenario&, Inventory&) {
+         o.mode = "realtime";
+         o.mute_estimate = "9:0.1:0.2";
+       },
+       false,
+       {"--mute-estimate 9:0.1:0.2", "N = 5", "out of range"}},
+      {"secure and ros2 naming",
+       [](RunOptions& o, Scenario&, Inventory&) {
+         o.secure_dir = "/keys";
+         o.naming = "ros2";
+       },
+       false,
+       {"--secure", "--naming ros2"}},
+      {"continue in the plane",
+       [](RunOptions& o, Scenario& s, Inventory&) {
+         o.mode = "realtime";
+         o.on_agent_loss = "continue";
+         s.extra_axes.resize(1);
+       },
+       false,
+       {"--on-agent-loss continue", "dimension 2"}},
+  };
+  for (const Case& c : cases) {
+    RunOptions o;
+    Scenario s = PaperExample();
+    Inventory inv;
+    c.set(o, s, inv);
+    const auto e = RunConflicts(o, o, s, c.with_inventory ? &inv : nullptr);
+    ASSERT_EQ(e.size(), 1u) << c.name << ": " << (e.empty() ? "none" : e[0] + (e.size() > 1 ? " | " + e[1] : ""));
+    for (const char* word : c.named) EXPECT_NE(e[0].find(word), std::string::npos) << c.name << ": " << e[0];
+  }
+}
+
+TEST(RunConflicts, EveryConflictComesInOnePass) {
+  RunOptions o;
+  o.control_lead_flag = "1";
+  o.mute_estimate = "1:0:1";
+  o.transport = "shm";
+  o.network = "loss=0.01";
+  Scenario s = PaperExample();
+  EXPECT_EQ(RunConflicts(o, o, s, nullptr).size(), 3u);  // lead and mute in lock-step, shm under the model
+  RunOptions fine;
+  EXPECT_TRUE(RunConflicts(fine, fine, s, nullptr).empty());
+}
+
+}  // namespace
+}  // namespace ftc
