@@ -52,12 +52,11 @@ def validate_summary(summary, path="summary.json"):
     global _validator
     if _validator is None:
         import jsonschema
-        with open(SCHEMA)
-as f : schema = json.load(f) _validator = jsonschema.Draft202012Validator(schema)
-#The schema is oneOf(placeholder, result) : report the errors of the branch the file meant.
-                                              branch = "placeholder" if set (summary) <= {
-  "mode", "partial", "partial_reason", "periods_recorded"
-} else "result"
+        with open(SCHEMA) as f:
+            schema = json.load(f)
+        _validator = jsonschema.Draft202012Validator(schema)
+    # The schema is oneOf(placeholder, result): report the errors of the branch the file meant.
+    branch = "placeholder" if set(summary) <= {"mode", "partial", "partial_reason", "periods_recorded"} else "result"
     one = {k: v for k, v in _validator.schema.items() if k != "oneOf"}
     one["$ref"] = "#/$defs/" + branch
     errors = sorted(_validator.evolve(schema=one).iter_errors(summary), key=lambda e: list(e.absolute_path))
@@ -69,28 +68,37 @@ as f : schema = json.load(f) _validator = jsonschema.Draft202012Validator(schema
 
 def load_json(path):
     """Reads a JSON file; every summary.json read by a test is checked against the schema."""
-    with open(path)
-as f : data = json.load(f) if os.path.basename(path) == "summary.json" : validate_summary(data, path) return data
+    with open(path) as f:
+        data = json.load(f)
+    if os.path.basename(path) == "summary.json":
+        validate_summary(data, path)
+    return data
 
-                                                                             def
-                                                                             read_file(path)
-    : with open(path)
-as f : return f.read()
 
-           def
-           wait_for(pred, timeout, what)
-    : end = time.time() + timeout while time.time() < end : v = pred() if v
-    : return v time.sleep(0.05) raise AssertionError("timed out after %.0f s waiting for %s" % (timeout, what))
+def read_file(path):
+    with open(path) as f:
+        return f.read()
 
-          def
-          run_json(run_dir)
-    : path = os.path.join(run_dir, "run.json") return load_json(path) if os.path.exists(path) else None
 
-                 def
-                 alive(pid)
-    : ""
-      "True if pid exists and is not a zombie."
-      "" try : with open("/proc/%d/stat" % pid) as f:
+def wait_for(pred, timeout, what):
+    end = time.time() + timeout
+    while time.time() < end:
+        v = pred()
+        if v:
+            return v
+        time.sleep(0.05)
+    raise AssertionError("timed out after %.0f s waiting for %s" % (timeout, what))
+
+
+def run_json(run_dir):
+    path = os.path.join(run_dir, "run.json")
+    return load_json(path) if os.path.exists(path) else None
+
+
+def alive(pid):
+    """True if pid exists and is not a zombie."""
+    try:
+        with open("/proc/%d/stat" % pid) as f:
             return f.read().split(")")[-1].split()[0] != "Z"
     except FileNotFoundError:
         return False
@@ -98,7 +106,7 @@ as f : return f.read()
 
 def shm_entries():
     try:
-    return set(os.listdir("/dev/shm"))
+        return set(os.listdir("/dev/shm"))
     except FileNotFoundError:
         return set()
 

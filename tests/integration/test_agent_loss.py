@@ -11,19 +11,19 @@ import unittest
 
 from ftc_it import FTC, FtcRun, alive, main, read_file, recorded_periods, run, shm_entries, wait_for
 
-# 500 Hz for 4 s : two cores carry seven processes at this rate without overruns.The loss comes
-#at t = 1 s, before the paper's example has settled (tracking bound 2.41 s), so the others must
-#converge after it, not merely stay converged.
+# 500 Hz for 4 s: two cores carry seven processes at this rate without overruns. The loss comes
+# at t = 1 s, before the paper's example has settled (tracking bound 2.41 s), so the others must
+# converge after it, not merely stay converged.
 RATE = 500
 LOSE_AT = 500  # periods: t = 1 s
 ARGS = ["--mode", "realtime", "--rate", str(RATE), "--duration", "4", "--tolerance", "1e-2",
         "--on-agent-loss", "continue"]
-#The settling tolerance : 1e-2, as issue 13's real - time targets; at 500 Hz the sampled
-#controller's steady chattering of |v - v0| is a few 1e-3 (docs/sampled-data.md), above the
-#default 1e-3. From t = 3 s the four that remain measured max(| x - x0 |, | v - v0 |) 0.0049 - 0.0057
-#in three runs; the check allows 2e-2 for a loaded machine(one run under a parallel build
-#reached 0.0101).A follower cut off from the leader, or fed a wrong estimate, is off by
-#tenths within a second.
+# The settling tolerance: 1e-2, as issue 13's real-time targets; at 500 Hz the sampled
+# controller's steady chattering of |v - v0| is a few 1e-3 (docs/sampled-data.md), above the
+# default 1e-3. From t = 3 s the four that remain measured max(|x - x0|, |v - v0|) 0.0049-0.0057
+# in three runs; the check allows 2e-2 for a loaded machine (one run under a parallel build
+# reached 0.0101). A follower cut off from the leader, or fed a wrong estimate, is off by
+# tenths within a second.
 TOL = 2e-2
 
 
@@ -53,8 +53,8 @@ class AgentLoss(unittest.TestCase):
         return r, pids, rc
 
     def check_others_converged(self, r, lost):
-#From trajectory.csv, not from ftc's metrics: the others track the leader at the end,
-#and the lost follower has no data after it was lost.
+        # From trajectory.csv, not from ftc's metrics: the others track the leader at the end,
+        # and the lost follower has no data after it was lost.
         table = rows(r.out)
         last = table[-1]
         self.assertAlmostEqual(float(last["t"]), 4.0)
@@ -70,8 +70,8 @@ class AgentLoss(unittest.TestCase):
         s = r.summary()
         self.assertFalse(s["partial"], s.get("partial_reason"))
         self.assertEqual([l["name"] for l in s["lost"]], ["follower-%d" % lost])
-#The last period it reported : status comes every 250 ms(125 periods at 500 Hz), and
-#its record holds at least that much.
+        # The last period it reported: status comes every 250 ms (125 periods at 500 Hz), and
+        # its record holds at least that much.
         self.assertGreaterEqual(s["lost"][0]["last_period"], LOSE_AT - 0.3 * RATE)
         self.assertLessEqual(s["lost"][0]["last_period"],
                              recorded_periods(os.path.join(r.out, "records", "follower-%d.bin" % lost)))
@@ -88,7 +88,7 @@ class AgentLoss(unittest.TestCase):
         self.assertEqual(rc, 0, r.stderr)
         self.check_others_converged(r, 4)
         self.assertIn("killed by signal 9", r.summary()["lost"][0]["reason"])
-#ftc collect rebuilds the same from the records and run.json's list of the lost.
+        # ftc collect rebuilds the same from the records and run.json's list of the lost.
         before = read_file(os.path.join(r.out, "trajectory.csv"))
         c = run([FTC, "collect", r.out])
         self.assertEqual(c.returncode, 0, c.stderr)

@@ -12,8 +12,8 @@ class Cli(unittest.TestCase):
     def test_help(self):
         r = run([FTC, "--help"])
         self.assertEqual(r.returncode, 0)
-#Each subcommand is listed on a line of its own("  run   run the scenario ...") : a bare
-#substring test would pass on another command's description.
+        # Each subcommand is listed on a line of its own ("  run   run the scenario ..."): a bare
+        # substring test would pass on another command's description.
         listed = re.findall(r"^\s+([a-z]+)\s{2,}\S", r.stdout, re.M)
         for sub in ("simulate", "design", "validate", "scenario", "report", "run"):
             self.assertIn(sub, listed, r.stdout)
@@ -22,9 +22,9 @@ class Cli(unittest.TestCase):
     def test_version_names_the_commit(self):
         r = run([FTC, "--version"])
         self.assertEqual(r.returncode, 0, r.stderr)
-#It names a commit of the checkout ftc was built from(this test runs in that
-#checkout) : git itself must know it.(Not necessarily HEAD : a build older than the
-#last commit names the commit it was built from.)
+        # It names a commit of the checkout ftc was built from (this test runs in that
+        # checkout): git itself must know it. (Not necessarily HEAD: a build older than the
+        # last commit names the commit it was built from.)
         m = re.match(r"^ftc \d+\.\d+\.\d+ \(git ([0-9a-f]{12})(-dirty)?\)$", r.stdout.strip())
         self.assertIsNotNone(m, r.stdout)
         known = subprocess.run(["git", "-C", os.path.dirname(__file__), "cat-file", "-e", m.group(1) + "^{commit}"],
@@ -59,8 +59,8 @@ class Cli(unittest.TestCase):
         self.assertIn("simulation.dt: must be a finite number", r.stderr)
 
     def test_bad_scenario_files_fail_fast_naming_key_and_line(self):
-#Each case of a bad scenario gets exit 2 within 5 s from validate and simulate alike,
-#with a message naming what is wrong and where.
+        # Each case of a bad scenario gets exit 2 within 5 s from validate and simulate alike,
+        # with a message naming what is wrong and where.
         d = tmpdir("badscen")
         empty = os.path.join(d, "empty.yaml")
         open(empty, "w").close()
@@ -99,7 +99,7 @@ class Cli(unittest.TestCase):
                     self.assertIn(text, r.stderr, (cmd, path))
 
     def test_an_unreachable_ssh_host_fails_with_ssh_s_own_reason(self):
-#Port 1 on loopback : nothing listens, so ssh fails at once; its words reach the user.
+        # Port 1 on loopback: nothing listens, so ssh fails at once; its words reach the user.
         d = tmpdir("ssh")
         inv = os.path.join(d, "inv.yaml")
         with open(inv, "w") as f:
@@ -130,13 +130,13 @@ class Cli(unittest.TestCase):
         self.assertIn("--dt", r.stderr)
 
     def test_bad_run_flags_say_what_is_wrong(self):
-#Rejected before any process starts, naming the flag and the problem in words.
+        # Rejected before any process starts, naming the flag and the problem in words.
         for flag, value, expect in [("--stale-after", "-1", "--stale-after: must be a finite number of seconds > 0, got -1"),
                                     ("--stale-after", "abc", "--stale-after: 'abc' is not a number of seconds"),
                                     ("--stall-timeout", "inf", "--stall-timeout: must be a finite number of seconds > 0"),
                                     ("--discovery-timeout", "0", "--discovery-timeout: must be a finite number of seconds > 0"),
                                     ("--heartbeat-period", "-0.1", "--heartbeat-period: must be a finite number of seconds > 0"),
-#the flag named once, every fault of the model in one line
+                                    # the flag named once, every fault of the model in one line
                                     ("--network", "loss=2,delay=x", "--network: loss: 2 loses every datagram; it must be "
                                      "below 1 (100%); delay: expected a duration")]:
             r = run([FTC, "run", flag, value, "--out", tmpdir("badflag")])
@@ -159,7 +159,7 @@ class Cli(unittest.TestCase):
             self.assertIn(expect, r.stderr, args)
 
     def test_mute_estimate_is_checked_before_anything_starts(self):
-#Each refused with the reason, exit 2, and no process started(no records written).
+        # Each refused with the reason, exit 2, and no process started (no records written).
         for args, expect in [
                 (["--mode", "realtime", "--mute-estimate", "2:1.5:1.0"],
                  "'2:1.5:1.0': FROM must be >= 0 and below TO (I:FROM:TO, seconds)"),
@@ -175,12 +175,13 @@ class Cli(unittest.TestCase):
             self.assertFalse(os.path.exists(os.path.join(out, "records", "leader.bin")), args)
 
     def test_heartbeat_period_reaches_every_agent(self):
-#Every agent is started with the flag, and takes it : one that refused it would exit at
-#once and the run would not complete.
+        # Every agent is started with the flag, and takes it: one that refused it would exit at
+        # once and the run would not complete.
         r = FtcRun(["--duration", "0.02", "--heartbeat-period", "0.02"])
         try:
-            for
-              name, pid in r.pids().items() : try : with open("/proc/%d/cmdline" % pid, "rb") as f:
+            for name, pid in r.pids().items():
+                try:
+                    with open("/proc/%d/cmdline" % pid, "rb") as f:
                         argv = f.read().split(b"\0")
                 except FileNotFoundError:
                     argv = [b""]

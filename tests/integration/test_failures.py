@@ -28,16 +28,16 @@ class Failures(unittest.TestCase):
             self.assertIn(text, r.stderr)
         rows = read_file(os.path.join(r.out, "trajectory.csv")).splitlines()
         self.assertGreater(len(rows), 1, "the periods recorded before the failure are kept")
-#What the summary counts is what the record files hold, read here from their headers
-#(independently of ftc's merge): in lock-step a period is merged when the leader and
-#every follower recorded it, so the count is the smallest of theirs.
+        # What the summary counts is what the record files hold, read here from their headers
+        # (independently of ftc's merge): in lock-step a period is merged when the leader and
+        # every follower recorded it, so the count is the smallest of theirs.
         n = len(s["processes"]) - 2
         files = ["leader.bin"] + ["follower-%d.bin" % i for i in range(1, n + 1)]
         in_records = min(recorded_periods(os.path.join(r.out, "records", f)) for f in files)
         self.assertEqual(s["periods_recorded"], in_records)
         self.assertLess(s["periods_recorded"], s["periods_expected"])
-#... and trajectory.csv has a row for every 100th of them(sample_period 1e-3 s over the
-#paper's period 1e-5 s), from period 0 on.
+        # ... and trajectory.csv has a row for every 100th of them (sample_period 1e-3 s over the
+        # paper's period 1e-5 s), from period 0 on.
         self.assertEqual(len(rows) - 1, (in_records - 1) // 100 + 1)
         return s
 
@@ -52,9 +52,9 @@ class Failures(unittest.TestCase):
         assert_all_gone(self, pids)
 
     def test_the_next_run_removes_what_a_killed_run_left_in_shared_memory(self):
-#SIGKILL of the orchestrator and of every agent : nobody deletes a participant, so their
-#shared - memory segments and ports stay in / dev / shm.The next ftc run finds them dead
-#(no process holds their locks or maps them) and removes them before it starts.
+        # SIGKILL of the orchestrator and of every agent: nobody deletes a participant, so their
+        # shared-memory segments and ports stay in /dev/shm. The next ftc run finds them dead
+        # (no process holds their locks or maps them) and removes them before it starts.
         r = FtcRun(LONG)
         pids = r.pids()
         r.wait_running(200)

@@ -37,8 +37,10 @@ class FullDisk(unittest.TestCase):
         path = os.path.join(self.mnt, "filler")
         fd = os.open(path, os.O_WRONLY | os.O_CREAT, 0o600)
         try:
-            for
-              size in(1 << 20, 4096, 1) : while True : try : os.write(fd, b"\0" * size)
+            for size in (1 << 20, 4096, 1):
+                while True:
+                    try:
+                        os.write(fd, b"\0" * size)
                     except OSError as e:
                         self.assertEqual(e.errno, errno.ENOSPC)
                         break
@@ -52,10 +54,10 @@ class FullDisk(unittest.TestCase):
         self.fill()
         r = run([FTC, "simulate", "--duration", "0.5", "--out", out])
         self.assertNotEqual(r.returncode, 0)
-#The first write that fails is named, with the reason(here the placeholder summary,
-#written before the simulation starts).
+        # The first write that fails is named, with the reason (here the placeholder summary,
+        # written before the simulation starts).
         self.assertRegex(r.stderr, r"cannot write %s/summary\.json\.tmp: No space left on device" % out)
-#No summary that claims a result.
+        # No summary that claims a result.
         path = os.path.join(out, "summary.json")
         self.assertTrue(not os.path.exists(path) or load_json(path)["partial"])
         self.assertFalse(os.path.exists(path + ".tmp"))
@@ -71,10 +73,10 @@ class FullDisk(unittest.TestCase):
         self.assertIn("ftc collect " + r.out, r.stderr)
         for f in ["leader.bin"] + ["follower-%d.bin" % i for i in range(1, 6)]:
             self.assertEqual(recorded_periods(os.path.join(r.out, "records", f)), 30001, f)
-#Nothing cut short under a result's name: the rows written are kept as .partial, and the
-#summary(written over the placeholder's own blocks) says what happened and what to do.
+        # Nothing cut short under a result's name: the rows written are kept as .partial (here
+        # none: the disk was full before the first line), and the summary, written over the
+        # placeholder's own blocks, says what happened and what to do.
         self.assertFalse(os.path.exists(os.path.join(r.out, "trajectory.csv")))
-#The disk was full before its first line : kept, empty, under a name that says so.
         self.assertTrue(os.path.exists(os.path.join(r.out, "trajectory.csv.partial")))
         partial = load_json(os.path.join(r.out, "summary.json"))
         self.assertTrue(partial["partial"])
@@ -93,9 +95,9 @@ class FullDisk(unittest.TestCase):
         self.assertFalse(os.path.exists(os.path.join(r.out, "trajectory.csv.partial")))
 
     def test_records_that_cannot_be_reserved_are_named_and_leave_no_empty_file(self):
-#Room for the run directory 's small files, not for a follower' s records(30001 periods:
-#about 1.2 MB each) : the process that cannot reserve its record says why, the summary
-#carries it, and no 0 - byte record is left behind.
+        # Room for the run directory's small files, not for a follower's records (30001 periods:
+        # about 1.2 MB each): the process that cannot reserve its record says why, the summary
+        # carries it, and no 0-byte record is left behind.
         out = os.path.join(self.mnt, "run")
         filler = self.fill()
         os.truncate(filler, os.path.getsize(filler) - 256 * 1024)  # 256 KiB free
