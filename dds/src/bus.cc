@@ -453,6 +453,8 @@ fdds::Topic* Bus::GetTopic(const std::string& ftc_name, const std::string& ftc_t
 }
 
 namespace {
+constexpr int kStatusDepth = 8;  ///< status samples kept per agent (ApplyCommon, Qos::kStatus)
+
 template <typename Q>
 void ApplyCommon(Q& q, Qos qos, int instances) {
   q.data_sharing().off();  // UDP only: no /dev/shm segments left behind by a killed process
@@ -482,11 +484,15 @@ void ApplyCommon(Q& q, Qos qos, int instances) {
       q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
       q.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
       q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-      q.history().depth = 1;
+      // 8 per agent, not 1: every writer of an agent's key shares that key's history, so with
+      // depth 1 a forged status (dropped by the orchestrator's gate only once taken) could
+      // replace the agent's own READY before it was taken. Agents also repeat READY every
+      // second until START (node.h WaitStart).
+      q.history().depth = kStatusDepth;
       // Keyed by agent: the default limit of 10 instances would silently stall N > 9.
       q.resource_limits().max_instances = instances;
-      q.resource_limits().max_samples_per_instance = 1;
-      q.resource_limits().max_samples = instances;
+      q.resource_limits().max_samples_per_instance = kStatusDepth;
+      q.resource_limits().max_samples = instances * kStatusDepth;
       break;
   }
 }

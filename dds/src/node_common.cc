@@ -323,8 +323,16 @@ bool NodeRuntime::ApplyWriterTable(const std::string& text) {
 }
 
 bool NodeRuntime::WaitStart(std::int64_t* t0_ns) {
+  // READY again every second until START: one READY lost (a peer's history overwritten, a
+  // restarted orchestrator reader) would otherwise leave the run waiting for it forever.
+  const std::string ready_message = "ready; waiting for START";
+  auto last_ready = std::chrono::steady_clock::now();
   for (;;) {
     if (g_stop_requested.load()) return false;
+    if (std::chrono::steady_clock::now() - last_ready > std::chrono::seconds(1)) {
+      Report(AgentState::kReady, -1, ready_message);
+      last_ready = std::chrono::steady_clock::now();
+    }
     bool started = false;
     std::string table;
     // The predicate only looks (bus.h's contract); the commands are taken under the lock after.
