@@ -18,6 +18,9 @@ phase "install-deps" scripts/install-deps.sh
 phase "format check" scripts/check-format.sh
 BUILD_DIR=build phase "build" scripts/build.sh
 BUILD_DIR=build phase "clang-tidy" scripts/tidy.sh
+# In CI (CI=true, as .ci/run has it) a skipped integration test fails its file
+# (tests/integration/ftc_it.py main): CI runs as root with every package, so nothing may skip.
+if [ "${CI:-}" = "true" ]; then export FTC_FAIL_ON_SKIP=${FTC_FAIL_ON_SKIP:-1}; fi
 phase "ctest" bash -c 'cd build && ctest --output-on-failure --timeout 600 -j1'
 if [ "${FTC_SKIP_SANITIZERS:-0}" != "1" ]; then
   # The unit-labelled test binaries only: the rest (mains, benches, DDS tests) is not run here.

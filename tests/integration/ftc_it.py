@@ -3,6 +3,7 @@ import atexit
 import csv
 import json
 import os
+import sys
 import shutil
 import signal
 import struct
@@ -212,4 +213,11 @@ def assert_all_gone(test, pids):
 
 
 def main():
-    unittest.main(verbosity=2)
+    """unittest.main, except that under FTC_FAIL_ON_SKIP=1 (CI sets it) a skipped test fails the
+    file: a missing tool or privilege must not drop tests unseen."""
+    result = unittest.main(verbosity=2, exit=False).result
+    if os.environ.get("FTC_FAIL_ON_SKIP") == "1" and result.skipped:
+        for test, why in result.skipped:
+            print("FAIL (FTC_FAIL_ON_SKIP=1): %s was skipped: %s" % (test.id(), why), file=sys.stderr)
+        sys.exit(1)
+    sys.exit(0 if result.wasSuccessful() else 1)

@@ -6,7 +6,7 @@ import shutil
 import subprocess
 import unittest
 
-from ftc_it import load_json, run, tmpdir
+from ftc_it import load_json, main, run, tmpdir
 
 BUILD = os.environ.get("FTC_BUILD", os.path.join(os.path.dirname(__file__), "..", "..", "build"))
 SOURCE = os.environ.get("FTC_SOURCE", os.path.join(os.path.dirname(__file__), "..", ".."))
@@ -82,4 +82,4 @@ class Install(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    unittest.main()
+    main()

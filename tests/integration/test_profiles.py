@@ -15,7 +15,7 @@ import subprocess
 import time
 import unittest
 
-from ftc_it import FTC, run, shm_entries, tmpdir
+from ftc_it import FTC, main, run, shm_entries, tmpdir
 
 NS = "ftcprof%d" % (os.getpid() % 100000)
 PROFILES = os.path.join(os.path.dirname(__file__), "..", "..", "deploy", "profiles")
@@ -139,4 +139,4 @@ class Profiles(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    unittest.main()
+    main()

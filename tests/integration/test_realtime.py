@@ -1,6 +1,7 @@
 """`ftc run --mode realtime` on localhost converges and reports sane loop statistics. CI
 machines are noisy: this asserts convergence and sanity, not tight timings (the benchmark
 measures those)."""
+import csv
 import os
 import signal
 import subprocess
@@ -126,23 +127,37 @@ class Realtime(unittest.TestCase):
 
     def test_on_time_samples_give_simulate_exactly(self):
         # Each period uses the samples of that period (a neighbour's estimate of the next period
-        # waits in the queue), so a real-time run whose samples all came in time computes the
-        # sampled-data loop of `ftc simulate`, bit for bit. At 100 Hz every process has ~8 ms of
-        # input window; if a loaded machine still made one sample late, the comparison is
-        # skipped (and says which), not failed: timing is the benchmark's business.
+        # waits in the queue), so the periods of a real-time run before its first late or
+        # missing input compute the sampled-data loop of `ftc simulate`, bit for bit. At 100 Hz
+        # every process has ~8 ms of input window, so a late input is rare; the periods before
+        # the first one (every process's timeline.csv names it) must equal simulate's rows
+        # byte for byte, and at least half the run must be compared (up to 3 runs), so a
+        # loaded machine cannot make this pass without checking anything.
         args = ["--scheme", "implicit", "--dt", "1e-4", "--duration", "0.6"]
-        r = FtcRun(["--mode", "realtime", "--rate", "100"] + args)
-        rc = r.wait(180)
-        self.assertEqual(rc, 0, r.stderr)
-        s = r.summary()
-        late = ["%s %s" % (p["name"], name) for p in s["processes"] if "loop" in p
-                for name, v in p["loop"]["inputs"].items() if v["stale"] or v["missing"]]
-        if late:
-            self.skipTest("late samples on this machine: " + ", ".join(late))
         sim = tmpdir("sim100")
         res = run([FTC, "simulate", "--period", "1e-2", "--out", sim] + args)
         self.assertEqual(res.returncode, 0, res.stderr)
-        self.assertEqual(read_file(os.path.join(sim, "trajectory.csv")), read_file(os.path.join(r.out, "trajectory.csv")))
+        expected = read_file(os.path.join(sim, "trajectory.csv")).splitlines()
+        compared = 0
+        for _ in range(3):
+            r = FtcRun(["--mode", "realtime", "--rate", "100"] + args)
+            self.assertEqual(r.wait(180), 0, r.stderr)
+            first_late = 61  # periods 0..60
+            for name in os.listdir(os.path.join(r.out, "records")):
+                if name.endswith(".timeline.csv"):
+                    with open(os.path.join(r.out, "records", name)) as f:
+                        for row in csv.DictReader(f):
+                            if row["late_inputs"].strip():
+                                first_late = min(first_late, int(row["k"]))
+            got = read_file(os.path.join(r.out, "trajectory.csv")).splitlines()
+            self.assertEqual(got[0], expected[0])
+            rows = [i for i in range(1, len(expected)) if float(expected[i].split(",")[0]) < first_late * 1e-2 - 1e-9]
+            for i in rows:
+                self.assertEqual(got[i], expected[i], "row %d (before the first late input, period %d)" % (i, first_late))
+            compared = max(compared, len(rows))
+            if first_late * 2 >= 61:
+                break
+        self.assertGreaterEqual(compared, 30, "every run had a late input in its first half: nothing to compare")
 
     def test_too_old_samples_are_missing_not_late(self):
         # With --stale-after 1 us every sample is older than the limit when a loop looks at it:
