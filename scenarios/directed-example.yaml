@@ -48,6 +48,10 @@ controller:                     # Theorem thm:predefined_time_cont_auto
   # zeta: u0max + delta_i unless given
 
 non_autonomous:                 # Theorem thm:non_aut_protocol, exponential Phi
+  # The paper's T_alpha, T_beta: their windows cover less tau-time than the deadlines, so the
+  # observer bounds of Theorem 5 are not guaranteed (`ftc design`; docs/paper-notes.md,
+  # "Theorem 5, corrected"). `design: corrected` (the default) picks ones that do.
+  design: paper
   alpha_hat: [220.0, 90.0, 1.8]
   T: [0.016, 0.055, 1.5]        # T_alpha, T_beta, T_gamma
   t0: 0.0

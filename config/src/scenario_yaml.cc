@@ -1,5 +1,7 @@
 #include "ftc/scenario_yaml.h"
 
+#include "ftc/time_varying_gain.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -279,6 +281,52 @@ void ReadTriple(Reader& r, const YAML::Node& n, const std::string& path, double 
   for (std::size_t i = 0; i < 3; ++i) r.Number(n[i], path + "[" + std::to_string(i + 1) + "]", &out[i]);
 }
 
+/// non_autonomous: with `design: corrected` (the default) T_alpha and T_beta must let each
+/// window cover its deadline in tau-time (TimeVaryingGain::TauCovered() >= T_c; the paper's
+/// 0.016 and 0.055 s do not), and default to the smallest that do; `design: paper` takes T as
+/// given, for reproducing the paper. Reads after `observer` (the deadlines).
+void ReadNonAutonomous(Reader& r, const YAML::Node& na, Scenario& s) {
+  NonAutonomousSpec& spec = s.non_autonomous;
+  spec.design = NonAutonomousDesign::kCorrected;
+  bool given = false;
+  if (na.IsDefined() && r.Map(na, "non_autonomous", {"design", "alpha_hat", "T", "Tc3", "t0"})) {
+    if (const YAML::Node d = na["design"]; d.IsDefined()) {
+      std::string text;
+      if (r.String(d, "non_autonomous.design", &text)) {
+        if (text == "paper") {
+          spec.design = NonAutonomousDesign::kPaper;
+        } else if (text != "corrected") {
+          r.Error("non_autonomous.design", d, "must be corrected or paper, got '" + text + "'");
+        }
+      }
+    }
+    ReadTriple(r, na["alpha_hat"], "non_autonomous.alpha_hat", spec.alpha_hat);
+    given = na["T"].IsDefined();
+    ReadTriple(r, na["T"], "non_autonomous.T", spec.horizon);
+    r.OptNumber(na, "non_autonomous", "Tc3", &spec.tc3);
+    r.OptNumber(na, "non_autonomous", "t0", &spec.t0);
+  }
+  if (spec.design == NonAutonomousDesign::kPaper) return;
+  const double deadline[2] = {s.observer.deadline_velocity, s.observer.deadline_position};
+  const char* name[2] = {"T_alpha", "T_beta"};
+  for (int i = 0; i < 2; ++i) {
+    if (!(spec.alpha_hat[i] > 0.0) || !(deadline[i] > 0.0)) continue;  // reported by the validator
+    const double smallest = SmallestCoveringHorizon(spec.alpha_hat[i], deadline[i]);
+    if (!given) {
+      spec.horizon[i] = smallest;
+    } else if (spec.horizon[i] < smallest * (1.0 - 1e-12)) {
+      char why[300];
+      std::snprintf(why, sizeof why,
+                    "%s = %g s is too short for design: corrected: its window covers %.6g s of tau-time, less than "
+                    "the deadline %g s; give at least %.6g s, or design: paper to reproduce the paper",
+                    name[i], spec.horizon[i],
+                    TimeVaryingGain{spec.alpha_hat[i], spec.horizon[i], deadline[i], 0.0}.TauCovered(), deadline[i],
+                    smallest);
+      r.Error("non_autonomous.T", na["T"], why);
+    }
+  }
+}
+
 /// One axis's entry of a per-axis key (dimension: d, docs/dimensions.md): where d = 1 the value
 /// itself; where d > 1 entry a+1 of a list of d values, or, for a bound (`for_all`), one value
 /// that serves every axis. A wrong shape is reported once, at axis 0. `*where` gets the path of
@@ -475,14 +523,7 @@ Scenario ParseRoot(Reader& r, const YAML::Node& root) {
       r.OptNumber(c, "controller", "start", &s.controller.start);
     }
   }
-  if (const YAML::Node na = root["non_autonomous"]; na.IsDefined()) {
-    if (r.Map(na, "non_autonomous", {"alpha_hat", "T", "Tc3", "t0"})) {
-      ReadTriple(r, na["alpha_hat"], "non_autonomous.alpha_hat", s.non_autonomous.alpha_hat);
-      ReadTriple(r, na["T"], "non_autonomous.T", s.non_autonomous.horizon);
-      r.OptNumber(na, "non_autonomous", "Tc3", &s.non_autonomous.tc3);
-      r.OptNumber(na, "non_autonomous", "t0", &s.non_autonomous.t0);
-    }
-  }
+  ReadNonAutonomous(r, root["non_autonomous"], s);
   if (const YAML::Node sim = root["simulation"]; sim.IsDefined()) {
     if (r.Map(sim, "simulation",
               {"dt", "period", "duration", "tolerance", "tolerances", "sample_period", "steady_from", "scheme"})) {
@@ -731,6 +772,7 @@ std::string ScenarioToYaml(const Scenario& s) {
   e << YAML::EndMap;
   const NonAutonomousSpec& na = s.non_autonomous;
   e << YAML::Key << "non_autonomous" << YAML::Value << YAML::BeginMap;
+  KV(e, "design", na.design == NonAutonomousDesign::kPaper ? "paper" : "corrected");
   e << YAML::Key << "alpha_hat" << YAML::Value << YAML::Flow << YAML::BeginSeq << na.alpha_hat[0] << na.alpha_hat[1]
     << na.alpha_hat[2] << YAML::EndSeq;
   e << YAML::Key << "T" << YAML::Value << YAML::Flow << YAML::BeginSeq << na.horizon[0] << na.horizon[1]

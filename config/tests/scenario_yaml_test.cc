@@ -119,6 +119,29 @@ TEST(ScenarioYaml, NameMustBeAPlainFileName) {
   EXPECT_EQ(ErrorsOf("name: my-run_2.v1\n"), "");
 }
 
+// non_autonomous.design (docs/paper-notes.md, "Theorem 5, corrected"): corrected by default,
+// its T_alpha and T_beta the smallest whose windows cover the deadlines in tau-time; a given T
+// that does not is an error naming the minimum; paper takes the paper's values.
+TEST(ScenarioYaml, NonAutonomousDesignIsCorrectedByDefault) {
+  const Scenario c = ParseScenario("protocol: non-autonomous\n", "t.yaml");
+  EXPECT_EQ(c.non_autonomous.design, NonAutonomousDesign::kCorrected);
+  EXPECT_NEAR(c.non_autonomous.horizon[0], 0.1031507, 1e-6);
+  EXPECT_NEAR(c.non_autonomous.horizon[1], 0.9077016, 1e-6);
+  EXPECT_EQ(c.non_autonomous.horizon[2], 1.5);
+  const Scenario p = ParseScenario("non_autonomous:\n  design: paper\n  T: [0.016, 0.055, 1.5]\n", "t.yaml");
+  EXPECT_EQ(p.non_autonomous.design, NonAutonomousDesign::kPaper);
+  EXPECT_EQ(p.non_autonomous.horizon[0], 0.016);
+  const std::string e = ErrorsOf("non_autonomous:\n  T: [0.016, 0.055, 1.5]\n");
+  EXPECT_NE(e.find("non_autonomous.T: T_alpha = 0.016 s is too short for design: corrected"), std::string::npos) << e;
+  EXPECT_NE(e.find("give at least 0.103151 s, or design: paper"), std::string::npos) << e;
+  EXPECT_NE(e.find("T_beta = 0.055 s"), std::string::npos) << e;
+  EXPECT_NE(ErrorsOf("non_autonomous:\n  design: optimal\n").find("must be corrected or paper, got 'optimal'"),
+            std::string::npos);
+  const Scenario back = ParseScenario(ScenarioToYaml(c), "roundtrip");
+  EXPECT_EQ(back.non_autonomous.design, NonAutonomousDesign::kCorrected);
+  EXPECT_EQ(back.non_autonomous.horizon[0], c.non_autonomous.horizon[0]);
+}
+
 TEST(ScenarioYaml, NaNAndInfinityAreRejected) {
   EXPECT_NE(ErrorsOf("leader:\n  x: .nan\n").find("leader.x: must be a finite number, got '.nan' (line 2)"),
             std::string::npos);

@@ -165,6 +165,14 @@ Design ComputeDesign(const Scenario& s, const GraphModel& g) {
     d.bound = d.bound_paper;
     d.bound.tracking = t_start + eta3 * (c.that_c2 + root2 * c.that_c1);
     add("T_c3 > 0", "Theorem 5", tc3, 0.0, tc3 > 0.0);
+    // The step Theorem 5's proof leaves out: in tau = integral of rho_1 dt the observer is
+    // Theorem 3's, which settles by tau = T_c1; the window [t0, t0 + eta_1 T_c1) maps onto
+    // tau < TauCovered(), so t0 + eta_1 T_c1 bounds the settling only if TauCovered() >= T_c1
+    // (and likewise rho_2, T_c2). docs/paper-notes.md, "Theorem 5, corrected".
+    add("rho_1 window covers T_c1 in tau-time", "Theorem 5 (corrected)", d.schedule.g1.TauCovered(),
+        o.deadline_velocity, d.schedule.g1.TauCovered() >= o.deadline_velocity * (1.0 - 1e-9));
+    add("rho_2 window covers T_c2 in tau-time", "Theorem 5 (corrected)", d.schedule.g2.TauCovered(),
+        o.deadline_position, d.schedule.g2.TauCovered() >= o.deadline_position * (1.0 - 1e-9));
   }
   if (!s.graph.schedule.empty()) SwitchedBounds(s, &d);
   return d;

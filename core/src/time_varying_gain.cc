@@ -27,7 +27,21 @@ double TimeVaryingGain::Derivative(double t) const {
 
 double TimeVaryingGain::MaxValue() const {
   const double eta = Eta();
-  return eta / (alpha_hat * Tc * (1.0 - eta * eta));  // the limit as t -> t0 + eta Tc
+  // The limit as t -> t0 + eta Tc; 1 - eta^2 = e^{-aT} (2 - e^{-aT}) without cancellation (a
+  // window that covers its deadline in tau-time has eta within 1e-30 of 1: 1 - eta * eta is 0).
+  const double x = std::exp(-alpha_hat * T);
+  return eta / (alpha_hat * Tc * x * (2.0 - x));
+}
+
+double TimeVaryingGain::TauCovered() const {
+  // 1 - eta^2 = e^{-aT} (2 - e^{-aT}): tau = T - ln(2 - e^{-aT}) / a, no cancellation.
+  return T - std::log(2.0 - std::exp(-alpha_hat * T)) / alpha_hat;
+}
+
+double SmallestCoveringHorizon(double alpha_hat, double tc) {
+  // 1 - eta^2 = e^{-a tc}, eta = sqrt(1 - x): 1 - eta = x / (1 + sqrt(1 - x)) without cancellation.
+  const double x = std::exp(-alpha_hat * tc);
+  return -std::log(x / (1.0 + std::sqrt(1.0 - x))) / alpha_hat;
 }
 
 double TimeVaryingGain::MinValue() const {

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace ftc {
 namespace {
@@ -35,6 +37,33 @@ TEST(TimeVaryingGain, BoundedInsideItsWindowAndOneOutside) {
   // The supremum is approached just before the window closes.
   EXPECT_NEAR(g.Value(g.WindowEnd() - 1e-12), g.MaxValue(), 1e-6 * g.MaxValue());
   EXPECT_TRUE(std::isfinite(g.MaxValue()));
+}
+
+// The tau-time a window covers, integral of kappa_hat dt over [t0, t0 + eta Tc): checked
+// against a midpoint quadrature of Value() (independent of the closed form), and the paper's
+// rho_1 (0.0129 s of tau against its deadline 0.1 s: Theorem 5's missing step).
+TEST(TimeVaryingGain, TauCoveredIsTheIntegralOfTheGainOverItsWindow) {
+  for (const TimeVaryingGain& g : {TimeVaryingGain{220.0, 0.016, 0.1, 0.0}, TimeVaryingGain{90.0, 0.055, 0.9, 0.097},
+                                   TimeVaryingGain{1.8, 1.5, 2.0, 0.0}}) {
+    const int n = 2000000;
+    const double h = (g.WindowEnd() - g.t0) / n;
+    double tau = 0.0;
+    for (int m = 0; m < n; ++m) tau += g.Value(g.t0 + (m + 0.5) * h) * h;
+    EXPECT_NEAR(g.TauCovered(), tau, 1e-6 * tau) << g.alpha_hat;
+    EXPECT_LT(g.TauCovered(), g.T);
+  }
+  EXPECT_NEAR((TimeVaryingGain{220.0, 0.016, 0.1, 0.0}.TauCovered()), 0.012917, 1e-6);
+}
+
+TEST(TimeVaryingGain, SmallestCoveringHorizonCoversExactlyTheDeadline) {
+  for (const auto& [a, tc] : {std::pair{220.0, 0.1}, std::pair{90.0, 0.9}, std::pair{1.8, 2.0}}) {
+    const double t = SmallestCoveringHorizon(a, tc);
+    EXPECT_NEAR((TimeVaryingGain{a, t, tc, 0.0}.TauCovered()), tc, 1e-12 * std::max(1.0, tc)) << a;
+    EXPECT_LT((TimeVaryingGain{a, t * 0.999, tc, 0.0}.TauCovered()), tc) << a;
+    EXPECT_TRUE(std::isfinite((TimeVaryingGain{a, t, tc, 0.0}.MaxValue()))) << a;
+  }
+  // Once alpha_hat Tc is large, T = Tc + ln 2 / alpha_hat: 0.1 + ln 2 / 220 for the paper's rho_1.
+  EXPECT_NEAR(SmallestCoveringHorizon(220.0, 0.1), 0.1 + std::log(2.0) / 220.0, 1e-9);
 }
 
 TEST(TimeVaryingGain, DerivativeMatchesFiniteDifference) {

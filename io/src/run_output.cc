@@ -1,5 +1,7 @@
 #include "ftc/run_output.h"
 
+#include "ftc/time_varying_gain.h"
+
 #include <cerrno>
 #include <cstring>
 
@@ -437,6 +439,25 @@ std::string FormatDesign(const Scenario& s, const Design& d, const GraphModel& g
       << "`ftc verify`.\n";
   } else if (!d.AllConditionsHold()) {
     o << "\nWARNING: some theorem conditions do not hold; the bounds are not guaranteed.\n";
+  }
+  if (d.schedule.time_varying) {
+    const TimeVaryingGain* g[2] = {&d.schedule.g1, &d.schedule.g2};
+    const char* name[2] = {"T_alpha", "T_beta"};
+    for (int i = 0; i < 2; ++i) {
+      if (g[i]->TauCovered() >= g[i]->Tc * (1.0 - 1e-9)) continue;
+      char why[600];
+      std::snprintf(why, sizeof why,
+                    "%s%s = %g s (non_autonomous.design: %s): its window covers %.4g s of tau-time, less than the "
+                    "deadline %g s, so Theorem 5's bound for the %s estimate is not guaranteed; "
+                    "non_autonomous.design: corrected takes %s >= %.6g s (docs/paper-notes.md, \"Theorem 5, "
+                    "corrected\").\n",
+                    i == 0 ? "\nTheorem 5's window condition fails: " : "Theorem 5's window condition fails: ", name[i],
+                    g[i]->T,
+                    s.non_autonomous.design == NonAutonomousDesign::kPaper ? "paper, the paper's value" : "corrected",
+                    g[i]->TauCovered(), g[i]->Tc, i == 0 ? "velocity" : "position", name[i],
+                    SmallestCoveringHorizon(g[i]->alpha_hat, g[i]->Tc));
+      o << why;
+    }
   }
   return o.str();
 }

@@ -4,6 +4,7 @@ count changes nothing; an exceedance gets its own scenario and an explanation; b
 refused naming the flag; a stopped run keeps its finished chunks and resumes to the outputs of
 one run. Short horizons keep it quick: the statistics themselves are checked by
 the core tests (core/tests/verify_test.cc)."""
+import math
 import os
 import shutil
 import signal
@@ -187,6 +188,53 @@ class Verify(unittest.TestCase):
         r = run([FTC, "verify", "--resume", one])
         self.assertEqual(r.returncode, 1)
         self.assertIn("checkpoint.json", r.stderr)
+
+    def test_a_known_exceeding_start_exceeds_with_the_papers_design_and_not_with_the_corrected(self):
+        # tests/data/known-exceeding-start.yaml: a start verify found. The bounds are computed
+        # here from the paper's formulas, independently of ftc: eta = 1 - exp(-alpha_hat T),
+        # bound = t0 + eta_1 T_c1 (velocity) and + eta_2 T_c2 (position); the corrected T is the
+        # smallest whose window covers the deadline in tau-time, -ln(1 - sqrt(1 - e^{-a Tc}))/a,
+        # which makes 1 - eta^2 = e^{-a Tc}.
+        data = os.path.join(os.path.dirname(__file__), "..", "data", "known-exceeding-start.yaml")
+        text = open(data).read()
+        d = tmpdir("corrected")
+
+        def settle(yaml_text, name):
+            path = os.path.join(d, name + ".yaml")
+            with open(path, "w") as f:
+                f.write(yaml_text)
+            out = os.path.join(d, name)
+            # Forward Euler diverges from this start at dt = 1e-5 (as verify reports); the implicit
+            # scheme at dt = 1e-6 is what verify replays it with.
+            r = run([FTC, "simulate", path, "--duration", "1.2", "--scheme", "implicit", "--dt", "1e-6", "--out", out,
+                     "--quiet"])
+            self.assertEqual(r.returncode, 0, r.stderr)
+            return load_json(os.path.join(out, "summary.json"))
+
+        def bounds(t_alpha, t_beta):
+            eta1 = 1.0 - math.exp(-220.0 * t_alpha)
+            eta2 = 1.0 - math.exp(-90.0 * t_beta)
+            return eta1 * 0.1, eta1 * 0.1 + eta2 * 0.9
+
+        paper = settle(text, "paper")
+        v_bound, x_bound = bounds(0.016, 0.055)
+        self.assertAlmostEqual(paper["bound"]["observer_velocity"], v_bound, places=9)
+        self.assertGreater(paper["settling_time"]["observer_velocity"], v_bound)  # the exceedance
+        self.assertGreater(paper["settling_time"]["observer_position"], x_bound)
+        self.assertFalse(paper["conditions_hold"])  # the window condition fails, and says so
+
+        corrected = settle(text.replace("  design: paper\n", "  design: corrected\n")
+                           .replace("  T: [0.016, 0.055, 1.5]\n", ""), "corrected")
+        # 1 - sqrt(1 - x) written as x / (1 + sqrt(1 - x)): e^{-81} is below double's epsilon.
+        smallest = [-math.log(math.exp(-a * tc) / (1.0 + math.sqrt(1.0 - math.exp(-a * tc)))) / a
+                    for a, tc in ((220.0, 0.1), (90.0, 0.9))]
+        v_bound, x_bound = bounds(*smallest)
+        self.assertAlmostEqual(corrected["bound"]["observer_velocity"], v_bound, places=9)
+        self.assertAlmostEqual(corrected["bound"]["observer_position"], x_bound, places=9)
+        self.assertLessEqual(corrected["settling_time"]["observer_velocity"], v_bound)
+        self.assertLessEqual(corrected["settling_time"]["observer_position"], x_bound)
+        self.assertTrue(corrected["bounds_met"]["observer_velocity"])
+        self.assertTrue(corrected["bounds_met"]["observer_position"])
 
     def test_bad_flags_are_refused_naming_the_flag(self):
         out = os.path.join(self.dir, "bad")

@@ -75,11 +75,19 @@ struct ControllerSpec {
   double start = 0.0;                        ///< T'_o: the controller is active from here, s
 };
 
+/// How T_alpha and T_beta are chosen (docs/paper-notes.md, "Theorem 5, corrected"): kPaper
+/// takes them as given (the paper's 0.016 and 0.055 s violate the window condition, and the
+/// observer may settle after t0 + eta_1 T_c1); kCorrected requires each window to cover its
+/// deadline in tau-time (TimeVaryingGain::TauCovered() >= T_c) and defaults them to the
+/// smallest that do. A scenario file that names no design gets kCorrected.
+enum class NonAutonomousDesign { kCorrected, kPaper };
+
 struct NonAutonomousSpec {
-  double alpha_hat[3] = {220.0, 90.0, 1.8};  ///< alpha_hat_1..3, 1/s
-  double horizon[3] = {0.016, 0.055, 1.5};   ///< T_alpha, T_beta, T_gamma
-  std::optional<double> tc3;                 ///< T_c3; default That_c1 + That_c2
-  double t0 = 0.0;                           ///< observer start t0, s
+  NonAutonomousDesign design = NonAutonomousDesign::kPaper;  ///< the YAML default is corrected
+  double alpha_hat[3] = {220.0, 90.0, 1.8};                  ///< alpha_hat_1..3, 1/s
+  double horizon[3] = {0.016, 0.055, 1.5};                   ///< T_alpha, T_beta, T_gamma
+  std::optional<double> tc3;                                 ///< T_c3; default That_c1 + That_c2
+  double t0 = 0.0;                                           ///< observer start t0, s
 };
 
 struct SimulationSpec {

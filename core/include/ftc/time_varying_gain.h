@@ -26,7 +26,12 @@ struct TimeVaryingGain {
   [[nodiscard]] double Value(double t) const;       ///< kappa_hat(t)
   [[nodiscard]] double Derivative(double t) const;  ///< d kappa_hat / dt
   [[nodiscard]] double MaxValue() const;            ///< sup kappa_hat over the window
-  [[nodiscard]] double MinValue() const;            ///< kappa_hat(t0)
+  /// The tau-time the window covers, tau = integral of kappa_hat dt over [t0, t0 + eta Tc):
+  /// (1/alpha_hat) ln(1 / (1 - eta^2)) = T - ln(2 - e^{-alpha_hat T}) / alpha_hat, less than T.
+  /// Theorem 5's observer bound t0 + eta Tc needs it to reach the deadline Tc that the
+  /// autonomous gains are designed for (docs/paper-notes.md, "Theorem 5, corrected").
+  [[nodiscard]] double TauCovered() const;
+  [[nodiscard]] double MinValue() const;  ///< kappa_hat(t0)
 };
 
 /// The gain triple rho(t) = (rho1, rho2, rho3, rho3') a follower needs at time t.
@@ -37,5 +42,10 @@ struct GainSample {
   double rho3 = 1.0;
   double rho3_dot = 0.0;
 };
+
+/// The smallest horizon T (T_alpha, T_beta) whose window covers tau-time `tc` at `alpha_hat`:
+/// TauCovered() = tc, that is T = -ln(1 - sqrt(1 - e^{-alpha_hat tc})) / alpha_hat (about
+/// tc + ln 2 / alpha_hat once alpha_hat tc is large).
+double SmallestCoveringHorizon(double alpha_hat, double tc);
 
 }  // namespace ftc
