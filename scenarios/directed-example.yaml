@@ -23,18 +23,18 @@ followers:                      # Delta_i(t) = sin(40 t + 0.1 i), delta_i = 1
   - {x: 5.0,   v: 0.0, xhat: 9.22,  vhat: 8.39, disturbance: {type: sine, amplitude: 1.0, omega: 40.0, phase: 0.4}, delta: 1.0}
   - {x: 10.0,  v: 0.0, xhat: 5.94,  vhat: -7.87, disturbance: {type: sine, amplitude: 1.0, omega: 40.0, phase: 0.5}, delta: 1.0}
 
-observer:                       # Theorem thm:predefined_time_auto
+observer:                       # Theorem 3
   alpha: 1.0
   beta: 2.0
   p: 1.5
   q: 3.0
   k: 0.5
-  deadline_velocity: 0.1        # T_c1 (velocity), s  -- notes item 2
+  deadline_velocity: 0.1        # T_c1 (velocity), s  -- docs/paper-notes.md item 2
   deadline_position: 0.9        # T_c2 (position), s
-  zeta_x: 0.0                   # notes item 4
+  zeta_x: 0.0                   # docs/paper-notes.md item 4
   # kappa_x, kappa_v, zeta_v: computed from the theorem unless given here
 
-controller:                     # Theorem thm:predefined_time_cont_auto
+controller:                     # Theorem 4
   alpha1: 0.25
   beta1: 4.0
   alpha2: 0.25
@@ -47,7 +47,7 @@ controller:                     # Theorem thm:predefined_time_cont_auto
   start: 0.0                    # T'_o: active from t = 0 on the observer's estimates
   # zeta: u0max + delta_i unless given
 
-non_autonomous:                 # Theorem thm:non_aut_protocol, exponential Phi
+non_autonomous:                 # Theorem 5, exponential Phi
   # The paper's T_alpha, T_beta: their windows cover less tau-time than the deadlines, so the
   # observer bounds of Theorem 5 are not guaranteed (`ftc design`; docs/paper-notes.md,
   # "Theorem 5, corrected"). `design: corrected` (the default) picks ones that do.

@@ -65,7 +65,7 @@ TEST(Design, PrintedGainsViolateTheTheorem) {
   const Condition* prod = Find(d, "kappa_v zeta_v >= u0max");
   ASSERT_NE(prod, nullptr);
   EXPECT_FALSE(prod->holds);
-  EXPECT_NEAR(prod->lhs, 2.157, 5e-4);  // paper-notes item 3
+  EXPECT_NEAR(prod->lhs, 2.157, 5e-4);  // docs/paper-notes.md item 3
   EXPECT_FALSE(Find(d, "kappa_x >= N gamma(rho) / (lambda_min T_c2)")->holds);
 }
 
@@ -91,11 +91,11 @@ TEST(Design, Bounds) {
   EXPECT_DOUBLE_EQ(d.bound.observer_velocity, 0.1);
   EXPECT_DOUBLE_EQ(d.bound.observer_position, 1.0);
   EXPECT_DOUBLE_EQ(d.bound_paper.tracking, 2.0);
-  EXPECT_NEAR(d.bound.tracking, 1.0 + std::sqrt(2.0), 1e-15);  // paper-notes item 5
+  EXPECT_NEAR(d.bound.tracking, 1.0 + std::sqrt(2.0), 1e-15);  // docs/paper-notes.md item 5
   s.protocol = Protocol::kNonAutonomous;
   d = ComputeDesign(s, BuildGraphModel(s.graph));
   EXPECT_NEAR(d.bound_paper.tracking, 1.8656, 5e-5);  // eta_3 T_c3, paper
-  EXPECT_NEAR(d.bound.tracking, 2.252, 5e-4);         // eta_3 (That_c2 + sqrt 2 That_c1), paper-notes item 6
+  EXPECT_NEAR(d.bound.tracking, 2.252, 5e-4);         // eta_3 (That_c2 + sqrt 2 That_c1), docs/paper-notes.md item 6
   // T_o = eta_1 T_c1 + eta_2 T_c2 = 0.9907 (paper: T_2 = 0.9891 with slack 0.0016).
   EXPECT_NEAR(d.bound.observer_position, 0.9907, 5e-5);
   EXPECT_NEAR(d.schedule.g2.t0, d.schedule.g1.WindowEnd(), 1e-15);  // t0' = t0 + eta_1 T_c1

@@ -32,7 +32,7 @@ TEST(Observer, LocalSumsMatchTheDefinition) {
 }
 
 TEST(Observer, InjectionHasTheSignOfTheLocalError) {
-  // paper-paper-notes item 1: xh' - vh and vh' must have the sign of e = sum a_ij (xh_j - xh_i) + b (x0 - xh_i),
+  // docs/paper-notes.md item 1: xh' - vh and vh' must have the sign of e = sum a_ij (xh_j - xh_i) + b (x0 - xh_i),
   // so the estimate moves toward its neighbours and the leader.
   const ObserverGains g = PaperObserver();
   const LeaderEstimate own{1.0, 2.0};
@@ -72,7 +72,7 @@ TEST(Observer, TimeVaryingGainScalesOnlyThePowerTerm) {
 TEST(Controller, SlidingVariableVanishesOnTheSurface) {
   const ControllerGains c = PaperController();
   for (double ex : {-5.0, -0.3, 0.0, 0.02, 2.0}) {
-    // paper-notes item 5: on sigma = 0, e_v = -sqrt(c1/2) (alpha1 |e_x| + beta1 |e_x|^3)^(1/2) sign(e_x).
+    // docs/paper-notes.md item 5: on sigma = 0, e_v = -sqrt(c1/2) (alpha1 |e_x| + beta1 |e_x|^3)^(1/2) sign(e_x).
     const double ev =
         -std::sqrt(c.c1 / 2.0) * std::sqrt(c.alpha1 * std::fabs(ex) + c.beta1 * std::pow(std::fabs(ex), 3)) * Sign(ex);
     EXPECT_NEAR(SlidingVariable(c, ex, ev), 0.0, 1e-12 * (1.0 + std::fabs(ev)));

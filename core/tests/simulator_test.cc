@@ -92,7 +92,7 @@ TEST(Simulator, PaperExampleNonAutonomousAgainstTable1) {
   EXPECT_NEAR(t3, 1.952, 0.1);  // paper T3 = 1.952 s
   EXPECT_LE(t1, run.design.bound.observer_velocity);
   EXPECT_LE(t2, run.design.bound.observer_position);
-  // paper-notes item 6: the paper's own bound eta_3 T_c3 = 1.8656 s is not met, the corrected 2.252 s is.
+  // docs/paper-notes.md item 6: the paper's own bound eta_3 T_c3 = 1.8656 s is not met, the corrected 2.252 s is.
   EXPECT_GT(t3, run.design.bound_paper.tracking);
   EXPECT_LE(t3, run.design.bound.tracking);
 }

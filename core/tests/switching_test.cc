@@ -74,7 +74,7 @@ TEST(FollowerPlan, ThePhaseInForceAndTheUnionOfNeighbours) {
 
 TEST(SwitchingDesign, GainsUseTheSmallestLambdaAndBoundsCountFromTheLastSwitch) {
   // From t = 0 every follower hears the leader alone (M = I, lambda 1); from 0.02 s the paper's
-  // graph, whose lambda_min is the root 0.29072 of l^3 - 8 l^2 + 16 l - 4 (paper-notes item 7).
+  // graph, whose lambda_min is the root 0.29072 of l^3 - 8 l^2 + 16 l - 4 (docs/paper-notes.md item 7).
   Scenario s = PaperExample();
   const Graph paper = s.graph;
   s.graph.edges.clear();

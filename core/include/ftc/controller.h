@@ -15,7 +15,7 @@
 //
 // On sigma = 0, e_v = -(gamma1 / (sqrt(2) That_c1)) (alpha1 |e_x| + beta1 |e_x|^3)^(1/2) sign(e_x):
 // the reaching-then-sliding bound the construction guarantees is That_c2 + sqrt(2) That_c1
-// (paper-notes item 5), not That_c1 + That_c2 as the theorem states.
+// (docs/paper-notes.md item 5), not That_c1 + That_c2 as the theorem states.
 
 #include "ftc/power.h"
 

@@ -9,12 +9,12 @@
 // Theorem 4 (controller):
 //   zeta_i >= u0max + delta_i,  k'p' < 1 < k'q'
 // => tracking before T'_o + That_c1 + That_c2 as stated; the bound the construction
-//    delivers is T'_o + That_c2 + sqrt(2) That_c1 (paper-notes item 5).
+//    delivers is T'_o + That_c2 + sqrt(2) That_c1 (docs/paper-notes.md item 5).
 //
 // Theorem 5 (time-varying gains, eta_i = 1 - exp(-alpha_hat_i T_i)):
 //   velocity before t0 + eta_1 T_c1, position before T_o = t0 + eta_1 T_c1 + eta_2 T_c2,
 //   tracking before T'_o + eta_3 T_c3 (paper, T_c3 = That_c1 + That_c2) or
-//   T'_o + eta_3 (That_c2 + sqrt(2) That_c1) (corrected, paper-notes item 6).
+//   T'_o + eta_3 (That_c2 + sqrt(2) That_c1) (corrected, docs/paper-notes.md item 6).
 
 #include <optional>
 #include <string>

@@ -7,7 +7,7 @@
 //   D  = sum_j a_ij + b_i,   Sx = sum_j a_ij xh_j + b_i x0,   Sv = sum_j a_ij vh_j + b_i v0,
 //   e1 = Sx - D xh_i = sum_j a_ij (xh_j - xh_i) + b_i (x0 - xh_i),      e2 likewise with v,
 //
-// the observer (eq. (12) with the sign of paper-notes item 1 fixed, i.e. the
+// the observer (eq. (12) with the sign of docs/paper-notes.md item 1 fixed, i.e. the
 // stable compact form eq. (15), and eq. (45) for rho != 1) is
 //
 //   xh_i' = vh_i + kappa_x [rho2 Psi(|e1|) + zeta_x] sign(e1)

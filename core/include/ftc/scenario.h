@@ -2,7 +2,7 @@
 // A scenario: everything a run needs, as a validated value (parsed from YAML by ftc_config;
 // this header is middleware- and parser-free). Units: s, m, m/s, m/s^2.
 //
-// Defaults are the paper's example (Section 6, with paper-notes items 2-4 and 7 applied).
+// Defaults are the paper's example (Section 6, with docs/paper-notes.md items 2-4 and 7 applied).
 
 #include <optional>
 #include <string>
@@ -58,8 +58,8 @@ struct FollowerSpec {
 struct ObserverSpec {
   PqkParams rho{1.0, 2.0, 1.5, 3.0, 0.5};  ///< alpha, beta, p, q, k
   double deadline_velocity = 0.1;          ///< T_c1 of Theorem 3, s
-  double deadline_position = 0.9;          ///< T_c2, s (paper-notes item 2)
-  double zeta_x = 0.0;                     ///< >= 0 (paper-notes item 4)
+  double deadline_position = 0.9;          ///< T_c2, s (docs/paper-notes.md item 2)
+  double zeta_x = 0.0;                     ///< >= 0 (docs/paper-notes.md item 4)
   std::optional<double> kappa_x;           ///< override; default N gamma / (lambda_min T_c2)
   std::optional<double> kappa_v;           ///< override; default N gamma / (lambda_min T_c1)
   std::optional<double> zeta_v;            ///< override; default u0max / kappa_v
@@ -137,7 +137,7 @@ struct Scenario {
   [[nodiscard]] int SubSteps() const;
 };
 
-/// The paper's example with the graph of paper-notes item 7 (edges 1-3, 1-4, 1-5, 2-5,
+/// The paper's example with the graph of docs/paper-notes.md item 7 (edges 1-3, 1-4, 1-5, 2-5,
 /// b_1 = b_2 = 1) built in code: the reference the YAML file is tested against.
 Scenario PaperExample();
 

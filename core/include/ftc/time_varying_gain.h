@@ -1,6 +1,6 @@
 #pragma once
 // Bounded time-varying gain of the non-autonomous protocol (Section 5, Definition
-// Definition 8, and the explicit form of the simulation section, paper-notes item 6).
+// Definition 8, and the explicit form of the simulation section, docs/paper-notes.md item 6).
 //
 // With the exponential Phi_i(tau) = alpha_hat_i eta_i^-1 exp(-alpha_hat_i tau) and
 // eta_i = eta_i(T) = 1 - exp(-alpha_hat_i T):
