@@ -13,6 +13,7 @@
 #include <cerrno>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/publisher/qos/PublisherQos.hpp>
@@ -30,6 +31,8 @@
 
 #include <cstdio>
 #include <cstring>
+#include <set>
+#include <sstream>
 #include <stdexcept>
 
 namespace ftc::bus {
@@ -331,7 +334,39 @@ fdds::DomainParticipantQos ProfileParticipantQos() {
   return qos;
 }
 
-Bus::Bus(const BusOptions& o) : options_(o) {
+namespace {
+/// Which discovered participants are ftc's: their user data is kFtcUserData. Called on Fast
+/// DDS's discovery thread; it only records.
+class ParticipantWatch : public fdds::DomainParticipantListener {
+ public:
+  void on_participant_discovery(fdds::DomainParticipant* /*participant*/,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    const auto& data = info.info.m_userData.data_vec();
+    const std::string tag(data.begin(), data.end());
+    std::ostringstream guid;
+    guid << info.info.m_guid.guidPrefix;
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (info.status == Status::DISCOVERED_PARTICIPANT && tag == kFtcUserData) ftc_.insert(guid.str());
+    if (info.status == Status::REMOVED_PARTICIPANT || info.status == Status::DROPPED_PARTICIPANT)
+      ftc_.erase(guid.str());
+  }
+  int Count() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return static_cast<int>(ftc_.size());
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::set<std::string> ftc_;
+};
+}  // namespace
+
+int Bus::FtcPeers() const {
+  return watch_ ? static_cast<const ParticipantWatch&>(*watch_).Count() : 0;
+}
+
+Bus::Bus(const BusOptions& o) : options_(o), watch_(std::make_unique<ParticipantWatch>()) {
   // Fast DDS's defaults as the XML profile has them; ftc's own settings on top (docs/dds.md
   // lists them): the name, the lease, and, unless the profile chose them, transport and discovery.
   fdds::DomainParticipantQos qos = ProfileParticipantQos();
@@ -380,8 +415,13 @@ Bus::Bus(const BusOptions& o) : options_(o) {
     }
   }
   if (!o.security_dir.empty()) ApplySecurity(qos, o.security_dir, o.name);
-  participant_ =
-      fdds::DomainParticipantFactory::get_instance()->create_participant(static_cast<fdds::DomainId_t>(o.domain), qos);
+  if (o.ftc_user_data && qos.user_data().empty()) {
+    const std::string tag = kFtcUserData;
+    qos.user_data().setValue(std::vector<eprosima::fastrtps::rtps::octet>(tag.begin(), tag.end()));
+  }
+  // The listener hears participant discovery only (no status of any entity).
+  participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(
+      static_cast<fdds::DomainId_t>(o.domain), qos, watch_.get(), fdds::StatusMask::none());
   if (participant_ == nullptr) {
     throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(o.domain) + " (discovery '" +
                              o.discovery + "'" + (o.security_dir.empty() ? "" : ", security " + o.security_dir) +

@@ -142,6 +142,27 @@ int FreeUdpPort() {
   return ntohs(a.sin_port);
 }
 
+/// ftc participants (other runs) on `domain`, heard within about 1.2 s: the discovery
+/// announcements come every 0.5 s (bus.cc), so a live participant is heard at least twice.
+int FtcParticipantsOn(int domain, const RunOptions& o, const Inventory* inv, int max_participants) {
+  bus::BusOptions bo = OrchestratorBusOptions(o, inv, domain, "ftc-domain-probe", max_participants - 8);
+  bo.name = "domain-probe";
+  bo.ftc_user_data = false;  // not counted by another run's probe
+  bo.network = {};
+  bo.security_dir.clear();  // no identity of its own; it only listens to the announcements
+  try {
+    bus::Bus probe(bo);
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(1200);
+    while (std::chrono::steady_clock::now() < until && probe.FtcPeers() == 0)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    const int count = probe.FtcPeers();
+    probe.Shutdown();
+    return count;
+  } catch (const std::exception&) {
+    return -1;  // cannot tell
+  }
+}
+
 int ChooseDomain(const RunOptions& o, const Inventory* inv, int max_participants) {
   const bool given = o.domain >= 0 || (inv != nullptr && inv->domain >= 0);
   const bool ros2 = Naming(o, inv) == "ros2";
@@ -149,11 +170,15 @@ int ChooseDomain(const RunOptions& o, const Inventory* inv, int max_participants
   const int domain = o.domain >= 0
                          ? o.domain
                          : (inv != nullptr && inv->domain >= 0 ? inv->domain : RosDomain(std::getenv("ROS_DOMAIN_ID")));
-  if (!bus::DomainPortsFree(domain, max_participants))
-    Logf(Level::kWarn,
-         "ftc run: warning: DDS domain %d is in use on this host (another run?): discovery may be slow or "
-         "fail; leave out --domain to get a free one\n",
-         domain);
+  // Ports in use say only that some participant is on the domain (a ROS 2 node, say). Warn
+  // only for ftc's own (their user data, bus.h kFtcUserData), heard during a short listen.
+  if (!bus::DomainPortsFree(domain, max_participants)) {
+    if (const int others = FtcParticipantsOn(domain, o, inv, max_participants); others != 0)
+      Logf(Level::kWarn,
+           "ftc run: warning: DDS domain %d is in use on this host by %s: discovery may be slow or fail; leave out "
+           "--domain to get a free one\n",
+           domain, others > 0 ? (std::to_string(others) + " participants of another ftc run").c_str() : "another run");
+  }
   return domain;
 }
 

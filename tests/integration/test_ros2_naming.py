@@ -4,11 +4,13 @@ ROS_DOMAIN_ID, no partition) receives the leader's states, and they equal trajec
 with ftc's own naming it receives nothing. ros2/ftc_msgs/msg/*.msg declare the IDL's fields."""
 import os
 import re
+import errno
 import shutil
+import socket
 import subprocess
 import unittest
 
-from ftc_it import BIN, FTC, main, read_file, run, tmpdir
+from ftc_it import BIN, FTC, end_injector, main, read_file, run, tmpdir, wait_for
 
 PROBE = os.path.join(BIN, "ftc-ros2-probe")
 ROOT = os.path.join(os.path.dirname(__file__), "..", "..")
@@ -72,6 +74,37 @@ class Ros2Naming(unittest.TestCase):
             msg = read_file(os.path.join(ROOT, "ros2", "ftc_msgs", "msg", name + ".msg"))
             got = [tuple(l.split("#")[0].split()) for l in msg.splitlines() if l.split("#")[0].strip()]
             self.assertEqual(got, want, name)
+
+    def test_domain_in_use_counts_only_ftc_participants(self):
+        # A participant without ftc's user data (a ROS 2 node, say) on the domain: no warning.
+        # A participant of another ftc run: the warning, with the count. The run waits until the
+        # participant holds the domain's first metatraffic port (7400 + 250 d + 10, RTPS).
+        domain = 177
+        port = 7400 + 250 * domain + 10
+
+        def port_taken():
+            s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            try:
+                s.bind(("127.0.0.1", port))
+                return False
+            except OSError as e:
+                return e.errno == errno.EADDRINUSE
+            finally:
+                s.close()
+
+        for foreign, warned in ((True, False), (False, True)):
+            p = subprocess.Popen([os.path.join(BIN, "ftc-inject"), "--forge", "idle", "--domain", str(domain),
+                                  "--seconds", "120"] + (["--foreign"] if foreign else []),
+                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            try:
+                wait_for(port_taken, 30, "the idle participant to join domain %d" % domain)
+                r = run([FTC, "run", "--domain", str(domain), "--duration", "0.01", "--out", tmpdir("inuse")])
+            finally:
+                end_injector(p)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertEqual("is in use on this host" in r.stderr, warned, r.stderr)
+            if warned:
+                self.assertIn("by 1 participants of another ftc run", r.stderr)
 
     def test_a_bad_ros_domain_id_is_an_error_naming_it(self):
         r = run([FTC, "run", "--naming", "ros2", "--duration", "0.01", "--out", os.path.join(self.dir, "bad")],

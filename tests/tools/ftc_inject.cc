@@ -6,6 +6,8 @@
 //   --forge stop      sends STOP on the run-control topic, again and again;
 //   --forge failed    sends a FAILED status for --agent with --text;
 //   --forge flood     sends --count stale estimates of period 0 as fast as it can;
+//   --forge idle      joins --domain with a participant and nothing else (--foreign: without
+//                     ftc's user data, as a ROS 2 node or another program would) and waits;
 //   --forge takeover  the start-up takeover of an unprivileged local user: it needs no run
 //                     directory. It watches /proc for follower --agent's process, takes the
 //                     domain, partition and pid from its command line (world-readable), joins
@@ -55,6 +57,8 @@ struct Options {
   std::string secure;
   std::string identity = "injector";
   double bias = 0.01;
+  int domain = -1;
+  bool foreign = false;
 };
 
 int g_max_matched = 0;  ///< the most readers the forging writer matched at any time
@@ -266,9 +270,11 @@ int main(int argc, char** argv) {
   CLI::App app{"ftc-inject: a hostile peer in a running run (tests only)"};
   Options o;
   app.add_option("--run-dir", o.run_dir, "the run's directory (every forge but takeover)");
-  app.add_option("--forge", o.forge, "estimate | stop | failed | flood | takeover")
-      ->check(CLI::IsMember({"estimate", "stop", "failed", "flood", "takeover"}));
+  app.add_option("--forge", o.forge, "estimate | stop | failed | flood | takeover | idle")
+      ->check(CLI::IsMember({"estimate", "stop", "failed", "flood", "takeover", "idle"}));
   app.add_option("--bias", o.bias, "takeover: added to every relayed xhat");
+  app.add_option("--domain", o.domain, "idle: the DDS domain to join");
+  app.add_flag("--foreign", o.foreign, "idle: a participant without ftc's user data");
   app.add_option("--partition", o.partition, "DDS partition (default: the run's; '*' matches any)");
   app.add_option("--agent", o.agent, "follower whose estimates (or status) are forged");
   app.add_option("--claim", o.claim, "agent id written into the forged sample (default: --agent)");
@@ -283,6 +289,19 @@ int main(int argc, char** argv) {
   app.add_option("--identity", o.identity, "the identity to join as (with --secure)");
   CLI11_PARSE(app, argc, argv);
   ftc::InstallStopHandlers();  // SIGTERM ends the forging; the count is still printed
+  if (o.forge == "idle") {
+    ftc::bus::BusOptions bo;
+    bo.domain = o.domain;
+    bo.name = o.foreign ? "some-ros2-node" : "follower-1";
+    bo.ftc_user_data = !o.foreign;
+    ftc::bus::Bus bus(bo);
+    const auto end =
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds));
+    while (Running(end)) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::printf("forged 1 samples, matched at most 0 readers\n");  // the participant itself
+    bus.Shutdown();
+    return 0;
+  }
   if (o.forge == "takeover") {
     try {
       return Takeover(o);

@@ -87,7 +87,14 @@ struct BusOptions {
   /// "ftc": topics ftc/..., types ftc_msgs::T, the run's partition. "ros2": ROS 2's DDS
   /// conventions (DdsTopicName, DdsTypeName) and no partition, so that ROS 2 tools see the run.
   std::string naming = "ftc";
+  /// The participant says it is ftc's (user data kFtcUserData), so that `ftc run`'s "domain in
+  /// use" check counts ftc's participants only, not a ROS 2 node's or another program's (tools
+  /// that stand in for such a program set it false).
+  bool ftc_user_data = true;
 };
+
+/// The user data of every ftc participant (BusOptions::ftc_user_data).
+inline constexpr const char* kFtcUserData = "ftc";
 
 /// The DDS topic name of ftc's topic `topic` ("ftc/leader"): itself, or under ROS 2 naming
 /// "rt/ftc/leader" (ROS 2's prefix of topics that carry messages; `ros2 topic echo /ftc/leader`).
@@ -460,6 +467,8 @@ class Bus {
   /// Deletes every entity and the participant (idempotent). Owners of Readers call it before
   /// their readers are destroyed, so no listener outlives its object.
   void Shutdown();
+  /// Remote participants discovered so far that carry ftc's user data (kFtcUserData).
+  [[nodiscard]] int FtcPeers() const;
 
  private:
   template <typename T>
@@ -472,6 +481,8 @@ class Bus {
   void RegisterType(fdds::TopicDataType* type);
 
   BusOptions options_;
+  /// Counts discovered participants by their user data (FtcPeers); outlives the participant.
+  std::unique_ptr<fdds::DomainParticipantListener> watch_;
   std::shared_ptr<LossCounters> losses_;  ///< the lossy transport's, when options_.network loses
   bool profile_transports_ = false;       ///< the XML profile chose transports and discovery
   std::shared_ptr<DelayLine> delays_;     ///< its delay line, when options_.network delays
