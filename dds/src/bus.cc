@@ -611,7 +611,7 @@ bool MayLose(const BusOptions& o) {
 // themselves: a process whose period has not moved for kLockstepResendS writes its last samples
 // again (LockstepDriver). Fast DDS's own repair (reliable, a 1 ms heartbeat, no positive ACKs)
 // ran at 0.52 of the lossless rate with nothing lost and 0.43 / 0.17 at 1 % / 10 % loss
-// (bench/loss_bench.sh, session 7), because every lock-step writer heartbeats while any sample
+// (bench/loss_bench.sh), because every lock-step writer heartbeats while any sample
 // of it is unacknowledged. On loopback nothing is lost, and reliable costs nothing extra.
 bool LockstepResends(const BusOptions& o) {
   return !o.fastdds_default_timing && MayLose(o);

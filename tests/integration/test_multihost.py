@@ -101,7 +101,7 @@ with open(sys.argv[1], "wb") as f:
 # followers 3 and 5 on h3, from the paper's example. Only values with a full mantissa: the
 # plant position -10.0 is 00 00 00 00 00 00 24 c0, which the secure run's own 8-byte
 # big-endian counters (the AES-GCM initialization-vector suffix) reach at message 9408, so it
-# once "crossed in plain text" as a counter (CI, session 7).
+# once "crossed in plain text" as a counter (in CI).
 KNOWN = [struct.pack("<d", -5.81), struct.pack("<d", 5.57)]
 # The captured runs are shorter: the known values (initial estimates) cross in their first
 # periods, and a secure lock-step run through the capture makes about 30 periods/s.
