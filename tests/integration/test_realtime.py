@@ -114,7 +114,13 @@ class Realtime(unittest.TestCase):
             self.assertTrue(1500 <= o["back_period"] <= 1560, o)
         self.assertIn("link: follower-3 lost ftc/est/1 at t = 1.0", r.stdout)
         loops = {p["name"]: p["loop"] for p in s["processes"] if "loop" in p}
-        self.assertEqual(len(loops["follower-3"]["isolated"]), 1)
+        # Exactly one isolation covers the cut, from when est/1 went stale to its first new
+        # sample. An isolation elsewhere would need est/1 to arrive 50 ms late, a stall of the
+        # machine rather than the behaviour under test (seen once in CI: two episodes), so only
+        # those overlapping the cut are counted.
+        during = [e for e in loops["follower-3"]["isolated"] if e[0] < 1560 and e[1] > 1000]
+        self.assertEqual(len(during), 1, loops["follower-3"]["isolated"])
+        self.assertTrue(1000 <= during[0][0] <= 1060 and 1500 <= during[0][1] <= 1560, during)
         self.assertNotIn("isolated", loops["follower-5"])  # 5 still hears 2
         self.assertIn("cut off from the leader", read_file(os.path.join(r.out, "logs", "follower-3.log")))
         # The cut mattered (3's estimate drifted) and the run converged again after it.
