@@ -145,6 +145,18 @@ class Cli(unittest.TestCase):
             self.assertNotIn(flag + ": " + flag, r.stderr)  # the flag is named once
             self.assertLess(len(r.stderr), 200, r.stderr)  # one line, not the range of a double
 
+    def test_a_refused_inventory_leaves_no_run_directory(self):
+        # Every error of the inventory, labelled as the inventory's, exit 2, and nothing created.
+        inv = os.path.join(tmpdir("badinv"), "hosts.yaml")
+        with open(inv, "w") as f:
+            f.write("hosts:\n  - name: a\n    address: 127.0.0.1\n")
+        out = os.path.join(tmpdir("badinv-out"), "run")
+        r = run([FTC, "run", "--hosts", inv, "--out", out])
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("ftc: invalid inventory: " + inv + ": hosts: expected a mapping", r.stderr)
+        self.assertNotIn("invalid scenario", r.stderr)
+        self.assertFalse(os.path.exists(out), "a refused inventory left " + out)
+
     def test_shared_memory_where_it_cannot_reach_is_refused(self):
         inv = os.path.join(tmpdir("inv"), "hosts.yaml")
         with open(inv, "w") as f:
