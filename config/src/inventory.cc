@@ -104,16 +104,12 @@ class InventoryReader {
 
   void ReadDds(const YAML::Node& d, Inventory* inv) {
     if (!yaml::CheckKeys(d, "dds", {"domain", "discovery", "server", "naming"}, path_, &errors)) return;
-    if (d["naming"]) {
-      inv->naming = Str(d["naming"], "dds.naming");
-      if (inv->naming != "ftc" && inv->naming != "ros2")
-        Err("dds.naming", d["naming"], "must be ftc or ros2, got '" + inv->naming + "'");
-    }
+    if (d["naming"]) inv->naming = Choice<Naming>(d["naming"], "dds.naming");
     if (d["domain"]) inv->domain = Int(d["domain"], "dds.domain", 0, 232);
     if (d["discovery"]) {
-      inv->discovery = Str(d["discovery"], "dds.discovery");
-      if (inv->discovery != "multicast" && inv->discovery != "peers" && inv->discovery != "server")
-        Err("dds.discovery", d["discovery"], "must be multicast, peers or server, got '" + inv->discovery + "'");
+      // loopback is a single machine's, and auto ftc run's own choice: neither is an inventory's.
+      if (const auto v = Choice<Discovery>(d["discovery"], "dds.discovery", {Discovery::kAuto, Discovery::kLoopback}))
+        inv->discovery = *v;
     }
     if (const auto s = d["server"]) {
       if (yaml::CheckKeys(s, "dds.server", {"host", "address", "port"}, path_, &errors)) {
@@ -126,8 +122,26 @@ class InventoryReader {
         if (s["port"]) inv->server_port = Int(s["port"], "dds.server.port", 1, 65535);
       }
     }
-    if (inv->discovery == "server" && inv->server_host.empty() && inv->server_address.empty())
+    if (inv->discovery == Discovery::kServer && inv->server_host.empty() && inv->server_address.empty())
       Err("dds.server", d, "discovery 'server' needs server.host (started by ftc) or server.address (existing)");
+  }
+
+  /// The enum spelled by scalar `n` at `key`, but none of `except`; nullopt (the error noted)
+  /// when it is not one.
+  template <typename E>
+  std::optional<E> Choice(const YAML::Node& n, const std::string& key, const std::vector<E>& except = {}) {
+    const std::string allowed = EnumChoices<E>(", ", except);
+    if (!n.IsScalar()) {
+      Err(key, n, "must be one of " + allowed);
+      return std::nullopt;
+    }
+    const std::string text = n.Scalar();
+    const std::optional<E> e = ParseEnum<E>(text);
+    if (!e || std::find(except.begin(), except.end(), *e) != except.end()) {
+      Err(key, n, "must be one of " + allowed + ", got '" + text + "'");
+      return std::nullopt;
+    }
+    return e;
   }
 
   HostSpec ReadHost(const std::string& name, const YAML::Node& v) {

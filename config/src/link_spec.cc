@@ -110,9 +110,14 @@ std::string ControlLeadError(const std::string& text) {
   return "";
 }
 
-int ControlLeadFor(const std::string& text, const std::string& network, double h) {
+std::optional<int> ParseControlLead(const std::string& text) {
   if (const std::string why = ControlLeadError(text); !why.empty()) throw ScenarioError({"--control-lead: " + why});
-  if (text != "auto") return static_cast<int>(std::strtol(text.c_str(), nullptr, 10));
+  if (text == "auto") return std::nullopt;
+  return static_cast<int>(std::strtol(text.c_str(), nullptr, 10));
+}
+
+int ControlLeadFor(std::optional<int> given, const std::string& network, double h) {
+  if (given) return *given;
   if (network.empty()) return 0;
   const LinkModel m = ParseLinkModel(network);
   return realtime::AutoControlLead(m.delay_s + m.jitter_s, h);

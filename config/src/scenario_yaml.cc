@@ -1,5 +1,6 @@
 #include "ftc/scenario_yaml.h"
 
+#include "ftc/modes.h"
 #include "ftc/time_varying_gain.h"
 
 #include <yaml-cpp/yaml.h>
@@ -429,12 +430,10 @@ Scenario ParseRoot(Reader& r, const YAML::Node& root) {
   if (root["protocol"].IsDefined()) {
     std::string p;
     if (r.String(root["protocol"], "protocol", &p)) {
-      if (p == "autonomous")
-        s.protocol = Protocol::kAutonomous;
-      else if (p == "non-autonomous" || p == "non_autonomous")
-        s.protocol = Protocol::kNonAutonomous;
+      if (const auto v = ParseEnum<Protocol>(p))
+        s.protocol = *v;
       else
-        r.Error("protocol", root["protocol"], "unknown protocol '" + p + "' (autonomous or non-autonomous)");
+        r.Error("protocol", root["protocol"], "unknown protocol '" + p + "' (" + EnumChoices<Protocol>(" or ") + ")");
     }
   }
   const int dim = ReadDimension(r, root);
@@ -544,12 +543,11 @@ Scenario ParseRoot(Reader& r, const YAML::Node& root) {
       if (sim["scheme"].IsDefined()) {
         std::string sch;
         if (r.String(sim["scheme"], "simulation.scheme", &sch)) {
-          if (sch == "euler")
-            ss.scheme = Scheme::kEuler;
-          else if (sch == "implicit")
-            ss.scheme = Scheme::kImplicit;
+          if (const auto v = ParseEnum<Scheme>(sch))
+            ss.scheme = *v;
           else
-            r.Error("simulation.scheme", sim["scheme"], "unknown scheme '" + sch + "' (euler or implicit)");
+            r.Error("simulation.scheme", sim["scheme"],
+                    "unknown scheme '" + sch + "' (" + EnumChoices<Scheme>(" or ") + ")");
         }
       }
     }

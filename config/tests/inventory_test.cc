@@ -46,7 +46,7 @@ TEST(Inventory, ReadsHostsPlacementAndDds) {
   const Inventory inv = LoadInventory(path, 5);
   std::filesystem::remove(path);
   EXPECT_EQ(inv.domain, 7);
-  EXPECT_EQ(inv.discovery, "peers");
+  EXPECT_EQ(inv.discovery, Discovery::kPeers);
   ASSERT_EQ(inv.hosts.size(), 2u);
   EXPECT_EQ(inv.Host("h2").ssh, "me@h2");
   EXPECT_EQ(inv.Host("h2").ssh_options, (std::vector<std::string>{"-i", "k"}));
@@ -109,7 +109,7 @@ TEST(Inventory, EveryErrorInOnePass) {
       "dds: {discovery: gossip, domain: 300}\nhosts:\n  h1: {address: 10.0.0.300, launcher: rsh}\n  h2: {launcher: "
       "netns}\nplacement: {leader: h7}\n",
       2);
-  for (const char* what : {"dds.discovery: must be multicast, peers or server, got 'gossip'",
+  for (const char* what : {"dds.discovery: must be one of multicast, peers, server, got 'gossip'",
                            "dds.domain: expected a whole number 0..232, got '300'",
                            "hosts.h1.address: not an IPv4 address: '10.0.0.300'", "hosts.h1.launcher: must be local",
                            "hosts.h2.address: missing", "hosts.h2.netns: launcher netns needs the namespace name",
@@ -196,14 +196,14 @@ TEST(LinkSpec, NamesEveryBadKeyAtOnce) {
 // By hand: 100 Hz, 20 + 10 ms: 2.35 x 10 ms = 23.5 < 30 <= 33.5, so D = 3; 1 kHz, 1 + 0.5 ms:
 // 1.35 < 1.5 < 2.35, so D = 2; a 1 s delay at 100 Hz needs 100 and gets the cap, 6.
 TEST(ControlLead, AutoCoversTheLargestDelayAndANumberIsTaken) {
-  EXPECT_EQ(ControlLeadFor("auto", "delay=20ms,jitter=10ms,loss=5%", 0.01), 3);
-  EXPECT_EQ(ControlLeadFor("auto", "delay=1ms,jitter=0.5ms", 0.001), 2);
-  EXPECT_EQ(ControlLeadFor("auto", "delay=2ms", 0.01), 0);  // 0.35 x 10 ms = 3.5 ms > 2 ms
-  EXPECT_EQ(ControlLeadFor("auto", "delay=1s", 0.01), 6);
-  EXPECT_EQ(ControlLeadFor("auto", "loss=5%", 0.01), 0);  // no delay
-  EXPECT_EQ(ControlLeadFor("auto", "", 0.01), 0);         // no model
-  EXPECT_EQ(ControlLeadFor("4", "delay=1s", 0.01), 4);
-  EXPECT_EQ(ControlLeadFor("0", "", 0.01), 0);
+  EXPECT_EQ(ControlLeadFor(std::nullopt, "delay=20ms,jitter=10ms,loss=5%", 0.01), 3);
+  EXPECT_EQ(ControlLeadFor(std::nullopt, "delay=1ms,jitter=0.5ms", 0.001), 2);
+  EXPECT_EQ(ControlLeadFor(std::nullopt, "delay=2ms", 0.01), 0);  // 0.35 x 10 ms = 3.5 ms > 2 ms
+  EXPECT_EQ(ControlLeadFor(std::nullopt, "delay=1s", 0.01), 6);
+  EXPECT_EQ(ControlLeadFor(std::nullopt, "loss=5%", 0.01), 0);  // no delay
+  EXPECT_EQ(ControlLeadFor(std::nullopt, "", 0.01), 0);         // no model
+  EXPECT_EQ(ControlLeadFor(4, "delay=1s", 0.01), 4);
+  EXPECT_EQ(ControlLeadFor(0, "", 0.01), 0);
 }
 
 TEST(ControlLead, NamesTheFlagAndTheRangeOfABadValue) {
@@ -213,7 +213,7 @@ TEST(ControlLead, NamesTheFlagAndTheRangeOfABadValue) {
               std::string::npos)
         << bad;
     try {
-      (void)ControlLeadFor(bad, "", 0.01);
+      (void)ParseControlLead(bad);
       ADD_FAILURE() << "accepted " << bad;
     } catch (const ScenarioError& e) {
       EXPECT_EQ(e.errors().at(0).rfind("--control-lead: ", 0), 0u) << e.errors().at(0);
@@ -221,7 +221,9 @@ TEST(ControlLead, NamesTheFlagAndTheRangeOfABadValue) {
   }
   EXPECT_EQ(ControlLeadError("auto"), "");
   EXPECT_EQ(ControlLeadError("6"), "");
-  EXPECT_THROW((void)ControlLeadFor("auto", "latency=3", 0.01), ScenarioError);  // the model's own error
+  EXPECT_EQ(ParseControlLead("auto"), std::nullopt);
+  EXPECT_EQ(ParseControlLead("6"), 6);
+  EXPECT_THROW((void)ControlLeadFor(std::nullopt, "latency=3", 0.01), ScenarioError);  // the model's own error
 }
 
 }  // namespace

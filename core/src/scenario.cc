@@ -1,5 +1,7 @@
 #include "ftc/scenario.h"
 
+#include "ftc/modes.h"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -8,12 +10,8 @@
 
 namespace ftc {
 
-std::string ProtocolName(Protocol p) {
-  return p == Protocol::kAutonomous ? "autonomous" : "non-autonomous";
-}
-std::string SchemeName(Scheme s) {
-  return s == Scheme::kEuler ? "euler" : "implicit";
-}
+std::string ProtocolName(Protocol p) { return EnumName(p); }
+std::string SchemeName(Scheme s) { return EnumName(s); }
 
 long long Scenario::Steps() const {
   return std::llround(simulation.duration / Period());

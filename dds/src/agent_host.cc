@@ -168,7 +168,7 @@ int RunAgentHost(const NodeOptions& o, const Scenario& s, const std::vector<int>
         "an agent host cannot run a secure run: DDS Security gives each agent an identity of its own, and a host has "
         "one participant (run one agent per process with --secure)");
   const int n = s.n();
-  const bool realtime = o.mode == "realtime";
+  const bool realtime = o.mode == Mode::kRealtime;
   SharedBus shared;
   if (realtime) shared.scheduling = RequestRealtimePriority(o.realtime_priority);
   BusOptions bo = o.bus;

@@ -264,18 +264,18 @@ void ApplyDiscovery(fdds::DomainParticipantQos& qos, const BusOptions& o,
   if (!interfaces.empty() && std::find(interfaces.begin(), interfaces.end(), "127.0.0.1") == interfaces.end())
     interfaces.push_back("127.0.0.1");
   qos.transport().use_builtin_transports = false;
-  const bool shm = o.transport == "shm";
-  if (o.transport != "udp" && !shm) throw std::runtime_error("unknown transport '" + o.transport + "' (udp, shm)");
-  if (shm && o.discovery != "loopback" && o.discovery != "server")
+  const bool shm = o.transport == Transport::kShm;
+  if (o.transport == Transport::kAuto) throw std::runtime_error("transport 'auto' is resolved by ftc run, not a bus");
+  if (shm && o.discovery != Discovery::kLoopback && o.discovery != Discovery::kServer)
     throw std::runtime_error(
         "transport shm reaches the processes of one machine only: it needs discovery "
         "'loopback' or 'server', not '" +
-        o.discovery + "'");
+        EnumName(o.discovery) + "'");
   if (shm)
     qos.transport().user_transports.push_back(
         std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
   qos.transport().user_transports.push_back(udp);
-  if (o.discovery == "loopback") {
+  if (o.discovery == Discovery::kLoopback) {
     // Loopback only: nothing leaves 127.0.0.1, no multicast at all (docs/dds.md).
     udp->interfaceWhiteList = {"127.0.0.1"};
     builtin.initialPeersList.push_back(ParseLocator("127.0.0.1", 0));
@@ -288,21 +288,21 @@ void ApplyDiscovery(fdds::DomainParticipantQos& qos, const BusOptions& o,
     return;
   }
   for (const auto& i : interfaces) udp->interfaceWhiteList.push_back(i);
-  if (o.discovery == "peers") {
+  if (o.discovery == Discovery::kPeers) {
     if (o.initial_peers.empty()) throw std::runtime_error("discovery 'peers' needs at least one initial peer");
     for (const auto& p : o.initial_peers) builtin.initialPeersList.push_back(ParseLocator(p, 0));
     const std::string self = o.interfaces.empty() ? "0.0.0.0" : o.interfaces.front();
     builtin.metatrafficUnicastLocatorList.push_back(ParseLocator(self, 0));
     builtin.metatrafficMulticastLocatorList.clear();
-  } else if (o.discovery == "server") {
+  } else if (o.discovery == Discovery::kServer) {
     if (o.discovery_server.empty()) throw std::runtime_error("discovery 'server' needs the server's ADDR:PORT");
     // Fast DDS 2.9 turns a SIMPLE participant into a client of the servers named in
     // ROS_DISCOVERY_SERVER (server id 0 first).
     std::string server = o.discovery_server;
     if (server.find(':') == std::string::npos) server += ":11811";
     ::setenv("ROS_DISCOVERY_SERVER", server.c_str(), 1);
-  } else if (o.discovery != "multicast") {
-    throw std::runtime_error("unknown discovery mode '" + o.discovery + "' (loopback, multicast, peers, server)");
+  } else if (o.discovery != Discovery::kMulticast) {
+    throw std::runtime_error("discovery 'auto' is resolved by ftc run, not a bus");
   }
 }
 
@@ -390,13 +390,13 @@ Bus::Bus(const BusOptions& o) : options_(o), watch_(std::make_unique<Participant
     if (!o.network.Ideal())
       throw std::runtime_error("--network models ftc's own UDP transport, but the XML profile (" + ProfilesFile() +
                                ") sets the transports or the discovery protocol");
-    if (!o.interfaces.empty() || o.discovery != "loopback" || o.transport != "udp")
+    if (!o.interfaces.empty() || o.discovery != Discovery::kLoopback || o.transport != Transport::kUdp)
       spdlog::warn(
           "{}: the XML profile {} chooses transports and discovery: --discovery {}, --transport {} and --interface "
           "are not applied",
-          o.name, ProfilesFile(), o.discovery, o.transport);
+          o.name, ProfilesFile(), EnumName(o.discovery), EnumName(o.transport));
   } else {
-    if (o.transport == "shm" && !o.network.Ideal())
+    if (o.transport == Transport::kShm && !o.network.Ideal())
       throw std::runtime_error(
           "--network models ftc's UDP transport, and shared memory would carry the data past "
           "it: use transport udp with --network");
@@ -424,17 +424,17 @@ Bus::Bus(const BusOptions& o) : options_(o), watch_(std::make_unique<Participant
       static_cast<fdds::DomainId_t>(o.domain), qos, watch_.get(), fdds::StatusMask::none());
   if (participant_ == nullptr) {
     throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(o.domain) + " (discovery '" +
-                             o.discovery + "'" + (o.security_dir.empty() ? "" : ", security " + o.security_dir) +
+                             EnumName(o.discovery) + "'" + (o.security_dir.empty() ? "" : ", security " + o.security_dir) +
                              "); see the Fast DDS messages above");
   }
   spdlog::debug("{}: participant on domain {}, partition {}, transports and discovery {}", o.name, o.domain,
-                o.partition, profile_transports_ ? "from the XML profile " + ProfilesFile() : "'" + o.discovery + "'");
+                o.partition, profile_transports_ ? "from the XML profile " + ProfilesFile() : "'" + EnumName(o.discovery) + "'");
   // ROS 2 uses no partition: a run is then told apart by its writers alone (START's table).
   fdds::PublisherQos pq = participant_->get_default_publisher_qos();
-  if (o.naming != "ros2") pq.partition().push_back(o.partition.c_str());
+  if (o.naming != Naming::kRos2) pq.partition().push_back(o.partition.c_str());
   publisher_ = participant_->create_publisher(pq);
   fdds::SubscriberQos sq = participant_->get_default_subscriber_qos();
-  if (o.naming != "ros2") sq.partition().push_back(o.partition.c_str());
+  if (o.naming != Naming::kRos2) sq.partition().push_back(o.partition.c_str());
   subscriber_ = participant_->create_subscriber(sq);
   if (publisher_ == nullptr || subscriber_ == nullptr)
     throw std::runtime_error("cannot create DDS publisher/subscriber");
@@ -463,12 +463,12 @@ ReaderBase::~ReaderBase() {
   if (bus_ != nullptr && bus_->participant_ != nullptr && reader_ != nullptr) reader_->set_listener(nullptr);
 }
 
-std::string DdsTopicName(const std::string& topic, const std::string& naming) {
-  return naming == "ros2" ? "rt/" + topic : topic;
+std::string DdsTopicName(const std::string& topic, Naming naming) {
+  return naming == Naming::kRos2 ? "rt/" + topic : topic;
 }
 
-std::string DdsTypeName(const std::string& type, const std::string& naming) {
-  if (naming != "ros2") return type;
+std::string DdsTypeName(const std::string& type, Naming naming) {
+  if (naming != Naming::kRos2) return type;
   const auto sep = type.rfind("::");
   if (sep == std::string::npos) return type;
   return type.substr(0, sep) + "::msg::dds_::" + type.substr(sep + 2) + "_";
@@ -593,7 +593,7 @@ int FreeDomain(int preferred, int participants) {
 }
 
 bool OnLoopback(const BusOptions& o) {
-  if (o.discovery == "loopback") return true;
+  if (o.discovery == Discovery::kLoopback) return true;
   return !o.interfaces.empty() &&
          std::all_of(o.interfaces.begin(), o.interfaces.end(), [](const std::string& i) { return i == "127.0.0.1"; });
 }

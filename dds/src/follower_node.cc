@@ -17,7 +17,7 @@ FollowerNode::FollowerNode(const NodeOptions& o, const Scenario& s, int index, c
   for (const Scenario& axis : axes_) plans_.push_back(MakeFollowerPlan(axis, ComputeDesign(axis, g), models, index));
   index_ = index;
   listeners_ = ListenersOverSchedule(models, index);
-  const bool rt = o.mode == "realtime";
+  const bool rt = o.mode == Mode::kRealtime;
   const Qos data = rt ? Qos::kRealtime : Qos::kLockstep;
   rt_ = std::make_unique<NodeRuntime>(o, index, "follower-" + std::to_string(index), s.n() + 1, shared);
   est_out_ = rt_->MakeWriter<ftc_msgs::Estimate>(EstimateTopic(index), data);
@@ -40,7 +40,7 @@ FollowerNode::~FollowerNode() {
 }
 
 std::optional<int> FollowerNode::Match() {
-  if (rt_->options().mode != "realtime" && rt_->options().mute_to_s > rt_->options().mute_from_s) {
+  if (rt_->options().mode != Mode::kRealtime && rt_->options().mute_to_s > rt_->options().mute_from_s) {
     rt_->Report(AgentState::kFailed, -1, "--mute-estimate needs --mode realtime");
     spdlog::error("follower {}: --mute-estimate needs --mode realtime (lock-step would wait for the estimate)", index_);
     return kExitFailed;
@@ -67,10 +67,10 @@ std::optional<int> FollowerNode::AwaitStart() {
 int FollowerNode::Run() {
   if (auto code = Match()) return *code;
   if (auto code = AwaitStart()) return *code;
-  return rt_->options().mode == "realtime" ? RunRealtime() : RunLockstep();
+  return rt_->options().mode == Mode::kRealtime ? RunRealtime() : RunLockstep();
 }
 
-// Lock-step: LockstepDriver calls this on the thread that delivers an input (node.h).
+// Lock-step: LockstepDriver calls this on the follower's own thread (node.h).
 bool FollowerNode::StepLockstep() {
   LockstepDriver& d = *lockstep_;
   LockstepState& r = ls_;
@@ -185,7 +185,8 @@ int FollowerNode::RunLockstep() {
     return kExitFailed;
   }
   lockstep_ = std::make_unique<LockstepDriver>(
-      *rt_, [this] { return StepLockstep(); }, [this](long long k) { return LockstepMissing(k); });
+      *rt_, [this] { return StepLockstep(); }, [this](long long k) { return LockstepReady(k); },
+      [this](long long k) { return LockstepMissing(k); });
   return lockstep_->Run();
 }
 

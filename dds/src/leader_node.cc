@@ -8,7 +8,7 @@ namespace ftc::bus {
 
 LeaderNode::LeaderNode(const NodeOptions& o, const Scenario& s, const SharedBus* shared) : scenario_(s) {
   linked_followers_ = LeaderLinksOverSchedule(s.graph);  // b_i > 0 in some phase of the schedule
-  const Qos data = o.mode == "realtime" ? Qos::kRealtime : Qos::kLockstep;
+  const Qos data = o.mode == Mode::kRealtime ? Qos::kRealtime : Qos::kLockstep;
   rt_ = std::make_unique<NodeRuntime>(o, 0, "leader", s.n() + 1, shared);
   // A follower may lack a leader sample the plant's window back (kLockstepWindow), the plant
   // only the last control.
@@ -32,7 +32,7 @@ int LeaderNode::Run() {
   e.push_back({"the plant reading " + ControlTopic(0), [this] { return control_out_->Matched(); }, 1});
   e.push_back({"the plant on " + PlantTopic(0), [this] { return plant_in_->Matched(); }, 1});
   if (auto code = MatchAndStart(*rt_, e, &t0_ns_)) return *code;
-  return rt_->options().mode == "realtime" ? RunRealtime() : RunLockstep();
+  return rt_->options().mode == Mode::kRealtime ? RunRealtime() : RunLockstep();
 }
 
 // Lock-step: LockstepDriver calls this on the thread that delivers the plant's state (node.h).
@@ -67,7 +67,8 @@ bool LeaderNode::StepLockstep() {
 
 int LeaderNode::RunLockstep() {
   lockstep_ = std::make_unique<LockstepDriver>(
-      *rt_, [this] { return StepLockstep(); }, [](long long) { return std::string("the plant"); });
+      *rt_, [this] { return StepLockstep(); }, [this](long long k) { return HasPeriod(*plant_in_, k); },
+      [](long long) { return std::string("the plant"); });
   return lockstep_->Run();
 }
 

@@ -1,4 +1,5 @@
 #include "ftc/cli_checks.h"
+#include "ftc/cli_enum.h"
 #include "ftc/dds/node.h"
 #include "ftc/dds/nodes.h"
 
@@ -82,11 +83,11 @@ void AddNodeOptions(CLI::App& app, NodeOptions& o) {
   app.set_version_flag("--version", about.substr(0, about.find(':')) + " " + FTC_BUILD_VERSION);
   AddLogOptions(app, o.log);
   app.add_option("--run-dir", o.run_dir, "run directory (scenario.yaml, records/)")->required();
-  app.add_option("--mode", o.mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
+  AddEnumOption(app, "--mode", o.mode, "how periods are paced");
   app.add_option("--domain", o.bus.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--partition", o.bus.partition, "DDS partition (the run id)");
-  app.add_option("--discovery", o.bus.discovery, "loopback | multicast | peers | server")
-      ->check(CLI::IsMember({"loopback", "multicast", "peers", "server"}));
+  AddEnumOption(app, "--discovery", o.bus.discovery, "how participants find each other",
+                {Discovery::kAuto});
   app.add_option("--interface", o.bus.interfaces, "UDP interface whitelist (repeatable)");
   app.add_option("--peer", o.bus.initial_peers, "initial peer ADDR[:PORT] (repeatable)");
   app.add_option("--discovery-server", o.bus.discovery_server, "Discovery Server ADDR[:PORT]");
@@ -109,12 +110,11 @@ void AddNodeOptions(CLI::App& app, NodeOptions& o) {
          "--network", [&o](const std::string& spec) { o.bus.network = ParseLinkModel(spec); },
          "network model: loss=FRACTION,seed=N (datagrams lost on send; docs/dds.md)")
       ->check(NetworkSpec());
-  app.add_option("--transport", o.bus.transport,
-                 "udp | shm: shared memory carries the data between the processes of this machine (UDP on "
-                 "127.0.0.1 beside it); needs --discovery loopback or server")
-      ->check(CLI::IsMember({"udp", "shm"}));
-  app.add_option("--naming", o.bus.naming, "ftc | ros2: DDS topic and type names (ROS 2's: rt/ftc/..., no partition)")
-      ->check(CLI::IsMember({"ftc", "ros2"}));
+  AddEnumOption(app, "--transport", o.bus.transport,
+                "shm: shared memory carries the data between the processes of this machine (UDP on 127.0.0.1 "
+                "beside it); needs --discovery loopback or server",
+                {Transport::kAuto});
+  AddEnumOption(app, "--naming", o.bus.naming, "DDS topic and type names (ROS 2's: rt/ftc/..., no partition)");
   app.add_option("--secure", o.bus.security_dir,
                  "DDS Security directory from `ftc security init` (authentication, access control, encryption)");
   app.add_option_function<std::string>(
@@ -153,7 +153,7 @@ NodeRuntime::NodeRuntime(const NodeOptions& o, int agent, std::string name, int 
     : options_(o),
       agent_(agent),
       name_(std::move(name)),
-      progress_interval_(std::chrono::milliseconds(o.mode == "realtime" ? 100 : 250)) {
+      progress_interval_(std::chrono::milliseconds(o.mode == Mode::kRealtime ? 100 : 250)) {
   if (shared != nullptr) {
     bus_ = shared->bus;
     owns_bus_ = false;
@@ -161,12 +161,12 @@ NodeRuntime::NodeRuntime(const NodeOptions& o, int agent, std::string name, int 
   } else {
     // Before the participant exists, so that Fast DDS's receive and event threads inherit the
     // policy: a SCHED_FIFO loop fed by normal-priority receive threads gets its samples late.
-    if (o.mode == "realtime") scheduling_ = RequestRealtimePriority(o.realtime_priority);
+    if (o.mode == Mode::kRealtime) scheduling_ = RequestRealtimePriority(o.realtime_priority);
     BusOptions bo = o.bus;
     bo.name = name_;
     bus_ = std::make_shared<Bus>(bo);
     // The loop preempts the DDS threads it created: its wake-up is never queued behind them.
-    if (o.mode == "realtime") RaiseLoopPriority();
+    if (o.mode == Mode::kRealtime) RaiseLoopPriority();
   }
   status_ = bus_->MakeWriter<ftc_msgs::AgentStatus>(kStatusTopic, Qos::kStatus, n_agents + 1);
   control_ = bus_->MakeReader<ftc_msgs::RunControl>(kRunControlTopic, Qos::kCommand);
@@ -188,12 +188,6 @@ std::vector<ReaderBase*> NodeRuntime::Readers() const {
   std::vector<ReaderBase*> all = readers_;
   all.push_back(control_.get());
   return all;
-}
-
-void NodeRuntime::SetDeliveryHook(std::function<void()>* hook) {
-  for (ReaderBase* r : readers_) {
-    if (!r->HasDeliveryHook()) r->SetDeliveryHook(hook);
-  }
 }
 
 void NodeRuntime::ShutdownOwnBus() {
@@ -365,34 +359,33 @@ bool NodeRuntime::WaitStart(std::int64_t* t0_ns) {
   }
 }
 
-LockstepDriver::LockstepDriver(NodeRuntime& rt, std::function<bool()> step,
+LockstepDriver::LockstepDriver(NodeRuntime& rt, std::function<bool()> step, std::function<bool(long long)> ready,
                                std::function<std::string(long long)> missing)
     : rt_(rt),
       step_(std::move(step)),
+      ready_(std::move(ready)),
       missing_(std::move(missing)),
-      hook_([this] { Kick(); }),
-      resends_(LockstepResends(rt.bus().options())) {
-  moved_ns_.store(std::chrono::steady_clock::now().time_since_epoch().count());
-}
+      resends_(LockstepResends(rt.bus().options())),
+      moved_(std::chrono::steady_clock::now()) {}
 
 void LockstepDriver::Resend() {
-  std::lock_guard<std::mutex> lock(step_mutex_);
   rt_.ResendWriters();
-  resent_ns_.store(std::chrono::steady_clock::now().time_since_epoch().count());
-  resends_count_.fetch_add(1);
-  resends_in_period_.fetch_add(1);
+  resent_ = std::chrono::steady_clock::now();
+  ++resends_count_;
+  ++resends_in_period_;
 }
 
 void LockstepDriver::Moved() {
-  const std::int64_t now = std::chrono::steady_clock::now().time_since_epoch().count();
-  const std::int64_t was = moved_ns_.exchange(now);
-  resends_in_period_.store(0);
+  const auto now = std::chrono::steady_clock::now();
+  const auto took = now - moved_;
+  moved_ = now;
+  resends_in_period_ = 0;
   // The shortest of the last recent_ns_.size(): a lost sample only ever lengthens a period, so
   // the shortest is a period as this machine runs them, even when most of them waited for a
   // repair (10 % loss), and it grows when the machine is slow in every period (large N).
-  recent_ns_[recent_next_] = now - was;
+  recent_ns_[recent_next_] = std::chrono::duration_cast<std::chrono::nanoseconds>(took).count();
   recent_next_ = (recent_next_ + 1) % recent_ns_.size();
-  typical_ns_.store(*std::min_element(recent_ns_.begin(), recent_ns_.end()));
+  typical_ = std::chrono::nanoseconds(*std::min_element(recent_ns_.begin(), recent_ns_.end()));
 }
 
 std::chrono::steady_clock::duration LockstepDriver::ResendAfter() const {
@@ -400,126 +393,103 @@ std::chrono::steady_clock::duration LockstepDriver::ResendAfter() const {
   // merely busy (periods of 0.4 ms where 0.3 is usual) must not resend, or its resends slow it
   // further (docs/dds.md, "Loss": a fixed 0.5 ms resent in about every third period of a
   // lossless run on a loaded VM).
-  const double typical_s = static_cast<double>(typical_ns_.load()) * 1e-9;
+  const double typical_s = std::chrono::duration<double>(typical_).count();
   const double after_s = std::clamp(kLockstepResendTypical * typical_s, kLockstepResendS, kLockstepResendMaxS);
   return std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(after_s));
 }
 
 std::chrono::steady_clock::time_point LockstepDriver::ResendDue() const {
-  using clock = std::chrono::steady_clock;
-  const std::int64_t moved = moved_ns_.load();
-  const std::int64_t resent = resent_ns_.load();
-  if (resent <= moved) return clock::time_point(clock::duration(moved)) + ResendAfter();
-  return clock::time_point(clock::duration(resent)) + LockstepResendWait(ResendAfter(), resends_in_period_.load());
+  if (resent_ <= moved_) return moved_ + ResendAfter();
+  return resent_ + LockstepResendWait(ResendAfter(), resends_in_period_);
 }
 
 std::chrono::steady_clock::time_point LockstepDriver::NextWake(
     std::chrono::steady_clock::time_point next_report) const {
-  // Without resends only run control, the end of the run and the 1 s report wake the watcher.
-  if (!resends_) return std::min(next_report, std::chrono::steady_clock::now() + std::chrono::milliseconds(100));
-  return std::min(next_report, ResendDue());
+  const auto soon = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
+  return std::min({next_report, soon, resends_ ? ResendDue() : soon});
 }
 
 bool LockstepDriver::Done(long long last) {
   end_period_ = last;
-  outcome_.store(kDone);
+  outcome_ = Outcome::kDone;
   return false;
 }
 
 bool LockstepDriver::Fail(long long period, std::string message) {
   end_period_ = period;
   failure_ = std::move(message);
-  outcome_.store(kFailed);
+  outcome_ = Outcome::kFailed;
   return false;
 }
 
-void LockstepDriver::Kick() {
-  pending_.store(true);
-  for (;;) {
-    std::unique_lock<std::mutex> lock(step_mutex_, std::try_to_lock);
-    if (!lock.owns_lock()) return;  // the holder sees pending_ once it lets go
-    pending_.store(false);
-    if (outcome_.load() != kRunning) return;
-    while (step_()) {
-    }
-    lock.unlock();
-    if (outcome_.load() != kRunning) {
-      // The main thread may be between its predicate and its wait: Notify takes the bus lock,
-      // which orders it after the wait began.
-      rt_.bus().Notify();
-      return;
-    }
-    if (!pending_.load()) return;
+void LockstepDriver::StepReady() {
+  while (outcome_ == Outcome::kRunning && step_()) {
   }
 }
 
-int LockstepDriver::Run() {
-  rt_.SetDeliveryHook(&hook_);
-  if (resends_) rt_.SetLingerRepair([this] { Resend(); }, 2 * kLockstepResendS);
-  using clock = std::chrono::steady_clock;
+std::optional<int> LockstepDriver::Ended() {
+  if (outcome_ == Outcome::kRunning) return std::nullopt;
+  if (resends_ && resends_count_ > 0)
+    spdlog::info("{}: wrote its last samples again {} times (a period waited {:.2f} ms at the end)", rt_.name(),
+                 resends_count_.load(), std::chrono::duration<double, std::milli>(ResendAfter()).count());
+  if (outcome_ == Outcome::kDone) {
+    rt_.Finish(AgentState::kDone, end_period_, "");
+    return kExitDone;
+  }
+  rt_.Finish(AgentState::kFailed, end_period_, failure_);
+  return kExitFailed;
+}
+
+std::optional<int> LockstepDriver::Watch(std::chrono::steady_clock::time_point now) {
+  const long long k = period_.load();
+  if (k != seen_) {
+    seen_ = k;
+    last_progress_ = now;
+    next_report_ = now + std::chrono::seconds(1);
+    rt_.Progress(k - 1);
+    return std::nullopt;
+  }
   const double timeout_s = rt_.options().input_timeout_s;
-  const auto input_timeout = std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(timeout_s));
-  long long seen = -1;
-  auto last_progress = clock::now();
-  auto next_report = last_progress + std::chrono::seconds(1);
+  const bool timed_out = now - last_progress_ >= std::chrono::duration<double>(timeout_s);
+  if (!timed_out && now < next_report_) return std::nullopt;
+  std::string what;
+  {
+    auto lock = rt_.bus().Lock();
+    what = missing_(k);
+  }
+  if (timed_out) {
+    rt_.Finish(AgentState::kFailed, k - 1,
+               "no input from " + what + " for period " + std::to_string(k) + " within " + std::to_string(timeout_s) +
+                   " s");
+    return kExitFailed;
+  }
+  rt_.Report(AgentState::kRunning, k - 1, "waiting for " + what + " of period " + std::to_string(k));
+  next_report_ = now + std::chrono::seconds(1);
+  return std::nullopt;
+}
+
+int LockstepDriver::Run() {
+  if (resends_) rt_.SetLingerRepair([this] { Resend(); }, 2 * kLockstepResendS);
+  last_progress_ = std::chrono::steady_clock::now();
+  next_report_ = last_progress_ + std::chrono::seconds(1);
   for (;;) {
-    Kick();  // inputs that came before the hook, and a kick lost to a spurious try_lock failure
-    const long long k = period_.load();
-    const int outcome = outcome_.load();
-    if (resends_ && outcome != kRunning && resends_count_.load() > 0)
-      spdlog::info("{}: wrote its last samples again {} times (a period waited {:.2f} ms at the end)", rt_.name(),
-                   resends_count_.load(), std::chrono::duration<double, std::milli>(ResendAfter()).count());
-    if (outcome == kDone) {
-      rt_.Finish(AgentState::kDone, end_period_, "");
-      return kExitDone;
-    }
-    if (outcome == kFailed) {
-      std::lock_guard<std::mutex> lock(step_mutex_);  // the stepping thread has let go
-      rt_.Finish(AgentState::kFailed, end_period_, failure_);
-      return kExitFailed;
-    }
+    StepReady();
+    if (auto code = Ended()) return *code;
     if (rt_.StopRequested()) {
-      std::lock_guard<std::mutex> lock(step_mutex_);
-      outcome_.store(kHalted);  // no delivery steps again while the process ends
       const long long at = period_.load();
       rt_.Report(AgentState::kStopped, at - 1, "stopped at period " + std::to_string(at));
       return kExitStopped;
     }
-    const auto now = clock::now();
-    if (k != seen) {
-      seen = k;
-      last_progress = now;
-      next_report = now + std::chrono::seconds(1);
-      rt_.Progress(k - 1);
-    } else if (now - last_progress >= input_timeout || now >= next_report) {
-      std::string what;
-      {
-        // missing_ may read what step_ writes (the plant's periods per agent).
-        std::lock_guard<std::mutex> step_lock(step_mutex_);
-        auto lock = rt_.bus().Lock();
-        what = missing_(k);
-      }
-      Kick();                             // a delivery that found the step lock taken just now
-      if (period_.load() != k) continue;  // it moved on: `what` is stale
-      if (now - last_progress >= input_timeout) {
-        std::lock_guard<std::mutex> lock(step_mutex_);
-        outcome_.store(kHalted);
-        rt_.Finish(AgentState::kFailed, k - 1,
-                   "no input from " + what + " for period " + std::to_string(k) + " within " +
-                       std::to_string(timeout_s) + " s");
-        return kExitFailed;
-      }
-      rt_.Report(AgentState::kRunning, k - 1, "waiting for " + what + " of period " + std::to_string(k));
-      next_report = now + std::chrono::seconds(1);
-    }
+    if (auto code = Watch(std::chrono::steady_clock::now())) return *code;
     // Where lock-step is repaired by resending: a period that has waited ResendAfter() since
     // it last moved (or since the last resend) writes this agent's last samples again.
     // Every agent of a stalled run waits, so the writer of the lost sample resends it too.
-    if (resends_ && period_.load() == k && clock::now() >= ResendDue()) Resend();
-    // Woken by Kick's Notify when the run ends, and by a run-control delivery (STOP); a data
-    // delivery never evaluates this predicate (Bus::WaitUntil's `only`).
-    rt_.WaitForControl(NextWake(next_report),
-                       [&] { return outcome_.load() != kRunning || g_stop_requested.load() || rt_.ControlPending(); });
+    if (resends_ && std::chrono::steady_clock::now() >= ResendDue()) Resend();
+    // A delivery evaluates this under the bus mutex and wakes this thread only once it holds:
+    // the period's inputs are all there, or run control (STOP) came.
+    rt_.bus().WaitUntil(NextWake(next_report_), [this] {
+      return g_stop_requested.load() || rt_.ControlPending() || ready_(period_.load());
+    });
   }
 }
 

@@ -10,14 +10,14 @@
 namespace ftc::bus {
 
 PlantNode::PlantNode(const NodeOptions& o, const Scenario& s, const SharedBus* shared) : scenario_(s) {
-  const Qos data = o.mode == "realtime" ? Qos::kRealtime : Qos::kLockstep;
+  const Qos data = o.mode == Mode::kRealtime ? Qos::kRealtime : Qos::kLockstep;
   rt_ = std::make_unique<NodeRuntime>(o, s.n() + 1, "plant", s.n() + 1, shared);
   for (int a = 0; a <= s.n(); ++a) {
     // Agent a waits for no state but the last: the plant advanced it on its last control.
     plant_out_.push_back(rt_->MakeWriter<ftc_msgs::PlantState>(PlantTopic(a), data, 1));
     control_in_.push_back(rt_->MakeReader<ftc_msgs::Control>(ControlTopic(a), data));
   }
-  if (o.mode == "realtime") {
+  if (o.mode == Mode::kRealtime) {
     std::filesystem::create_directories(o.run_dir + "/records");
     record_ = std::make_unique<RecordWriter>(rt_->RecordPath(), RecordKind::kPlant, s.n() + 1, (2 + 2 * s.n()) * d_,
                                              s.Steps() + 1);
@@ -38,7 +38,7 @@ int PlantNode::Run() {
     e.push_back({who + " on " + ControlTopic(a), [r] { return r->Matched(); }, 1});
   }
   if (auto code = MatchAndStart(*rt_, e, &t0_ns_)) return *code;
-  return rt_->options().mode == "realtime" ? RunRealtime() : RunLockstep();
+  return rt_->options().mode == Mode::kRealtime ? RunRealtime() : RunLockstep();
 }
 
 namespace {
@@ -80,14 +80,11 @@ void PlantNode::TakeArrivals() {
   };
   for (std::size_t a : r.again) add(a);
   r.again.clear();
-  {
-    std::lock_guard<std::mutex> lock(arrivals_.mutex);
-    for (std::size_t a : arrivals_.agents) {
-      arrivals_.noted[a] = 0;
-      add(a);
-    }
-    arrivals_.agents.clear();
+  for (std::size_t a : arrivals_.agents) {
+    arrivals_.noted[a] = 0;
+    add(a);
   }
+  arrivals_.agents.clear();
   if (r.rescan) {  // every agent: one that was held by the window may advance now
     r.rescan = false;
     for (std::size_t a = 0; a < r.next.size(); ++a) add(a);
@@ -101,8 +98,12 @@ void PlantNode::FindSlowest() {
   r.at_slowest = static_cast<std::size_t>(std::count(r.next.begin(), r.next.end(), r.slowest));
 }
 
-// Lock-step: LockstepDriver calls this on the thread that delivers a control (node.h). The
-// agents' plants are decoupled: agent a is advanced to k+1 as soon as its control of period k
+bool PlantNode::LockstepReady() const {
+  return !arrivals_.agents.empty() || !ls_.again.empty() || ls_.rescan;
+}
+
+// Lock-step: LockstepDriver calls this on the plant's own thread (node.h). The agents' plants
+// are decoupled: agent a is advanced to k+1 as soon as its control of period k
 // arrives (same PlantAdvance, same bits as the simulator). A step looks only at the agents
 // whose control arrived (TakeArrivals), so a period costs O(N), not O(N^2) in the deliveries.
 bool PlantNode::StepLockstep() {
@@ -110,12 +111,12 @@ bool PlantNode::StepLockstep() {
   LockstepState& r = ls_;
   const double h = scenario_.Period();
   const long long steps = scenario_.Steps();
-  TakeArrivals();
   const long long slowest = r.slowest;
   auto can_advance = [&](std::size_t a) { return r.next[a] < steps && r.next[a] < slowest + kLockstepWindow; };
   bool any = false;
   {
     auto lock = rt_->bus().Lock();
+    TakeArrivals();
     for (std::size_t a : r.look_at) {
       r.got[a] = can_advance(a) && TakePeriod(*control_in_[a], r.next[a], &r.u[a]);
       any = any || r.got[a];
@@ -153,6 +154,7 @@ int PlantNode::RunLockstep() {
   r.looking.assign(na, 0);
   FindSlowest();
   arrivals_.noted.assign(na, 0);
+  arrivals_.agents.reserve(na);
   for (std::size_t a = 0; a < na; ++a) r.state[a] = InitialState(a);
   std::string why;
   for (std::size_t a = 0; a < na; ++a) {
@@ -169,22 +171,20 @@ int PlantNode::RunLockstep() {
     return w;
   };
   lockstep_ = std::make_unique<LockstepDriver>(
-      *rt_, [this] { return StepLockstep(); }, missing);
-  // Each control reader notes its agent, then kicks the driver (LockstepDriver::Run leaves these
-  // hooks in place). Controls that came before are found by the first step's rescan.
-  control_hooks_.resize(na);
-  for (std::size_t a = 0; a < na; ++a) {
-    control_hooks_[a] = [this, a] {
-      {
-        std::lock_guard<std::mutex> lock(arrivals_.mutex);
-        if (arrivals_.noted[a] == 0) {
-          arrivals_.noted[a] = 1;
-          arrivals_.agents.push_back(a);
-        }
-      }
-      lockstep_->Kick();
-    };
-    control_in_[a]->SetDeliveryHook(&control_hooks_[a]);
+      *rt_, [this] { return StepLockstep(); }, [this](long long) { return LockstepReady(); }, missing);
+  // Each control reader notes its agent as its sample is queued. Controls that came before are
+  // found by the first step's rescan.
+  control_notes_.resize(na);
+  {
+    auto lock = rt_->bus().Lock();
+    for (std::size_t a = 0; a < na; ++a) {
+      control_notes_[a] = [this, a] {
+        if (arrivals_.noted[a] != 0) return;
+        arrivals_.noted[a] = 1;
+        arrivals_.agents.push_back(a);
+      };
+      control_in_[a]->SetArrivalNote(&control_notes_[a]);
+    }
   }
   return lockstep_->Run();
 }

@@ -76,7 +76,7 @@ TEST(Bus, LockstepSamplesArriveInOrder) {
 // otherwise, with NACK suppression at half of it; the benchmark baseline keeps Fast DDS's 3 s.
 TEST(Bus, ReliableWritersHeartbeatByDiscovery) {
   BusOptions net = Options("hb-test");
-  net.discovery = "multicast";
+  net.discovery = Discovery::kMulticast;
   EXPECT_EQ(HeartbeatPeriod(Options("hb-test")), 0.1);
   EXPECT_EQ(HeartbeatPeriod(net), 0.02);
   net.heartbeat_period_s = 0.25;
@@ -97,7 +97,7 @@ TEST(Bus, ReliableWritersHeartbeatByDiscovery) {
   // Any discovery whose every interface is 127.0.0.1 (a one-machine inventory, a Discovery
   // Server beside the agents) is loopback: the loopback heartbeat, and lock-step stays reliable.
   BusOptions local = Options("hb-test");
-  local.discovery = "server";
+  local.discovery = Discovery::kServer;
   local.discovery_server = "127.0.0.1:11811";
   local.interfaces = {"127.0.0.1"};
   EXPECT_TRUE(OnLoopback(local));
@@ -118,7 +118,7 @@ TEST(Bus, LockstepIsBestEffortWhereDatagramsMayBeLost) {
   BusOptions lossy = Options("be-test");
   lossy.network.loss = 0.01;
   BusOptions network = Options("be-test");
-  network.discovery = "peers";
+  network.discovery = Discovery::kPeers;
   network.interfaces = {"10.0.0.2"};
   EXPECT_FALSE(LockstepResends(loopback));
   EXPECT_TRUE(LockstepResends(lossy));

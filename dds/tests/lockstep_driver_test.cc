@@ -1,5 +1,5 @@
-// LockstepDriver (node.h): periods are stepped on the threads that deliver their inputs,
-// each exactly once and in order, never two at a time; a missing input ends the run as
+// LockstepDriver (node.h): periods are stepped on the agent's own thread (the one in Run),
+// never on a DDS delivery thread, each exactly once and in order, never two at a time; a missing input ends the run as
 // failed after the input timeout, naming what is missing; STOP ends it as stopped. A peer
 // participant in this process writes the inputs and the run control, as the agents and the
 // orchestrator do.
@@ -94,6 +94,11 @@ struct Fixture {
 
 /// Takes the sample of the driver's period from the fixture's input and moves the period on;
 /// false when it has not arrived (a LockstepDriver step's usual shape).
+/// The driver's `ready`: the input of period k is there (under the bus mutex).
+std::function<bool(long long)> InputReady(Fixture& f) {
+  return [&f](long long k) { return HasPeriod(*f.in, k); };
+}
+
 bool TakeNext(Fixture& f, LockstepDriver& d, ftc_msgs::Estimate* e) {
   {
     auto lock = f.rt.bus().Lock();
@@ -103,7 +108,7 @@ bool TakeNext(Fixture& f, LockstepDriver& d, ftc_msgs::Estimate* e) {
   return true;
 }
 
-TEST(LockstepDriver, StepsEveryPeriodOnceInOrderOnDeliveryThreads) {
+TEST(LockstepDriver, StepsEveryPeriodOnceInOrderOnTheAgentsOwnThread) {
   Fixture f(10.0);
   ASSERT_TRUE(f.AllMatched());
   constexpr long long kLast = 99;
@@ -131,7 +136,7 @@ TEST(LockstepDriver, StepsEveryPeriodOnceInOrderOnDeliveryThreads) {
         if (took && e.step() == kLast) return driver->Done(kLast);
         return took;
       },
-      [](long long) { return std::string(kTopic); });
+      InputReady(f), [](long long) { return std::string(kTopic); });
   driver = &d;
   std::atomic<bool> done_writing{false};
   std::thread writer([&] {
@@ -154,8 +159,8 @@ TEST(LockstepDriver, StepsEveryPeriodOnceInOrderOnDeliveryThreads) {
   ASSERT_EQ(stepped.size(), static_cast<std::size_t>(kLast + 1));
   for (long long k = 0; k <= kLast; ++k) EXPECT_EQ(stepped[static_cast<std::size_t>(k)], k);
   EXPECT_FALSE(overlapped.load());
-  threads.erase(std::this_thread::get_id());
-  EXPECT_FALSE(threads.empty()) << "no period was stepped on a delivering thread";
+  // Every period on the thread that ran the driver: none on a DDS delivery thread.
+  EXPECT_EQ(threads, std::set<std::thread::id>{std::this_thread::get_id()});
 }
 
 TEST(LockstepDriver, AMissingInputFailsAfterTheTimeoutNamingIt) {
@@ -168,7 +173,7 @@ TEST(LockstepDriver, AMissingInputFailsAfterTheTimeoutNamingIt) {
         ftc_msgs::Estimate e;
         return TakeNext(f, *driver, &e);
       },
-      [](long long) { return std::string("follower 2's estimate"); });
+      InputReady(f), [](long long) { return std::string("follower 2's estimate"); });
   driver = &d;
   for (long long k = 0; k < 3; ++k) (void)f.out->Write(ToMsg(2, k, LeaderEstimate{0.0, 0.0}, WallClockNs()));
   std::thread stopper([&] {
@@ -201,7 +206,7 @@ TEST(LockstepDriver, StopEndsTheRunAndNoPeriodIsSteppedAfter) {
         if (stopped.load()) ++steps_after_stop;
         return true;
       },
-      [](long long) { return std::string(kTopic); });
+      InputReady(f), [](long long) { return std::string(kTopic); });
   driver = &d;
   (void)f.out->Write(ToMsg(2, 0, LeaderEstimate{0.0, 0.0}, WallClockNs()));
   std::thread stopper([&] {
@@ -246,7 +251,7 @@ TEST(LockstepDriver, AWaitingPeriodWritesTheAgentsLastSamplesAgainWhereDatagrams
           ftc_msgs::Estimate e;
           return TakeNext(f, *driver, &e);
         },
-        [](long long) { return std::string(kTopic); });
+        InputReady(f), [](long long) { return std::string(kTopic); });
     driver = &d;
     ASSERT_TRUE(f.own->Write(ToMsg(1, 0, LeaderEstimate{1.0, 2.0}, WallClockNs())));  // before the run, as nodes do
     std::thread stopper([&] {
@@ -294,7 +299,7 @@ TEST(LockstepDriver, TheWaitBeforeAResendFollowsTheTypicalPeriod) {
         last = e.step();
         return true;
       },
-      [](long long) { return std::string(kTopic); });
+      InputReady(f), [](long long) { return std::string(kTopic); });
   driver = &d;
   (void)f.own->Write(ToMsg(1, 0, LeaderEstimate{1.0, 2.0}, WallClockNs()));
   constexpr long long kPeriods = 40;
@@ -348,7 +353,7 @@ TEST(LockstepDriver, ADoneAgentResendsWhileItLingers) {
         done_at = Clock::now().time_since_epoch().count();
         return driver->Done(0);
       },
-      [](long long) { return std::string(kTopic); });
+      InputReady(f), [](long long) { return std::string(kTopic); });
   driver = &d;
   (void)f.out->Write(ToMsg(2, 0, LeaderEstimate{0.0, 0.0}, WallClockNs()));
   std::atomic<long long> resends_at_stop{-1};

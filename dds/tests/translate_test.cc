@@ -172,12 +172,12 @@ TEST(MuteWindow, ParsesAndNamesWhatIsWrong) {
 }
 
 TEST(Naming, Ros2TopicAndTypeNames) {
-  EXPECT_EQ(DdsTopicName("ftc/leader", "ros2"), "rt/ftc/leader");
-  EXPECT_EQ(DdsTopicName("ftc/est/3", "ros2"), "rt/ftc/est/3");
-  EXPECT_EQ(DdsTopicName("ftc/leader", "ftc"), "ftc/leader");
-  EXPECT_EQ(DdsTypeName("ftc_msgs::LeaderState", "ros2"), "ftc_msgs::msg::dds_::LeaderState_");
-  EXPECT_EQ(DdsTypeName("ftc_msgs::AgentStatus", "ros2"), "ftc_msgs::msg::dds_::AgentStatus_");
-  EXPECT_EQ(DdsTypeName("ftc_msgs::Estimate", "ftc"), "ftc_msgs::Estimate");
+  EXPECT_EQ(DdsTopicName("ftc/leader", Naming::kRos2), "rt/ftc/leader");
+  EXPECT_EQ(DdsTopicName("ftc/est/3", Naming::kRos2), "rt/ftc/est/3");
+  EXPECT_EQ(DdsTopicName("ftc/leader", Naming::kFtc), "ftc/leader");
+  EXPECT_EQ(DdsTypeName("ftc_msgs::LeaderState", Naming::kRos2), "ftc_msgs::msg::dds_::LeaderState_");
+  EXPECT_EQ(DdsTypeName("ftc_msgs::AgentStatus", Naming::kRos2), "ftc_msgs::msg::dds_::AgentStatus_");
+  EXPECT_EQ(DdsTypeName("ftc_msgs::Estimate", Naming::kFtc), "ftc_msgs::Estimate");
 }
 
 }  // namespace ftc::bus

@@ -1,6 +1,7 @@
 // The ThreadSanitizer gate's own check (scripts/tsan.sh): a data race planted on purpose on a
-// Fast DDS delivery thread, the path every lock-step period runs on. The delivery hook and the
-// main thread both increment a plain int without a lock. TSan must report it, with the hook's
+// Fast DDS delivery thread, where every sample is queued and every arrival note runs (bus.h).
+// The arrival note and a thread of ours both increment a plain int without a common lock.
+// TSan must report it, with the note's
 // frame (PlantedRaceOnDeliveryThread) above Fast DDS's frames: a suppression that hid races
 // under libfastrtps would hide this one. Built only with FTC_SANITIZE=thread; never run
 // without TSan (a data race is undefined behaviour).
@@ -42,7 +43,7 @@ int main() {
   auto w = a.MakeWriter<ftc_msgs::Estimate>("t/planted", Qos::kLockstep);
   auto r = b.MakeReader<ftc_msgs::Estimate>("t/planted", Qos::kLockstep);
   std::function<void()> hook = [] { PlantedRaceOnDeliveryThread(); };
-  b.SetDeliveryHook(&hook);
+  b.SetArrivalNote(&hook);
   for (int i = 0; i < 200 && (w->Matched() < 1 || r->Matched() < 1); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   if (r->Matched() < 1) {

@@ -1,5 +1,6 @@
 #include "ftc/run_output.h"
 
+#include "ftc/modes.h"
 #include "ftc/time_varying_gain.h"
 
 #include <cerrno>
@@ -345,7 +346,7 @@ std::string BoundsVerdict(const nlohmann::json& j) {
 std::string FormatSettlingTable(const nlohmann::json& j) {
   std::ostringstream o;
   const bool paper = j.value("scenario", "") == "paper-example";
-  const bool autonomous = j.value("protocol", "") == "autonomous";
+  const bool autonomous = ParseEnum<Protocol>(j.value("protocol", "")) == Protocol::kAutonomous;
   o << "Protocol: " << j["protocol"].get<std::string>() << "   mode: " << j["mode"].get<std::string>()
     << "   scheme: " << j["scheme"].get<std::string>() << "   h = " << j["period"].get<double>() << " s\n";
   o << "                       settling T [s]   bound [s]   slack [s]   paper bound   paper slack";

@@ -13,22 +13,8 @@ namespace ftc {
 Scenario LoadWithOverrides(const std::string& path, const Overrides& o) {
   Scenario s = path.empty() ? DefaultScenario() : LoadScenarioFile(path);
   std::vector<std::string> errors;
-  if (o.protocol) {
-    if (*o.protocol == "autonomous")
-      s.protocol = Protocol::kAutonomous;
-    else if (*o.protocol == "non-autonomous" || *o.protocol == "non_autonomous")
-      s.protocol = Protocol::kNonAutonomous;
-    else
-      errors.push_back("--protocol: unknown protocol '" + *o.protocol + "' (autonomous or non-autonomous)");
-  }
-  if (o.scheme) {
-    if (*o.scheme == "euler")
-      s.simulation.scheme = Scheme::kEuler;
-    else if (*o.scheme == "implicit")
-      s.simulation.scheme = Scheme::kImplicit;
-    else
-      errors.push_back("--scheme: unknown scheme '" + *o.scheme + "' (euler or implicit)");
-  }
+  if (o.protocol) s.protocol = *o.protocol;
+  if (o.scheme) s.simulation.scheme = *o.scheme;
   if (o.dt) s.simulation.dt = *o.dt;
   if (o.period) s.simulation.period = *o.period;
   if (o.dt && !o.period && s.simulation.period && *s.simulation.period < *o.dt) s.simulation.period.reset();

@@ -20,7 +20,7 @@ namespace ftc {
 namespace {
 /// What run.json says (written when the processes were started, and on every loss).
 struct RunFacts {
-  std::string mode;
+  Mode mode = Mode::kLockstep;
   std::vector<int> lost;  ///< followers the run went on without (--on-agent-loss continue)
 };
 
@@ -31,8 +31,10 @@ RunFacts ReadRunJson(const std::string& dir) {
   try {
     const auto run = nlohmann::json::parse(in);
     RunFacts f;
-    f.mode = run.at("mode").get<std::string>();
-    if (f.mode != "lockstep" && f.mode != "realtime") throw std::runtime_error("mode '" + f.mode + "'");
+    const std::string mode = run.at("mode").get<std::string>();
+    const std::optional<Mode> m = ParseEnum<Mode>(mode);
+    if (!m) throw std::runtime_error("mode '" + mode + "' (" + EnumChoices<Mode>(" or ") + ")");
+    f.mode = *m;
     for (const auto& l : run.value("lost", nlohmann::json::array())) {
       f.lost.push_back(l.at("follower").get<int>());
     }
@@ -46,7 +48,7 @@ RunFacts ReadRunJson(const std::string& dir) {
 int RunCollect(const std::string& dir, bool quiet) {
   if (!std::filesystem::is_directory(dir)) throw std::runtime_error(dir + ": not a directory");
   const RunFacts run = ReadRunJson(dir);
-  const std::string& mode = run.mode;
+  const Mode mode = run.mode;
   const Scenario s = LoadScenarioFile(dir + "/scenario.yaml");  // the run's own, period included
   for (int i : run.lost) {
     if (i < 1 || i > s.n())
@@ -66,7 +68,7 @@ int RunCollect(const std::string& dir, bool quiet) {
     std::filesystem::remove(csv + ".partial");  // the run's own, cut short by a full disk
   }
   RunStatus st;
-  st.mode = mode;
+  st.mode = EnumName(mode);
   st.periods = merged.periods;
   if (!write_error.empty()) throw std::runtime_error(write_error);  // the old files stay as they were
   st.completed = merged.problem.empty();

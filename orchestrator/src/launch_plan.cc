@@ -63,8 +63,8 @@ namespace {
 /// The command line every agent gets (before the host's wrapping).
 std::vector<std::string> AgentArgv(const std::string& exe, const std::string& run_dir, const RunOptions& o,
                                    const LaunchPlan& p) {
-  return {exe, "--run-dir", run_dir, "--mode", o.mode, "--domain", std::to_string(p.domain), "--partition", p.partition,
-          "--discovery", p.discovery, "--max-participants", std::to_string(p.max_participants), "--discovery-timeout",
+  return {exe, "--run-dir", run_dir, "--mode", EnumName(o.mode), "--domain", std::to_string(p.domain), "--partition",
+          p.partition, "--discovery", EnumName(p.discovery), "--max-participants", std::to_string(p.max_participants), "--discovery-timeout",
           Exact(o.discovery_timeout_s),
           // A lock-step agent gives up on a missing input well after the orchestrator would
           // have named the hung process (stall timeout), so the orchestrator's message wins.
@@ -76,7 +76,7 @@ std::vector<std::string> AgentArgv(const std::string& exe, const std::string& ru
 
 namespace {
 std::string ServerAddress(const Inventory* inv) {
-  if (inv == nullptr || inv->discovery != "server") return "";
+  if (inv == nullptr || inv->discovery != Discovery::kServer) return "";
   return (inv->server_address.empty() ? inv->Host(inv->server_host).address : inv->server_address) + ":" +
          std::to_string(inv->server_port);
 }
@@ -104,26 +104,32 @@ int RosDomain(const char* ros_domain_id) {
 
 RunOptions ResolveDiscovery(const RunOptions& o, int n) {
   RunOptions r = o;
-  if (r.discovery != "auto") return r;
-  const bool plain = r.hosts.empty() && r.secure_dir.empty() && (r.naming.empty() || r.naming == "ftc");
-  r.discovery = plain && LocalParticipants(n, r.agents_per_process) >= kServerDiscoveryFrom ? "server" : "loopback";
+  if (r.discovery != Discovery::kAuto) return r;
+  const bool plain = r.hosts.empty() && r.secure_dir.empty() && r.naming.value_or(Naming::kFtc) == Naming::kFtc;
+  r.discovery = plain && LocalParticipants(n, r.agents_per_process) >= kServerDiscoveryFrom ? Discovery::kServer
+                                                                                            : Discovery::kLoopback;
   return r;
 }
 
 RunOptions ResolveTransport(const RunOptions& o, const char* profiles_file) {
   RunOptions r = o;
-  if (r.transport != "auto") return r;
+  if (r.transport != Transport::kAuto) return r;
   const bool profile = profiles_file != nullptr && *profiles_file != '\0';
   // Real time keeps UDP: see the header.
-  r.transport =
-      r.mode == "lockstep" && r.hosts.empty() && r.network.empty() && r.secure_dir.empty() && !profile ? "shm" : "udp";
+  r.transport = r.mode == Mode::kLockstep && r.hosts.empty() && r.network.empty() && r.secure_dir.empty() && !profile
+                    ? Transport::kShm
+                    : Transport::kUdp;
   return r;
+}
+
+RunOptions ResolveRun(const RunOptions& given, int n, const char* profiles_file) {
+  return ResolveControlLead(ResolveTransport(ResolveDiscovery(given, n), profiles_file));
 }
 
 RunOptions ResolveControlLead(const RunOptions& o) {
   RunOptions r = o;
-  const bool modelled = r.mode == "realtime" && !r.network.empty();  // lock-step has no delay to lead
-  r.control_lead = ControlLeadFor(r.control_lead_flag, modelled ? r.network : "", 1.0 / r.rate_hz);
+  const bool modelled = r.mode == Mode::kRealtime && !r.network.empty();  // lock-step has no delay to lead
+  r.control_lead = ControlLeadFor(r.control_lead_given, modelled ? r.network : "", 1.0 / r.rate_hz);
   return r;
 }
 
@@ -134,7 +140,7 @@ int LocalParticipants(int n, int k) {
 
 Inventory LocalServerInventory(int port) {
   Inventory inv;
-  inv.discovery = "server";
+  inv.discovery = Discovery::kServer;
   inv.server_host = "local";
   inv.server_port = port;
   inv.orchestrator_address = "127.0.0.1";
@@ -147,10 +153,10 @@ Inventory LocalServerInventory(int port) {
   return inv;
 }
 
-std::string Naming(const RunOptions& o, const Inventory* inv) {
-  if (!o.naming.empty()) return o.naming;
-  if (inv != nullptr && !inv->naming.empty()) return inv->naming;
-  return "ftc";
+Naming RunNaming(const RunOptions& o, const Inventory* inv) {
+  if (o.naming) return *o.naming;
+  if (inv != nullptr && inv->naming) return *inv->naming;
+  return Naming::kFtc;
 }
 
 bus::BusOptions OrchestratorBusOptions(const RunOptions& o, const Inventory* inv, int domain,
@@ -161,7 +167,7 @@ bus::BusOptions OrchestratorBusOptions(const RunOptions& o, const Inventory* inv
   bo.discovery = inv != nullptr ? inv->discovery : o.discovery;
   bo.max_participants = n + 8;
   bo.name = "orchestrator";
-  bo.naming = Naming(o, inv);
+  bo.naming = RunNaming(o, inv);
   bo.security_dir = SecureDir(o, inv);
   if (!o.network.empty()) bo.network = ParseLinkModel(o.network);
   if (inv != nullptr) {
@@ -204,7 +210,7 @@ std::string DiscoveryServerProfile(const std::string& address) {
 }
 
 std::optional<PlannedProcess> PlanDiscoveryServer(const Inventory* inv, const std::string& dir) {
-  if (inv == nullptr || inv->discovery != "server" || inv->server_host.empty()) return std::nullopt;
+  if (inv == nullptr || inv->discovery != Discovery::kServer || inv->server_host.empty()) return std::nullopt;
   const HostSpec& h = inv->Host(inv->server_host);
   PlannedProcess ds;
   ds.name = "discovery-server";
@@ -246,20 +252,20 @@ std::vector<std::string> ProcessArgv(std::vector<std::string> argv, const HostSp
   if (o.heartbeat_period_s > 0.0) argv.insert(argv.end(), {"--heartbeat-period", Exact(o.heartbeat_period_s)});
   if (o.realtime_priority) argv.push_back("--realtime-priority");
   if (!o.log_level.empty()) argv.insert(argv.end(), {"--log-level", o.log_level});
-  if (Naming(o, inv) != "ftc") argv.insert(argv.end(), {"--naming", Naming(o, inv)});
+  if (RunNaming(o, inv) != Naming::kFtc) argv.insert(argv.end(), {"--naming", EnumName(RunNaming(o, inv))});
   if (!control_writer.empty()) argv.insert(argv.end(), {"--control-writer", control_writer});
   if (!o.network.empty()) argv.insert(argv.end(), {"--network", o.network});
-  if (o.transport != "udp") argv.insert(argv.end(), {"--transport", o.transport});
+  if (o.transport != Transport::kUdp) argv.insert(argv.end(), {"--transport", EnumName(o.transport)});
   if (const std::string sd = SecureDir(o, inv); !sd.empty()) {
     // An ssh host holds its own copy (ftc security init --inventory: DIR/hosts/HOST/).
     argv.insert(argv.end(), {"--secure", ssh && !host->security_dir.empty() ? host->security_dir : sd});
   }
   if (host == nullptr) return argv;
   argv.insert(argv.end(), {"--interface", host->address});
-  if (p.discovery == "peers") {
+  if (p.discovery == Discovery::kPeers) {
     for (const auto& addr : inv->Addresses()) argv.insert(argv.end(), {"--peer", addr});
   }
-  if (p.discovery == "server") argv.insert(argv.end(), {"--discovery-server", p.server_address});
+  if (p.discovery == Discovery::kServer) argv.insert(argv.end(), {"--discovery-server", p.server_address});
   return OnHost(host, argv);
 }
 
@@ -274,7 +280,7 @@ PlannedProcess PlanProcess(std::string name, const HostSpec* host, const std::st
   const bool ssh = host != nullptr && host->launcher == "ssh";
   c.executable = (host != nullptr && !host->bin_dir.empty() ? host->bin_dir : bin) + "/" + exe_name;
   c.remote = ssh;
-  c.external = c.name == AgentName(s.n() + 1, s.n()) && o.plant == "external";
+  c.external = c.name == AgentName(s.n() + 1, s.n()) && o.plant == PlantSource::kExternal;
   c.log_path = dir + "/logs/" + c.name + ".log";
   std::vector<std::string> argv = AgentArgv(c.executable, ssh && !host->run_dir.empty() ? host->run_dir : dir, o, p);
   argv.insert(argv.end(), extra.begin(), extra.end());
@@ -290,6 +296,8 @@ PlannedProcess PlanProcess(std::string name, const HostSpec* host, const std::st
 LaunchPlan PlanLaunch(const Scenario& s, const RunOptions& o, const Inventory* inv, const std::string& dir,
                       const std::string& bin, int domain, const std::string& partition,
                       const std::string& control_writer) {
+  if (o.transport == Transport::kAuto || (inv == nullptr && o.discovery == Discovery::kAuto))
+    throw std::logic_error("PlanLaunch takes resolved options (ResolveRun)");
   const int n = s.n();
   LaunchPlan p;
   p.domain = domain;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "ftc/cli_checks.h"
+#include "ftc/cli_enum.h"
 #include "ftc/cli_common.h"
 #include "ftc/design.h"
 #include "ftc/graph.h"
@@ -47,9 +48,11 @@ std::string UnknownSubcommand(int argc, char** argv, const CLI::App& app) {
   return "";
 }
 
-void AddOverrides(CLI::App* app, ftc::Overrides& o) {
-  app->add_option("--protocol", o.protocol, "autonomous | non-autonomous");
-  app->add_option("--scheme", o.scheme, "euler | implicit");
+/// The scenario overrides; `protocol` false leaves --protocol to the command (ftc verify's
+/// takes "both" too).
+void AddOverrides(CLI::App* app, ftc::Overrides& o, bool protocol = true) {
+  if (protocol) ftc::AddEnumOption(*app, "--protocol", o.protocol, "the protocol to run");
+  ftc::AddEnumOption(*app, "--scheme", o.scheme, "how the plant and the gains are integrated");
   app->add_option("--dt", o.dt, "plant integration step [s]");
   app->add_option("--period", o.period, "observer/controller period h [s] (default dt)");
   app->add_option("--duration", o.duration, "horizon [s]");
@@ -76,7 +79,7 @@ struct CommandLine {
   ftc::Overrides ov;
   ftc::NetworkOptions sim_net;
   double sim_rate = 0.0;
-  std::string sim_lead_flag = "auto";  ///< simulate --control-lead (ControlLeadFor)
+  std::optional<int> sim_lead;  ///< simulate --control-lead: periods, or auto (nullopt; ControlLeadFor)
   bool with_report = false;
   std::vector<std::string> report_dirs;
   std::string report_out;
@@ -116,7 +119,10 @@ void AddSimulate(CLI::App& app, CommandLine& c) {
   c.sim->add_option("--stale-after", c.sim_net.stale_after_s, "with --network: as ftc run's --stale-after [s]")
       ->check(ftc::Positive("seconds"))
       ->needs(network);
-  c.sim->add_option("--control-lead", c.sim_lead_flag, "with --network: as ftc run's --control-lead (auto or periods)")
+  c.sim
+      ->add_option_function<std::string>(
+          "--control-lead", [&c](const std::string& text) { c.sim_lead = ftc::ParseControlLead(text); },
+          "with --network: as ftc run's --control-lead (auto or periods)")
       ->check(ftc::ControlLeadSpec())
       ->needs(network);
   c.sim->add_flag("--report", c.with_report, "render the report when the run ends");
@@ -146,8 +152,8 @@ void AddVerify(CLI::App& app, CommandLine& c) {
   c.verify->add_option("--resume", c.verify_resume,
                        "continue the stopped run in this directory (its checkpoint.json) to its whole outputs");
   c.verify->add_flag("--report", c.with_report, "render the figures and report.html when it ends");
-  AddOverrides(c.verify, c.ov);
-  c.verify->get_option("--protocol")->description("autonomous | non-autonomous | both (default both)");
+  AddOverrides(c.verify, c.ov, false);
+  ftc::AddEnumOption(*c.verify, "--protocol", o.protocol, "the protocols to sample (default both)");
 }
 
 void AddScenarioCommands(CLI::App& app, CommandLine& c) {
@@ -252,15 +258,6 @@ int Verify(CommandLine& c) {
       return kExitInvalid;
     }
   }
-  if (c.ov.protocol) {
-    o.protocol = *c.ov.protocol;
-    c.ov.protocol.reset();
-    if (o.protocol != "autonomous" && o.protocol != "non-autonomous" && o.protocol != "both") {
-      Logf(Level::kError, "ftc verify: --protocol must be autonomous, non-autonomous or both, not '%s'",
-           o.protocol.c_str());
-      return kExitInvalid;
-    }
-  }
   const ftc::Scenario s = ftc::LoadWithOverrides(c.scenario, c.ov);
   if (!LineOnly(s, "verify")) return kExitInvalid;
   return with_report(ftc::RunVerify(s, o, &dir));
@@ -272,7 +269,7 @@ int Simulate(const CommandLine& c, const ftc::Scenario& s) {
   if (c.sim_rate > 0.0) sn.simulation.period = 1.0 / c.sim_rate;
   if (auto errors = ftc::ValidateScenario(sn); !errors.empty()) throw ftc::ScenarioError(errors);
   ftc::NetworkOptions net = c.sim_net;
-  net.control_lead = ftc::ControlLeadFor(c.sim_lead_flag, net.model, sn.Period());
+  net.control_lead = ftc::ControlLeadFor(c.sim_lead, net.model, sn.Period());
   const int rc = ftc::RunSimulate(sn, c.out, c.log.quiet, &dir, net);
   return c.with_report ? std::max(rc, ftc::RunReport({dir}, "", c.log.quiet)) : rc;
 }
@@ -282,12 +279,12 @@ int Simulate(const CommandLine& c, const ftc::Scenario& s) {
 void DefaultToImplicit(CommandLine& c) {
   if (c.ov.scheme) return;
   if (c.sim->parsed() && !c.sim_net.model.empty()) {
-    c.ov.scheme = "implicit";
+    c.ov.scheme = ftc::Scheme::kImplicit;
     Logf(Level::kInfo, "ftc simulate: --network uses --scheme implicit unless --scheme is given");
   }
 #ifdef FTC_WITH_DDS
-  if (c.run->parsed() && c.run_opts.mode == "realtime") {
-    c.ov.scheme = "implicit";
+  if (c.run->parsed() && c.run_opts.mode == ftc::Mode::kRealtime) {
+    c.ov.scheme = ftc::Scheme::kImplicit;
     Logf(Level::kInfo, "ftc run: real time uses --scheme implicit unless --scheme is given");
   }
 #endif

@@ -21,13 +21,13 @@ struct RunRecords {
   std::string problem;
 };
 
-RunRecords ReadRunRecords(const Scenario& s, const std::string& dir, const std::string& mode) {
+RunRecords ReadRunRecords(const Scenario& s, const std::string& dir, Mode mode) {
   const std::string rec = dir + "/records/";
   RunRecords r;
   r.leader = ReadRecordFile(rec + "leader.bin");
   for (int i = 1; i <= s.n(); ++i)
     r.followers.push_back(ReadRecordFile(rec + "follower-" + std::to_string(i) + ".bin"));
-  r.realtime = mode == "realtime";
+  r.realtime = mode == Mode::kRealtime;
   if (r.realtime) r.plant = ReadRecordFile(rec + "plant.bin");
   r.problem = r.leader.error;
   for (const auto& f : r.followers) {
@@ -38,7 +38,7 @@ RunRecords ReadRunRecords(const Scenario& s, const std::string& dir, const std::
 }
 }  // namespace
 
-MergeResult CollectRecords(const Scenario& s, const std::string& dir, const std::string& mode, TrajectoryWriter& writer,
+MergeResult CollectRecords(const Scenario& s, const std::string& dir, Mode mode, TrajectoryWriter& writer,
                            const std::vector<int>& lost) {
   const RunRecords r = ReadRunRecords(s, dir, mode);
   MergeResult merged;
@@ -54,7 +54,7 @@ MergeResult CollectRecords(const Scenario& s, const std::string& dir, const std:
   return MergeRecords(s, r.leader, r.followers, writer, r.realtime ? &r.plant : nullptr, lost);
 }
 
-MergeResult CollectAxesRecords(const Scenario& s, const std::string& dir, const std::string& mode,
+MergeResult CollectAxesRecords(const Scenario& s, const std::string& dir, Mode mode,
                                AxesTrajectoryWriter& writer) {
   const RunRecords r = ReadRunRecords(s, dir, mode);
   MergeResult merged;
@@ -63,7 +63,7 @@ MergeResult CollectAxesRecords(const Scenario& s, const std::string& dir, const 
   return MergeAxesRecords(s, r.leader, r.followers, writer, r.realtime ? &r.plant : nullptr);
 }
 
-CollectedRun CollectRun(const Scenario& s, const std::string& dir, const std::string& mode, const std::string& csv,
+CollectedRun CollectRun(const Scenario& s, const std::string& dir, Mode mode, const std::string& csv,
                         const std::vector<int>& lost) {
   const GraphModel g = BuildGraphModel(s.graph);
   CollectedRun c;

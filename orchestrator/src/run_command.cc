@@ -1,6 +1,7 @@
 #include "ftc/run_command.h"
 
 #include "ftc/cli_checks.h"
+#include "ftc/cli_enum.h"
 #include "ftc/logging.h"
 
 #include <arpa/inet.h>
@@ -47,24 +48,20 @@
 namespace ftc {
 
 void AddRunOptions(CLI::App* app, RunOptions& o) {
-  app->add_option("--mode", o.mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
+  AddEnumOption(*app, "--mode", o.mode, "how periods are paced: when their inputs are there, or by the clock");
   app->add_option("--rate", o.rate_hz, "realtime loop rate [Hz] (period h = 1/rate)")->check(CLI::Range(1.0, 100000.0));
   app->add_option("--stale-after", o.stale_after_s,
                   "realtime: a sample older than this [s] is missing and not used (default 0.05)")
       ->check(Positive("seconds"));
   app->add_option("--domain", o.domain, "DDS domain id (default: derived from the pid)")->check(CLI::Range(0, 232));
-  o.discovery = "auto";  // ResolveDiscovery: by the number of processes
-  app->add_option("--discovery", o.discovery,
-                  "auto (default: server from " + std::to_string(kServerDiscoveryFrom) +
-                      " processes, else loopback) | loopback | multicast | server (a Discovery Server ftc starts on "
-                      "127.0.0.1; docs/dds.md)")
-      ->check(CLI::IsMember({"auto", "loopback", "multicast", "server"}));
-  o.transport = "auto";  // ResolveTransport: shared memory where every process is on this machine
-  app->add_option(
-         "--transport", o.transport,
-         "auto (default: shm for lock-step with every process on this machine, without --network, "
-         "--secure or an XML profile; else udp) | udp | shm (shared memory between the processes; docs/dds.md)")
-      ->check(CLI::IsMember({"auto", "udp", "shm"}));
+  AddEnumOption(*app, "--discovery", o.discovery,
+                "auto (default): server from " + std::to_string(kServerDiscoveryFrom) +
+                    " processes, else loopback; server: a Discovery Server ftc starts on 127.0.0.1 (docs/dds.md); "
+                    "peers is an inventory's (--hosts)",
+                {Discovery::kPeers});
+  AddEnumOption(*app, "--transport", o.transport,
+                "auto (default): shm for lock-step with every process on this machine, without --network, "
+                "--secure or an XML profile, else udp; shm: shared memory between the processes (docs/dds.md)");
   app->add_option("--heartbeat-period", o.heartbeat_period_s,
                   "reliable writers' heartbeat [s]: how fast a lost sample is repaired (default 0.1 on "
                   "loopback, 0.02 on a network)")
@@ -85,7 +82,8 @@ void AddRunOptions(CLI::App* app, RunOptions& o) {
   app->add_option("--secure", o.secure_dir,
                   "DDS Security directory from `ftc security init`: authenticated, access-controlled, encrypted")
       ->check(CLI::ExistingDirectory);
-  app->add_option("--control-lead", o.control_lead_flag,
+  app->add_option_function<std::string>(
+         "--control-lead", [&o](const std::string& text) { o.control_lead_given = ParseControlLead(text); },
                   "real time: compute each control this many periods ahead of the period it acts in, so that it "
                   "reaches the plant in time over a network with a delay up to about (N + 0.35) periods; auto "
                   "(default): the smallest N that covers --network's delay + jitter, 0 without --network")
@@ -94,18 +92,15 @@ void AddRunOptions(CLI::App* app, RunOptions& o) {
                   "fault injection (real time): I:FROM:TO makes follower I send no estimate over [FROM, TO) s, "
                   "cutting every link from I; the run reports when each link dropped and came back")
       ->check(bus::MuteSpec(true));
-  app->add_option("--on-agent-loss", o.on_agent_loss,
-                  "a follower that dies, fails or goes silent: stop the run (default), or continue without it "
-                  "while every other follower still has a path to the leader (real time only)")
-      ->check(CLI::IsMember({"stop", "continue"}));
-  app->add_option("--naming", o.naming,
-                  "ftc | ros2: ROS 2's DDS names (topics rt/ftc/..., types ftc_msgs::msg::dds_::T_, the domain from "
-                  "ROS_DOMAIN_ID, no partition), so that ros2 topic echo and rosbag2 see the run (docs/ros2.md)")
-      ->check(CLI::IsMember({"ftc", "ros2"}));
-  app->add_option("--plant", o.plant,
-                  "builtin: ftc starts ftc-plant; external: everything but the plant, which another program provides "
-                  "(a robot driver, a HIL bridge; docs/plant-contract.md); ftc waits --discovery-timeout for it")
-      ->check(CLI::IsMember({"builtin", "external"}));
+  AddEnumOption(*app, "--on-agent-loss", o.on_agent_loss,
+                "a follower that dies, fails or goes silent: stop the run (default), or continue without it "
+                "while every other follower still has a path to the leader (real time only)");
+  AddEnumOption(*app, "--naming", o.naming,
+                "ros2: ROS 2's DDS names (topics rt/ftc/..., types ftc_msgs::msg::dds_::T_, the domain from "
+                "ROS_DOMAIN_ID, no partition), so that ros2 topic echo and rosbag2 see the run (docs/ros2.md)");
+  AddEnumOption(*app, "--plant", o.plant,
+                "builtin: ftc starts ftc-plant; external: everything but the plant, which another program provides "
+                "(a robot driver, a HIL bridge; docs/plant-contract.md); ftc waits --discovery-timeout for it");
   app->add_option("--agents-per-process", o.agents_per_process,
                   "followers per process: 1 (default) gives each agent a process of its own; K > 1 packs K followers "
                   "into each ftc-agents process, on one participant, the leader and the plant alone "
@@ -165,7 +160,7 @@ int FtcParticipantsOn(int domain, const RunOptions& o, const Inventory* inv, int
 
 int ChooseDomain(const RunOptions& o, const Inventory* inv, int max_participants) {
   const bool given = o.domain >= 0 || (inv != nullptr && inv->domain >= 0);
-  const bool ros2 = Naming(o, inv) == "ros2";
+  const bool ros2 = RunNaming(o, inv) == Naming::kRos2;
   if (!given && !ros2) return bus::FreeDomain(1 + static_cast<int>(::getpid() % 200), max_participants);
   const int domain = o.domain >= 0
                          ? o.domain
@@ -250,10 +245,10 @@ void WriteRunJson(const std::string& dir, const LaunchPlan& plan, const RunOptio
                   const std::vector<LostAgent>& lost = {}) {
   nlohmann::json run{{"domain", plan.domain},
                      {"partition", plan.partition},
-                     {"discovery", plan.discovery},
-                     {"transport", o.transport},
+                     {"discovery", EnumName(plan.discovery)},
+                     {"transport", EnumName(o.transport)},
                      {"secure", !plan.orchestrator_bus.security_dir.empty()},
-                     {"mode", o.mode},
+                     {"mode", EnumName(o.mode)},
                      {"orchestrator_pid", ::getpid()}};
   nlohmann::json pids = nlohmann::json::object();
   for (const auto& c : group.children()) {
@@ -394,7 +389,7 @@ Supervised Supervise(RunMonitor& monitor, bus::Bus& bus, bus::Reader<ftc_msgs::A
     if (monitor.phase() == RunMonitor::Phase::kRunning && o.progress && InfoEnabled() &&
         Clock::now() - last_print > std::chrono::milliseconds(500) && min_step != progress_step) {
       const double wall = Seconds(Clock::now() - t_start);
-      std::fprintf(stderr, "%s[%s] t = %.3f / %.3f s   %.0f periods/s%s", tty ? "\r" : "", o.mode.c_str(),
+      std::fprintf(stderr, "%s[%s] t = %.3f / %.3f s   %.0f periods/s%s", tty ? "\r" : "", EnumName(o.mode).c_str(),
                    static_cast<double>(std::max(0LL, min_step)) * s.Period(), s.simulation.duration,
                    wall > 0 ? static_cast<double>(std::max(0LL, min_step)) / wall : 0.0, tty ? "   " : "\n");
       last_print = Clock::now();
@@ -430,20 +425,19 @@ std::vector<ProcessFacts> FactsOf(const RunMonitor& monitor, ProcessGroup& group
 
 int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const RunOptions& given,
                    std::string* used_dir) {
-  const RunOptions o = ResolveControlLead(
-      ResolveTransport(ResolveDiscovery(given, input.n()), std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE")));
-  if (given.control_lead_flag == "auto" && o.control_lead > 0)
+  const RunOptions o = ResolveRun(given, input.n(), std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE"));
+  if (!given.control_lead_given && o.control_lead > 0)
     Logf(Level::kInfo,
          "ftc run: --control-lead auto: %d periods, so that controls reach the plant within the network model's "
          "delay + jitter at %g Hz (docs/dds.md, \"Control lead\")",
          o.control_lead, o.rate_hz);
-  if (given.discovery == "auto" && o.discovery == "server")
+  if (given.discovery == Discovery::kAuto && o.discovery == Discovery::kServer)
     Logf(Level::kInfo,
          "ftc run: %d followers: discovery through a Discovery Server on 127.0.0.1 (--discovery auto; "
          "--discovery loopback keeps simple discovery; docs/dds.md)",
          input.n());
   Scenario s = input;
-  if (o.mode == "realtime") s.simulation.period = 1.0 / o.rate_hz;  // h from the rate; dt stays the plant's step
+  if (o.mode == Mode::kRealtime) s.simulation.period = 1.0 / o.rate_hz;  // h from the rate; dt stays the plant's step
   if (auto errors = ValidateScenario(s); !errors.empty()) throw ScenarioError(errors);
   const GraphModel g = BuildGraphModel(s.graph);
   const Design d = ComputeDesign(s, g);
@@ -459,7 +453,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
     } catch (const ScenarioError& e) {
       inventory_errors = e.errors();
     }
-  } else if (o.discovery == "server") {
+  } else if (o.discovery == Discovery::kServer) {
     inventory = LocalServerInventory(FreeUdpPort());
     inv = &inventory;
   }
@@ -474,19 +468,19 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   // The run directory is the user's alone (mode 700, files 600): run.json names the domain and
   // partition, the logs the processes' command lines. The agents inherit the mask.
   ::umask(077);
-  const std::string dir = PrepareOutputDir(out_dir_flag, o.mode, s);
+  const std::string dir = PrepareOutputDir(out_dir_flag, EnumName(o.mode), s);
   std::filesystem::permissions(dir, std::filesystem::perms::owner_all, std::filesystem::perm_options::replace);
   if (used_dir != nullptr) *used_dir = dir;
   std::filesystem::create_directories(dir + "/records");
   std::filesystem::create_directories(dir + "/logs");
-  WritePlaceholderSummary(dir + "/summary.json", o.mode);
+  WritePlaceholderSummary(dir + "/summary.json", EnumName(o.mode));
   {
     std::ofstream sc(dir + "/scenario.yaml");
     sc << ScenarioToYaml(s);
     if (!sc) throw std::runtime_error("cannot write " + dir + "/scenario.yaml");
   }
   const std::string secure = SecureDir(o, inv);  // empty: not a secure run
-  if (!secure.empty() && inv != nullptr && inv->discovery == "multicast")
+  if (!secure.empty() && inv != nullptr && inv->discovery == Discovery::kMulticast)
     Logf(Level::kWarn,
          "ftc run: warning: secure runs with multicast discovery often leave a pair of processes "
          "unauthenticated with Fast DDS 2.9 (3 of 4 runs in our tests); discovery 'peers' does not "
@@ -517,7 +511,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
       throw std::runtime_error("cannot find the agent executable " + p.executable + " (--bin-dir)");
   }
   // 2. Start and supervise.
-  if (o.plant == "external") WriteRunKeyFile(dir, key);
+  if (o.plant == PlantSource::kExternal) WriteRunKeyFile(dir, key);
   SweepShm("left by an earlier run that was killed", false);
   if (inv != nullptr) PrepareRemoteHosts(*inv, dir);
   ProcessGroup group;
@@ -551,13 +545,13 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   // stall timeout (real time: 50 periods, 0.5 s at least; lock-step, which reports every
   // second while it waits: 1.5 s).
   monitor.SetLivenessWindow(
-      o.mode == "realtime" ? LivenessWindow(o.rate_hz, o.stall_timeout_s) : std::min(1.5, o.stall_timeout_s),
+      o.mode == Mode::kRealtime ? LivenessWindow(o.rate_hz, o.stall_timeout_s) : std::min(1.5, o.stall_timeout_s),
       [&group, &plan](int agent) {
         const std::size_t proc = plan.process_of[static_cast<std::size_t>(agent)];
         const ChildProcess& c = group.children()[proc];
         return plan.processes[proc].remote || c.external || !c.running ? '?' : ProcessState(c.pid);
       });
-  if (o.on_agent_loss == "continue") monitor.ContinueWithout(g);
+  if (o.on_agent_loss == AgentLossPolicy::kContinue) monitor.ContinueWithout(g);
   std::vector<std::string> hosts;
   for (const auto& p : plan.agents) hosts.push_back(p.host != nullptr ? p.host->name : "this machine");
   monitor.ExpectVersion(FTC_BUILD_VERSION, hosts);
@@ -607,7 +601,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   if (!write_error.empty()) Logf(Level::kError, "ftc run: %s\n", write_error.c_str());
   // 4. Report.
   RunStatus st;
-  st.mode = o.mode;
+  st.mode = EnumName(o.mode);
   st.completed = monitor.failure().empty() && merged.problem.empty() && write_error.empty();
   for (const std::string& why : {monitor.failure(), merged.problem, write_error}) {
     if (!why.empty()) st.reason += (st.reason.empty() ? "" : "; ") + why;
@@ -641,7 +635,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   }
   facts.foreign_status = gate.rejected();
   facts.foreign_status_from = gate.first_rejected();
-  if (o.mode == "realtime") {
+  if (o.mode == Mode::kRealtime) {
     std::vector<std::string> names;
     for (const auto& p : facts.processes) names.push_back(p.name);
     facts.loops = ReadLoopStats(dir, names);
@@ -665,7 +659,7 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   } catch (const std::exception& e) {
     // The disk is full: the placeholder's blocks still hold a short summary that says so.
     const nlohmann::json short_summary = {
-        {"mode", o.mode},
+        {"mode", EnumName(o.mode)},
         {"partial", true},
         {"partial_reason", PrintableText(std::string(e.what()) + "; " + st.reason, 3000) + keep},
         {"periods_recorded", st.periods}};

@@ -11,16 +11,16 @@ namespace {
 
 /// Options that need real time: lock-step has no wall clock to lead, mute or go on without.
 void NeedRealTime(const RunOptions& given, const RunOptions& o, std::vector<std::string>& e) {
-  if (o.mode == "realtime") return;
-  const std::string mode = "--mode " + o.mode;
-  if (given.control_lead_flag != "auto" && std::stoi(given.control_lead_flag) > 0)
-    e.push_back("--control-lead " + given.control_lead_flag + " with " + mode +
+  if (o.mode == Mode::kRealtime) return;
+  const std::string mode = "--mode " + EnumName(o.mode);
+  if (given.control_lead_given.value_or(0) > 0)
+    e.push_back("--control-lead " + std::to_string(*given.control_lead_given) + " with " + mode +
                 ": lock-step has no network delay to lead (--mode realtime)");
   if (!o.mute_estimate.empty())
     e.push_back("--mute-estimate " + o.mute_estimate + " with " + mode +
                 ": in lock-step the muted follower's neighbours would wait for its estimate until the stall timeout "
                 "(--mode realtime)");
-  if (o.on_agent_loss == "continue")
+  if (o.on_agent_loss == AgentLossPolicy::kContinue)
     e.push_back("--on-agent-loss continue with " + mode +
                 ": in lock-step every follower waits for its neighbours' samples of every period, so the run cannot "
                 "go on without one (--mode realtime)");
@@ -28,7 +28,7 @@ void NeedRealTime(const RunOptions& given, const RunOptions& o, std::vector<std:
 
 /// Shared memory reaches the processes of one machine, and only with unicast discovery.
 void SharedMemory(const RunOptions& o, std::vector<std::string>& e) {
-  if (o.transport != "shm") return;
+  if (o.transport != Transport::kShm) return;
   if (!o.hosts.empty())
     e.push_back("--transport shm with --hosts " + o.hosts +
                 ": shared memory reaches the processes of one machine only (--transport udp)");
@@ -36,7 +36,7 @@ void SharedMemory(const RunOptions& o, std::vector<std::string>& e) {
     e.push_back("--transport shm with --network " + o.network +
                 ": the link model drops and delays UDP datagrams, and shared memory would carry the data past it "
                 "(--transport udp)");
-  if (o.discovery == "multicast")
+  if (o.discovery == Discovery::kMulticast)
     e.push_back("--transport shm with --discovery multicast: shared memory needs discovery loopback or server");
 }
 
@@ -53,17 +53,17 @@ std::vector<std::string> RunConflicts(const RunOptions& given, const RunOptions&
   std::vector<std::string> e;
   NeedRealTime(given, o, e);
   SharedMemory(o, e);
-  if (o.on_agent_loss == "continue" && s.dimension() > 1)
+  if (o.on_agent_loss == AgentLossPolicy::kContinue && s.dimension() > 1)
     e.push_back("--on-agent-loss continue with dimension " + std::to_string(s.dimension()) +
                 ": the remaining graph is judged on a line only so far (docs/dimensions.md)");
-  if (o.on_agent_loss == "continue" && !s.graph.schedule.empty())
+  if (o.on_agent_loss == AgentLossPolicy::kContinue && !s.graph.schedule.empty())
     e.push_back(
         "--on-agent-loss continue with graph.schedule: the paths of one graph are judged, not a switching one, so "
         "far (docs/switching.md)");
   if (AgentHosts(o, inv)) {
     const std::string k = o.agents_per_process > 1 ? "--agents-per-process " + std::to_string(o.agents_per_process)
                                                    : "the inventory's agents_per_process";
-    if (o.on_agent_loss == "continue")
+    if (o.on_agent_loss == AgentLossPolicy::kContinue)
       e.push_back(k +
                   " with --on-agent-loss continue: a lost follower's process runs others too; give each agent a "
                   "process of its own (--agents-per-process 1)");
@@ -77,12 +77,12 @@ std::vector<std::string> RunConflicts(const RunOptions& given, const RunOptions&
   if (const auto mute = bus::ParseMute(o.mute_estimate, true); mute && mute->agent > s.n())
     e.push_back("--mute-estimate " + o.mute_estimate + " with the scenario's N = " + std::to_string(s.n()) +
                 ": follower " + std::to_string(mute->agent) + " is out of range");
-  if (!o.hosts.empty() && given.discovery == "server")
+  if (!o.hosts.empty() && given.discovery == Discovery::kServer)
     e.push_back("--discovery server with --hosts " + o.hosts + ": the inventory's dds.discovery chooses the discovery");
   const bool secure = !SecureDir(o, inv).empty();
-  if (secure && Naming(o, inv) == "ros2")
+  if (secure && RunNaming(o, inv) == Naming::kRos2)
     e.push_back("--secure with --naming ros2: the permissions name ftc's topics and the run's partition");
-  if (secure && inv != nullptr && inv->discovery == "server")
+  if (secure && inv != nullptr && inv->discovery == Discovery::kServer)
     e.push_back(
         "--secure with the inventory's discovery 'server': the discovery server has no identity (use "
         "discovery 'peers' or 'multicast')");

@@ -94,7 +94,7 @@ namespace {
 /// measured in lock-step or without the plant's loop.json.
 ControlDelay PlantControlDelay(const DistributedFacts& f) {
   const std::string plant = AgentName(f.followers + 1, f.followers);
-  if (f.mode != "realtime" || !f.loops.contains(plant) || !(f.rate_hz > 0.0)) return {};
+  if (f.mode != Mode::kRealtime || !f.loops.contains(plant) || !(f.rate_hz > 0.0)) return {};
   return MeasureControlDelay(f.loops[plant], f.control_lead, 1.0 / f.rate_hz);
 }
 }  // namespace
@@ -208,8 +208,8 @@ nlohmann::json AddDistributedFacts(nlohmann::json summary, const DistributedFact
   summary["distributed"] = {
       {"domain", f.domain},
       {"partition", f.partition},
-      {"discovery", f.discovery},
-      {"transport", f.transport},
+      {"discovery", EnumName(f.discovery)},
+      {"transport", EnumName(f.transport)},
       {"control_lead", f.control_lead},
       {"hosts", f.hosts},
       {"security", f.security.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.security)},
@@ -232,7 +232,7 @@ nlohmann::json AddDistributedFacts(nlohmann::json summary, const DistributedFact
     if (WasLost(f, p.name)) j["lost"] = true;
     procs.push_back(j);
   }
-  if (f.mode == "realtime") {
+  if (f.mode == Mode::kRealtime) {
     // The worst process's figures (the first of equals, in launch order).
     double worst_overrun = -1.0;
     double worst_jitter = -1.0;
@@ -259,7 +259,7 @@ nlohmann::json AddDistributedFacts(nlohmann::json summary, const DistributedFact
                        {"overloaded", WorstOverrun(f).Overloaded()}};
   }
   summary["processes"] = procs;
-  if (f.mode == "realtime") summary["link_outages"] = LinkOutages(procs, f.rate_hz);
+  if (f.mode == Mode::kRealtime) summary["link_outages"] = LinkOutages(procs, f.rate_hz);
   if (const ControlDelay d = PlantControlDelay(f); d.measured) summary["control_delay"] = ControlDelayJson(d);
   AddLosses(summary, f);
   // Writers outside the run that tried to take part (their samples were dropped, not used).

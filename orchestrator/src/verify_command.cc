@@ -31,9 +31,15 @@ using nlohmann::json;
 using verify_run::ProtocolRun;
 using verify_run::VerifyRun;
 
-std::vector<Protocol> Protocols(const std::string& name) {
-  if (name == "autonomous") return {Protocol::kAutonomous};
-  if (name == "non-autonomous") return {Protocol::kNonAutonomous};
+std::vector<Protocol> Protocols(VerifyProtocols which) {
+  switch (which) {
+    case VerifyProtocols::kAutonomous:
+      return {Protocol::kAutonomous};
+    case VerifyProtocols::kNonAutonomous:
+      return {Protocol::kNonAutonomous};
+    case VerifyProtocols::kBoth:
+      break;
+  }
   return {Protocol::kAutonomous, Protocol::kNonAutonomous};
 }
 
@@ -72,7 +78,7 @@ json CheckpointJson(const VerifyRun& v, const VerifyOptions& o) {
           {"samples", v.samples},
           {"shard_index", v.shard_index},
           {"shard_count", v.shard_count},
-          {"protocol", o.protocol},
+          {"protocol", EnumName(o.protocol)},
           {"explain", o.explain},
           {"search", o.search_evals},
           {"wall_s", v.wall_s},
@@ -236,14 +242,18 @@ int RunVerifyResume(const std::string& dir, const VerifyOptions& cli, std::strin
   field("samples", o.samples);
   field("shard_index", o.shard_index);
   field("shard_count", o.shard_count);
-  field("protocol", o.protocol);
+  std::string protocol;
+  field("protocol", protocol);
   field("explain", o.explain);
   field("search", o.search_evals);
   if (o.samples < 1 || o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count ||
       !(o.dist.min_magnitude > 0.0 && o.dist.min_magnitude <= o.dist.max_magnitude))
     throw std::runtime_error(dir + "/checkpoint.json: samples, shard or magnitudes out of range");
-  if (o.protocol != "autonomous" && o.protocol != "non-autonomous" && o.protocol != "both")
-    throw std::runtime_error(dir + "/checkpoint.json: 'protocol' is '" + o.protocol + "'");
+  if (const auto p = ParseEnum<VerifyProtocols>(protocol))
+    o.protocol = *p;
+  else
+    throw std::runtime_error(dir + "/checkpoint.json: 'protocol' is '" + protocol + "' (" +
+                             EnumChoices<VerifyProtocols>(", ") + ")");
   std::ifstream sf(dir + "/scenario.yaml");
   const std::string text((std::istreambuf_iterator<char>(sf)), std::istreambuf_iterator<char>());
   if (text.empty()) throw std::runtime_error("cannot read " + dir + "/scenario.yaml (the scenario of the stopped run)");
@@ -297,8 +307,9 @@ int RunVerifyMerge(const std::vector<std::string>& dirs, const VerifyOptions& o,
       v.dist.max_magnitude = j["distribution"]["max_magnitude"].get<double>();
       v.samples = j["samples"].get<std::uint64_t>();
       for (const auto& [p, unused] : j["protocols"].items()) {
-        v.runs.push_back(
-            verify_run::Prepare(v.base, p == "autonomous" ? Protocol::kAutonomous : Protocol::kNonAutonomous));
+        const std::optional<Protocol> protocol = ParseEnum<Protocol>(p);
+        if (!protocol) throw std::runtime_error("unknown protocol '" + p + "'");
+        v.runs.push_back(verify_run::Prepare(v.base, *protocol));
       }
       std::sort(v.runs.begin(), v.runs.end(),
                 [](const ProtocolRun& a, const ProtocolRun& b) { return a.scenario.protocol < b.scenario.protocol; });

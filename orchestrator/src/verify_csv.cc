@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "ftc/modes.h"
 #include "ftc/run_output.h"
 #include "verify_run.h"
 
@@ -97,11 +98,15 @@ void ReadSamplesCsv(const std::string& path, std::vector<ProtocolRun>& runs, boo
     auto run = std::find_if(runs.begin(), runs.end(),
                             [&](const ProtocolRun& r) { return ProtocolName(r.scenario.protocol) == f[0]; });
     if (run == runs.end()) throw std::runtime_error(path + ":" + std::to_string(ln) + ": unexpected protocol " + f[0]);
+    const std::optional<Scheme> scheme = ParseEnum<Scheme>(f[3]);
+    if (!scheme)
+      throw std::runtime_error(path + ":" + std::to_string(ln) + ": scheme '" + f[3] + "' (" +
+                               EnumChoices<Scheme>(" or ") + ")");
     try {
       SampleOutcome s;
       s.index = std::stoull(f[1]);
       s.magnitude = std::stod(f[2]);
-      s.scheme = f[3] == "implicit" ? Scheme::kImplicit : Scheme::kEuler;
+      s.scheme = *scheme;
       s.euler_diverged = std::stoll(f[4]);
       s.result.diverged_period = std::stoll(f[5]);
       s.result.observer_velocity = ParseOpt(f[6]);

@@ -22,7 +22,7 @@ TEST(LaunchPlan, LocalRunStartsLeaderFollowersAndPlantWithTheRunsSettings) {
   RunOptions o;
   o.stale_after_s = 1e-7;
   o.heartbeat_period_s = 0.25;
-  const LaunchPlan p = PlanLaunch(s, o, nullptr, "/runs/a", "/opt/ftc/bin", 17, "ftc-1-2");
+  const LaunchPlan p = PlanLaunch(s, ResolveRun(o, s.n(), nullptr), nullptr, "/runs/a", "/opt/ftc/bin", 17, "ftc-1-2");
   ASSERT_EQ(p.agents.size(), 7u);
   EXPECT_EQ(p.agents[0].name, "leader");
   EXPECT_EQ(p.agents[3].name, "follower-3");
@@ -44,13 +44,13 @@ TEST(LaunchPlan, LocalRunStartsLeaderFollowersAndPlantWithTheRunsSettings) {
     EXPECT_FALSE(a.remote);
   }
   EXPECT_FALSE(p.discovery_server.has_value());
-  EXPECT_EQ(p.orchestrator_bus.discovery, "loopback");
+  EXPECT_EQ(p.orchestrator_bus.discovery, Discovery::kLoopback);
   EXPECT_EQ(p.orchestrator_bus.domain, 17);
 }
 
 Inventory ThreeHosts() {
   Inventory inv;
-  inv.discovery = "server";
+  inv.discovery = Discovery::kServer;
   inv.server_host = "h1";
   inv.hosts = {{"h1", "10.0.0.1", "netns", "ftc-h1", "", "", "", {}, ""},
                {"h2", "10.0.0.2", "ssh", "", "me@h2", "/usr/local/bin", "/var/run/ftc", {"-i", "key"}, ""}};
@@ -63,7 +63,7 @@ TEST(LaunchPlan, InventoryPlacesAgentsOnNetnsAndSshHosts) {
   const Scenario s = PaperExample();
   RunOptions o;
   const Inventory inv = ThreeHosts();
-  const LaunchPlan p = PlanLaunch(s, o, &inv, "/runs/a", "/opt/ftc/bin", 9, "part");
+  const LaunchPlan p = PlanLaunch(s, ResolveRun(o, s.n(), nullptr), &inv, "/runs/a", "/opt/ftc/bin", 9, "part");
   ASSERT_TRUE(p.discovery_server.has_value());
   EXPECT_EQ(p.server_address, "10.0.0.1:11811");
   const std::vector<std::string> ds = p.discovery_server->argv;
@@ -95,7 +95,7 @@ TEST(LaunchPlan, ALocalDiscoveryServerStaysOnLoopback) {
   const Scenario s = PaperExample();
   RunOptions o;
   const Inventory inv = LocalServerInventory(40123);
-  const LaunchPlan p = PlanLaunch(s, o, &inv, "/runs/a", "/opt/ftc/bin", 9, "part");
+  const LaunchPlan p = PlanLaunch(s, ResolveRun(o, s.n(), nullptr), &inv, "/runs/a", "/opt/ftc/bin", 9, "part");
   ASSERT_TRUE(p.discovery_server.has_value());
   EXPECT_EQ(p.discovery_server->argv, (std::vector<std::string>{"fast-discovery-server", "-i", "0", "-l", "127.0.0.1",
                                                                 "-p", "40123", "-x", "/runs/a/discovery-server.xml"}));
@@ -107,7 +107,7 @@ TEST(LaunchPlan, ALocalDiscoveryServerStaysOnLoopback) {
   EXPECT_NE(xml.find("<receiveBufferSize>4194304</receiveBufferSize>"), std::string::npos) << xml;
   EXPECT_NE(xml.find("<interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>"), std::string::npos)
       << xml;
-  EXPECT_EQ(p.discovery, "server");
+  EXPECT_EQ(p.discovery, Discovery::kServer);
   for (const PlannedProcess& a : p.agents) {
     EXPECT_EQ(a.argv[0].rfind("/opt/ftc/bin/ftc-", 0), 0u) << a.argv[0];  // started here, not over ssh or netns
     EXPECT_EQ(Arg(a.argv, "--interface"), "127.0.0.1") << a.name;
@@ -121,23 +121,23 @@ TEST(LaunchPlan, ALocalDiscoveryServerStaysOnLoopback) {
 // what a secure run or a user's XML profile chose, or costs real time its first periods.
 TEST(LaunchPlan, AutoTransportIsSharedMemoryForLockstepOnThisMachineOnly) {
   RunOptions o;
-  o.transport = "auto";
-  EXPECT_EQ(ResolveTransport(o, nullptr).transport, "shm");
-  EXPECT_EQ(ResolveTransport(o, "").transport, "shm");  // FASTRTPS_DEFAULT_PROFILES_FILE= (empty)
-  EXPECT_EQ(ResolveTransport(o, "udp-only.xml").transport, "udp");
+  o.transport = Transport::kAuto;
+  EXPECT_EQ(ResolveTransport(o, nullptr).transport, Transport::kShm);
+  EXPECT_EQ(ResolveTransport(o, "").transport, Transport::kShm);  // FASTRTPS_DEFAULT_PROFILES_FILE= (empty)
+  EXPECT_EQ(ResolveTransport(o, "udp-only.xml").transport, Transport::kUdp);
   for (auto change : std::vector<void (*)(RunOptions&)>{
-           [](RunOptions& r) { r.mode = "realtime"; }, [](RunOptions& r) { r.hosts = "inventory.yaml"; },
+           [](RunOptions& r) { r.mode = Mode::kRealtime; }, [](RunOptions& r) { r.hosts = "inventory.yaml"; },
            [](RunOptions& r) { r.network = "loss=0.01"; }, [](RunOptions& r) { r.secure_dir = "sec"; }}) {
     RunOptions r = o;
     change(r);
-    EXPECT_EQ(ResolveTransport(r, nullptr).transport, "udp");
+    EXPECT_EQ(ResolveTransport(r, nullptr).transport, Transport::kUdp);
   }
   RunOptions given = o;
-  given.transport = "udp";
-  EXPECT_EQ(ResolveTransport(given, nullptr).transport, "udp");  // a given transport is kept
-  given.transport = "shm";
-  given.mode = "realtime";
-  EXPECT_EQ(ResolveTransport(given, nullptr).transport, "shm");
+  given.transport = Transport::kUdp;
+  EXPECT_EQ(ResolveTransport(given, nullptr).transport, Transport::kUdp);  // a given transport is kept
+  given.transport = Transport::kShm;
+  given.mode = Mode::kRealtime;
+  EXPECT_EQ(ResolveTransport(given, nullptr).transport, Transport::kShm);
 }
 
 // --control-lead auto: a real-time run over a modelled network leads by the smallest D with
@@ -146,7 +146,7 @@ TEST(LaunchPlan, AutoTransportIsSharedMemoryForLockstepOnThisMachineOnly) {
 // (RunConflict).
 TEST(LaunchPlan, AutoControlLeadCoversTheModelledDelayInRealTimeOnly) {
   RunOptions o;
-  o.mode = "realtime";
+  o.mode = Mode::kRealtime;
   o.rate_hz = 1000.0;
   o.network = "delay=1ms,jitter=0.5ms";
   EXPECT_EQ(ResolveControlLead(o).control_lead, 2);  // 1.5 ms: (1 + 0.35) ms is short, 2.35 ms is not
@@ -158,12 +158,12 @@ TEST(LaunchPlan, AutoControlLeadCoversTheModelledDelayInRealTimeOnly) {
   o.network = "";
   EXPECT_EQ(ResolveControlLead(o).control_lead, 0);
   RunOptions lockstep = o;
-  lockstep.mode = "lockstep";
+  lockstep.mode = Mode::kLockstep;
   lockstep.network = "delay=20ms";
   EXPECT_EQ(ResolveControlLead(lockstep).control_lead, 0);
   RunOptions given = o;
   given.network = "delay=20ms,jitter=10ms";
-  given.control_lead_flag = "1";
+  given.control_lead_given = 1;
   EXPECT_EQ(ResolveControlLead(given).control_lead, 1);
 }
 
@@ -172,32 +172,32 @@ TEST(LaunchPlan, AutoControlLeadCoversTheModelledDelayInRealTimeOnly) {
 // and never where a server cannot serve (hosts, security, ROS 2).
 TEST(LaunchPlan, AutoDiscoveryTakesAServerFromFiftyTwoProcesses) {
   RunOptions o;
-  o.discovery = "auto";
-  EXPECT_EQ(ResolveDiscovery(o, 49).discovery, "loopback");
-  EXPECT_EQ(ResolveDiscovery(o, 50).discovery, "server");
+  o.discovery = Discovery::kAuto;
+  EXPECT_EQ(ResolveDiscovery(o, 49).discovery, Discovery::kLoopback);
+  EXPECT_EQ(ResolveDiscovery(o, 50).discovery, Discovery::kServer);
   RunOptions packed = o;
   packed.agents_per_process = 25;
-  EXPECT_EQ(ResolveDiscovery(packed, 50).discovery, "loopback");  // 4 processes
+  EXPECT_EQ(ResolveDiscovery(packed, 50).discovery, Discovery::kLoopback);  // 4 processes
   packed.agents_per_process = 100;
-  EXPECT_EQ(ResolveDiscovery(packed, 200).discovery, "loopback");
+  EXPECT_EQ(ResolveDiscovery(packed, 200).discovery, Discovery::kLoopback);
   packed.agents_per_process = 2;
-  EXPECT_EQ(ResolveDiscovery(packed, 99).discovery, "server");    // 2 + ceil(99 / 2) = 52 processes
-  EXPECT_EQ(ResolveDiscovery(packed, 98).discovery, "loopback");  // 51
+  EXPECT_EQ(ResolveDiscovery(packed, 99).discovery, Discovery::kServer);    // 2 + ceil(99 / 2) = 52 processes
+  EXPECT_EQ(ResolveDiscovery(packed, 98).discovery, Discovery::kLoopback);  // 51
   EXPECT_EQ(LocalParticipants(99, 2), 52);
   EXPECT_EQ(LocalParticipants(98, 2), 51);
   EXPECT_EQ(LocalParticipants(5, 0), 7);
   RunOptions hosts = o;
   hosts.hosts = "inventory.yaml";
-  EXPECT_EQ(ResolveDiscovery(hosts, 200).discovery, "loopback");  // the inventory's dds.discovery decides
+  EXPECT_EQ(ResolveDiscovery(hosts, 200).discovery, Discovery::kLoopback);  // the inventory's dds.discovery decides
   RunOptions secure = o;
   secure.secure_dir = "sec";
-  EXPECT_EQ(ResolveDiscovery(secure, 200).discovery, "loopback");
+  EXPECT_EQ(ResolveDiscovery(secure, 200).discovery, Discovery::kLoopback);
   RunOptions ros = o;
-  ros.naming = "ros2";
-  EXPECT_EQ(ResolveDiscovery(ros, 200).discovery, "loopback");
+  ros.naming = Naming::kRos2;
+  EXPECT_EQ(ResolveDiscovery(ros, 200).discovery, Discovery::kLoopback);
   RunOptions given = o;
-  given.discovery = "multicast";
-  EXPECT_EQ(ResolveDiscovery(given, 200).discovery, "multicast");
+  given.discovery = Discovery::kMulticast;
+  EXPECT_EQ(ResolveDiscovery(given, 200).discovery, Discovery::kMulticast);
 }
 
 /// What /bin/sh makes of a line: its words, one per line, via printf.
@@ -224,14 +224,14 @@ TEST(LaunchPlan, AgentsPerProcessPacksFollowersIntoHosts) {
   const Scenario s = PaperExample();
   RunOptions o;
   o.heartbeat_period_s = 0.25;
-  const LaunchPlan one = PlanLaunch(s, o, nullptr, "/runs/a", "/opt/ftc/bin", 17, "p");
+  const LaunchPlan one = PlanLaunch(s, ResolveRun(o, s.n(), nullptr), nullptr, "/runs/a", "/opt/ftc/bin", 17, "p");
   ASSERT_EQ(one.processes.size(), 7u);
   for (std::size_t a = 0; a < 7; ++a) {
     EXPECT_EQ(one.processes[a].argv, one.agents[a].argv);
     EXPECT_EQ(one.process_of[a], a);
   }
   o.agents_per_process = 2;
-  const LaunchPlan p = PlanLaunch(s, o, nullptr, "/runs/a", "/opt/ftc/bin", 17, "p");
+  const LaunchPlan p = PlanLaunch(s, ResolveRun(o, s.n(), nullptr), nullptr, "/runs/a", "/opt/ftc/bin", 17, "p");
   ASSERT_EQ(p.processes.size(), 5u);  // leader, 1-2, 3-4, 5, plant
   EXPECT_EQ(p.processes[0].name, "leader");
   EXPECT_EQ(p.processes[1].name, "agents-1-2");
@@ -256,7 +256,7 @@ TEST(LaunchPlan, AnInventoryHostPacksItsOwnFollowers) {
   RunOptions o;
   Inventory inv = ThreeHosts();
   inv.hosts[1].agents_per_process = 2;  // h2, where followers 1-5 run (the default host)
-  const LaunchPlan p = PlanLaunch(s, o, &inv, "/runs/a", "/opt/ftc/bin", 9, "part");
+  const LaunchPlan p = PlanLaunch(s, ResolveRun(o, s.n(), nullptr), &inv, "/runs/a", "/opt/ftc/bin", 9, "part");
   ASSERT_EQ(p.processes.size(), 5u);
   EXPECT_EQ(p.hosted[1], (std::vector<int>{1, 2}));
   EXPECT_EQ(p.hosted[3], (std::vector<int>{5}));

@@ -70,7 +70,7 @@ TEST(CollectRecords, MergesEveryPeriodOfEveryAgent) {
   MergeResult m;
   {
     TrajectoryWriter w(d / "trajectory.csv", s);
-    m = CollectRecords(s, d.path.string(), "lockstep", w);
+    m = CollectRecords(s, d.path.string(), Mode::kLockstep, w);
   }
   EXPECT_EQ(m.problem, "");
   EXPECT_EQ(m.periods, 5);
@@ -85,7 +85,7 @@ TEST(CollectRecords, AShortRecordIsThePartialResultsProblem) {
   RunDir d;
   WriteRecords(d, s, 5, 2);  // follower 3 stopped after period 1
   TrajectoryWriter w(d / "trajectory.csv", s);
-  const MergeResult m = CollectRecords(s, d.path.string(), "lockstep", w);
+  const MergeResult m = CollectRecords(s, d.path.string(), Mode::kLockstep, w);
   w.Close();
   EXPECT_EQ(m.periods, 2);
   EXPECT_EQ(m.problem, "follower 3 recorded periods 0..1");
@@ -98,7 +98,7 @@ TEST(CollectRecords, AMissingFileIsNamed) {
   WriteRecords(d, s, 5, 5);
   fs::remove(d / "records/follower-2.bin");
   TrajectoryWriter w(d / "trajectory.csv", s);
-  const MergeResult m = CollectRecords(s, d.path.string(), "lockstep", w);
+  const MergeResult m = CollectRecords(s, d.path.string(), Mode::kLockstep, w);
   EXPECT_EQ(m.periods, 0);
   EXPECT_NE(m.problem.find("follower-2.bin"), std::string::npos) << m.problem;
 }
@@ -108,7 +108,7 @@ TEST(CollectRecords, RealTimeNeedsThePlantsRecord) {
   RunDir d;
   WriteRecords(d, s, 5, 5);
   TrajectoryWriter w(d / "trajectory.csv", s);
-  const MergeResult m = CollectRecords(s, d.path.string(), "realtime", w);
+  const MergeResult m = CollectRecords(s, d.path.string(), Mode::kRealtime, w);
   EXPECT_NE(m.problem.find("plant.bin"), std::string::npos) << m.problem;
 }
 
@@ -121,7 +121,7 @@ nlohmann::json Loop(double overrun, double p99, const std::string& scheduling, l
 /// A real-time run's facts at `rate_hz` with `followers` followers.
 DistributedFacts RealtimeFacts(double rate_hz, int followers) {
   DistributedFacts f;
-  f.mode = "realtime";
+  f.mode = Mode::kRealtime;
   f.rate_hz = rate_hz;
   f.followers = followers;
   return f;
@@ -220,13 +220,13 @@ TEST(RunReport, ARealTimeRunSaysItsControlDelay) {
   EXPECT_EQ(sum["control_delay"]["input"], "ftc/control/1");
   EXPECT_EQ(sum["control_delay"]["covered"], false);
   EXPECT_EQ(sum["control_delay"]["control_lead_for_p99"], 2);  // 1 + ceil(8 / 10)
-  f.mode = "lockstep";
+  f.mode = Mode::kLockstep;
   EXPECT_FALSE(AddDistributedFacts({}, f).contains("control_delay"));
 }
 
 TEST(RunReport, LockstepHasNoLoopSection) {
   DistributedFacts f;
-  f.mode = "lockstep";
+  f.mode = Mode::kLockstep;
   f.processes = {{"leader", 1, "h", "exited with code 0", "done", 9, "", 0.0, 0, ""}};
   const nlohmann::json sum = AddDistributedFacts({}, f);
   EXPECT_FALSE(sum.contains("loop"));

@@ -18,7 +18,7 @@ struct Case {
 TEST(RunConflicts, EachConflictNamesBothSides) {
   const std::vector<Case> cases = {
       {"lead in lock-step",
-       [](RunOptions& o, Scenario&, Inventory&) { o.control_lead_flag = "2"; },
+       [](RunOptions& o, Scenario&, Inventory&) { o.control_lead_given = 2; },
        false,
        {"--control-lead 2", "--mode lockstep"}},
       {"mute in lock-step",
@@ -26,35 +26,35 @@ TEST(RunConflicts, EachConflictNamesBothSides) {
        false,
        {"--mute-estimate 2:0.1:0.2", "--mode lockstep"}},
       {"continue in lock-step",
-       [](RunOptions& o, Scenario&, Inventory&) { o.on_agent_loss = "continue"; },
+       [](RunOptions& o, Scenario&, Inventory&) { o.on_agent_loss = AgentLossPolicy::kContinue; },
        false,
        {"--on-agent-loss continue", "--mode lockstep"}},
       {"shm across hosts",
        [](RunOptions& o, Scenario&, Inventory&) {
-         o.transport = "shm";
+         o.transport = Transport::kShm;
          o.hosts = "inv.yaml";
        },
        false,
        {"--transport shm", "--hosts inv.yaml", "one machine"}},
       {"shm under the link model",
        [](RunOptions& o, Scenario&, Inventory&) {
-         o.transport = "shm";
+         o.transport = Transport::kShm;
          o.network = "loss=0.1";
        },
        false,
        {"--transport shm", "--network loss=0.1", "UDP datagrams"}},
       {"shm with multicast",
        [](RunOptions& o, Scenario&, Inventory&) {
-         o.transport = "shm";
-         o.discovery = "multicast";
+         o.transport = Transport::kShm;
+         o.discovery = Discovery::kMulticast;
        },
        false,
        {"--transport shm", "--discovery multicast"}},
       {"agent hosts and continue",
        [](RunOptions& o, Scenario&, Inventory&) {
-         o.mode = "realtime";
+         o.mode = Mode::kRealtime;
          o.agents_per_process = 5;
-         o.on_agent_loss = "continue";
+         o.on_agent_loss = AgentLossPolicy::kContinue;
        },
        false,
        {"--agents-per-process 5", "--on-agent-loss continue"}},
@@ -68,7 +68,7 @@ TEST(RunConflicts, EachConflictNamesBothSides) {
        {"the inventory's agents_per_process", "--secure"}},
       {"mute out of range",
        [](RunOptions& o, Scenario&, Inventory&) {
-         o.mode = "realtime";
+         o.mode = Mode::kRealtime;
          o.mute_estimate = "9:0.1:0.2";
        },
        false,
@@ -76,14 +76,14 @@ TEST(RunConflicts, EachConflictNamesBothSides) {
       {"secure and ros2 naming",
        [](RunOptions& o, Scenario&, Inventory&) {
          o.secure_dir = "/keys";
-         o.naming = "ros2";
+         o.naming = Naming::kRos2;
        },
        false,
        {"--secure", "--naming ros2"}},
       {"continue in the plane",
        [](RunOptions& o, Scenario& s, Inventory&) {
-         o.mode = "realtime";
-         o.on_agent_loss = "continue";
+         o.mode = Mode::kRealtime;
+         o.on_agent_loss = AgentLossPolicy::kContinue;
          s.extra_axes.resize(1);
        },
        false,
@@ -102,9 +102,9 @@ TEST(RunConflicts, EachConflictNamesBothSides) {
 
 TEST(RunConflicts, EveryConflictComesInOnePass) {
   RunOptions o;
-  o.control_lead_flag = "1";
+  o.control_lead_given = 1;
   o.mute_estimate = "1:0:1";
-  o.transport = "shm";
+  o.transport = Transport::kShm;
   o.network = "loss=0.01";
   Scenario s = PaperExample();
   EXPECT_EQ(RunConflicts(o, o, s, nullptr).size(), 3u);  // lead and mute in lock-step, shm under the model

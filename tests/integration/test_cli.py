@@ -121,7 +121,7 @@ class Cli(unittest.TestCase):
     def test_bad_overrides_name_the_flag(self):
         r = run([FTC, "simulate", "--protocol", "bogus"])
         self.assertEqual(r.returncode, 2)
-        self.assertIn("--protocol: unknown protocol 'bogus'", r.stderr)
+        self.assertIn("--protocol: 'bogus' is not one of autonomous, non-autonomous", r.stderr)
         r = run([FTC, "simulate", "--dt", "-1"])
         self.assertEqual(r.returncode, 2)
         self.assertIn("simulation.dt: must be a finite number > 0", r.stderr)
@@ -136,6 +136,18 @@ class Cli(unittest.TestCase):
                                     ("--stall-timeout", "inf", "--stall-timeout: must be a finite number of seconds > 0"),
                                     ("--discovery-timeout", "0", "--discovery-timeout: must be a finite number of seconds > 0"),
                                     ("--heartbeat-period", "-0.1", "--heartbeat-period: must be a finite number of seconds > 0"),
+                                    # a choice: the accepted spellings, from the one table of them (modes.h)
+                                    ("--mode", "fast", "--mode: 'fast' is not one of lockstep, realtime"),
+                                    ("--transport", "tcp", "--transport: 'tcp' is not one of auto, udp, shm"),
+                                    # peers is an inventory's: ftc run has no list of peers to give
+                                    ("--discovery", "peers", "--discovery: 'peers' is not one of auto, loopback, "
+                                     "multicast, server"),
+                                    ("--naming", "dds", "--naming: 'dds' is not one of ftc, ros2"),
+                                    ("--plant", "robot", "--plant: 'robot' is not one of builtin, external"),
+                                    ("--on-agent-loss", "ignore", "--on-agent-loss: 'ignore' is not one of stop, "
+                                     "continue"),
+                                    ("--control-lead", "7", "--control-lead: must be auto or a whole number of "
+                                     "periods from 0 to 6, got '7'"),
                                     # the flag named once, every fault of the model in one line
                                     ("--network", "loss=2,delay=x", "--network: loss: 2 loses every datagram; it must be "
                                      "below 1 (100%); delay: expected a duration")]:

@@ -32,6 +32,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "ftc/cli_enum.h"
 #include "ftc/dds/bus.h"
 #include "ftc/dds/translate.h"
 #include "ftc/stop_signal.h"
@@ -53,7 +54,7 @@ struct Options {
   std::string xhat = "nan";
   std::string text = "intruder was here";
   double seconds = 10.0;
-  std::string mode = "lockstep";
+  ftc::Mode mode = ftc::Mode::kLockstep;
   std::string secure;
   std::string identity = "injector";
   double bias = 0.01;
@@ -73,7 +74,7 @@ bool Running(Clock::time_point end) {
 }
 
 long long ForgeEstimates(ftc::bus::Bus& bus, const Options& o, Clock::time_point end) {
-  const auto qos = o.mode == "realtime" ? Qos::kRealtime : Qos::kLockstep;
+  const auto qos = o.mode == ftc::Mode::kRealtime ? Qos::kRealtime : Qos::kLockstep;
   auto reader = bus.MakeReader<ftc_msgs::Estimate>(ftc::bus::EstimateTopic(o.agent), qos);
   auto writer = bus.MakeWriter<ftc_msgs::Estimate>(ftc::bus::EstimateTopic(o.agent), qos);
   const double value = o.xhat == "nan" ? std::numeric_limits<double>::quiet_NaN() : std::stod(o.xhat);
@@ -102,7 +103,7 @@ long long ForgeEstimates(ftc::bus::Bus& bus, const Options& o, Clock::time_point
 }
 
 long long Flood(ftc::bus::Bus& bus, const Options& o, Clock::time_point end) {
-  const auto qos = o.mode == "realtime" ? Qos::kRealtime : Qos::kLockstep;
+  const auto qos = o.mode == ftc::Mode::kRealtime ? Qos::kRealtime : Qos::kLockstep;
   auto writer = bus.MakeWriter<ftc_msgs::Estimate>(ftc::bus::EstimateTopic(o.agent), qos);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // matched by then on loopback
   long long sent = 0;
@@ -203,7 +204,7 @@ int Takeover(Options o) {
   bo.max_participants = std::stoi(ArgAfter(target->second, "--max-participants"));
   bo.name = "follower-" + std::to_string(o.agent);
   ftc::bus::Bus bus(bo);
-  const auto qos = o.mode == "realtime" ? Qos::kRealtime : Qos::kLockstep;
+  const auto qos = o.mode == ftc::Mode::kRealtime ? Qos::kRealtime : Qos::kLockstep;
   auto status = bus.MakeWriter<ftc_msgs::AgentStatus>(ftc::bus::kStatusTopic, Qos::kStatus, 64);
   auto est_in = bus.MakeReader<ftc_msgs::Estimate>(ftc::bus::EstimateTopic(o.agent), qos);
   auto est_out = bus.MakeWriter<ftc_msgs::Estimate>(ftc::bus::EstimateTopic(o.agent), qos);
@@ -283,8 +284,7 @@ int main(int argc, char** argv) {
   app.add_option("--xhat", o.xhat, "forged xhat (number or nan)");
   app.add_option("--text", o.text, "forged status text");
   app.add_option("--seconds", o.seconds, "how long to keep forging");
-  app.add_option("--mode", o.mode, "QoS of the run: lockstep (reliable) or realtime (best effort)")
-      ->check(CLI::IsMember({"lockstep", "realtime"}));
+  ftc::AddEnumOption(app, "--mode", o.mode, "QoS of the run: lockstep (reliable) or realtime (best effort)");
   app.add_option("--secure", o.secure, "DDS Security directory holding --identity's files");
   app.add_option("--identity", o.identity, "the identity to join as (with --secure)");
   CLI11_PARSE(app, argc, argv);

@@ -15,8 +15,11 @@
 //   placement: {leader: h1, plant: h1, followers: {1: h2, 2: h2}, default: h2}
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "ftc/modes.h"
 
 namespace ftc {
 
@@ -37,8 +40,8 @@ struct HostSpec {
 
 struct Inventory {
   int domain = -1;
-  std::string discovery = "multicast";
-  std::string naming;          ///< `dds.naming`: ftc | ros2 (empty: not given)
+  Discovery discovery = Discovery::kMulticast;  ///< `dds.discovery`: multicast | peers | server
+  std::optional<Naming> naming;                ///< `dds.naming` (unset: not given)
   std::string server_host;     ///< start the discovery server on this host
   std::string server_address;  ///< or use an existing server at this address
   int server_port = 11811;

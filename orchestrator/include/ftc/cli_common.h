@@ -21,8 +21,8 @@ constexpr const char* kExitCodesHelp =
 
 /// Command-line overrides of scenario fields (each re-validated with the scenario).
 struct Overrides {
-  std::optional<std::string> protocol;
-  std::optional<std::string> scheme;
+  std::optional<Protocol> protocol;
+  std::optional<Scheme> scheme;
   std::optional<double> dt;
   std::optional<double> period;
   std::optional<double> duration;

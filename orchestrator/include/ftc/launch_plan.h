@@ -33,7 +33,7 @@ struct PlannedProcess {
 struct LaunchPlan {
   int domain = 0;
   std::string partition;
-  std::string discovery;
+  Discovery discovery = Discovery::kLoopback;
   int max_participants = 0;
   std::string server_address;                      ///< discovery server ADDR:PORT ("server" discovery)
   std::optional<PlannedProcess> discovery_server;  ///< started first, stopped last
@@ -63,19 +63,23 @@ constexpr int kServerDiscoveryFrom = 52;
 /// The participants of a local run of n followers, `k` to a process: the leader, the plant and
 /// ceil(n / k) follower processes.
 int LocalParticipants(int n, int k);
-/// `o` with `--discovery auto` decided for n followers: "server" from kServerDiscoveryFrom
+/// `o` with `--discovery auto` decided for n followers: kServer from kServerDiscoveryFrom
 /// participants on (LocalParticipants with o.agents_per_process) when the run is on this
 /// machine alone (no --hosts), not secure (a Discovery Server has no identity) and uses ftc's
-/// naming; "loopback" otherwise. Other values unchanged.
+/// naming; kLoopback otherwise. Other values unchanged.
 RunOptions ResolveDiscovery(const RunOptions& o, int n);
-/// `o` with `--transport auto` decided: "shm" (shared memory between the processes, UDP on
+/// `o` with `--transport auto` decided: kShm (shared memory between the processes, UDP on
 /// 127.0.0.1 for discovery) for a lock-step run whose processes all run on this machine (no
 /// --hosts), with no --network model (it models UDP), not secure, and with no Fast DDS XML
-/// profile (`profiles_file`, FASTRTPS_DEFAULT_PROFILES_FILE) choosing the transports; "udp"
+/// profile (`profiles_file`, FASTRTPS_DEFAULT_PROFILES_FILE) choosing the transports; kUdp
 /// otherwise. Real time keeps UDP: with locked memory (--realtime-priority) each first sample
 /// from a peer maps and faults in that peer's segment, and the first 6 to 13 periods went
 /// without inputs. Measured in docs/dds.md, "Shared memory". Other values unchanged.
 RunOptions ResolveTransport(const RunOptions& o, const char* profiles_file);
+
+/// Every request of `given` decided, once, for a run of n followers: ResolveDiscovery, then
+/// ResolveTransport (with `profiles_file`), then ResolveControlLead. What PlanLaunch takes.
+RunOptions ResolveRun(const RunOptions& given, int n, const char* profiles_file);
 
 /// --control-lead resolved into control_lead: the number given, or for auto the smallest lead
 /// that covers the link model's delay + jitter in real time (realtime::AutoControlLead), 0 in
@@ -85,8 +89,8 @@ RunOptions ResolveControlLead(const RunOptions& o);
 /// ROS 2's domain from the value of ROS_DOMAIN_ID (nullptr or empty: 0, ROS 2's default).
 /// Throws std::invalid_argument naming the variable when it is no integer in 0..232.
 int RosDomain(const char* ros_domain_id);
-/// The run's DDS naming: --naming, else the inventory's dds.naming, else "ftc".
-std::string Naming(const RunOptions& o, const Inventory* inv);
+/// The run's DDS naming: --naming, else the inventory's dds.naming, else kFtc.
+Naming RunNaming(const RunOptions& o, const Inventory* inv);
 /// "leader" (0), "follower-i" (1..n), "plant" (n+1).
 std::string AgentName(int agent, int n);
 /// A double as a command-line argument, every digit kept (std::to_string rounds 1e-7 to 0).
@@ -127,8 +131,9 @@ std::vector<std::vector<int>> PackFollowers(int n, const std::vector<int>& k_of,
 /// The same with k for every follower.
 std::vector<std::vector<int>> PackFollowers(int n, int k, const std::vector<std::string>& host_of = {});
 
-/// The plan of a run in `dir` on `domain` and `partition`. `inv` is the inventory (nullptr:
-/// every process on this machine, o.discovery); `bin` the directory of the agent executables;
+/// The plan of a run in `dir` on `domain` and `partition`, from resolved options (ResolveRun;
+/// throws std::logic_error on an undecided kAuto). `inv` is the inventory (nullptr: every
+/// process on this machine, o.discovery); `bin` the directory of the agent executables;
 /// `control_writer` the GUID of the orchestrator's run-control writer, the only one whose
 /// START/STOP the agents obey (empty: any).
 LaunchPlan PlanLaunch(const Scenario& s, const RunOptions& o, const Inventory* inv, const std::string& dir,

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "ftc/axes_output.h"
+#include "ftc/modes.h"
 #include "ftc/records.h"
 #include "ftc/run_output.h"
 #include "ftc/scenario.h"
@@ -20,12 +21,12 @@ namespace ftc {
 /// states are the trajectory there) into `writer`. A missing or damaged record file is the
 /// result's problem, naming the file, never an exception. The followers in `lost` (1..N: the
 /// run went on without them) may have ended early, and the metrics judge the others only.
-MergeResult CollectRecords(const Scenario& s, const std::string& dir, const std::string& mode, TrajectoryWriter& writer,
+MergeResult CollectRecords(const Scenario& s, const std::string& dir, Mode mode, TrajectoryWriter& writer,
                            const std::vector<int>& lost = {});
 /// The same for a run in R^d (s.dimension() > 1, docs/dimensions.md): every axis's records into
 /// the writer `ftc simulate` uses for such a run. No follower may be lost (ftc run refuses
 /// --on-agent-loss continue in R^d).
-MergeResult CollectAxesRecords(const Scenario& s, const std::string& dir, const std::string& mode,
+MergeResult CollectAxesRecords(const Scenario& s, const std::string& dir, Mode mode,
                                AxesTrajectoryWriter& writer);
 
 /// A run's records merged into trajectory.csv, on a line or in R^d alike: what `ftc run` and
@@ -39,7 +40,7 @@ struct CollectedRun {
 };
 /// Merges the records of the run in `dir` into `csv` (CollectRecords or CollectAxesRecords).
 /// Throws std::runtime_error naming `csv` when it cannot be created.
-CollectedRun CollectRun(const Scenario& s, const std::string& dir, const std::string& mode, const std::string& csv,
+CollectedRun CollectRun(const Scenario& s, const std::string& dir, Mode mode, const std::string& csv,
                         const std::vector<int>& lost = {});
 
 /// The loop statistics of each named process (<dir>/records/NAME.loop.json), by name; a

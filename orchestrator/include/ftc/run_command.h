@@ -5,8 +5,10 @@
 // a failure, a dead or hung process, and merges what each recorded into the same
 // trajectory.csv and summary.json as `ftc simulate` (plus logs/, records/ and processes).
 
+#include <optional>
 #include <string>
 
+#include "ftc/modes.h"
 #include "ftc/scenario.h"
 
 namespace CLI {
@@ -16,14 +18,14 @@ class App;
 namespace ftc {
 
 struct RunOptions {
-  std::string mode = "lockstep";    ///< lockstep | realtime
+  Mode mode = Mode::kLockstep;
   double rate_hz = 1000.0;          ///< realtime loop rate; sets the period h = 1 / rate
   double heartbeat_period_s = 0.0;  ///< reliable writers' heartbeat [s]; 0: the bus's default by discovery
   double stale_after_s = 0.05;      ///< realtime: a sample older than this is missing (not used) [s]
   int domain = -1;                  ///< DDS domain; -1 = derived from the orchestrator's pid
-  std::string discovery = "loopback";
-  /// auto (ResolveTransport) | udp | shm (BusOptions::transport): what carries the agents' data.
-  std::string transport = "udp";
+  Discovery discovery = Discovery::kAuto;  ///< kAuto: ResolveDiscovery decides
+  /// kAuto: ResolveTransport decides (BusOptions::transport): what carries the agents' data.
+  Transport transport = Transport::kAuto;
   double discovery_timeout_s = 30.0;
   double stall_timeout_s = 20.0;  ///< no agent progresses this long => hung, stop the run
   std::string bin_dir;            ///< where ftc-leader/-follower/-plant are; default: beside ftc
@@ -36,14 +38,14 @@ struct RunOptions {
   std::string hosts;              ///< inventory file: agents on several hosts (deploy/README.md)
   std::string network;            ///< link model spec (loss=...,seed=...); empty: the network as it is
   std::string secure_dir;         ///< DDS Security directory (`ftc security init`); empty: the inventory's, or none
-  std::string on_agent_loss = "stop";  ///< stop | continue (real time: go on without a lost follower)
+  AgentLossPolicy on_agent_loss = AgentLossPolicy::kStop;  ///< real time: go on without a lost follower
   /// builtin: ftc starts ftc-plant; external: a plant ftc does not start (a robot driver, a HIL
   /// bridge) takes its place and must match within --discovery-timeout (docs/plant-contract.md).
-  std::string plant = "builtin";
-  /// ftc | ros2 (BusOptions::naming); ros2 also takes the domain from ROS_DOMAIN_ID (default 0)
-  /// unless --domain or the inventory gives one. Empty: the inventory's `dds.naming`, else ftc.
-  std::string naming;
-  std::string control_lead_flag = "auto";  ///< --control-lead as given: auto or 0..6 (ControlLeadSpec)
+  PlantSource plant = PlantSource::kBuiltin;
+  /// BusOptions::naming; kRos2 also takes the domain from ROS_DOMAIN_ID (default 0) unless
+  /// --domain or the inventory gives one. Unset: the inventory's `dds.naming`, else kFtc.
+  std::optional<Naming> naming;
+  std::optional<int> control_lead_given;  ///< --control-lead as given: 0..6, or auto (nullopt)
   int control_lead = 0;  ///< real time: controls computed this many periods ahead (ResolveControlLead)
   /// Fault injection, real time: "I:FROM:TO" makes follower I send no estimate over
   /// [FROM, TO) s, so that every link from I is cut (docs/switching.md, "Links lost at run time").

@@ -32,11 +32,11 @@ struct ProcessFacts {
 
 /// What a distributed run adds to `ftc simulate`'s summary.
 struct DistributedFacts {
-  std::string mode;  ///< lockstep | realtime
+  Mode mode = Mode::kLockstep;
   int domain = 0;
   std::string partition;
-  std::string discovery;
-  std::string transport;  ///< what carried the agents' data: "shm" or "udp" (BusOptions::transport)
+  Discovery discovery = Discovery::kLoopback;
+  Transport transport = Transport::kUdp;  ///< what carried the agents' data (BusOptions::transport)
   std::string hosts;      ///< the inventory file, or empty
   std::string security;   ///< the DDS Security directory of a secure run, or empty
   double discovery_seconds = 0.0;

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "ftc/modes.h"
 #include "ftc/scenario.h"
 #include "ftc/verify.h"
 
@@ -22,7 +23,7 @@ struct VerifyOptions {
   std::uint64_t samples = 1000;          ///< N_s per protocol
   SampleDistribution dist;               ///< seed and magnitudes
   int threads = 0;                       ///< 0: every core
-  std::string protocol = "both";         ///< autonomous | non-autonomous | both
+  VerifyProtocols protocol = VerifyProtocols::kBoth;
   int shard_index = 0, shard_count = 1;  ///< --shard i/n: samples [i N / n, (i + 1) N / n)
   int explain = 3;                       ///< exceeding samples per protocol and metric to explain (rerun finer)
   int search_evals = 0;                  ///< --search: runs per protocol and settling time (0: no search)

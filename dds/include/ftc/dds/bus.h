@@ -14,11 +14,12 @@
 //  - A WaitUntil predicate only reads: the delivering thread evaluates it too, under the mutex,
 //    to decide whether to wake the waiter, so it must not change anything, nor allocate. Taking
 //    samples happens after WaitUntil returns, under Bus::Lock().
-//  - The delivery hook (a reader's own, ReaderBase::SetDeliveryHook, else the bus's,
-//    Bus::SetDeliveryHook) runs on the delivering thread after the mutex is released: the
-//    lock-step driver steps periods there (node.h) under its own step lock. Several agents
-//    sharing one bus (an agent host, agent_host.h) each hook their own readers, so a delivery
-//    kicks the one agent that reads it, not every agent of the process.
+//  - DDS's threads only hand over: a delivery queues the sample, runs the reader's arrival
+//    note (ReaderBase::SetArrivalNote, else the bus's, Bus::SetArrivalNote) and evaluates the
+//    waiting threads' predicates, all under the mutex, and wakes a waiter whose predicate now
+//    holds. No period, record or write runs on a DDS thread: every agent steps on its own
+//    thread (LockstepDriver, node.h; the real-time loops). A note only notes (the plant's
+//    notes which agent's control came): it must not block, allocate or take a lock.
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -43,6 +44,7 @@
 #include <vector>
 
 #include "ftc/link_model.h"
+#include "ftc/modes.h"
 #include "ftc_msgsPubSubTypes.h"
 
 namespace ftc::bus {
@@ -54,19 +56,21 @@ using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
 struct BusOptions {
   int domain = 0;
   std::string partition = "ftc";  ///< the run id: two runs never exchange samples
-  /// "loopback": UDPv4 on 127.0.0.1 only, unicast discovery to 127.0.0.1 (default, tests).
-  /// "multicast": Fast DDS's default discovery on the interfaces in `interfaces` (or all).
-  /// "peers": unicast discovery to `initial_peers`, no multicast.
-  /// "server": a Fast DDS Discovery Server client of `discovery_server` (ADDR:PORT).
-  std::string discovery = "loopback";
+  /// kLoopback: UDPv4 on 127.0.0.1 only, unicast discovery to 127.0.0.1 (default, tests).
+  /// kMulticast: Fast DDS's default discovery on the interfaces in `interfaces` (or all).
+  /// kPeers: unicast discovery to `initial_peers`, no multicast.
+  /// kServer: a Fast DDS Discovery Server client of `discovery_server` (ADDR:PORT).
+  /// kAuto is `ftc run`'s request only; a bus refuses it.
+  Discovery discovery = Discovery::kLoopback;
   std::vector<std::string> interfaces;     ///< UDP whitelist; empty = every interface
   std::vector<std::string> initial_peers;  ///< ADDR or ADDR:PORT
   std::string discovery_server;
-  /// "udp": UDPv4 only (the default). "shm": Fast DDS's shared-memory transport carries the
+  /// kUdp: UDPv4 only (the default). kShm: Fast DDS's shared-memory transport carries the
   /// data between the processes of this machine, beside UDP on 127.0.0.1 for discovery and for
-  /// peers without shared memory; needs "loopback" or "server" discovery. Its segments live in
-  /// /dev/shm; RemoveDeadShmFiles (shm_files.h) removes those of killed processes.
-  std::string transport = "udp";
+  /// peers without shared memory; needs kLoopback or kServer discovery. Its segments live in
+  /// /dev/shm; RemoveDeadShmFiles (shm_files.h) removes those of killed processes. kAuto is
+  /// `ftc run`'s request only; a bus refuses it.
+  Transport transport = Transport::kUdp;
   int max_participants = 32;  ///< participants per host to probe on unicast discovery
   std::string name = "ftc";
   /// Reliable writers' heartbeat period [s], which bounds how long a lost sample waits for its
@@ -84,9 +88,9 @@ struct BusOptions {
   std::string security_dir;
   /// Datagrams lost on send as this model says (lossy_transport.h); lossless by default.
   LinkModel network;
-  /// "ftc": topics ftc/..., types ftc_msgs::T, the run's partition. "ros2": ROS 2's DDS
+  /// kFtc: topics ftc/..., types ftc_msgs::T, the run's partition. kRos2: ROS 2's DDS
   /// conventions (DdsTopicName, DdsTypeName) and no partition, so that ROS 2 tools see the run.
-  std::string naming = "ftc";
+  Naming naming = Naming::kFtc;
   /// The participant says it is ftc's (user data kFtcUserData), so that `ftc run`'s "domain in
   /// use" check counts ftc's participants only, not a ROS 2 node's or another program's (tools
   /// that stand in for such a program set it false).
@@ -98,10 +102,10 @@ inline constexpr const char* kFtcUserData = "ftc";
 
 /// The DDS topic name of ftc's topic `topic` ("ftc/leader"): itself, or under ROS 2 naming
 /// "rt/ftc/leader" (ROS 2's prefix of topics that carry messages; `ros2 topic echo /ftc/leader`).
-std::string DdsTopicName(const std::string& topic, const std::string& naming);
+std::string DdsTopicName(const std::string& topic, Naming naming);
 /// The DDS type name of ftc's IDL type `type` ("ftc_msgs::Estimate"): itself, or under ROS 2
 /// naming "ftc_msgs::msg::dds_::Estimate_" (rosidl's name of the message ftc_msgs/msg/Estimate).
-std::string DdsTypeName(const std::string& type, const std::string& naming);
+std::string DdsTypeName(const std::string& type, Naming naming);
 
 /// The files a secure participant called `name` needs from a directory made by `ftc security
 /// init`.
@@ -306,10 +310,10 @@ class ReaderBase : public fdds::DataReaderListener {
   /// From now on only samples of `w` are the run's: the queued samples of any other writer
   /// are dropped now, later ones on arrival, each counted as foreign. Under the bus mutex.
   virtual void ExpectWriter(const WriterId& w) = 0;
-  /// Calls *hook on the delivering thread after every delivery to this reader, outside the
-  /// mutex, instead of the bus's hook (nullptr: the bus's). The hook must outlive Shutdown().
-  void SetDeliveryHook(std::function<void()>* hook) { hook_.store(hook); }
-  [[nodiscard]] bool HasDeliveryHook() const { return hook_.load() != nullptr; }
+  /// Calls *note on the delivering thread, under the bus mutex, after each sample is queued
+  /// to this reader and before the waiters' predicates, instead of the bus's note (nullptr: the
+  /// bus's). It only notes (see the top of this file); it must outlive Shutdown().
+  void SetArrivalNote(std::function<void()>* note) { note_.store(note); }
 
  protected:
   friend class Bus;
@@ -327,7 +331,7 @@ class ReaderBase : public fdds::DataReaderListener {
   WriterId expected_{};
   std::uint64_t foreign_ = 0;
   WriterId first_foreign_{};
-  std::atomic<std::function<void()>*> hook_{nullptr};
+  std::atomic<std::function<void()>*> note_{nullptr};
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus&) override;
 };
 
@@ -446,9 +450,10 @@ class Bus {
     std::lock_guard<std::mutex> lock(mutex_);
     for (const Waiter& w : waiting_) w.cv->notify_one();
   }
-  /// Calls *hook on the delivering thread after every delivery, outside the mutex (nullptr:
-  /// none). The hook must outlive Shutdown(); it runs concurrently with the owner's threads.
-  void SetDeliveryHook(std::function<void()>* hook) { hook_.store(hook); }
+  /// Calls *note on the delivering thread after every delivery to a reader without a note of
+  /// its own, under the mutex (ReaderBase::SetArrivalNote; nullptr: none). It must outlive
+  /// Shutdown().
+  void SetArrivalNote(std::function<void()>* note) { note_.store(note); }
   [[nodiscard]] const BusOptions& options() const { return options_; }
   /// Every writer made on this bus, by topic (tests; an agent reports its own writers with
   /// READY, NodeRuntime::MakeWriter, since agents may share a bus).
@@ -495,7 +500,7 @@ class Bus {
   std::vector<std::pair<std::string, WriterBase*>> writer_list_;
   /// Delivers one sample under the mutex and wakes the waiting thread if its predicate now holds.
   template <typename Push>
-  void Deliver(Push push, const ReaderBase* from, std::function<void()>* reader_hook);
+  void Deliver(Push push, const ReaderBase* from, std::function<void()>* reader_note);
 
   std::mutex mutex_;
   /// A thread in WaitUntil: its predicate and its condition variable (both on its stack, so they
@@ -506,7 +511,7 @@ class Bus {
     const ReaderBase* only;  ///< evaluated on deliveries to this reader only (nullptr: to any)
   };
   std::vector<Waiter> waiting_;
-  std::atomic<std::function<void()>*> hook_{nullptr};
+  std::atomic<std::function<void()>*> note_{nullptr};
 };
 
 /// Whether the bus's traffic stays on 127.0.0.1: loopback discovery, or every whitelisted
@@ -593,21 +598,19 @@ void Reader<T>::on_data_available(fdds::DataReader* reader) {
     const auto& g = info.sample_identity.writer_guid();
     std::copy(g.guidPrefix.value, g.guidPrefix.value + 12, incoming_.writer.begin());
     std::copy(g.entityId.value, g.entityId.value + 4, incoming_.writer.begin() + 12);
-    bus_->Deliver([&] { Queue(incoming_); }, this, hook_.load());
+    bus_->Deliver([&] { Queue(incoming_); }, this, note_.load());
   }
 }
 
 template <typename Push>
-void Bus::Deliver(Push push, const ReaderBase* from, std::function<void()>* reader_hook) {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    push();
-    // Under the mutex: a waiter cannot leave (and take its condition variable with it) before.
-    for (const Waiter& w : waiting_) {
-      if ((w.only == nullptr || w.only == from) && (*w.pred)()) w.cv->notify_one();
-    }
+void Bus::Deliver(Push push, const ReaderBase* from, std::function<void()>* reader_note) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  push();
+  if (auto* note = reader_note != nullptr ? reader_note : note_.load()) (*note)();
+  // Under the mutex: a waiter cannot leave (and take its condition variable with it) before.
+  for (const Waiter& w : waiting_) {
+    if ((w.only == nullptr || w.only == from) && (*w.pred)()) w.cv->notify_one();
   }
-  if (auto* h = reader_hook != nullptr ? reader_hook : hook_.load()) (*h)();
 }
 
 }  // namespace ftc::bus

@@ -34,7 +34,7 @@ namespace ftc::bus {
 
 struct NodeOptions {
   std::string run_dir;            ///< holds scenario.yaml; records/ and logs/ are written here
-  std::string mode = "lockstep";  ///< lockstep | realtime
+  Mode mode = Mode::kLockstep;
   BusOptions bus;
   LogOptions log;  ///< --log-level, --quiet (ftc/logging.h)
   double discovery_timeout_s = 30.0;
@@ -106,8 +106,8 @@ class NodeRuntime {
 
   Bus& bus() { return *bus_; }
   /// A writer / reader of this agent on the bus: its writers are what READY reports, its
-  /// readers what START's writer table and the foreign count apply to, and what the lock-step
-  /// driver hooks (SetDeliveryHook), so agents sharing a bus never see each other's.
+  /// readers what START's writer table and the foreign count apply to, so agents sharing a bus
+  /// never see each other's.
   /// `resend_depth`: where lock-step is repaired by resending (LockstepResends), how many of
   /// its last samples the writer writes again while this agent's period waits (ResendWriters):
   /// as many as a reader may still lack. A follower's neighbours are at most one period behind
@@ -132,10 +132,6 @@ class NodeRuntime {
     readers_.push_back(r.get());
     return r;
   }
-  /// Calls *hook after every delivery to this agent's data readers (LockstepDriver), but for
-  /// a reader that its node hooked itself (ReaderBase::SetDeliveryHook before): that one keeps
-  /// its own, which calls LockstepDriver::Kick in turn.
-  void SetDeliveryHook(std::function<void()>* hook);
   /// Shuts the bus down when this agent owns it (idempotent); a shared bus is its host's.
   void ShutdownOwnBus();
   const NodeOptions& options() const { return options_; }
@@ -209,24 +205,28 @@ constexpr int kExitStopped = 3;
 
 /// The lock-step loop the leader, the followers and the plant share.
 ///
-/// A period runs on the thread that delivers its last input (Fast DDS's receive thread, through
-/// the Bus delivery hook), not on the main thread after a wake-up: context switches are most of
-/// a lock-step period's CPU time on this kind of machine, and each wake-up costs two
-/// (docs/processes.md has the measurements). The main thread only watches, in Run(): it ends
-/// the run on completion, failure, STOP, or an input missing for `input_timeout_s`, and says
-/// every second what it waits for.
+/// Threading: every period runs on the thread that calls Run(), the agent's own (the main
+/// thread of its process, or its thread in an agent host), never on a DDS thread and never two
+/// at a time. A DDS listener only queues the sample (bus.h); under the bus mutex it evaluates
+/// this agent's wait predicate, which holds once every input of the period is there (`ready`),
+/// and only then wakes the agent's thread: one wake-up per period, on its last input. Between
+/// periods the thread ends the run on completion, failure, STOP, or an input missing for
+/// `input_timeout_s`, says every second what it waits for, and resends where lock-step is
+/// repaired by resending.
 ///
 /// `step()` takes the next period if every input of it is there and returns whether it took
-/// one (then it is called again). It is never called concurrently with itself, and it ends the
-/// run with Done() or Fail(). `missing(k)` names what period k still lacks (under the bus lock).
+/// one (then it is called again); it ends the run with Done() or Fail(). `ready(k)` says whether
+/// period k can be stepped: it is called under the bus mutex, by a delivering thread while Run
+/// waits (so it may read what step() writes), and must neither change anything nor allocate.
+/// `missing(k)` names what period k still lacks (under the bus lock).
 class LockstepDriver {
  public:
-  LockstepDriver(NodeRuntime& rt, std::function<bool()> step, std::function<std::string(long long)> missing);
+  LockstepDriver(NodeRuntime& rt, std::function<bool()> step, std::function<bool(long long)> ready,
+                 std::function<std::string(long long)> missing);
   LockstepDriver(const LockstepDriver&) = delete;
   LockstepDriver& operator=(const LockstepDriver&) = delete;
 
-  /// Installs the delivery hook (it stays until Bus::Shutdown: the owner keeps this object
-  /// alive until then) and watches until the run ends. Returns the process's exit code.
+  /// Steps and watches on the calling thread until the run ends. Returns the process's exit code.
   int Run();
 
   /// The period whose inputs are awaited: `step()` moves it on.
@@ -242,17 +242,20 @@ class LockstepDriver {
   bool Done(long long last);
   /// Ends the run as failed at `period` with `message`. Returns false.
   bool Fail(long long period, std::string message);
-  /// The hook: steps while periods are ready. A thread that finds the step lock taken leaves a
-  /// `pending_` mark, which the holder checks after letting go, so no delivery is left
-  /// unstepped. A node's own reader hook notes what arrived, then calls it.
-  void Kick();
 
  private:
-  enum Outcome : int { kRunning, kDone, kFailed, kHalted };  ///< kHalted: ended by the watcher
+  enum class Outcome { kRunning, kDone, kFailed };
 
-  /// Writes this agent's last samples again, under the step lock (LockstepResends).
+  /// Steps while periods are ready (step() returns true) and the run goes on.
+  void StepReady();
+  /// The run's end once it has one: Finish reported, the exit code; nullopt while it runs.
+  std::optional<int> Ended();
+  /// Every second without progress: the report of what is missing, or the failure once the
+  /// input timeout has passed (the exit code).
+  std::optional<int> Watch(std::chrono::steady_clock::time_point now);
+  /// Writes this agent's last samples again (LockstepResends).
   void Resend();
-  /// The period moved (stepping thread): notes when, and how long it took (typical_ns_).
+  /// The period moved: notes when, and how long it took (typical_ns_).
   void Moved();
   /// How long a period waits before a resend: kLockstepResendTypical times the typical period,
   /// within [kLockstepResendS, kLockstepResendMaxS].
@@ -260,28 +263,31 @@ class LockstepDriver {
   /// When a period that has not moved is due for a resend: ResendAfter() after it last moved,
   /// and LockstepResendWait(ResendAfter(), n) after the last resend when n were sent in it.
   std::chrono::steady_clock::time_point ResendDue() const;
-  /// When the watcher wakes next: at the next report, or, with resends, at ResendDue().
+  /// When the thread wakes next without an input: at the next report, or, with resends, at
+  /// ResendDue(), and every 100 ms at least (a signal's stop request).
   std::chrono::steady_clock::time_point NextWake(std::chrono::steady_clock::time_point next_report) const;
 
   NodeRuntime& rt_;
   std::function<bool()> step_;
+  std::function<bool(long long)> ready_;
   std::function<std::string(long long)> missing_;
-  std::function<void()> hook_;
-  std::mutex step_mutex_;
-  std::atomic<bool> pending_{false};
+  /// Atomic: a delivering thread reads it in the wait predicate (ready_) while Run waits, and
+  /// tests read it from their threads.
   std::atomic<long long> period_{0};
-  std::atomic<int> outcome_{kRunning};
-  long long end_period_ = -1;  ///< written before outcome_ leaves kRunning
+  Outcome outcome_ = Outcome::kRunning;
+  long long end_period_ = -1;
   std::string failure_;
-  bool resends_ = false;                    ///< LockstepResends on this agent's bus
-  std::atomic<std::int64_t> moved_ns_{0};   ///< steady clock when the period last moved
-  std::atomic<std::int64_t> resent_ns_{0};  ///< steady clock of the last resend
-  /// A period's typical duration: the shortest of the last periods (Moved).
-  std::atomic<std::int64_t> typical_ns_{0};
-  std::array<std::int64_t, 32> recent_ns_{};  ///< the last periods' durations (stepping thread)
+  bool resends_ = false;  ///< LockstepResends on this agent's bus
+  std::chrono::steady_clock::time_point moved_;      ///< when the period last moved
+  std::chrono::steady_clock::time_point resent_{};   ///< the last resend
+  std::chrono::steady_clock::duration typical_{0};   ///< a period's typical duration (Moved)
+  std::array<std::int64_t, 32> recent_ns_{};         ///< the last periods' durations
   std::size_t recent_next_ = 0;
-  std::atomic<long long> resends_count_{0};
-  std::atomic<long long> resends_in_period_{0};  ///< resends since the period last moved
+  std::atomic<long long> resends_count_{0};  ///< atomic: read by other threads (tests)
+  long long resends_in_period_ = 0;  ///< resends since the period last moved
+  long long seen_ = -1;              ///< the period at the last progress report
+  std::chrono::steady_clock::time_point last_progress_;
+  std::chrono::steady_clock::time_point next_report_;
 };
 
 /// Takes the sample of period `k` from a lock-step queue (call under the bus lock): drops older

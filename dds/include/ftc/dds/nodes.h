@@ -201,17 +201,21 @@ class PlantNode {
     std::vector<char> looking;         ///< index = agent: in look_at (while it is built)
     std::vector<std::size_t> again;    ///< advanced last step: a later control may be queued
   };
-  /// Agents whose control arrived since the last step, noted by each control reader's own
-  /// delivery hook, so that a step looks at those only, not at all N + 1 (Arrived).
+  /// Agents whose control arrived since the last step, noted by each control reader's arrival
+  /// note (bus.h, under the bus mutex), so that a step looks at those only, not at all N + 1.
+  /// Under the bus mutex; `agents` has room for every agent, so a note never allocates.
   struct Arrivals {
-    std::mutex mutex;
     std::vector<std::size_t> agents;
     std::vector<char> noted;  ///< index = agent: already in `agents`
   };
   Arrivals arrivals_;
-  std::vector<std::function<void()>> control_hooks_;  ///< index = agent: notes it, then kicks the driver
+  std::vector<std::function<void()>> control_notes_;  ///< index = agent: notes its arrival
   /// Moves the noted arrivals into ls_.look_at (with ls_.again, or every agent on a rescan).
+  /// Under the bus lock.
   void TakeArrivals();
+  /// Whether a step may advance an agent: a control arrived, or the last step left agents to
+  /// look at again (LockstepDriver's `ready`; under the bus mutex).
+  bool LockstepReady() const;
   /// Recomputes ls_.slowest and ls_.at_slowest (O(N): once per period, when the last agent
   /// of the slowest period advanced).
   void FindSlowest();
