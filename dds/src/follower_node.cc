@@ -40,7 +40,7 @@ FollowerNode::~FollowerNode() {
 }
 
 std::optional<int> FollowerNode::Match() {
-  if (rt_->options().mode != Mode::kRealtime && rt_->options().mute_to_s > rt_->options().mute_from_s) {
+  if (rt_->options().mode != Mode::kRealtime && rt_->options().MutesFollower(index_)) {
     rt_->Report(AgentState::kFailed, -1, "--mute-estimate needs --mode realtime");
     spdlog::error("follower {}: --mute-estimate needs --mode realtime (lock-step would wait for the estimate)", index_);
     return kExitFailed;

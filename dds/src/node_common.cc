@@ -65,6 +65,10 @@ std::optional<MuteWindow> ParseMute(const std::string& text, bool with_agent) {
   return w;
 }
 
+bool MuteNamesAgent(const std::string& text) {
+  return std::count(text.begin(), text.end(), ':') == 2;
+}
+
 CLI::Validator MuteSpec(bool with_agent) {
   return CLI::Validator(
       [with_agent](const std::string& text) {
@@ -86,8 +90,7 @@ void AddNodeOptions(CLI::App& app, NodeOptions& o) {
   AddEnumOption(app, "--mode", o.mode, "how periods are paced");
   app.add_option("--domain", o.bus.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--partition", o.bus.partition, "DDS partition (the run id)");
-  AddEnumOption(app, "--discovery", o.bus.discovery, "how participants find each other",
-                {Discovery::kAuto});
+  AddEnumOption(app, "--discovery", o.bus.discovery, "how participants find each other", {Discovery::kAuto});
   app.add_option("--interface", o.bus.interfaces, "UDP interface whitelist (repeatable)");
   app.add_option("--peer", o.bus.initial_peers, "initial peer ADDR[:PORT] (repeatable)");
   app.add_option("--discovery-server", o.bus.discovery_server, "Discovery Server ADDR[:PORT]");
@@ -120,12 +123,23 @@ void AddNodeOptions(CLI::App& app, NodeOptions& o) {
   app.add_option_function<std::string>(
          "--mute-estimate",
          [&o](const std::string& text) {
-           const auto w = ParseMute(text, false);
+           const auto w = ParseMute(text, MuteNamesAgent(text));
+           o.mute_agent = w->agent;
            o.mute_from_s = w->from_s;
            o.mute_to_s = w->to_s;
          },
-         "follower, real time, fault injection: send no estimate over [FROM, TO) s")
-      ->check(MuteSpec(false));
+         "follower, real time, fault injection: send no estimate over [FROM, TO) s; I:FROM:TO in an agent "
+         "host: follower I")
+      ->check(CLI::Validator(
+          [](const std::string& text) {
+            try {
+              ParseMute(text, MuteNamesAgent(text));
+            } catch (const std::invalid_argument& e) {
+              return std::string(e.what());
+            }
+            return std::string();
+          },
+          "[I:]FROM:TO"));
   app.add_option("--control-writer", o.control_writer,
                  "GUID of the orchestrator's run-control writer: START/STOP from any other writer are ignored");
   app.add_option_function<std::string>(
@@ -458,9 +472,9 @@ std::optional<int> LockstepDriver::Watch(std::chrono::steady_clock::time_point n
     what = missing_(k);
   }
   if (timed_out) {
-    rt_.Finish(AgentState::kFailed, k - 1,
-               "no input from " + what + " for period " + std::to_string(k) + " within " + std::to_string(timeout_s) +
-                   " s");
+    rt_.Finish(
+        AgentState::kFailed, k - 1,
+        "no input from " + what + " for period " + std::to_string(k) + " within " + std::to_string(timeout_s) + " s");
     return kExitFailed;
   }
   rt_.Report(AgentState::kRunning, k - 1, "waiting for " + what + " of period " + std::to_string(k));
@@ -487,9 +501,8 @@ int LockstepDriver::Run() {
     if (resends_ && std::chrono::steady_clock::now() >= ResendDue()) Resend();
     // A delivery evaluates this under the bus mutex and wakes this thread only once it holds:
     // the period's inputs are all there, or run control (STOP) came.
-    rt_.bus().WaitUntil(NextWake(next_report_), [this] {
-      return g_stop_requested.load() || rt_.ControlPending() || ready_(period_.load());
-    });
+    rt_.bus().WaitUntil(NextWake(next_report_),
+                        [this] { return g_stop_requested.load() || rt_.ControlPending() || ready_(period_.load()); });
   }
 }
 

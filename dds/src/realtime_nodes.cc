@@ -330,7 +330,7 @@ void FollowerNode::RealtimeSend(long long k) {
   Realtime& r = *rt_loop_;
   const NodeOptions& opt = rt_->options();
   const double t = static_cast<double>(k) * r.h;
-  const bool muted = t >= opt.mute_from_s && t < opt.mute_to_s;  // ftc run --mute-estimate: fault injection
+  const bool muted = opt.Muted(r.i, t);  // ftc run --mute-estimate: fault injection
   PerAxis<LeaderEstimate> next{};
   PerAxis<double> u_ahead{};  ///< u(k + D) per axis
   for (int a = 0; a < d_; ++a) {

@@ -64,8 +64,8 @@ namespace {
 std::vector<std::string> AgentArgv(const std::string& exe, const std::string& run_dir, const RunOptions& o,
                                    const LaunchPlan& p) {
   return {exe, "--run-dir", run_dir, "--mode", EnumName(o.mode), "--domain", std::to_string(p.domain), "--partition",
-          p.partition, "--discovery", EnumName(p.discovery), "--max-participants", std::to_string(p.max_participants), "--discovery-timeout",
-          Exact(o.discovery_timeout_s),
+          p.partition, "--discovery", EnumName(p.discovery), "--max-participants", std::to_string(p.max_participants),
+          "--discovery-timeout", Exact(o.discovery_timeout_s),
           // A lock-step agent gives up on a missing input well after the orchestrator would
           // have named the hung process (stall timeout), so the orchestrator's message wins.
           "--input-timeout", Exact(2.0 * o.stall_timeout_s + 5.0), "--rate", Exact(o.rate_hz), "--stale-after",
@@ -339,9 +339,11 @@ LaunchPlan PlanLaunch(const Scenario& s, const RunOptions& o, const Inventory* i
   add(p.agents.front(), {0});
   for (const std::vector<int>& group : PackFollowers(n, k_of, host_of)) {
     const std::vector<int>& agents = group;
-    const std::string list = bus::FormatAgentList(agents, n);
+    std::vector<std::string> extra = {"--agents", bus::FormatAgentList(agents, n)};
+    if (mute && std::find(agents.begin(), agents.end(), mute->agent) != agents.end())  // follower I of the host
+      extra.insert(extra.end(), {"--mute-estimate", o.mute_estimate});
     add(PlanProcess(bus::HostName(agents, n), p.agents[static_cast<std::size_t>(agents.front())].host, "ftc-agents",
-                    {"--agents", list}, s, o, inv, dir, bin, p, control_writer),
+                    extra, s, o, inv, dir, bin, p, control_writer),
         agents);
   }
   add(p.agents.back(), {n + 1});

@@ -67,8 +67,6 @@ std::vector<std::string> RunConflicts(const RunOptions& given, const RunOptions&
       e.push_back(k +
                   " with --on-agent-loss continue: a lost follower's process runs others too; give each agent a "
                   "process of its own (--agents-per-process 1)");
-    if (!o.mute_estimate.empty())
-      e.push_back(k + " with --mute-estimate: the fault is injected by a process of one follower only");
     if (!SecureDir(o, inv).empty())
       e.push_back(k +
                   " with --secure: each agent authenticates with an identity of its own, and a host has one "

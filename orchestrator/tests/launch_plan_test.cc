@@ -247,6 +247,13 @@ TEST(LaunchPlan, AgentsPerProcessPacksFollowersIntoHosts) {
   EXPECT_EQ(Arg(host, "--heartbeat-period"), "0.25");
   EXPECT_EQ(p.processes[2].log_path, "/runs/a/logs/agents-3-4.log");
   EXPECT_EQ(p.processes[0].argv, one.agents[0].argv);  // the leader's own, unchanged
+  // --mute-estimate I:FROM:TO goes, as given, to the one host that runs follower I.
+  o.mode = Mode::kRealtime;
+  o.mute_estimate = "3:1:1.5";
+  const LaunchPlan m = PlanLaunch(s, ResolveRun(o, s.n(), nullptr), nullptr, "/runs/a", "/opt/ftc/bin", 17, "p");
+  EXPECT_EQ(Arg(m.processes[1].argv, "--mute-estimate"), "");
+  EXPECT_EQ(Arg(m.processes[2].argv, "--mute-estimate"), "3:1:1.5");  // agents-3-4
+  EXPECT_EQ(Arg(m.processes[3].argv, "--mute-estimate"), "");
 }
 
 // An inventory host's agents_per_process packs the followers it runs; the hosts keep their

@@ -133,6 +133,29 @@ class AgentHosts(unittest.TestCase):
         for i in range(1, 6):  # each follower's own loop statistics
             self.assertTrue(os.path.isfile(os.path.join(out, "records", "follower-%d.loop.json" % i)))
 
+    def test_a_muted_follower_in_a_host_cuts_its_links_only(self):
+        # --mute-estimate with agent hosts: the host of followers 1-3 mutes follower 1 alone, so
+        # the links from 1 (to 3, 4 and 5 in the paper's graph) drop at 1.0 s and come back at
+        # 1.5 s, and no link from 2 or 3, its host mates, drops. Bounds as in test_realtime's
+        # cut-link test: absent once the last sample is older than --stale-after (50 periods).
+        for rate in (1000, 500):  # a busy machine (overloaded, rc 3): once more at 500 Hz
+            out = tmpdir("hosts-mute-%d" % rate)
+            r = run([FTC, "run", "--mode", "realtime", "--rate", str(rate), "--duration", "2.5",
+                     "--agents-per-process", "3", "--mute-estimate", "1:1.0:1.5", "--out", out, "--no-progress"])
+            s = load_json(os.path.join(out, "summary.json"))
+            if not (r.returncode == 3 and "overloaded" in s["partial_reason"]):
+                break
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertFalse(s["partial"], s.get("partial_reason"))
+        cut = {o["process"]: o for o in s["link_outages"] if o["input"] == "ftc/est/1"}
+        self.assertEqual(set(cut), {"follower-3", "follower-4", "follower-5"}, s["link_outages"])
+        at = lambda t_ms: t_ms * rate // 1000  # the period of t_ms
+        for o in cut.values():
+            self.assertTrue(at(1000) <= o["dropped_period"] <= at(1060), o)
+            self.assertTrue(at(1500) <= o["back_period"] <= at(1560), o)
+        others = [o for o in s["link_outages"] if o["input"] in ("ftc/est/2", "ftc/est/3")]
+        self.assertEqual(others, [], "a host mate of the muted follower was muted too")
+
     def test_bad_agent_lists_are_refused(self):
         d = tmpdir("hosts-bad")  # a run directory: the scenario of N = 5
         with open(os.path.join(d, "scenario.yaml"), "w") as f:

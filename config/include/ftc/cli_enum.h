@@ -33,8 +33,7 @@ CLI::Validator EnumChoice(std::vector<E> except = {}) {
 template <typename E>
 CLI::Option* AddEnumOption(CLI::App& app, const std::string& name, E& value, const std::string& help,
                            std::vector<E> except = {}) {
-  return app.add_option(name, value, help)
-      ->transform(EnumChoice<E>(except));
+  return app.add_option(name, value, help)->transform(EnumChoice<E>(except));
 }
 
 /// The same for an optional choice: unset unless the flag is given.

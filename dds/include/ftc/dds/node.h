@@ -33,7 +33,7 @@ class Validator;
 namespace ftc::bus {
 
 struct NodeOptions {
-  std::string run_dir;            ///< holds scenario.yaml; records/ and logs/ are written here
+  std::string run_dir;  ///< holds scenario.yaml; records/ and logs/ are written here
   Mode mode = Mode::kLockstep;
   BusOptions bus;
   LogOptions log;  ///< --log-level, --quiet (ftc/logging.h)
@@ -51,6 +51,16 @@ struct NodeOptions {
   /// never muted). Cuts every link from this follower (ftc run --mute-estimate).
   double mute_from_s = 0.0;
   double mute_to_s = 0.0;
+  /// The muted follower: 0 for this process's own ("FROM:TO"), I in an agent host ("I:FROM:TO").
+  int mute_agent = 0;
+  /// Whether follower i sends no estimate at time t (the window above).
+  [[nodiscard]] bool Muted(int i, double t) const {
+    return (mute_agent == 0 || mute_agent == i) && t >= mute_from_s && t < mute_to_s;
+  }
+  /// Whether follower i has a mute window at all.
+  [[nodiscard]] bool MutesFollower(int i) const {
+    return (mute_agent == 0 || mute_agent == i) && mute_to_s > mute_from_s;
+  }
 };
 
 /// A --mute-estimate window: "FROM:TO" (an agent's) or "I:FROM:TO" (ftc run's), 0 <= FROM < TO.
@@ -63,6 +73,8 @@ struct MuteWindow {
 std::optional<MuteWindow> ParseMute(const std::string& text, bool with_agent);
 /// CLI11 check of ParseMute.
 CLI::Validator MuteSpec(bool with_agent);
+/// Whether a window names its follower ("I:FROM:TO", two colons), as an agent host's does.
+bool MuteNamesAgent(const std::string& text);
 
 /// Checks a --network SPEC (ParseLinkModel): every error, each naming its key.
 CLI::Validator NetworkSpec();
@@ -277,15 +289,15 @@ class LockstepDriver {
   Outcome outcome_ = Outcome::kRunning;
   long long end_period_ = -1;
   std::string failure_;
-  bool resends_ = false;  ///< LockstepResends on this agent's bus
-  std::chrono::steady_clock::time_point moved_;      ///< when the period last moved
-  std::chrono::steady_clock::time_point resent_{};   ///< the last resend
-  std::chrono::steady_clock::duration typical_{0};   ///< a period's typical duration (Moved)
-  std::array<std::int64_t, 32> recent_ns_{};         ///< the last periods' durations
+  bool resends_ = false;                            ///< LockstepResends on this agent's bus
+  std::chrono::steady_clock::time_point moved_;     ///< when the period last moved
+  std::chrono::steady_clock::time_point resent_{};  ///< the last resend
+  std::chrono::steady_clock::duration typical_{0};  ///< a period's typical duration (Moved)
+  std::array<std::int64_t, 32> recent_ns_{};        ///< the last periods' durations
   std::size_t recent_next_ = 0;
   std::atomic<long long> resends_count_{0};  ///< atomic: read by other threads (tests)
-  long long resends_in_period_ = 0;  ///< resends since the period last moved
-  long long seen_ = -1;              ///< the period at the last progress report
+  long long resends_in_period_ = 0;          ///< resends since the period last moved
+  long long seen_ = -1;                      ///< the period at the last progress report
   std::chrono::steady_clock::time_point last_progress_;
   std::chrono::steady_clock::time_point next_report_;
 };
