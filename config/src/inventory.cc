@@ -135,7 +135,7 @@ class InventoryReader {
       Err(key, n, "must be one of " + allowed);
       return std::nullopt;
     }
-    const std::string text = n.Scalar();
+    const std::string& text = n.Scalar();
     const std::optional<E> e = ParseEnum<E>(text);
     if (!e || std::find(except.begin(), except.end(), *e) != except.end()) {
       Err(key, n, "must be one of " + allowed + ", got '" + text + "'");

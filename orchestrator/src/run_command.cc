@@ -42,6 +42,7 @@
 #include "ftc/run_output.h"
 #include "ftc/run_report.h"
 #include "ftc/scenario_yaml.h"
+#include "ftc/security.h"
 #include "ftc/status_gate.h"
 #include "ftc_version.h"
 
@@ -84,9 +85,9 @@ void AddRunOptions(CLI::App* app, RunOptions& o) {
       ->check(CLI::ExistingDirectory);
   app->add_option_function<std::string>(
          "--control-lead", [&o](const std::string& text) { o.control_lead_given = ParseControlLead(text); },
-                  "real time: compute each control this many periods ahead of the period it acts in, so that it "
-                  "reaches the plant in time over a network with a delay up to about (N + 0.35) periods; auto "
-                  "(default): the smallest N that covers --network's delay + jitter, 0 without --network")
+         "real time: compute each control this many periods ahead of the period it acts in, so that it "
+         "reaches the plant in time over a network with a delay up to about (N + 0.35) periods; auto "
+         "(default): the smallest N that covers --network's delay + jitter, 0 without --network")
       ->check(ControlLeadSpec());
   app->add_option("--mute-estimate", o.mute_estimate,
                   "fault injection (real time): I:FROM:TO makes follower I send no estimate over [FROM, TO) s, "
@@ -460,6 +461,11 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   // Every conflict of the options with each other, the scenario and the inventory, and every
   // error of the inventory, in one pass.
   std::vector<std::string> conflicts = RunConflicts(given, o, s, inv);
+  // The permissions must grant the topics of this scenario's graph (every phase): else an agent
+  // fails as it makes its first reader, with Fast DDS's words only.
+  if (const std::string sd = SecureDir(o, inv); !sd.empty()) {
+    for (std::string& gap : PermissionGaps(sd, s)) conflicts.push_back(std::move(gap));
+  }
   if (!inventory_errors.empty()) {
     if (conflicts.empty()) throw ScenarioError(inventory_errors, "invalid inventory");
     for (const auto& e : inventory_errors) conflicts.push_back("the inventory: " + e);

@@ -9,6 +9,8 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <stdexcept>
 
 #include "ftc/inventory.h"
@@ -159,6 +161,40 @@ std::string PermissionsXml(const std::string& identity, const bus::TopicGrant& g
   if (!grant.publish.empty()) x += "<publish>" + TopicList(grant.publish) + "</publish>";
   if (!grant.subscribe.empty()) x += "<subscribe>" + TopicList(grant.subscribe) + "</subscribe>";
   return x + "</allow_rule><default>DENY</default></grant></permissions>\n</dds>\n";
+}
+
+namespace {
+/// The text between <tag> and </tag> in `doc` (the first such section), or "".
+std::string Section(const std::string& doc, const std::string& tag) {
+  const std::size_t from = doc.find("<" + tag + ">");
+  const std::size_t to = doc.find("</" + tag + ">", from);
+  return from == std::string::npos || to == std::string::npos ? "" : doc.substr(from, to - from);
+}
+}  // namespace
+
+std::vector<std::string> PermissionGaps(const std::string& dir, const Scenario& s) {
+  std::vector<std::string> gaps;
+  const int n = s.n();
+  const std::string remedy = "; make the permissions for this scenario: ftc security init --scenario SCENARIO DIR";
+  for (const std::string& id : SecurityIdentities(n)) {
+    const std::string path = dir + "/" + id + ".permissions.p7s";
+    std::ifstream in(path, std::ios::binary);
+    const std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (!in && doc.empty()) {
+      gaps.push_back("--secure " + dir + ": cannot read " + path);
+      continue;
+    }
+    const bus::TopicGrant need = bus::GrantOf(s.graph, IdentityAgent(id, n));
+    for (const auto& [what, topics] : {std::pair{"publish", need.publish}, std::pair{"subscribe", need.subscribe}}) {
+      const std::string granted = Section(doc, what);
+      for (const std::string& t : topics) {
+        if (granted.find("<topic>" + t + "</topic>") == std::string::npos)
+          gaps.push_back("--secure " + dir + " with the scenario's graph: " + id + " may not " + what + " " + t +
+                         remedy);
+      }
+    }
+  }
+  return gaps;
 }
 
 void AddSecurityOptions(CLI::App* app, SecurityInitOptions& o) {
