@@ -1,5 +1,7 @@
 #include "ftc/graph.h"
 
+#include "ftc/agent.h"  // SwitchPeriod
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -256,6 +258,26 @@ RemainingGraph Remaining(const GraphModel& g, const std::vector<int>& lost) {
   }
   r.lambda_min = DesignLambda(mp, g.directed);
   return r;
+}
+
+RemainingGraph Remaining(const std::vector<GraphModel>& phases, const std::vector<int>& lost, std::size_t from) {
+  RemainingGraph all = Remaining(phases.at(from), lost);
+  for (std::size_t p = from + 1; p < phases.size(); ++p) {
+    const RemainingGraph r = Remaining(phases[p], lost);
+    for (int i : r.cut_off) {
+      if (std::find(all.cut_off.begin(), all.cut_off.end(), i) == all.cut_off.end()) all.cut_off.push_back(i);
+    }
+    all.lambda_min = std::min(all.lambda_min, r.lambda_min);
+  }
+  std::sort(all.cut_off.begin(), all.cut_off.end());
+  if (!all.cut_off.empty()) all.lambda_min = 0.0;
+  return all;
+}
+
+std::size_t PhaseAt(const Graph& g, long long k, double h) {
+  std::size_t p = 0;
+  while (p < g.schedule.size() && k >= SwitchPeriod(g.schedule[p].from, h)) ++p;
+  return p;
 }
 
 Graph RandomConnectedGraph(int n, int extra_edges, int leader_links, unsigned seed) {

@@ -272,4 +272,56 @@ NetworkedResult SimulateNetworked(const Scenario& s, const Design& d, const Grap
   return result;
 }
 
+NetworkedResult SimulateNetworkedAxes(const Scenario& s, const std::vector<Design>& designs, const GraphModel& g,
+                                      const LinkModel& net, const RealtimeOptions& o, AxesSink& sink,
+                                      const std::function<bool()>& should_stop) {
+  const auto d = static_cast<std::size_t>(s.dimension());
+  /// Holds one axis's records: a StepRecord points into its simulator's buffers, so the
+  /// followers' values are copied, five per follower and period (x, v, xhat, vhat, u).
+  struct Hold : StepSink {
+    std::vector<StepRecord> records;
+    std::vector<double> values;
+    void OnStep(const StepRecord& r) override {
+      records.push_back(r);
+      for (const double* column : {r.x, r.v, r.xhat, r.vhat, r.u}) values.insert(values.end(), column, column + r.n);
+    }
+    /// Period k's record, pointing into `values`.
+    [[nodiscard]] StepRecord At(std::size_t k) const {
+      StepRecord r = records.at(k);
+      const double* base = values.data() + 5 * k * static_cast<std::size_t>(r.n);
+      const auto n = static_cast<std::size_t>(r.n);
+      r.x = base;
+      r.v = base + n;
+      r.xhat = base + 2 * n;
+      r.vhat = base + 3 * n;
+      r.u = base + 4 * n;
+      return r;
+    }
+  };
+  /// Hands period k of every axis to `sink` as the last axis steps it.
+  struct Combine : StepSink {
+    std::vector<Hold>* held = nullptr;
+    AxesSink* out = nullptr;
+    std::vector<StepRecord> row;
+    std::size_t k = 0;
+    void OnStep(const StepRecord& r) override {
+      row.clear();
+      for (const Hold& h : *held) row.push_back(h.At(k));
+      row.push_back(r);
+      ++k;
+      out->OnStep(row);
+    }
+  };
+  std::vector<Hold> held(d - 1);
+  for (std::size_t a = 0; a + 1 < d; ++a) {
+    const NetworkedResult r =
+        SimulateNetworked(AxisScenario(s, static_cast<int>(a)), designs[a], g, net, o, held[a], should_stop);
+    if (!r.run.completed) return {SimulationResult{false, r.run.stop_reason, 0}, r.tally};  // nothing written
+  }
+  Combine last;
+  last.held = &held;
+  last.out = &sink;
+  return SimulateNetworked(AxisScenario(s, static_cast<int>(d - 1)), designs[d - 1], g, net, o, last, should_stop);
+}
+
 }  // namespace ftc

@@ -47,6 +47,51 @@ TEST(NetworkedSimulator, IdealNetworkIsTheSampledDataSimulation) {
   EXPECT_EQ(r.tally.missing, 0);
 }
 
+/// Every axis's records of every period, to compare an R^d run with scalar ones.
+class AxesCapture : public AxesSink {
+ public:
+  void OnStep(const std::vector<StepRecord>& axes) override {
+    if (per_axis.size() < axes.size()) per_axis.resize(axes.size());
+    for (std::size_t a = 0; a < axes.size(); ++a) per_axis[a].OnStep(axes[a]);
+  }
+  std::vector<Capture> per_axis;
+};
+
+// In R^d over a network: with an ideal network it is the sampled-data simulation of every axis
+// (SimulateAxes, which runs no link model), bit for bit; over a lossy one each axis sees the
+// losses a scalar run of that axis sees (a lost sample carries every axis), so axis a equals
+// SimulateNetworked of AxisScenario(s, a), and the tally is one run's.
+TEST(NetworkedSimulator, EveryAxisOverTheOneNetwork) {
+  Scenario s = AtRate(200, 1.0);
+  AxisSpec second;
+  second.leader = s.leader;
+  second.leader.x0 = 3.0;
+  second.followers = s.followers;
+  for (auto& f : second.followers) f.x0 = -f.x0;
+  s.extra_axes.push_back(second);
+  ASSERT_TRUE(ValidateScenario(s).empty());
+  const GraphModel g = BuildGraphModel(s.graph);
+  const std::vector<Design> designs = ComputeAxisDesigns(s, g);
+  AxesCapture ideal;
+  AxesCapture sampled;
+  ASSERT_TRUE(SimulateNetworkedAxes(s, designs, g, LinkModel{}, {}, ideal).run.completed);
+  ASSERT_TRUE(SimulateAxes(s, designs, g, sampled).completed);
+  ASSERT_EQ(ideal.per_axis.size(), 2u);
+  for (std::size_t a = 0; a < 2; ++a) EXPECT_EQ(ideal.per_axis[a].values, sampled.per_axis[a].values) << a;
+  AxesCapture lossy;
+  const NetworkedResult r = SimulateNetworkedAxes(s, designs, g, LinkModel{0.1, 7}, {}, lossy);
+  ASSERT_TRUE(r.run.completed);
+  EXPECT_GT(r.tally.lost, 0);
+  for (int a = 0; a < 2; ++a) {
+    Capture scalar;
+    const NetworkedResult ra =
+        SimulateNetworked(AxisScenario(s, a), designs[static_cast<std::size_t>(a)], g, LinkModel{0.1, 7}, {}, scalar);
+    EXPECT_EQ(lossy.per_axis[static_cast<std::size_t>(a)].values, scalar.values) << a;
+    EXPECT_EQ(ra.tally.lost, r.tally.lost) << a;  // the same draws on every axis
+  }
+  EXPECT_NE(lossy.per_axis[0].values, ideal.per_axis[0].values);  // the losses mattered
+}
+
 TEST(NetworkedSimulator, LossIsCountedAndSeeded) {
   const Scenario s = AtRate(1000, 0.5);
   const GraphModel g = BuildGraphModel(s.graph);

@@ -38,7 +38,10 @@ void AxesTrajectoryWriter::OnStep(const std::vector<StepRecord>& axes) {
     for (int i = 0; i < n_; ++i) {
       for (const StepRecord& r : axes) {
         const double* col[5] = {r.x, r.v, r.xhat, r.vhat, r.u};
-        put(col[g][i], true);
+        if (r.Present(i))
+          put(col[g][i], true);
+        else
+          line_ += ",nan";  // a lost follower: no data (as TrajectoryWriter)
       }
     }
   }

@@ -38,29 +38,35 @@ RunRecords ReadRunRecords(const Scenario& s, const std::string& dir, Mode mode) 
 }
 }  // namespace
 
+namespace {
+/// The followers 1..n that are not in `lost`.
+std::vector<int> Judged(int n, const std::vector<int>& lost) {
+  std::vector<int> judged;
+  for (int i = 1; i <= n; ++i) {
+    if (std::find(lost.begin(), lost.end(), i) == lost.end()) judged.push_back(i);
+  }
+  return judged;
+}
+}  // namespace
+
 MergeResult CollectRecords(const Scenario& s, const std::string& dir, Mode mode, TrajectoryWriter& writer,
                            const std::vector<int>& lost) {
   const RunRecords r = ReadRunRecords(s, dir, mode);
   MergeResult merged;
   merged.problem = r.problem;
   if (!merged.problem.empty()) return merged;
-  if (!lost.empty()) {
-    std::vector<int> judged;
-    for (int i = 1; i <= s.n(); ++i) {
-      if (std::find(lost.begin(), lost.end(), i) == lost.end()) judged.push_back(i);
-    }
-    writer.JudgeOnly(judged);
-  }
+  if (!lost.empty()) writer.JudgeOnly(Judged(s.n(), lost));
   return MergeRecords(s, r.leader, r.followers, writer, r.realtime ? &r.plant : nullptr, lost);
 }
 
-MergeResult CollectAxesRecords(const Scenario& s, const std::string& dir, Mode mode,
-                               AxesTrajectoryWriter& writer) {
+MergeResult CollectAxesRecords(const Scenario& s, const std::string& dir, Mode mode, AxesTrajectoryWriter& writer,
+                               const std::vector<int>& lost) {
   const RunRecords r = ReadRunRecords(s, dir, mode);
   MergeResult merged;
   merged.problem = r.problem;
   if (!merged.problem.empty()) return merged;
-  return MergeAxesRecords(s, r.leader, r.followers, writer, r.realtime ? &r.plant : nullptr);
+  if (!lost.empty()) writer.JudgeOnly(Judged(s.n(), lost));
+  return MergeAxesRecords(s, r.leader, r.followers, writer, r.realtime ? &r.plant : nullptr, lost);
 }
 
 CollectedRun CollectRun(const Scenario& s, const std::string& dir, Mode mode, const std::string& csv,
@@ -69,7 +75,7 @@ CollectedRun CollectRun(const Scenario& s, const std::string& dir, Mode mode, co
   CollectedRun c;
   if (s.dimension() > 1) {
     auto writer = std::make_shared<AxesTrajectoryWriter>(csv, s);
-    c.merged = CollectAxesRecords(s, dir, mode, *writer);
+    c.merged = CollectAxesRecords(s, dir, mode, *writer, lost);
     writer->Close();
     c.write_error = writer->error();
     c.summary = [s, writer, designs = ComputeAxisDesigns(s, g)](const RunStatus& st) {

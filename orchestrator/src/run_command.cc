@@ -422,6 +422,21 @@ std::vector<ProcessFacts> FactsOf(const RunMonitor& monitor, ProcessGroup& group
   return out;
 }
 
+/// Theorem 3's gain conditions on what remains of the graph: each axis's (its own design, in
+/// R^d), named with its axis there.
+std::vector<Condition> RemainingConditions(const Scenario& s, const GraphModel& g, const RemainingGraph& rest) {
+  std::vector<Condition> out;
+  const int m = static_cast<int>(rest.followers.size());
+  for (int a = 0; a < s.dimension(); ++a) {
+    const Scenario axis = s.dimension() > 1 ? AxisScenario(s, a) : s;
+    for (Condition c : ObserverGainConditions(axis, ComputeDesign(axis, g), m, rest.lambda_min)) {
+      if (s.dimension() > 1) c.name += " (axis " + std::to_string(a + 1) + ")";
+      out.push_back(std::move(c));
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const RunOptions& given,
@@ -461,10 +476,11 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   // Every conflict of the options with each other, the scenario and the inventory, and every
   // error of the inventory, in one pass.
   std::vector<std::string> conflicts = RunConflicts(given, o, s, inv);
-  // The permissions must grant the topics of this scenario's graph (every phase): else an agent
-  // fails as it makes its first reader, with Fast DDS's words only.
+  // Every file of every identity, and permissions that grant the topics of this scenario's graph
+  // (every phase): else an agent fails as it makes its participant or its first reader, with
+  // Fast DDS's words only.
   if (const std::string sd = SecureDir(o, inv); !sd.empty()) {
-    for (std::string& gap : PermissionGaps(sd, s)) conflicts.push_back(std::move(gap));
+    for (std::string& gap : SecureDirProblems(sd, s)) conflicts.push_back(std::move(gap));
   }
   if (!inventory_errors.empty()) {
     if (conflicts.empty()) throw ScenarioError(inventory_errors, "invalid inventory");
@@ -557,7 +573,9 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
         const ChildProcess& c = group.children()[proc];
         return plan.processes[proc].remote || c.external || !c.running ? '?' : ProcessState(c.pid);
       });
-  if (o.on_agent_loss == AgentLossPolicy::kContinue) monitor.ContinueWithout(g);
+  if (o.on_agent_loss == AgentLossPolicy::kContinue)
+    monitor.ContinueWithout(BuildScheduleModels(s.graph),
+                            [&s](long long k) { return PhaseAt(s.graph, k, s.Period()); });
   std::vector<std::string> hosts;
   for (const auto& p : plan.agents) hosts.push_back(p.host != nullptr ? p.host->name : "this machine");
   monitor.ExpectVersion(FTC_BUILD_VERSION, hosts);
@@ -635,9 +653,10 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   facts.processes = FactsOf(monitor, group, plan, inv);
   facts.lost = monitor.lost();
   if (!lost.empty()) {
-    facts.remaining = Remaining(g, lost);
-    facts.remaining_conditions =
-        ObserverGainConditions(s, d, static_cast<int>(facts.remaining->followers.size()), facts.remaining->lambda_min);
+    long long first = s.Steps();  // the remaining graph from the phase of the first loss on
+    for (const LostAgent& l : monitor.lost()) first = std::min(first, std::max(0LL, l.step));
+    facts.remaining = Remaining(BuildScheduleModels(s.graph), lost, PhaseAt(s.graph, first, s.Period()));
+    facts.remaining_conditions = RemainingConditions(s, g, *facts.remaining);
   }
   facts.foreign_status = gate.rejected();
   facts.foreign_status_from = gate.first_rejected();

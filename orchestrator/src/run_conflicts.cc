@@ -53,13 +53,6 @@ std::vector<std::string> RunConflicts(const RunOptions& given, const RunOptions&
   std::vector<std::string> e;
   NeedRealTime(given, o, e);
   SharedMemory(o, e);
-  if (o.on_agent_loss == AgentLossPolicy::kContinue && s.dimension() > 1)
-    e.push_back("--on-agent-loss continue with dimension " + std::to_string(s.dimension()) +
-                ": the remaining graph is judged on a line only so far (docs/dimensions.md)");
-  if (o.on_agent_loss == AgentLossPolicy::kContinue && !s.graph.schedule.empty())
-    e.push_back(
-        "--on-agent-loss continue with graph.schedule: the paths of one graph are judged, not a switching one, so "
-        "far (docs/switching.md)");
   if (AgentHosts(o, inv)) {
     const std::string k = o.agents_per_process > 1 ? "--agents-per-process " + std::to_string(o.agents_per_process)
                                                    : "the inventory's agents_per_process";

@@ -51,7 +51,7 @@ void RunMonitor::LoseOrFail(int agent, std::string why) {
   }
   std::vector<int> gone{agent};
   for (const auto& l : lost_) gone.push_back(l.agent);
-  const RemainingGraph rest = Remaining(*survivable_, gone);
+  const RemainingGraph rest = Remaining(*survivable_, gone, phase_at_ ? phase_at_(std::max(0LL, v.step)) : 0);
   if (rest.followers.empty() || !rest.cut_off.empty()) {
     std::string who;
     for (int i : rest.cut_off) who += (who.empty() ? "" : ", ") + AgentName(i, n_);

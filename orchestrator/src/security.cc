@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include <iterator>
 #include <stdexcept>
 
+#include "ftc/dds/bus.h"  // SecurityFiles
 #include "ftc/inventory.h"
 #include "ftc/process_group.h"
 #include "ftc/run_output.h"
@@ -172,18 +174,24 @@ std::string Section(const std::string& doc, const std::string& tag) {
 }
 }  // namespace
 
-std::vector<std::string> PermissionGaps(const std::string& dir, const Scenario& s) {
+std::vector<std::string> SecureDirProblems(const std::string& dir, const Scenario& s) {
   std::vector<std::string> gaps;
   const int n = s.n();
   const std::string remedy = "; make the permissions for this scenario: ftc security init --scenario SCENARIO DIR";
+  std::vector<std::string> named;  // each file once (ca.cert.pem serves every identity)
+  for (const std::string& id : SecurityIdentities(n)) {
+    for (const std::string& file : bus::SecurityFiles(dir, id).All()) {
+      if (std::find(named.begin(), named.end(), file) != named.end()) continue;
+      named.push_back(file);
+      if (std::ifstream(file).good()) continue;
+      gaps.push_back("--secure " + dir + ": " + file + ": " + std::strerror(errno));
+    }
+  }
+  if (!gaps.empty()) return gaps;  // the permissions are read once every file is there
   for (const std::string& id : SecurityIdentities(n)) {
     const std::string path = dir + "/" + id + ".permissions.p7s";
     std::ifstream in(path, std::ios::binary);
     const std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (!in && doc.empty()) {
-      gaps.push_back("--secure " + dir + ": cannot read " + path);
-      continue;
-    }
     const bus::TopicGrant need = bus::GrantOf(s.graph, IdentityAgent(id, n));
     for (const auto& [what, topics] : {std::pair{"publish", need.publish}, std::pair{"subscribe", need.subscribe}}) {
       const std::string granted = Section(doc, what);

@@ -80,14 +80,6 @@ TEST(RunConflicts, EachConflictNamesBothSides) {
        },
        false,
        {"--secure", "--naming ros2"}},
-      {"continue in the plane",
-       [](RunOptions& o, Scenario& s, Inventory&) {
-         o.mode = Mode::kRealtime;
-         o.on_agent_loss = AgentLossPolicy::kContinue;
-         s.extra_axes.resize(1);
-       },
-       false,
-       {"--on-agent-loss continue", "dimension 2"}},
   };
   for (const Case& c : cases) {
     RunOptions o;
@@ -98,6 +90,20 @@ TEST(RunConflicts, EachConflictNamesBothSides) {
     ASSERT_EQ(e.size(), 1u) << c.name << ": " << (e.empty() ? "none" : e[0] + (e.size() > 1 ? " | " + e[1] : ""));
     for (const char* word : c.named) EXPECT_NE(e[0].find(word), std::string::npos) << c.name << ": " << e[0];
   }
+}
+
+// Going on without a lost follower composes with agents in R^d and with a switching graph: the
+// remaining graph is judged on every phase still to come, and each axis's gain conditions.
+TEST(RunConflicts, ContinueInTheSpaceAndOnASwitchingGraphIsNoConflict) {
+  RunOptions o;
+  o.mode = Mode::kRealtime;
+  o.on_agent_loss = AgentLossPolicy::kContinue;
+  Scenario s = PaperExample();
+  s.extra_axes.resize(2);
+  EXPECT_TRUE(RunConflicts(o, o, s, nullptr).empty());
+  s = PaperExample();
+  s.graph.schedule.push_back({0.5, {{1, 2}, {2, 3}, {3, 4}, {4, 5}}, {1.0, 0.0, 0.0, 0.0, 0.0}});
+  EXPECT_TRUE(RunConflicts(o, o, s, nullptr).empty());
 }
 
 TEST(RunConflicts, EveryConflictComesInOnePass) {

@@ -215,7 +215,7 @@ void ReportPaper(RunMonitor& m, AgentState st, long long step, double t) {
 }
 RunMonitor PaperMonitorRunning() {
   RunMonitor m(kPaperN, 100, 30.0, 2.0, At(0));
-  m.ContinueWithout(BuildGraphModel(PaperExample().graph));
+  m.ContinueWithout({BuildGraphModel(PaperExample().graph)}, {});
   ReportPaper(m, AgentState::kReady, -1, 0.1);
   EXPECT_EQ(m.Tick(At(0.2), true), RunMonitor::Action::kStart);
   return m;
@@ -295,9 +295,40 @@ TEST(RunMonitorContinue, TheLeaderAndThePlantAreNeverLost) {
   }
 }
 
+// A switching graph: only the phases still to come judge a loss. Phase 0 is the path
+// 1-2-3-4-5 with the leader heard by 1, where losing 3 cuts 4 and 5 off; phase 1 (from period
+// 50) is the paper's graph, where nobody is cut off without 3 (3 hears only 1, and 4 and 5
+// hear 1 too).
+TEST(RunMonitorContinue, ASwitchingGraphIsJudgedOnThePhasesStillToCome) {
+  Graph path;
+  path.n = kPaperN;
+  path.edges = {{1, 2}, {2, 3}, {3, 4}, {4, 5}};
+  path.leader_links = {1.0, 0.0, 0.0, 0.0, 0.0};
+  const std::vector<GraphModel> phases = {BuildGraphModel(path), BuildGraphModel(PaperExample().graph)};
+  const auto phase_at = [](long long k) -> std::size_t { return k >= 50 ? 1 : 0; };
+  for (const long long at : {40LL, 60LL}) {
+    RunMonitor m(kPaperN, 100, 30.0, 2.0, At(0));
+    m.ContinueWithout(phases, phase_at);
+    ReportPaper(m, AgentState::kReady, -1, 0.1);
+    ASSERT_EQ(m.Tick(At(0.2), true), RunMonitor::Action::kStart);
+    ReportPaper(m, AgentState::kRunning, at, 0.3);
+    m.OnExit(3, 103, "killed by signal 9");
+    m.Tick(At(0.4), true);
+    if (at == 40) {  // the path is still in force: 4 and 5 would hear nobody
+      EXPECT_NE(m.failure().find("follower-4, follower-5 would have no path to the leader"), std::string::npos)
+          << m.failure();
+      EXPECT_TRUE(m.lost().empty());
+    } else {  // the path is over
+      EXPECT_EQ(m.failure(), "");
+      ASSERT_EQ(m.lost().size(), 1U);
+      EXPECT_EQ(m.lost()[0].agent, 3);
+    }
+  }
+}
+
 TEST(RunMonitorContinue, BeforeTheStartEveryDeathEndsTheRun) {
   RunMonitor m(kPaperN, 100, 30.0, 2.0, At(0));
-  m.ContinueWithout(BuildGraphModel(PaperExample().graph));
+  m.ContinueWithout({BuildGraphModel(PaperExample().graph)}, {});
   m.OnExit(4, 104, "exited with code 1");
   EXPECT_EQ(m.Tick(At(0.1), true), RunMonitor::Action::kEnd);
   EXPECT_TRUE(m.lost().empty());

@@ -9,7 +9,7 @@ import os
 import signal
 import unittest
 
-from ftc_it import FTC, FtcRun, alive, main, read_file, recorded_periods, run, shm_entries, wait_for
+from ftc_it import FTC, SCENARIOS, FtcRun, alive, main, read_file, recorded_periods, run, shm_entries, wait_for
 
 # 500 Hz for 4 s: two cores carry seven processes at this rate without overruns. The loss comes
 # at t = 1 s, before the paper's example has settled (tracking bound 2.41 s), so the others must
@@ -39,11 +39,11 @@ class AgentLoss(unittest.TestCase):
     def tearDown(self):
         self.assertEqual(shm_entries() - self.shm_before, set(), "shared-memory segments left behind")
 
-    def lose_follower(self, i, sig, extra=()):
-        r = FtcRun(ARGS + list(extra))
+    def lose_follower(self, i, sig, extra=(), args=ARGS, lose_at=LOSE_AT):
+        r = FtcRun(list(args) + list(extra))
         pids = r.pids()
         leader = os.path.join(r.out, "records", "leader.bin")
-        wait_for(lambda: recorded_periods(leader) >= LOSE_AT, 120, "period %d" % LOSE_AT)
+        wait_for(lambda: recorded_periods(leader) >= lose_at, 120, "period %d" % lose_at)
         os.kill(pids["follower-%d" % i], sig)
         try:
             rc = r.wait(120)
@@ -108,6 +108,42 @@ class AgentLoss(unittest.TestCase):
         s = r.summary()
         self.assertTrue(s["partial"])
         self.assertIn("follower-3, follower-4 would have no path to the leader", s["partial_reason"])
+
+    def test_in_space_a_lost_follower_is_absent_on_every_axis(self):
+        # The tetrahedron (4 followers on the ring 1-2-3-4-1, b1 = b3 = 1, three axes): without
+        # follower 2, 1 and 3 hear the leader and 4 hears both. Each axis's gain conditions are
+        # judged on what remains; the other three still take their places in the formation.
+        scenario = os.path.join(SCENARIOS, "tetrahedron-3d.yaml")
+        args = [scenario] + ARGS[:2] + ["--rate", "100"] + ARGS[4:]
+        r, pids, rc = self.lose_follower(2, signal.SIGKILL, args=args, lose_at=100)  # t = 1 s at 100 Hz
+        self.assertEqual(rc, 0, r.stderr)
+        s = r.summary()
+        self.assertFalse(s["partial"], s.get("partial_reason"))
+        self.assertEqual([l["name"] for l in s["lost"]], ["follower-2"])
+        self.assertEqual(s["judged_followers"], [1, 3, 4])
+        conditions = s["remaining_graph"]["theorem3_gain_conditions"]
+        self.assertEqual(sorted({c["name"][-8:] for c in conditions}), ["(axis 1)", "(axis 2)", "(axis 3)"])
+        self.assertTrue(s["remaining_graph"]["theorem3_gain_conditions_hold"])
+        last = rows(r.out)[-1]
+        for a in (1, 2, 3):
+            self.assertTrue(math.isnan(float(last["x2_%d" % a])), last)
+        self.assertLess(s["steady_state"]["position"], TOL, s["steady_state"])
+
+    def test_on_a_switching_graph_the_phases_to_come_judge_a_loss(self):
+        # scenarios/switching-example.yaml: from 0.5 s a star around follower 5, which the
+        # leader and follower 1 hear. At t = 1 s the earlier phases are over: without follower 1
+        # everyone still hears 5, so the run goes on; without 5, followers 2, 3 and 4 hear nobody.
+        args = [os.path.join(SCENARIOS, "switching-example.yaml")] + ARGS
+        r, pids, rc = self.lose_follower(1, signal.SIGKILL, args=args)
+        self.assertEqual(rc, 0, r.stderr)
+        s = r.summary()
+        self.assertEqual([l["name"] for l in s["lost"]], ["follower-1"])
+        self.assertTrue(s["remaining_graph"]["theorem3_gain_conditions_hold"])
+        self.assertLess(s["steady_state"]["position"], TOL, s["steady_state"])
+        r, pids, rc = self.lose_follower(5, signal.SIGKILL, args=args)
+        self.assertEqual(rc, 3, r.stderr)
+        self.assertIn("follower-2, follower-3, follower-4 would have no path to the leader",
+                      r.summary()["partial_reason"])
 
     def test_without_continue_a_lost_follower_stops_the_run(self):
         r = FtcRun(["--mode", "realtime", "--rate", str(RATE), "--duration", "4"])

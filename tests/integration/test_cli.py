@@ -189,9 +189,7 @@ class Cli(unittest.TestCase):
                  "'2:1.5:1.0': FROM must be >= 0 and below TO (I:FROM:TO, seconds)"),
                 (["--mode", "realtime", "--mute-estimate", "9:1:2"],
                  "--mute-estimate 9:1:2 with the scenario's N = 5: follower 9 is out of range"),
-                (["--mute-estimate", "2:1:2"], "conflicting options: --mute-estimate 2:1:2 with --mode lockstep"),
-                ([os.path.join(SCENARIOS, "switching-example.yaml"), "--mode", "realtime", "--on-agent-loss",
-                  "continue"], "--on-agent-loss continue with graph.schedule")]:
+                (["--mute-estimate", "2:1:2"], "conflicting options: --mute-estimate 2:1:2 with --mode lockstep")]:
             out = tmpdir("badmute")
             r = run([FTC, "run"] + args + ["--out", out])
             self.assertEqual(r.returncode, 2, r.stderr)

@@ -10,9 +10,7 @@ combinations). Each run is checked against an independent prediction:
 - lock-step: trajectory.csv equals `ftc simulate`'s, byte for byte;
 - real time, 3 s (past every tracking bound of these scenarios): the steady-state errors are
   within twice those of `ftc simulate`'s prediction at the same rate plus 0.01 (with
-  --network, `ftc simulate --network` and the same model). `ftc simulate --network` refuses
-  dimension > 1 (it runs agents on a line), so there the prediction is `ftc simulate` without
-  the model.
+  --network, `ftc simulate --network` and the same model, in R^d too).
 
 The refused combinations are exactly those of docs/processes.md, "What `ftc run` refuses"
 (REFUSALS below, one line each). For each rule one combination that breaks it alone must exit 2
@@ -64,9 +62,6 @@ REFUSALS = [
      "with --on-agent-loss continue: a lost follower's process runs others too"),
     (lambda c: c["agents_per_process"] != "1" and c["secure"] == "yes",
      "with --secure: each agent authenticates with an identity of its own"),
-    (lambda c: c["on_agent_loss"] == "continue" and c["dimension"] != "1", "--on-agent-loss continue with dimension"),
-    (lambda c: c["on_agent_loss"] == "continue" and c["schedule"] == "yes",
-     "--on-agent-loss continue with graph.schedule"),
     (lambda c: c["secure"] == "yes" and c["naming"] == "ros2", "--secure with --naming ros2"),
 ]
 
@@ -159,7 +154,7 @@ class Composition(unittest.TestCase):
         a = [FTC, "simulate", self.scenarios[(c["dimension"], c["schedule"])], "--out", out, "--quiet"]
         if c["mode"] == "realtime":
             a += ["--period", repr(1.0 / RATE), "--duration", RT_DURATION, "--scheme", "implicit"]
-            if c["network"] != "none" and c["dimension"] == "1":
+            if c["network"] != "none":
                 a += ["--network", c["network"], "--rate", str(RATE)]
         else:
             a += LS

@@ -61,11 +61,30 @@ class Dimensions(unittest.TestCase):
         self.assertTrue(os.path.exists(os.path.join(self.out, "report.html")))
 
     def test_commands_that_carry_one_axis_refuse(self):
-        for args in (["verify", HEXAGON, "--samples", "4"], ["simulate", HEXAGON, "--network", "loss=1%"],
-                     ["run", HEXAGON, "--duration", "0.01", "--mode", "realtime", "--on-agent-loss", "continue"]):
+        for args in (["verify", HEXAGON, "--samples", "4"],):
             r = run([FTC] + args + ["--out", os.path.join(tmpdir("dim-refused"), "x")])
             self.assertEqual(r.returncode, 2, (args, r.stderr))
             self.assertIn("dimension 2", r.stderr, args)
+
+    def test_a_network_prediction_carries_every_axis(self):
+        # ftc simulate --network in the plane: every axis over the one network. Without loss it
+        # is the sampled-data simulation at the same period, byte for byte; with 10 % loss the
+        # same draws hit both axes (summary's tally), and the run still settles the formation.
+        d = tmpdir("dim-network")
+        common = [HEXAGON, "--period", "0.005", "--duration", "3", "--scheme", "implicit", "--quiet"]
+        for name, extra in (("plain", []), ("ideal", ["--network", "loss=0", "--rate", "200"]),
+                            ("lossy", ["--network", "loss=0.1,seed=4", "--rate", "200"])):
+            r = run([FTC, "simulate"] + common + extra + ["--out", os.path.join(d, name)])
+            self.assertEqual(r.returncode, 0, (name, r.stderr))
+        self.assertEqual(read_file(os.path.join(d, "ideal", "trajectory.csv")),
+                         read_file(os.path.join(d, "plain", "trajectory.csv")))
+        s = load_json(os.path.join(d, "lossy", "summary.json"))
+        self.assertEqual(s["dimension"], 2)
+        self.assertGreater(s["network"]["samples_lost"], 0)
+        self.assertAlmostEqual(s["network"]["samples_lost"] / s["network"]["samples_sent"], 0.1, delta=0.02)
+        self.assertLess(s["steady_state"]["position"], 0.05, s["steady_state"])
+        self.assertNotEqual(read_file(os.path.join(d, "lossy", "trajectory.csv")),
+                            read_file(os.path.join(d, "plain", "trajectory.csv")))
 
     def test_design_prints_each_axis(self):
         r = run([FTC, "design", HEXAGON])

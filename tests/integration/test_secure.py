@@ -74,9 +74,12 @@ class Secure(unittest.TestCase):
     def test_a_missing_identity_file_is_named(self):
         partial = os.path.join(self.d, "partial")
         os.makedirs(partial)
-        r = run([FTC, "run", "--secure", partial, "--duration", "0.001", "--out", os.path.join(self.d, "none"), "--no-progress"])
-        self.assertEqual(r.returncode, 1)
+        none = os.path.join(self.d, "none")
+        r = run([FTC, "run", "--secure", partial, "--duration", "0.001", "--out", none, "--no-progress"])
+        self.assertEqual(r.returncode, 2)  # checked before anything starts, every file named
         self.assertIn(partial + "/ca.cert.pem: No such file or directory", r.stderr)
+        self.assertIn(partial + "/follower-3.key.pem: No such file or directory", r.stderr)
+        self.assertFalse(os.path.exists(none))
 
     def intrude(self, r, name, args):
         # stderr to a file: Fast DDS logs every refused handshake there, and a full pipe would

@@ -115,6 +115,13 @@ struct RemainingGraph {
   double lambda_min = 0.0;
 };
 RemainingGraph Remaining(const GraphModel& g, const std::vector<int>& lost);
+/// The same over the phases `from`.. of a switching graph (BuildScheduleModels; a fixed graph
+/// has one): a follower is cut off when it is in one of them, and lambda_min is the smallest
+/// over them, the one Theorem 3's gain conditions must meet on each phase's graph
+/// (docs/switching.md). The phases before `from` are over and do not count.
+RemainingGraph Remaining(const std::vector<GraphModel>& phases, const std::vector<int>& lost, std::size_t from = 0);
+/// The phase of `g`'s schedule in force in period k at period h: 0 before the first switch.
+std::size_t PhaseAt(const Graph& g, long long k, double h);
 
 /// A random connected graph on n followers: a random spanning tree plus extra_edges random
 /// edges, leader linked to `leader_links` followers. Deterministic for a seed. For benchmarks

@@ -61,4 +61,14 @@ NetworkedResult SimulateNetworked(const Scenario& s, const Design& d, const Grap
                                   const RealtimeOptions& o, StepSink& sink,
                                   const std::function<bool()>& should_stop = {});
 
+/// The same in R^d (dimension > 1, docs/dimensions.md): axis a is the scalar problem
+/// AxisScenario(s, a) with designs[a], all over the one network. A link's draws depend on the
+/// link, the kind of sample and its period, never on the values (StreamOf), so every axis sees
+/// the same losses and delays: one sample that carries every axis, as the processes send it.
+/// Axes 1..d-1 are held in memory while the last one runs (a prediction has the loop's
+/// periods, 1/rate, not dt's). The tally is the run's (every axis has the same).
+NetworkedResult SimulateNetworkedAxes(const Scenario& s, const std::vector<Design>& designs, const GraphModel& g,
+                                      const LinkModel& net, const RealtimeOptions& o, AxesSink& sink,
+                                      const std::function<bool()>& should_stop = {});
+
 }  // namespace ftc

@@ -31,6 +31,10 @@ class AxesTrajectoryWriter : public AxesSink {
   /// Every axis judged together: each error the largest over the axes (RunMetrics::Merge).
   [[nodiscard]] RunMetrics Merged() const;
   [[nodiscard]] long long rows() const { return rows_; }
+  /// Every axis's metrics judge only `followers` (1..N; the rest were lost: RunMetrics::JudgeOnly).
+  void JudgeOnly(const std::vector<int>& followers) {
+    for (RunMetrics& m : metrics_) m.JudgeOnly(followers, n_);
+  }
   /// The first write error, naming the file and the reason; empty while every row was written.
   [[nodiscard]] const std::string& error() const { return file_.error(); }
   void Close() { file_.Close(); }

@@ -24,10 +24,10 @@ namespace ftc {
 MergeResult CollectRecords(const Scenario& s, const std::string& dir, Mode mode, TrajectoryWriter& writer,
                            const std::vector<int>& lost = {});
 /// The same for a run in R^d (s.dimension() > 1, docs/dimensions.md): every axis's records into
-/// the writer `ftc simulate` uses for such a run. No follower may be lost (ftc run refuses
-/// --on-agent-loss continue in R^d).
-MergeResult CollectAxesRecords(const Scenario& s, const std::string& dir, Mode mode,
-                               AxesTrajectoryWriter& writer);
+/// the writer `ftc simulate` uses for such a run; a follower in `lost` is absent (nan) from
+/// its first missing period on, on every axis.
+MergeResult CollectAxesRecords(const Scenario& s, const std::string& dir, Mode mode, AxesTrajectoryWriter& writer,
+                               const std::vector<int>& lost = {});
 
 /// A run's records merged into trajectory.csv, on a line or in R^d alike: what `ftc run` and
 /// `ftc collect` report from.

@@ -77,9 +77,13 @@ class RunMonitor {
   void OnInterrupt();
   /// --on-agent-loss continue: once running, a follower that dies, fails or goes silent is
   /// lost, not the end of the run, as long as every other follower still has a path to the
-  /// leader in `g` without the lost ones (RemainingGraph). The leader and the plant are never
-  /// lost: without them there is no run.
-  void ContinueWithout(const GraphModel& g) { survivable_ = g; }
+  /// leader without the lost ones in every phase of the graph still to come (`phases`:
+  /// BuildScheduleModels, one for a fixed graph; `phase_at(k)`: the phase in force in period
+  /// k; RemainingGraph). The leader and the plant are never lost: without them there is no run.
+  void ContinueWithout(std::vector<GraphModel> phases, std::function<std::size_t(long long)> phase_at) {
+    survivable_ = std::move(phases);
+    phase_at_ = std::move(phase_at);
+  }
   /// `state(a)`: the scheduler state of agent a's process as /proc shows it ('R', 'S', 'T' for
   /// stopped, ...; '?' when unknown, as for a remote one). A process silent for `seconds` (the
   /// liveness window) that the kernel shows stopped is named frozen at once; one that still
@@ -132,7 +136,8 @@ class RunMonitor {
   std::string failure_;
   std::vector<AgentView> agents_;
   double discovery_seconds_ = 0.0;
-  std::optional<GraphModel> survivable_;
+  std::optional<std::vector<GraphModel>> survivable_;
+  std::function<std::size_t(long long)> phase_at_;
   std::vector<LostAgent> lost_;
   std::string expected_version_;
 };

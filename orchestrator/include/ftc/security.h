@@ -26,12 +26,11 @@ std::vector<std::string> SecurityIdentities(int n);
 /// The agent number GrantOf takes for an identity (-1 for the orchestrator).
 int IdentityAgent(const std::string& identity, int n);
 
-/// What the signed permissions in `dir` (NAME.permissions.p7s, as `ftc security init` wrote
-/// them) do not grant that a run of `s` needs: for each identity, each topic it must publish or
-/// subscribe (GrantOf, every phase of a switching graph) and its document does not name. One
-/// line each, naming the identity, the topic and the remedy; empty when everything is granted.
-/// A document that cannot be read is named too.
-std::vector<std::string> PermissionGaps(const std::string& dir, const Scenario& s);
+/// What keeps the DDS Security directory `dir` from serving a run of `s`, one line each: a file
+/// of an identity that cannot be read (bus::SecurityFiles, with the system's reason), and each
+/// topic an identity must publish or subscribe (GrantOf, every phase of a switching graph) that
+/// its signed permissions (NAME.permissions.p7s) do not name, with the remedy. Empty: none.
+std::vector<std::string> SecureDirProblems(const std::string& dir, const Scenario& s);
 
 /// The certificate subject as openssl -subj takes it ("/O=ftc/CN=follower-3") and as the
 /// permissions name it, in RFC 2253 order ("CN=follower-3,O=ftc"), which is how Fast DDS
