@@ -57,6 +57,31 @@ PY
       "$shm" "$(ratio "$lock" "$ring")" "$(ratio "$lock" "$raw")" "$(ratio "$lock" "$ring2")" "$(ratio "$shm" "$ring")"
   done
   echo
+  # FTC_BASELINE_BIN=DIR (the bin/ of another build, say the previous commit's): the same
+  # lock-step runs with it and with this build, alternating, two pairs per N and transport, so
+  # that the two are measured side by side on the same machine state.
+  if [ -n "${FTC_BASELINE_BIN:-}" ]; then
+    echo "== Lock-step periods/s: this build against FTC_BASELINE_BIN=$FTC_BASELINE_BIN (two pairs, alternating) =="
+    printf "%-4s %-4s %24s %24s %8s\n" N via "baseline" "this build" "ratio"
+    for n in 5 10 20; do
+      for t in shm udp; do
+        base="" this=""
+        for rep in 1 2; do
+          for which in baseline this; do
+            bin=$([ "$which" = baseline ] && echo "$FTC_BASELINE_BIN" || echo "$BIN")
+            rm -rf "$tmp/ab"
+            "$bin/ftc" run "$tmp/ring-$n.yaml" --mode lockstep --scheme implicit --transport "$t" --bin-dir "$bin" \
+              --out "$tmp/ab" --no-progress >/dev/null 2>&1 || true
+            r=$(rate_of "$tmp/ab/summary.json")
+            if [ "$which" = baseline ]; then base="$base $r"; else this="$this $r"; fi
+          done
+        done
+        ratio=$(python3 -c "import sys; b=[float(x) for x in '$base'.split() if x!='failed']; t=[float(x) for x in '$this'.split() if x!='failed']; print('%.2f' % (sum(t)/len(t)/(sum(b)/len(b))) if b and t else 'n/a')")
+        printf "%-4s %-4s %24s %24s %8s\n" "$n" "$t" "$base" "$this" "$ratio"
+      done
+    done
+    echo
+  fi
 fi
 
 if [ "$what" = loss ] || [ "$what" = all ]; then

@@ -437,11 +437,24 @@ std::vector<Condition> RemainingConditions(const Scenario& s, const GraphModel& 
   return out;
 }
 
-}  // namespace
+/// A run's options resolved and checked against each other, the scenario and the inventory.
+struct CheckedRun {
+  RunOptions o;  ///< resolved (ResolveRun)
+  Scenario s;    ///< the period from --rate in real time
+  GraphModel g;
+  Design d;
+  Inventory inventory;  ///< --hosts, or the local Discovery Server's
+  bool has_inventory = false;
+  [[nodiscard]] const Inventory* inv() const { return has_inventory ? &inventory : nullptr; }
+};
 
-int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const RunOptions& given,
-                   std::string* used_dir) {
-  const RunOptions o = ResolveRun(given, input.n(), std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE"));
+/// 0. Resolve and check: every auto decided, every conflict of the options with each other,
+/// the scenario, the inventory and the --secure directory, and every error of the inventory,
+/// in one pass (thrown as ScenarioError: exit 2). Nothing is created before it.
+CheckedRun CheckRun(const Scenario& input, const RunOptions& given) {
+  CheckedRun r;
+  r.o = ResolveRun(given, input.n(), std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE"));
+  const RunOptions& o = r.o;
   if (!given.control_lead_given && o.control_lead > 0)
     Logf(Level::kInfo,
          "ftc run: --control-lead auto: %d periods, so that controls reach the plant within the network model's "
@@ -452,55 +465,163 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
          "ftc run: %d followers: discovery through a Discovery Server on 127.0.0.1 (--discovery auto; "
          "--discovery loopback keeps simple discovery; docs/dds.md)",
          input.n());
-  Scenario s = input;
-  if (o.mode == Mode::kRealtime) s.simulation.period = 1.0 / o.rate_hz;  // h from the rate; dt stays the plant's step
-  if (auto errors = ValidateScenario(s); !errors.empty()) throw ScenarioError(errors);
-  const GraphModel g = BuildGraphModel(s.graph);
-  const Design d = ComputeDesign(s, g);
-  const int n = s.n();
-  // The inventory before the run directory: a refused inventory leaves nothing behind.
-  Inventory inventory;
-  const Inventory* inv = nullptr;
+  r.s = input;
+  if (o.mode == Mode::kRealtime) r.s.simulation.period = 1.0 / o.rate_hz;  // h from the rate; dt stays the plant's
+  if (auto errors = ValidateScenario(r.s); !errors.empty()) throw ScenarioError(errors);
+  r.g = BuildGraphModel(r.s.graph);
+  r.d = ComputeDesign(r.s, r.g);
   std::vector<std::string> inventory_errors;
   if (!o.hosts.empty()) {
     try {
-      inventory = LoadInventory(o.hosts, n);
-      inv = &inventory;
+      r.inventory = LoadInventory(o.hosts, r.s.n());
+      r.has_inventory = true;
     } catch (const ScenarioError& e) {
       inventory_errors = e.errors();
     }
   } else if (o.discovery == Discovery::kServer) {
-    inventory = LocalServerInventory(FreeUdpPort());
-    inv = &inventory;
+    r.inventory = LocalServerInventory(FreeUdpPort());
+    r.has_inventory = true;
   }
-  // Every conflict of the options with each other, the scenario and the inventory, and every
-  // error of the inventory, in one pass.
-  std::vector<std::string> conflicts = RunConflicts(given, o, s, inv);
+  std::vector<std::string> conflicts = RunConflicts(given, o, r.s, r.inv());
   // Every file of every identity, and permissions that grant the topics of this scenario's graph
   // (every phase): else an agent fails as it makes its participant or its first reader, with
   // Fast DDS's words only.
-  if (const std::string sd = SecureDir(o, inv); !sd.empty()) {
-    for (std::string& gap : SecureDirProblems(sd, s)) conflicts.push_back(std::move(gap));
+  if (const std::string sd = SecureDir(o, r.inv()); !sd.empty()) {
+    for (std::string& gap : SecureDirProblems(sd, r.s)) conflicts.push_back(std::move(gap));
   }
   if (!inventory_errors.empty()) {
     if (conflicts.empty()) throw ScenarioError(inventory_errors, "invalid inventory");
     for (const auto& e : inventory_errors) conflicts.push_back("the inventory: " + e);
   }
   if (!conflicts.empty()) throw ScenarioError(std::move(conflicts), "conflicting options");
-  // The run directory is the user's alone (mode 700, files 600): run.json names the domain and
-  // partition, the logs the processes' command lines. The agents inherit the mask.
+  return r;
+}
+
+/// The run directory, the user's alone (mode 700, files 600: run.json names the domain and
+/// partition, the logs the processes' command lines; the agents inherit the mask), with
+/// records/, logs/, the placeholder summary and the run's scenario.yaml.
+std::string PrepareRunDir(const std::string& out_dir_flag, const CheckedRun& r) {
   ::umask(077);
-  const std::string dir = PrepareOutputDir(out_dir_flag, EnumName(o.mode), s);
+  std::string dir = PrepareOutputDir(out_dir_flag, EnumName(r.o.mode), r.s);
   std::filesystem::permissions(dir, std::filesystem::perms::owner_all, std::filesystem::perm_options::replace);
-  if (used_dir != nullptr) *used_dir = dir;
   std::filesystem::create_directories(dir + "/records");
   std::filesystem::create_directories(dir + "/logs");
-  WritePlaceholderSummary(dir + "/summary.json", EnumName(o.mode));
-  {
-    std::ofstream sc(dir + "/scenario.yaml");
-    sc << ScenarioToYaml(s);
-    if (!sc) throw std::runtime_error("cannot write " + dir + "/scenario.yaml");
+  WritePlaceholderSummary(dir + "/summary.json", EnumName(r.o.mode));
+  std::ofstream sc(dir + "/scenario.yaml");
+  sc << ScenarioToYaml(r.s);
+  if (!sc) throw std::runtime_error("cannot write " + dir + "/scenario.yaml");
+  return dir;
+}
+
+/// What the supervised, stopped and collected run leaves for its report.
+struct FinishedRun {
+  const LaunchPlan& plan;
+  const RunMonitor& monitor;
+  ProcessGroup& group;
+  const StatusGate& gate;
+  const Supervised& sup;
+  const CollectedRun& collected;
+  std::string secure;  ///< the DDS Security directory; empty: not secure
+};
+
+/// 4. Report: the run's status and facts into summary.json (a short one in place of the
+/// placeholder when the disk is full) and onto the terminal. Returns the exit code.
+int ReportRun(const CheckedRun& r, const std::string& dir, const FinishedRun& f) {
+  const RunOptions& o = r.o;
+  const Scenario& s = r.s;
+  const int n = s.n();
+  const RunMonitor& monitor = f.monitor;
+  const MergeResult& merged = f.collected.merged;
+  const std::string& write_error = f.collected.write_error;
+  std::vector<int> lost;
+  for (const LostAgent& l : monitor.lost()) lost.push_back(l.agent);
+  RunStatus st;
+  st.mode = EnumName(o.mode);
+  st.completed = monitor.failure().empty() && merged.problem.empty() && write_error.empty();
+  for (const std::string& why : {monitor.failure(), merged.problem, write_error}) {
+    if (!why.empty()) st.reason += (st.reason.empty() ? "" : "; ") + why;
   }
+  const std::string keep = "; every process's records are kept in " + dir + "/records: `ftc collect " + dir +
+                           "` rebuilds trajectory.csv and summary.json from them";
+  if (!write_error.empty()) st.reason += keep;
+  st.periods = merged.periods;
+  st.wall_seconds = f.sup.run_seconds;
+  DistributedFacts facts;
+  facts.mode = o.mode;
+  facts.domain = f.plan.domain;
+  facts.partition = f.plan.partition;
+  facts.discovery = f.plan.discovery;
+  facts.transport = o.transport;
+  facts.hosts = o.hosts;
+  facts.security = f.secure;
+  facts.discovery_seconds = monitor.discovery_seconds();
+  facts.run_seconds = f.sup.run_seconds;
+  facts.periods = merged.periods;
+  facts.rate_hz = o.rate_hz;
+  facts.control_lead = o.control_lead;
+  facts.realtime_priority = o.realtime_priority;
+  facts.followers = n;
+  facts.processes = FactsOf(monitor, f.group, f.plan, r.inv());
+  facts.lost = monitor.lost();
+  if (!lost.empty()) {
+    long long first = s.Steps();  // the remaining graph from the phase of the first loss on
+    for (const LostAgent& l : monitor.lost()) first = std::min(first, std::max(0LL, l.step));
+    facts.remaining = Remaining(BuildScheduleModels(s.graph), lost, PhaseAt(s.graph, first, s.Period()));
+    facts.remaining_conditions = RemainingConditions(s, r.g, *facts.remaining);
+  }
+  facts.foreign_status = f.gate.rejected();
+  facts.foreign_status_from = f.gate.first_rejected();
+  if (o.mode == Mode::kRealtime) {
+    std::vector<std::string> names;
+    for (const auto& p : facts.processes) names.push_back(p.name);
+    facts.loops = ReadLoopStats(dir, names);
+  }
+  // A frozen or dead process overruns too: the run is named for that (monitor.failure()), and
+  // overload only when every process kept reporting.
+  if (const Overrun worst = WorstOverrun(facts); worst.Overloaded() && monitor.failure().empty()) {
+    // Not the protocol's figures: the machine did not keep up (issue: such a run looked complete).
+    st.completed = false;
+    char why[256];
+    std::snprintf(why, sizeof why,
+                  "overloaded: %s overran %.1f %% of its periods (more than %.0f %%, %lld periods): this machine did "
+                  "not keep up "
+                  "with %d followers at %g Hz",
+                  worst.process.c_str(), 100.0 * worst.ratio, 100.0 * kOverloadedRatio, worst.overruns, n, o.rate_hz);
+    st.reason += (st.reason.empty() ? "" : "; ") + std::string(why);
+  }
+  const nlohmann::json summary = AddDistributedFacts(f.collected.summary(st), facts);
+  try {
+    WriteJsonAtomic(dir + "/summary.json", summary);
+  } catch (const std::exception& e) {
+    // The disk is full: the placeholder's blocks still hold a short summary that says so.
+    const nlohmann::json short_summary = {
+        {"mode", EnumName(o.mode)},
+        {"partial", true},
+        {"partial_reason", PrintableText(std::string(e.what()) + "; " + st.reason, 3000) + keep},
+        {"periods_recorded", st.periods}};
+    if (const std::string why = OverwriteSummaryInPlace(dir + "/summary.json", short_summary); !why.empty())
+      Logf(Level::kError, "ftc run: %s\n", why.c_str());
+    throw std::runtime_error(e.what() + keep);
+  }
+  if (!o.quiet) std::printf("%s", FormatRunReport(summary, facts, dir).c_str());
+  if (!st.completed) {
+    Logf(Level::kError, "ftc run: stopped early: %s\n", st.reason.c_str());
+    return kExitPartial;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const RunOptions& given,
+                   std::string* used_dir) {
+  const CheckedRun checked = CheckRun(input, given);
+  const RunOptions& o = checked.o;
+  const Scenario& s = checked.s;
+  const Inventory* inv = checked.inv();
+  const int n = s.n();
+  const std::string dir = PrepareRunDir(out_dir_flag, checked);
+  if (used_dir != nullptr) *used_dir = dir;
   const std::string secure = SecureDir(o, inv);  // empty: not a secure run
   if (!secure.empty() && inv != nullptr && inv->discovery == Discovery::kMulticast)
     Logf(Level::kWarn,
@@ -620,84 +741,8 @@ int RunDistributed(const Scenario& input, const std::string& out_dir_flag, const
   std::vector<int> lost;
   for (const LostAgent& l : monitor.lost()) lost.push_back(l.agent);
   const CollectedRun collected = CollectRun(s, dir, o.mode, dir + "/trajectory.csv", lost);
-  const MergeResult& merged = collected.merged;
-  const std::string& write_error = collected.write_error;
-  if (!write_error.empty()) Logf(Level::kError, "ftc run: %s\n", write_error.c_str());
-  // 4. Report.
-  RunStatus st;
-  st.mode = EnumName(o.mode);
-  st.completed = monitor.failure().empty() && merged.problem.empty() && write_error.empty();
-  for (const std::string& why : {monitor.failure(), merged.problem, write_error}) {
-    if (!why.empty()) st.reason += (st.reason.empty() ? "" : "; ") + why;
-  }
-  const std::string keep = "; every process's records are kept in " + dir + "/records: `ftc collect " + dir +
-                           "` rebuilds trajectory.csv and summary.json from them";
-  if (!write_error.empty()) st.reason += keep;
-  st.periods = merged.periods;
-  st.wall_seconds = sup.run_seconds;
-  DistributedFacts facts;
-  facts.mode = o.mode;
-  facts.domain = domain;
-  facts.partition = partition;
-  facts.discovery = plan.discovery;
-  facts.transport = o.transport;
-  facts.hosts = o.hosts;
-  facts.security = secure;
-  facts.discovery_seconds = monitor.discovery_seconds();
-  facts.run_seconds = sup.run_seconds;
-  facts.periods = merged.periods;
-  facts.rate_hz = o.rate_hz;
-  facts.control_lead = o.control_lead;
-  facts.realtime_priority = o.realtime_priority;
-  facts.followers = n;
-  facts.processes = FactsOf(monitor, group, plan, inv);
-  facts.lost = monitor.lost();
-  if (!lost.empty()) {
-    long long first = s.Steps();  // the remaining graph from the phase of the first loss on
-    for (const LostAgent& l : monitor.lost()) first = std::min(first, std::max(0LL, l.step));
-    facts.remaining = Remaining(BuildScheduleModels(s.graph), lost, PhaseAt(s.graph, first, s.Period()));
-    facts.remaining_conditions = RemainingConditions(s, g, *facts.remaining);
-  }
-  facts.foreign_status = gate.rejected();
-  facts.foreign_status_from = gate.first_rejected();
-  if (o.mode == Mode::kRealtime) {
-    std::vector<std::string> names;
-    for (const auto& p : facts.processes) names.push_back(p.name);
-    facts.loops = ReadLoopStats(dir, names);
-  }
-  // A frozen or dead process overruns too: the run is named for that (monitor.failure()), and
-  // overload only when every process kept reporting.
-  if (const Overrun worst = WorstOverrun(facts); worst.Overloaded() && monitor.failure().empty()) {
-    // Not the protocol's figures: the machine did not keep up (issue: such a run looked complete).
-    st.completed = false;
-    char why[256];
-    std::snprintf(why, sizeof why,
-                  "overloaded: %s overran %.1f %% of its periods (more than %.0f %%, %lld periods): this machine did "
-                  "not keep up "
-                  "with %d followers at %g Hz",
-                  worst.process.c_str(), 100.0 * worst.ratio, 100.0 * kOverloadedRatio, worst.overruns, n, o.rate_hz);
-    st.reason += (st.reason.empty() ? "" : "; ") + std::string(why);
-  }
-  const nlohmann::json summary = AddDistributedFacts(collected.summary(st), facts);
-  try {
-    WriteJsonAtomic(dir + "/summary.json", summary);
-  } catch (const std::exception& e) {
-    // The disk is full: the placeholder's blocks still hold a short summary that says so.
-    const nlohmann::json short_summary = {
-        {"mode", EnumName(o.mode)},
-        {"partial", true},
-        {"partial_reason", PrintableText(std::string(e.what()) + "; " + st.reason, 3000) + keep},
-        {"periods_recorded", st.periods}};
-    if (const std::string why = OverwriteSummaryInPlace(dir + "/summary.json", short_summary); !why.empty())
-      Logf(Level::kError, "ftc run: %s\n", why.c_str());
-    throw std::runtime_error(e.what() + keep);
-  }
-  if (!o.quiet) std::printf("%s", FormatRunReport(summary, facts, dir).c_str());
-  if (!st.completed) {
-    Logf(Level::kError, "ftc run: stopped early: %s\n", st.reason.c_str());
-    return kExitPartial;
-  }
-  return kExitOk;
+  if (!collected.write_error.empty()) Logf(Level::kError, "ftc run: %s\n", collected.write_error.c_str());
+  return ReportRun(checked, dir, {plan, monitor, group, gate, sup, collected, secure});
 }
 
 }  // namespace ftc
