@@ -81,6 +81,39 @@ TEST(NoAllocation, LoopStatsReservedForTheRunGrowNothingInTheLoop) {
   EXPECT_EQ(g_allocations, 0);
 }
 
+// The same with late and missing inputs, links that drop and come back, and a follower cut off
+// and back: a period that accounts them allocates nothing either (the names of the late inputs
+// are rendered only for timeline.csv, after the run). The timeline names them, period by period.
+TEST(NoAllocation, LateAndMissingInputsAllocateNothing) {
+  constexpr std::size_t kPeriods = 3000;
+  using S = LoopStats::InputStatus;
+  LoopStats stats;
+  stats.Reserve(kPeriods);
+  const std::string inputs[] = {"ftc/plant/1", "ftc/leader", "ftc/est/2"};
+  for (const auto& name : inputs) stats.Input(name, 10.0, S::kOnTime);
+  stats.Period(1.0, 2.0, 3.0, false);
+  g_allocations = 0;
+  g_counting = true;
+  for (std::size_t k = 1; k < kPeriods; ++k) {
+    // est/2 missing in 10 periods of every 40 (an outage each time), the leader late in every
+    // third, the plant on time; the follower cut off while both are out.
+    const bool est_out = k % 40 < 10;
+    const bool leader_late = k % 3 == 0;
+    stats.Input(inputs[0], 10.0, S::kOnTime);
+    stats.Input(inputs[1], 900.0, leader_late ? (est_out ? S::kMissing : S::kLate) : S::kOnTime);
+    stats.Input(inputs[2], 10.0, est_out ? S::kMissing : S::kOnTime);
+    (void)stats.Isolated(est_out && leader_late);
+    stats.Period(1.0, 2.0, 3.0, true);
+  }
+  g_counting = false;
+  EXPECT_EQ(g_allocations, 0);
+  const std::string csv = stats.TimelineCsv();
+  EXPECT_NE(csv.find("\n12,1.0,2.0,3.0,ftc/leader\n"), std::string::npos);            // late
+  EXPECT_NE(csv.find("\n41,1.0,2.0,3.0,ftc/est/2\n"), std::string::npos);             // missing
+  EXPECT_NE(csv.find("\n42,1.0,2.0,3.0,ftc/leader ftc/est/2\n"), std::string::npos);  // both, in order
+  EXPECT_NE(csv.find("\n13,1.0,2.0,3.0,\n"), std::string::npos);                      // none
+}
+
 // The counter sees allocations (the test above would pass vacuously otherwise).
 TEST(NoAllocation, TheCounterCounts) {
   g_allocations = 0;

@@ -82,8 +82,12 @@ std::string LoopStats::TimelineCsv() const {
   for (std::size_t k = 0; k < jitter_us_.size(); ++k) {
     std::snprintf(line, sizeof line, "%zu,%.1f,%.1f,%.1f,", k, jitter_us_[k], wait_us_[k], compute_us_[k]);
     out += line;
-    if (next < late_periods_.size() && late_periods_[next].first == static_cast<long long>(k))
-      out += late_periods_[next++].second;
+    if (next < late_periods_.size() && late_periods_[next].first == static_cast<long long>(k)) {
+      const std::size_t from = late_periods_[next].second;
+      const std::size_t to = next + 1 < late_periods_.size() ? late_periods_[next + 1].second : period_late_from_;
+      for (std::size_t e = from; e < to; ++e) out += (e == from ? "" : " ") + names_[late_indices_[e]];
+      ++next;
+    }
     out += "\n";
   }
   return out;

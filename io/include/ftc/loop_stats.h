@@ -33,10 +33,10 @@ class LoopStats {
     jitter_us_.reserve(periods);
     wait_us_.reserve(periods);
     compute_us_.reserve(periods);
-    for (auto& [name, c] : inputs_) {
-      c.age_us.reserve(periods);
-      c.transit_us.reserve(periods);
-    }
+    late_periods_.reserve(periods);
+    isolated_.reserve(kEpisodeRoom);
+    late_indices_.reserve(inputs_.size() * (periods + 1));
+    for (auto& [name, c] : inputs_) ReserveChannel(c);
   }
   /// One period: wake lateness, time spent waiting for this period's inputs (the input
   /// window), compute time after them, and whether the work ended after the next deadline.
@@ -45,9 +45,9 @@ class LoopStats {
     wait_us_.push_back(wait_us);
     compute_us_.push_back(compute_us);
     overruns_ += overrun ? 1 : 0;
-    if (!period_stale_.empty())
-      late_periods_.emplace_back(static_cast<long long>(jitter_us_.size()) - 1, period_stale_);
-    period_stale_.clear();
+    if (late_indices_.size() > period_late_from_)  // this period's late inputs: from period_late_from_ on
+      late_periods_.emplace_back(static_cast<long long>(jitter_us_.size()) - 1, period_late_from_);
+    period_late_from_ = late_indices_.size();
   }
   /// How one input served a period: its own period's sample (on time), an earlier period's
   /// sample carried to t_k (late, counted as "stale"), or nothing usable (missing: never
@@ -61,7 +61,7 @@ class LoopStats {
     c.stale += status == InputStatus::kLate ? 1 : 0;
     c.missing += status == InputStatus::kMissing ? 1 : 0;
     c.rejected = std::max(c.rejected, rejected);
-    if (status != InputStatus::kOnTime) period_stale_ += (period_stale_.empty() ? "" : " ") + name;
+    if (status != InputStatus::kOnTime) late_indices_.push_back(c.index);
     // Outages: runs of periods in which the input was missing, i.e. the link was absent (a
     // sample older than --stale-after is not used: the period runs without that link).
     const auto k = static_cast<long long>(jitter_us_.size());  // the period being accounted
@@ -112,7 +112,11 @@ class LoopStats {
  private:
   /// Lateness samples beyond one per period that Reserve makes room for.
   static constexpr std::size_t kExtraSamples = 64;
+  /// Outage and isolation episodes per input that Reserve makes room for; beyond them a run of
+  /// a link that flaps this often grows its list (an allocation in that period).
+  static constexpr std::size_t kEpisodeRoom = 256;
   struct Channel {
+    std::uint32_t index = 0;  ///< in names_: the order the inputs first came
     std::vector<double> age_us;
     std::vector<double> transit_us;
     std::vector<double> lateness_us;
@@ -121,13 +125,22 @@ class LoopStats {
     long long rejected = 0;
     std::vector<std::pair<long long, long long>> outages;  ///< [first missing period, first back) (-1: not back)
   };
+  /// The input's channel; a new one (the first period only) gets its room: its samples, its
+  /// episodes, and a late mark in every period.
   Channel& ChannelOf(const std::string& name) {
     auto [it, fresh] = inputs_.try_emplace(name);
     if (fresh) {
-      it->second.age_us.reserve(periods_);
-      it->second.transit_us.reserve(periods_);
+      it->second.index = static_cast<std::uint32_t>(names_.size());
+      names_.push_back(name);
+      ReserveChannel(it->second);
+      late_indices_.reserve(late_indices_.capacity() + periods_ + 1);
     }
     return it->second;
+  }
+  void ReserveChannel(Channel& c) const {
+    c.age_us.reserve(periods_);
+    c.transit_us.reserve(periods_);
+    c.outages.reserve(kEpisodeRoom);
   }
   std::vector<std::pair<long long, long long>> isolated_;  ///< runs of isolated periods, as outages
   std::vector<double> jitter_us_;
@@ -135,9 +148,14 @@ class LoopStats {
   std::vector<double> compute_us_;
   long long overruns_ = 0;
   std::map<std::string, Channel> inputs_;
-  std::size_t periods_ = 0;                                      ///< Reserve's: each input's ages get room for as many
-  std::string period_stale_;                                     ///< late inputs of the period being accounted
-  std::vector<std::pair<long long, std::string>> late_periods_;  ///< (period index, late inputs)
+  std::size_t periods_ = 0;         ///< Reserve's: each input's ages get room for as many
+  std::vector<std::string> names_;  ///< each input's name, by Channel::index
+  /// The late or missing inputs of every period, as channel indices, period after period; a
+  /// period with any is in late_periods_ as (period index, its first entry here). Numbers, not
+  /// names: a period that accounts a late input allocates nothing (Reserve's room).
+  std::vector<std::uint32_t> late_indices_;
+  std::size_t period_late_from_ = 0;  ///< where the period being accounted starts in late_indices_
+  std::vector<std::pair<long long, std::size_t>> late_periods_;
   std::string scheduling_;
   std::string note_;
 };
