@@ -487,7 +487,7 @@ CheckedRun CheckRun(const Scenario& input, const RunOptions& given) {
   // (every phase): else an agent fails as it makes its participant or its first reader, with
   // Fast DDS's words only.
   if (const std::string sd = SecureDir(o, r.inv()); !sd.empty()) {
-    for (std::string& gap : SecureDirProblems(sd, r.s)) conflicts.push_back(std::move(gap));
+    for (std::string& gap : SecureDirProblems(sd, r.s, RunNaming(o, r.inv()))) conflicts.push_back(std::move(gap));
   }
   if (!inventory_errors.empty()) {
     if (conflicts.empty()) throw ScenarioError(inventory_errors, "invalid inventory");

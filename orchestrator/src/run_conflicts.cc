@@ -71,8 +71,6 @@ std::vector<std::string> RunConflicts(const RunOptions& given, const RunOptions&
   if (!o.hosts.empty() && given.discovery == Discovery::kServer)
     e.push_back("--discovery server with --hosts " + o.hosts + ": the inventory's dds.discovery chooses the discovery");
   const bool secure = !SecureDir(o, inv).empty();
-  if (secure && RunNaming(o, inv) == Naming::kRos2)
-    e.push_back("--secure with --naming ros2: the permissions name ftc's topics and the run's partition");
   if (secure && inv != nullptr && inv->discovery == Discovery::kServer)
     e.push_back(
         "--secure with the inventory's discovery 'server': the discovery server has no identity (use "

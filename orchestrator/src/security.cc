@@ -14,7 +14,8 @@
 #include <iterator>
 #include <stdexcept>
 
-#include "ftc/dds/bus.h"  // SecurityFiles
+#include "ftc/cli_enum.h"
+#include "ftc/dds/bus.h"  // SecurityFiles, DdsTopicName
 #include "ftc/inventory.h"
 #include "ftc/process_group.h"
 #include "ftc/run_output.h"
@@ -174,10 +175,19 @@ std::string Section(const std::string& doc, const std::string& tag) {
 }
 }  // namespace
 
-std::vector<std::string> SecureDirProblems(const std::string& dir, const Scenario& s) {
+bus::TopicGrant NamedGrant(const Graph& g, int agent, Naming naming) {
+  bus::TopicGrant t = bus::GrantOf(g, agent);
+  for (auto* list : {&t.publish, &t.subscribe}) {
+    for (std::string& topic : *list) topic = bus::DdsTopicName(topic, naming);
+  }
+  return t;
+}
+
+std::vector<std::string> SecureDirProblems(const std::string& dir, const Scenario& s, Naming naming) {
   std::vector<std::string> gaps;
   const int n = s.n();
-  const std::string remedy = "; make the permissions for this scenario: ftc security init --scenario SCENARIO DIR";
+  const std::string remedy = "; make the permissions for this scenario: ftc security init --scenario SCENARIO" +
+                             std::string(naming == Naming::kRos2 ? " --naming ros2" : "") + " DIR";
   std::vector<std::string> named;  // each file once (ca.cert.pem serves every identity)
   for (const std::string& id : SecurityIdentities(n)) {
     for (const std::string& file : bus::SecurityFiles(dir, id).All()) {
@@ -192,7 +202,7 @@ std::vector<std::string> SecureDirProblems(const std::string& dir, const Scenari
     const std::string path = dir + "/" + id + ".permissions.p7s";
     std::ifstream in(path, std::ios::binary);
     const std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    const bus::TopicGrant need = bus::GrantOf(s.graph, IdentityAgent(id, n));
+    const bus::TopicGrant need = NamedGrant(s.graph, IdentityAgent(id, n), naming);
     for (const auto& [what, topics] : {std::pair{"publish", need.publish}, std::pair{"subscribe", need.subscribe}}) {
       const std::string granted = Section(doc, what);
       for (const std::string& t : topics) {
@@ -213,6 +223,8 @@ void AddSecurityOptions(CLI::App* app, SecurityInitOptions& o) {
   app->add_option("--inventory", o.inventory, "inventory: also write DIR/hosts/HOST/ with only that host's identities")
       ->check(CLI::ExistingFile);
   app->add_option("--days", o.days, "validity of certificates and permissions [days]")->check(CLI::Range(1, 36500));
+  AddEnumOption(*app, "--naming", o.naming,
+                "the topic names the permissions grant: ftc's, or ROS 2's for ftc run --naming ros2 (docs/ros2.md)");
 }
 
 int SecurityInit(const SecurityInitOptions& o) {
@@ -242,7 +254,7 @@ int SecurityInit(const SecurityInitOptions& o) {
   for (const auto& id : ids) {
     MakeIdentity(dir, id, o.days);
     const std::string xml = dir + "/" + id + ".permissions.xml";
-    Write(xml, PermissionsXml(id, bus::GrantOf(s.graph, IdentityAgent(id, n)), not_before, not_after));
+    Write(xml, PermissionsXml(id, NamedGrant(s.graph, IdentityAgent(id, n), o.naming), not_before, not_after));
     Sign(dir, xml, dir + "/" + id + ".permissions.p7s");
   }
   fs::remove(dir + "/ca.cert.srl");

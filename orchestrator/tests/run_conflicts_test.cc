@@ -73,13 +73,6 @@ TEST(RunConflicts, EachConflictNamesBothSides) {
        },
        false,
        {"--mute-estimate 9:0.1:0.2", "N = 5", "out of range"}},
-      {"secure and ros2 naming",
-       [](RunOptions& o, Scenario&, Inventory&) {
-         o.secure_dir = "/keys";
-         o.naming = Naming::kRos2;
-       },
-       false,
-       {"--secure", "--naming ros2"}},
   };
   for (const Case& c : cases) {
     RunOptions o;

@@ -62,7 +62,6 @@ REFUSALS = [
      "with --on-agent-loss continue: a lost follower's process runs others too"),
     (lambda c: c["agents_per_process"] != "1" and c["secure"] == "yes",
      "with --secure: each agent authenticates with an identity of its own"),
-    (lambda c: c["secure"] == "yes" and c["naming"] == "ros2", "--secure with --naming ros2"),
 ]
 
 
@@ -105,14 +104,16 @@ class Composition(unittest.TestCase):
     def setUpClass(cls):
         cls.d = tmpdir("composition")
         cls.scenarios = {}
-        cls.keys = {}  # the permissions follow each scenario's graph (ftc security init --scenario)
+        cls.keys = {}  # the permissions follow each scenario's graph and names (ftc security init)
         for dim in FACTORS["dimension"]:
             for sched in FACTORS["schedule"]:
                 path = cls.write_scenario(dim, sched)
                 cls.scenarios[(dim, sched)] = path
-                cls.keys[(dim, sched)] = os.path.join(cls.d, "keys-d%s-%s" % (dim, sched))
-                r = run([FTC, "security", "init", "--scenario", path, cls.keys[(dim, sched)]])
-                assert r.returncode == 0, r.stderr
+                for naming in FACTORS["naming"]:
+                    keys = os.path.join(cls.d, "keys-d%s-%s-%s" % (dim, sched, naming))
+                    cls.keys[(dim, sched, naming)] = keys
+                    r = run([FTC, "security", "init", "--scenario", path, "--naming", naming, keys])
+                    assert r.returncode == 0, r.stderr
         cls.env = dict(os.environ, ROS_DOMAIN_ID=str(100 + os.getpid() % 100))
 
     @classmethod
@@ -141,7 +142,7 @@ class Composition(unittest.TestCase):
              "--naming", c["naming"], "--plant", c["plant"], "--on-agent-loss", c["on_agent_loss"],
              "--agents-per-process", c["agents_per_process"]]
         if c["secure"] == "yes":
-            a += ["--secure", self.keys[(c["dimension"], c["schedule"])]]
+            a += ["--secure", self.keys[(c["dimension"], c["schedule"], c["naming"])]]
         if c["network"] != "none":
             a += ["--network", c["network"]]
         if c["mode"] == "realtime":
@@ -227,12 +228,32 @@ class Composition(unittest.TestCase):
         # Keys made for the paper's graph do not let follower 2 read follower 1's estimate,
         # which the switching graph's path 1-2-3-4-5 needs: refused, naming the identity and the topic.
         out = os.path.join(self.d, "wrong-keys")
-        r = run([FTC, "run", self.scenarios[("1", "yes")], "--secure", self.keys[("1", "no")], "--out", out,
+        r = run([FTC, "run", self.scenarios[("1", "yes")], "--secure", self.keys[("1", "no", "ftc")], "--out", out,
                  "--no-progress"] + LS)
         self.assertEqual(r.returncode, 2, r.stderr)
         self.assertIn("follower-2 may not subscribe ftc/est/1", r.stderr)
         self.assertIn("ftc security init --scenario", r.stderr)
         self.assertFalse(os.path.exists(out))
+        # Permissions of ftc's names do not grant ROS 2's (rt/ftc/...): --naming ros2 needs its own.
+        r = run([FTC, "run", self.scenarios[("1", "no")], "--secure", self.keys[("1", "no", "ftc")], "--naming", "ros2",
+                 "--out", out, "--no-progress"] + LS)
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("leader may not publish rt/ftc/leader", r.stderr)
+        self.assertIn("--naming ros2 DIR", r.stderr)
+        self.assertFalse(os.path.exists(out))
+
+    def test_a_secure_run_under_ros2_names_equals_simulate(self):
+        # Formerly refused: --secure with --naming ros2. The permissions grant ROS 2's names
+        # (ftc security init --naming ros2), and the run is ftc simulate's, byte for byte.
+        c = dict(covering_runs()[0], secure="yes", naming="ros2")
+        self.assertEqual(refusals(c), [])
+        out = os.path.join(self.d, "secure-ros2")
+        pred = os.path.join(self.d, "secure-ros2-pred")
+        rc, r = self.run_one(c, out)
+        self.assertEqual(rc, 0, r.stderr[-2000:])
+        self.predict(c, pred)
+        self.check_against_prediction(c, out, pred)
+        self.assertTrue(r.summary()["distributed"]["security"])
 
     def test_each_refusal_of_the_table_and_only_those(self):
         for i, (_, why) in enumerate(REFUSALS):

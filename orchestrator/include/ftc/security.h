@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "ftc/dds/translate.h"
+#include "ftc/modes.h"
 #include "ftc/scenario.h"
 
 namespace CLI {
@@ -30,7 +31,7 @@ int IdentityAgent(const std::string& identity, int n);
 /// of an identity that cannot be read (bus::SecurityFiles, with the system's reason), and each
 /// topic an identity must publish or subscribe (GrantOf, every phase of a switching graph) that
 /// its signed permissions (NAME.permissions.p7s) do not name, with the remedy. Empty: none.
-std::vector<std::string> SecureDirProblems(const std::string& dir, const Scenario& s);
+std::vector<std::string> SecureDirProblems(const std::string& dir, const Scenario& s, Naming naming);
 
 /// The certificate subject as openssl -subj takes it ("/O=ftc/CN=follower-3") and as the
 /// permissions name it, in RFC 2253 order ("CN=follower-3,O=ftc"), which is how Fast DDS
@@ -55,7 +56,13 @@ struct SecurityInitOptions {
   std::string scenario;   ///< the topology whose graph the permissions follow
   std::string inventory;  ///< optional: also a bundle per host in DIR/hosts/HOST/
   int days = 3650;        ///< validity of the certificates and permissions
+  /// The DDS topic names the permissions grant: ftc's, or ROS 2's (rt/ftc/..., `ftc run --naming ros2`).
+  Naming naming = Naming::kFtc;
 };
+
+/// The topics an identity may publish and subscribe (bus::GrantOf over every phase of the
+/// graph), as DDS names them under `naming` (bus::DdsTopicName).
+bus::TopicGrant NamedGrant(const Graph& g, int agent, Naming naming);
 
 void AddSecurityOptions(CLI::App* app, SecurityInitOptions& o);
 
