@@ -8,6 +8,7 @@ PACKAGES=(
   libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libnlopt-dev libnlopt-cxx-dev libopenmpi-dev openmpi-bin
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless libssl-dev openssl
+  cyclonedds-dev cyclonedds-tools
   iproute2 nftables procps openssh-server openssh-client python3 python3-matplotlib python3-numpy python3-jsonschema chromium
 )
 missing=()

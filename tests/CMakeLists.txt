@@ -8,6 +8,24 @@ if(FTC_WITH_DDS)
   add_executable(ftc-inject tools/ftc_inject.cc)
   target_link_libraries(ftc-inject PRIVATE ftc_dds ftc_version CLI11::CLI11 nlohmann_json::nlohmann_json)
   ftc_warnings(ftc-inject)
+  # Another vendor's DDS: an Eclipse Cyclone DDS subscriber with ROS 2's names and a type of
+  # its own (cyclone/ros2_leader.idl, compiled by Cyclone's idlc; test_ros2_naming.py). Built
+  # where Cyclone DDS is installed (scripts/install-deps.sh installs it; without it the test
+  # skips, which CI counts as a failure).
+  find_package(CycloneDDS QUIET)
+  find_program(FTC_IDLC idlc)
+  if(CycloneDDS_FOUND AND FTC_IDLC)
+    enable_language(C)
+    set(cyclone_out ${CMAKE_CURRENT_BINARY_DIR}/cyclone)
+    add_custom_command(OUTPUT ${cyclone_out}/ros2_leader.c ${cyclone_out}/ros2_leader.h
+                       COMMAND ${CMAKE_COMMAND} -E make_directory ${cyclone_out}
+                       COMMAND ${FTC_IDLC} -o ${cyclone_out} ${CMAKE_CURRENT_SOURCE_DIR}/cyclone/ros2_leader.idl
+                       DEPENDS cyclone/ros2_leader.idl VERBATIM)
+    add_executable(ftc-cyclone-listener cyclone/leader_listener.c ${cyclone_out}/ros2_leader.c)
+    target_include_directories(ftc-cyclone-listener PRIVATE ${cyclone_out})
+    target_link_libraries(ftc-cyclone-listener PRIVATE CycloneDDS::ddsc)
+    target_compile_options(ftc-cyclone-listener PRIVATE -Wall -Wextra -Werror)
+  endif()
   # A plain Fast DDS subscriber with ROS 2's names (test_ros2_naming.py).
   add_executable(ftc-ros2-probe tools/ftc_ros2_probe.cc)
   target_link_libraries(ftc-ros2-probe PRIVATE ftc_msgs CLI11::CLI11)

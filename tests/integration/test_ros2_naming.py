@@ -13,6 +13,14 @@ import unittest
 from ftc_it import BIN, FTC, end_injector, main, read_file, run, tmpdir, wait_for
 
 PROBE = os.path.join(BIN, "ftc-ros2-probe")
+CYCLONE = os.path.join(BIN, "ftc-cyclone-listener")
+# Cyclone DDS on 127.0.0.1 only, no multicast, unicast discovery of the participant indices
+# ftc's loopback discovery uses (docs/plant-contract.md, "Participant ids"): the test's
+# traffic stays on loopback, as ftc's does.
+CYCLONE_XML = ("<CycloneDDS><Domain id='any'><General><Interfaces><NetworkInterface address='127.0.0.1'/>"
+               "</Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery>"
+               "<ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>20</MaxAutoParticipantIndex>"
+               "<Peers><Peer address='127.0.0.1'/></Peers></Discovery></Domain></CycloneDDS>")
 ROOT = os.path.join(os.path.dirname(__file__), "..", "..")
 DOMAIN = str(150 + os.getpid() % 60)
 
@@ -24,9 +32,14 @@ class Ros2Naming(unittest.TestCase):
     def tearDown(self):
         shutil.rmtree(self.dir, ignore_errors=True)
 
-    def run_with_probe(self, naming, count, timeout):
+    def run_with_probe(self, naming, count, timeout, probe_exe=PROBE):
         env = dict(os.environ, ROS_DOMAIN_ID=DOMAIN)
-        probe = subprocess.Popen([PROBE, "--count", str(count), "--timeout", str(timeout)], env=env,
+        if probe_exe == CYCLONE:
+            xml = os.path.join(self.dir, "cyclonedds.xml")
+            with open(xml, "w") as f:
+                f.write(CYCLONE_XML)
+            env["CYCLONEDDS_URI"] = "file://" + xml
+        probe = subprocess.Popen([probe_exe, "--count", str(count), "--timeout", str(timeout)], env=env,
                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         out = os.path.join(self.dir, naming)
         args = [FTC, "run", "--mode", "lockstep", "--duration", "0.3", "--out", out, "--no-progress", "--quiet"]
@@ -57,6 +70,29 @@ class Ros2Naming(unittest.TestCase):
         self.assertGreater(matched, 5, "no sampled period among the probe's samples")
         summary = read_file(os.path.join(out, "summary.json"))
         self.assertRegex(summary, r'"domain":\s*%s\b' % DOMAIN)  # from ROS_DOMAIN_ID
+
+    def test_another_vendors_dds_sees_every_period(self):
+        # Eclipse Cyclone DDS, with a type of its own compiled from the ROS 2 message
+        # (tests/cyclone/ros2_leader.idl): every period of the lock-step run, each equal to
+        # trajectory.csv's x0, v0 to the last digit. Nothing of Fast DDS or of ftc's code on its side.
+        if not os.path.exists(CYCLONE):
+            self.skipTest("Cyclone DDS is not installed (cyclonedds-dev, cyclonedds-tools): no " + CYCLONE)
+        out, rc, stdout = self.run_with_probe("ros2", 1000000, 60, CYCLONE)
+        self.assertEqual(rc, 0, stdout[-500:])
+        rows = {}
+        for line in read_file(os.path.join(out, "trajectory.csv")).splitlines()[1:]:
+            f = line.split(",")
+            rows[round(float(f[0]) * 1e5)] = (float(f[1]), float(f[2]))  # t = k h, h = 1e-5 s
+        got = {}
+        for line in stdout.splitlines():
+            if not line.startswith("received"):
+                step, x, v = line.split()
+                got[int(step)] = (float(x), float(v))
+        self.assertEqual(len(got), 30001, "periods 0..30000 of the 0.3 s run")  # a reliable reader: none lost
+        matched = [k for k in rows if k in got]
+        self.assertGreater(len(matched), 100)
+        for k in matched:
+            self.assertEqual(got[k], rows[k], k)
 
     def test_ftc_naming_is_invisible_to_ros2_names(self):
         _, rc, stdout = self.run_with_probe("ftc", 1, 8)
