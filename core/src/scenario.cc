@@ -10,8 +10,12 @@
 
 namespace ftc {
 
-std::string ProtocolName(Protocol p) { return EnumName(p); }
-std::string SchemeName(Scheme s) { return EnumName(s); }
+std::string ProtocolName(Protocol p) {
+  return EnumName(p);
+}
+std::string SchemeName(Scheme s) {
+  return EnumName(s);
+}
 
 long long Scenario::Steps() const {
   return std::llround(simulation.duration / Period());

@@ -424,11 +424,13 @@ Bus::Bus(const BusOptions& o) : options_(o), watch_(std::make_unique<Participant
       static_cast<fdds::DomainId_t>(o.domain), qos, watch_.get(), fdds::StatusMask::none());
   if (participant_ == nullptr) {
     throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(o.domain) + " (discovery '" +
-                             EnumName(o.discovery) + "'" + (o.security_dir.empty() ? "" : ", security " + o.security_dir) +
+                             EnumName(o.discovery) + "'" +
+                             (o.security_dir.empty() ? "" : ", security " + o.security_dir) +
                              "); see the Fast DDS messages above");
   }
   spdlog::debug("{}: participant on domain {}, partition {}, transports and discovery {}", o.name, o.domain,
-                o.partition, profile_transports_ ? "from the XML profile " + ProfilesFile() : "'" + EnumName(o.discovery) + "'");
+                o.partition,
+                profile_transports_ ? "from the XML profile " + ProfilesFile() : "'" + EnumName(o.discovery) + "'");
   // ROS 2 uses no partition: a run is then told apart by its writers alone (START's table).
   fdds::PublisherQos pq = participant_->get_default_publisher_qos();
   if (o.naming != Naming::kRos2) pq.partition().push_back(o.partition.c_str());

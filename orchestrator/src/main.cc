@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "ftc/cli_checks.h"
-#include "ftc/cli_enum.h"
 #include "ftc/cli_common.h"
+#include "ftc/cli_enum.h"
 #include "ftc/design.h"
 #include "ftc/graph.h"
 #include "ftc/logging.h"

@@ -140,7 +140,8 @@ TEST(StatusGate, AdmitsOnlyStatusesSignedWithTheRunKeyWhateverTheGuid) {
 TEST(LaunchPlanSecure, EveryAgentGetsTheDirectoryAndAnSshHostItsOwn) {
   RunOptions o;
   o.secure_dir = "/keys";
-  const LaunchPlan p = PlanLaunch(PaperExample(), ResolveRun(o, PaperExample().n(), nullptr), nullptr, "/runs/a", "/bin", 17, "ftc-1");
+  const LaunchPlan p =
+      PlanLaunch(PaperExample(), ResolveRun(o, PaperExample().n(), nullptr), nullptr, "/runs/a", "/bin", 17, "ftc-1");
   for (const auto& a : p.agents) {
     const auto it = std::find(a.argv.begin(), a.argv.end(), "--secure");
     ASSERT_NE(it, a.argv.end()) << a.name;
@@ -150,7 +151,8 @@ TEST(LaunchPlanSecure, EveryAgentGetsTheDirectoryAndAnSshHostItsOwn) {
   Inventory inv;
   inv.hosts = {{"h2", "10.0.0.2", "ssh", "", "me@h2", "", "", {}, "/etc/ftc/keys"}};
   inv.default_host = "h2";
-  const LaunchPlan q = PlanLaunch(PaperExample(), ResolveRun(o, PaperExample().n(), nullptr), &inv, "/runs/a", "/bin", 17, "ftc-1");
+  const LaunchPlan q =
+      PlanLaunch(PaperExample(), ResolveRun(o, PaperExample().n(), nullptr), &inv, "/runs/a", "/bin", 17, "ftc-1");
   EXPECT_NE(q.agents[1].argv.back().find("'--secure' '/etc/ftc/keys'"), std::string::npos) << q.agents[1].argv.back();
 }
 

@@ -41,9 +41,9 @@ struct HostSpec {
 struct Inventory {
   int domain = -1;
   Discovery discovery = Discovery::kMulticast;  ///< `dds.discovery`: multicast | peers | server
-  std::optional<Naming> naming;                ///< `dds.naming` (unset: not given)
-  std::string server_host;     ///< start the discovery server on this host
-  std::string server_address;  ///< or use an existing server at this address
+  std::optional<Naming> naming;                 ///< `dds.naming` (unset: not given)
+  std::string server_host;                      ///< start the discovery server on this host
+  std::string server_address;                   ///< or use an existing server at this address
   int server_port = 11811;
   std::string orchestrator_address;
   std::string security_dir;  ///< `security: DIR`: every run with this inventory is secure (docs/security.md)

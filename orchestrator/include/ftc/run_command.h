@@ -19,10 +19,10 @@ namespace ftc {
 
 struct RunOptions {
   Mode mode = Mode::kLockstep;
-  double rate_hz = 1000.0;          ///< realtime loop rate; sets the period h = 1 / rate
-  double heartbeat_period_s = 0.0;  ///< reliable writers' heartbeat [s]; 0: the bus's default by discovery
-  double stale_after_s = 0.05;      ///< realtime: a sample older than this is missing (not used) [s]
-  int domain = -1;                  ///< DDS domain; -1 = derived from the orchestrator's pid
+  double rate_hz = 1000.0;                 ///< realtime loop rate; sets the period h = 1 / rate
+  double heartbeat_period_s = 0.0;         ///< reliable writers' heartbeat [s]; 0: the bus's default by discovery
+  double stale_after_s = 0.05;             ///< realtime: a sample older than this is missing (not used) [s]
+  int domain = -1;                         ///< DDS domain; -1 = derived from the orchestrator's pid
   Discovery discovery = Discovery::kAuto;  ///< kAuto: ResolveDiscovery decides
   /// kAuto: ResolveTransport decides (BusOptions::transport): what carries the agents' data.
   Transport transport = Transport::kAuto;
@@ -46,7 +46,7 @@ struct RunOptions {
   /// --domain or the inventory gives one. Unset: the inventory's `dds.naming`, else kFtc.
   std::optional<Naming> naming;
   std::optional<int> control_lead_given;  ///< --control-lead as given: 0..6, or auto (nullopt)
-  int control_lead = 0;  ///< real time: controls computed this many periods ahead (ResolveControlLead)
+  int control_lead = 0;                   ///< real time: controls computed this many periods ahead (ResolveControlLead)
   /// Fault injection, real time: "I:FROM:TO" makes follower I send no estimate over
   /// [FROM, TO) s, so that every link from I is cut (docs/switching.md, "Links lost at run time").
   std::string mute_estimate;

@@ -37,8 +37,8 @@ struct DistributedFacts {
   std::string partition;
   Discovery discovery = Discovery::kLoopback;
   Transport transport = Transport::kUdp;  ///< what carried the agents' data (BusOptions::transport)
-  std::string hosts;      ///< the inventory file, or empty
-  std::string security;   ///< the DDS Security directory of a secure run, or empty
+  std::string hosts;                      ///< the inventory file, or empty
+  std::string security;                   ///< the DDS Security directory of a secure run, or empty
   double discovery_seconds = 0.0;
   double run_seconds = 0.0;
   long long periods = 0;

@@ -19,10 +19,10 @@
 namespace ftc {
 
 struct VerifyOptions {
-  std::string out;                       ///< output directory
-  std::uint64_t samples = 1000;          ///< N_s per protocol
-  SampleDistribution dist;               ///< seed and magnitudes
-  int threads = 0;                       ///< 0: every core
+  std::string out;               ///< output directory
+  std::uint64_t samples = 1000;  ///< N_s per protocol
+  SampleDistribution dist;       ///< seed and magnitudes
+  int threads = 0;               ///< 0: every core
   VerifyProtocols protocol = VerifyProtocols::kBoth;
   int shard_index = 0, shard_count = 1;  ///< --shard i/n: samples [i N / n, (i + 1) N / n)
   int explain = 3;                       ///< exceeding samples per protocol and metric to explain (rerun finer)
