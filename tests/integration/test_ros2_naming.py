@@ -73,8 +73,9 @@ class Ros2Naming(unittest.TestCase):
 
     def test_another_vendors_dds_sees_every_period(self):
         # Eclipse Cyclone DDS, with a type of its own compiled from the ROS 2 message
-        # (tests/cyclone/ros2_leader.idl): every period of the lock-step run, each equal to
-        # trajectory.csv's x0, v0 to the last digit. Nothing of Fast DDS or of ftc's code on its side.
+        # (tests/cyclone/ros2_leader.idl): every period of the lock-step run from when it matched,
+        # each equal to trajectory.csv's x0, v0 to the last digit. Nothing of Fast DDS or of ftc's
+        # code on its side.
         if not os.path.exists(CYCLONE):
             self.skipTest("Cyclone DDS is not installed (cyclonedds-dev, cyclonedds-tools): no " + CYCLONE)
         out, rc, stdout = self.run_with_probe("ros2", 1000000, 60, CYCLONE)
@@ -88,7 +89,12 @@ class Ros2Naming(unittest.TestCase):
             if not line.startswith("received"):
                 step, x, v = line.split()
                 got[int(step)] = (float(x), float(v))
-        self.assertEqual(len(got), 30001, "periods 0..30000 of the 0.3 s run")  # a reliable reader: none lost
+        # The topic is volatile: a reader that matches the leader's writer after the run started
+        # misses what came before (seen: the first 2649 periods on a loaded machine). From its
+        # first sample on, a reliable reader loses none: every period up to the last, 30000.
+        first = min(got)
+        self.assertLess(first, 15000, "matched only in the second half of the run")
+        self.assertEqual(sorted(got), list(range(first, 30001)), "a period lost after the first came")
         matched = [k for k in rows if k in got]
         self.assertGreater(len(matched), 100)
         for k in matched:
