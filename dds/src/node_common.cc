@@ -130,16 +130,7 @@ void AddNodeOptions(CLI::App& app, NodeOptions& o) {
          },
          "follower, real time, fault injection: send no estimate over [FROM, TO) s; I:FROM:TO in an agent "
          "host: follower I")
-      ->check(CLI::Validator(
-          [](const std::string& text) {
-            try {
-              ParseMute(text, MuteNamesAgent(text));
-            } catch (const std::invalid_argument& e) {
-              return std::string(e.what());
-            }
-            return std::string();
-          },
-          "[I:]FROM:TO"));
+      ->check(CLI::Validator([](std::string& text) { return MuteSpec(MuteNamesAgent(text))(text); }, "[I:]FROM:TO"));
   app.add_option("--control-writer", o.control_writer,
                  "GUID of the orchestrator's run-control writer: START/STOP from any other writer are ignored");
   app.add_option_function<std::string>(
